@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.18)
+project(IcePIC VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(PkgConfig REQUIRED)
+# PETSc 3.18 from Debian ships a pkg-config module named PETSc.
+pkg_check_modules(PETSc REQUIRED IMPORTED_TARGET PETSc>=3.18)
+# petscviewerhdf5.h includes <hdf5.h>, which lives under the Open MPI flavour of HDF5.
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+find_package(MPI REQUIRED COMPONENTS C)
+find_library(MATH_LIB m)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Everything but the driver is a library, so unit tests link the same code the application runs.
+add_library(icepic_core STATIC
+  src/log.c
+  src/options.c
+  src/grid.c
+  src/particles.c
+  src/interp.c
+  src/rheology.c
+  src/forcing.c
+  src/momentum.c
+  src/output.c
+  src/diagnostics.c
+  src/icepic.c)
+target_include_directories(icepic_core PUBLIC include PRIVATE src)
+target_link_libraries(icepic_core PUBLIC PkgConfig::PETSc PkgConfig::HDF5 MPI::MPI_C ${MATH_LIB})
+
+add_executable(icepic src/main.c)
+target_link_libraries(icepic PRIVATE icepic_core)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,27 @@
+/* IcePIC: a particle-in-cell sea-ice dynamics solver on PETSc.
+ *
+ * The public API is a handful of calls around one opaque object, in PETSc's life cycle:
+ *   IcePICInitialize -> IcePICCreate -> IcePICSetFromOptions -> IcePICSetUp -> IcePICRun
+ *   -> IcePICDestroy -> IcePICFinalize
+ * Every setting is a PETSc option; run `icepic -help` to list them with their units. */
+#ifndef ICEPIC_H
+#define ICEPIC_H
+
+#include <petsc.h>
+
+typedef struct _p_IcePIC *IcePIC;
+
+/* Registers log stages and events; call once after PetscInitialize(). */
+PETSC_EXTERN PetscErrorCode IcePICInitialize(void);
+PETSC_EXTERN PetscErrorCode IcePICFinalize(void);
+
+PETSC_EXTERN PetscErrorCode IcePICCreate(MPI_Comm, IcePIC *);
+PETSC_EXTERN PetscErrorCode IcePICSetFromOptions(IcePIC);
+PETSC_EXTERN PetscErrorCode IcePICSetUp(IcePIC);
+PETSC_EXTERN PetscErrorCode IcePICRun(IcePIC);
+PETSC_EXTERN PetscErrorCode IcePICDestroy(IcePIC *);
+
+/* Errors out, naming each option that was given but never read (a misspelling, say). */
+PETSC_EXTERN PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm, PetscBool after_run);
+
+#endif

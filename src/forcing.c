@@ -1,0 +1,75 @@
+#include "forcing.h"
+#include "options.h"
+
+PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
+{
+  Forcing fo;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&fo));
+  fo->comm = comm;
+  /* Table 1 of the paper */
+  fo->rho_a    = 1.29;
+  fo->Ca       = 0.0015;
+  fo->rho_w    = 1010.0;
+  fo->Cw       = 0.0045;
+  fo->wind_dir = 270.0;
+  *forcing     = fo;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingSetFromOptions(Forcing fo)
+{
+  PetscReal a;
+
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(fo->comm, "air_", "Air: density and drag", NULL);
+  PetscCall(PetscOptionsReal("-density", "Air density rho_a (kg/m^3), in (0, 100]", NULL, fo->rho_a, &fo->rho_a, NULL));
+  PetscCall(PetscOptionsReal("-drag", "Air drag coefficient C_a (1), in [0, 1]", NULL, fo->Ca, &fo->Ca, NULL));
+  PetscOptionsEnd();
+  PetscOptionsBegin(fo->comm, "water_", "Water: density and drag", NULL);
+  PetscCall(PetscOptionsReal("-density", "Water density rho_w (kg/m^3), in (0, 1e4]", NULL, fo->rho_w, &fo->rho_w, NULL));
+  PetscCall(PetscOptionsReal("-drag", "Water drag coefficient C_w (1), in [0, 1]", NULL, fo->Cw, &fo->Cw, NULL));
+  PetscOptionsEnd();
+  PetscOptionsBegin(fo->comm, "wind_", "Wind: uniform and constant", NULL);
+  PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->wind_speed, &fo->wind_speed, NULL));
+  PetscCall(PetscOptionsReal("-direction", "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
+                             fo->wind_dir, &fo->wind_dir, NULL));
+  PetscOptionsEnd();
+  PetscOptionsBegin(fo->comm, "current_", "Ocean current: uniform and constant", NULL);
+  PetscCall(PetscOptionsReal("-speed", "Current speed (m/s), in [0, 20]", NULL, fo->current_speed, &fo->current_speed, NULL));
+  PetscCall(PetscOptionsReal("-direction", "Direction the current flows TO (degrees, oceanographic: 90 flows toward +x), in [0, 360]", NULL,
+                             fo->current_dir, &fo->current_dir, NULL));
+  PetscOptionsEnd();
+  PetscOptionsBegin(fo->comm, "coriolis_", "Coriolis", NULL);
+  PetscCall(PetscOptionsReal("-f", "Coriolis parameter f (1/s), in [-1e-3, 1e-3]; 0 leaves the term out", NULL, fo->f, &fo->f, NULL));
+  PetscOptionsEnd();
+
+  PetscCall(OptionsCheckReal(fo->comm, "air_density", "kg/m^3", fo->rho_a, 0.0, 100.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(fo->comm, "air_drag", "(dimensionless)", fo->Ca, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "water_density", "kg/m^3", fo->rho_w, 0.0, 1e4, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(fo->comm, "water_drag", "(dimensionless)", fo->Cw, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "wind_speed", "m/s", fo->wind_speed, 0.0, 200.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "wind_direction", "degrees", fo->wind_dir, 0.0, 360.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "current_speed", "m/s", fo->current_speed, 0.0, 20.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "current_direction", "degrees", fo->current_dir, 0.0, 360.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "coriolis_f", "1/s", fo->f, -1e-3, 1e-3, RANGE_CLOSED));
+
+  /* Meteorological: the wind comes from wind_dir, measured clockwise from north. */
+  a        = fo->wind_dir * PETSC_PI / 180.0;
+  fo->ua   = -fo->wind_speed * PetscSinReal(a);
+  fo->va   = -fo->wind_speed * PetscCosReal(a);
+  /* Oceanographic: the current flows toward current_dir. */
+  a            = fo->current_dir * PETSC_PI / 180.0;
+  fo->uw       = fo->current_speed * PetscSinReal(a);
+  fo->vw       = fo->current_speed * PetscCosReal(a);
+  fo->coriolis = (PetscBool)(fo->f != 0.0);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingDestroy(Forcing *forcing)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(*forcing));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,32 @@
+/* External forcing of the momentum equation (Eq. 1): wind and water drag, Coriolis.
+ * A term a scene does not use is switched off here and never evaluated in the residual. */
+#ifndef ICEPIC_FORCING_H
+#define ICEPIC_FORCING_H
+
+#include <petsc.h>
+
+typedef struct _n_Forcing *Forcing;
+struct _n_Forcing {
+  MPI_Comm  comm;
+  PetscReal rho_a, Ca;          /* air density (kg/m^3), air drag coefficient */
+  PetscReal rho_w, Cw;          /* water density (kg/m^3), water drag coefficient */
+  PetscReal wind_speed, wind_dir;       /* m/s; degrees, meteorological (where it blows from) */
+  PetscReal current_speed, current_dir; /* m/s; degrees, oceanographic (where it flows to) */
+  PetscReal ua, va, uw, vw;     /* derived wind and current vectors (m/s) */
+  PetscReal f;                  /* Coriolis parameter (1/s) */
+  PetscBool coriolis;           /* f != 0: only then is the Coriolis term evaluated */
+};
+
+PETSC_INTERN PetscErrorCode ForcingCreate(MPI_Comm, Forcing *);
+PETSC_INTERN PetscErrorCode ForcingSetFromOptions(Forcing);
+PETSC_INTERN PetscErrorCode ForcingDestroy(Forcing *);
+
+/* Quadratic drag rho C |Vr| Vr on a relative velocity Vr = (du, dv). */
+static inline void ForcingDrag(PetscReal rhoC, PetscReal du, PetscReal dv, PetscReal *tx, PetscReal *ty)
+{
+  PetscReal s = rhoC * PetscSqrtReal(du * du + dv * dv);
+  *tx         = s * du;
+  *ty         = s * dv;
+}
+
+#endif

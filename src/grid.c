@@ -1,0 +1,114 @@
+#include "grid.h"
+#include "options.h"
+
+PetscErrorCode GridCreate(MPI_Comm comm, Grid *grid)
+{
+  Grid g;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&g));
+  g->comm = comm;
+  g->nx   = 50;
+  g->ny   = 50;
+  g->lx   = 20000.0;
+  g->ly   = 20000.0;
+  *grid   = g;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GridSetFromOptions(Grid g)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(g->comm, "grid_", "Grid: uniform Arakawa C-grid over [0, lx] x [0, ly]", NULL);
+  PetscCall(PetscOptionsInt("-nx", "Number of cells in x (cells), in [1, 1e6]", NULL, g->nx, &g->nx, NULL));
+  PetscCall(PetscOptionsInt("-ny", "Number of cells in y (cells), in [1, 1e6]", NULL, g->ny, &g->ny, NULL));
+  PetscCall(PetscOptionsReal("-lx", "Domain length in x (m), in (0, 1e8]", NULL, g->lx, &g->lx, NULL));
+  PetscCall(PetscOptionsReal("-ly", "Domain length in y (m), in (0, 1e8]", NULL, g->ly, &g->ly, NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckInt(g->comm, "grid_nx", g->nx, 1, 1000000));
+  PetscCall(OptionsCheckInt(g->comm, "grid_ny", g->ny, 1, 1000000));
+  PetscCall(OptionsCheckReal(g->comm, "grid_lx", "m", g->lx, 0.0, 1e8, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(g->comm, "grid_ly", "m", g->ly, 0.0, 1e8, RANGE_LO_OPEN));
+  g->dx = g->lx / g->nx;
+  g->dy = g->ly / g->ny;
+  PetscFunctionReturn(0);
+}
+
+/* A node DMDA with the cell DMDA's layout: the last rank in each direction owns the extra node. */
+static PetscErrorCode CreateNodeDA(Grid g, PetscInt width, DM *da)
+{
+  const PetscInt *lx, *ly;
+  PetscInt       *nlx, *nly;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetOwnershipRanges(g->dac, &lx, &ly, NULL));
+  PetscCall(PetscMalloc2(g->px, &nlx, g->py, &nly));
+  for (PetscMPIInt p = 0; p < g->px; p++) nlx[p] = lx[p] + (p == g->px - 1);
+  for (PetscMPIInt p = 0; p < g->py; p++) nly[p] = ly[p] + (p == g->py - 1);
+  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx + 1, g->ny + 1, g->px, g->py, 2, width,
+                         nlx, nly, da));
+  PetscCall(DMSetUp(*da));
+  PetscCall(DMDASetFieldName(*da, 0, "U"));
+  PetscCall(DMDASetFieldName(*da, 1, "V"));
+  PetscCall(DMDASetUniformCoordinates(*da, 0.0, g->lx, 0.0, g->ly, 0.0, 0.0));
+  PetscCall(PetscFree2(nlx, nly));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
+{
+  PetscInt        m, n, width;
+  const PetscInt *lx, *ly;
+
+  PetscFunctionBeginUser;
+  g->kernel_width = kernel_width;
+  /* The momentum residual reaches two cells out (viscosities of the neighbouring cells), the
+   * kernel reaches kernel_width cells. Walls are GHOSTED: the kernel folds its tails back itself. */
+  width = PetscMax(2, kernel_width);
+  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx, g->ny, PETSC_DECIDE, PETSC_DECIDE,
+                         CELL_DOF, width, NULL, NULL, &g->dac));
+  PetscCall(DMSetUp(g->dac));
+  PetscCall(DMDASetFieldName(g->dac, 0, "M"));
+  PetscCall(DMDASetFieldName(g->dac, 1, "hi"));
+  PetscCall(DMDASetFieldName(g->dac, 2, "N"));
+  PetscCall(DMDASetFieldName(g->dac, 3, "P"));
+  PetscCall(DMDASetUniformCoordinates(g->dac, 0.5 * g->dx, g->lx - 0.5 * g->dx, 0.5 * g->dy, g->ly - 0.5 * g->dy, 0.0, 0.0));
+  PetscCall(DMDAGetInfo(g->dac, NULL, NULL, NULL, NULL, &m, &n, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
+  g->px = (PetscMPIInt)m;
+  g->py = (PetscMPIInt)n;
+  /* A rank that owns fewer cells than the kernel reaches would need ghosts from beyond its neighbour. */
+  PetscCall(DMDAGetOwnershipRanges(g->dac, &lx, &ly, NULL));
+  for (PetscInt p = 0; p < m; p++)
+    PetscCheck(lx[p] >= width || m == 1, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Process column %" PetscInt_FMT " owns %" PetscInt_FMT " cell columns, fewer than the stencil width %" PetscInt_FMT
+               ": use fewer ranks or a larger -grid_nx",
+               p, lx[p], width);
+  for (PetscInt p = 0; p < n; p++)
+    PetscCheck(ly[p] >= width || n == 1, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Process row %" PetscInt_FMT " owns %" PetscInt_FMT " cell rows, fewer than the stencil width %" PetscInt_FMT
+               ": use fewer ranks or a larger -grid_ny",
+               p, ly[p], width);
+  PetscCall(PetscMalloc2(g->nx, &g->colx, g->ny, &g->rowy));
+  for (PetscInt p = 0, i = 0; p < m; p++)
+    for (PetscInt k = 0; k < lx[p]; k++) g->colx[i++] = (PetscMPIInt)p;
+  for (PetscInt p = 0, j = 0; p < n; p++)
+    for (PetscInt k = 0; k < ly[p]; k++) g->rowy[j++] = (PetscMPIInt)p;
+  PetscCall(CreateNodeDA(g, 2, &g->dau));
+  PetscCall(CreateNodeDA(g, kernel_width + 1, &g->dak));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GridDestroy(Grid *grid)
+{
+  Grid g = *grid;
+
+  PetscFunctionBeginUser;
+  if (!g) PetscFunctionReturn(0);
+  PetscCall(DMDestroy(&g->dac));
+  PetscCall(DMDestroy(&g->dau));
+  PetscCall(DMDestroy(&g->dak));
+  PetscCall(PetscFree2(g->colx, g->rowy));
+  PetscCall(PetscFree(g));
+  *grid = NULL;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,51 @@
+/* The Eulerian staggered grid (Arakawa C-grid, Fig. 2 of the paper).
+ *
+ * Three DMDAs share one process layout, so a rank's cells, faces and particles cover one patch:
+ *   dac  cells, nx x ny, CellField dof: scalars at cell centres ((i+1/2) dx, (j+1/2) dy);
+ *   dau  velocity nodes, (nx+1) x (ny+1), dof 2: node (i,j) holds U at the x-face (i dx, (j+1/2) dy)
+ *        and V at the y-face ((i+1/2) dx, j dy); U of the top row and V of the right column are
+ *        unused slots (identity rows in the solve). Stencil width 2: the momentum unknowns.
+ *   dak  the same nodes with the kernel's stencil width, for gathering face velocities (G2P). */
+#ifndef ICEPIC_GRID_H
+#define ICEPIC_GRID_H
+
+#include <petsc.h>
+
+typedef struct {
+  PetscScalar M;  /* ice mass per area, sum_k m_k W (kg/m^2) */
+  PetscScalar hi; /* ice (floe) thickness, Eq. 8 (m) */
+  PetscScalar N;  /* concentration, Eq. 9 */
+  PetscScalar P;  /* ice pressure, Eq. 5 (N/m^2) */
+} CellField;
+#define CELL_DOF 4
+
+typedef struct {
+  PetscScalar u, v;
+} FaceField;
+
+typedef struct _n_Grid *Grid;
+struct _n_Grid {
+  MPI_Comm     comm;
+  PetscInt     nx, ny;
+  PetscReal    lx, ly, dx, dy;
+  PetscInt     kernel_width; /* ghost cells the kernel needs, set by the interpolation module */
+  DM           dac, dau, dak;
+  PetscMPIInt  px, py;         /* process grid */
+  PetscMPIInt *colx, *rowy;    /* owning process column of each cell column, row of each cell row */
+};
+
+PETSC_INTERN PetscErrorCode GridCreate(MPI_Comm, Grid *);
+PETSC_INTERN PetscErrorCode GridSetFromOptions(Grid);
+PETSC_INTERN PetscErrorCode GridSetUp(Grid, PetscInt kernel_width);
+PETSC_INTERN PetscErrorCode GridDestroy(Grid *);
+
+/* The rank that owns the cell containing (x, y); the point must lie inside the domain. */
+static inline PetscMPIInt GridOwnerRank(Grid g, PetscReal x, PetscReal y)
+{
+  PetscInt i = (PetscInt)(x / g->dx), j = (PetscInt)(y / g->dy);
+  i = PetscMin(PetscMax(i, 0), g->nx - 1);
+  j = PetscMin(PetscMax(j, 0), g->ny - 1);
+  return g->colx[i] + g->px * g->rowy[j];
+}
+
+#endif

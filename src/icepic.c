@@ -1,0 +1,253 @@
+/* The PIC cycle (Sec. 3 of the paper), one time step as data flows:
+ *   momentum solve on the grid -> G2P -> advect and migrate -> density (Eq. 16)
+ *   -> smoothing length, concentration, thickness (Eqs. 17-18) -> P2G (Eqs. 8-9) -> pressure (Eq. 5) */
+#include "icepic_impl.h"
+#include "options.h"
+#include "log.h"
+
+PetscErrorCode IcePICInitialize(void)
+{
+  PetscFunctionBeginUser;
+  PetscCall(LogRegister());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICFinalize(void)
+{
+  PetscFunctionBeginUser;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICCreate(MPI_Comm comm, IcePIC *icepic)
+{
+  IcePIC ip;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&ip));
+  ip->comm   = comm;
+  ip->status = "not run";
+  PetscCall(GridCreate(comm, &ip->grid));
+  PetscCall(ParticlesCreate(comm, &ip->particles));
+  PetscCall(InterpCreate(comm, &ip->interp));
+  PetscCall(RheologyDefaults(&ip->rheo));
+  PetscCall(ForcingCreate(comm, &ip->forcing));
+  PetscCall(MomentumCreate(comm, &ip->momentum));
+  PetscCall(OutputCreate(comm, &ip->output));
+  PetscCall(DiagnosticsCreate(comm, &ip->diag));
+  *icepic = ip;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICSetFromOptions(IcePIC ip)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
+  PetscOptionsBegin(ip->comm, "icepic_", "IcePIC run control", NULL);
+  PetscCall(PetscOptionsInt("-progress", "Steps between progress lines (steps), in [0, 1e9]; 0 chooses about 10 lines a run", NULL,
+                            ip->progress_every, &ip->progress_every, NULL));
+  PetscCall(PetscOptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckInt(ip->comm, "icepic_progress", ip->progress_every, 0, 1000000000));
+  PetscCall(GridSetFromOptions(ip->grid));
+  PetscCall(RheologySetFromOptions(ip->comm, &ip->rheo));
+  PetscCall(ForcingSetFromOptions(ip->forcing));
+  PetscCall(ParticlesSetFromOptions(ip->particles, ip->grid));
+  PetscCall(InterpSetFromOptions(ip->interp, ip->grid));
+  PetscCall(MomentumSetFromOptions(ip->momentum));
+  PetscCall(OutputSetFromOptions(ip->output));
+  PetscCall(DiagnosticsSetFromOptions(ip->diag));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+/* Eq. 5 at every owned cell, from the deposited h_i and N. */
+static PetscErrorCode ComputePressure(IcePIC ip)
+{
+  CellField   **c;
+  DMDALocalInfo info;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(ip->grid->dac, &info));
+  PetscCall(DMDAVecGetArray(ip->grid->dac, ip->cell, &c));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) c[j][i].P = RheologyPressure(&ip->rheo, c[j][i].hi, c[j][i].N);
+  PetscCall(DMDAVecRestoreArray(ip->grid->dac, ip->cell, &c));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ParticlesToGrid(IcePIC ip)
+{
+  PetscFunctionBeginUser;
+  PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell));
+  PetscCall(ComputePressure(ip));
+  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ip->particles, ip->cell, ip->rheo.rho_i));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICSetUp(IcePIC ip)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
+  PetscCall(RheologySetUp(ip->comm, &ip->rheo, ip->forcing->rho_w));
+  PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
+  PetscCall(InterpSetUp(ip->interp, ip->grid));
+  PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, ip->interp->h0));
+  PetscCall(MomentumSetUp(ip->momentum, ip->grid, &ip->rheo, ip->forcing));
+  PetscCall(OutputSetUp(ip->output, ip->grid));
+  PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
+  ip->diag->mass_initial = ip->particles->mass;
+  PetscCall(ParticlesToGrid(ip));
+  /* every option has been read by now: anything left is a mistake */
+  PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteOutput(IcePIC ip)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
+  PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, ip->momentum->U, ip->rheo.rho_i, ip->time));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteSummary(IcePIC ip)
+{
+  JSONWriter  w;
+  PetscMPIInt size;
+  Momentum    m = ip->momentum;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
+  PetscCall(OutputJSONOpen(ip->output, &w));
+  PetscCall(OutputJSONString(&w, "status", ip->status));
+  PetscCall(OutputJSONInt(&w, "steps", ip->steps));
+  PetscCall(OutputJSONReal(&w, "simulated_time_s", ip->time));
+  PetscCall(OutputJSONReal(&w, "wall_time_s", ip->wall));
+  PetscCall(OutputJSONInt(&w, "ranks", size));
+  PetscCall(OutputJSONInt(&w, "grid_nx", ip->grid->nx));
+  PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
+  PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
+  PetscCall(OutputJSONReal(&w, "mass_initial_kg", ip->diag->mass_initial));
+  PetscCall(OutputJSONReal(&w, "mass_final_kg", ip->particles->mass));
+  PetscCall(OutputJSONReal(&w, "mass_grid_kg", ip->diag->mass_grid));
+  PetscCall(OutputJSONReal(&w, "mass_grid_rel_error_max", ip->diag->mass_err_max));
+  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", ip->particles->mass_lost));
+  PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
+  PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
+  PetscCall(OutputJSONInt(&w, "snes_iterations", ip->snes_its));
+  PetscCall(OutputJSONInt(&w, "ksp_iterations", ip->ksp_its));
+  PetscCall(OutputJSONInt(&w, "snes_failures", m->snes_failures));
+  PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
+  PetscCall(OutputJSONClose(&w));
+
+  PetscCall(PetscPrintf(ip->comm, "IcePIC run summary\n"));
+  PetscCall(PetscPrintf(ip->comm, "  status: %s\n", ip->status));
+  PetscCall(PetscPrintf(ip->comm, "  ranks: %d\n", size));
+  PetscCall(PetscPrintf(ip->comm, "  grid: %" PetscInt_FMT " x %" PetscInt_FMT " cells\n", ip->grid->nx, ip->grid->ny));
+  PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", ip->particles->n_global));
+  PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps, (double)ip->time,
+                        (double)ip->wall));
+  PetscCall(PetscPrintf(ip->comm, "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT ", solver failures: %" PetscInt_FMT "\n",
+                        ip->snes_its, ip->ksp_its, m->snes_failures));
+  PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against particles within %.1e (relative)\n",
+                        (double)ip->diag->mass_initial, (double)ip->particles->mass, (double)ip->diag->mass_err_max));
+  PetscCall(PetscPrintf(ip->comm, "  max mean thickness %g m, max speed %g m/s\n", (double)ip->diag->max_h, (double)ip->diag->max_speed));
+  if (ip->output->enabled) PetscCall(PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
+  else PetscCall(PetscPrintf(ip->comm, "  output: %s.json\n", ip->output->prefix));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICRun(IcePIC ip)
+{
+  Momentum  m = ip->momentum;
+  PetscReal wall0, next_out, eps;
+  PetscInt  every, nsteps_est;
+  PetscBool ok = PETSC_TRUE, written = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  wall0      = MPI_Wtime();
+  eps        = 1e-9 * m->dt;
+  nsteps_est = (PetscInt)PetscCeilReal(m->max_time / m->dt - 1e-9);
+  nsteps_est = PetscMin(nsteps_est, m->max_steps);
+  every      = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
+  PetscCall(DiagnosticsVelocity(ip->diag, m->U));
+  PetscCall(WriteOutput(ip));
+  next_out = ip->output->interval > 0 ? ip->output->interval : PETSC_MAX_REAL;
+  if (!ip->quiet)
+    PetscCall(PetscPrintf(ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
+                          ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->dt, (double)m->max_time));
+  while (ip->time < m->max_time - eps && ip->steps < m->max_steps) {
+    PetscReal dt = PetscMin(m->dt, m->max_time - ip->time), dt_taken;
+
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
+    PetscCall(MomentumSetCellFields(m, ip->cell));
+    PetscCall(MomentumStep(m, dt, &dt_taken, &ok));
+    PetscCall(PetscLogStagePop());
+    if (!ok) break;
+
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_G2P]));
+    PetscCall(InterpG2P(ip->interp, ip->grid, m->U, ip->particles));
+    PetscCall(PetscLogStagePop());
+
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
+    PetscCall(ParticlesAdvect(ip->particles, ip->grid, dt_taken));
+    PetscCall(ParticlesMigrate(ip->particles, ip->grid));
+    PetscCall(PetscLogStagePop());
+
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
+    PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
+    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
+    PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
+    PetscCall(PetscLogStagePop());
+
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
+    PetscCall(ParticlesToGrid(ip));
+    PetscCall(PetscLogStagePop());
+
+    ip->time += dt_taken;
+    ip->steps++;
+    PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
+    PetscCall(DiagnosticsVelocity(ip->diag, m->U));
+    written = PETSC_FALSE;
+    if (ip->time >= next_out - eps) {
+      PetscCall(WriteOutput(ip));
+      written = PETSC_TRUE;
+      while (next_out <= ip->time + eps) next_out += ip->output->interval;
+    }
+    if (!ip->quiet && ip->steps % every == 0)
+      PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max speed = %.4f m/s\n", ip->steps, (double)ip->time,
+                            (double)ip->diag->max_h, (double)ip->diag->max_speed));
+  }
+  if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
+  PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
+  PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
+  ip->wall   = MPI_Wtime() - wall0;
+  ip->status = ok ? "completed" : "solver_failure";
+  PetscCall(WriteSummary(ip));
+  PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_TRUE));
+  PetscCheck(ok, ip->comm, PETSC_ERR_NOT_CONVERGED,
+             "The momentum solve failed at t = %g s after %" PetscInt_FMT " retries (-momentum_retry_max); the last state is in %s.h5", (double)ip->time,
+             m->retry_max, ip->output->prefix);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICDestroy(IcePIC *icepic)
+{
+  IcePIC ip = *icepic;
+
+  PetscFunctionBeginUser;
+  if (!ip) PetscFunctionReturn(0);
+  PetscCall(VecDestroy(&ip->cell));
+  PetscCall(DiagnosticsDestroy(&ip->diag));
+  PetscCall(OutputDestroy(&ip->output));
+  PetscCall(MomentumDestroy(&ip->momentum));
+  PetscCall(ForcingDestroy(&ip->forcing));
+  PetscCall(InterpDestroy(&ip->interp));
+  PetscCall(ParticlesDestroy(&ip->particles));
+  PetscCall(GridDestroy(&ip->grid));
+  PetscCall(PetscFree(ip));
+  *icepic = NULL;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,34 @@
+/* The IcePIC object: one instance of each subsystem, created in the order data flows. */
+#ifndef ICEPIC_IMPL_H
+#define ICEPIC_IMPL_H
+
+#include <icepic.h>
+#include "grid.h"
+#include "particles.h"
+#include "interp.h"
+#include "rheology.h"
+#include "forcing.h"
+#include "momentum.h"
+#include "output.h"
+#include "diagnostics.h"
+
+struct _p_IcePIC {
+  MPI_Comm    comm;
+  Grid        grid;
+  Particles   particles;
+  Interp      interp;
+  Rheology    rheo;
+  Forcing     forcing;
+  Momentum    momentum;
+  Output      output;
+  Diagnostics diag;
+  Vec         cell;   /* cell fields (M, h_i, N, P), a global vector of grid->dac */
+  PetscBool   quiet;  /* no progress lines */
+  PetscInt    progress_every;
+  /* run figures */
+  PetscInt    steps, snes_its, ksp_its;
+  PetscReal   time, wall;
+  const char *status;
+};
+
+#endif

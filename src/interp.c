@@ -1,0 +1,229 @@
+#include "interp.h"
+#include "options.h"
+#include "log.h"
+
+const char *const DensityMethods[] = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
+
+#define MAXW 64 /* longest 1D stencil */
+
+PetscErrorCode InterpCreate(MPI_Comm comm, Interp *interp)
+{
+  Interp in;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&in));
+  in->comm    = comm;
+  in->support = 3.0;
+  in->density = DENSITY_GRID;
+  *interp     = in;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
+{
+  PetscFunctionBeginUser;
+  in->h0 = 0.5 * (g->dx + g->dy);
+  PetscOptionsBegin(in->comm, "kernel_", "Kernel: Gaussian interpolation between particles and grid (Eqs. 6-9, 13-14)", NULL);
+  PetscCall(PetscOptionsReal("-h0", "Smoothing length h0 of the grid operations (m), in (0, 10 max(dx,dy)]; default (dx+dy)/2", NULL, in->h0,
+                             &in->h0, NULL));
+  PetscCall(PetscOptionsReal("-support", "Truncation radius of the kernel, in units of h0 (1), in [1, 6]", NULL, in->support, &in->support,
+                             NULL));
+  PetscCall(PetscOptionsEnum("-density", "Particle mass density (Eq. 16): grid (deposit then gather) or sph (particle sum)", NULL,
+                             DensityMethods, (PetscEnum)in->density, (PetscEnum *)&in->density, NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckReal(in->comm, "kernel_h0", "m", in->h0, 0.0, 10.0 * PetscMax(g->dx, g->dy), RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(in->comm, "kernel_support", "(units of h0)", in->support, 1.0, 6.0, RANGE_CLOSED));
+  PetscCheck(in->density == DENSITY_GRID, in->comm, PETSC_ERR_SUP,
+             "-kernel_density sph is not implemented yet; use -kernel_density grid");
+  /* Nodes within support h0 of any point of a cell lie at most floor(support h0 / d + 1/2) cells away. */
+  in->rx = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dx + 0.5);
+  in->ry = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dy + 0.5);
+  PetscCheck(2 * in->rx + 2 <= MAXW && 2 * in->ry + 2 <= MAXW, in->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Kernel stencil of %" PetscInt_FMT " x %" PetscInt_FMT " cells is too wide: reduce -kernel_h0 or -kernel_support", 2 * in->rx + 1,
+             2 * in->ry + 1);
+  PetscCheck(in->rx < g->nx && in->ry < g->ny, in->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Kernel half-width %" PetscInt_FMT " x %" PetscInt_FMT " cells must be smaller than the grid %" PetscInt_FMT " x %" PetscInt_FMT
+             ": reduce -kernel_h0 or -kernel_support",
+             in->rx, in->ry, g->nx, g->ny);
+  PetscFunctionReturn(0);
+}
+
+PetscInt InterpStencilWidth(Interp in)
+{
+  return PetscMax(in->rx, in->ry);
+}
+
+PetscErrorCode InterpSetUp(Interp in, Grid g)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMCreateLocalVector(g->dac, &in->lcell));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpDestroy(Interp *interp)
+{
+  PetscFunctionBeginUser;
+  if (!*interp) PetscFunctionReturn(0);
+  PetscCall(VecDestroy(&(*interp)->lcell));
+  PetscCall(PetscFree(*interp));
+  PetscFunctionReturn(0);
+}
+
+/* Mirror a cell index beyond a closed wall back inside: -1 -> 0, -2 -> 1, n -> n-1, ... */
+static inline PetscInt Fold(PetscInt i, PetscInt n)
+{
+  if (i < 0) return -1 - i;
+  if (i >= n) return 2 * n - 1 - i;
+  return i;
+}
+
+PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Vec cell)
+{
+  CellField **c;
+  PetscInt    nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
+  PetscReal  *x, *m, *dens, *hi, *conc, wx[MAXW], wy[MAXW], inv_area = 1.0 / (g->dx * g->dy);
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_P2G, 0, 0, 0, 0));
+  PetscCall(VecZeroEntries(in->lcell));
+  PetscCall(DMDAVecGetArray(g->dac, in->lcell, &c));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(DMSwarmGetField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscReal px = x[2 * k], py = x[2 * k + 1];
+    PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
+    PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
+    PetscReal sx = KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
+    PetscReal sy = KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
+    PetscReal s  = inv_area / (sx * sy), fm = m[k] * s, area = m[k] / dens[k], fh = area * s * hi[k], fn = area * s * conc[k];
+
+    for (PetscInt b = 0; b < nwy; b++) {
+      PetscInt jj = Fold(j0 + b, g->ny);
+      if (wy[b] == 0.0) continue;
+      for (PetscInt a = 0; a < nwx; a++) {
+        PetscInt  ii = Fold(i0 + a, g->nx);
+        PetscReal w  = wx[a] * wy[b];
+        c[jj][ii].M += fm * w;
+        if (!mass_only) {
+          c[jj][ii].hi += fh * w;
+          c[jj][ii].N += fn * w;
+        }
+      }
+    }
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMDAVecRestoreArray(g->dac, in->lcell, &c));
+  if (mass_only) {
+    /* keep h_i, N and P of the cell field: zero only the M slot before adding */
+    PetscCall(VecStrideSet(cell, 0, 0.0));
+    PetscCall(DMLocalToGlobal(g->dac, in->lcell, ADD_VALUES, cell));
+  } else {
+    PetscCall(VecZeroEntries(cell));
+    PetscCall(DMLocalToGlobal(g->dac, in->lcell, ADD_VALUES, cell));
+  }
+  PetscCall(PetscLogEventEnd(EV_P2G, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* Gather one staggered component: nodes at (x0 + a dx, y0 + b dy) for a in [0, nax), b in [0, nby). */
+static inline PetscReal Gather(FaceField **u, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni, PetscInt nj, PetscInt imax, PetscInt jmax,
+                               const PetscReal wx[], const PetscReal wy[])
+{
+  PetscReal s = 0, ws = 0;
+  for (PetscInt b = 0; b < nj; b++) {
+    PetscInt jj = j0 + b;
+    if (jj < 0 || jj > jmax || wy[b] == 0.0) continue;
+    for (PetscInt a = 0; a < ni; a++) {
+      PetscInt  ii = i0 + a;
+      PetscReal w;
+      if (ii < 0 || ii > imax) continue;
+      w = wx[a] * wy[b];
+      s += w * (comp ? u[jj][ii].v : u[jj][ii].u);
+      ws += w;
+    }
+  }
+  return ws > 0 ? s / ws : 0.0;
+}
+
+PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
+{
+  Vec         lu;
+  FaceField **u;
+  PetscInt    nloc, nc = 2 * in->rx + 1, nf = 2 * in->rx + 2, mc = 2 * in->ry + 1, mf = 2 * in->ry + 2;
+  PetscReal  *x, *v, wxc[MAXW], wxf[MAXW], wyc[MAXW], wyf[MAXW];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_G2P, 0, 0, 0, 0));
+  PetscCall(DMGetLocalVector(g->dak, &lu));
+  PetscCall(DMGlobalToLocal(g->dak, U, INSERT_VALUES, lu));
+  PetscCall(DMDAVecGetArrayRead(g->dak, lu, &u));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscReal px = x[2 * k], py = x[2 * k + 1];
+    PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
+    PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
+    /* U lives at (i dx, (j+1/2) dy), V at ((i+1/2) dx, j dy) */
+    KernelWeights1D(i0 * g->dx, g->dx, nf, px, in->h0, in->support, wxf);
+    KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nc, px, in->h0, in->support, wxc);
+    KernelWeights1D(j0 * g->dy, g->dy, mf, py, in->h0, in->support, wyf);
+    KernelWeights1D((j0 + 0.5) * g->dy, g->dy, mc, py, in->h0, in->support, wyc);
+    v[2 * k]     = Gather(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc);
+    v[2 * k + 1] = Gather(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf);
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMDAVecRestoreArrayRead(g->dak, lu, &u));
+  PetscCall(DMRestoreLocalVector(g->dak, &lu));
+  PetscCall(PetscLogEventEnd(EV_G2P, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
+{
+  CellField **c;
+  PetscInt    nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
+  PetscReal  *x, *dens, wx[MAXW], wy[MAXW];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
+  PetscCall(DMGlobalToLocal(g->dac, cell, INSERT_VALUES, in->lcell));
+  PetscCall(DMDAVecGetArrayRead(g->dac, in->lcell, &c));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscReal px = x[2 * k], py = x[2 * k + 1], s = 0, ws = 0;
+    PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
+    PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
+    KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
+    KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
+    for (PetscInt b = 0; b < nwy; b++) {
+      PetscInt jj = j0 + b;
+      if (jj < 0 || jj >= g->ny || wy[b] == 0.0) continue;
+      for (PetscInt a = 0; a < nwx; a++) {
+        PetscInt  ii = i0 + a;
+        PetscReal w;
+        if (ii < 0 || ii >= g->nx) continue;
+        w = wx[a] * wy[b];
+        s += w * c[jj][ii].M;
+        ws += w;
+      }
+    }
+    dens[k] = s / ws;
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, in->lcell, &c));
+  PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,58 @@
+/* Gaussian kernel interpolation between particles and the grid (Eqs. 6-9, 13, 14, 16).
+ *
+ * W(r) = exp(-|r|^2 / h0^2) / (pi h0^2) is separable, so a particle's stencil weights cost
+ * 2 (2R+1) exponentials instead of (2R+1)^2. Weights are truncated at |dx|, |dy| <= support h0
+ * (a square support). A particle's deposit weights are normalised to sum to exactly 1 / (dx dy)
+ * over the stencil, which makes P2G conserve mass to round-off; in the interior the discrete sum
+ * differs from the continuous normalisation 1/(pi h0^2) by about 2e-4.
+ * At a closed wall the kernel's tail beyond the wall is folded back onto the mirror-image cell
+ * inside (cell -1-i for cell i beyond the wall), so nothing is lost and a uniform cover stays
+ * uniform up to the wall. G2P normalises by the sum of the weights of the faces actually used. */
+#ifndef ICEPIC_INTERP_H
+#define ICEPIC_INTERP_H
+
+#include "grid.h"
+#include "particles.h"
+
+typedef enum { DENSITY_GRID, DENSITY_SPH } DensityMethod;
+PETSC_INTERN const char *const DensityMethods[];
+
+typedef struct _n_Interp *Interp;
+struct _n_Interp {
+  MPI_Comm      comm;
+  PetscReal     h0;      /* smoothing length of the grid operations (m); the paper's (dx + dy)/2 */
+  PetscReal     support; /* truncation radius, in units of h0 */
+  PetscInt      rx, ry;  /* stencil half-widths (cells) */
+  DensityMethod density;
+  Vec           lcell;   /* ghosted work vector of the cell DMDA */
+};
+
+PETSC_INTERN PetscErrorCode InterpCreate(MPI_Comm, Interp *);
+PETSC_INTERN PetscErrorCode InterpSetFromOptions(Interp, Grid);
+/* Call after GridSetUp(grid, interp->rx > ry ? ...); see InterpStencilWidth(). */
+PETSC_INTERN PetscErrorCode InterpSetUp(Interp, Grid);
+PETSC_INTERN PetscErrorCode InterpDestroy(Interp *);
+PETSC_INTERN PetscInt       InterpStencilWidth(Interp);
+
+/* 1D truncated Gaussian weights at nodes x0 + a*h for a = 0..n-1; returns their sum. */
+static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, PetscReal x, PetscReal h0, PetscReal support, PetscReal w[])
+{
+  PetscReal s = 0, inv = 1.0 / (h0 * h0), cut = support * h0;
+  for (PetscInt a = 0; a < n; a++) {
+    PetscReal d = x0 + a * h - x;
+    w[a]        = PetscAbsReal(d) <= cut ? PetscExpReal(-d * d * inv) : 0.0;
+    s += w[a];
+  }
+  return s;
+}
+
+/* P2G: deposit M = sum m_k W, h_i (Eq. 8) and N (Eq. 9) into the cell field (a global vector of
+ * grid->dac), then P (Eq. 5) is left for the caller. With mass_only, only M is deposited. */
+PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_only, Vec cell);
+/* G2P (Eqs. 13, 14): particle velocities from the face velocities (a global vector of grid->dau). */
+PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
+/* Particle mass density M_k (Eq. 16). The grid-mediated estimate gathers the deposited M back with
+ * the same kernel; it needs the M slot of cell to be current. */
+PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell);
+
+#endif

@@ -1,0 +1,33 @@
+#include "log.h"
+
+PetscLogStage IcePICStages[STAGE_COUNT];
+PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK;
+
+PetscErrorCode LogRegister(void)
+{
+  static PetscBool registered = PETSC_FALSE;
+  PetscClassId     cid;
+
+  PetscFunctionBeginUser;
+  if (registered) PetscFunctionReturn(0);
+  registered = PETSC_TRUE;
+  PetscCall(PetscClassIdRegister("IcePIC", &cid));
+  /* The names follow the architecture: one stage per arrow of the time step. */
+  PetscCall(PetscLogStageRegister("Set-up", &IcePICStages[STAGE_SETUP]));
+  PetscCall(PetscLogStageRegister("P2G", &IcePICStages[STAGE_P2G]));
+  PetscCall(PetscLogStageRegister("Momentum solve", &IcePICStages[STAGE_MOMENTUM]));
+  PetscCall(PetscLogStageRegister("G2P", &IcePICStages[STAGE_G2P]));
+  PetscCall(PetscLogStageRegister("Advect+migrate", &IcePICStages[STAGE_ADVECT]));
+  PetscCall(PetscLogStageRegister("Density update", &IcePICStages[STAGE_DENSITY]));
+  PetscCall(PetscLogStageRegister("Output", &IcePICStages[STAGE_OUTPUT]));
+  PetscCall(PetscLogEventRegister("IceP2G", cid, &EV_P2G));
+  PetscCall(PetscLogEventRegister("IceG2P", cid, &EV_G2P));
+  PetscCall(PetscLogEventRegister("IceAdvect", cid, &EV_ADVECT));
+  PetscCall(PetscLogEventRegister("IceMigrate", cid, &EV_MIGRATE));
+  PetscCall(PetscLogEventRegister("IceDensity", cid, &EV_DENSITY));
+  PetscCall(PetscLogEventRegister("IceThickness", cid, &EV_THICKNESS));
+  PetscCall(PetscLogEventRegister("IceResidual", cid, &EV_RESIDUAL));
+  PetscCall(PetscLogEventRegister("IceOutput", cid, &EV_OUTPUT));
+  PetscCall(PetscLogEventRegister("IceCheck", cid, &EV_CHECK));
+  PetscFunctionReturn(0);
+}

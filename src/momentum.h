@@ -1,0 +1,41 @@
+/* The viscous-plastic momentum equation on the C-grid (Eqs. 1, 10-12), solved fully implicitly
+ * for (U, V) each step by PETSc TS (backward Euler by default, -ts_type theta for Crank-Nicolson)
+ * with SNES/KSP from options. Written in the M-multiplied form M dV/dt = tau_a + tau_w + F (+ Coriolis),
+ * which stays well posed in open water through a minimum mass per area. */
+#ifndef ICEPIC_MOMENTUM_H
+#define ICEPIC_MOMENTUM_H
+
+#include "grid.h"
+#include "rheology.h"
+#include "forcing.h"
+
+typedef struct _n_Momentum *Momentum;
+struct _n_Momentum {
+  MPI_Comm   comm;
+  Grid       grid;
+  Rheology  *rheo;
+  Forcing    forcing;
+  TS         ts;
+  Vec        U, Uprev;   /* face velocities (global vectors of grid->dau) */
+  Vec        lcell;      /* ghosted cell fields the residual reads: M, h_i, N, P */
+  PetscReal  mass_min;   /* floor on the mass per area at a face (kg/m^2) */
+  PetscInt   retry_max;  /* step retries after a failed nonlinear solve */
+  PetscReal  retry_factor;
+  PetscReal  dt, max_time;
+  PetscInt   max_steps;
+  PetscInt   snes_failures;
+  PetscReal *work;       /* per-patch stress products, sized at set-up */
+  PetscInt   wxs, wys, wxm, wym;
+};
+
+PETSC_INTERN PetscErrorCode MomentumCreate(MPI_Comm, Momentum *);
+PETSC_INTERN PetscErrorCode MomentumSetFromOptions(Momentum);
+PETSC_INTERN PetscErrorCode MomentumSetUp(Momentum, Grid, Rheology *, Forcing);
+PETSC_INTERN PetscErrorCode MomentumDestroy(Momentum *);
+/* Makes the cell fields (a global vector of grid->dac) current for the residual. */
+PETSC_INTERN PetscErrorCode MomentumSetCellFields(Momentum, Vec cell);
+/* One step of at most dt from the TS's current time; on a failed solve the step is retried with
+ * dt * retry_factor up to retry_max times. Returns the step taken, or *ok = false after that. */
+PETSC_INTERN PetscErrorCode MomentumStep(Momentum, PetscReal dt, PetscReal *dt_taken, PetscBool *ok);
+
+#endif

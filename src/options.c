@@ -1,0 +1,85 @@
+#include "options.h"
+#include <icepic.h>
+
+PetscErrorCode OptionsCheckReal(MPI_Comm comm, const char opt[], const char unit[], PetscReal v, PetscReal lo, PetscReal hi,
+                                RangeKind kind)
+{
+  PetscBool lo_ok = (kind & RANGE_LO_OPEN) ? (PetscBool)(v > lo) : (PetscBool)(v >= lo);
+  PetscBool hi_ok = (kind & RANGE_HI_OPEN) ? (PetscBool)(v < hi) : (PetscBool)(v <= hi);
+
+  PetscFunctionBeginUser;
+  PetscCheck(!PetscIsInfOrNanReal(v) || (PetscIsInfReal(v) && lo_ok && hi_ok), comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -%s: value %g is not a finite number (unit: %s)", opt, (double)v, unit);
+  PetscCheck(lo_ok && hi_ok, comm, PETSC_ERR_ARG_OUTOFRANGE, "Option -%s: value %g %s is out of range; valid range is %s%g, %g%s %s", opt,
+             (double)v, unit, (kind & RANGE_LO_OPEN) ? "(" : "[", (double)lo, (double)hi, (kind & RANGE_HI_OPEN) ? ")" : "]", unit);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OptionsCheckInt(MPI_Comm comm, const char opt[], PetscInt v, PetscInt lo, PetscInt hi)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(v >= lo && v <= hi, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -%s: value %" PetscInt_FMT " is out of range; valid range is [%" PetscInt_FMT ", %" PetscInt_FMT "]", opt, v, lo, hi);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OptionsCheckFileReadable(MPI_Comm comm, const char opt[], const char path[])
+{
+  PetscBool exists = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscTestFile(path, 'r', &exists));
+  PetscCheck(exists, comm, PETSC_ERR_FILE_OPEN, "Option -%s: cannot read file '%s'", opt, path);
+  PetscFunctionReturn(0);
+}
+
+/* PETSc reads a few options only in PetscFinalize(); they are never reported. */
+static PetscBool OptionReadAtFinalize(const char name[])
+{
+  static const char *const exact[] = {"help", "options_left", "petsc_ci", "malloc_view", "malloc_dump", "memory_view", "log_view_memory",
+                                      "log_view_gpu_time", "objects_dump", "malloc_debug", "log_trace", "info", "check_pointer_intensity",
+                                      "options_view", "log_all", "log", "options_monitor", NULL};
+
+  for (PetscInt i = 0; exact[i]; i++) {
+    PetscBool eq;
+    PetscStrcmp(name, exact[i], &eq);
+    if (eq) return PETSC_TRUE;
+  }
+  return (PetscBool)!strncmp(name, "log_view", 8);
+}
+
+/* Viewers and reasons are read after the first solve: they are checked once the run is over. */
+static PetscBool OptionReadAtSolve(const char name[])
+{
+  static const char *const suffix[] = {"_view", "_converged_reason", "_monitor_short", NULL};
+  size_t                   len;
+
+  len = strlen(name);
+  for (PetscInt i = 0; suffix[i]; i++) {
+    size_t n = strlen(suffix[i]);
+    if (len >= n && !strcmp(name + len - n, suffix[i])) return PETSC_TRUE;
+  }
+  /* -snes_view_pre, -ksp_view_mat and such: a viewer option read at solve time */
+  if (strstr(name, "_view_")) return PETSC_TRUE;
+  return PETSC_FALSE;
+}
+
+PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
+{
+  PetscInt n, bad = 0;
+  char   **names, **values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsLeftGet(NULL, &n, &names, &values));
+  for (PetscInt i = 0; i < n; i++) {
+    if (OptionReadAtFinalize(names[i])) continue;
+    if (OptionReadAtSolve(names[i]) != after_run) continue; /* checked at the other call */
+    PetscCall(PetscPrintf(comm, "Error: option -%s%s%s was given but never used (misspelt, or not valid for this scene)\n", names[i],
+                          values[i] ? " " : "", values[i] ? values[i] : ""));
+    bad++;
+  }
+  PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
+  PetscCheck(!bad, comm, PETSC_ERR_ARG_WRONG, "%" PetscInt_FMT " option(s) given but never used; see the list above, or run with -help",
+             bad);
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,43 @@
+/* Output: grid and particle fields in HDF5 (PetscViewerHDF5), an XDMF index for ParaView, and a
+ * machine-readable JSON run summary. The layout is documented in the README. */
+#ifndef ICEPIC_OUTPUT_H
+#define ICEPIC_OUTPUT_H
+
+#include "grid.h"
+#include "particles.h"
+
+typedef struct _n_Output *Output;
+struct _n_Output {
+  MPI_Comm    comm;
+  char        prefix[PETSC_MAX_PATH_LEN];
+  PetscReal   interval;  /* simulated seconds between outputs; 0: start and end only */
+  PetscBool   particles; /* write particle fields too */
+  PetscBool   enabled;   /* -output_fields false: summary only */
+  PetscViewer h5;
+  DM          dascalar, daU, daV; /* one-dof views of the cell and face layouts */
+  Vec         s, su, sv, uc, vc;
+  PetscInt    count;
+  PetscReal  *times;
+  PetscInt    ntimes_alloc;
+  PetscReal   next_time;
+};
+
+PETSC_INTERN PetscErrorCode OutputCreate(MPI_Comm, Output *);
+PETSC_INTERN PetscErrorCode OutputSetFromOptions(Output);
+PETSC_INTERN PetscErrorCode OutputSetUp(Output, Grid);
+PETSC_INTERN PetscErrorCode OutputDestroy(Output *);
+/* Writes one output step at time t. */
+PETSC_INTERN PetscErrorCode OutputWrite(Output, Grid, Particles, Vec cell, Vec U, PetscReal rho_i, PetscReal t);
+
+/* A JSON object written by rank 0, one "key": value per call. */
+typedef struct {
+  FILE     *fp;
+  PetscBool first;
+} JSONWriter;
+PETSC_INTERN PetscErrorCode OutputJSONOpen(Output, JSONWriter *);
+PETSC_INTERN PetscErrorCode OutputJSONInt(JSONWriter *, const char key[], PetscInt v);
+PETSC_INTERN PetscErrorCode OutputJSONReal(JSONWriter *, const char key[], PetscReal v);
+PETSC_INTERN PetscErrorCode OutputJSONString(JSONWriter *, const char key[], const char v[]);
+PETSC_INTERN PetscErrorCode OutputJSONClose(JSONWriter *);
+
+#endif

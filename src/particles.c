@@ -1,0 +1,261 @@
+#include "particles.h"
+#include "options.h"
+#include "log.h"
+
+PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
+{
+  Particles p;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&p));
+  p->comm   = comm;
+  p->ppc    = 2;
+  p->jitter = 0.0;
+  p->seed   = 1;
+  p->hi0    = 0.2;
+  p->N0     = 1.0;
+  p->box[0] = p->box[2] = 0.0;
+  p->box[1] = p->box[3] = PETSC_MAX_REAL;
+  *particles            = p;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
+{
+  PetscInt  nbox = 4;
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  p->box[1] = g->lx;
+  p->box[3] = g->ly;
+  PetscOptionsBegin(p->comm, "particles_", "Particles: the Lagrangian ice", NULL);
+  PetscCall(PetscOptionsInt("-per_cell", "n: n x n particles per cell at start (1), in [1, 20]", NULL, p->ppc, &p->ppc, NULL));
+  PetscCall(PetscOptionsReal("-jitter", "Random displacement of the start positions, as a fraction of the particle spacing (1), in [0, 1]",
+                             NULL, p->jitter, &p->jitter, NULL));
+  PetscCall(PetscOptionsInt("-seed", "Seed of the jitter (1), in [0, 2^31); the same on any rank count", NULL, p->seed, &p->seed, NULL));
+  PetscOptionsEnd();
+  PetscOptionsBegin(p->comm, "ice_init_", "Initial ice", NULL);
+  PetscCall(PetscOptionsRealArray("-box", "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]", NULL, p->box, &nbox,
+                                  &set));
+  PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
+  PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
+  PetscOptionsEnd();
+  PetscCheck(!set || nbox == 4, p->comm, PETSC_ERR_ARG_SIZ, "Option -ice_init_box needs 4 values xmin,xmax,ymin,ymax (m); got %" PetscInt_FMT,
+             nbox);
+  for (PetscInt k = 0; k < 4; k++) PetscCall(OptionsCheckReal(p->comm, "ice_init_box", "m", p->box[k], 0.0, k < 2 ? g->lx : g->ly, RANGE_CLOSED));
+  PetscCheck(p->box[0] < p->box[1] && p->box[2] < p->box[3], p->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -ice_init_box %g,%g,%g,%g: needs xmin < xmax and ymin < ymax (m)", (double)p->box[0], (double)p->box[1], (double)p->box[2],
+             (double)p->box[3]);
+  PetscCall(OptionsCheckInt(p->comm, "particles_per_cell", p->ppc, 1, 20));
+  PetscCall(OptionsCheckReal(p->comm, "particles_jitter", "(fraction of the particle spacing)", p->jitter, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckInt(p->comm, "particles_seed", p->seed, 0, 2147483647));
+  PetscCall(OptionsCheckReal(p->comm, "ice_init_thickness", "m", p->hi0, 0.0, 100.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(p->comm, "ice_init_concentration", "(dimensionless)", p->N0, 0.0, 1.0, RANGE_LO_OPEN));
+  PetscFunctionReturn(0);
+}
+
+/* splitmix64: a stateless hash, so a particle's jitter depends on its global cell and slot only. */
+static PetscReal Uniform01(uint64_t key)
+{
+  uint64_t z = key + 0x9E3779B97F4A7C15ull;
+  z          = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z          = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z          = z ^ (z >> 31);
+  return (PetscReal)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0)
+{
+  DMDALocalInfo info;
+  PetscInt      n = p->ppc, nloc = 0, k = 0;
+  PetscReal     area = g->dx * g->dy / (n * n), *coor, *vel, *mass, *dens, *den0, *h0k, *h00, *hi, *conc;
+
+  PetscFunctionBeginUser;
+  p->rho_i   = rho_i;
+  p->h0_init = h0;
+  PetscCall(DMCreate(p->comm, &p->sw));
+  PetscCall(DMSetType(p->sw, DMSWARM));
+  PetscCall(DMSetDimension(p->sw, 2));
+  /* BASIC migration sends each particle straight to the rank we compute, however far it moved;
+   * PIC migration in PETSc 3.18 only reaches neighbouring ranks and drops the rest silently. */
+  PetscCall(DMSwarmSetType(p->sw, DMSWARM_BASIC));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_COOR, 2, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_VEL, 2, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_MASS, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_DENS, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_DEN0, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_H0, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_H00, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_HI, 1, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_CONC, 1, PETSC_REAL));
+  PetscCall(DMSwarmFinalizeFieldRegister(p->sw));
+
+  /* Each rank seeds the cells it owns, so no particle starts on the wrong rank. Two passes: count, fill. */
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  for (PetscInt pass = 0; pass < 2; pass++) {
+    if (pass == 1) {
+      PetscCall(DMSwarmSetLocalSizes(p->sw, nloc, 16));
+      PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&coor));
+      PetscCall(DMSwarmGetField(p->sw, PF_VEL, NULL, NULL, (void **)&vel));
+      PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&mass));
+      PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+      PetscCall(DMSwarmGetField(p->sw, PF_DEN0, NULL, NULL, (void **)&den0));
+      PetscCall(DMSwarmGetField(p->sw, PF_H0, NULL, NULL, (void **)&h0k));
+      PetscCall(DMSwarmGetField(p->sw, PF_H00, NULL, NULL, (void **)&h00));
+      PetscCall(DMSwarmGetField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+      PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+    }
+    for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+      for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
+        for (PetscInt b = 0; b < n; b++)
+          for (PetscInt a = 0; a < n; a++) {
+            uint64_t  key = ((((uint64_t)p->seed * 1000003ull + (uint64_t)j) * (uint64_t)g->nx + (uint64_t)i) * (uint64_t)(n * n) + b * n + a) * 2;
+            PetscReal ox = 0.5, oy = 0.5, x, y;
+            if (p->jitter > 0) {
+              ox += p->jitter * (Uniform01(key) - 0.5);
+              oy += p->jitter * (Uniform01(key + 1) - 0.5);
+            }
+            x = (i + (a + ox) / n) * g->dx;
+            y = (j + (b + oy) / n) * g->dy;
+            if (x < p->box[0] || x >= p->box[1] || y < p->box[2] || y >= p->box[3]) continue;
+            if (pass == 0) {
+              nloc++;
+              continue;
+            }
+            coor[2 * k] = x;
+            coor[2 * k + 1] = y;
+            vel[2 * k] = vel[2 * k + 1] = 0.0;
+            hi[k]                       = p->hi0;
+            conc[k]                     = p->N0;
+            dens[k] = den0[k] = rho_i * p->N0 * p->hi0;
+            mass[k]           = dens[k] * area;
+            h0k[k] = h00[k] = h0;
+            k++;
+          }
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_H00, NULL, NULL, (void **)&h00));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_H0, NULL, NULL, (void **)&h0k));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DEN0, NULL, NULL, (void **)&den0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&mass));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_VEL, NULL, NULL, (void **)&vel));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&coor));
+  PetscCall(ParticlesTotals(p, &p->n_global, &p->mass));
+  PetscCheck(p->n_global > 0, p->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "No particle lies inside -ice_init_box %g,%g,%g,%g (m): the box is smaller than the particle spacing", (double)p->box[0],
+             (double)p->box[1], (double)p->box[2], (double)p->box[3]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesTotals(Particles p, PetscInt *n, PetscReal *mass)
+{
+  PetscInt   nloc;
+  PetscReal *m, loc[2] = {0, 0}, glob[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  for (PetscInt k = 0; k < nloc; k++) loc[1] += m[k];
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  loc[0] = (PetscReal)nloc;
+  PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_REAL, MPIU_SUM, p->comm));
+  if (n) *n = (PetscInt)(glob[0] + 0.5);
+  if (mass) *mass = glob[1];
+  PetscFunctionReturn(0);
+}
+
+/* Reflection keeps the particle a mirror-image distance inside a closed wall, so the particle
+ * spacing near the wall is not compressed onto the wall line as clamping would do. */
+static inline PetscReal Reflect(PetscReal x, PetscReal L)
+{
+  if (x < 0) x = -x;
+  if (x > L) x = 2 * L - x;
+  return PetscMin(PetscMax(x, 0.0), L * (1 - PETSC_MACHINE_EPSILON)); /* a jump of more than L is clamped */
+}
+
+PetscErrorCode ParticlesAdvect(Particles p, Grid g, PetscReal dt)
+{
+  PetscInt   nloc;
+  PetscReal *x, *v;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_ADVECT, 0, 0, 0, 0));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
+  for (PetscInt k = 0; k < nloc; k++) {
+    x[2 * k]     = Reflect(x[2 * k] + dt * v[2 * k], g->lx);
+    x[2 * k + 1] = Reflect(x[2 * k + 1] + dt * v[2 * k + 1], g->ly);
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(PetscLogEventEnd(EV_ADVECT, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesMigrate(Particles p, Grid g)
+{
+  PetscInt   nloc, *rank, n_after;
+  PetscReal *x, mass_after;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_MIGRATE, 0, 0, 0, 0));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, DMSwarmField_rank, NULL, NULL, (void **)&rank));
+  for (PetscInt k = 0; k < nloc; k++) rank[k] = GridOwnerRank(g, x[2 * k], x[2 * k + 1]);
+  PetscCall(DMSwarmRestoreField(p->sw, DMSwarmField_rank, NULL, NULL, (void **)&rank));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmMigrate(p->sw, PETSC_TRUE));
+  PetscCall(ParticlesTotals(p, &n_after, &mass_after));
+  PetscCheck(n_after == p->n_global, p->comm, PETSC_ERR_PLIB, "Migration changed the particle count from %" PetscInt_FMT " to %" PetscInt_FMT,
+             p->n_global, n_after);
+  PetscCheck(PetscAbsReal(mass_after - p->mass) <= 1e-12 * p->mass, p->comm, PETSC_ERR_PLIB,
+             "Migration changed the ice mass from %.15g to %.15g kg", (double)p->mass, (double)mass_after);
+  PetscCall(PetscLogEventEnd(EV_MIGRATE, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesUpdateThickness(Particles p, PetscReal nmax)
+{
+  PetscInt   nloc;
+  PetscReal *dens, *den0, *h0, *h00, *hi, *conc;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_THICKNESS, 0, 0, 0, 0));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(DMSwarmGetField(p->sw, PF_DEN0, NULL, NULL, (void **)&den0));
+  PetscCall(DMSwarmGetField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
+  PetscCall(DMSwarmGetField(p->sw, PF_H00, NULL, NULL, (void **)&h00));
+  PetscCall(DMSwarmGetField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscReal M = PetscMax(dens[k], PETSC_SMALL * den0[k]);
+    h0[k]       = h00[k] * PetscSqrtReal(den0[k] / M); /* Eq. 17 */
+    conc[k]     = M / (p->rho_i * hi[k]);              /* Eq. 18: divergence opens water, h_i stays */
+    if (conc[k] > nmax) {                              /* convergence beyond N_max ridges: h_i grows */
+      conc[k] = nmax;
+      hi[k]   = M / (p->rho_i * nmax);
+    }
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_H00, NULL, NULL, (void **)&h00));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DEN0, NULL, NULL, (void **)&den0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(PetscLogEventEnd(EV_THICKNESS, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesDestroy(Particles *particles)
+{
+  PetscFunctionBeginUser;
+  if (!*particles) PetscFunctionReturn(0);
+  PetscCall(DMDestroy(&(*particles)->sw));
+  PetscCall(PetscFree(*particles));
+  PetscFunctionReturn(0);
+}

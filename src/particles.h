@@ -1,0 +1,49 @@
+/* The Lagrangian ice particles: a DMSwarm (Sec. 3.3-3.4 of the paper).
+ * Each particle carries its position, velocity, constant mass m_k, mass density M_k and its initial
+ * value, smoothing length h0_k and its initial value, ice thickness h_i,k and concentration N_k. */
+#ifndef ICEPIC_PARTICLES_H
+#define ICEPIC_PARTICLES_H
+
+#include "grid.h"
+
+/* Field names, registered once; DMSwarmPIC_coor is the name DMSwarm's sort and location use. */
+#define PF_COOR "DMSwarmPIC_coor"
+#define PF_VEL  "velocity"
+#define PF_MASS "mass"
+#define PF_DENS "density"
+#define PF_DEN0 "density0"
+#define PF_H0   "h0"
+#define PF_H00  "h00"
+#define PF_HI   "hi"
+#define PF_CONC "conc"
+
+typedef struct _n_Particles *Particles;
+struct _n_Particles {
+  MPI_Comm  comm;
+  DM        sw;
+  PetscInt  ppc;       /* n: n x n particles per cell at start */
+  PetscReal jitter;    /* random displacement, as a fraction of the particle spacing */
+  PetscInt  seed;      /* seed of the jitter (the same on any rank count) */
+  PetscReal box[4];    /* xmin, xmax, ymin, ymax of the initial ice (m) */
+  PetscReal hi0, N0;   /* initial ice thickness (m) and concentration */
+  PetscReal rho_i;     /* ice density (kg/m^3), from the rheology */
+  PetscReal h0_init;   /* initial smoothing length h0_k(0) (m) */
+  PetscInt  n_global;  /* current global count */
+  PetscReal mass;      /* current global mass (kg) */
+  PetscReal mass_lost; /* mass removed through open boundaries (kg) */
+};
+
+PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
+PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
+PETSC_INTERN PetscErrorCode ParticlesSetUp(Particles, Grid, PetscReal rho_i, PetscReal h0);
+PETSC_INTERN PetscErrorCode ParticlesDestroy(Particles *);
+
+/* Eq. 15 with reflection at closed walls, then migration to the owning ranks, checked. */
+PETSC_INTERN PetscErrorCode ParticlesAdvect(Particles, Grid, PetscReal dt);
+PETSC_INTERN PetscErrorCode ParticlesMigrate(Particles, Grid);
+/* Eqs. 17-18 from the current density: smoothing length, concentration and thickness. */
+PETSC_INTERN PetscErrorCode ParticlesUpdateThickness(Particles, PetscReal nmax);
+/* Global count and mass. */
+PETSC_INTERN PetscErrorCode ParticlesTotals(Particles, PetscInt *n, PetscReal *mass);
+
+#endif

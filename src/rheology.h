@@ -1,0 +1,65 @@
+/* Viscous-plastic rheology (Eqs. 2-5 of the paper; see docs/equations in the README).
+ * Pure functions of the local state, kept apart from assembly so they can be unit-tested. */
+#ifndef ICEPIC_RHEOLOGY_H
+#define ICEPIC_RHEOLOGY_H
+
+#include <petsc.h>
+
+typedef enum { PRESSURE_PASSIVE, PRESSURE_ACTIVE } PressureState;
+PETSC_INTERN const char *const PressureStates[];
+typedef enum { VISCOSITY_CAP_MIN, VISCOSITY_CAP_TANH } ViscosityCap;
+PETSC_INTERN const char *const ViscosityCaps[];
+
+typedef struct {
+  PetscReal     rho_i;     /* ice density (kg/m^3) */
+  PetscReal     rho_w;     /* water density (kg/m^3), for the buoyancy factor of Eq. 5 */
+  PetscReal     g;         /* gravity (m/s^2) */
+  PetscReal     phi;       /* internal friction angle (degrees) */
+  PetscReal     zeta_max;  /* zeta_0 of Eq. 3 (N s/m^2) */
+  PetscReal     ecc;       /* e of Eq. 4 */
+  PetscReal     jexp;      /* j of Eq. 5 */
+  PetscReal     nmax;      /* N_max of Eqs. 5 and 18 */
+  PetscReal     delta_min; /* floor on Delta (1/s) */
+  PressureState state;
+  ViscosityCap  cap;
+  PetscReal     kp; /* derived: tan^2(pi/4 +- phi/2) (1 - rho_i/rho_w) rho_i g (N/m^3) */
+} Rheology;
+
+PETSC_INTERN PetscErrorCode RheologyDefaults(Rheology *);
+PETSC_INTERN PetscErrorCode RheologySetFromOptions(MPI_Comm, Rheology *);
+/* Derives kp once the water density is known. */
+PETSC_INTERN PetscErrorCode RheologySetUp(MPI_Comm, Rheology *, PetscReal rho_w);
+
+/* Eq. 5: P = kp h_i / 2 (N / N_max)^j. */
+static inline PetscReal RheologyPressure(const Rheology *r, PetscReal hi, PetscReal N)
+{
+  PetscReal c = PetscMin(PetscMax(N, 0.0), r->nmax) / r->nmax;
+  return 0.5 * r->kp * PetscMax(hi, 0.0) * PetscPowReal(c, r->jexp);
+}
+
+/* Eqs. 3-4: zeta = min(P / (2 Delta), zeta_0) (or the smooth cap zeta_0 tanh(P / (2 Delta zeta_0))),
+ * eta = zeta / e^2, with Delta = sqrt(eps_I^2 + eps_II^2 / e^2) floored at delta_min.
+ * exy2 is the squared shear strain rate (a mean over corners on the C-grid). */
+static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy2, PetscReal *zeta,
+                                     PetscReal *eta)
+{
+  PetscReal e2 = r->ecc * r->ecc;
+  PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
+  PetscReal delta = PetscMax(PetscSqrtReal(eI * eI + eII2 / e2), r->delta_min);
+  PetscReal z;
+
+  if (r->cap == VISCOSITY_CAP_TANH) z = r->zeta_max * PetscTanhReal(P / (2.0 * delta * r->zeta_max));
+  else z = PetscMin(P / (2.0 * delta), r->zeta_max);
+  *zeta = z;
+  *eta  = z / e2;
+}
+
+/* Eq. 2 (Eq. 12 in components): sigma = 2 eta eps + (zeta - eta) tr(eps) I - P I / 2. */
+static inline void RheologyNormalStress(PetscReal zeta, PetscReal eta, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal *sxx,
+                                        PetscReal *syy)
+{
+  *sxx = (zeta + eta) * exx + (zeta - eta) * eyy - 0.5 * P;
+  *syy = (zeta + eta) * eyy + (zeta - eta) * exx - 0.5 * P;
+}
+
+#endif
