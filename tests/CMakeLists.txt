@@ -1,1 +1,65 @@
-# placeholder, filled below
+# Tests run through PETSc's own test harness: gmakegentest.py turns the /*TEST ... TEST*/ blocks
+# of tests/*.c into run scripts, and each script becomes one CTest test. The scripts exit 0 even
+# when a diff fails, so harness-check.sh fails the test on any "not ok" line.
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+pkg_get_variable(PETSC_PREFIX PETSc prefix)
+set(PETSC_CONFIG_DIR /usr/share/petsc/3.18/share/petsc/examples/config
+    CACHE PATH "Folder of PETSc's gmakegentest.py (Debian package libpetsc3.18-dev-examples)")
+if(NOT EXISTS ${PETSC_CONFIG_DIR}/gmakegentest.py)
+  message(FATAL_ERROR "gmakegentest.py not found in ${PETSC_CONFIG_DIR}: install libpetsc3.18-dev-examples")
+endif()
+
+set(HARNESS_DIR ${CMAKE_BINARY_DIR}/harness)
+set(HARNESS_EXEC_DIR ${HARNESS_DIR}/tests)
+file(MAKE_DIRECTORY ${HARNESS_EXEC_DIR})
+
+# Unit tests of pure functions link the same library as the application.
+foreach(t test_kernel test_rheology)
+  add_executable(${t} ${t}.c)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${t} PRIVATE icepic_core)
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${HARNESS_EXEC_DIR})
+endforeach()
+# The scripts of tests/icepic.c run the application from beside them.
+add_custom_target(harness_link ALL
+  COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:icepic> ${HARNESS_EXEC_DIR}/icepic
+  DEPENDS icepic)
+
+# Generate the scripts now; re-run whenever a TEST block may have changed.
+file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HARNESS_SOURCES})
+file(GLOB OLD_SCRIPTS ${HARNESS_EXEC_DIR}/run*.sh)
+if(OLD_SCRIPTS)
+  file(REMOVE ${OLD_SCRIPTS})
+endif()
+execute_process(
+  COMMAND ${Python3_EXECUTABLE} ${PETSC_CONFIG_DIR}/gmakegentest.py --petsc-dir=${PETSC_PREFIX} --petsc-arch=
+          --srcdir=${PROJECT_SOURCE_DIR} --pkg-pkgs=tests --testdir=${HARNESS_DIR}
+  WORKING_DIRECTORY ${HARNESS_DIR}
+  RESULT_VARIABLE gen_rc OUTPUT_VARIABLE gen_out ERROR_VARIABLE gen_out)
+if(NOT gen_rc EQUAL 0)
+  message(FATAL_ERROR "gmakegentest.py failed:\n${gen_out}")
+endif()
+if(gen_out MATCHES "not found")
+  message(WARNING "Harness reference outputs missing:\n${gen_out}")
+endif()
+
+set(TEST_ENV "srcdir=${CMAKE_CURRENT_SOURCE_DIR}" "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+             "OMPI_MCA_rmaps_base_oversubscribe=1")
+file(GLOB HARNESS_SCRIPTS ${HARNESS_EXEC_DIR}/run*.sh)
+foreach(script ${HARNESS_SCRIPTS})
+  get_filename_component(name ${script} NAME_WE)
+  string(REGEX REPLACE "^run" "" name ${name})
+  add_test(NAME harness/${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/harness-check.sh ${script})
+  set_tests_properties(harness/${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
+endforeach()
+
+# Bad input: clear message, non-zero exit and no hang on 1, 2 and 3 ranks.
+add_test(NAME bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad-input.sh $<TARGET_FILE:icepic> ${PROJECT_SOURCE_DIR}/options/basin.opts)
+set_tests_properties(bad_input PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# The harness must notice a wrong reference output: run one script against a corrupted copy.
+add_test(NAME harness_detects_broken_reference
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/harness-selftest.sh ${HARNESS_EXEC_DIR}/runtest_rheology_1.sh
+                 ${CMAKE_CURRENT_SOURCE_DIR}/harness-check.sh)
+set_tests_properties(harness_detects_broken_reference PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 120)

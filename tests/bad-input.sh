@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Bad input must give a clear message naming the option, a non-zero exit and no hang, on 1, 2 and
+# 3 ranks. Each case: extra arguments | a text the error output must contain.
+set -u
+exe=$1
+opts=$2
+mpiexec=${MPIEXEC:-mpiexec --oversubscribe}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cases=(
+  "-wind_sped 10|option -wind_sped 10 was given but never used"
+  "-ice_init_thickness -0.1|Option -ice_init_thickness: value -0.1 m is out of range"
+  "-grid_nx 0|Option -grid_nx: value 0 is out of range"
+  "-ice_init_concentration 1.5|Option -ice_init_concentration: value 1.5"
+  "-wind_speed nan|Option -wind_speed: value nan. is not a finite number"
+  "-ice_pressure_state passiv|-ice_pressure_state"
+  "-ts_dt 0|Option -ts_dt: value 0. s is out of range"
+  "-ice_init_box 0,30000,0,100|Option -ice_init_box: value 30000. m is out of range"
+  "-output_prefix /nonexistent/dir/run|Option -output_prefix /nonexistent/dir/run: directory"
+  "-options_file /nonexistent/scene.opts|/nonexistent/scene.opts"
+  "-ice_eccentricity 0|Option -ice_eccentricity: value 0"
+)
+fail=0
+for n in 1 2 3; do
+  for c in "${cases[@]}"; do
+    args=${c%%|*}
+    want=${c#*|}
+    # shellcheck disable=SC2086
+    (cd "$work" && timeout 120 $mpiexec -n $n "$exe" -options_file "$opts" -ts_max_time 60 -output_prefix "$work/out" $args) > "$work/log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ]; then
+      echo "FAIL n=$n [$args]: exit status 0"; fail=1
+    elif [ $rc -eq 124 ]; then
+      echo "FAIL n=$n [$args]: hung (killed after 120 s)"; fail=1
+    elif ! grep -qF -- "$want" "$work/log"; then
+      echo "FAIL n=$n [$args]: message lacks '$want'"; sed 's/^/    /' "$work/log" | head -n 12; fail=1
+    else
+      echo "pass n=$n [$args]: exit $rc, $(grep -m1 -F -- "$want" "$work/log" | sed 's/^\[[0-9]*\]PETSC ERROR: //' | cut -c1-110)"
+    fi
+  done
+done
+[ $fail -eq 0 ] && echo "all bad-input cases rejected cleanly" || exit 1
