@@ -33,16 +33,19 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "wind_", "Wind: uniform and constant", NULL);
   PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->wind_speed, &fo->wind_speed, NULL));
-  PetscCall(PetscOptionsReal("-direction", "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
+  PetscCall(PetscOptionsReal("-direction",
+                             "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
                              fo->wind_dir, &fo->wind_dir, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "current_", "Ocean current: uniform and constant", NULL);
   PetscCall(PetscOptionsReal("-speed", "Current speed (m/s), in [0, 20]", NULL, fo->current_speed, &fo->current_speed, NULL));
-  PetscCall(PetscOptionsReal("-direction", "Direction the current flows TO (degrees, oceanographic: 90 flows toward +x), in [0, 360]", NULL,
+  PetscCall(PetscOptionsReal("-direction",
+                             "Direction the current flows TO (degrees, oceanographic: 90 flows toward +x), in [0, 360]", NULL,
                              fo->current_dir, &fo->current_dir, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "coriolis_", "Coriolis", NULL);
-  PetscCall(PetscOptionsReal("-f", "Coriolis parameter f (1/s), in [-1e-3, 1e-3]; 0 leaves the term out", NULL, fo->f, &fo->f, NULL));
+  PetscCall(
+      PetscOptionsReal("-f", "Coriolis parameter f (1/s), in [-1e-3, 1e-3]; 0 leaves the term out", NULL, fo->f, &fo->f, NULL));
   PetscOptionsEnd();
 
   PetscCall(OptionsCheckReal(fo->comm, "air_density", "kg/m^3", fo->rho_a, 0.0, 100.0, RANGE_LO_OPEN));
@@ -56,9 +59,9 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscCall(OptionsCheckReal(fo->comm, "coriolis_f", "1/s", fo->f, -1e-3, 1e-3, RANGE_CLOSED));
 
   /* Meteorological: the wind comes from wind_dir, measured clockwise from north. */
-  a        = fo->wind_dir * PETSC_PI / 180.0;
-  fo->ua   = -fo->wind_speed * PetscSinReal(a);
-  fo->va   = -fo->wind_speed * PetscCosReal(a);
+  a      = fo->wind_dir * PETSC_PI / 180.0;
+  fo->ua = -fo->wind_speed * PetscSinReal(a);
+  fo->va = -fo->wind_speed * PetscCosReal(a);
   /* Oceanographic: the current flows toward current_dir. */
   a            = fo->current_dir * PETSC_PI / 180.0;
   fo->uw       = fo->current_speed * PetscSinReal(a);

@@ -8,13 +8,13 @@
 typedef struct _n_Forcing *Forcing;
 struct _n_Forcing {
   MPI_Comm  comm;
-  PetscReal rho_a, Ca;          /* air density (kg/m^3), air drag coefficient */
-  PetscReal rho_w, Cw;          /* water density (kg/m^3), water drag coefficient */
+  PetscReal rho_a, Ca;                  /* air density (kg/m^3), air drag coefficient */
+  PetscReal rho_w, Cw;                  /* water density (kg/m^3), water drag coefficient */
   PetscReal wind_speed, wind_dir;       /* m/s; degrees, meteorological (where it blows from) */
   PetscReal current_speed, current_dir; /* m/s; degrees, oceanographic (where it flows to) */
-  PetscReal ua, va, uw, vw;     /* derived wind and current vectors (m/s) */
-  PetscReal f;                  /* Coriolis parameter (1/s) */
-  PetscBool coriolis;           /* f != 0: only then is the Coriolis term evaluated */
+  PetscReal ua, va, uw, vw;             /* derived wind and current vectors (m/s) */
+  PetscReal f;                          /* Coriolis parameter (1/s) */
+  PetscBool coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
 };
 
 PETSC_INTERN PetscErrorCode ForcingCreate(MPI_Comm, Forcing *);

@@ -45,8 +45,8 @@ static PetscErrorCode CreateNodeDA(Grid g, PetscInt width, DM *da)
   PetscCall(PetscMalloc2(g->px, &nlx, g->py, &nly));
   for (PetscMPIInt p = 0; p < g->px; p++) nlx[p] = lx[p] + (p == g->px - 1);
   for (PetscMPIInt p = 0; p < g->py; p++) nly[p] = ly[p] + (p == g->py - 1);
-  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx + 1, g->ny + 1, g->px, g->py, 2, width,
-                         nlx, nly, da));
+  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx + 1, g->ny + 1, g->px, g->py,
+                         2, width, nlx, nly, da));
   PetscCall(DMSetUp(*da));
   PetscCall(DMDASetFieldName(*da, 0, "U"));
   PetscCall(DMDASetFieldName(*da, 1, "V"));
@@ -65,8 +65,8 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
   /* The momentum residual reaches two cells out (viscosities of the neighbouring cells), the
    * kernel reaches kernel_width cells. Walls are GHOSTED: the kernel folds its tails back itself. */
   width = PetscMax(2, kernel_width);
-  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx, g->ny, PETSC_DECIDE, PETSC_DECIDE,
-                         CELL_DOF, width, NULL, NULL, &g->dac));
+  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx, g->ny, PETSC_DECIDE,
+                         PETSC_DECIDE, CELL_DOF, width, NULL, NULL, &g->dac));
   PetscCall(DMSetUp(g->dac));
   PetscCall(DMDASetFieldName(g->dac, 0, "M"));
   PetscCall(DMDASetFieldName(g->dac, 1, "hi"));

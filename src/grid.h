@@ -30,8 +30,8 @@ struct _n_Grid {
   PetscReal    lx, ly, dx, dy;
   PetscInt     kernel_width; /* ghost cells the kernel needs, set by the interpolation module */
   DM           dac, dau, dak;
-  PetscMPIInt  px, py;         /* process grid */
-  PetscMPIInt *colx, *rowy;    /* owning process column of each cell column, row of each cell row */
+  PetscMPIInt  px, py;      /* process grid */
+  PetscMPIInt *colx, *rowy; /* owning process column of each cell column, row of each cell row */
 };
 
 PETSC_INTERN PetscErrorCode GridCreate(MPI_Comm, Grid *);

@@ -43,8 +43,8 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
   PetscOptionsBegin(ip->comm, "icepic_", "IcePIC run control", NULL);
-  PetscCall(PetscOptionsInt("-progress", "Steps between progress lines (steps), in [0, 1e9]; 0 chooses about 10 lines a run", NULL,
-                            ip->progress_every, &ip->progress_every, NULL));
+  PetscCall(PetscOptionsInt("-progress", "Steps between progress lines (steps), in [0, 1e9]; 0 chooses about 10 lines a run",
+                            NULL, ip->progress_every, &ip->progress_every, NULL));
   PetscCall(PetscOptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(ip->comm, "icepic_progress", ip->progress_every, 0, 1000000000));
@@ -147,15 +147,21 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(PetscPrintf(ip->comm, "  ranks: %d\n", size));
   PetscCall(PetscPrintf(ip->comm, "  grid: %" PetscInt_FMT " x %" PetscInt_FMT " cells\n", ip->grid->nx, ip->grid->ny));
   PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", ip->particles->n_global));
-  PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps, (double)ip->time,
-                        (double)ip->wall));
-  PetscCall(PetscPrintf(ip->comm, "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT ", solver failures: %" PetscInt_FMT "\n",
+  PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps,
+                        (double)ip->time, (double)ip->wall));
+  PetscCall(PetscPrintf(ip->comm,
+                        "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT
+                        ", solver failures: %" PetscInt_FMT "\n",
                         ip->snes_its, ip->ksp_its, m->snes_failures));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against particles within %.1e (relative)\n",
                         (double)ip->diag->mass_initial, (double)ip->particles->mass, (double)ip->diag->mass_err_max));
-  PetscCall(PetscPrintf(ip->comm, "  max mean thickness %g m, max speed %g m/s\n", (double)ip->diag->max_h, (double)ip->diag->max_speed));
-  if (ip->output->enabled) PetscCall(PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
-  else PetscCall(PetscPrintf(ip->comm, "  output: %s.json\n", ip->output->prefix));
+  PetscCall(PetscPrintf(ip->comm, "  max mean thickness %g m, max speed %g m/s\n", (double)ip->diag->max_h,
+                        (double)ip->diag->max_speed));
+  if (ip->output->enabled)
+    PetscCall(
+        PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
+  else
+    PetscCall(PetscPrintf(ip->comm, "  output: %s.json\n", ip->output->prefix));
   PetscFunctionReturn(0);
 }
 
@@ -176,8 +182,9 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(WriteOutput(ip));
   next_out = ip->output->interval > 0 ? ip->output->interval : PETSC_MAX_REAL;
   if (!ip->quiet)
-    PetscCall(PetscPrintf(ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
-                          ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->dt, (double)m->max_time));
+    PetscCall(PetscPrintf(
+        ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
+        ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->dt, (double)m->max_time));
   while (ip->time < m->max_time - eps && ip->steps < m->max_steps) {
     PetscReal dt = PetscMin(m->dt, m->max_time - ip->time), dt_taken;
 
@@ -217,8 +224,8 @@ PetscErrorCode IcePICRun(IcePIC ip)
       while (next_out <= ip->time + eps) next_out += ip->output->interval;
     }
     if (!ip->quiet && ip->steps % every == 0)
-      PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max speed = %.4f m/s\n", ip->steps, (double)ip->time,
-                            (double)ip->diag->max_h, (double)ip->diag->max_speed));
+      PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max speed = %.4f m/s\n",
+                            ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_speed));
   }
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
   PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
@@ -228,8 +235,9 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(WriteSummary(ip));
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_TRUE));
   PetscCheck(ok, ip->comm, PETSC_ERR_NOT_CONVERGED,
-             "The momentum solve failed at t = %g s after %" PetscInt_FMT " retries (-momentum_retry_max); the last state is in %s.h5", (double)ip->time,
-             m->retry_max, ip->output->prefix);
+             "The momentum solve failed at t = %g s after %" PetscInt_FMT
+             " retries (-momentum_retry_max); the last state is in %s.h5",
+             (double)ip->time, m->retry_max, ip->output->prefix);
   PetscFunctionReturn(0);
 }
 

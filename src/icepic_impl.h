@@ -22,8 +22,8 @@ struct _p_IcePIC {
   Momentum    momentum;
   Output      output;
   Diagnostics diag;
-  Vec         cell;   /* cell fields (M, h_i, N, P), a global vector of grid->dac */
-  PetscBool   quiet;  /* no progress lines */
+  Vec         cell;  /* cell fields (M, h_i, N, P), a global vector of grid->dac */
+  PetscBool   quiet; /* no progress lines */
   PetscInt    progress_every;
   /* run figures */
   PetscInt    steps, snes_its, ksp_its;

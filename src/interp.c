@@ -24,10 +24,10 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
   PetscFunctionBeginUser;
   in->h0 = 0.5 * (g->dx + g->dy);
   PetscOptionsBegin(in->comm, "kernel_", "Kernel: Gaussian interpolation between particles and grid (Eqs. 6-9, 13-14)", NULL);
-  PetscCall(PetscOptionsReal("-h0", "Smoothing length h0 of the grid operations (m), in (0, 10 max(dx,dy)]; default (dx+dy)/2", NULL, in->h0,
-                             &in->h0, NULL));
-  PetscCall(PetscOptionsReal("-support", "Truncation radius of the kernel, in units of h0 (1), in [1, 6]", NULL, in->support, &in->support,
-                             NULL));
+  PetscCall(PetscOptionsReal("-h0", "Smoothing length h0 of the grid operations (m), in (0, 10 max(dx,dy)]; default (dx+dy)/2",
+                             NULL, in->h0, &in->h0, NULL));
+  PetscCall(PetscOptionsReal("-support", "Truncation radius of the kernel, in units of h0 (1), in [1, 6]", NULL, in->support,
+                             &in->support, NULL));
   PetscCall(PetscOptionsEnum("-density", "Particle mass density (Eq. 16): grid (deposit then gather) or sph (particle sum)", NULL,
                              DensityMethods, (PetscEnum)in->density, (PetscEnum *)&in->density, NULL));
   PetscOptionsEnd();
@@ -39,11 +39,11 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
   in->rx = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dx + 0.5);
   in->ry = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dy + 0.5);
   PetscCheck(2 * in->rx + 2 <= MAXW && 2 * in->ry + 2 <= MAXW, in->comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "Kernel stencil of %" PetscInt_FMT " x %" PetscInt_FMT " cells is too wide: reduce -kernel_h0 or -kernel_support", 2 * in->rx + 1,
-             2 * in->ry + 1);
+             "Kernel stencil of %" PetscInt_FMT " x %" PetscInt_FMT " cells is too wide: reduce -kernel_h0 or -kernel_support",
+             2 * in->rx + 1, 2 * in->ry + 1);
   PetscCheck(in->rx < g->nx && in->ry < g->ny, in->comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "Kernel half-width %" PetscInt_FMT " x %" PetscInt_FMT " cells must be smaller than the grid %" PetscInt_FMT " x %" PetscInt_FMT
-             ": reduce -kernel_h0 or -kernel_support",
+             "Kernel half-width %" PetscInt_FMT " x %" PetscInt_FMT " cells must be smaller than the grid %" PetscInt_FMT
+             " x %" PetscInt_FMT ": reduce -kernel_h0 or -kernel_support",
              in->rx, in->ry, g->nx, g->ny);
   PetscFunctionReturn(0);
 }
@@ -99,7 +99,7 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
     PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
     PetscReal sx = KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
     PetscReal sy = KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
-    PetscReal s  = inv_area / (sx * sy), fm = m[k] * s, area = m[k] / dens[k], fh = area * s * hi[k], fn = area * s * conc[k];
+    PetscReal s = inv_area / (sx * sy), fm = m[k] * s, area = m[k] / dens[k], fh = area * s * hi[k], fn = area * s * conc[k];
 
     for (PetscInt b = 0; b < nwy; b++) {
       PetscInt jj = Fold(j0 + b, g->ny);
@@ -134,8 +134,8 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
 }
 
 /* Gather one staggered component: nodes at (x0 + a dx, y0 + b dy) for a in [0, nax), b in [0, nby). */
-static inline PetscReal Gather(FaceField **u, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni, PetscInt nj, PetscInt imax, PetscInt jmax,
-                               const PetscReal wx[], const PetscReal wy[])
+static inline PetscReal Gather(FaceField **u, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni, PetscInt nj, PetscInt imax,
+                               PetscInt jmax, const PetscReal wx[], const PetscReal wy[])
 {
   PetscReal s = 0, ws = 0;
   for (PetscInt b = 0; b < nj; b++) {

@@ -24,7 +24,7 @@ struct _n_Interp {
   PetscReal     support; /* truncation radius, in units of h0 */
   PetscInt      rx, ry;  /* stencil half-widths (cells) */
   DensityMethod density;
-  Vec           lcell;   /* ghosted work vector of the cell DMDA */
+  Vec           lcell; /* ghosted work vector of the cell DMDA */
 };
 
 PETSC_INTERN PetscErrorCode InterpCreate(MPI_Comm, Interp *);
@@ -35,7 +35,8 @@ PETSC_INTERN PetscErrorCode InterpDestroy(Interp *);
 PETSC_INTERN PetscInt       InterpStencilWidth(Interp);
 
 /* 1D truncated Gaussian weights at nodes x0 + a*h for a = 0..n-1; returns their sum. */
-static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, PetscReal x, PetscReal h0, PetscReal support, PetscReal w[])
+static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, PetscReal x, PetscReal h0, PetscReal support,
+                                        PetscReal w[])
 {
   PetscReal s = 0, inv = 1.0 / (h0 * h0), cut = support * h0;
   for (PetscInt a = 0; a < n; a++) {

@@ -19,14 +19,16 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
 PetscErrorCode MomentumSetFromOptions(Momentum m)
 {
   PetscFunctionBeginUser;
-  PetscOptionsBegin(m->comm, "momentum_", "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)",
-                    NULL);
-  PetscCall(PetscOptionsReal("-mass_min",
-                             "Minimum ice mass per area at a face (kg/m^2), in (0, 1e4]; below it the face is free drift of this mass (open water)",
-                             NULL, m->mass_min, &m->mass_min, NULL));
-  PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL, m->retry_max, &m->retry_max,
-                            NULL));
-  PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor, &m->retry_factor, NULL));
+  PetscOptionsBegin(m->comm, "momentum_",
+                    "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
+  PetscCall(PetscOptionsReal(
+      "-mass_min",
+      "Minimum ice mass per area at a face (kg/m^2), in (0, 1e4]; below it the face is free drift of this mass (open water)",
+      NULL, m->mass_min, &m->mass_min, NULL));
+  PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL, m->retry_max,
+                            &m->retry_max, NULL));
+  PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
+                             &m->retry_factor, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
@@ -41,30 +43,37 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
 static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, PetscInt nx, PetscInt ny, PetscReal dx, PetscReal dy)
 {
   PetscReal dudy, dvdx;
-  if (j == 0) dudy = 2.0 * x[0][i].u;
-  else if (j == ny) dudy = -2.0 * x[ny - 1][i].u;
-  else dudy = x[j][i].u - x[j - 1][i].u;
-  if (i == 0) dvdx = 2.0 * x[j][0].v;
-  else if (i == nx) dvdx = -2.0 * x[j][nx - 1].v;
-  else dvdx = x[j][i].v - x[j][i - 1].v;
+  if (j == 0)
+    dudy = 2.0 * x[0][i].u;
+  else if (j == ny)
+    dudy = -2.0 * x[ny - 1][i].u;
+  else
+    dudy = x[j][i].u - x[j - 1][i].u;
+  if (i == 0)
+    dvdx = 2.0 * x[j][0].v;
+  else if (i == nx)
+    dvdx = -2.0 * x[j][nx - 1].v;
+  else
+    dvdx = x[j][i].v - x[j][i - 1].v;
   return 0.5 * (dudy / dy + dvdx / dx);
 }
 
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
  * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
  * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
-static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, FaceField **f, void *ctx)
+static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, FaceField **f,
+                                         void *ctx)
 {
-  Momentum         m  = (Momentum)ctx;
-  Grid             g  = m->grid;
-  const Rheology  *r  = m->rheo;
-  Forcing          fo = m->forcing;
-  const PetscInt   nx = g->nx, ny = g->ny;
-  const PetscReal  dx = g->dx, dy = g->dy, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
-  const PetscInt   cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
-  const PetscInt   cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
+  Momentum          m  = (Momentum)ctx;
+  Grid              g  = m->grid;
+  const Rheology   *r  = m->rheo;
+  Forcing           fo = m->forcing;
+  const PetscInt    nx = g->nx, ny = g->ny;
+  const PetscReal   dx = g->dx, dy = g->dy, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
+  const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
-  PetscReal       *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
+  PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
@@ -106,7 +115,8 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U at the x-face (i, j) */
-      if (j >= ny || i == 0 || i == nx) f[j][i].u = x[j][i].u; /* wall (no normal flow) or unused slot */
+      if (j >= ny || i == 0 || i == nx)
+        f[j][i].u = x[j][i].u; /* wall (no normal flow) or unused slot */
       else {
         PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
@@ -119,7 +129,8 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         f[j][i].u = M * xdot[j][i].u - rhs;
       }
       /* V at the y-face (i, j) */
-      if (i >= nx || j == 0 || j == ny) f[j][i].v = x[j][i].v;
+      if (i >= nx || j == 0 || j == ny)
+        f[j][i].v = x[j][i].v;
       else {
         PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
@@ -193,10 +204,10 @@ PetscErrorCode MomentumSetCellFields(Momentum m, Vec cell)
 
 PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
 {
-  PetscReal          t0;
-  TSConvergedReason  reason;
+  PetscReal           t0;
+  TSConvergedReason   reason;
   SNESConvergedReason sreason;
-  SNES               snes;
+  SNES                snes;
 
   PetscFunctionBeginUser;
   *ok = PETSC_FALSE;
@@ -211,7 +222,8 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       PetscReal t1, nrm;
       PetscCall(TSGetTime(m->ts, &t1));
       PetscCall(VecNorm(m->U, NORM_INFINITY, &nrm));
-      PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity", (double)t0);
+      PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity",
+                 (double)t0);
       *dt_taken = t1 - t0;
       *ok       = PETSC_TRUE;
       PetscFunctionReturn(0);

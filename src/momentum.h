@@ -16,15 +16,15 @@ struct _n_Momentum {
   Rheology  *rheo;
   Forcing    forcing;
   TS         ts;
-  Vec        U, Uprev;   /* face velocities (global vectors of grid->dau) */
-  Vec        lcell;      /* ghosted cell fields the residual reads: M, h_i, N, P */
-  PetscReal  mass_min;   /* floor on the mass per area at a face (kg/m^2) */
-  PetscInt   retry_max;  /* step retries after a failed nonlinear solve */
+  Vec        U, Uprev;  /* face velocities (global vectors of grid->dau) */
+  Vec        lcell;     /* ghosted cell fields the residual reads: M, h_i, N, P */
+  PetscReal  mass_min;  /* floor on the mass per area at a face (kg/m^2) */
+  PetscInt   retry_max; /* step retries after a failed nonlinear solve */
   PetscReal  retry_factor;
   PetscReal  dt, max_time;
   PetscInt   max_steps;
   PetscInt   snes_failures;
-  PetscReal *work;       /* per-patch stress products, sized at set-up */
+  PetscReal *work; /* per-patch stress products, sized at set-up */
   PetscInt   wxs, wys, wxm, wym;
 };
 

@@ -10,8 +10,9 @@ PetscErrorCode OptionsCheckReal(MPI_Comm comm, const char opt[], const char unit
   PetscFunctionBeginUser;
   PetscCheck(!PetscIsInfOrNanReal(v) || (PetscIsInfReal(v) && lo_ok && hi_ok), comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Option -%s: value %g is not a finite number (unit: %s)", opt, (double)v, unit);
-  PetscCheck(lo_ok && hi_ok, comm, PETSC_ERR_ARG_OUTOFRANGE, "Option -%s: value %g %s is out of range; valid range is %s%g, %g%s %s", opt,
-             (double)v, unit, (kind & RANGE_LO_OPEN) ? "(" : "[", (double)lo, (double)hi, (kind & RANGE_HI_OPEN) ? ")" : "]", unit);
+  PetscCheck(lo_ok && hi_ok, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -%s: value %g %s is out of range; valid range is %s%g, %g%s %s", opt, (double)v, unit,
+             (kind & RANGE_LO_OPEN) ? "(" : "[", (double)lo, (double)hi, (kind & RANGE_HI_OPEN) ? ")" : "]", unit);
   PetscFunctionReturn(0);
 }
 
@@ -19,7 +20,8 @@ PetscErrorCode OptionsCheckInt(MPI_Comm comm, const char opt[], PetscInt v, Pets
 {
   PetscFunctionBeginUser;
   PetscCheck(v >= lo && v <= hi, comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "Option -%s: value %" PetscInt_FMT " is out of range; valid range is [%" PetscInt_FMT ", %" PetscInt_FMT "]", opt, v, lo, hi);
+             "Option -%s: value %" PetscInt_FMT " is out of range; valid range is [%" PetscInt_FMT ", %" PetscInt_FMT "]", opt, v,
+             lo, hi);
   PetscFunctionReturn(0);
 }
 
@@ -36,9 +38,24 @@ PetscErrorCode OptionsCheckFileReadable(MPI_Comm comm, const char opt[], const c
 /* PETSc reads a few options only in PetscFinalize(); they are never reported. */
 static PetscBool OptionReadAtFinalize(const char name[])
 {
-  static const char *const exact[] = {"help", "options_left", "petsc_ci", "malloc_view", "malloc_dump", "memory_view", "log_view_memory",
-                                      "log_view_gpu_time", "objects_dump", "malloc_debug", "log_trace", "info", "check_pointer_intensity",
-                                      "options_view", "log_all", "log", "options_monitor", NULL};
+  static const char *const exact[] = {"help",
+                                      "options_left",
+                                      "petsc_ci",
+                                      "malloc_view",
+                                      "malloc_dump",
+                                      "memory_view",
+                                      "log_view_memory",
+                                      "log_view_gpu_time",
+                                      "objects_dump",
+                                      "malloc_debug",
+                                      "log_trace",
+                                      "info",
+                                      "check_pointer_intensity",
+                                      "options_view",
+                                      "log_all",
+                                      "log",
+                                      "options_monitor",
+                                      NULL};
 
   for (PetscInt i = 0; exact[i]; i++) {
     PetscBool eq;
@@ -74,12 +91,12 @@ PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
   for (PetscInt i = 0; i < n; i++) {
     if (OptionReadAtFinalize(names[i])) continue;
     if (OptionReadAtSolve(names[i]) != after_run) continue; /* checked at the other call */
-    PetscCall(PetscPrintf(comm, "Error: option -%s%s%s was given but never used (misspelt, or not valid for this scene)\n", names[i],
-                          values[i] ? " " : "", values[i] ? values[i] : ""));
+    PetscCall(PetscPrintf(comm, "Error: option -%s%s%s was given but never used (misspelt, or not valid for this scene)\n",
+                          names[i], values[i] ? " " : "", values[i] ? values[i] : ""));
     bad++;
   }
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
-  PetscCheck(!bad, comm, PETSC_ERR_ARG_WRONG, "%" PetscInt_FMT " option(s) given but never used; see the list above, or run with -help",
-             bad);
+  PetscCheck(!bad, comm, PETSC_ERR_ARG_WRONG,
+             "%" PetscInt_FMT " option(s) given but never used; see the list above, or run with -help", bad);
   PetscFunctionReturn(0);
 }

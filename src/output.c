@@ -24,11 +24,12 @@ PetscErrorCode OutputSetFromOptions(Output o)
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(o->comm, "output_", "Output: HDF5 fields, XDMF index and JSON summary", NULL);
-  PetscCall(PetscOptionsString("-prefix", "Path prefix P of the output files P.h5, P.xmf, P.json (path)", NULL, o->prefix, o->prefix,
-                               sizeof(o->prefix), NULL));
-  PetscCall(PetscOptionsReal("-interval", "Simulated time between field outputs (s), in [0, 1e10]; 0 writes start and end only", NULL,
-                             o->interval, &o->interval, NULL));
-  PetscCall(PetscOptionsBool("-fields", "Write the HDF5 fields and XDMF index (else only the JSON summary)", NULL, o->enabled, &o->enabled, NULL));
+  PetscCall(PetscOptionsString("-prefix", "Path prefix P of the output files P.h5, P.xmf, P.json (path)", NULL, o->prefix,
+                               o->prefix, sizeof(o->prefix), NULL));
+  PetscCall(PetscOptionsReal("-interval", "Simulated time between field outputs (s), in [0, 1e10]; 0 writes start and end only",
+                             NULL, o->interval, &o->interval, NULL));
+  PetscCall(PetscOptionsBool("-fields", "Write the HDF5 fields and XDMF index (else only the JSON summary)", NULL, o->enabled,
+                             &o->enabled, NULL));
   PetscCall(PetscOptionsBool("-particles", "Write particle fields at each output step", NULL, o->particles, &o->particles, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(o->comm, "output_interval", "s", o->interval, 0.0, 1e10, RANGE_CLOSED));
@@ -42,7 +43,8 @@ PetscErrorCode OutputSetFromOptions(Output o)
       slash[-1] = 0;
       PetscCall(PetscTestDirectory(dir, 'w', &isdir));
     }
-    PetscCheck(isdir, o->comm, PETSC_ERR_FILE_OPEN, "Option -output_prefix %s: directory '%s' does not exist or is not writable", o->prefix, dir);
+    PetscCheck(isdir, o->comm, PETSC_ERR_FILE_OPEN, "Option -output_prefix %s: directory '%s' does not exist or is not writable",
+               o->prefix, dir);
   }
   PetscFunctionReturn(0);
 }
@@ -57,8 +59,8 @@ static PetscErrorCode CreateFaceDA(Grid g, PetscBool xface, DM *da)
   PetscCall(PetscMalloc2(g->px, &nlx, g->py, &nly));
   for (PetscMPIInt p = 0; p < g->px; p++) nlx[p] = lx[p] + (xface && p == g->px - 1);
   for (PetscMPIInt p = 0; p < g->py; p++) nly[p] = ly[p] + (!xface && p == g->py - 1);
-  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_STAR, g->nx + xface, g->ny + !xface, g->px, g->py, 1, 0, nlx,
-                         nly, da));
+  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_STAR, g->nx + xface, g->ny + !xface, g->px,
+                         g->py, 1, 0, nlx, nly, da));
   PetscCall(DMSetUp(*da));
   PetscCall(PetscFree2(nlx, nly));
   PetscFunctionReturn(0);
@@ -108,21 +110,28 @@ static PetscErrorCode WriteXDMF(Output o, Grid g)
   base = slash; /* the XDMF file sits beside the HDF5 file */
   PetscCall(PetscFOpen(o->comm, name, "w", &fp));
   PetscCall(PetscFPrintf(o->comm, fp, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"));
-  PetscCall(PetscFPrintf(o->comm, fp, "<Topology Name=\"T\" TopologyType=\"2DCoRectMesh\" Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT "\"/>\n",
-                         g->ny + 1, g->nx + 1));
-  PetscCall(PetscFPrintf(o->comm, fp,
-                         "<Geometry Name=\"G\" GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
-                         "<DataItem Dimensions=\"2\" Format=\"XML\">%.17g %.17g</DataItem>\n</Geometry>\n",
-                         (double)g->dy, (double)g->dx));
+  PetscCall(PetscFPrintf(
+      o->comm, fp, "<Topology Name=\"T\" TopologyType=\"2DCoRectMesh\" Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT "\"/>\n",
+      g->ny + 1, g->nx + 1));
+  PetscCall(PetscFPrintf(
+      o->comm, fp,
+      "<Geometry Name=\"G\" GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
+      "<DataItem Dimensions=\"2\" Format=\"XML\">%.17g %.17g</DataItem>\n</Geometry>\n",
+      (double)g->dy, (double)g->dx));
   PetscCall(PetscFPrintf(o->comm, fp, "<Grid Name=\"ice\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"));
   for (PetscInt k = 0; k < o->count; k++) {
-    PetscCall(PetscFPrintf(o->comm, fp, "<Grid Name=\"step%" PetscInt_FMT "\"><Time Value=\"%.17g\"/>\n", k, (double)o->times[k]));
-    PetscCall(PetscFPrintf(o->comm, fp, "<Topology Reference=\"/Xdmf/Domain/Topology[1]\"/><Geometry Reference=\"/Xdmf/Domain/Geometry[1]\"/>\n"));
+    PetscCall(
+        PetscFPrintf(o->comm, fp, "<Grid Name=\"step%" PetscInt_FMT "\"><Time Value=\"%.17g\"/>\n", k, (double)o->times[k]));
+    PetscCall(PetscFPrintf(
+        o->comm, fp, "<Topology Reference=\"/Xdmf/Domain/Topology[1]\"/><Geometry Reference=\"/Xdmf/Domain/Geometry[1]\"/>\n"));
     for (PetscInt a = 0; a < 6; a++)
       PetscCall(PetscFPrintf(o->comm, fp,
-                             "<Attribute Name=\"%s\" Center=\"Cell\"><DataItem ItemType=\"HyperSlab\" Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT "\">"
-                             "<DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT " %" PetscInt_FMT "</DataItem>"
-                             "<DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT "\" NumberType=\"Float\" Precision=\"8\" "
+                             "<Attribute Name=\"%s\" Center=\"Cell\"><DataItem ItemType=\"HyperSlab\" Dimensions=\"%" PetscInt_FMT
+                             " %" PetscInt_FMT "\">"
+                             "<DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT
+                             " %" PetscInt_FMT "</DataItem>"
+                             "<DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT
+                             "\" NumberType=\"Float\" Precision=\"8\" "
                              "Format=\"HDF\">%s:/fields/%s</DataItem></DataItem></Attribute>\n",
                              cell[a], g->ny, g->nx, k, g->ny, g->nx, o->count, g->ny, g->nx, base, cell[a]));
     PetscCall(PetscFPrintf(o->comm, fp, "</Grid>\n"));
@@ -152,12 +161,12 @@ static PetscErrorCode WriteSwarmField(Output o, DM sw, const char field[], const
 
 PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
 {
-  const char *names[] = {"M", "hi", "N"};
-  FaceField **u;
-  Vec         lu;
+  const char   *names[] = {"M", "hi", "N"};
+  FaceField   **u;
+  Vec           lu;
   PetscScalar **su, **sv, **uc, **vc;
-  PetscInt    xs, ys, xm, ym;
-  char        group[64];
+  PetscInt      xs, ys, xm, ym;
+  char          group[64];
 
   PetscFunctionBeginUser;
   if (!o->enabled) PetscFunctionReturn(0);
@@ -301,8 +310,10 @@ PetscErrorCode OutputJSONReal(JSONWriter *w, const char key[], PetscReal v)
   PetscFunctionBeginUser;
   if (w->fp) {
     JSONKey(w, key);
-    if (PetscIsInfOrNanReal(v)) fprintf(w->fp, "null");
-    else fprintf(w->fp, "%.17g", (double)v);
+    if (PetscIsInfOrNanReal(v))
+      fprintf(w->fp, "null");
+    else
+      fprintf(w->fp, "%.17g", (double)v);
   }
   PetscFunctionReturn(0);
 }

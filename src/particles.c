@@ -30,24 +30,28 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
   p->box[3] = g->ly;
   PetscOptionsBegin(p->comm, "particles_", "Particles: the Lagrangian ice", NULL);
   PetscCall(PetscOptionsInt("-per_cell", "n: n x n particles per cell at start (1), in [1, 20]", NULL, p->ppc, &p->ppc, NULL));
-  PetscCall(PetscOptionsReal("-jitter", "Random displacement of the start positions, as a fraction of the particle spacing (1), in [0, 1]",
+  PetscCall(PetscOptionsReal("-jitter",
+                             "Random displacement of the start positions, as a fraction of the particle spacing (1), in [0, 1]",
                              NULL, p->jitter, &p->jitter, NULL));
-  PetscCall(PetscOptionsInt("-seed", "Seed of the jitter (1), in [0, 2^31); the same on any rank count", NULL, p->seed, &p->seed, NULL));
+  PetscCall(PetscOptionsInt("-seed", "Seed of the jitter (1), in [0, 2^31); the same on any rank count", NULL, p->seed, &p->seed,
+                            NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(p->comm, "ice_init_", "Initial ice", NULL);
-  PetscCall(PetscOptionsRealArray("-box", "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]", NULL, p->box, &nbox,
-                                  &set));
+  PetscCall(PetscOptionsRealArray("-box", "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]", NULL,
+                                  p->box, &nbox, &set));
   PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
   PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
   PetscOptionsEnd();
-  PetscCheck(!set || nbox == 4, p->comm, PETSC_ERR_ARG_SIZ, "Option -ice_init_box needs 4 values xmin,xmax,ymin,ymax (m); got %" PetscInt_FMT,
-             nbox);
-  for (PetscInt k = 0; k < 4; k++) PetscCall(OptionsCheckReal(p->comm, "ice_init_box", "m", p->box[k], 0.0, k < 2 ? g->lx : g->ly, RANGE_CLOSED));
+  PetscCheck(!set || nbox == 4, p->comm, PETSC_ERR_ARG_SIZ,
+             "Option -ice_init_box needs 4 values xmin,xmax,ymin,ymax (m); got %" PetscInt_FMT, nbox);
+  for (PetscInt k = 0; k < 4; k++)
+    PetscCall(OptionsCheckReal(p->comm, "ice_init_box", "m", p->box[k], 0.0, k < 2 ? g->lx : g->ly, RANGE_CLOSED));
   PetscCheck(p->box[0] < p->box[1] && p->box[2] < p->box[3], p->comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "Option -ice_init_box %g,%g,%g,%g: needs xmin < xmax and ymin < ymax (m)", (double)p->box[0], (double)p->box[1], (double)p->box[2],
-             (double)p->box[3]);
+             "Option -ice_init_box %g,%g,%g,%g: needs xmin < xmax and ymin < ymax (m)", (double)p->box[0], (double)p->box[1],
+             (double)p->box[2], (double)p->box[3]);
   PetscCall(OptionsCheckInt(p->comm, "particles_per_cell", p->ppc, 1, 20));
-  PetscCall(OptionsCheckReal(p->comm, "particles_jitter", "(fraction of the particle spacing)", p->jitter, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(
+      OptionsCheckReal(p->comm, "particles_jitter", "(fraction of the particle spacing)", p->jitter, 0.0, 1.0, RANGE_CLOSED));
   PetscCall(OptionsCheckInt(p->comm, "particles_seed", p->seed, 0, 2147483647));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_thickness", "m", p->hi0, 0.0, 100.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_concentration", "(dimensionless)", p->N0, 0.0, 1.0, RANGE_LO_OPEN));
@@ -109,7 +113,9 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
       for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
         for (PetscInt b = 0; b < n; b++)
           for (PetscInt a = 0; a < n; a++) {
-            uint64_t  key = ((((uint64_t)p->seed * 1000003ull + (uint64_t)j) * (uint64_t)g->nx + (uint64_t)i) * (uint64_t)(n * n) + b * n + a) * 2;
+            uint64_t key = ((((uint64_t)p->seed * 1000003ull + (uint64_t)j) * (uint64_t)g->nx + (uint64_t)i) * (uint64_t)(n * n) +
+                            b * n + a) *
+                           2;
             PetscReal ox = 0.5, oy = 0.5, x, y;
             if (p->jitter > 0) {
               ox += p->jitter * (Uniform01(key) - 0.5);
@@ -122,7 +128,7 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
               nloc++;
               continue;
             }
-            coor[2 * k] = x;
+            coor[2 * k]     = x;
             coor[2 * k + 1] = y;
             vel[2 * k] = vel[2 * k + 1] = 0.0;
             hi[k]                       = p->hi0;
@@ -144,8 +150,8 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
   PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&coor));
   PetscCall(ParticlesTotals(p, &p->n_global, &p->mass));
   PetscCheck(p->n_global > 0, p->comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "No particle lies inside -ice_init_box %g,%g,%g,%g (m): the box is smaller than the particle spacing", (double)p->box[0],
-             (double)p->box[1], (double)p->box[2], (double)p->box[3]);
+             "No particle lies inside -ice_init_box %g,%g,%g,%g (m): the box is smaller than the particle spacing",
+             (double)p->box[0], (double)p->box[1], (double)p->box[2], (double)p->box[3]);
   PetscFunctionReturn(0);
 }
 
@@ -210,8 +216,8 @@ PetscErrorCode ParticlesMigrate(Particles p, Grid g)
   PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
   PetscCall(DMSwarmMigrate(p->sw, PETSC_TRUE));
   PetscCall(ParticlesTotals(p, &n_after, &mass_after));
-  PetscCheck(n_after == p->n_global, p->comm, PETSC_ERR_PLIB, "Migration changed the particle count from %" PetscInt_FMT " to %" PetscInt_FMT,
-             p->n_global, n_after);
+  PetscCheck(n_after == p->n_global, p->comm, PETSC_ERR_PLIB,
+             "Migration changed the particle count from %" PetscInt_FMT " to %" PetscInt_FMT, p->n_global, n_after);
   PetscCheck(PetscAbsReal(mass_after - p->mass) <= 1e-12 * p->mass, p->comm, PETSC_ERR_PLIB,
              "Migration changed the ice mass from %.15g to %.15g kg", (double)p->mass, (double)mass_after);
   PetscCall(PetscLogEventEnd(EV_MIGRATE, 0, 0, 0, 0));

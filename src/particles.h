@@ -8,13 +8,13 @@
 
 /* Field names, registered once; DMSwarmPIC_coor is the name DMSwarm's sort and location use. */
 #define PF_COOR "DMSwarmPIC_coor"
-#define PF_VEL  "velocity"
+#define PF_VEL "velocity"
 #define PF_MASS "mass"
 #define PF_DENS "density"
 #define PF_DEN0 "density0"
-#define PF_H0   "h0"
-#define PF_H00  "h00"
-#define PF_HI   "hi"
+#define PF_H0 "h0"
+#define PF_H00 "h00"
+#define PF_HI "hi"
 #define PF_CONC "conc"
 
 typedef struct _n_Particles *Particles;

@@ -27,17 +27,22 @@ PetscErrorCode RheologySetFromOptions(MPI_Comm comm, Rheology *r)
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, "ice_", "Ice: viscous-plastic rheology (Eqs. 2-5)", NULL);
   PetscCall(PetscOptionsReal("-density", "Ice density rho_i (kg/m^3), in (0, 1e4]", NULL, r->rho_i, &r->rho_i, NULL));
-  PetscCall(PetscOptionsReal("-friction_angle", "Internal friction angle phi (degrees), in [0, 90)", NULL, r->phi, &r->phi, NULL));
-  PetscCall(PetscOptionsReal("-zeta_max", "Maximum bulk viscosity zeta_0 (N s/m^2), in (0, 1e20]", NULL, r->zeta_max, &r->zeta_max, NULL));
-  PetscCall(PetscOptionsReal("-eccentricity", "Eccentricity e of the elliptical yield curve (1), in [0.1, 100]", NULL, r->ecc, &r->ecc, NULL));
-  PetscCall(PetscOptionsReal("-pressure_exponent", "Concentration exponent j of the pressure (1), in [0, 100]", NULL, r->jexp, &r->jexp, NULL));
+  PetscCall(
+      PetscOptionsReal("-friction_angle", "Internal friction angle phi (degrees), in [0, 90)", NULL, r->phi, &r->phi, NULL));
+  PetscCall(PetscOptionsReal("-zeta_max", "Maximum bulk viscosity zeta_0 (N s/m^2), in (0, 1e20]", NULL, r->zeta_max,
+                             &r->zeta_max, NULL));
+  PetscCall(PetscOptionsReal("-eccentricity", "Eccentricity e of the elliptical yield curve (1), in [0.1, 100]", NULL, r->ecc,
+                             &r->ecc, NULL));
+  PetscCall(PetscOptionsReal("-pressure_exponent", "Concentration exponent j of the pressure (1), in [0, 100]", NULL, r->jexp,
+                             &r->jexp, NULL));
   PetscCall(PetscOptionsReal("-nmax", "Maximum concentration N_max (1), in (0, 1]", NULL, r->nmax, &r->nmax, NULL));
-  PetscCall(PetscOptionsReal("-delta_min", "Floor on the deformation rate Delta (1/s), in (0, 1]", NULL, r->delta_min, &r->delta_min, NULL));
+  PetscCall(PetscOptionsReal("-delta_min", "Floor on the deformation rate Delta (1/s), in (0, 1]", NULL, r->delta_min,
+                             &r->delta_min, NULL));
   PetscCall(PetscOptionsReal("-gravity", "Gravitational acceleration g (m/s^2), in (0, 100]", NULL, r->g, &r->g, NULL));
-  PetscCall(PetscOptionsEnum("-pressure_state", "Pressure of Eq. 5: passive (tan^2(pi/4+phi/2)) or active (tan^2(pi/4-phi/2))", NULL,
-                             PressureStates, (PetscEnum)r->state, (PetscEnum *)&r->state, NULL));
-  PetscCall(PetscOptionsEnum("-viscosity_cap", "Viscosity cap of Eq. 3: min (as printed) or tanh (smooth, differentiable)", NULL, ViscosityCaps,
-                             (PetscEnum)r->cap, (PetscEnum *)&r->cap, NULL));
+  PetscCall(PetscOptionsEnum("-pressure_state", "Pressure of Eq. 5: passive (tan^2(pi/4+phi/2)) or active (tan^2(pi/4-phi/2))",
+                             NULL, PressureStates, (PetscEnum)r->state, (PetscEnum *)&r->state, NULL));
+  PetscCall(PetscOptionsEnum("-viscosity_cap", "Viscosity cap of Eq. 3: min (as printed) or tanh (smooth, differentiable)", NULL,
+                             ViscosityCaps, (PetscEnum)r->cap, (PetscEnum *)&r->cap, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(comm, "ice_density", "kg/m^3", r->rho_i, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(comm, "ice_friction_angle", "degrees", r->phi, 0.0, 90.0, RANGE_HI_OPEN));

@@ -40,16 +40,18 @@ static inline PetscReal RheologyPressure(const Rheology *r, PetscReal hi, PetscR
 /* Eqs. 3-4: zeta = min(P / (2 Delta), zeta_0) (or the smooth cap zeta_0 tanh(P / (2 Delta zeta_0))),
  * eta = zeta / e^2, with Delta = sqrt(eps_I^2 + eps_II^2 / e^2) floored at delta_min.
  * exy2 is the squared shear strain rate (a mean over corners on the C-grid). */
-static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy2, PetscReal *zeta,
-                                     PetscReal *eta)
+static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy2,
+                                     PetscReal *zeta, PetscReal *eta)
 {
   PetscReal e2 = r->ecc * r->ecc;
   PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
   PetscReal delta = PetscMax(PetscSqrtReal(eI * eI + eII2 / e2), r->delta_min);
   PetscReal z;
 
-  if (r->cap == VISCOSITY_CAP_TANH) z = r->zeta_max * PetscTanhReal(P / (2.0 * delta * r->zeta_max));
-  else z = PetscMin(P / (2.0 * delta), r->zeta_max);
+  if (r->cap == VISCOSITY_CAP_TANH)
+    z = r->zeta_max * PetscTanhReal(P / (2.0 * delta * r->zeta_max));
+  else
+    z = PetscMin(P / (2.0 * delta), r->zeta_max);
   *zeta = z;
   *eta  = z / e2;
 }

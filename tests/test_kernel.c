@@ -28,20 +28,25 @@ int main(int argc, char **argv)
   for (PetscInt b = 0; b < 7; b++)
     for (PetscInt a = 0; a < 7; a++) {
       PetscReal X = (a + 0.5) * dx, Y = (b - 1 + 0.5) * dx, r2 = (X - px) * (X - px) + (Y - py) * (Y - py);
-      PetscReal full = (PetscAbsReal(X - px) <= support * h0 && PetscAbsReal(Y - py) <= support * h0) ? PetscExpReal(-r2 / (h0 * h0)) : 0.0;
+      PetscReal full =
+          (PetscAbsReal(X - px) <= support * h0 && PetscAbsReal(Y - py) <= support * h0) ? PetscExpReal(-r2 / (h0 * h0)) : 0.0;
       err = PetscMax(err, PetscAbsReal(wx[a] * wy[b] - full));
       sum += wx[a] * wy[b] * dx * dx / (PETSC_PI * h0 * h0);
     }
-  PetscCall(Report((PetscBool)(err < 1e-14), "separable weights equal the 2D Gaussian (max abs diff < 1e-14)", err, 1e-14, &failures));
+  PetscCall(
+      Report((PetscBool)(err < 1e-14), "separable weights equal the 2D Gaussian (max abs diff < 1e-14)", err, 1e-14, &failures));
   /* with h0 = dx the node sum of W dx dy is 1 within a few 1e-4 (the notes quote 1.0002) */
-  PetscCall(Report((PetscBool)(PetscAbsReal(sum - 1.0) < 5e-4), "sum of W dx dy over a 7x7 stencil is 1 within 5e-4", sum - 1.0, 5e-4, &failures));
+  PetscCall(Report((PetscBool)(PetscAbsReal(sum - 1.0) < 5e-4), "sum of W dx dy over a 7x7 stencil is 1 within 5e-4", sum - 1.0,
+                   5e-4, &failures));
   /* the truncation radius: W(3 h0) / W(0) = e^-9, and zero beyond */
   KernelWeights1D(0.0, 0.5 * h0, 8, 0.0, h0, support, wx);
-  PetscCall(Report((PetscBool)(PetscAbsReal(wx[6] / wx[0] - PetscExpReal(-9.0)) < 1e-15), "W(3 h0)/W(0) = exp(-9)", wx[6] / wx[0], 1e-15, &failures));
+  PetscCall(Report((PetscBool)(PetscAbsReal(wx[6] / wx[0] - PetscExpReal(-9.0)) < 1e-15), "W(3 h0)/W(0) = exp(-9)", wx[6] / wx[0],
+                   1e-15, &failures));
   PetscCall(Report((PetscBool)(wx[7] == 0.0), "W is zero beyond the support radius", wx[7], 0.0, &failures));
   /* symmetry: a particle on a node gives mirror-equal weights */
   KernelWeights1D(-3 * dx, dx, 7, 0.0, h0, support, wx);
-  PetscCall(Report((PetscBool)(wx[0] == wx[6] && wx[1] == wx[5] && wx[2] == wx[4]), "weights are symmetric about the particle", 0, 0, &failures));
+  PetscCall(Report((PetscBool)(wx[0] == wx[6] && wx[1] == wx[5] && wx[2] == wx[4]), "weights are symmetric about the particle", 0,
+                   0, &failures));
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " kernel check(s) failed", failures);
   PetscCall(PetscFinalize());
   return 0;

@@ -1,4 +1,5 @@
-static const char help[] = "Unit tests of the viscous-plastic rheology (Eqs. 2-5): pressure, viscous and plastic regimes, caps.\n";
+static const char help[] =
+    "Unit tests of the viscous-plastic rheology (Eqs. 2-5): pressure, viscous and plastic regimes, caps.\n";
 
 #include <petsc.h>
 #include "rheology.h"
@@ -36,7 +37,8 @@ int main(int argc, char **argv)
   PetscCall(RheologyDefaults(&r));
   PetscCall(RheologySetUp(PETSC_COMM_WORLD, &r, 1010.0));
   /* Table 1 values; K_p = 5414.6 N/m^3 is the hand calculation in the equations notes */
-  PetscCall(Report((PetscBool)(PetscAbsReal(r.kp - 5414.6) < 0.1), "passive K_p for Table 1 is 5414.6 N/m^3 (within 0.1)", r.kp, 0.1, &failures));
+  PetscCall(Report((PetscBool)(PetscAbsReal(r.kp - 5414.6) < 0.1), "passive K_p for Table 1 is 5414.6 N/m^3 (within 0.1)", r.kp,
+                   0.1, &failures));
   P = RheologyPressure(&r, 0.2, 1.0);
   PetscCall(Report((PetscBool)(PetscAbsReal(P - 0.5 * r.kp * 0.2) < 1e-12 * P), "P = K_p h_i / 2 at N = N_max", P, 0, &failures));
   PetscCall(Report((PetscBool)(PetscAbsReal(RheologyPressure(&r, 0.2, 0.5) / P - PetscPowReal(0.5, 15.0)) < 1e-14),
@@ -44,22 +46,18 @@ int main(int argc, char **argv)
   PetscCall(Report((PetscBool)(RheologyPressure(&r, 0.2, 1.2) == P), "P does not grow past N_max", 0, 0, &failures));
   /* viscous regime: tiny strain rates give zeta = zeta_0 and eta = zeta_0 / e^2 */
   RheologyViscosity(&r, P, 1e-12, -2e-12, 1e-24, &zeta, &eta);
-  PetscCall(Report((PetscBool)(zeta == r.zeta_max && PetscAbsReal(eta - r.zeta_max / 4) < 1e-9), "viscous regime: zeta = zeta_0, eta = zeta_0/e^2",
-                   zeta, 0, &failures));
+  PetscCall(Report((PetscBool)(zeta == r.zeta_max && PetscAbsReal(eta - r.zeta_max / 4) < 1e-9),
+                   "viscous regime: zeta = zeta_0, eta = zeta_0/e^2", zeta, 0, &failures));
   /* at rest the stress is the isotropic -P/2 of Eq. 2 */
   RheologyNormalStress(zeta, eta, P, 0, 0, &sxx, &syy);
   PetscCall(Report((PetscBool)(sxx == -0.5 * P && syy == -0.5 * P), "at rest sigma_xx = sigma_yy = -P/2", sxx, 0, &failures));
   /* plastic regime (Delta > P/(2 zeta_0) = 2.7e-4 1/s here): the stress lies on the ellipse */
   {
-    const PetscReal st[4][3] = {
-      {1e-3,  0,     0   },
-      {-1e-3, -1e-3, 0   },
-      {0,     0,     3e-3},
-      {2e-3,  -1e-3, 1e-3}
-    };
-    PetscReal worst = 0;
+    const PetscReal st[4][3] = {{1e-3, 0, 0}, {-1e-3, -1e-3, 0}, {0, 0, 3e-3}, {2e-3, -1e-3, 1e-3}};
+    PetscReal       worst    = 0;
     for (PetscInt k = 0; k < 4; k++) worst = PetscMax(worst, PetscAbsReal(Ellipse(&r, P, st[k][0], st[k][1], st[k][2]) - 1.0));
-    PetscCall(Report((PetscBool)(worst < 1e-12), "plastic regime: stress on the elliptical yield curve (within 1e-12)", worst, 1e-12, &failures));
+    PetscCall(Report((PetscBool)(worst < 1e-12), "plastic regime: stress on the elliptical yield curve (within 1e-12)", worst,
+                     1e-12, &failures));
   }
   /* viscous stress lies inside the ellipse */
   F = Ellipse(&r, P, 1e-9, 0, 0);
@@ -67,24 +65,26 @@ int main(int argc, char **argv)
   /* the floor keeps zeta finite at zero strain rate */
   r.zeta_max = 1e30;
   RheologyViscosity(&r, P, 0, 0, 0, &zeta, &eta);
-  PetscCall(Report((PetscBool)(PetscAbsReal(zeta - P / (2 * r.delta_min)) < 1e-12 * zeta), "Delta_min floor: zeta = P/(2 Delta_min) at rest", zeta, 0,
-                   &failures));
+  PetscCall(Report((PetscBool)(PetscAbsReal(zeta - P / (2 * r.delta_min)) < 1e-12 * zeta),
+                   "Delta_min floor: zeta = P/(2 Delta_min) at rest", zeta, 0, &failures));
   /* the tanh cap is below the min cap, and matches it in both limits */
   r.zeta_max = 1e6;
   {
     PetscReal zmin, ztanh, e;
     r.cap = VISCOSITY_CAP_TANH;
     RheologyViscosity(&r, P, 1e-12, 0, 0, &ztanh, &e);
-    PetscCall(Report((PetscBool)(PetscAbsReal(ztanh - r.zeta_max) < 1e-9 * r.zeta_max), "tanh cap: zeta -> zeta_0 at small strain rate", ztanh, 0, &failures));
+    PetscCall(Report((PetscBool)(PetscAbsReal(ztanh - r.zeta_max) < 1e-9 * r.zeta_max),
+                     "tanh cap: zeta -> zeta_0 at small strain rate", ztanh, 0, &failures));
     RheologyViscosity(&r, P, 1e-1, 0, 0, &ztanh, &e);
     r.cap = VISCOSITY_CAP_MIN;
     RheologyViscosity(&r, P, 1e-1, 0, 0, &zmin, &e);
     /* tanh(x) = x (1 - x^2/3 + ...), with x = P/(2 Delta zeta_0) = 2.4e-3 here: a relative gap of 2e-6 */
-    PetscCall(Report((PetscBool)(PetscAbsReal(ztanh - zmin) < 1e-5 * zmin), "tanh cap: zeta -> P/(2 Delta) at large strain rate (within 1e-5)", ztanh - zmin, 0, &failures));
+    PetscCall(Report((PetscBool)(PetscAbsReal(ztanh - zmin) < 1e-5 * zmin),
+                     "tanh cap: zeta -> P/(2 Delta) at large strain rate (within 1e-5)", ztanh - zmin, 0, &failures));
     r.cap = VISCOSITY_CAP_TANH;
     RheologyViscosity(&r, P, P / (2 * r.zeta_max), 0, 0, &ztanh, &e);
-    PetscCall(Report((PetscBool)(ztanh < r.zeta_max && ztanh < P / (2 * P / (2 * r.zeta_max))), "tanh cap is below both branches at the corner", ztanh, 0,
-                     &failures));
+    PetscCall(Report((PetscBool)(ztanh < r.zeta_max && ztanh < P / (2 * P / (2 * r.zeta_max))),
+                     "tanh cap is below both branches at the corner", ztanh, 0, &failures));
   }
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " rheology check(s) failed", failures);
   PetscCall(PetscFinalize());
