@@ -135,6 +135,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "mass_grid_rel_error_max", ip->diag->mass_err_max));
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", ip->particles->mass_lost));
   PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
+  PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
   PetscCall(OutputJSONInt(&w, "snes_iterations", ip->snes_its));
   PetscCall(OutputJSONInt(&w, "ksp_iterations", ip->ksp_its));

@@ -63,3 +63,22 @@ add_test(NAME harness_detects_broken_reference
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/harness-selftest.sh ${HARNESS_EXEC_DIR}/runtest_rheology_1.sh
                  ${CMAKE_CURRENT_SOURCE_DIR}/harness-check.sh)
 set_tests_properties(harness_detects_broken_reference PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 120)
+
+# `icepic -help` lists the stable options with their units.
+add_test(NAME help_lists_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/help-lists-options.sh $<TARGET_FILE:icepic>)
+set_tests_properties(help_lists_options PROPERTIES ENVIRONMENT "${TEST_ENV}")
+
+# The output files follow the documented layout and agree with each other (needs Debian's h5py).
+set(PYTHON_H5PY /usr/bin/python3 CACHE FILEPATH "A Python with numpy and h5py")
+add_test(NAME output_run COMMAND mpiexec -n 2 $<TARGET_FILE:icepic> -options_file ${PROJECT_SOURCE_DIR}/options/basin.opts
+                                 -ts_max_time 1800 -output_interval 600 -icepic_quiet -output_prefix ${CMAKE_CURRENT_BINARY_DIR}/output_check)
+add_test(NAME output_layout COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-output.py ${CMAKE_CURRENT_BINARY_DIR}/output_check)
+set_tests_properties(output_run PROPERTIES ENVIRONMENT "${TEST_ENV}" FIXTURES_SETUP output)
+set_tests_properties(output_layout PROPERTIES FIXTURES_REQUIRED output)
+
+# The code follows the committed .clang-format.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB FORMAT_SOURCES ${PROJECT_SOURCE_DIR}/src/*.[ch] ${PROJECT_SOURCE_DIR}/include/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+  add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${FORMAT_SOURCES})
+endif()

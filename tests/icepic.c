@@ -8,7 +8,7 @@
 
   test:
     suffix: basin
-    nsize: {{1 2}separate output}
+    nsize: {{1 2 3}separate output}
     args: -options_file ${srcdir}/../options/basin.opts -ts_max_time 600 -icepic_quiet -output_prefix basin_out
 
 TEST*/

@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""Checks a run's output files against the documented layout and against each other.
+
+usage: check-output.py PREFIX
+Reads PREFIX.h5, PREFIX.xmf and PREFIX.json. Exits non-zero, saying why, on the first mismatch.
+"""
+import json
+import sys
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+
+prefix = sys.argv[1]
+fails = []
+
+
+def check(ok, what):
+    print(("pass: " if ok else "FAIL: ") + what)
+    if not ok:
+        fails.append(what)
+
+
+summary = json.load(open(prefix + ".json"))
+for key in ["steps", "simulated_time_s", "wall_time_s", "ranks", "particles", "mass_initial_kg", "mass_final_kg",
+            "max_mean_thickness_m", "snes_iterations", "ksp_iterations", "snes_failures"]:
+    check(key in summary, f"summary has {key}")
+
+with h5py.File(prefix + ".h5", "r") as f:
+    nx, ny = int(f.attrs["nx"]), int(f.attrs["ny"])
+    dx, dy = float(f.attrs["dx"]), float(f.attrs["dy"])
+    nt = f["/fields/h"].shape[0]
+    check(nt == summary["output_steps"], f"{nt} output steps in HDF5, as the summary says")
+    for name in ["h", "hi", "N", "M", "uc", "vc"]:
+        check(f["/fields/" + name].shape == (nt, ny, nx), f"/fields/{name} has shape (steps, ny, nx)")
+    check(f["/fields/U"].shape == (nt, ny, nx + 1), "/fields/U has shape (steps, ny, nx+1)")
+    check(f["/fields/V"].shape == (nt, ny + 1, nx), "/fields/V has shape (steps, ny+1, nx)")
+    M = f["/fields/M"][-1]
+    mass = M.sum() * dx * dy
+    rel = abs(mass - summary["mass_final_kg"]) / summary["mass_final_kg"]
+    check(rel < 1e-12, f"grid mass of the last step equals the particle mass (relative difference {rel:.1e} < 1e-12)")
+    h = f["/fields/h"][-1]
+    check(np.allclose(h, M / summary["ice_density_kg_m3"], rtol=1e-14, atol=0), "h = M / rho_i")
+    check(abs(h.max() - summary["max_mean_thickness_m"]) <= 1e-12 * h.max(), "max mean thickness matches the summary")
+    check(np.all(np.isfinite(f["/fields/U"][-1])) and np.all(np.isfinite(f["/fields/V"][-1])), "velocities are finite")
+    U = f["/fields/U"][-1]
+    V = f["/fields/V"][-1]
+    check(np.all(U[:, 0] == 0) and np.all(U[:, -1] == 0), "U is zero on the closed west and east walls")
+    check(np.all(V[0, :] == 0) and np.all(V[-1, :] == 0), "V is zero on the closed south and north walls")
+    steps = sorted(k for k in f["/particles"].keys())
+    check(len(steps) == nt, "one particle group per output step")
+    last = f["/particles/" + steps[-1]]
+    pos = last["position"][:]
+    check(pos.shape == (summary["particles"], 2), "particle positions have shape (np, 2)")
+    check(abs(last["mass"][:].sum() - summary["mass_final_kg"]) <= 1e-12 * summary["mass_final_kg"], "particle mass matches the summary")
+    lx, ly = nx * dx, ny * dy
+    check(np.all((pos[:, 0] >= 0) & (pos[:, 0] <= lx) & (pos[:, 1] >= 0) & (pos[:, 1] <= ly)), "every particle is inside the domain")
+    N = last["N"][:]
+    check(np.all((N > 0) & (N <= 1.0 + 1e-15)), "particle concentration within (0, N_max]")
+
+root = ET.parse(prefix + ".xmf").getroot()
+grids = root.findall(".//Grid[@CollectionType='Temporal']/Grid")
+check(len(grids) == nt, "the XDMF index lists every output step")
+
+if fails:
+    print(f"{len(fails)} check(s) failed")
+    sys.exit(1)
+print("all output checks passed")
