@@ -20,12 +20,15 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
   PetscOptionsBegin(d->comm, "check_", "Checks: conservation and sanity, enforced every step", NULL);
   PetscCall(PetscOptionsReal("-mass_tol", "Largest relative difference between grid and particle ice mass (1), in (0, 1]", NULL,
                              d->mass_tol, &d->mass_tol, NULL));
+  PetscCall(PetscOptionsBool("-return_to_start",
+                             "At the end, compare the concentration with the initial one (after a full turn, say)", NULL,
+                             d->return_check, &d->return_check, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(d->comm, "check_mass_tol", "(relative)", d->mass_tol, 0.0, 1.0, RANGE_LO_OPEN));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, Particles p, Vec cell, PetscReal rho_i)
+PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, PetscReal expected, Vec cell, PetscReal rho_i)
 {
   PetscReal sumM, maxM, err;
 
@@ -35,12 +38,12 @@ PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, Particles p, Vec cell
   PetscCall(VecStrideMax(cell, 0, NULL, &maxM));
   d->mass_grid    = sumM * g->dx * g->dy;
   d->max_h        = maxM / rho_i;
-  err             = PetscAbsReal(d->mass_grid - p->mass) / p->mass;
+  err             = expected > 0 ? PetscAbsReal(d->mass_grid - expected) / expected : d->mass_grid;
   d->mass_err_max = PetscMax(d->mass_err_max, err);
   PetscCheck(!PetscIsInfOrNanReal(d->mass_grid), d->comm, PETSC_ERR_FP, "The grid ice mass is not finite");
   PetscCheck(err <= d->mass_tol, d->comm, PETSC_ERR_PLIB,
-             "Grid ice mass %.15g kg differs from particle mass %.15g kg by %g (relative), more than -check_mass_tol %g",
-             (double)d->mass_grid, (double)p->mass, (double)err, (double)d->mass_tol);
+             "Grid ice mass %.15g kg differs from the ice mass %.15g kg by %g (relative), more than -check_mass_tol %g",
+             (double)d->mass_grid, (double)expected, (double)err, (double)d->mass_tol);
   PetscCall(PetscLogEventEnd(EV_CHECK, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -52,9 +55,71 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Vec U)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DiagnosticsSaveStart(Diagnostics d, Vec cell)
+{
+  PetscFunctionBeginUser;
+  if (!d->return_check) PetscFunctionReturn(0);
+  PetscCall(VecDuplicate(cell, &d->cell0));
+  PetscCall(VecCopy(cell, d->cell0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsReturnToStart(Diagnostics d, Grid g, Vec cell)
+{
+  const CellField **c, **c0;
+  Vec               l0;
+  DMDALocalInfo     info;
+  /* sums: |dN|, dN^2, N0, N0^2, N, M, M0, cells in one set only, edge faces of the initial set */
+  PetscReal loc[9] = {0}, glob[9], lmax[3] = {0, -PETSC_MAX_REAL, 0}, gmax[3], lmin = PETSC_MAX_REAL, gmin;
+
+  PetscFunctionBeginUser;
+  if (!d->return_check) PetscFunctionReturn(0);
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  PetscCall(DMGetLocalVector(g->dac, &l0));
+  PetscCall(DMGlobalToLocal(g->dac, d->cell0, INSERT_VALUES, l0));
+  PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
+  PetscCall(DMDAVecGetArrayRead(g->dac, l0, &c0));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      PetscReal N = c[j][i].N, N0 = c0[j][i].N, e = N - N0;
+      PetscBool in = (PetscBool)(N >= 0.5), in0 = (PetscBool)(N0 >= 0.5);
+      loc[0] += PetscAbsReal(e);
+      loc[1] += e * e;
+      loc[2] += PetscAbsReal(N0);
+      loc[3] += N0 * N0;
+      loc[4] += N;
+      loc[5] += c[j][i].M;
+      loc[6] += c0[j][i].M;
+      loc[7] += (in != in0);
+      /* faces between an inside and an outside cell of the initial field, east and north of this cell */
+      if (i + 1 < g->nx && in0 != (c0[j][i + 1].N >= 0.5)) loc[8] += g->dy;
+      if (j + 1 < g->ny && in0 != (c0[j + 1][i].N >= 0.5)) loc[8] += g->dx;
+      lmax[0] = PetscMax(lmax[0], PetscAbsReal(e));
+      lmax[1] = PetscMax(lmax[1], N);
+      lmax[2] = PetscMax(lmax[2], PetscAbsReal(N0));
+      lmin    = PetscMin(lmin, N);
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, l0, &c0));
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
+  PetscCall(DMRestoreLocalVector(g->dac, &l0));
+  PetscCall(MPIU_Allreduce(loc, glob, 9, MPIU_REAL, MPIU_SUM, d->comm));
+  PetscCall(MPIU_Allreduce(lmax, gmax, 3, MPIU_REAL, MPIU_MAX, d->comm));
+  PetscCall(MPIU_Allreduce(&lmin, &gmin, 1, MPIU_REAL, MPIU_MIN, d->comm));
+  d->ret_l1         = glob[0] / glob[2];
+  d->ret_l2         = PetscSqrtReal(glob[1] / glob[3]);
+  d->ret_linf       = gmax[0] / gmax[2];
+  d->ret_edge       = glob[8] > 0 ? glob[7] * g->dx * g->dy / glob[8] : 0.0;
+  d->ret_area_ratio = glob[4] / (glob[2]);
+  d->ret_mass_ratio = glob[5] / glob[6];
+  d->ret_nmin       = gmin;
+  d->ret_nmax       = gmax[1];
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DiagnosticsDestroy(Diagnostics *diag)
 {
   PetscFunctionBeginUser;
+  if (*diag) PetscCall(VecDestroy(&(*diag)->cell0));
   PetscCall(PetscFree(*diag));
   PetscFunctionReturn(0);
 }

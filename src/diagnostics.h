@@ -14,13 +14,22 @@ struct _n_Diagnostics {
   PetscReal mass_err_max; /* largest relative grid-particle mass difference seen */
   PetscReal max_h;        /* latest maximum mean thickness (m) */
   PetscReal max_speed;    /* latest maximum face speed (m/s) */
+  /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
+   * prescribed rotation, say) */
+  PetscBool return_check;
+  Vec       cell0;
+  PetscReal ret_l1, ret_l2, ret_linf, ret_edge, ret_area_ratio, ret_mass_ratio, ret_nmin, ret_nmax;
 };
 
 PETSC_INTERN PetscErrorCode DiagnosticsCreate(MPI_Comm, Diagnostics *);
 PETSC_INTERN PetscErrorCode DiagnosticsSetFromOptions(Diagnostics);
 PETSC_INTERN PetscErrorCode DiagnosticsDestroy(Diagnostics *);
-/* After each P2G: grid mass against particle mass, within mass_tol, or an error. */
-PETSC_INTERN PetscErrorCode DiagnosticsCheckMass(Diagnostics, Grid, Particles, Vec cell, PetscReal rho_i);
+/* After each P2G: grid mass against the ice mass the run should hold, within mass_tol, or an error. */
+PETSC_INTERN PetscErrorCode DiagnosticsCheckMass(Diagnostics, Grid, PetscReal expected, Vec cell, PetscReal rho_i);
+PETSC_INTERN PetscErrorCode DiagnosticsSaveStart(Diagnostics, Vec cell);
+/* Concentration errors against the start (relative L1, L2, Linf), the mean displacement of the
+ * N = 1/2 edge (area of the symmetric difference over the initial edge length, m), area and mass ratios. */
+PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell);
 PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Vec U);
 
 #endif

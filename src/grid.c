@@ -1,6 +1,8 @@
 #include "grid.h"
 #include "options.h"
 
+const char *const BoundaryTypes[] = {"closed", "open", "BoundaryType", "BOUNDARY_", NULL};
+
 PetscErrorCode GridCreate(MPI_Comm comm, Grid *grid)
 {
   Grid g;
@@ -24,13 +26,20 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(PetscOptionsInt("-ny", "Number of cells in y (cells), in [1, 1e6]", NULL, g->ny, &g->ny, NULL));
   PetscCall(PetscOptionsReal("-lx", "Domain length in x (m), in (0, 1e8]", NULL, g->lx, &g->lx, NULL));
   PetscCall(PetscOptionsReal("-ly", "Domain length in y (m), in (0, 1e8]", NULL, g->ly, &g->ly, NULL));
+  {
+    const char *name[4] = {"-west", "-east", "-south", "-north"};
+    for (PetscInt k = 0; k < 4; k++)
+      PetscCall(PetscOptionsEnum(name[k], "Boundary on this side: closed (a wall) or open (ice may leave; it is counted)", NULL,
+                                 BoundaryTypes, (PetscEnum)g->side[k], (PetscEnum *)&g->side[k], NULL));
+  }
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(g->comm, "grid_nx", g->nx, 1, 1000000));
   PetscCall(OptionsCheckInt(g->comm, "grid_ny", g->ny, 1, 1000000));
   PetscCall(OptionsCheckReal(g->comm, "grid_lx", "m", g->lx, 0.0, 1e8, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(g->comm, "grid_ly", "m", g->ly, 0.0, 1e8, RANGE_LO_OPEN));
-  g->dx = g->lx / g->nx;
-  g->dy = g->ly / g->ny;
+  g->any_open = (PetscBool)(g->side[0] || g->side[1] || g->side[2] || g->side[3]);
+  g->dx       = g->lx / g->nx;
+  g->dy       = g->ly / g->ny;
   PetscFunctionReturn(0);
 }
 

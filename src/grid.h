@@ -23,12 +23,18 @@ typedef struct {
   PetscScalar u, v;
 } FaceField;
 
+typedef enum { SIDE_WEST, SIDE_EAST, SIDE_SOUTH, SIDE_NORTH } GridSide;
+typedef enum { BOUNDARY_CLOSED, BOUNDARY_OPEN } BoundaryType;
+PETSC_INTERN const char *const BoundaryTypes[];
+
 typedef struct _n_Grid *Grid;
 struct _n_Grid {
   MPI_Comm     comm;
   PetscInt     nx, ny;
   PetscReal    lx, ly, dx, dy;
   PetscInt     kernel_width; /* ghost cells the kernel needs, set by the interpolation module */
+  BoundaryType side[4];      /* west, east, south, north: closed walls or open boundaries */
+  PetscBool    any_open;
   DM           dac, dau, dak;
   PetscMPIInt  px, py;      /* process grid */
   PetscMPIInt *colx, *rowy; /* owning process column of each cell column, row of each cell row */

@@ -48,6 +48,11 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(PetscOptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(ip->comm, "icepic_progress", ip->progress_every, 0, 1000000000));
+  PetscOptionsBegin(ip->comm, NULL, "Transport of the ice", NULL);
+  PetscCall(PetscOptionsEnum("-transport",
+                             "How ice moves: pic (particles, the paper's method) or upwind (first-order Eulerian baseline)", NULL,
+                             TransportTypes, (PetscEnum)ip->transport, (PetscEnum *)&ip->transport, NULL));
+  PetscOptionsEnd();
   PetscCall(GridSetFromOptions(ip->grid));
   PetscCall(RheologySetFromOptions(ip->comm, &ip->rheo));
   PetscCall(ForcingSetFromOptions(ip->forcing));
@@ -75,12 +80,56 @@ static PetscErrorCode ComputePressure(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
+/* The ice mass the grid must hold: the particles', or under upwind transport the initial mass less
+ * what left through open sides. */
+static PetscReal ExpectedMass(IcePIC ip)
+{
+  return ip->transport == TRANSPORT_PIC ? ip->particles->mass : ip->diag->mass_initial - ip->upwind_lost;
+}
+
+static PetscReal MassLost(IcePIC ip)
+{
+  return ip->transport == TRANSPORT_PIC ? ip->particles->mass_lost : ip->upwind_lost;
+}
+
 static PetscErrorCode ParticlesToGrid(IcePIC ip)
 {
   PetscFunctionBeginUser;
   PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell));
   PetscCall(ComputePressure(ip));
-  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ip->particles, ip->cell, ip->rheo.rho_i));
+  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+  PetscFunctionReturn(0);
+}
+
+/* Eq. 15 over one step, in sub-steps of at most courant_max cells, each followed by migration so
+ * that no particle is ever farther from its rank than the ghost region reaches. */
+static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
+{
+  Particles p = ip->particles;
+  Grid      g = ip->grid;
+  Vec       U = ip->momentum->U;
+  PetscReal umax, h;
+  PetscInt  nsub;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecNorm(U, NORM_INFINITY, &umax));
+  nsub = PetscMax(1, (PetscInt)PetscCeilReal(umax * dt / (p->courant_max * PetscMin(g->dx, g->dy)) - 1e-12));
+  h    = dt / nsub;
+  for (PetscInt s = 0; s < nsub; s++) {
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_G2P]));
+    PetscCall(InterpG2P(ip->interp, g, U, p));
+    PetscCall(PetscLogStagePop());
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
+    if (p->scheme == ADVECTION_RK2) {
+      PetscCall(ParticlesSaveStart(p));
+      PetscCall(ParticlesMove(p, g, 0.5 * h, PETSC_FALSE, PETSC_FALSE));
+      PetscCall(InterpG2P(ip->interp, g, U, p)); /* the midpoint lies within half a cell of the rank: its ghosts cover it */
+      PetscCall(ParticlesMove(p, g, h, PETSC_TRUE, PETSC_TRUE));
+    } else
+      PetscCall(ParticlesMove(p, g, h, PETSC_FALSE, PETSC_TRUE));
+    PetscCall(ParticlesMigrate(p, g));
+    PetscCall(PetscLogStagePop());
+  }
   PetscFunctionReturn(0);
 }
 
@@ -97,6 +146,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
   ip->diag->mass_initial = ip->particles->mass;
   PetscCall(ParticlesToGrid(ip));
+  PetscCall(DiagnosticsSaveStart(ip->diag, ip->cell));
   /* every option has been read by now: anything left is a mistake */
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
   PetscCall(PetscLogStagePop());
@@ -130,10 +180,22 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
   PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
   PetscCall(OutputJSONReal(&w, "mass_initial_kg", ip->diag->mass_initial));
-  PetscCall(OutputJSONReal(&w, "mass_final_kg", ip->particles->mass));
+  PetscCall(OutputJSONString(&w, "transport", TransportTypes[ip->transport]));
+  PetscCall(OutputJSONReal(&w, "mass_final_kg", ExpectedMass(ip)));
   PetscCall(OutputJSONReal(&w, "mass_grid_kg", ip->diag->mass_grid));
   PetscCall(OutputJSONReal(&w, "mass_grid_rel_error_max", ip->diag->mass_err_max));
-  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", ip->particles->mass_lost));
+  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", MassLost(ip)));
+  PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
+  if (ip->diag->return_check) {
+    PetscCall(OutputJSONReal(&w, "return_N_error_L1", ip->diag->ret_l1));
+    PetscCall(OutputJSONReal(&w, "return_N_error_L2", ip->diag->ret_l2));
+    PetscCall(OutputJSONReal(&w, "return_N_error_Linf", ip->diag->ret_linf));
+    PetscCall(OutputJSONReal(&w, "return_edge_error_m", ip->diag->ret_edge));
+    PetscCall(OutputJSONReal(&w, "return_area_ratio", ip->diag->ret_area_ratio));
+    PetscCall(OutputJSONReal(&w, "return_mass_ratio", ip->diag->ret_mass_ratio));
+    PetscCall(OutputJSONReal(&w, "return_N_min", ip->diag->ret_nmin));
+    PetscCall(OutputJSONReal(&w, "return_N_max", ip->diag->ret_nmax));
+  }
   PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
@@ -154,8 +216,20 @@ static PetscErrorCode WriteSummary(IcePIC ip)
                         "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT
                         ", solver failures: %" PetscInt_FMT "\n",
                         ip->snes_its, ip->ksp_its, m->snes_failures));
-  PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against particles within %.1e (relative)\n",
-                        (double)ip->diag->mass_initial, (double)ip->particles->mass, (double)ip->diag->mass_err_max));
+  PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
+  PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
+                        (double)ip->diag->mass_initial, (double)ExpectedMass(ip), (double)ip->diag->mass_err_max));
+  if (ip->grid->any_open)
+    PetscCall(PetscPrintf(ip->comm, "  left through open boundaries: %.6e kg (%" PetscInt_FMT " particles)\n",
+                          (double)MassLost(ip), ip->particles->n_lost));
+  if (ip->diag->return_check)
+    PetscCall(PetscPrintf(
+        ip->comm,
+        "  back at the start: N error L1 %.4f, L2 %.4f, Linf %.4f; edge displacement %.1f m; area ratio %.6f, mass ratio %.15f; "
+        "N in [%.4f, %.4f]\n",
+        (double)ip->diag->ret_l1, (double)ip->diag->ret_l2, (double)ip->diag->ret_linf, (double)ip->diag->ret_edge,
+        (double)ip->diag->ret_area_ratio, (double)ip->diag->ret_mass_ratio, (double)ip->diag->ret_nmin,
+        (double)ip->diag->ret_nmax));
   PetscCall(PetscPrintf(ip->comm, "  max mean thickness %g m, max speed %g m/s\n", (double)ip->diag->max_h,
                         (double)ip->diag->max_speed));
   if (ip->output->enabled)
@@ -195,28 +269,27 @@ PetscErrorCode IcePICRun(IcePIC ip)
     PetscCall(PetscLogStagePop());
     if (!ok) break;
 
-    PetscCall(PetscLogStagePush(IcePICStages[STAGE_G2P]));
-    PetscCall(InterpG2P(ip->interp, ip->grid, m->U, ip->particles));
-    PetscCall(PetscLogStagePop());
-
-    PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
-    PetscCall(ParticlesAdvect(ip->particles, ip->grid, dt_taken));
-    PetscCall(ParticlesMigrate(ip->particles, ip->grid));
-    PetscCall(PetscLogStagePop());
-
-    PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
-    PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
-    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
-    PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
-    PetscCall(PetscLogStagePop());
-
-    PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
-    PetscCall(ParticlesToGrid(ip));
-    PetscCall(PetscLogStagePop());
+    if (ip->transport == TRANSPORT_PIC) {
+      PetscCall(AdvanceParticles(ip, dt_taken));
+      PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
+      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
+      PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
+      PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
+      PetscCall(PetscLogStagePop());
+      PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
+      PetscCall(ParticlesToGrid(ip));
+      PetscCall(PetscLogStagePop());
+    } else {
+      PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
+      PetscCall(EulerianAdvect(ip->grid, ip->cell, m->U, dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
+      PetscCall(ComputePressure(ip));
+      PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+      PetscCall(PetscLogStagePop());
+    }
 
     ip->time += dt_taken;
     ip->steps++;
-    PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
+    if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
     PetscCall(DiagnosticsVelocity(ip->diag, m->U));
     written = PETSC_FALSE;
     if (ip->time >= next_out - eps) {
@@ -229,8 +302,11 @@ PetscErrorCode IcePICRun(IcePIC ip)
                             ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_speed));
   }
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
-  PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
-  PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
+  if (m->ts) {
+    PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
+    PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
+  }
+  PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   ip->wall   = MPI_Wtime() - wall0;
   ip->status = ok ? "completed" : "solver_failure";
   PetscCall(WriteSummary(ip));

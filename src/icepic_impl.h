@@ -11,20 +11,23 @@
 #include "momentum.h"
 #include "output.h"
 #include "diagnostics.h"
+#include "eulerian.h"
 
 struct _p_IcePIC {
-  MPI_Comm    comm;
-  Grid        grid;
-  Particles   particles;
-  Interp      interp;
-  Rheology    rheo;
-  Forcing     forcing;
-  Momentum    momentum;
-  Output      output;
-  Diagnostics diag;
-  Vec         cell;  /* cell fields (M, h_i, N, P), a global vector of grid->dac */
-  PetscBool   quiet; /* no progress lines */
-  PetscInt    progress_every;
+  MPI_Comm      comm;
+  Grid          grid;
+  Particles     particles;
+  Interp        interp;
+  Rheology      rheo;
+  Forcing       forcing;
+  Momentum      momentum;
+  Output        output;
+  Diagnostics   diag;
+  Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
+  TransportType transport;   /* PIC, or the upwind Eulerian baseline */
+  PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */
+  PetscBool     quiet;       /* no progress lines */
+  PetscInt      progress_every;
   /* run figures */
   PetscInt    steps, snes_its, ksp_its;
   PetscReal   time, wall;

@@ -2,6 +2,9 @@
 #include "options.h"
 #include "log.h"
 
+const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
+const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
+
 PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
 {
   Momentum m;
@@ -12,15 +15,24 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->mass_min     = 1.0;
   m->retry_max    = 4;
   m->retry_factor = 0.5;
+  m->dt           = 9.0;
+  m->max_time     = 3600.0;
+  m->max_steps    = PETSC_MAX_INT;
   *momentum       = m;
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode MomentumSetFromOptions(Momentum m)
 {
+  PetscInt  nc = 2;
+  PetscBool set;
+
   PetscFunctionBeginUser;
   PetscOptionsBegin(m->comm, "momentum_",
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
+  PetscCall(PetscOptionsEnum(
+      "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
+      MomentumTypes, (PetscEnum)m->type, (PetscEnum *)&m->type, NULL));
   PetscCall(PetscOptionsReal(
       "-mass_min",
       "Minimum ice mass per area at a face (kg/m^2), in (0, 1e4]; below it the face is free drift of this mass (open water)",
@@ -30,6 +42,34 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
                              &m->retry_factor, NULL));
   PetscOptionsEnd();
+  if (m->type == MOMENTUM_PRESCRIBED) {
+    PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
+    PetscCall(PetscOptionsEnum(
+        "-velocity", "The field: uniform (-prescribed_u, -prescribed_v) or rotation (-prescribed_omega about -prescribed_center)",
+        NULL, PrescribedTypes, (PetscEnum)m->prescribed, (PetscEnum *)&m->prescribed, NULL));
+    PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->pu, &m->pu, NULL));
+    PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->pv, &m->pv, NULL));
+    PetscCall(
+        PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->omega, &m->omega, NULL));
+    PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->pc, &nc, &set));
+    PetscOptionsEnd();
+    PetscCheck(!set || nc == 2, m->comm, PETSC_ERR_ARG_SIZ,
+               "Option -prescribed_center needs 2 values x,y (m); got %" PetscInt_FMT, nc);
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->pu, -100, 100, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->pv, -100, 100, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->omega, -1, 1, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[0], -1e8, 1e8, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[1], -1e8, 1e8, RANGE_CLOSED));
+    /* no TS is created: the time step and end time keep their TS names */
+    PetscOptionsBegin(m->comm, "ts_", "Time stepping of a prescribed-velocity run", NULL);
+    PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->dt, &m->dt, NULL));
+    PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->max_time, &m->max_time, NULL));
+    PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->max_steps, &m->max_steps, NULL));
+    PetscOptionsEnd();
+    PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
+    PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
+    PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  }
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
   PetscCall(OptionsCheckReal(m->comm, "momentum_retry_factor", "(dimensionless)", m->retry_factor, 0.0, 1.0, RANGE_OPEN));
@@ -40,22 +80,24 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
 #define WIDX(m, i, j) (((j) - (m)->wys) * (m)->wxm + ((i) - (m)->wxs))
 
 /* Shear strain rate at corner (i, j), with no slip at the walls (a mirrored ghost velocity). */
-static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, PetscInt nx, PetscInt ny, PetscReal dx, PetscReal dy)
+static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid g)
 {
-  PetscReal dudy, dvdx;
+  const PetscInt nx = g->nx, ny = g->ny;
+  PetscReal      dudy, dvdx;
+  /* at an open side the ghost velocity equals the inside one (free slip, zero gradient) */
   if (j == 0)
-    dudy = 2.0 * x[0][i].u;
+    dudy = g->side[SIDE_SOUTH] ? 0.0 : 2.0 * x[0][i].u;
   else if (j == ny)
-    dudy = -2.0 * x[ny - 1][i].u;
+    dudy = g->side[SIDE_NORTH] ? 0.0 : -2.0 * x[ny - 1][i].u;
   else
     dudy = x[j][i].u - x[j - 1][i].u;
   if (i == 0)
-    dvdx = 2.0 * x[j][0].v;
+    dvdx = g->side[SIDE_WEST] ? 0.0 : 2.0 * x[j][0].v;
   else if (i == nx)
-    dvdx = -2.0 * x[j][nx - 1].v;
+    dvdx = g->side[SIDE_EAST] ? 0.0 : -2.0 * x[j][nx - 1].v;
   else
     dvdx = x[j][i].v - x[j][i - 1].v;
-  return 0.5 * (dudy / dy + dvdx / dx);
+  return 0.5 * (dudy / g->dy + dvdx / g->dx);
 }
 
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
@@ -89,7 +131,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       exx = (x[j][i + 1].u - x[j][i].u) / dx;
       eyy = (x[j + 1][i].v - x[j][i].v) / dy;
       for (PetscInt q = 0; q < 4; q++) {
-        PetscReal e = CornerShear(x, i + (q & 1), j + (q >> 1), nx, ny, dx, dy);
+        PetscReal e = CornerShear(x, i + (q & 1), j + (q >> 1), g);
         s2 += 0.25 * e * e;
       }
       RheologyViscosity(r, c[j][i].P, exx, eyy, s2, &zeta, &eta);
@@ -109,14 +151,18 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         s += etah[WIDX(m, ci, cj)];
         n++;
       }
-      sxy[WIDX(m, i, j)] = n ? 2.0 * (s / n) * CornerShear(x, i, j, nx, ny, dx, dy) : 0.0;
+      sxy[WIDX(m, i, j)] = n ? 2.0 * (s / n) * CornerShear(x, i, j, g) : 0.0;
     }
 
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U at the x-face (i, j) */
-      if (j >= ny || i == 0 || i == nx)
-        f[j][i].u = x[j][i].u; /* wall (no normal flow) or unused slot */
+      if (j >= ny)
+        f[j][i].u = x[j][i].u; /* unused slot */
+      else if (i == 0)
+        f[j][i].u = g->side[SIDE_WEST] ? x[j][0].u - x[j][1].u : x[j][0].u; /* open: zero gradient; wall: no flow */
+      else if (i == nx)
+        f[j][i].u = g->side[SIDE_EAST] ? x[j][nx].u - x[j][nx - 1].u : x[j][nx].u;
       else {
         PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
@@ -129,8 +175,12 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         f[j][i].u = M * xdot[j][i].u - rhs;
       }
       /* V at the y-face (i, j) */
-      if (i >= nx || j == 0 || j == ny)
+      if (i >= nx)
         f[j][i].v = x[j][i].v;
+      else if (j == 0)
+        f[j][i].v = g->side[SIDE_SOUTH] ? x[0][i].v - x[1][i].v : x[0][i].v;
+      else if (j == ny)
+        f[j][i].v = g->side[SIDE_NORTH] ? x[ny][i].v - x[ny - 1][i].v : x[ny][i].v;
       else {
         PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
@@ -160,6 +210,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(DMCreateGlobalVector(g->dau, &m->U));
   PetscCall(PetscObjectSetName((PetscObject)m->U, "velocity"));
   PetscCall(VecDuplicate(m->U, &m->Uprev));
+  if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0); /* no residual, no TS */
   PetscCall(DMCreateLocalVector(g->dac, &m->lcell));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   /* cells [xs-1, xs+xm+1) and corners [xs, xs+xm+1) of the patch, in both directions */
@@ -198,7 +249,35 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
 PetscErrorCode MomentumSetCellFields(Momentum m, Vec cell)
 {
   PetscFunctionBeginUser;
+  if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0);
   PetscCall(DMGlobalToLocal(m->grid->dac, cell, INSERT_VALUES, m->lcell));
+  PetscFunctionReturn(0);
+}
+
+/* The prescribed field at the faces; walls keep zero normal velocity unless open. */
+static PetscErrorCode PrescribedVelocity(Momentum m)
+{
+  Grid          g = m->grid;
+  FaceField   **u;
+  DMDALocalInfo info;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      PetscReal yu = (j + 0.5) * g->dy, xv = (i + 0.5) * g->dx; /* U at (i dx, yu), V at (xv, j dy) */
+      if (m->prescribed == PRESCRIBED_UNIFORM) {
+        u[j][i].u = m->pu;
+        u[j][i].v = m->pv;
+      } else {
+        u[j][i].u = -m->omega * (yu - m->pc[1]);
+        u[j][i].v = m->omega * (xv - m->pc[0]);
+      }
+      if (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) u[j][i].u = 0.0;
+      if (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) u[j][i].v = 0.0;
+    }
+  PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
   PetscFunctionReturn(0);
 }
 
@@ -210,6 +289,12 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   SNES                snes;
 
   PetscFunctionBeginUser;
+  if (m->type == MOMENTUM_PRESCRIBED) {
+    PetscCall(PrescribedVelocity(m));
+    *dt_taken = dt;
+    *ok       = PETSC_TRUE;
+    PetscFunctionReturn(0);
+  }
   *ok = PETSC_FALSE;
   PetscCall(TSGetTime(m->ts, &t0));
   PetscCall(TSGetSNES(m->ts, &snes));

@@ -9,23 +9,32 @@
 #include "rheology.h"
 #include "forcing.h"
 
+typedef enum { MOMENTUM_VP, MOMENTUM_PRESCRIBED } MomentumType;
+PETSC_INTERN const char *const MomentumTypes[];
+typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
+PETSC_INTERN const char *const PrescribedTypes[];
+
 typedef struct _n_Momentum *Momentum;
 struct _n_Momentum {
-  MPI_Comm   comm;
-  Grid       grid;
-  Rheology  *rheo;
-  Forcing    forcing;
-  TS         ts;
-  Vec        U, Uprev;  /* face velocities (global vectors of grid->dau) */
-  Vec        lcell;     /* ghosted cell fields the residual reads: M, h_i, N, P */
-  PetscReal  mass_min;  /* floor on the mass per area at a face (kg/m^2) */
-  PetscInt   retry_max; /* step retries after a failed nonlinear solve */
-  PetscReal  retry_factor;
-  PetscReal  dt, max_time;
-  PetscInt   max_steps;
-  PetscInt   snes_failures;
-  PetscReal *work; /* per-patch stress products, sized at set-up */
-  PetscInt   wxs, wys, wxm, wym;
+  MPI_Comm       comm;
+  Grid           grid;
+  Rheology      *rheo;
+  Forcing        forcing;
+  MomentumType   type;
+  PrescribedType prescribed;   /* with MOMENTUM_PRESCRIBED: the velocity field */
+  PetscReal      pu, pv;       /* uniform velocity (m/s) */
+  PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */
+  TS             ts;           /* only for MOMENTUM_VP */
+  Vec            U, Uprev;     /* face velocities (global vectors of grid->dau) */
+  Vec            lcell;        /* ghosted cell fields the residual reads: M, h_i, N, P */
+  PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
+  PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
+  PetscReal      retry_factor;
+  PetscReal      dt, max_time;
+  PetscInt       max_steps;
+  PetscInt       snes_failures;
+  PetscReal     *work; /* per-patch stress products, sized at set-up */
+  PetscInt       wxs, wys, wxm, wym;
 };
 
 PETSC_INTERN PetscErrorCode MomentumCreate(MPI_Comm, Momentum *);

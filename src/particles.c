@@ -2,18 +2,22 @@
 #include "options.h"
 #include "log.h"
 
+const char *const AdvectionSchemes[] = {"euler", "rk2", "AdvectionScheme", "ADVECTION_", NULL};
+
 PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
 {
   Particles p;
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&p));
-  p->comm   = comm;
-  p->ppc    = 2;
-  p->jitter = 0.0;
-  p->seed   = 1;
-  p->hi0    = 0.2;
-  p->N0     = 1.0;
+  p->comm        = comm;
+  p->ppc         = 2;
+  p->jitter      = 0.0;
+  p->seed        = 1;
+  p->hi0         = 0.2;
+  p->N0          = 1.0;
+  p->scheme      = ADVECTION_EULER;
+  p->courant_max = 1.0;
   p->box[0] = p->box[2] = 0.0;
   p->box[1] = p->box[3] = PETSC_MAX_REAL;
   *particles            = p;
@@ -35,6 +39,11 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                              NULL, p->jitter, &p->jitter, NULL));
   PetscCall(PetscOptionsInt("-seed", "Seed of the jitter (1), in [0, 2^31); the same on any rank count", NULL, p->seed, &p->seed,
                             NULL));
+  PetscCall(PetscOptionsEnum("-advection", "Time integration of Eq. 15: euler (as in the paper) or rk2 (midpoint)", NULL,
+                             AdvectionSchemes, (PetscEnum)p->scheme, (PetscEnum *)&p->scheme, NULL));
+  PetscCall(PetscOptionsReal("-courant_max",
+                             "Largest particle displacement per sub-step (cells), in (0, 1]; longer steps are sub-stepped", NULL,
+                             p->courant_max, &p->courant_max, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(p->comm, "ice_init_", "Initial ice", NULL);
   PetscCall(PetscOptionsRealArray("-box", "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]", NULL,
@@ -53,6 +62,7 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
   PetscCall(
       OptionsCheckReal(p->comm, "particles_jitter", "(fraction of the particle spacing)", p->jitter, 0.0, 1.0, RANGE_CLOSED));
   PetscCall(OptionsCheckInt(p->comm, "particles_seed", p->seed, 0, 2147483647));
+  PetscCall(OptionsCheckReal(p->comm, "particles_courant_max", "cells", p->courant_max, 0.0, 1.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_thickness", "m", p->hi0, 0.0, 100.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_concentration", "(dimensionless)", p->N0, 0.0, 1.0, RANGE_LO_OPEN));
   PetscFunctionReturn(0);
@@ -92,6 +102,7 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
   PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_H00, 1, PETSC_REAL));
   PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_HI, 1, PETSC_REAL));
   PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_CONC, 1, PETSC_REAL));
+  if (p->scheme == ADVECTION_RK2) PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_X0, 2, PETSC_REAL));
   PetscCall(DMSwarmFinalizeFieldRegister(p->sw));
 
   /* Each rank seeds the cells it owns, so no particle starts on the wrong rank. Two passes: count, fill. */
@@ -173,30 +184,81 @@ PetscErrorCode ParticlesTotals(Particles p, PetscInt *n, PetscReal *mass)
 }
 
 /* Reflection keeps the particle a mirror-image distance inside a closed wall, so the particle
- * spacing near the wall is not compressed onto the wall line as clamping would do. */
-static inline PetscReal Reflect(PetscReal x, PetscReal L)
+ * spacing near the wall is not compressed onto the wall line as clamping would do. Returns false for
+ * a particle that crossed an open side. */
+static inline PetscBool Wall(PetscReal *x, PetscReal L, PetscBool open_lo, PetscBool open_hi)
 {
-  if (x < 0) x = -x;
-  if (x > L) x = 2 * L - x;
-  return PetscMin(PetscMax(x, 0.0), L * (1 - PETSC_MACHINE_EPSILON)); /* a jump of more than L is clamped */
+  if (*x < 0) {
+    if (open_lo) return PETSC_FALSE;
+    *x = -*x;
+  }
+  if (*x > L) {
+    if (open_hi) return PETSC_FALSE;
+    *x = 2 * L - *x;
+  }
+  *x = PetscMin(PetscMax(*x, 0.0), L * (1 - PETSC_MACHINE_EPSILON)); /* a jump of more than L is clamped */
+  return PETSC_TRUE;
 }
 
-PetscErrorCode ParticlesAdvect(Particles p, Grid g, PetscReal dt)
+PetscErrorCode ParticlesSaveStart(Particles p)
 {
   PetscInt   nloc;
-  PetscReal *x, *v;
+  PetscReal *x, *x0;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_X0, NULL, NULL, (void **)&x0));
+  PetscCall(PetscArraycpy(x0, x, 2 * nloc));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_X0, NULL, NULL, (void **)&x0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesMove(Particles p, Grid g, PetscReal h, PetscBool from_start, PetscBool final)
+{
+  PetscInt   nloc, nout = 0, *out = NULL;
+  PetscReal *x, *x0, *v, *m, lost[2] = {0, 0}, glost[2];
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_ADVECT, 0, 0, 0, 0));
   PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
   PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
   PetscCall(DMSwarmGetField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
+  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  x0 = x;
+  if (from_start) PetscCall(DMSwarmGetField(p->sw, PF_X0, NULL, NULL, (void **)&x0));
+  if (g->any_open) PetscCall(PetscMalloc1(nloc, &out));
   for (PetscInt k = 0; k < nloc; k++) {
-    x[2 * k]     = Reflect(x[2 * k] + dt * v[2 * k], g->lx);
-    x[2 * k + 1] = Reflect(x[2 * k + 1] + dt * v[2 * k + 1], g->ly);
+    PetscReal xn = x0[2 * k] + h * v[2 * k], yn = x0[2 * k + 1] + h * v[2 * k + 1];
+    PetscBool in = (PetscBool)(Wall(&xn, g->lx, (PetscBool)g->side[SIDE_WEST], (PetscBool)g->side[SIDE_EAST]) &&
+                               Wall(&yn, g->ly, (PetscBool)g->side[SIDE_SOUTH], (PetscBool)g->side[SIDE_NORTH]));
+    if (!in) {
+      if (final) {
+        out[nout++] = k;
+        lost[0] += 1;
+        lost[1] += m[k];
+      }
+      xn = PetscMin(PetscMax(xn, 0.0), g->lx * (1 - PETSC_MACHINE_EPSILON));
+      yn = PetscMin(PetscMax(yn, 0.0), g->ly * (1 - PETSC_MACHINE_EPSILON));
+    }
+    x[2 * k]     = xn;
+    x[2 * k + 1] = yn;
   }
+  if (from_start) PetscCall(DMSwarmRestoreField(p->sw, PF_X0, NULL, NULL, (void **)&x0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
   PetscCall(DMSwarmRestoreField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
   PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  /* removal moves the last particle into the freed slot: go from the highest index down */
+  for (PetscInt k = nout - 1; k >= 0; k--) PetscCall(DMSwarmRemovePointAtIndex(p->sw, out[k]));
+  PetscCall(PetscFree(out));
+  if (g->any_open && final) {
+    PetscCall(MPIU_Allreduce(lost, glost, 2, MPIU_REAL, MPIU_SUM, p->comm));
+    p->n_lost += (PetscInt)(glost[0] + 0.5);
+    p->n_global -= (PetscInt)(glost[0] + 0.5);
+    p->mass_lost += glost[1];
+    p->mass -= glost[1];
+  }
   PetscCall(PetscLogEventEnd(EV_ADVECT, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -220,6 +282,7 @@ PetscErrorCode ParticlesMigrate(Particles p, Grid g)
              "Migration changed the particle count from %" PetscInt_FMT " to %" PetscInt_FMT, p->n_global, n_after);
   PetscCheck(PetscAbsReal(mass_after - p->mass) <= 1e-12 * p->mass, p->comm, PETSC_ERR_PLIB,
              "Migration changed the ice mass from %.15g to %.15g kg", (double)p->mass, (double)mass_after);
+  p->mass = mass_after; /* so that round-off in the lost-mass bookkeeping never accumulates */
   PetscCall(PetscLogEventEnd(EV_MIGRATE, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

@@ -16,21 +16,28 @@
 #define PF_H00 "h00"
 #define PF_HI "hi"
 #define PF_CONC "conc"
+#define PF_X0 "coor0" /* start-of-step position, registered only for RK2 advection */
+
+typedef enum { ADVECTION_EULER, ADVECTION_RK2 } AdvectionScheme;
+PETSC_INTERN const char *const AdvectionSchemes[];
 
 typedef struct _n_Particles *Particles;
 struct _n_Particles {
-  MPI_Comm  comm;
-  DM        sw;
-  PetscInt  ppc;       /* n: n x n particles per cell at start */
-  PetscReal jitter;    /* random displacement, as a fraction of the particle spacing */
-  PetscInt  seed;      /* seed of the jitter (the same on any rank count) */
-  PetscReal box[4];    /* xmin, xmax, ymin, ymax of the initial ice (m) */
-  PetscReal hi0, N0;   /* initial ice thickness (m) and concentration */
-  PetscReal rho_i;     /* ice density (kg/m^3), from the rheology */
-  PetscReal h0_init;   /* initial smoothing length h0_k(0) (m) */
-  PetscInt  n_global;  /* current global count */
-  PetscReal mass;      /* current global mass (kg) */
-  PetscReal mass_lost; /* mass removed through open boundaries (kg) */
+  MPI_Comm        comm;
+  DM              sw;
+  PetscInt        ppc;       /* n: n x n particles per cell at start */
+  PetscReal       jitter;    /* random displacement, as a fraction of the particle spacing */
+  PetscInt        seed;      /* seed of the jitter (the same on any rank count) */
+  PetscReal       box[4];    /* xmin, xmax, ymin, ymax of the initial ice (m) */
+  PetscReal       hi0, N0;   /* initial ice thickness (m) and concentration */
+  PetscReal       rho_i;     /* ice density (kg/m^3), from the rheology */
+  PetscReal       h0_init;   /* initial smoothing length h0_k(0) (m) */
+  PetscInt        n_global;  /* current global count */
+  PetscReal       mass;      /* current global mass (kg) */
+  PetscReal       mass_lost; /* mass removed through open boundaries (kg) */
+  PetscInt        n_lost;    /* particles removed through open boundaries */
+  AdvectionScheme scheme;
+  PetscReal       courant_max; /* largest particle displacement per sub-step, in cells */
 };
 
 PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
@@ -38,8 +45,10 @@ PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
 PETSC_INTERN PetscErrorCode ParticlesSetUp(Particles, Grid, PetscReal rho_i, PetscReal h0);
 PETSC_INTERN PetscErrorCode ParticlesDestroy(Particles *);
 
-/* Eq. 15 with reflection at closed walls, then migration to the owning ranks, checked. */
-PETSC_INTERN PetscErrorCode ParticlesAdvect(Particles, Grid, PetscReal dt);
+/* Eq. 15: x = (from_start ? x0 : x) + h v, reflected at closed walls. With final, particles beyond an
+ * open side are removed and their mass counted as lost; otherwise (a midpoint) they stay inside. */
+PETSC_INTERN PetscErrorCode ParticlesSaveStart(Particles);
+PETSC_INTERN PetscErrorCode ParticlesMove(Particles, Grid, PetscReal h, PetscBool from_start, PetscBool final);
 PETSC_INTERN PetscErrorCode ParticlesMigrate(Particles, Grid);
 /* Eqs. 17-18 from the current density: smoothing length, concentration and thickness. */
 PETSC_INTERN PetscErrorCode ParticlesUpdateThickness(Particles, PetscReal nmax);
