@@ -65,7 +65,9 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
-/* Eq. 5 at every owned cell, from the deposited h_i and N. */
+/* Eq. 5 at every owned cell, from the deposited h_i and N. The deposited N of a disordered particle
+ * set can exceed N_max by interpolation noise (1.7e-5 after a full turn of the rotation scene);
+ * it is capped, which changes neither the deposited mass M nor h_i. */
 static PetscErrorCode ComputePressure(IcePIC ip)
 {
   CellField   **c;
@@ -75,7 +77,10 @@ static PetscErrorCode ComputePressure(IcePIC ip)
   PetscCall(DMDAGetLocalInfo(ip->grid->dac, &info));
   PetscCall(DMDAVecGetArray(ip->grid->dac, ip->cell, &c));
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
-    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) c[j][i].P = RheologyPressure(&ip->rheo, c[j][i].hi, c[j][i].N);
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      c[j][i].N = PetscMin(c[j][i].N, ip->rheo.nmax);
+      c[j][i].P = RheologyPressure(&ip->rheo, c[j][i].hi, c[j][i].N);
+    }
   PetscCall(DMDAVecRestoreArray(ip->grid->dac, ip->cell, &c));
   PetscFunctionReturn(0);
 }

@@ -82,3 +82,10 @@ if(CLANG_FORMAT)
   file(GLOB FORMAT_SOURCES ${PROJECT_SOURCE_DIR}/src/*.[ch] ${PROJECT_SOURCE_DIR}/include/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${FORMAT_SOURCES})
 endif()
+
+# PIC core: partition of unity, rank independence, and a full solid-body turn against upwind.
+foreach(c unity ranks rotation)
+  add_test(NAME pic_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-pic.py $<TARGET_FILE:icepic> ${PROJECT_SOURCE_DIR}/options
+                                 ${CMAKE_CURRENT_BINARY_DIR}/pic_${c} ${c})
+  set_tests_properties(pic_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+endforeach()

@@ -11,4 +11,10 @@
     nsize: {{1 2 3}separate output}
     args: -options_file ${srcdir}/../options/basin.opts -ts_max_time 600 -icepic_quiet -output_prefix basin_out
 
+  test:
+    suffix: rotation
+    nsize: {{1 3}separate output}
+    args: -options_file ${srcdir}/../options/rotation.opts -ts_max_time 21600 -transport {{pic upwind}separate output} -particles_jitter 0.5
+    args: -output_interval 0 -output_prefix rotation_out
+
 TEST*/

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Verification of the PIC core (Sec. 3.1, 3.3, 3.4 of the paper) through whole runs of icepic.
+
+usage: check-pic.py ICEPIC OPTIONS_DIR WORKDIR CHECK
+CHECK is one of:
+  unity     a uniform cover gives grid h_i and N equal to the particle values within 1e-3,
+            walls included, for 1 to 5 particles per cell, on 1, 2 and 3 ranks
+  ranks     the same rotation run on 1, 2 and 3 ranks gives the same fields within 1e-10
+  rotation  one full solid-body turn: PIC keeps the ice edge, upwind smears it (figures printed)
+Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
+"""
+import json
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+icepic, optdir, work, check = sys.argv[1:5]
+os.makedirs(work, exist_ok=True)
+mpiexec = os.environ.get("MPIEXEC", "mpiexec --oversubscribe").split()
+fails = []
+
+
+def run(n, name, *args):
+    prefix = os.path.join(work, name)
+    cmd = mpiexec + ["-n", str(n), icepic, *args, "-icepic_quiet", "-output_prefix", prefix]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        print(r.stdout[-3000:], r.stderr[-3000:])
+        sys.exit(f"run failed: {' '.join(cmd)}")
+    return prefix, json.load(open(prefix + ".json"))
+
+
+def check_that(ok, what):
+    print(("pass: " if ok else "FAIL: ") + what)
+    if not ok:
+        fails.append(what)
+
+
+if check == "unity":
+    for n in (1, 2, 3):
+        for ppc in (1, 2, 3, 4, 5):
+            prefix, _ = run(n, f"unity_n{n}_p{ppc}", "-grid_nx", "24", "-grid_ny", "18", "-grid_lx", "9600", "-grid_ly", "7200",
+                            "-ice_init_thickness", "0.3", "-ice_init_concentration", "0.8", "-particles_per_cell", str(ppc),
+                            "-momentum_type", "prescribed", "-ts_dt", "1", "-ts_max_time", "1", "-output_particles", "0")
+            with h5py.File(prefix + ".h5") as f:
+                hi, N = f["/fields/hi"][0], f["/fields/N"][0]
+            e_hi = np.abs(hi / 0.3 - 1).max()
+            e_n = np.abs(N / 0.8 - 1).max()
+            check_that(max(e_hi, e_n) <= 1e-3,
+                       f"{n} rank(s), {ppc}x{ppc} per cell: max relative deviation h_i {e_hi:.1e}, N {e_n:.1e} (<= 1e-3, walls included)")
+
+elif check == "ranks":
+    args = ["-options_file", os.path.join(optdir, "rotation.opts"), "-ts_max_time", "21600", "-particles_jitter", "0.6",
+            "-output_interval", "0"]
+    ref = None
+    for n in (1, 2, 3):
+        prefix, s = run(n, f"ranks_n{n}", *args)
+        with h5py.File(prefix + ".h5") as f:
+            fields = {k: f["/fields/" + k][-1] for k in ("M", "hi", "N", "U", "V")}
+        check_that(s["mass_grid_rel_error_max"] <= 1e-12, f"{n} rank(s): grid mass equals particle mass within 1e-12 at every step "
+                   f"(worst {s['mass_grid_rel_error_max']:.1e})")
+        if ref is None:
+            ref = fields
+            continue
+        for k, v in fields.items():
+            scale = np.abs(ref[k]).max()
+            d = np.abs(v - ref[k]).max() / scale if scale > 0 else np.abs(v).max()
+            check_that(d <= 1e-10, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= 1e-10 relative)")
+
+elif check == "rotation":
+    res = {}
+    for t in ("pic", "upwind"):
+        for n in (1, 2):
+            _, s = run(n, f"rotation_{t}_n{n}", "-options_file", os.path.join(optdir, "rotation.opts"), "-transport", t,
+                       "-output_interval", "0")
+            res[(t, n)] = s
+            print(f"{t:6s} {n} rank(s): N error L1 {s['return_N_error_L1']:.4f} L2 {s['return_N_error_L2']:.4f} "
+                  f"Linf {s['return_N_error_Linf']:.4f}; edge displacement {s['return_edge_error_m']:.1f} m; "
+                  f"area ratio {s['return_area_ratio']:.6f}; mass ratio {s['return_mass_ratio']:.15f}; "
+                  f"N in [{s['return_N_min']:.4f}, {s['return_N_max']:.4f}]; wall {s['wall_time_s']:.3f} s")
+            check_that(abs(s["return_mass_ratio"] - 1) <= 1e-12, f"{t}, {n} rank(s): mass unchanged after a turn (within 1e-12)")
+    for n in (1, 2):
+        p, u = res[("pic", n)], res[("upwind", n)]
+        check_that(p["return_N_error_L1"] <= 0.01, f"PIC, {n} rank(s): concentration L1 error after a turn {p['return_N_error_L1']:.4f} <= 0.01")
+        check_that(p["return_N_error_L1"] * 10 <= u["return_N_error_L1"],
+                   f"PIC's L1 error is at least 10 times below upwind's ({p['return_N_error_L1']:.4f} against {u['return_N_error_L1']:.4f})")
+        check_that(p["return_edge_error_m"] * 5 <= u["return_edge_error_m"] or p["return_edge_error_m"] == 0,
+                   f"PIC's edge stays markedly sharper: displacement {p['return_edge_error_m']:.1f} m against {u['return_edge_error_m']:.1f} m")
+        check_that(p["return_N_max"] <= 1 + 1e-12 and p["return_N_min"] >= 0, "PIC keeps 0 <= N <= N_max")
+else:
+    sys.exit(f"unknown check {check}")
+
+if fails:
+    sys.exit(f"{len(fails)} check(s) failed")
+print(f"all {check} checks passed")
