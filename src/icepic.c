@@ -277,7 +277,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
     if (ip->transport == TRANSPORT_PIC) {
       PetscCall(AdvanceParticles(ip, dt_taken));
       PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
-      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
+      if (ip->interp->density == DENSITY_GRID) PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
       PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
       PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
       PetscCall(PetscLogStagePop());

@@ -33,8 +33,6 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(in->comm, "kernel_h0", "m", in->h0, 0.0, 10.0 * PetscMax(g->dx, g->dy), RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(in->comm, "kernel_support", "(units of h0)", in->support, 1.0, 6.0, RANGE_CLOSED));
-  PetscCheck(in->density == DENSITY_GRID, in->comm, PETSC_ERR_SUP,
-             "-kernel_density sph is not implemented yet; use -kernel_density grid");
   /* Nodes within support h0 of any point of a cell lie at most floor(support h0 / d + 1/2) cells away. */
   in->rx = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dx + 0.5);
   in->ry = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dy + 0.5);
@@ -188,6 +186,145 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   PetscFunctionReturn(0);
 }
 
+typedef struct {
+  PetscReal x, y, m;
+} SPHPoint;
+
+/* Eq. 16 as the particle-particle sum M_k = sum_j m_j W(r_k - r_j, h0_k), circular support
+ * |r| <= support h0_k. Particles of other ranks within reach come as ghosts (one all-to-all), and
+ * every particle near a closed wall gets a mirror image beyond it, so that the sum does not fall
+ * to half at a wall (the same choice as the grid kernel's fold). Neighbours are found through a
+ * cell list over the rank's patch and its halo. */
+static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
+{
+  DMDALocalInfo info;
+  PetscMPIInt   size, rank, *scount, *rcount, *sdisp, *rdisp;
+  PetscInt      nloc, H, nghost, npts, nbx, nby, *start, *idx;
+  PetscReal    *x, *m, *h0, *dens, h0max = 0, gh0max, reach;
+  SPHPoint     *send, *pts;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(in->comm, &size));
+  PetscCallMPI(MPI_Comm_rank(in->comm, &rank));
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  PetscCall(DMSwarmGetField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
+  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  for (PetscInt k = 0; k < nloc; k++) h0max = PetscMax(h0max, h0[k]);
+  PetscCall(MPIU_Allreduce(&h0max, &gh0max, 1, MPIU_REAL, MPIU_MAX, in->comm));
+  reach = in->support * gh0max;
+  H     = (PetscInt)PetscCeilReal(reach / PetscMin(g->dx, g->dy));
+
+  /* ghosts: each particle goes to every other rank whose patch lies within H cells of its cell */
+  PetscCall(PetscCalloc4(size, &scount, size, &rcount, size + 1, &sdisp, size + 1, &rdisp));
+  for (PetscInt pass = 0; pass < 2; pass++) {
+    if (pass == 1) {
+      sdisp[0] = 0;
+      for (PetscMPIInt r = 0; r < size; r++) sdisp[r + 1] = sdisp[r] + scount[r];
+      PetscCall(PetscMalloc1(sdisp[size], &send));
+      PetscCall(PetscArrayzero(scount, size));
+    }
+    for (PetscInt k = 0; k < nloc; k++) {
+      PetscInt ci = PetscMin((PetscInt)(x[2 * k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(x[2 * k + 1] / g->dy), g->ny - 1);
+      PetscMPIInt qx0 = g->colx[PetscMax(ci - H, 0)], qx1 = g->colx[PetscMin(ci + H, g->nx - 1)];
+      PetscMPIInt qy0 = g->rowy[PetscMax(cj - H, 0)], qy1 = g->rowy[PetscMin(cj + H, g->ny - 1)];
+      for (PetscMPIInt qy = qy0; qy <= qy1; qy++)
+        for (PetscMPIInt qx = qx0; qx <= qx1; qx++) {
+          PetscMPIInt r = qx + g->px * qy;
+          if (r == rank) continue;
+          if (pass == 1) {
+            SPHPoint *s = &send[sdisp[r] + scount[r]];
+            s->x        = x[2 * k];
+            s->y        = x[2 * k + 1];
+            s->m        = m[k];
+          }
+          scount[r]++;
+        }
+    }
+  }
+  PetscCallMPI(MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, in->comm));
+  rdisp[0] = 0;
+  for (PetscMPIInt r = 0; r < size; r++) rdisp[r + 1] = rdisp[r] + rcount[r];
+  nghost = rdisp[size];
+  /* room for the local points, the ghosts and up to three mirror images of each */
+  PetscCall(PetscMalloc1(4 * (nloc + nghost), &pts));
+  for (PetscInt k = 0; k < nloc; k++) {
+    pts[k].x = x[2 * k];
+    pts[k].y = x[2 * k + 1];
+    pts[k].m = m[k];
+  }
+  {
+    MPI_Datatype pt;
+    PetscCallMPI(MPI_Type_contiguous(3, MPIU_REAL, &pt));
+    PetscCallMPI(MPI_Type_commit(&pt));
+    PetscCallMPI(MPI_Alltoallv(send, scount, sdisp, pt, pts + nloc, rcount, rdisp, pt, in->comm));
+    PetscCallMPI(MPI_Type_free(&pt));
+  }
+  npts = nloc + nghost;
+  for (PetscInt k = 0, n0 = npts; k < n0; k++) {
+    PetscReal mx = PETSC_MAX_REAL, my = PETSC_MAX_REAL;
+    if (!g->side[SIDE_WEST] && pts[k].x < reach) mx = -pts[k].x;
+    if (!g->side[SIDE_EAST] && g->lx - pts[k].x < reach) mx = 2 * g->lx - pts[k].x;
+    if (!g->side[SIDE_SOUTH] && pts[k].y < reach) my = -pts[k].y;
+    if (!g->side[SIDE_NORTH] && g->ly - pts[k].y < reach) my = 2 * g->ly - pts[k].y;
+    if (mx != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, pts[k].y, pts[k].m};
+    if (my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){pts[k].x, my, pts[k].m};
+    if (mx != PETSC_MAX_REAL && my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, my, pts[k].m};
+  }
+
+  /* cell list over the patch and H cells around it */
+  nbx = info.xm + 2 * H;
+  nby = info.ym + 2 * H;
+  PetscCall(PetscCalloc1(nbx * nby + 1, &start));
+  PetscCall(PetscMalloc1(npts, &idx));
+#define SPH_BIN(P, bx, by)                                                                                                       \
+  ((bx) = (PetscInt)PetscFloorReal((P).x / g->dx) - info.xs + H, (by) = (PetscInt)PetscFloorReal((P).y / g->dy) - info.ys + H,   \
+   ((bx) >= 0 && (bx) < nbx && (by) >= 0 && (by) < nby) ? (by)*nbx + (bx) : -1)
+  for (PetscInt k = 0; k < npts; k++) {
+    PetscInt bx, by, b = SPH_BIN(pts[k], bx, by);
+    if (b >= 0) start[b + 1]++;
+  }
+  for (PetscInt b = 0; b < nbx * nby; b++) start[b + 1] += start[b];
+  {
+    PetscInt *fill;
+    PetscCall(PetscMalloc1(nbx * nby, &fill));
+    PetscCall(PetscArraycpy(fill, start, nbx * nby));
+    for (PetscInt k = 0; k < npts; k++) {
+      PetscInt bx, by, b = SPH_BIN(pts[k], bx, by);
+      if (b >= 0) idx[fill[b]++] = k;
+    }
+    PetscCall(PetscFree(fill));
+  }
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscInt  bx, by, b = SPH_BIN(pts[k], bx, by);
+    PetscReal hk = h0[k], cut2 = in->support * in->support * hk * hk, inv = 1.0 / (hk * hk), s = 0;
+    PetscInt  rx = (PetscInt)PetscCeilReal(in->support * hk / g->dx), ry = (PetscInt)PetscCeilReal(in->support * hk / g->dy);
+    (void)b;
+    for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++)
+      for (PetscInt jx = PetscMax(bx - rx, 0); jx <= PetscMin(bx + rx, nbx - 1); jx++) {
+        PetscInt c = jy * nbx + jx;
+        for (PetscInt q = start[c]; q < start[c + 1]; q++) {
+          PetscReal ddx = pts[idx[q]].x - pts[k].x, ddy = pts[idx[q]].y - pts[k].y, r2 = ddx * ddx + ddy * ddy;
+          if (r2 <= cut2) s += pts[idx[q]].m * PetscExpReal(-r2 * inv);
+        }
+      }
+    dens[k] = s * inv / PETSC_PI;
+  }
+#undef SPH_BIN
+  PetscCall(PetscFree(start));
+  PetscCall(PetscFree(idx));
+  PetscCall(PetscFree(pts));
+  PetscCall(PetscFree(send));
+  PetscCall(PetscFree4(scount, rcount, sdisp, rdisp));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
 {
   CellField **c;
@@ -196,6 +333,11 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
+  if (in->density == DENSITY_SPH) {
+    PetscCall(DensitySPH(in, g, p));
+    PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
+    PetscFunctionReturn(0);
+  }
   PetscCall(DMGlobalToLocal(g->dac, cell, INSERT_VALUES, in->lcell));
   PetscCall(DMDAVecGetArrayRead(g->dac, in->lcell, &c));
   PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));

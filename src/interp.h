@@ -53,7 +53,7 @@ PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_on
 /* G2P (Eqs. 13, 14): particle velocities from the face velocities (a global vector of grid->dau). */
 PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
 /* Particle mass density M_k (Eq. 16). The grid-mediated estimate gathers the deposited M back with
- * the same kernel; it needs the M slot of cell to be current. */
+ * the same kernel (it needs the M slot of cell to be current); the SPH sum needs only the particles. */
 PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell);
 
 #endif

@@ -10,14 +10,15 @@ PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&p));
-  p->comm        = comm;
-  p->ppc         = 2;
-  p->jitter      = 0.0;
-  p->seed        = 1;
-  p->hi0         = 0.2;
-  p->N0          = 1.0;
-  p->scheme      = ADVECTION_EULER;
-  p->courant_max = 1.0;
+  p->comm          = comm;
+  p->ppc           = 2;
+  p->jitter        = 0.0;
+  p->seed          = 1;
+  p->hi0           = 0.2;
+  p->N0            = 1.0;
+  p->scheme        = ADVECTION_EULER;
+  p->courant_max   = 1.0;
+  p->h0_max_factor = 2.0;
   p->box[0] = p->box[2] = 0.0;
   p->box[1] = p->box[3] = PETSC_MAX_REAL;
   *particles            = p;
@@ -39,6 +40,10 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                              NULL, p->jitter, &p->jitter, NULL));
   PetscCall(PetscOptionsInt("-seed", "Seed of the jitter (1), in [0, 2^31); the same on any rank count", NULL, p->seed, &p->seed,
                             NULL));
+  PetscCall(PetscOptionsReal("-h0_max_factor",
+                             "Cap of the smoothing length of Eq. 17, as a multiple of its initial value (1), in [1, 10]; "
+                             "an isolated particle's h0 would otherwise grow without bound",
+                             NULL, p->h0_max_factor, &p->h0_max_factor, NULL));
   PetscCall(PetscOptionsEnum("-advection", "Time integration of Eq. 15: euler (as in the paper) or rk2 (midpoint)", NULL,
                              AdvectionSchemes, (PetscEnum)p->scheme, (PetscEnum *)&p->scheme, NULL));
   PetscCall(PetscOptionsReal("-courant_max",
@@ -63,6 +68,7 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
       OptionsCheckReal(p->comm, "particles_jitter", "(fraction of the particle spacing)", p->jitter, 0.0, 1.0, RANGE_CLOSED));
   PetscCall(OptionsCheckInt(p->comm, "particles_seed", p->seed, 0, 2147483647));
   PetscCall(OptionsCheckReal(p->comm, "particles_courant_max", "cells", p->courant_max, 0.0, 1.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(p->comm, "particles_h0_max_factor", "(dimensionless)", p->h0_max_factor, 1.0, 10.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_thickness", "m", p->hi0, 0.0, 100.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_concentration", "(dimensionless)", p->N0, 0.0, 1.0, RANGE_LO_OPEN));
   PetscFunctionReturn(0);
@@ -303,9 +309,9 @@ PetscErrorCode ParticlesUpdateThickness(Particles p, PetscReal nmax)
   PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal M = PetscMax(dens[k], PETSC_SMALL * den0[k]);
-    h0[k]       = h00[k] * PetscSqrtReal(den0[k] / M); /* Eq. 17 */
-    conc[k]     = M / (p->rho_i * hi[k]);              /* Eq. 18: divergence opens water, h_i stays */
-    if (conc[k] > nmax) {                              /* convergence beyond N_max ridges: h_i grows */
+    h0[k]       = PetscMin(h00[k] * PetscSqrtReal(den0[k] / M), p->h0_max_factor * h00[k]); /* Eq. 17, capped */
+    conc[k]     = M / (p->rho_i * hi[k]); /* Eq. 18: divergence opens water, h_i stays */
+    if (conc[k] > nmax) {                 /* convergence beyond N_max ridges: h_i grows */
       conc[k] = nmax;
       hi[k]   = M / (p->rho_i * nmax);
     }

@@ -40,24 +40,29 @@ def check_that(ok, what):
 
 
 if check == "unity":
-    for n in (1, 2, 3):
-        for ppc in (1, 2, 3, 4, 5):
-            prefix, _ = run(n, f"unity_n{n}_p{ppc}", "-grid_nx", "24", "-grid_ny", "18", "-grid_lx", "9600", "-grid_ly", "7200",
-                            "-ice_init_thickness", "0.3", "-ice_init_concentration", "0.8", "-particles_per_cell", str(ppc),
-                            "-momentum_type", "prescribed", "-ts_dt", "1", "-ts_max_time", "1", "-output_particles", "0")
-            with h5py.File(prefix + ".h5") as f:
-                hi, N = f["/fields/hi"][0], f["/fields/N"][0]
-            e_hi = np.abs(hi / 0.3 - 1).max()
-            e_n = np.abs(N / 0.8 - 1).max()
-            check_that(max(e_hi, e_n) <= 1e-3,
-                       f"{n} rank(s), {ppc}x{ppc} per cell: max relative deviation h_i {e_hi:.1e}, N {e_n:.1e} (<= 1e-3, walls included)")
+    # one full cycle at rest (P2G, G2P, advection, density, Eqs. 17-18, P2G): the fields must stay uniform
+    for density in ("grid", "sph"):
+        for n in (1, 2, 3):
+            for ppc in (1, 2, 3, 4, 5):
+                prefix, _ = run(n, f"unity_{density}_n{n}_p{ppc}", "-grid_nx", "24", "-grid_ny", "18", "-grid_lx", "9600", "-grid_ly",
+                                "7200", "-ice_init_thickness", "0.3", "-ice_init_concentration", "0.8", "-particles_per_cell", str(ppc),
+                                "-kernel_density", density, "-momentum_type", "prescribed", "-ts_dt", "1", "-ts_max_time", "1",
+                                "-output_particles", "0")
+                with h5py.File(prefix + ".h5") as f:
+                    hi, N = f["/fields/hi"][-1], f["/fields/N"][-1]
+                e_hi = np.abs(hi / 0.3 - 1).max()
+                e_n = np.abs(N / 0.8 - 1).max()
+                check_that(max(e_hi, e_n) <= 1e-3, f"{density} density, {n} rank(s), {ppc}x{ppc} per cell: max relative deviation "
+                           f"h_i {e_hi:.1e}, N {e_n:.1e} (<= 1e-3, walls included)")
 
 elif check == "ranks":
+  for density in ("grid", "sph"):
     args = ["-options_file", os.path.join(optdir, "rotation.opts"), "-ts_max_time", "21600", "-particles_jitter", "0.6",
-            "-output_interval", "0"]
+            "-output_interval", "0", "-kernel_density", density]
     ref = None
+    print(f"{density} density:")
     for n in (1, 2, 3):
-        prefix, s = run(n, f"ranks_n{n}", *args)
+        prefix, s = run(n, f"ranks_{density}_n{n}", *args)
         with h5py.File(prefix + ".h5") as f:
             fields = {k: f["/fields/" + k][-1] for k in ("M", "hi", "N", "U", "V")}
         check_that(s["mass_grid_rel_error_max"] <= 1e-12, f"{n} rank(s): grid mass equals particle mass within 1e-12 at every step "
