@@ -40,3 +40,8 @@ target_link_libraries(icepic PRIVATE icepic_core)
 
 enable_testing()
 add_subdirectory(tests)
+
+# Benchmarks print figures; they are not tests.
+add_executable(bench_pic tools/bench-pic.c)
+target_include_directories(bench_pic PRIVATE src)
+target_link_libraries(bench_pic PRIVATE icepic_core)

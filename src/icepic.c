@@ -135,6 +135,7 @@ static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
     PetscCall(ParticlesMigrate(p, g));
     PetscCall(PetscLogStagePop());
   }
+  if (p->sort_interval && (ip->steps + 1) % p->sort_interval == 0) PetscCall(ParticlesSortByCell(p, g, NULL));
   PetscFunctionReturn(0);
 }
 

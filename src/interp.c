@@ -131,24 +131,30 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
   PetscFunctionReturn(0);
 }
 
-/* Gather one staggered component: nodes at (x0 + a dx, y0 + b dy) for a in [0, nax), b in [0, nby). */
+/* Gather one staggered component at nodes (i0 + a, j0 + b), a < ni, b < nj, of which only those with
+ * 0 <= i <= imax and 0 <= j <= jmax exist; the weights are normalised by the sum of those used. */
 static inline PetscReal Gather(FaceField **u, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni, PetscInt nj, PetscInt imax,
                                PetscInt jmax, const PetscReal wx[], const PetscReal wy[])
 {
-  PetscReal s = 0, ws = 0;
-  for (PetscInt b = 0; b < nj; b++) {
-    PetscInt jj = j0 + b;
-    if (jj < 0 || jj > jmax || wy[b] == 0.0) continue;
-    for (PetscInt a = 0; a < ni; a++) {
-      PetscInt  ii = i0 + a;
-      PetscReal w;
-      if (ii < 0 || ii > imax) continue;
-      w = wx[a] * wy[b];
-      s += w * (comp ? u[jj][ii].v : u[jj][ii].u);
-      ws += w;
-    }
+  PetscInt  a0 = PetscMax(0, -i0), a1 = PetscMin(ni, imax - i0 + 1), b0 = PetscMax(0, -j0), b1 = PetscMin(nj, jmax - j0 + 1);
+  PetscReal s = 0, sx = 0, sy = 0;
+  /* nodes outside the support are never touched: they may lie beyond the ghost region */
+  while (a0 < a1 && wx[a0] == 0.0) a0++;
+  while (a1 > a0 && wx[a1 - 1] == 0.0) a1--;
+  while (b0 < b1 && wy[b0] == 0.0) b0++;
+  while (b1 > b0 && wy[b1 - 1] == 0.0) b1--;
+  for (PetscInt a = a0; a < a1; a++) sx += wx[a];
+  for (PetscInt b = b0; b < b1; b++) {
+    const FaceField *row = u[j0 + b] + i0;
+    PetscReal        t   = 0;
+    if (comp)
+      for (PetscInt a = a0; a < a1; a++) t += wx[a] * row[a].v;
+    else
+      for (PetscInt a = a0; a < a1; a++) t += wx[a] * row[a].u;
+    s += wy[b] * t;
+    sy += wy[b];
   }
-  return ws > 0 ? s / ws : 0.0;
+  return sx * sy > 0 ? s / (sx * sy) : 0.0;
 }
 
 PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
@@ -156,7 +162,7 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   Vec         lu;
   FaceField **u;
   PetscInt    nloc, nc = 2 * in->rx + 1, nf = 2 * in->rx + 2, mc = 2 * in->ry + 1, mf = 2 * in->ry + 2;
-  PetscReal  *x, *v, wxc[MAXW], wxf[MAXW], wyc[MAXW], wyf[MAXW];
+  PetscReal  *x, *v, wxc[MAXW], wxf[MAXW], wyc[MAXW], wyf[MAXW], wh[2 * MAXW];
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_G2P, 0, 0, 0, 0));
@@ -171,10 +177,13 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
     PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
     PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
     /* U lives at (i dx, (j+1/2) dy), V at ((i+1/2) dx, j dy) */
-    KernelWeights1D(i0 * g->dx, g->dx, nf, px, in->h0, in->support, wxf);
-    KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nc, px, in->h0, in->support, wxc);
-    KernelWeights1D(j0 * g->dy, g->dy, mf, py, in->h0, in->support, wyf);
-    KernelWeights1D((j0 + 0.5) * g->dy, g->dy, mc, py, in->h0, in->support, wyc);
+    /* faces and centres interleave at half spacing: one recurrence gives both sets */
+    KernelWeights1D(i0 * g->dx, 0.5 * g->dx, nf + nc, px, in->h0, in->support, wh);
+    for (PetscInt a = 0; a < nf; a++) wxf[a] = wh[2 * a];
+    for (PetscInt a = 0; a < nc; a++) wxc[a] = wh[2 * a + 1];
+    KernelWeights1D(j0 * g->dy, 0.5 * g->dy, mf + mc, py, in->h0, in->support, wh);
+    for (PetscInt b = 0; b < mf; b++) wyf[b] = wh[2 * b];
+    for (PetscInt b = 0; b < mc; b++) wyc[b] = wh[2 * b + 1];
     v[2 * k]     = Gather(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc);
     v[2 * k + 1] = Gather(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf);
   }
@@ -187,11 +196,12 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
 }
 
 typedef struct {
-  PetscReal x, y, m;
+  PetscReal x, y, m, h;
 } SPHPoint;
 
-/* Eq. 16 as the particle-particle sum M_k = sum_j m_j W(r_k - r_j, h0_k), circular support
- * |r| <= support h0_k. Particles of other ranks within reach come as ghosts (one all-to-all), and
+/* Eq. 16 as the particle-particle sum M_k = sum_j m_j W(r_k - r_j, h_kj), circular support
+ * |r| <= support h_kj, with the usual symmetric smoothing length h_kj = (h0_k + h0_j)/2 (exactly
+ * Eq. 16 while all h0 are equal), so that each pair costs one exponential for both particles. Particles of other ranks within reach come as ghosts (one all-to-all), and
  * every particle near a closed wall gets a mirror image beyond it, so that the sum does not fall
  * to half at a wall (the same choice as the grid kernel's fold). Neighbours are found through a
  * cell list over the rank's patch and its halo. */
@@ -239,6 +249,7 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
             s->x        = x[2 * k];
             s->y        = x[2 * k + 1];
             s->m        = m[k];
+            s->h        = h0[k];
           }
           scount[r]++;
         }
@@ -254,10 +265,11 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
     pts[k].x = x[2 * k];
     pts[k].y = x[2 * k + 1];
     pts[k].m = m[k];
+    pts[k].h = h0[k];
   }
   {
     MPI_Datatype pt;
-    PetscCallMPI(MPI_Type_contiguous(3, MPIU_REAL, &pt));
+    PetscCallMPI(MPI_Type_contiguous(4, MPIU_REAL, &pt));
     PetscCallMPI(MPI_Type_commit(&pt));
     PetscCallMPI(MPI_Alltoallv(send, scount, sdisp, pt, pts + nloc, rcount, rdisp, pt, in->comm));
     PetscCallMPI(MPI_Type_free(&pt));
@@ -269,9 +281,9 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
     if (!g->side[SIDE_EAST] && g->lx - pts[k].x < reach) mx = 2 * g->lx - pts[k].x;
     if (!g->side[SIDE_SOUTH] && pts[k].y < reach) my = -pts[k].y;
     if (!g->side[SIDE_NORTH] && g->ly - pts[k].y < reach) my = 2 * g->ly - pts[k].y;
-    if (mx != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, pts[k].y, pts[k].m};
-    if (my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){pts[k].x, my, pts[k].m};
-    if (mx != PETSC_MAX_REAL && my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, my, pts[k].m};
+    if (mx != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, pts[k].y, pts[k].m, pts[k].h};
+    if (my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){pts[k].x, my, pts[k].m, pts[k].h};
+    if (mx != PETSC_MAX_REAL && my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, my, pts[k].m, pts[k].h};
   }
 
   /* cell list over the patch and H cells around it */
@@ -297,20 +309,39 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
     }
     PetscCall(PetscFree(fill));
   }
-  for (PetscInt k = 0; k < nloc; k++) {
-    PetscInt  bx, by, b = SPH_BIN(pts[k], bx, by);
-    PetscReal hk = h0[k], cut2 = in->support * in->support * hk * hk, inv = 1.0 / (hk * hk), s = 0;
-    PetscInt  rx = (PetscInt)PetscCeilReal(in->support * hk / g->dx), ry = (PetscInt)PetscCeilReal(in->support * hk / g->dy);
-    (void)b;
-    for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++)
-      for (PetscInt jx = PetscMax(bx - rx, 0); jx <= PetscMin(bx + rx, nbx - 1); jx++) {
-        PetscInt c = jy * nbx + jx;
-        for (PetscInt q = start[c]; q < start[c + 1]; q++) {
-          PetscReal ddx = pts[idx[q]].x - pts[k].x, ddy = pts[idx[q]].y - pts[k].y, r2 = ddx * ddx + ddy * ddy;
-          if (r2 <= cut2) s += pts[idx[q]].m * PetscExpReal(-r2 * inv);
+  /* each pair of local particles is evaluated once and added to both */
+  for (PetscInt k = 0; k < nloc; k++) dens[k] = m[k] / (PETSC_PI * h0[k] * h0[k]);
+  {
+    const PetscReal cutmax2 = reach * reach, s2 = in->support * in->support;
+    const PetscInt  rx = (PetscInt)PetscCeilReal(reach / g->dx), ry = (PetscInt)PetscCeilReal(reach / g->dy);
+    for (PetscInt k = 0; k < nloc; k++) {
+      PetscInt  bx, by, b = SPH_BIN(pts[k], bx, by);
+      PetscReal ox = pts[k].x - (bx - H + info.xs) * g->dx, oy = pts[k].y - (by - H + info.ys) * g->dy; /* offset in its bin */
+      PetscReal sk = 0;
+      (void)b;
+      for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++) {
+        PetscReal ey = jy < by ? oy + (by - jy - 1) * g->dy : (jy > by ? (jy - by) * g->dy - oy : 0.0); /* gap to the bin row */
+        if (ey * ey > cutmax2) continue;
+        for (PetscInt jx = PetscMax(bx - rx, 0); jx <= PetscMin(bx + rx, nbx - 1); jx++) {
+          PetscInt  c  = jy * nbx + jx;
+          PetscReal ex = jx < bx ? ox + (bx - jx - 1) * g->dx : (jx > bx ? (jx - bx) * g->dx - ox : 0.0);
+          if (ex * ex + ey * ey > cutmax2) continue; /* the whole bin lies outside the support */
+          for (PetscInt q = start[c]; q < start[c + 1]; q++) {
+            const PetscInt  iq  = idx[q];
+            const SPHPoint *pq  = &pts[iq];
+            PetscReal       ddx = pq->x - pts[k].x, ddy = pq->y - pts[k].y, r2 = ddx * ddx + ddy * ddy, h, inv, w;
+            if (iq < nloc && iq <= k) continue; /* a local pair is done from its lower index */
+            h   = 0.5 * (pts[k].h + pq->h);
+            inv = 1.0 / (h * h);
+            if (r2 > s2 * h * h) continue;
+            w = PetscExpReal(-r2 * inv) * inv / PETSC_PI;
+            sk += pq->m * w;
+            if (iq < nloc) dens[iq] += m[k] * w;
+          }
         }
       }
-    dens[k] = s * inv / PETSC_PI;
+      dens[k] += sk;
+    }
   }
 #undef SPH_BIN
   PetscCall(PetscFree(start));

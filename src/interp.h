@@ -34,15 +34,21 @@ PETSC_INTERN PetscErrorCode InterpSetUp(Interp, Grid);
 PETSC_INTERN PetscErrorCode InterpDestroy(Interp *);
 PETSC_INTERN PetscInt       InterpStencilWidth(Interp);
 
-/* 1D truncated Gaussian weights at nodes x0 + a*h for a = 0..n-1; returns their sum. */
+/* 1D truncated Gaussian weights at nodes x0 + a*h for a = 0..n-1; returns their sum.
+ * Along equally spaced nodes the Gaussian obeys w(a+1) = w(a) r(a), r(a+1) = r(a) exp(-2 h^2/h0^2),
+ * so a stencil costs three exponentials however wide it is. */
 static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, PetscReal x, PetscReal h0, PetscReal support,
                                         PetscReal w[])
 {
-  PetscReal s = 0, inv = 1.0 / (h0 * h0), cut = support * h0;
+  const PetscReal inv = 1.0 / (h0 * h0), cut = support * h0, d0 = x0 - x;
+  const PetscReal G  = PetscExpReal(-2.0 * h * h * inv);
+  PetscReal       wa = PetscExpReal(-d0 * d0 * inv), r = PetscExpReal(-(2.0 * d0 * h + h * h) * inv), s = 0;
   for (PetscInt a = 0; a < n; a++) {
-    PetscReal d = x0 + a * h - x;
-    w[a]        = PetscAbsReal(d) <= cut ? PetscExpReal(-d * d * inv) : 0.0;
+    PetscReal d = d0 + a * h;
+    w[a]        = PetscAbsReal(d) <= cut ? wa : 0.0;
     s += w[a];
+    wa *= r;
+    r *= G;
   }
   return s;
 }

@@ -19,6 +19,7 @@ PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
   p->scheme        = ADVECTION_EULER;
   p->courant_max   = 1.0;
   p->h0_max_factor = 2.0;
+  p->sort_interval = 20;
   p->box[0] = p->box[2] = 0.0;
   p->box[1] = p->box[3] = PETSC_MAX_REAL;
   *particles            = p;
@@ -44,6 +45,9 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                              "Cap of the smoothing length of Eq. 17, as a multiple of its initial value (1), in [1, 10]; "
                              "an isolated particle's h0 would otherwise grow without bound",
                              NULL, p->h0_max_factor, &p->h0_max_factor, NULL));
+  PetscCall(PetscOptionsInt(
+      "-sort_interval", "Steps between reorderings of the particles by cell, for memory locality (steps), in [0, 1e9]; 0 never",
+      NULL, p->sort_interval, &p->sort_interval, NULL));
   PetscCall(PetscOptionsEnum("-advection", "Time integration of Eq. 15: euler (as in the paper) or rk2 (midpoint)", NULL,
                              AdvectionSchemes, (PetscEnum)p->scheme, (PetscEnum *)&p->scheme, NULL));
   PetscCall(PetscOptionsReal("-courant_max",
@@ -67,6 +71,7 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
   PetscCall(
       OptionsCheckReal(p->comm, "particles_jitter", "(fraction of the particle spacing)", p->jitter, 0.0, 1.0, RANGE_CLOSED));
   PetscCall(OptionsCheckInt(p->comm, "particles_seed", p->seed, 0, 2147483647));
+  PetscCall(OptionsCheckInt(p->comm, "particles_sort_interval", p->sort_interval, 0, 1000000000));
   PetscCall(OptionsCheckReal(p->comm, "particles_courant_max", "cells", p->courant_max, 0.0, 1.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "particles_h0_max_factor", "(dimensionless)", p->h0_max_factor, 1.0, 10.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_thickness", "m", p->hi0, 0.0, 100.0, RANGE_LO_OPEN));
@@ -332,5 +337,45 @@ PetscErrorCode ParticlesDestroy(Particles *particles)
   if (!*particles) PetscFunctionReturn(0);
   PetscCall(DMDestroy(&(*particles)->sw));
   PetscCall(PetscFree(*particles));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
+{
+  const char *names[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0, PF_H0, PF_H00, PF_HI, PF_CONC};
+  PetscInt    nloc, *perm, *count, ncell = g->nx * g->ny;
+  PetscReal  *x, *tmp;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(PetscMalloc2(nloc, &perm, 2 * nloc, &tmp));
+  if (perm_in)
+    PetscCall(PetscArraycpy(perm, perm_in, nloc));
+  else {
+    /* counting sort on the global cell index (cells of other ranks never occur after migration) */
+    PetscCall(PetscCalloc1(ncell + 1, &count));
+    PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+    for (PetscInt k = 0; k < nloc; k++) {
+      PetscInt ci = PetscMin((PetscInt)(x[2 * k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(x[2 * k + 1] / g->dy), g->ny - 1);
+      count[cj * g->nx + ci + 1]++;
+    }
+    for (PetscInt c = 0; c < ncell; c++) count[c + 1] += count[c];
+    for (PetscInt k = 0; k < nloc; k++) {
+      PetscInt ci = PetscMin((PetscInt)(x[2 * k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(x[2 * k + 1] / g->dy), g->ny - 1);
+      perm[count[cj * g->nx + ci]++] = k;
+    }
+    PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+    PetscCall(PetscFree(count));
+  }
+  for (size_t f = 0; f < sizeof(names) / sizeof(names[0]); f++) {
+    PetscInt   bs;
+    PetscReal *a;
+    PetscCall(DMSwarmGetField(p->sw, names[f], &bs, NULL, (void **)&a));
+    for (PetscInt k = 0; k < nloc; k++)
+      for (PetscInt b = 0; b < bs; b++) tmp[bs * k + b] = a[bs * perm[k] + b];
+    PetscCall(PetscArraycpy(a, tmp, bs * nloc));
+    PetscCall(DMSwarmRestoreField(p->sw, names[f], &bs, NULL, (void **)&a));
+  }
+  PetscCall(PetscFree2(perm, tmp));
   PetscFunctionReturn(0);
 }

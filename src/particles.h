@@ -33,6 +33,7 @@ struct _n_Particles {
   PetscReal       rho_i;         /* ice density (kg/m^3), from the rheology */
   PetscReal       h0_init;       /* initial smoothing length h0_k(0) (m) */
   PetscReal       h0_max_factor; /* cap of Eq. 17: h0_k <= factor h0_k(0) */
+  PetscInt        sort_interval; /* steps between reorderings by cell */
   PetscInt        n_global;      /* current global count */
   PetscReal       mass;          /* current global mass (kg) */
   PetscReal       mass_lost;     /* mass removed through open boundaries (kg) */
@@ -53,6 +54,9 @@ PETSC_INTERN PetscErrorCode ParticlesMove(Particles, Grid, PetscReal h, PetscBoo
 PETSC_INTERN PetscErrorCode ParticlesMigrate(Particles, Grid);
 /* Eqs. 17-18 from the current density: smoothing length, concentration and thickness. */
 PETSC_INTERN PetscErrorCode ParticlesUpdateThickness(Particles, PetscReal nmax);
+/* Reorders the local particles by cell (row-major), or by perm when given (perm[new] = old), for
+ * memory locality in the kernel loops. */
+PETSC_INTERN PetscErrorCode ParticlesSortByCell(Particles, Grid, const PetscInt *perm);
 /* Global count and mass. */
 PETSC_INTERN PetscErrorCode ParticlesTotals(Particles, PetscInt *n, PetscReal *mass);
 

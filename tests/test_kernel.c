@@ -45,8 +45,9 @@ int main(int argc, char **argv)
   PetscCall(Report((PetscBool)(wx[7] == 0.0), "W is zero beyond the support radius", wx[7], 0.0, &failures));
   /* symmetry: a particle on a node gives mirror-equal weights */
   KernelWeights1D(-3 * dx, dx, 7, 0.0, h0, support, wx);
-  PetscCall(Report((PetscBool)(wx[0] == wx[6] && wx[1] == wx[5] && wx[2] == wx[4]), "weights are symmetric about the particle", 0,
-                   0, &failures));
+  PetscCall(Report((PetscBool)(PetscAbsReal(wx[0] - wx[6]) <= 1e-14 * wx[3] && PetscAbsReal(wx[1] - wx[5]) <= 1e-14 * wx[3] &&
+                               PetscAbsReal(wx[2] - wx[4]) <= 1e-14 * wx[3]),
+                   "weights are symmetric about the particle (within 1e-14: the recurrence rounds)", 0, 0, &failures));
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " kernel check(s) failed", failures);
   PetscCall(PetscFinalize());
   return 0;
