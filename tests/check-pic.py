@@ -7,6 +7,7 @@ CHECK is one of:
             walls included, for 1 to 5 particles per cell, on 1, 2 and 3 ranks
   ranks     the same rotation run on 1, 2 and 3 ranks gives the same fields within 1e-10
   rotation  one full solid-body turn: PIC keeps the ice edge, upwind smears it (figures printed)
+  open      ice leaving through an open side is removed and counted: initial = final + lost
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
 import json
@@ -95,6 +96,17 @@ elif check == "rotation":
         check_that(p["return_edge_error_m"] * 5 <= u["return_edge_error_m"] or p["return_edge_error_m"] == 0,
                    f"PIC's edge stays markedly sharper: displacement {p['return_edge_error_m']:.1f} m against {u['return_edge_error_m']:.1f} m")
         check_that(p["return_N_max"] <= 1 + 1e-12 and p["return_N_min"] >= 0, "PIC keeps 0 <= N <= N_max")
+elif check == "open":
+    # ice drifting out through an open east side: every kilogram that leaves is counted
+    for t in ("pic", "upwind"):
+        for n in (1, 2, 3):
+            _, s = run(n, f"open_{t}_n{n}", "-grid_nx", "30", "-grid_ny", "12", "-grid_lx", "12000", "-grid_ly", "4800", "-grid_east", "open",
+                       "-ice_init_box", "3000,9000,0,4800", "-transport", t, "-momentum_type", "prescribed", "-prescribed_u", "0.5",
+                       "-prescribed_v", "0.1", "-ts_dt", "400", "-ts_max_time", "12000", "-output_fields", "0")
+            lost, m0, m1 = s["mass_lost_open_boundary_kg"], s["mass_initial_kg"], s["mass_final_kg"]
+            bal = abs(m0 - m1 - lost) / m0
+            check_that(lost > 0.4 * m0 and bal <= 1e-12, f"{t}, {n} rank(s): {lost / m0:.3f} of the mass left through the open side, "
+                       f"{s['particles_lost_open_boundary']} particles; initial = final + lost within {bal:.1e} (<= 1e-12)")
 else:
     sys.exit(f"unknown check {check}")
 
