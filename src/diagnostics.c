@@ -48,10 +48,36 @@ PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, PetscReal expected, V
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsVelocity(Diagnostics d, Vec U)
+PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
 {
+  Vec               lu;
+  const FaceField **u;
+  const CellField **c;
+  DMDALocalInfo     info;
+  PetscReal         loc[3] = {0, 0, 0}, glob[3];
+
   PetscFunctionBeginUser;
   PetscCall(VecNorm(U, NORM_INFINITY, &d->max_speed));
+  PetscCall(DMGetLocalVector(g->dau, &lu));
+  PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
+  PetscCall(DMDAVecGetArrayRead(g->dau, lu, &u));
+  PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  /* kinetic energy of the ice, with the velocity averaged to cell centres; mean face velocities */
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      PetscReal uc = 0.5 * (u[j][i].u + u[j][i + 1].u), vc = 0.5 * (u[j][i].v + u[j + 1][i].v);
+      loc[0] += 0.5 * c[j][i].M * (uc * uc + vc * vc) * g->dx * g->dy;
+      loc[1] += uc;
+      loc[2] += vc;
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &u));
+  PetscCall(DMRestoreLocalVector(g->dau, &lu));
+  PetscCall(MPIU_Allreduce(loc, glob, 3, MPIU_REAL, MPIU_SUM, d->comm));
+  d->kinetic_energy = glob[0];
+  d->mean_u         = glob[1] / (g->nx * g->ny);
+  d->mean_v         = glob[2] / (g->nx * g->ny);
   PetscFunctionReturn(0);
 }
 

@@ -8,12 +8,14 @@
 typedef struct _n_Diagnostics *Diagnostics;
 struct _n_Diagnostics {
   MPI_Comm  comm;
-  PetscReal mass_tol;     /* allowed relative difference between grid and particle mass */
-  PetscReal mass_initial; /* particle mass at start (kg) */
-  PetscReal mass_grid;    /* latest grid mass (kg) */
-  PetscReal mass_err_max; /* largest relative grid-particle mass difference seen */
-  PetscReal max_h;        /* latest maximum mean thickness (m) */
-  PetscReal max_speed;    /* latest maximum face speed (m/s) */
+  PetscReal mass_tol;       /* allowed relative difference between grid and particle mass */
+  PetscReal mass_initial;   /* particle mass at start (kg) */
+  PetscReal mass_grid;      /* latest grid mass (kg) */
+  PetscReal mass_err_max;   /* largest relative grid-particle mass difference seen */
+  PetscReal max_h;          /* latest maximum mean thickness (m) */
+  PetscReal max_speed;      /* latest maximum face speed (m/s) */
+  PetscReal kinetic_energy; /* J */
+  PetscReal mean_u, mean_v; /* m/s, over cell centres */
   /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
    * prescribed rotation, say) */
   PetscBool return_check;
@@ -30,6 +32,7 @@ PETSC_INTERN PetscErrorCode DiagnosticsSaveStart(Diagnostics, Vec cell);
 /* Concentration errors against the start (relative L1, L2, Linf), the mean displacement of the
  * N = 1/2 edge (area of the symmetric difference over the initial edge length, m), area and mass ratios. */
 PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell);
-PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Vec U);
+/* Maximum face speed, kinetic energy and mean velocity (cell-centred averages). */
+PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell);
 
 #endif

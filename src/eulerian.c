@@ -1,7 +1,7 @@
 #include "eulerian.h"
 #include "log.h"
 
-const char *const TransportTypes[] = {"pic", "upwind", "TransportType", "TRANSPORT_", NULL};
+const char *const TransportTypes[] = {"pic", "upwind", "none", "TransportType", "TRANSPORT_", NULL};
 
 /* Upwind flux of q through the x-face i of row j (u > 0 takes the west cell). Closed walls carry
  * no flux; an open side lets ice out but none in. */

@@ -6,7 +6,7 @@
 
 #include "grid.h"
 
-typedef enum { TRANSPORT_PIC, TRANSPORT_UPWIND } TransportType;
+typedef enum { TRANSPORT_PIC, TRANSPORT_UPWIND, TRANSPORT_NONE } TransportType;
 PETSC_INTERN const char *const TransportTypes[];
 
 /* Advances M and N of the cell fields (a global vector of grid->dac) by dt with the face velocities

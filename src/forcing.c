@@ -1,6 +1,8 @@
 #include "forcing.h"
 #include "options.h"
 
+const char *const TiltTypes[] = {"none", "uniform", "geostrophic", "TiltType", "TILT_", NULL};
+
 PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
 {
   Forcing fo;
@@ -9,12 +11,14 @@ PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
   PetscCall(PetscNew(&fo));
   fo->comm = comm;
   /* Table 1 of the paper */
-  fo->rho_a    = 1.29;
-  fo->Ca       = 0.0015;
-  fo->rho_w    = 1010.0;
-  fo->Cw       = 0.0045;
-  fo->wind_dir = 270.0;
-  *forcing     = fo;
+  fo->rho_a         = 1.29;
+  fo->Ca            = 0.0015;
+  fo->rho_w         = 1010.0;
+  fo->Cw            = 0.0045;
+  fo->wind_dir      = 270.0;
+  fo->wind_relative = PETSC_TRUE;
+  fo->g             = 9.81;
+  *forcing          = fo;
   PetscFunctionReturn(0);
 }
 
@@ -33,6 +37,9 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "wind_", "Wind: uniform and constant", NULL);
   PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->wind_speed, &fo->wind_speed, NULL));
+  PetscCall(PetscOptionsBool("-relative",
+                             "Wind stress on the relative velocity V_a - V (Eq. 1); false: on V_a alone, as CICE does", NULL,
+                             fo->wind_relative, &fo->wind_relative, NULL));
   PetscCall(PetscOptionsReal("-direction",
                              "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
                              fo->wind_dir, &fo->wind_dir, NULL));
@@ -42,6 +49,16 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscCall(PetscOptionsReal("-direction",
                              "Direction the current flows TO (degrees, oceanographic: 90 flows toward +x), in [0, 360]", NULL,
                              fo->current_dir, &fo->current_dir, NULL));
+  PetscOptionsEnd();
+  PetscOptionsBegin(fo->comm, "tilt_", "Sea-surface tilt: the force -M g grad(xi_w) of Eq. 1", NULL);
+  PetscCall(PetscOptionsEnum(
+      "-type",
+      "none; uniform (slopes -tilt_slope_x, -tilt_slope_y); geostrophic (the tilt that balances the current: M f k x V_w)", NULL,
+      TiltTypes, (PetscEnum)fo->tilt, (PetscEnum *)&fo->tilt, NULL));
+  PetscCall(
+      PetscOptionsReal("-slope_x", "Sea-surface slope d xi_w/dx (1), in [-1e-3, 1e-3]", NULL, fo->tilt_sx, &fo->tilt_sx, NULL));
+  PetscCall(
+      PetscOptionsReal("-slope_y", "Sea-surface slope d xi_w/dy (1), in [-1e-3, 1e-3]", NULL, fo->tilt_sy, &fo->tilt_sy, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "coriolis_", "Coriolis", NULL);
   PetscCall(
@@ -67,6 +84,18 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   fo->uw       = fo->current_speed * PetscSinReal(a);
   fo->vw       = fo->current_speed * PetscCosReal(a);
   fo->coriolis = (PetscBool)(fo->f != 0.0);
+  PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_x", "(dimensionless)", fo->tilt_sx, -1e-3, 1e-3, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_y", "(dimensionless)", fo->tilt_sy, -1e-3, 1e-3, RANGE_CLOSED));
+  PetscCheck(fo->tilt != TILT_GEOSTROPHIC || fo->coriolis, fo->comm, PETSC_ERR_ARG_INCOMP,
+             "-tilt_type geostrophic needs a Coriolis parameter: set -coriolis_f");
+  /* per unit mass: -g grad(xi), or for the geostrophic tilt f k x V_w = (-f v_w, f u_w) */
+  if (fo->tilt == TILT_UNIFORM) {
+    fo->tilt_ax = -fo->g * fo->tilt_sx;
+    fo->tilt_ay = -fo->g * fo->tilt_sy;
+  } else if (fo->tilt == TILT_GEOSTROPHIC) {
+    fo->tilt_ax = -fo->f * fo->vw;
+    fo->tilt_ay = fo->f * fo->uw;
+  }
   PetscFunctionReturn(0);
 }
 

@@ -5,6 +5,9 @@
 
 #include <petsc.h>
 
+typedef enum { TILT_NONE, TILT_UNIFORM, TILT_GEOSTROPHIC } TiltType;
+PETSC_INTERN const char *const TiltTypes[];
+
 typedef struct _n_Forcing *Forcing;
 struct _n_Forcing {
   MPI_Comm  comm;
@@ -15,6 +18,11 @@ struct _n_Forcing {
   PetscReal ua, va, uw, vw;             /* derived wind and current vectors (m/s) */
   PetscReal f;                          /* Coriolis parameter (1/s) */
   PetscBool coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
+  PetscBool wind_relative;              /* wind stress on V_a - V (Eq. 1) or on V_a alone */
+  TiltType  tilt;                       /* sea-surface tilt term -M g grad(xi_w) */
+  PetscReal tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
+  PetscReal tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */
+  PetscReal g;
 };
 
 PETSC_INTERN PetscErrorCode ForcingCreate(MPI_Comm, Forcing *);

@@ -50,8 +50,9 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(OptionsCheckInt(ip->comm, "icepic_progress", ip->progress_every, 0, 1000000000));
   PetscOptionsBegin(ip->comm, NULL, "Transport of the ice", NULL);
   PetscCall(PetscOptionsEnum("-transport",
-                             "How ice moves: pic (particles, the paper's method) or upwind (first-order Eulerian baseline)", NULL,
-                             TransportTypes, (PetscEnum)ip->transport, (PetscEnum *)&ip->transport, NULL));
+                             "How ice moves: pic (particles, the paper's method), upwind (first-order Eulerian baseline) or none "
+                             "(ice held fixed while the momentum equation is solved)",
+                             NULL, TransportTypes, (PetscEnum)ip->transport, (PetscEnum *)&ip->transport, NULL));
   PetscOptionsEnd();
   PetscCall(GridSetFromOptions(ip->grid));
   PetscCall(RheologySetFromOptions(ip->comm, &ip->rheo));
@@ -205,6 +206,9 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
+  PetscCall(OutputJSONReal(&w, "kinetic_energy_J", ip->diag->kinetic_energy));
+  PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
+  PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
   PetscCall(OutputJSONInt(&w, "snes_iterations", ip->snes_its));
   PetscCall(OutputJSONInt(&w, "ksp_iterations", ip->ksp_its));
   PetscCall(OutputJSONInt(&w, "snes_failures", m->snes_failures));
@@ -259,7 +263,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   nsteps_est = (PetscInt)PetscCeilReal(m->max_time / m->dt - 1e-9);
   nsteps_est = PetscMin(nsteps_est, m->max_steps);
   every      = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
-  PetscCall(DiagnosticsVelocity(ip->diag, m->U));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
   PetscCall(WriteOutput(ip));
   next_out = ip->output->interval > 0 ? ip->output->interval : PETSC_MAX_REAL;
   if (!ip->quiet)
@@ -285,7 +289,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
       PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
       PetscCall(ParticlesToGrid(ip));
       PetscCall(PetscLogStagePop());
-    } else {
+    } else if (ip->transport == TRANSPORT_UPWIND) {
       PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
       PetscCall(EulerianAdvect(ip->grid, ip->cell, m->U, dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
       PetscCall(ComputePressure(ip));
@@ -296,7 +300,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
     ip->time += dt_taken;
     ip->steps++;
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
-    PetscCall(DiagnosticsVelocity(ip->diag, m->U));
+    PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
     written = PETSC_FALSE;
     if (ip->time >= next_out - eps) {
       PetscCall(WriteOutput(ip));

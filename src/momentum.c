@@ -30,6 +30,8 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscFunctionBeginUser;
   PetscOptionsBegin(m->comm, "momentum_",
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
+  PetscCall(PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->u0, &m->u0, NULL));
+  PetscCall(PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->v0, &m->v0, NULL));
   PetscCall(PetscOptionsEnum(
       "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
       MomentumTypes, (PetscEnum)m->type, (PetscEnum *)&m->type, NULL));
@@ -70,6 +72,8 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
     PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
     PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
   }
+  PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->u0, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
   PetscCall(OptionsCheckReal(m->comm, "momentum_retry_factor", "(dimensionless)", m->retry_factor, 0.0, 1.0, RANGE_OPEN));
@@ -168,10 +172,14 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal Fx = (sxx[WIDX(m, i, j)] - sxx[WIDX(m, i - 1, j)]) / dx + (sxy[WIDX(m, i, j + 1)] - sxy[WIDX(m, i, j)]) / dy;
         PetscReal tax, tay, twx, twy, rhs;
-        ForcingDrag(rCa, fo->ua - x[j][i].u, fo->va - vb, &tax, &tay);
+        if (fo->wind_relative)
+          ForcingDrag(rCa, fo->ua - x[j][i].u, fo->va - vb, &tax, &tay);
+        else
+          ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
         ForcingDrag(rCw, fo->uw - x[j][i].u, fo->vw - vb, &twx, &twy);
         rhs = tax + twx + Fx;
         if (fo->coriolis) rhs += M * fo->f * vb;
+        if (fo->tilt) rhs += M * fo->tilt_ax;
         f[j][i].u = M * xdot[j][i].u - rhs;
       }
       /* V at the y-face (i, j) */
@@ -186,10 +194,14 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal Fy = (syy[WIDX(m, i, j)] - syy[WIDX(m, i, j - 1)]) / dy + (sxy[WIDX(m, i + 1, j)] - sxy[WIDX(m, i, j)]) / dx;
         PetscReal tax, tay, twx, twy, rhs;
-        ForcingDrag(rCa, fo->ua - ub, fo->va - x[j][i].v, &tax, &tay);
+        if (fo->wind_relative)
+          ForcingDrag(rCa, fo->ua - ub, fo->va - x[j][i].v, &tax, &tay);
+        else
+          ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
         ForcingDrag(rCw, fo->uw - ub, fo->vw - x[j][i].v, &twx, &twy);
         rhs = tay + twy + Fy;
         if (fo->coriolis) rhs -= M * fo->f * ub;
+        if (fo->tilt) rhs += M * fo->tilt_ay;
         f[j][i].v = M * xdot[j][i].v - rhs;
       }
     }
@@ -209,6 +221,18 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->forcing = fo;
   PetscCall(DMCreateGlobalVector(g->dau, &m->U));
   PetscCall(PetscObjectSetName((PetscObject)m->U, "velocity"));
+  if (m->u0 != 0.0 || m->v0 != 0.0) {
+    FaceField   **u;
+    DMDALocalInfo vi;
+    PetscCall(DMDAGetLocalInfo(g->dau, &vi));
+    PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
+    for (PetscInt j = vi.ys; j < vi.ys + vi.ym; j++)
+      for (PetscInt i = vi.xs; i < vi.xs + vi.xm; i++) {
+        u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->u0;
+        u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->v0;
+      }
+    PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
+  }
   PetscCall(VecDuplicate(m->U, &m->Uprev));
   if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0); /* no residual, no TS */
   PetscCall(DMCreateLocalVector(g->dac, &m->lcell));

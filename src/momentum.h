@@ -28,6 +28,7 @@ struct _n_Momentum {
   Vec            U, Uprev;     /* face velocities (global vectors of grid->dau) */
   Vec            lcell;        /* ghosted cell fields the residual reads: M, h_i, N, P */
   PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
+  PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
   PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
   PetscReal      retry_factor;
   PetscReal      dt, max_time;

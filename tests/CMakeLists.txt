@@ -89,3 +89,10 @@ foreach(c unity ranks rotation open)
                                  ${CMAKE_CURRENT_BINARY_DIR}/pic_${c} ${c})
   set_tests_properties(pic_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 endforeach()
+
+# Momentum solver against analytic solutions, and the failure path.
+foreach(c freedrift inertial retry)
+  add_test(NAME momentum_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-momentum.py $<TARGET_FILE:icepic>
+                                      ${CMAKE_CURRENT_BINARY_DIR}/momentum_${c} ${c})
+  set_tests_properties(momentum_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+endforeach()

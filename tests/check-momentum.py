@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""Verification of the momentum solver against analytic solutions, through whole runs of icepic.
+
+usage: check-momentum.py ICEPIC WORKDIR CHECK
+CHECK is one of:
+  freedrift  steady free drift with Coriolis: |V| solves c^2 s^4 + M^2 f^2 s^2 - |tau_a|^2 = 0 and V
+             lies theta = atan(M f / (c s)) to the right of the wind stress, within 1e-6
+  inertial   no drag, no stress: per-step amplitude and phase of backward Euler (1/|1 + i f dt|,
+             atan(f dt)) and Crank-Nicolson (1, 2 atan(f dt / 2)), the period 2 pi / f, and the
+             temporal order of each (1 and 2)
+  retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
+             out the run stops with a clear message, a non-zero exit and its last state written
+The scenes are uniform with open sides all round, so the discrete solution is uniform too.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+
+icepic, work, check = sys.argv[1:4]
+os.makedirs(work, exist_ok=True)
+mpiexec = os.environ.get("MPIEXEC", "mpiexec --oversubscribe").split()
+fails = []
+UNIFORM = ["-grid_nx", "8", "-grid_ny", "8", "-grid_lx", "8000", "-grid_ly", "8000", "-grid_west", "open", "-grid_east", "open",
+           "-grid_south", "open", "-grid_north", "open", "-transport", "none", "-ice_init_thickness", "1.0", "-output_fields", "0",
+           "-snes_rtol", "1e-14", "-snes_atol", "1e-14", "-ksp_rtol", "1e-14"]
+
+
+def run(n, name, *args, expect_fail=False):
+    prefix = os.path.join(work, name)
+    cmd = mpiexec + ["-n", str(n), icepic, *UNIFORM, *args, "-icepic_quiet", "-output_prefix", prefix]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if (r.returncode != 0) != expect_fail:
+        print(r.stdout[-3000:], r.stderr[-3000:])
+        sys.exit(f"run {'succeeded' if expect_fail else 'failed'} unexpectedly: {' '.join(cmd)}")
+    return json.load(open(prefix + ".json")), r.stdout + r.stderr
+
+
+def check_that(ok, what):
+    print(("pass: " if ok else "FAIL: ") + what)
+    if not ok:
+        fails.append(what)
+
+
+if check == "freedrift":
+    rho_a, Ca, rho_w, Cw, rho_i, h, f, wind = 1.29, 0.0015, 1010.0, 0.0045, 910.0, 1.0, 1.4e-4, 10.0
+    tau = rho_a * Ca * wind * wind
+    M, c = rho_i * h, rho_w * Cw
+    s2 = (-(M * f) ** 2 + math.sqrt((M * f) ** 4 + 4 * c * c * tau * tau)) / (2 * c * c)
+    s = math.sqrt(s2)
+    theta = math.atan(M * f / (c * s))
+    for n in (1, 2):
+        for wd in (270, 200):
+            r, _ = run(n, f"freedrift_n{n}_{wd}", "-wind_speed", str(wind), "-wind_direction", str(wd), "-wind_relative", "false",
+                       "-coriolis_f", str(f), "-ts_dt", "3600", "-ts_max_time", str(3600 * 60))
+            u, v = r["mean_u_m_s"], r["mean_v_m_s"]
+            speed = math.hypot(u, v)
+            a = math.radians(wd)
+            tx, ty = -math.sin(a), -math.cos(a)  # where the wind stress points
+            right = math.atan2(tx * v - ty * u, tx * u + ty * v)  # angle from the stress to V, counter-clockwise
+            check_that(abs(speed / s - 1) <= 1e-6, f"{n} rank(s), wind from {wd}: speed {speed:.9f} m/s, analytic {s:.9f} "
+                       f"(relative error {abs(speed / s - 1):.1e} <= 1e-6)")
+            check_that(abs(-right / theta - 1) <= 1e-6, f"{n} rank(s), wind from {wd}: turning angle {math.degrees(-right):.6f} deg to the "
+                       f"right, analytic {math.degrees(theta):.6f} (relative error {abs(-right / theta - 1):.1e} <= 1e-6)")
+
+elif check == "inertial":
+    f, u0 = 1.4e-4, 0.1
+    period = 2 * math.pi / f
+    common = ["-wind_speed", "0", "-air_drag", "0", "-water_drag", "0", "-coriolis_f", str(f), "-momentum_u0", str(u0), "-ice_zeta_max", "1e-20"]
+    for ts, label in ((["-ts_type", "beuler"], "backward Euler"), (["-ts_type", "theta", "-ts_theta_theta", "0.5"], "Crank-Nicolson")):
+        errs = []
+        # backward Euler leaves its pre-asymptotic range (7 % error a period) only above 256 steps a period
+        for k, nsteps in enumerate((256, 512, 1024) if ts[1] == "beuler" else (64, 128, 256)):
+            dt = period / nsteps
+            r, _ = run(1 + (k % 2), f"inertial_{ts[1]}_{nsteps}", *common, *ts, "-ts_dt", repr(dt), "-ts_max_time", repr(period),
+                       "-ts_max_steps", str(nsteps))
+            w = complex(r["mean_u_m_s"], r["mean_v_m_s"]) / u0
+            if ts[1] == "beuler":
+                g = 1 / complex(1, f * dt)
+            else:
+                g = complex(1, -f * dt / 2) / complex(1, f * dt / 2)
+            exact_discrete = g ** nsteps
+            amp_step = abs(w) ** (1 / nsteps)
+            check_that(abs(w - exact_discrete) <= 1e-9, f"{label}, {nsteps} steps a period: after one period u + iv = {w:.9f} "
+                       f"against the scheme's exact {exact_discrete:.9f}")
+            check_that(abs(amp_step - abs(g)) <= 1e-10, f"{label}: amplitude factor per step {amp_step:.12f}, analytic {abs(g):.12f}")
+            errs.append(abs(w - 1.0))  # the exact solution returns to u0 after one period 2 pi / f
+        order = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+        want = 1 if ts[1] == "beuler" else 2
+        check_that(all(abs(o - want) < 0.1 for o in order), f"{label}: temporal order {order[0]:.3f}, {order[1]:.3f} (expected {want})")
+        if ts[1] != "beuler":
+            # the numerical period of Crank-Nicolson: 2 pi dt / (2 atan(f dt / 2)), which tends to 2 pi / f
+            dt = period / 256
+            pnum = 2 * math.pi * dt / (2 * math.atan(f * dt / 2))
+            check_that(abs(pnum / period - 1) < 1e-4, f"Crank-Nicolson period at 256 steps {pnum:.1f} s against 2 pi/f = {period:.1f} s")
+
+elif check == "retry":
+    # an absurdly small iteration limit makes the solve fail: the step is cut, then the run stops
+    r, out = run(2, "retry", "-wind_speed", "15", "-ts_dt", "600", "-ts_max_time", "1200", "-snes_max_it", "1", "-snes_rtol", "1e-14",
+                 "-momentum_retry_max", "2", "-momentum_retry_factor", "0.5", expect_fail=True)
+    check_that(out.count("retrying with a smaller step") == 2, "the failed step was retried twice with a smaller step")
+    check_that("after 2 retries" in out and "last state" in out, "the run stopped with a clear message naming the retries")
+    check_that(r["status"] == "solver_failure" and r["snes_failures"] == 3, f"the summary says solver_failure with 3 failed solves "
+               f"({r['status']}, {r['snes_failures']})")
+else:
+    sys.exit(f"unknown check {check}")
+
+if fails:
+    sys.exit(f"{len(fails)} check(s) failed")
+print(f"all {check} checks passed")
