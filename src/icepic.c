@@ -153,6 +153,11 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
   ip->diag->mass_initial = ip->particles->mass;
   PetscCall(ParticlesToGrid(ip));
+  if (ip->momentum->mms.type) {
+    PetscCheck(ip->transport == TRANSPORT_NONE, ip->comm, PETSC_ERR_ARG_INCOMP,
+               "-momentum_mms needs -transport none: the exact ice must stay put");
+    PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->cell));
+  }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->cell));
   /* every option has been read by now: anything left is a mistake */
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
@@ -213,6 +218,15 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "ksp_iterations", ip->ksp_its));
   PetscCall(OutputJSONInt(&w, "snes_failures", m->snes_failures));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
+  if (m->mms.type) {
+    PetscReal err;
+    PetscCall(MMSError(&m->mms, ip->grid, m->U, &err));
+    PetscCall(OutputJSONReal(&w, "mms_error_L2", err));
+    PetscCall(OutputJSONReal(&w, "mms_plastic_fraction", m->mms.plastic_fraction));
+    PetscCall(PetscPrintf(ip->comm,
+                          "  manufactured solution (%s): relative L2 velocity error %.6e; plastic in %.1f %% of the cells\n",
+                          MMSTypes[m->mms.type], (double)err, (double)(100 * m->mms.plastic_fraction)));
+  }
   PetscCall(OutputJSONClose(&w));
 
   PetscCall(PetscPrintf(ip->comm, "IcePIC run summary\n"));

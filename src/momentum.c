@@ -3,6 +3,7 @@
 #include "log.h"
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
+const char *const JacobianTypes[]   = {"jfnk", "picard", "colored", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
 PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
@@ -32,6 +33,19 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
   PetscCall(PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->u0, &m->u0, NULL));
   PetscCall(PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->v0, &m->v0, NULL));
+  PetscCall(PetscOptionsEnum(
+      "-mms", "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)", NULL,
+      MMSTypes, (PetscEnum)m->mms.type, (PetscEnum *)&m->mms.type, NULL));
+  m->mms.U0 = 0.1;
+  m->mms.h0 = 0.5;
+  PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, m->mms.U0,
+                             &m->mms.U0, NULL));
+  PetscCall(PetscOptionsEnum(
+      "-jacobian",
+      "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
+      "picard (the hand-written Picard matrix: viscosities and drag frozen) or colored (Newton with a Jacobian by "
+      "coloured finite differences)",
+      NULL, JacobianTypes, (PetscEnum)m->jacobian, (PetscEnum *)&m->jacobian, NULL));
   PetscCall(PetscOptionsEnum(
       "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
       MomentumTypes, (PetscEnum)m->type, (PetscEnum *)&m->type, NULL));
@@ -73,6 +87,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
     PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
   }
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->u0, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", m->mms.U0, 0.0, 10.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
@@ -104,6 +119,26 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
   return 0.5 * (dudy / g->dy + dvdx / g->dx);
 }
 
+/* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x. */
+static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, PetscReal *exx,
+                                PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *h)
+{
+  Grid      g  = m->grid;
+  PetscReal s2 = 0;
+  *h           = c[j][i].M / m->rheo->rho_i;
+  *exx         = (x[j][i + 1].u - x[j][i].u) / g->dx;
+  *eyy         = (x[j + 1][i].v - x[j][i].v) / g->dy;
+  if (*h <= 0.0) {
+    *zeta = *eta = 0.0;
+    return;
+  }
+  for (PetscInt q = 0; q < 4; q++) {
+    PetscReal e = CornerShear(x, i + (q & 1), j + (q >> 1), g);
+    s2 += 0.25 * e * e;
+  }
+  RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta);
+}
+
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
  * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
  * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
@@ -112,7 +147,6 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
 {
   Momentum          m  = (Momentum)ctx;
   Grid              g  = m->grid;
-  const Rheology   *r  = m->rheo;
   Forcing           fo = m->forcing;
   const PetscInt    nx = g->nx, ny = g->ny;
   const PetscReal   dx = g->dx, dy = g->dy, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
@@ -120,25 +154,21 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
   PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
+  const FaceField **S = NULL; /* the manufactured source, when verifying */
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal h = c[j][i].M / r->rho_i, zeta, eta, s2 = 0, exx, eyy, a, b;
+      PetscReal h, zeta, eta, exx, eyy, a, b;
+      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &h);
       if (h <= 0.0) {
         sxx[WIDX(m, i, j)] = syy[WIDX(m, i, j)] = etah[WIDX(m, i, j)] = 0.0;
         continue;
       }
-      exx = (x[j][i + 1].u - x[j][i].u) / dx;
-      eyy = (x[j + 1][i].v - x[j][i].v) / dy;
-      for (PetscInt q = 0; q < 4; q++) {
-        PetscReal e = CornerShear(x, i + (q & 1), j + (q >> 1), g);
-        s2 += 0.25 * e * e;
-      }
-      RheologyViscosity(r, c[j][i].P, exx, eyy, s2, &zeta, &eta);
       RheologyNormalStress(zeta, eta, c[j][i].P, exx, eyy, &a, &b);
       sxx[WIDX(m, i, j)]  = a * h;
       syy[WIDX(m, i, j)]  = b * h;
@@ -180,7 +210,10 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         rhs = tax + twx + Fx;
         if (fo->coriolis) rhs += M * fo->f * vb;
         if (fo->tilt) rhs += M * fo->tilt_ax;
-        f[j][i].u = M * xdot[j][i].u - rhs;
+        if (S)
+          f[j][i].u = -(rhs + S[j][i].u); /* the manufactured problem is steady */
+        else
+          f[j][i].u = M * xdot[j][i].u - rhs;
       }
       /* V at the y-face (i, j) */
       if (i >= nx)
@@ -202,11 +235,187 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         rhs = tay + twy + Fy;
         if (fo->coriolis) rhs -= M * fo->f * ub;
         if (fo->tilt) rhs += M * fo->tilt_ay;
-        f[j][i].v = M * xdot[j][i].v - rhs;
+        if (S)
+          f[j][i].v = -(rhs + S[j][i].v);
+        else
+          f[j][i].v = M * xdot[j][i].v - rhs;
       }
     }
+  if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_RESIDUAL, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* Coefficients of the corner shear rate exy(i, j) = sum cf[k] x[col[k]], with the wall rules of CornerShear(). */
+static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col[], PetscReal cf[])
+{
+  PetscInt n = 0;
+#define ADD(ii, jj, cc, v) (col[n].i = (ii), col[n].j = (jj), col[n].k = 0, col[n].c = (cc), cf[n++] = (v))
+  if (j == 0) {
+    if (!g->side[SIDE_SOUTH]) ADD(i, 0, 0, 1.0 / g->dy);
+  } else if (j == g->ny) {
+    if (!g->side[SIDE_NORTH]) ADD(i, g->ny - 1, 0, -1.0 / g->dy);
+  } else {
+    ADD(i, j, 0, 0.5 / g->dy);
+    ADD(i, j - 1, 0, -0.5 / g->dy);
+  }
+  if (i == 0) {
+    if (!g->side[SIDE_WEST]) ADD(0, j, 1, 1.0 / g->dx);
+  } else if (i == g->nx) {
+    if (!g->side[SIDE_EAST]) ADD(g->nx - 1, j, 1, -1.0 / g->dx);
+  } else {
+    ADD(i, j, 1, 0.5 / g->dx);
+    ADD(i - 1, j, 1, -0.5 / g->dx);
+  }
+#undef ADD
+  return n;
+}
+
+typedef struct {
+  PetscInt   n;
+  MatStencil col[40];
+  PetscReal  val[40];
+} RowBuilder;
+
+static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, PetscReal v)
+{
+  rb->col[rb->n].i = i;
+  rb->col[rb->n].j = j;
+  rb->col[rb->n].k = 0;
+  rb->col[rb->n].c = c;
+  rb->val[rb->n++] = v;
+}
+
+/* The Picard linearisation of the residual: viscosities and drag magnitudes frozen at the iterate.
+ * It is the exact Jacobian where the ice is viscous and the drag linear, and the default
+ * preconditioning matrix (with -snes_mf_operator, the operator is the true Jacobian's action). */
+static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, PetscReal shift,
+                                         Mat J, Mat P, void *ctx)
+{
+  Momentum          m  = (Momentum)ctx;
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscInt    nx = g->nx, ny = g->ny;
+  const PetscReal   dx = g->dx, dy = g->dy, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
+  const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
+  const CellField **c;
+  PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym;
+  MatStencil        row, ccol[4];
+  PetscReal         ccf[4];
+  RowBuilder        rb;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
+      PetscReal h, zeta, eta, exx, eyy;
+      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &h);
+      zh[WIDX(m, i, j)] = zeta * h;
+      eh[WIDX(m, i, j)] = eta * h;
+    }
+  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
+    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
+      PetscReal s = 0;
+      PetscInt  n = 0;
+      for (PetscInt q = 0; q < 4; q++) {
+        PetscInt ci = i - 1 + (q & 1), cj = j - 1 + (q >> 1);
+        if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
+        s += eh[WIDX(m, ci, cj)];
+        n++;
+      }
+      E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
+    }
+  PetscCall(MatZeroEntries(P));
+  for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
+    for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
+      /* U row */
+      row.i = i, row.j = j, row.k = 0, row.c = 0;
+      rb.n = 0;
+      if (j >= ny || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
+        RowAdd(&rb, i, j, 0, 1.0);
+      else if (i == 0)
+        RowAdd(&rb, 0, j, 0, 1.0), RowAdd(&rb, 1, j, 0, -1.0);
+      else if (i == nx)
+        RowAdd(&rb, nx, j, 0, 1.0), RowAdd(&rb, nx - 1, j, 0, -1.0);
+      else {
+        PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
+        PetscReal d  = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(fo->uw - x[j][i].u) + PetscSqr(fo->vw - vb));
+        PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
+        PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
+        PetscInt  nc;
+        if (fo->wind_relative) d += rCa * PetscSqrtReal(PetscSqr(fo->ua - x[j][i].u) + PetscSqr(fo->va - vb));
+        RowAdd(&rb, i, j, 0, d);
+        if (fo->coriolis) {
+          RowAdd(&rb, i - 1, j, 1, -0.25 * M * fo->f);
+          RowAdd(&rb, i, j, 1, -0.25 * M * fo->f);
+          RowAdd(&rb, i - 1, j + 1, 1, -0.25 * M * fo->f);
+          RowAdd(&rb, i, j + 1, 1, -0.25 * M * fo->f);
+        }
+        /* -(S(i) - S(i-1))/dx, S = (zeta+eta) h exx + (zeta-eta) h eyy */
+        RowAdd(&rb, i + 1, j, 0, -a / (dx * dx));
+        RowAdd(&rb, i, j, 0, (a + a1) / (dx * dx));
+        RowAdd(&rb, i - 1, j, 0, -a1 / (dx * dx));
+        RowAdd(&rb, i, j + 1, 1, -b / (dx * dy));
+        RowAdd(&rb, i, j, 1, b / (dx * dy));
+        RowAdd(&rb, i - 1, j + 1, 1, b1 / (dx * dy));
+        RowAdd(&rb, i - 1, j, 1, -b1 / (dx * dy));
+        /* -(T(i,j+1) - T(i,j))/dy, T = 2 E exy */
+        nc = CornerShearCoeffs(g, i, j + 1, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i, j + 1)] * ccf[k] / dy);
+        nc = CornerShearCoeffs(g, i, j, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
+      }
+      PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+      /* V row */
+      row.c = 1;
+      rb.n  = 0;
+      if (i >= nx || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
+        RowAdd(&rb, i, j, 1, 1.0);
+      else if (j == 0)
+        RowAdd(&rb, i, 0, 1, 1.0), RowAdd(&rb, i, 1, 1, -1.0);
+      else if (j == ny)
+        RowAdd(&rb, i, ny, 1, 1.0), RowAdd(&rb, i, ny - 1, 1, -1.0);
+      else {
+        PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
+        PetscReal d  = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(fo->uw - ub) + PetscSqr(fo->vw - x[j][i].v));
+        PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
+        PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
+        PetscInt  nc;
+        if (fo->wind_relative) d += rCa * PetscSqrtReal(PetscSqr(fo->ua - ub) + PetscSqr(fo->va - x[j][i].v));
+        RowAdd(&rb, i, j, 1, d);
+        if (fo->coriolis) {
+          RowAdd(&rb, i, j - 1, 0, 0.25 * M * fo->f);
+          RowAdd(&rb, i + 1, j - 1, 0, 0.25 * M * fo->f);
+          RowAdd(&rb, i, j, 0, 0.25 * M * fo->f);
+          RowAdd(&rb, i + 1, j, 0, 0.25 * M * fo->f);
+        }
+        /* -(S(j) - S(j-1))/dy, S = (zeta+eta) h eyy + (zeta-eta) h exx */
+        RowAdd(&rb, i, j + 1, 1, -a / (dy * dy));
+        RowAdd(&rb, i, j, 1, (a + a1) / (dy * dy));
+        RowAdd(&rb, i, j - 1, 1, -a1 / (dy * dy));
+        RowAdd(&rb, i + 1, j, 0, -b / (dx * dy));
+        RowAdd(&rb, i, j, 0, b / (dx * dy));
+        RowAdd(&rb, i + 1, j - 1, 0, b1 / (dx * dy));
+        RowAdd(&rb, i, j - 1, 0, -b1 / (dx * dy));
+        /* -(T(i+1,j) - T(i,j))/dx */
+        nc = CornerShearCoeffs(g, i + 1, j, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i + 1, j)] * ccf[k] / dx);
+        nc = CornerShearCoeffs(g, i, j, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
+      }
+      PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
+  PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
+  if (J != P) {
+    PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -242,13 +451,17 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->wys = info.ys - 1;
   m->wxm = info.xm + 3;
   m->wym = info.ym + 3;
-  PetscCall(PetscMalloc1(4 * m->wxm * m->wym, &m->work));
+  PetscCall(
+      PetscMalloc1(4 * m->wxm * m->wym, &m->work)); /* four patch arrays: the residual's stresses or the Jacobian's viscosities */
 
   PetscCall(TSCreate(m->comm, &m->ts));
   PetscCall(TSSetDM(m->ts, g->dau));
   PetscCall(TSSetProblemType(m->ts, TS_NONLINEAR));
   PetscCall(TSSetType(m->ts, TSBEULER));
   PetscCall(DMDATSSetIFunctionLocal(g->dau, INSERT_VALUES, (DMDATSIFunctionLocal)FormIFunctionLocal, m));
+  /* without a hand-written Jacobian, PETSc colours the DMDA stencil and differences the residual:
+   * the exact (Newton) Jacobian, at one residual per colour */
+  if (m->jacobian != JACOBIAN_COLORED) PetscCall(DMDATSSetIJacobianLocal(g->dau, (DMDATSIJacobianLocal)FormIJacobianLocal, m));
   PetscCall(TSSetTimeStep(m->ts, 9.0));
   PetscCall(TSSetMaxTime(m->ts, 3600.0));
   PetscCall(TSSetMaxSteps(m->ts, PETSC_MAX_INT));
@@ -258,6 +471,9 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(TSSetErrorIfStepFails(m->ts, PETSC_FALSE));
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(SNESSetTolerances(snes, 1e-50, 1e-8, 1e-12, 50, 10000));
+  /* JFNK: Newton on the true Jacobian's action (finite differences of the residual along the Krylov
+   * vectors), preconditioned by the Picard matrix; -snes_mf_operator does the same from the command line */
+  if (m->jacobian == JACOBIAN_JFNK) PetscCall(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE));
   PetscCall(TSSetFromOptions(m->ts));
   PetscCall(TSGetTimeStep(m->ts, &m->dt));
   PetscCall(TSGetMaxTime(m->ts, &m->max_time));
@@ -359,6 +575,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->U));
   PetscCall(VecDestroy(&m->Uprev));
   PetscCall(VecDestroy(&m->lcell));
+  PetscCall(MMSDestroy(&m->mms));
   PetscCall(PetscFree(m->work));
   PetscCall(PetscFree(m));
   *momentum = NULL;

@@ -8,10 +8,13 @@
 #include "grid.h"
 #include "rheology.h"
 #include "forcing.h"
+#include "mms.h"
 
 typedef enum { MOMENTUM_VP, MOMENTUM_PRESCRIBED } MomentumType;
 PETSC_INTERN const char *const MomentumTypes[];
 typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
+typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_COLORED } JacobianType;
+PETSC_INTERN const char *const JacobianTypes[];
 PETSC_INTERN const char *const PrescribedTypes[];
 
 typedef struct _n_Momentum *Momentum;
@@ -21,6 +24,7 @@ struct _n_Momentum {
   Rheology      *rheo;
   Forcing        forcing;
   MomentumType   type;
+  JacobianType   jacobian;     /* the matrix the SNES gets: Picard (hand-written) or coloured finite differences */
   PrescribedType prescribed;   /* with MOMENTUM_PRESCRIBED: the velocity field */
   PetscReal      pu, pv;       /* uniform velocity (m/s) */
   PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */
@@ -29,6 +33,7 @@ struct _n_Momentum {
   Vec            lcell;        /* ghosted cell fields the residual reads: M, h_i, N, P */
   PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
   PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
+  MMS            mms;          /* manufactured solution: source and exact velocity, only with -momentum_mms */
   PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
   PetscReal      retry_factor;
   PetscReal      dt, max_time;

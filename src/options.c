@@ -76,8 +76,8 @@ static PetscBool OptionReadAtSolve(const char name[])
     size_t n = strlen(suffix[i]);
     if (len >= n && !strcmp(name + len - n, suffix[i])) return PETSC_TRUE;
   }
-  /* -snes_view_pre, -ksp_view_mat and such: a viewer option read at solve time */
-  if (strstr(name, "_view_")) return PETSC_TRUE;
+  /* -snes_view_pre, -ksp_view_mat and such: a viewer option read at solve time; and the Jacobian test */
+  if (strstr(name, "_view_") || strstr(name, "_test_jacobian")) return PETSC_TRUE;
   return PETSC_FALSE;
 }
 

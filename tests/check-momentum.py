@@ -8,6 +8,8 @@ CHECK is one of:
   inertial   no drag, no stress: per-step amplitude and phase of backward Euler (1/|1 + i f dt|,
              atan(f dt)) and Crank-Nicolson (1, 2 atan(f dt / 2)), the period 2 pi / f, and the
              temporal order of each (1 and 2)
+  jacobian   -snes_test_jacobian: the hand-written Picard matrix is the exact Jacobian of a linear problem
+  mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -27,14 +29,14 @@ UNIFORM = ["-grid_nx", "8", "-grid_ny", "8", "-grid_lx", "8000", "-grid_ly", "80
            "-snes_rtol", "1e-14", "-snes_atol", "1e-14", "-ksp_rtol", "1e-14"]
 
 
-def run(n, name, *args, expect_fail=False):
+def run(n, name, *args, expect_fail=False, base=UNIFORM):
     prefix = os.path.join(work, name)
-    cmd = mpiexec + ["-n", str(n), icepic, *UNIFORM, *args, "-icepic_quiet", "-output_prefix", prefix]
+    cmd = mpiexec + ["-n", str(n), icepic, *base, *args, "-icepic_quiet", "-output_prefix", prefix]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    if (r.returncode != 0) != expect_fail:
+    if expect_fail is not None and (r.returncode != 0) != expect_fail:
         print(r.stdout[-3000:], r.stderr[-3000:])
         sys.exit(f"run {'succeeded' if expect_fail else 'failed'} unexpectedly: {' '.join(cmd)}")
-    return json.load(open(prefix + ".json")), r.stdout + r.stderr
+    return (json.load(open(prefix + ".json")) if os.path.exists(prefix + ".json") else None), r.stdout + r.stderr
 
 
 def check_that(ok, what):
@@ -103,6 +105,45 @@ elif check == "retry":
     check_that("after 2 retries" in out and "last state" in out, "the run stopped with a clear message naming the retries")
     check_that(r["status"] == "solver_failure" and r["snes_failures"] == 3, f"the summary says solver_failure with 3 failed solves "
                f"({r['status']}, {r['snes_failures']})")
+elif check == "mms":
+    # steady manufactured solutions of the VP operator (src/mms.c), solved with Newton (coloured Jacobian) and LU
+    common = ["-grid_lx", "10000", "-grid_ly", "10000", "-transport", "none", "-momentum_jacobian", "colored", "-ts_dt", "1",
+              "-ts_max_time", "1", "-snes_rtol", "1e-10", "-ksp_rtol", "1e-13", "-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]
+    cases = (("viscous", ["-momentum_mms", "viscous"], 1.95, (0.0, 0.0)),
+             ("plastic (tanh cap, zeta_0 1e8)", ["-momentum_mms", "plastic", "-ice_zeta_max", "1e8", "-ice_viscosity_cap", "tanh"], 1.5,
+              (0.9, 1.0)))
+    for label, args, want, frac in cases:
+        errs = []
+        for n in (16, 32, 64):
+            r, _ = run(1, f"mms_{args[1]}_{n}", *common, *args, "-grid_nx", str(n), "-grid_ny", str(n), base=["-output_fields", "0"])
+            errs.append(r["mms_error_L2"])
+            pf = r["mms_plastic_fraction"]
+            print(f"{label}, {n} x {n}: relative L2 error {r['mms_error_L2']:.4e}, plastic in {100 * pf:.1f} % of the cells, "
+                  f"{r['snes_iterations']} Newton iterations")
+        check_that(frac[0] <= pf <= frac[1], f"{label}: the exact state is plastic in {100 * pf:.1f} % of the cells")
+        order = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+        check_that(min(order) >= want, f"{label}: spatial order {order[0]:.3f}, {order[1]:.3f} (>= {want})")
+        r2, _ = run(2, f"mms_{args[1]}_32_n2", *common, *args, "-grid_nx", "32", "-grid_ny", "32", base=["-output_fields", "0"])
+        d = abs(r2["mms_error_L2"] / errs[1] - 1)
+        check_that(d <= 1e-6, f"{label}: 2 ranks give the same error as 1 rank (relative difference {d:.1e})")
+elif check == "jacobian":
+    # where the ice is linear viscous and the drag linear, the Picard matrix is the exact Jacobian; in the
+    # plastic regime with quadratic drag it leaves out the derivatives of the viscosities and drag magnitudes
+    import re
+    base = ["-grid_nx", "20", "-grid_ny", "20", "-grid_lx", "8000", "-grid_ly", "8000", "-ice_init_box", "0,4000,0,8000",
+            "-wind_speed", "15", "-ts_dt", "60", "-ts_max_time", "180", "-output_fields", "0", "-snes_test_jacobian",
+            "-momentum_jacobian", "picard", "-snes_max_it", "5", "-momentum_retry_max", "0"]
+    for n in (1, 2):
+        # a full cover keeps every cell viscous (an ice edge, where P falls as N^15, is plastic)
+        _, out = run(n, f"jac_linear_n{n}", "-water_drag", "0", "-wind_relative", "false", "-ice_zeta_max", "1e3", "-coriolis_f", "1.4e-4",
+                     "-ice_init_box", "0,8000,0,8000", base=base)
+        ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
+        check_that(len(ratios) > 0 and max(ratios) < 1e-6, f"{n} rank(s), linear viscous ice, linear drag, Coriolis: "
+                   f"||J - J_fd|| / ||J|| <= {max(ratios):.1e} over {len(ratios)} solves (< 1e-6)")
+        _, out = run(n, f"jac_plastic_n{n}", base=base, expect_fail=None)  # plain Picard may not converge in 5 iterations: no matter
+        ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
+        print(f"info: {n} rank(s), plastic ice, quadratic drag: the Picard matrix differs from the Jacobian by "
+              f"{min(ratios):.2f} to {max(ratios):.2f} (relative Frobenius norm), as it leaves out the Newton terms")
 else:
     sys.exit(f"unknown check {check}")
 
