@@ -32,6 +32,7 @@ add_library(icepic_core STATIC
   src/diagnostics.c
   src/eulerian.c
   src/mms.c
+  src/ridging.c
   src/icepic.c)
 target_include_directories(icepic_core PUBLIC include PRIVATE src)
 target_link_libraries(icepic_core PUBLIC PkgConfig::PETSc PkgConfig::HDF5 MPI::MPI_C ${MATH_LIB})

@@ -34,6 +34,7 @@ PetscErrorCode IcePICCreate(MPI_Comm comm, IcePIC *icepic)
   PetscCall(MomentumCreate(comm, &ip->momentum));
   PetscCall(OutputCreate(comm, &ip->output));
   PetscCall(DiagnosticsCreate(comm, &ip->diag));
+  PetscCall(RidgingCreate(comm, &ip->ridging));
   *icepic = ip;
   PetscFunctionReturn(0);
 }
@@ -62,6 +63,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(MomentumSetFromOptions(ip->momentum));
   PetscCall(OutputSetFromOptions(ip->output));
   PetscCall(DiagnosticsSetFromOptions(ip->diag));
+  PetscCall(RidgingSetFromOptions(ip->ridging));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -159,6 +161,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->cell));
   }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->cell));
+  PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0, ip->output->prefix));
   /* every option has been read by now: anything left is a mistake */
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
   PetscCall(PetscLogStagePop());
@@ -169,6 +172,7 @@ static PetscErrorCode WriteOutput(IcePIC ip)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
+  PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_TRUE));
   PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, ip->momentum->U, ip->rheo.rho_i, ip->time));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
@@ -198,6 +202,17 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "mass_grid_rel_error_max", ip->diag->mass_err_max));
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", MassLost(ip)));
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
+  if (ip->ridging->enabled) {
+    Ridging r = ip->ridging;
+    PetscCall(OutputJSONReal(&w, "ridge_height_m", r->height));
+    PetscCall(OutputJSONReal(&w, "ridge_height_analytic_m", r->height_an));
+    PetscCall(OutputJSONReal(&w, "ridge_length_m", r->length));
+    PetscCall(OutputJSONReal(&w, "ridge_length_analytic_m", r->length_an));
+    PetscCall(OutputJSONReal(&w, "profile_error_L2_rel", r->l2_err));
+    PetscCall(OutputJSONReal(&w, "profile_error_max_m", r->max_err));
+    PetscCall(OutputJSONReal(&w, "cross_wind_variation_rel", r->cross_var));
+    PetscCall(OutputJSONReal(&w, "steady_time_s", r->t_steady));
+  }
   if (ip->diag->return_check) {
     PetscCall(OutputJSONReal(&w, "return_N_error_L1", ip->diag->ret_l1));
     PetscCall(OutputJSONReal(&w, "return_N_error_L2", ip->diag->ret_l2));
@@ -315,6 +330,10 @@ PetscErrorCode IcePICRun(IcePIC ip)
     ip->steps++;
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
     PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
+    if (ip->ridging->enabled) {
+      PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_FALSE));
+      PetscCall(RidgingHistory(ip->ridging, ip->time, ip->diag->kinetic_energy));
+    }
     written = PETSC_FALSE;
     if (ip->time >= next_out - eps) {
       PetscCall(WriteOutput(ip));
@@ -331,10 +350,12 @@ PetscErrorCode IcePICRun(IcePIC ip)
     PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
   }
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
+  PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
   ip->wall   = MPI_Wtime() - wall0;
   ip->status = ok ? "completed" : "solver_failure";
   PetscCall(WriteSummary(ip));
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_TRUE));
+  PetscCall(RidgingCheck(ip->ridging));
   PetscCheck(ok, ip->comm, PETSC_ERR_NOT_CONVERGED,
              "The momentum solve failed at t = %g s after %" PetscInt_FMT
              " retries (-momentum_retry_max); the last state is in %s.h5",
@@ -350,6 +371,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   if (!ip) PetscFunctionReturn(0);
   PetscCall(VecDestroy(&ip->cell));
   PetscCall(DiagnosticsDestroy(&ip->diag));
+  PetscCall(RidgingDestroy(&ip->ridging));
   PetscCall(OutputDestroy(&ip->output));
   PetscCall(MomentumDestroy(&ip->momentum));
   PetscCall(ForcingDestroy(&ip->forcing));

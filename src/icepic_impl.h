@@ -12,6 +12,7 @@
 #include "output.h"
 #include "diagnostics.h"
 #include "eulerian.h"
+#include "ridging.h"
 
 struct _p_IcePIC {
   MPI_Comm      comm;
@@ -23,6 +24,7 @@ struct _p_IcePIC {
   Momentum      momentum;
   Output        output;
   Diagnostics   diag;
+  Ridging       ridging;     /* scene figures of the ridging test, only with -ridging_check */
   Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
   TransportType transport;   /* PIC, or the upwind Eulerian baseline */
   PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */

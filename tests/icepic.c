@@ -2,7 +2,9 @@
  * PETSc's gmakegentest.py turns each TEST block below into a run script; petscdiff compares its
  * output with tests/output/. petscdiff masks floating-point numbers, so the outputs compare
  * counts and status lines, and every numerical figure is checked by the program itself
- * (-check_* options) or by a script, with its own tolerance. */
+ * (-check_* options) or by a script, with its own tolerance. The coarse ridging run (800 m cells,
+ * dt 60 s, 16 h) fails unless its ridge height is within 10 % and its profile L2 error within 8 % of
+ * the analytic ones (measured: -8.2 % and 6.2 %); every run checks its mass to 1e-12. */
 
 /*TEST
 
@@ -16,5 +18,11 @@
     nsize: {{1 3}separate output}
     args: -options_file ${srcdir}/../options/rotation.opts -ts_max_time 21600 -transport {{pic upwind}separate output} -particles_jitter 0.5
     args: -output_interval 0 -output_prefix rotation_out
+
+  test:
+    suffix: ridging_coarse
+    nsize: {{1 2}separate output}
+    args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -ts_dt 60 -icepic_quiet -output_fields 0
+    args: -ridging_height_tol 0.10 -ridging_l2_tol 0.08 -output_prefix ridging_coarse
 
 TEST*/

@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-run}
 shift || true
-scene=options/basin.opts
+scene=options/ridging.opts
 
 packages=(gcc pkg-config cmake ninja-build petsc-dev libpetsc3.18-dev-examples libhdf5-openmpi-dev hdf5-tools openmpi-bin
           python3 python3-numpy python3-h5py python3-matplotlib clang-format)
@@ -35,7 +35,7 @@ case "$mode" in
   run)
     mkdir -p out
     echo "setup: running $scene on 2 ranks; output in out/"
-    mpiexec -n 2 build/icepic -options_file "$scene" -output_prefix out/basin "$@"
+    mpiexec -n 2 build/icepic -options_file "$scene" -output_prefix out/ridging -icepic_progress 800 "$@"
     ;;
   test)
     cd build

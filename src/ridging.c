@@ -1,0 +1,223 @@
+#include "ridging.h"
+#include "options.h"
+
+PetscErrorCode RidgingCreate(MPI_Comm comm, Ridging *ridging)
+{
+  Ridging r;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&r));
+  r->comm         = comm;
+  r->side_cells   = 2;
+  r->steady_ratio = 1e-3;
+  r->t_steady     = -1;
+  *ridging        = r;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingSetFromOptions(Ridging r)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(r->comm, "ridging_", "Ridging test (Sec. 4): profile against the analytic steady ridge", NULL);
+  PetscCall(PetscOptionsBool("-check",
+                             "Compute the cross-wind profile and compare it with the analytic steady ridge (wind along x)", NULL,
+                             r->enabled, &r->enabled, NULL));
+  PetscCall(PetscOptionsInt("-side_cells", "Cells next to each side wall left out of the cross-wind average (cells), in [0, 100]",
+                            NULL, r->side_cells, &r->side_cells, NULL));
+  PetscCall(PetscOptionsReal(
+      "-steady_ratio", "Steady state: the first time the kinetic energy falls below this fraction of its peak (1), in (0, 1)",
+      NULL, r->steady_ratio, &r->steady_ratio, NULL));
+  PetscCall(PetscOptionsReal(
+      "-height_tol",
+      "Fail the run if the ridge height misses the analytic one by more than this fraction (1), in [0, 1]; 0: no check", NULL,
+      r->height_tol, &r->height_tol, NULL));
+  PetscCall(PetscOptionsReal("-l2_tol",
+                             "Fail the run if the profile's relative L2 error exceeds this (1), in [0, 10]; 0: no check", NULL,
+                             r->l2_tol, &r->l2_tol, NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckInt(r->comm, "ridging_side_cells", r->side_cells, 0, 100));
+  PetscCall(OptionsCheckReal(r->comm, "ridging_steady_ratio", "(dimensionless)", r->steady_ratio, 0.0, 1.0, RANGE_OPEN));
+  PetscCall(OptionsCheckReal(r->comm, "ridging_height_tol", "(dimensionless)", r->height_tol, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(r->comm, "ridging_l2_tol", "(dimensionless)", r->l2_tol, 0.0, 10.0, RANGE_CLOSED));
+  PetscFunctionReturn(0);
+}
+
+/* The steady ridge of docs/ridging.md: at rest sigma_xx = -P/2 (Eq. 2) with N = 1, so
+ * (K_p/4) d(h^2)/dx = tau_a and h^2 = t0^2 + 4 tau_a s / K_p, s measured from the ridge's up-wind
+ * end; its length l holds the ice volume t0 L: (K_p / (6 tau_a)) [(t0^2 + 4 tau_a l/K_p)^(3/2) - t0^3] = t0 L. */
+static PetscReal RidgeVolume(const Ridging r, PetscReal l)
+{
+  return r->kp / (6 * r->tau_a) * (PetscPowReal(r->t0 * r->t0 + 4 * r->tau_a * l / r->kp, 1.5) - PetscPowReal(r->t0, 3.0));
+}
+
+PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, PetscReal t0, const char prefix[])
+{
+  PetscReal   a = 0, b = g->lx, vol;
+  char        name[PETSC_MAX_PATH_LEN + 32];
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  if (!r->enabled) PetscFunctionReturn(0);
+  PetscCheck(PetscAbsReal(fo->va) < 1e-12 * PetscMax(fo->wind_speed, 1e-300) + 1e-12 && fo->wind_speed > 0, r->comm,
+             PETSC_ERR_ARG_INCOMP, "-ridging_check needs a wind along x (-wind_direction 270 or 90) and -wind_speed > 0");
+  PetscCheck(2 * r->side_cells < g->ny, r->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "-ridging_side_cells %" PetscInt_FMT " leaves no row to average", r->side_cells);
+  r->t0    = t0;
+  r->kp    = rh->kp;
+  r->tau_a = fo->rho_a * fo->Ca * fo->wind_speed * fo->wind_speed;
+  vol      = t0 * g->lx;
+  PetscCheck(RidgeVolume(r, g->lx) > vol, r->comm, PETSC_ERR_ARG_OUTOFRANGE, "The analytic ridge would be longer than the basin");
+  for (PetscInt it = 0; it < 200; it++) {
+    PetscReal m = 0.5 * (a + b);
+    if (RidgeVolume(r, m) < vol)
+      a = m;
+    else
+      b = m;
+  }
+  r->length_an = 0.5 * (a + b);
+  r->height_an = PetscSqrtReal(t0 * t0 + 4 * r->tau_a * r->length_an / r->kp);
+  r->nx        = g->nx;
+  PetscCall(PetscMalloc2(g->nx, &r->profile, g->nx, &r->analytic));
+  /* the analytic mean thickness of each cell: the profile averaged over the cell (a fine midpoint sum) */
+  for (PetscInt i = 0; i < g->nx; i++) {
+    PetscReal s = 0;
+    for (PetscInt q = 0; q < 64; q++) {
+      PetscReal x = (i + (q + 0.5) / 64) * g->dx, d = x - (g->lx - r->length_an);
+      s += d >= 0 ? PetscSqrtReal(t0 * t0 + 4 * r->tau_a * d / r->kp) : 0.0;
+    }
+    r->analytic[i] = s / 64;
+  }
+  PetscCallMPI(MPI_Comm_rank(r->comm, &rank));
+  if (rank == 0) {
+    PetscCall(PetscSNPrintf(name, sizeof(name), "%s_profile.csv", prefix));
+    r->csv = fopen(name, "w");
+    PetscCheck(r->csv, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s", name);
+    fprintf(r->csv, "time_s,x_m,h_mean_m,h_analytic_m\n");
+    PetscCall(PetscSNPrintf(name, sizeof(name), "%s_history.csv", prefix));
+    r->hist = fopen(name, "w");
+    PetscCheck(r->hist, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s", name);
+    fprintf(r->hist, "time_s,kinetic_energy_J,ridge_height_m\n");
+  }
+  PetscCall(PetscPrintf(r->comm,
+                        "Ridging: tau_a %.4f N/m^2, K_p %.1f N/m^3, analytic ridge %.1f m long, %.4f m high at the wall\n",
+                        (double)r->tau_a, (double)r->kp, (double)r->length_an, (double)r->height_an));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingProfile(Ridging r, Grid g, Vec cell, PetscReal rho_i, PetscReal t, PetscBool write)
+{
+  const CellField **c;
+  DMDALocalInfo     info;
+  PetscReal        *loc;
+  PetscInt          nrow = g->ny - 2 * r->side_cells;
+
+  PetscFunctionBeginUser;
+  if (!r->enabled) PetscFunctionReturn(0);
+  PetscCall(PetscCalloc1(g->nx, &loc));
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
+  for (PetscInt j = PetscMax(info.ys, r->side_cells); j < PetscMin(info.ys + info.ym, g->ny - r->side_cells); j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) loc[i] += c[j][i].M / (rho_i * nrow);
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
+  PetscCall(MPIU_Allreduce(loc, r->profile, g->nx, MPIU_REAL, MPIU_SUM, r->comm));
+  PetscCall(PetscFree(loc));
+  if (write && r->csv) {
+    for (PetscInt i = 0; i < g->nx; i++)
+      fprintf(r->csv, "%.6g,%.6g,%.10g,%.10g\n", (double)t, (double)((i + 0.5) * g->dx), (double)r->profile[i],
+              (double)r->analytic[i]);
+    fflush(r->csv);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingHistory(Ridging r, PetscReal t, PetscReal ke)
+{
+  PetscFunctionBeginUser;
+  if (!r->enabled) PetscFunctionReturn(0);
+  r->ke_peak = PetscMax(r->ke_peak, ke);
+  if (r->t_steady < 0 && t > 0 && ke < r->steady_ratio * r->ke_peak) r->t_steady = t;
+  if (r->t_steady >= 0 && ke >= r->steady_ratio * r->ke_peak) r->t_steady = -1; /* it moved again: not steady yet */
+  if (r->hist) {
+    PetscReal hmax = 0;
+    for (PetscInt i = 0; r->profile && i < r->nx; i++) hmax = PetscMax(hmax, r->profile[i]); /* the latest RidgingProfile() */
+    fprintf(r->hist, "%.6g,%.10g,%.10g\n", (double)t, (double)ke, (double)hmax);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
+{
+  PetscReal         se = 0, sa = 0, me = 0, hmax = 0, edge = g->lx;
+  const CellField **c;
+  DMDALocalInfo     info;
+  PetscReal        *mean, *var, *gl;
+
+  PetscFunctionBeginUser;
+  if (!r->enabled) PetscFunctionReturn(0);
+  PetscCall(RidgingProfile(r, g, cell, rho_i, 0, PETSC_FALSE));
+  for (PetscInt i = 0; i < g->nx; i++) {
+    PetscReal e = r->profile[i] - r->analytic[i];
+    se += e * e;
+    sa += r->analytic[i] * r->analytic[i];
+    me   = PetscMax(me, PetscAbsReal(e));
+    hmax = PetscMax(hmax, r->profile[i]);
+  }
+  /* the ridge starts where the profile first reaches half the level-ice thickness */
+  for (PetscInt i = 0; i < g->nx; i++)
+    if (r->profile[i] >= 0.5 * r->t0) {
+      PetscReal h0 = i ? r->profile[i - 1] : 0, x0 = (i - 0.5) * g->dx;
+      edge = x0 + g->dx * (0.5 * r->t0 - h0) / (r->profile[i] - h0);
+      break;
+    }
+  r->l2_err  = PetscSqrtReal(se / sa);
+  r->max_err = me;
+  r->height  = hmax;
+  r->length  = g->lx - edge;
+  /* how much the profile varies across the wind, away from the side walls: the largest standard
+   * deviation over the rows, relative to the ridge height */
+  PetscCall(PetscCalloc3(g->nx, &mean, g->nx, &var, g->nx, &gl));
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
+  for (PetscInt j = PetscMax(info.ys, r->side_cells); j < PetscMin(info.ys + info.ym, g->ny - r->side_cells); j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) var[i] += PetscSqr(c[j][i].M / rho_i - r->profile[i]);
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
+  PetscCall(MPIU_Allreduce(var, gl, g->nx, MPIU_REAL, MPIU_SUM, r->comm));
+  r->cross_var = 0;
+  for (PetscInt i = 0; i < g->nx; i++)
+    r->cross_var = PetscMax(r->cross_var, PetscSqrtReal(gl[i] / (g->ny - 2 * r->side_cells)) / r->height_an);
+  PetscCall(PetscFree3(mean, var, gl));
+  PetscCall(PetscPrintf(r->comm,
+                        "Ridging: ridge height %.4f m (analytic %.4f, %+.2f %%), length %.0f m (analytic %.0f); profile error L2 "
+                        "%.2f %%, max %.4f m; "
+                        "cross-wind variation %.2f %%; steady (kinetic energy below %g of its peak) from t = %.0f s\n",
+                        (double)r->height, (double)r->height_an, (double)(100 * (r->height / r->height_an - 1)),
+                        (double)r->length, (double)r->length_an, (double)(100 * r->l2_err), (double)r->max_err,
+                        (double)(100 * r->cross_var), (double)r->steady_ratio, (double)r->t_steady));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingCheck(Ridging r)
+{
+  PetscFunctionBeginUser;
+  if (!r->enabled) PetscFunctionReturn(0);
+  PetscCheck(r->height_tol == 0 || PetscAbsReal(r->height / r->height_an - 1) <= r->height_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
+             "Ridge height %.4f m misses the analytic %.4f m by more than -ridging_height_tol %g", (double)r->height,
+             (double)r->height_an, (double)r->height_tol);
+  PetscCheck(r->l2_tol == 0 || r->l2_err <= r->l2_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
+             "Profile L2 error %.4f exceeds -ridging_l2_tol %g", (double)r->l2_err, (double)r->l2_tol);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingDestroy(Ridging *ridging)
+{
+  Ridging r = *ridging;
+
+  PetscFunctionBeginUser;
+  if (!r) PetscFunctionReturn(0);
+  if (r->csv) fclose(r->csv);
+  if (r->hist) fclose(r->hist);
+  PetscCall(PetscFree2(r->profile, r->analytic));
+  PetscCall(PetscFree(r));
+  *ridging = NULL;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,43 @@
+/* Diagnostics of the ridging test (Sec. 4 of the paper): the thickness profile averaged across
+ * the wind, against the analytic steady profile derived from Eq. 2 (docs/ridging.md). Created
+ * only with -ridging_check; the wind must blow along x. */
+#ifndef ICEPIC_RIDGING_H
+#define ICEPIC_RIDGING_H
+
+#include "grid.h"
+#include "rheology.h"
+#include "forcing.h"
+
+typedef struct _n_Ridging *Ridging;
+struct _n_Ridging {
+  MPI_Comm   comm;
+  PetscBool  enabled;
+  PetscInt   side_cells;   /* cells next to the side walls left out of the cross-wind average */
+  PetscReal  t0;           /* level ice thickness t_i0 (m) */
+  PetscReal  tau_a;        /* wind stress on ice at rest (N/m^2) */
+  PetscReal  kp;           /* K_p of Eq. 5 (N/m^3) */
+  PetscReal  length_an;    /* analytic ridge length (m) */
+  PetscReal  height_an;    /* analytic ridge height at the wall (m) */
+  PetscReal  steady_ratio; /* steady when the kinetic energy falls below this fraction of its peak */
+  PetscReal  ke_peak, t_steady;
+  PetscReal  height_tol, l2_tol; /* the run fails when the final figures are worse (0: not checked) */
+  PetscInt   nx;
+  PetscReal *profile, *analytic; /* nx values, on every rank */
+  FILE      *csv, *hist;
+  /* final figures */
+  PetscReal l2_err, max_err, height, length, cross_var;
+};
+
+PETSC_INTERN PetscErrorCode RidgingCreate(MPI_Comm, Ridging *);
+PETSC_INTERN PetscErrorCode RidgingSetFromOptions(Ridging);
+PETSC_INTERN PetscErrorCode RidgingSetUp(Ridging, Grid, const Rheology *, Forcing, PetscReal t0, const char prefix[]);
+/* At every output: the profile into P_profile.csv; every step: kinetic energy and ridge height history. */
+PETSC_INTERN PetscErrorCode RidgingProfile(Ridging, Grid, Vec cell, PetscReal rho_i, PetscReal t, PetscBool write);
+PETSC_INTERN PetscErrorCode RidgingHistory(Ridging, PetscReal t, PetscReal ke);
+/* At the end: errors against the analytic profile, ridge height and length, checked against the tolerances. */
+PETSC_INTERN PetscErrorCode RidgingFinal(Ridging, Grid, Vec cell, PetscReal rho_i);
+/* Fails the run if the final figures miss the tolerances given (after the summary is written). */
+PETSC_INTERN PetscErrorCode RidgingCheck(Ridging);
+PETSC_INTERN PetscErrorCode RidgingDestroy(Ridging *);
+
+#endif
