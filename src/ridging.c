@@ -9,7 +9,7 @@ PetscErrorCode RidgingCreate(MPI_Comm comm, Ridging *ridging)
   PetscCall(PetscNew(&r));
   r->comm         = comm;
   r->side_cells   = 2;
-  r->steady_ratio = 1e-3;
+  r->steady_ratio = 1e-2;
   r->t_steady     = -1;
   *ridging        = r;
   PetscFunctionReturn(0);
