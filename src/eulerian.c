@@ -8,6 +8,7 @@ const char *const TransportTypes[] = {"pic", "upwind", "none", "TransportType", 
 static inline PetscReal FluxX(Grid g, const CellField *const *c, PetscInt i, PetscInt j, PetscReal u, PetscInt comp)
 {
   const PetscReal *w, *e;
+  if (GridUFaceLand(g, i, j)) return 0.0;
   if (i == 0) {
     if (!g->side[SIDE_WEST] || u >= 0) return 0.0;
     return u * ((const PetscReal *)&c[j][0])[comp];
@@ -24,6 +25,7 @@ static inline PetscReal FluxX(Grid g, const CellField *const *c, PetscInt i, Pet
 static inline PetscReal FluxY(Grid g, const CellField *const *c, PetscInt i, PetscInt j, PetscReal v, PetscInt comp)
 {
   const PetscReal *s, *n;
+  if (GridVFaceLand(g, i, j)) return 0.0;
   if (j == 0) {
     if (!g->side[SIDE_SOUTH] || v >= 0) return 0.0;
     return v * ((const PetscReal *)&c[0][i])[comp];

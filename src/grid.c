@@ -18,6 +18,59 @@ PetscErrorCode GridCreate(MPI_Comm comm, Grid *grid)
   PetscFunctionReturn(0);
 }
 
+/* Rank 0 reads the mask and broadcasts it, with its verdict, so every rank fails together. */
+static PetscErrorCode ReadMask(Grid g)
+{
+  PetscMPIInt rank;
+  PetscInt    status[3] = {0, 0, 0}; /* error code, rows found, columns found */
+  char       *buf;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptionsCheckFileReadable(g->comm, "grid_mask_file", g->mask_file));
+  PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
+  PetscCall(PetscCalloc1(g->nx * g->ny, &g->land));
+  PetscCall(PetscMalloc1(g->nx * g->ny, &buf));
+  if (rank == 0) {
+    FILE *fp = fopen(g->mask_file, "r");
+    char  line[1 << 16];
+    while (fp && fgets(line, sizeof(line), fp)) {
+      char *p = line, *end;
+      if (line[0] == '#' || line[0] == '\n') continue;
+      if (status[1] >= g->ny) {
+        status[0] = 2;
+        status[1]++;
+        continue;
+      }
+      PetscInt n = 0;
+      for (long v = strtol(p, &end, 10); end != p; v = strtol(p, &end, 10)) {
+        if (n < g->nx) buf[(g->ny - 1 - status[1]) * g->nx + n] = (char)(v != 0);
+        if (v != 0 && v != 1) status[0] = 3;
+        n++;
+        p = end;
+      }
+      if (n != g->nx && !status[0]) {
+        status[0] = 1;
+        status[2] = n;
+      }
+      status[1]++;
+    }
+    if (fp) fclose(fp);
+    if (!status[0] && status[1] != g->ny) status[0] = 2;
+  }
+  PetscCallMPI(MPI_Bcast(status, 3, MPIU_INT, 0, g->comm));
+  PetscCheck(status[0] != 1, g->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -grid_mask_file %s: a row has %" PetscInt_FMT " values, but -grid_nx is %" PetscInt_FMT, g->mask_file,
+             status[2], g->nx);
+  PetscCheck(status[0] != 2, g->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -grid_mask_file %s: %" PetscInt_FMT " rows, but -grid_ny is %" PetscInt_FMT, g->mask_file, status[1], g->ny);
+  PetscCheck(status[0] != 3, g->comm, PETSC_ERR_FILE_UNEXPECTED, "Option -grid_mask_file %s: values must be 0 (sea) or 1 (land)",
+             g->mask_file);
+  PetscCallMPI(MPI_Bcast(buf, (PetscMPIInt)(g->nx * g->ny), MPI_CHAR, 0, g->comm));
+  for (PetscInt k = 0; k < g->nx * g->ny; k++) g->land[k] = (PetscBool)buf[k];
+  PetscCall(PetscFree(buf));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode GridSetFromOptions(Grid g)
 {
   PetscFunctionBeginUser;
@@ -26,6 +79,9 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(PetscOptionsInt("-ny", "Number of cells in y (cells), in [1, 1e6]", NULL, g->ny, &g->ny, NULL));
   PetscCall(PetscOptionsReal("-lx", "Domain length in x (m), in (0, 1e8]", NULL, g->lx, &g->lx, NULL));
   PetscCall(PetscOptionsReal("-ly", "Domain length in y (m), in (0, 1e8]", NULL, g->ly, &g->ly, NULL));
+  PetscCall(PetscOptionsString(
+      "-mask_file", "Land mask (path): '#' comment lines, then ny rows of nx values 0 (sea) or 1 (land), north row first", NULL,
+      g->mask_file, g->mask_file, sizeof(g->mask_file), NULL));
   {
     const char *name[4] = {"-west", "-east", "-south", "-north"};
     for (PetscInt k = 0; k < 4; k++)
@@ -37,6 +93,7 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(OptionsCheckInt(g->comm, "grid_ny", g->ny, 1, 1000000));
   PetscCall(OptionsCheckReal(g->comm, "grid_lx", "m", g->lx, 0.0, 1e8, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(g->comm, "grid_ly", "m", g->ly, 0.0, 1e8, RANGE_LO_OPEN));
+  if (g->mask_file[0]) PetscCall(ReadMask(g));
   g->any_open = (PetscBool)(g->side[0] || g->side[1] || g->side[2] || g->side[3]);
   g->dx       = g->lx / g->nx;
   g->dy       = g->ly / g->ny;
@@ -117,6 +174,7 @@ PetscErrorCode GridDestroy(Grid *grid)
   PetscCall(DMDestroy(&g->dau));
   PetscCall(DMDestroy(&g->dak));
   PetscCall(PetscFree2(g->colx, g->rowy));
+  PetscCall(PetscFree(g->land));
   PetscCall(PetscFree(g));
   *grid = NULL;
   PetscFunctionReturn(0);

@@ -35,6 +35,8 @@ struct _n_Grid {
   PetscInt     kernel_width; /* ghost cells the kernel needs, set by the interpolation module */
   BoundaryType side[4];      /* west, east, south, north: closed walls or open boundaries */
   PetscBool    any_open;
+  char         mask_file[PETSC_MAX_PATH_LEN]; /* -grid_mask_file: 0 sea, 1 land per cell, north row first */
+  PetscBool   *land;                          /* nx*ny flags, the same on every rank; NULL without a mask */
   DM           dac, dau, dak;
   PetscMPIInt  px, py;      /* process grid */
   PetscMPIInt *colx, *rowy; /* owning process column of each cell column, row of each cell row */
@@ -52,6 +54,32 @@ static inline PetscMPIInt GridOwnerRank(Grid g, PetscReal x, PetscReal y)
   i = PetscMin(PetscMax(i, 0), g->nx - 1);
   j = PetscMin(PetscMax(j, 0), g->ny - 1);
   return g->colx[i] + g->px * g->rowy[j];
+}
+
+/* Whether cell (i, j) is land; false without a mask and outside the domain. */
+static inline PetscBool GridLand(Grid g, PetscInt i, PetscInt j)
+{
+  return (PetscBool)(g->land && i >= 0 && i < g->nx && j >= 0 && j < g->ny && g->land[j * g->nx + i]);
+}
+
+/* A face inside the domain with land on either side carries no normal flow. */
+static inline PetscBool GridUFaceLand(Grid g, PetscInt i, PetscInt j)
+{
+  return (PetscBool)(g->land && j < g->ny && (GridLand(g, i - 1, j) || GridLand(g, i, j)));
+}
+static inline PetscBool GridVFaceLand(Grid g, PetscInt i, PetscInt j)
+{
+  return (PetscBool)(g->land && i < g->nx && (GridLand(g, i, j - 1) || GridLand(g, i, j)));
+}
+/* A face with land on both sides (or on its one side at the domain edge) lies inside the land: its
+ * velocity mirrors the sea side's for the no-slip shear at the coast. */
+static inline PetscBool GridUFaceInLand(Grid g, PetscInt i, PetscInt j)
+{
+  return (PetscBool)(g->land && (i == 0 || GridLand(g, i - 1, j)) && (i == g->nx || GridLand(g, i, j)));
+}
+static inline PetscBool GridVFaceInLand(Grid g, PetscInt i, PetscInt j)
+{
+  return (PetscBool)(g->land && (j == 0 || GridLand(g, i, j - 1)) && (j == g->ny || GridLand(g, i, j)));
 }
 
 #endif

@@ -97,14 +97,28 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
     PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
     PetscReal sx = KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
     PetscReal sy = KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
-    PetscReal s = inv_area / (sx * sy), fm = m[k] * s, area = m[k] / dens[k], fh = area * s * hi[k], fn = area * s * conc[k];
+    PetscReal s, fm, area, fh, fn;
 
+    if (g->land) {
+      /* near a coast the land cells take nothing: renormalise over the sea cells of the stencil */
+      PetscReal ssea = 0;
+      for (PetscInt b = 0; b < nwy; b++)
+        for (PetscInt a = 0; a < nwx; a++)
+          if (!GridLand(g, Fold(i0 + a, g->nx), Fold(j0 + b, g->ny))) ssea += wx[a] * wy[b];
+      sx = 1.0;
+      sy = ssea;
+    }
+    s    = inv_area / (sx * sy);
+    fm   = m[k] * s;
+    area = m[k] / dens[k];
+    fh   = area * s * hi[k];
+    fn   = area * s * conc[k];
     for (PetscInt b = 0; b < nwy; b++) {
       PetscInt jj = Fold(j0 + b, g->ny);
       if (wy[b] == 0.0) continue;
       for (PetscInt a = 0; a < nwx; a++) {
         PetscInt  ii = Fold(i0 + a, g->nx);
-        PetscReal w  = wx[a] * wy[b];
+        PetscReal w  = GridLand(g, ii, jj) ? 0.0 : wx[a] * wy[b];
         c[jj][ii].M += fm * w;
         if (!mass_only) {
           c[jj][ii].hi += fh * w;
@@ -386,7 +400,7 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
       for (PetscInt a = 0; a < nwx; a++) {
         PetscInt  ii = i0 + a;
         PetscReal w;
-        if (ii < 0 || ii >= g->nx) continue;
+        if (ii < 0 || ii >= g->nx || GridLand(g, ii, jj)) continue;
         w = wx[a] * wy[b];
         s += w * c[jj][ii].M;
         ws += w;

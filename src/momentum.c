@@ -103,17 +103,26 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
 {
   const PetscInt nx = g->nx, ny = g->ny;
   PetscReal      dudy, dvdx;
-  /* at an open side the ghost velocity equals the inside one (free slip, zero gradient) */
+  /* at an open side the ghost velocity equals the inside one (free slip, zero gradient); at a wall
+   * or a coast (a face inside the land) it is the mirror image of the sea side's (no slip) */
   if (j == 0)
     dudy = g->side[SIDE_SOUTH] ? 0.0 : 2.0 * x[0][i].u;
   else if (j == ny)
     dudy = g->side[SIDE_NORTH] ? 0.0 : -2.0 * x[ny - 1][i].u;
+  else if (g->land && GridUFaceInLand(g, i, j - 1))
+    dudy = GridUFaceInLand(g, i, j) ? 0.0 : 2.0 * x[j][i].u;
+  else if (g->land && GridUFaceInLand(g, i, j))
+    dudy = -2.0 * x[j - 1][i].u;
   else
     dudy = x[j][i].u - x[j - 1][i].u;
   if (i == 0)
     dvdx = g->side[SIDE_WEST] ? 0.0 : 2.0 * x[j][0].v;
   else if (i == nx)
     dvdx = g->side[SIDE_EAST] ? 0.0 : -2.0 * x[j][nx - 1].v;
+  else if (g->land && GridVFaceInLand(g, i - 1, j))
+    dvdx = GridVFaceInLand(g, i, j) ? 0.0 : 2.0 * x[j][i].v;
+  else if (g->land && GridVFaceInLand(g, i, j))
+    dvdx = -2.0 * x[j][i - 1].v;
   else
     dvdx = x[j][i].v - x[j][i - 1].v;
   return 0.5 * (dudy / g->dy + dvdx / g->dx);
@@ -191,8 +200,8 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U at the x-face (i, j) */
-      if (j >= ny)
-        f[j][i].u = x[j][i].u; /* unused slot */
+      if (j >= ny || GridUFaceLand(g, i, j))
+        f[j][i].u = x[j][i].u; /* unused slot, or a coast: no flow through it */
       else if (i == 0)
         f[j][i].u = g->side[SIDE_WEST] ? x[j][0].u - x[j][1].u : x[j][0].u; /* open: zero gradient; wall: no flow */
       else if (i == nx)
@@ -216,7 +225,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           f[j][i].u = M * xdot[j][i].u - rhs;
       }
       /* V at the y-face (i, j) */
-      if (i >= nx)
+      if (i >= nx || GridVFaceLand(g, i, j))
         f[j][i].v = x[j][i].v;
       else if (j == 0)
         f[j][i].v = g->side[SIDE_SOUTH] ? x[0][i].v - x[1][i].v : x[0][i].v;
@@ -256,6 +265,10 @@ static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col
     if (!g->side[SIDE_SOUTH]) ADD(i, 0, 0, 1.0 / g->dy);
   } else if (j == g->ny) {
     if (!g->side[SIDE_NORTH]) ADD(i, g->ny - 1, 0, -1.0 / g->dy);
+  } else if (g->land && GridUFaceInLand(g, i, j - 1)) {
+    if (!GridUFaceInLand(g, i, j)) ADD(i, j, 0, 1.0 / g->dy);
+  } else if (g->land && GridUFaceInLand(g, i, j)) {
+    ADD(i, j - 1, 0, -1.0 / g->dy);
   } else {
     ADD(i, j, 0, 0.5 / g->dy);
     ADD(i, j - 1, 0, -0.5 / g->dy);
@@ -264,6 +277,10 @@ static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col
     if (!g->side[SIDE_WEST]) ADD(0, j, 1, 1.0 / g->dx);
   } else if (i == g->nx) {
     if (!g->side[SIDE_EAST]) ADD(g->nx - 1, j, 1, -1.0 / g->dx);
+  } else if (g->land && GridVFaceInLand(g, i - 1, j)) {
+    if (!GridVFaceInLand(g, i, j)) ADD(i, j, 1, 1.0 / g->dx);
+  } else if (g->land && GridVFaceInLand(g, i, j)) {
+    ADD(i - 1, j, 1, -1.0 / g->dx);
   } else {
     ADD(i, j, 1, 0.5 / g->dx);
     ADD(i - 1, j, 1, -0.5 / g->dx);
@@ -333,7 +350,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       /* U row */
       row.i = i, row.j = j, row.k = 0, row.c = 0;
       rb.n = 0;
-      if (j >= ny || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
+      if (j >= ny || GridUFaceLand(g, i, j) || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
         RowAdd(&rb, i, j, 0, 1.0);
       else if (i == 0)
         RowAdd(&rb, 0, j, 0, 1.0), RowAdd(&rb, 1, j, 0, -1.0);
@@ -372,7 +389,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       /* V row */
       row.c = 1;
       rb.n  = 0;
-      if (i >= nx || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
+      if (i >= nx || GridVFaceLand(g, i, j) || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
         RowAdd(&rb, i, j, 1, 1.0);
       else if (j == 0)
         RowAdd(&rb, i, 0, 1, 1.0), RowAdd(&rb, i, 1, 1, -1.0);
@@ -516,6 +533,8 @@ static PetscErrorCode PrescribedVelocity(Momentum m)
       }
       if (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) u[j][i].u = 0.0;
       if (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) u[j][i].v = 0.0;
+      if (GridUFaceLand(g, i, j)) u[j][i].u = 0.0;
+      if (GridVFaceLand(g, i, j)) u[j][i].v = 0.0;
     }
   PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
   PetscFunctionReturn(0);

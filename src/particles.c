@@ -146,6 +146,7 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
             x = (i + (a + ox) / n) * g->dx;
             y = (j + (b + oy) / n) * g->dy;
             if (x < p->box[0] || x >= p->box[1] || y < p->box[2] || y >= p->box[3]) continue;
+            if (GridLand(g, i, j)) continue; /* no ice starts on land */
             if (pass == 0) {
               nloc++;
               continue;
@@ -252,6 +253,11 @@ PetscErrorCode ParticlesMove(Particles p, Grid g, PetscReal h, PetscBool from_st
       }
       xn = PetscMin(PetscMax(xn, 0.0), g->lx * (1 - PETSC_MACHINE_EPSILON));
       yn = PetscMin(PetscMax(yn, 0.0), g->ly * (1 - PETSC_MACHINE_EPSILON));
+    }
+    /* a particle that would enter land stops where it was: coasts hold the ice like walls */
+    if (g->land && GridLand(g, PetscMin((PetscInt)(xn / g->dx), g->nx - 1), PetscMin((PetscInt)(yn / g->dy), g->ny - 1))) {
+      xn = x[2 * k];
+      yn = x[2 * k + 1];
     }
     x[2 * k]     = xn;
     x[2 * k + 1] = yn;

@@ -96,3 +96,7 @@ foreach(c freedrift inertial retry mms jacobian)
                                       ${CMAKE_CURRENT_BINARY_DIR}/momentum_${c} ${c})
   set_tests_properties(momentum_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 endforeach()
+
+# Land masks: coasts hold the ice and its momentum like walls.
+add_test(NAME land_mask COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-land.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/land)
+set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
