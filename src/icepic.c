@@ -158,7 +158,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   if (ip->momentum->mms.type) {
     PetscCheck(ip->transport == TRANSPORT_NONE, ip->comm, PETSC_ERR_ARG_INCOMP,
                "-momentum_mms needs -transport none: the exact ice must stay put");
-    PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->cell));
+    PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->advection, ip->cell));
   }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->cell));
   PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0, ip->output->prefix));

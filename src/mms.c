@@ -35,7 +35,7 @@ static void StressH(const MMS *s, Grid g, const Rheology *r, PetscReal x, PetscR
   *sxy = 2 * eta * exy * h;
 }
 
-PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, Vec cell)
+PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, PetscBool advection, Vec cell)
 {
   CellField   **c;
   FaceField   **S, **E;
@@ -114,6 +114,17 @@ PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, Vec cell)
             S[j][i].u = -(F + tax + twx);
           else
             S[j][i].v = -(F + tay + twy);
+          if (advection) { /* + M (V . grad) V of Eq. 10 */
+            PetscReal ue, uw, un, us, ve, vw, vn, vs, t;
+            MMSExact(s, g, x + del, y, &ue, &ve, &t);
+            MMSExact(s, g, x - del, y, &uw, &vw, &t);
+            MMSExact(s, g, x, y + del, &un, &vn, &t);
+            MMSExact(s, g, x, y - del, &us, &vs, &t);
+            if (comp == 0)
+              S[j][i].u += r->rho_i * h * (u * (ue - uw) + v * (un - us)) / (2 * del);
+            else
+              S[j][i].v += r->rho_i * h * (u * (ve - vw) + v * (vn - vs)) / (2 * del);
+          }
         }
       }
     }

@@ -23,7 +23,7 @@ typedef struct {
 /* Exact velocity and mean thickness at a point. */
 PETSC_INTERN void MMSExact(const MMS *, Grid, PetscReal x, PetscReal y, PetscReal *u, PetscReal *v, PetscReal *h);
 /* Sets the cell fields to the exact ice (N = 1) and builds the source and exact velocity. */
-PETSC_INTERN PetscErrorCode MMSSetUp(MMS *, Grid, const Rheology *, Forcing, Vec cell);
+PETSC_INTERN PetscErrorCode MMSSetUp(MMS *, Grid, const Rheology *, Forcing, PetscBool advection, Vec cell);
 /* Relative L2 error of U against the exact face velocities (faces inside the domain). */
 PETSC_INTERN PetscErrorCode MMSError(MMS *, Grid, Vec U, PetscReal *err);
 PETSC_INTERN PetscErrorCode MMSDestroy(MMS *);

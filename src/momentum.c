@@ -33,6 +33,8 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
   PetscCall(PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->u0, &m->u0, NULL));
   PetscCall(PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->v0, &m->v0, NULL));
+  PetscCall(PetscOptionsBool("-advection", "Keep the momentum advection terms U dU/dx + V dU/dy of Eq. 10 (centred)", NULL,
+                             m->advection, &m->advection, NULL));
   PetscCall(PetscOptionsEnum(
       "-mms", "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)", NULL,
       MMSTypes, (PetscEnum)m->mms.type, (PetscEnum *)&m->mms.type, NULL));
@@ -128,6 +130,23 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
   return 0.5 * (dudy / g->dy + dvdx / g->dx);
 }
 
+/* U at face (i, jj) and V at face (ii, j), with the ghosts of the boundary rules beyond the
+ * domain or inside land: mirrored at walls and coasts, copied at open sides. */
+static inline PetscReal UAt(FaceField **x, Grid g, PetscInt i, PetscInt jj, PetscInt j)
+{
+  if (jj < 0) return g->side[SIDE_SOUTH] ? x[0][i].u : -x[0][i].u;
+  if (jj >= g->ny) return g->side[SIDE_NORTH] ? x[g->ny - 1][i].u : -x[g->ny - 1][i].u;
+  if (g->land && GridUFaceInLand(g, i, jj)) return -x[j][i].u;
+  return x[jj][i].u;
+}
+static inline PetscReal VAt(FaceField **x, Grid g, PetscInt ii, PetscInt j, PetscInt i)
+{
+  if (ii < 0) return g->side[SIDE_WEST] ? x[j][0].v : -x[j][0].v;
+  if (ii >= g->nx) return g->side[SIDE_EAST] ? x[j][g->nx - 1].v : -x[j][g->nx - 1].v;
+  if (g->land && GridVFaceInLand(g, ii, j)) return -x[j][i].v;
+  return x[j][ii].v;
+}
+
 /* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x. */
 static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, PetscReal *exx,
                                 PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *h)
@@ -217,6 +236,9 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
         ForcingDrag(rCw, fo->uw - x[j][i].u, fo->vw - vb, &twx, &twy);
         rhs = tax + twx + Fx;
+        if (m->advection) /* M (U dU/dx + V dU/dy) of Eq. 10, centred */
+          rhs -= M * (x[j][i].u * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx) +
+                      vb * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy));
         if (fo->coriolis) rhs += M * fo->f * vb;
         if (fo->tilt) rhs += M * fo->tilt_ax;
         if (S)
@@ -242,6 +264,9 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
         ForcingDrag(rCw, fo->uw - ub, fo->vw - x[j][i].v, &twx, &twy);
         rhs = tay + twy + Fy;
+        if (m->advection)
+          rhs -= M * (ub * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx) +
+                      x[j][i].v * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
         if (fo->coriolis) rhs -= M * fo->f * ub;
         if (fo->tilt) rhs += M * fo->tilt_ay;
         if (S)
@@ -302,6 +327,30 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
   rb->col[rb->n].k = 0;
   rb->col[rb->n].c = c;
   rb->val[rb->n++] = v;
+}
+
+/* Add v times the column of U(i, jj) (or V(ii, j)) with the ghost rules of UAt() and VAt(). */
+static inline void RowAddUAt(RowBuilder *rb, Grid g, PetscInt i, PetscInt jj, PetscInt j, PetscReal v)
+{
+  if (jj < 0)
+    RowAdd(rb, i, 0, 0, g->side[SIDE_SOUTH] ? v : -v);
+  else if (jj >= g->ny)
+    RowAdd(rb, i, g->ny - 1, 0, g->side[SIDE_NORTH] ? v : -v);
+  else if (g->land && GridUFaceInLand(g, i, jj))
+    RowAdd(rb, i, j, 0, -v);
+  else
+    RowAdd(rb, i, jj, 0, v);
+}
+static inline void RowAddVAt(RowBuilder *rb, Grid g, PetscInt ii, PetscInt j, PetscInt i, PetscReal v)
+{
+  if (ii < 0)
+    RowAdd(rb, 0, j, 1, g->side[SIDE_WEST] ? v : -v);
+  else if (ii >= g->nx)
+    RowAdd(rb, g->nx - 1, j, 1, g->side[SIDE_EAST] ? v : -v);
+  else if (g->land && GridVFaceInLand(g, ii, j))
+    RowAdd(rb, i, j, 1, -v);
+  else
+    RowAdd(rb, ii, j, 1, v);
 }
 
 /* The Picard linearisation of the residual: viscosities and drag magnitudes frozen at the iterate.
@@ -365,6 +414,12 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscInt  nc;
         if (fo->wind_relative) d += rCa * PetscSqrtReal(PetscSqr(fo->ua - x[j][i].u) + PetscSqr(fo->va - vb));
         RowAdd(&rb, i, j, 0, d);
+        if (m->advection) { /* Picard: the advecting velocity frozen */
+          RowAdd(&rb, i + 1, j, 0, M * x[j][i].u / (2 * dx));
+          RowAdd(&rb, i - 1, j, 0, -M * x[j][i].u / (2 * dx));
+          RowAddUAt(&rb, g, i, j + 1, j, M * vb / (2 * dy));
+          RowAddUAt(&rb, g, i, j - 1, j, -M * vb / (2 * dy));
+        }
         if (fo->coriolis) {
           RowAdd(&rb, i - 1, j, 1, -0.25 * M * fo->f);
           RowAdd(&rb, i, j, 1, -0.25 * M * fo->f);
@@ -404,6 +459,12 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscInt  nc;
         if (fo->wind_relative) d += rCa * PetscSqrtReal(PetscSqr(fo->ua - ub) + PetscSqr(fo->va - x[j][i].v));
         RowAdd(&rb, i, j, 1, d);
+        if (m->advection) {
+          RowAddVAt(&rb, g, i + 1, j, i, M * ub / (2 * dx));
+          RowAddVAt(&rb, g, i - 1, j, i, -M * ub / (2 * dx));
+          RowAdd(&rb, i, j + 1, 1, M * x[j][i].v / (2 * dy));
+          RowAdd(&rb, i, j - 1, 1, -M * x[j][i].v / (2 * dy));
+        }
         if (fo->coriolis) {
           RowAdd(&rb, i, j - 1, 0, 0.25 * M * fo->f);
           RowAdd(&rb, i + 1, j - 1, 0, 0.25 * M * fo->f);

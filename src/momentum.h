@@ -33,6 +33,7 @@ struct _n_Momentum {
   Vec            lcell;        /* ghosted cell fields the residual reads: M, h_i, N, P */
   PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
   PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
+  PetscBool      advection;    /* the advection terms of Eq. 10 */
   MMS            mms;          /* manufactured solution: source and exact velocity, only with -momentum_mms */
   PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
   PetscReal      retry_factor;

@@ -110,12 +110,13 @@ elif check == "mms":
     common = ["-grid_lx", "10000", "-grid_ly", "10000", "-transport", "none", "-momentum_jacobian", "colored", "-ts_dt", "1",
               "-ts_max_time", "1", "-snes_rtol", "1e-10", "-ksp_rtol", "1e-13", "-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]
     cases = (("viscous", ["-momentum_mms", "viscous"], 1.95, (0.0, 0.0)),
+             ("viscous with the advection terms", ["-momentum_mms", "viscous", "-momentum_advection"], 1.95, (0.0, 0.0)),
              ("plastic (tanh cap, zeta_0 1e8)", ["-momentum_mms", "plastic", "-ice_zeta_max", "1e8", "-ice_viscosity_cap", "tanh"], 1.5,
               (0.9, 1.0)))
     for label, args, want, frac in cases:
         errs = []
         for n in (16, 32, 64):
-            r, _ = run(1, f"mms_{args[1]}_{n}", *common, *args, "-grid_nx", str(n), "-grid_ny", str(n), base=["-output_fields", "0"])
+            r, _ = run(1, f"mms_{args[1]}{len(args)}_{n}", *common, *args, "-grid_nx", str(n), "-grid_ny", str(n), base=["-output_fields", "0"])
             errs.append(r["mms_error_L2"])
             pf = r["mms_plastic_fraction"]
             print(f"{label}, {n} x {n}: relative L2 error {r['mms_error_L2']:.4e}, plastic in {100 * pf:.1f} % of the cells, "
@@ -123,7 +124,7 @@ elif check == "mms":
         check_that(frac[0] <= pf <= frac[1], f"{label}: the exact state is plastic in {100 * pf:.1f} % of the cells")
         order = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
         check_that(min(order) >= want, f"{label}: spatial order {order[0]:.3f}, {order[1]:.3f} (>= {want})")
-        r2, _ = run(2, f"mms_{args[1]}_32_n2", *common, *args, "-grid_nx", "32", "-grid_ny", "32", base=["-output_fields", "0"])
+        r2, _ = run(2, f"mms_{args[1]}{len(args)}_32_n2", *common, *args, "-grid_nx", "32", "-grid_ny", "32", base=["-output_fields", "0"])
         d = abs(r2["mms_error_L2"] / errs[1] - 1)
         check_that(d <= 1e-6, f"{label}: 2 ranks give the same error as 1 rank (relative difference {d:.1e})")
 elif check == "jacobian":
