@@ -3,7 +3,7 @@
 #include "log.h"
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
-const char *const JacobianTypes[]   = {"jfnk", "picard", "colored", "JacobianType", "JACOBIAN_", NULL};
+const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
 PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
@@ -45,7 +45,8 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(PetscOptionsEnum(
       "-jacobian",
       "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
-      "picard (the hand-written Picard matrix: viscosities and drag frozen) or colored (Newton with a Jacobian by "
+      "picard (the hand-written Picard matrix: viscosities and drag frozen), newton (the hand-written Newton Jacobian) or "
+      "colored (Newton with a Jacobian by "
       "coloured finite differences)",
       NULL, JacobianTypes, (PetscEnum)m->jacobian, (PetscEnum *)&m->jacobian, NULL));
   PetscCall(PetscOptionsEnum(
@@ -316,8 +317,8 @@ static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col
 
 typedef struct {
   PetscInt   n;
-  MatStencil col[40];
-  PetscReal  val[40];
+  MatStencil col[256];
+  PetscReal  val[256];
 } RowBuilder;
 
 static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, PetscReal v)
@@ -356,6 +357,178 @@ static inline void RowAddVAt(RowBuilder *rb, Grid g, PetscInt ii, PetscInt j, Pe
 /* The Picard linearisation of the residual: viscosities and drag magnitudes frozen at the iterate.
  * It is the exact Jacobian where the ice is viscous and the drag linear, and the default
  * preconditioning matrix (with -snes_mf_operator, the operator is the true Jacobian's action). */
+#define NZETA 20 /* unknowns a cell's viscosity depends on: 4 normal-rate terms, 4 corners x 4 */
+typedef struct {
+  PetscInt   n;
+  MatStencil col[NZETA];
+  PetscReal  d[NZETA]; /* d zeta / d unknown */
+  PetscReal  axx, ayy; /* h [(1 + 1/e^2) exx + (1 - 1/e^2) eyy] and its y twin: d(S)/d(zeta) */
+  PetscReal  h;
+} CellDZeta;
+
+/* The derivative of zeta (Eq. 3) of cell (i, j) with respect to the velocities it depends on. */
+static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, CellDZeta *z)
+{
+  Grid            g  = m->grid;
+  const Rheology *r  = m->rheo;
+  PetscReal       e2 = r->ecc * r->ecc, exx, eyy, zeta, eta, h, exy[4], s2 = 0, eI, eII2, D, dzdD, P = c[j][i].P;
+  MatStencil      col[4];
+  PetscReal       cf[4];
+
+  z->n = 0;
+  CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &h);
+  z->h   = h;
+  z->axx = h * ((1 + 1 / e2) * exx + (1 - 1 / e2) * eyy);
+  z->ayy = h * ((1 + 1 / e2) * eyy + (1 - 1 / e2) * exx);
+  if (h <= 0) return;
+  for (PetscInt q = 0; q < 4; q++) {
+    exy[q] = CornerShear(x, i + (q & 1), j + (q >> 1), g);
+    s2 += 0.25 * exy[q] * exy[q];
+  }
+  eI   = exx + eyy;
+  eII2 = (exx - eyy) * (exx - eyy) + 4 * s2;
+  D    = PetscSqrtReal(eI * eI + eII2 / e2);
+  if (D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
+  if (r->cap == VISCOSITY_CAP_TANH) {
+    PetscReal xx = P / (2 * D * r->zeta_max), th = PetscTanhReal(xx);
+    dzdD = r->zeta_max * (1 - th * th) * (-xx / D);
+  } else
+    dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;
+  if (dzdD == 0.0) return;
+    /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D */
+#define ZADD(ii, jj, cc, v)                                                                                                      \
+  (z->col[z->n].i = (ii), z->col[z->n].j = (jj), z->col[z->n].k = 0, z->col[z->n].c = (cc), z->d[z->n++] = dzdD * (v) / D)
+  ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
+  ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
+  ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
+  ZADD(i, j, 1, -(eI - (exx - eyy) / e2) / g->dy);
+  for (PetscInt q = 0; q < 4; q++) {
+    PetscInt n = CornerShearCoeffs(g, i + (q & 1), j + (q >> 1), col, cf);
+    for (PetscInt k = 0; k < n; k++) ZADD(col[k].i, col[k].j, col[k].c, exy[q] * cf[k] / e2);
+  }
+#undef ZADD
+}
+
+/* The terms the Picard matrix leaves out: the derivatives of the viscosities and of the drag and
+ * advection magnitudes. Added to P, they make it the Newton Jacobian (-momentum_jacobian newton). */
+static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField **x, const CellField **c, Mat P)
+{
+  Grid            g  = m->grid;
+  Forcing         fo = m->forcing;
+  const PetscInt  nx = g->nx, ny = g->ny;
+  const PetscReal dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  CellDZeta      *z;
+  RowBuilder      rb;
+  MatStencil      row;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
+  for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, ny); j++)
+    for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, nx); i++)
+      CellZetaDerivative(m, c, x, i, j, &z[WIDX(m, i, j)]);
+#define ADDZ(cell, factor)                                                                                                       \
+  do {                                                                                                                           \
+    const CellDZeta *zz = (cell);                                                                                                \
+    for (PetscInt q = 0; q < zz->n; q++) RowAdd(&rb, zz->col[q].i, zz->col[q].j, zz->col[q].c, (factor)*zz->d[q]);               \
+  } while (0)
+  for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
+    for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
+      /* U row, interior faces only (the others are boundary rows, already exact) */
+      if (j < ny && i > 0 && i < nx && !GridUFaceLand(g, i, j)) {
+        PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
+        rb.n  = 0;
+        row.i = i, row.j = j, row.k = 0, row.c = 0;
+        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx);
+        ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx);
+        for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
+          PetscInt  kj = j + 1 - side, n = 0;
+          PetscReal sgn = side ? 1.0 / dy : -1.0 / dy, ex = CornerShear(x, i, kj, g);
+          for (PetscInt q = 0; q < 4; q++) {
+            PetscInt ci = i - 1 + (q & 1), cj = kj - 1 + (q >> 1);
+            n += (ci >= 0 && ci < nx && cj >= 0 && cj < ny);
+          }
+          for (PetscInt q = 0; q < 4 && n; q++) {
+            PetscInt ci = i - 1 + (q & 1), cj = kj - 1 + (q >> 1);
+            if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
+            ADDZ(&z[WIDX(m, ci, cj)], sgn * 2 * ex * z[WIDX(m, ci, cj)].h / (n * e2));
+          }
+        }
+        rx = fo->uw - x[j][i].u, ry = fo->vw - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+        if (rr > 0) {
+          RowAdd(&rb, i, j, 0, rCw * rx * rx / rr);
+          cross += rCw * rx * ry / rr;
+        }
+        if (fo->wind_relative) {
+          rx = fo->ua - x[j][i].u, ry = fo->va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+          if (rr > 0) {
+            RowAdd(&rb, i, j, 0, rCa * rx * rx / rr);
+            cross += rCa * rx * ry / rr;
+          }
+        }
+        if (m->advection) {
+          RowAdd(&rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
+          cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
+        }
+        if (cross != 0.0) {
+          RowAdd(&rb, i - 1, j, 1, 0.25 * cross);
+          RowAdd(&rb, i, j, 1, 0.25 * cross);
+          RowAdd(&rb, i - 1, j + 1, 1, 0.25 * cross);
+          RowAdd(&rb, i, j + 1, 1, 0.25 * cross);
+        }
+        PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+      }
+      /* V row */
+      if (i < nx && j > 0 && j < ny && !GridVFaceLand(g, i, j)) {
+        PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
+        rb.n  = 0;
+        row.i = i, row.j = j, row.k = 0, row.c = 1;
+        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy);
+        ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy);
+        for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
+          PetscInt  ki = i + 1 - side, n = 0;
+          PetscReal sgn = side ? 1.0 / dx : -1.0 / dx, ex = CornerShear(x, ki, j, g);
+          for (PetscInt q = 0; q < 4; q++) {
+            PetscInt ci = ki - 1 + (q & 1), cj = j - 1 + (q >> 1);
+            n += (ci >= 0 && ci < nx && cj >= 0 && cj < ny);
+          }
+          for (PetscInt q = 0; q < 4 && n; q++) {
+            PetscInt ci = ki - 1 + (q & 1), cj = j - 1 + (q >> 1);
+            if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
+            ADDZ(&z[WIDX(m, ci, cj)], sgn * 2 * ex * z[WIDX(m, ci, cj)].h / (n * e2));
+          }
+        }
+        rx = fo->uw - ub, ry = fo->vw - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+        if (rr > 0) {
+          RowAdd(&rb, i, j, 1, rCw * ry * ry / rr);
+          cross += rCw * rx * ry / rr;
+        }
+        if (fo->wind_relative) {
+          rx = fo->ua - ub, ry = fo->va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+          if (rr > 0) {
+            RowAdd(&rb, i, j, 1, rCa * ry * ry / rr);
+            cross += rCa * rx * ry / rr;
+          }
+        }
+        if (m->advection) {
+          RowAdd(&rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
+          cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
+        }
+        if (cross != 0.0) {
+          RowAdd(&rb, i, j - 1, 0, 0.25 * cross);
+          RowAdd(&rb, i + 1, j - 1, 0, 0.25 * cross);
+          RowAdd(&rb, i, j, 0, 0.25 * cross);
+          RowAdd(&rb, i + 1, j, 0, 0.25 * cross);
+        }
+        PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+      }
+    }
+#undef ADDZ
+  PetscCall(PetscFree(z));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, PetscReal shift,
                                          Mat J, Mat P, void *ctx)
 {
@@ -487,6 +660,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       }
       PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
     }
+  if (m->jacobian == JACOBIAN_NEWTON) PetscCall(AddNewtonTerms(m, info, x, c, P));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));

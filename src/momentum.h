@@ -13,7 +13,7 @@
 typedef enum { MOMENTUM_VP, MOMENTUM_PRESCRIBED } MomentumType;
 PETSC_INTERN const char *const MomentumTypes[];
 typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
-typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_COLORED } JacobianType;
+typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];
 PETSC_INTERN const char *const PrescribedTypes[];
 

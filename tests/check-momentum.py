@@ -141,6 +141,13 @@ elif check == "jacobian":
         ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
         check_that(len(ratios) > 0 and max(ratios) < 1e-6, f"{n} rank(s), linear viscous ice, linear drag, Coriolis: "
                    f"||J - J_fd|| / ||J|| <= {max(ratios):.1e} over {len(ratios)} solves (< 1e-6)")
+        # the full Newton matrix (-momentum_jacobian newton) in the plastic regime, with both caps and the advection
+        # terms; the first solve starts from rest, where |V| and Delta are not differentiable, so it is left out
+        for extra in ([], ["-ice_viscosity_cap", "tanh", "-momentum_advection"]):
+            _, out = run(n, f"jac_newton_n{n}_{len(extra)}", *base[:-6], "-snes_test_jacobian", "-momentum_jacobian", "newton", *extra, base=[])
+            ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
+            check_that(len(ratios) > 2 and max(ratios[1:]) < 1e-6, f"{n} rank(s), plastic ice, quadratic drag {' '.join(extra)}: the Newton "
+                       f"matrix agrees, ||J - J_fd|| / ||J|| <= {max(ratios[1:]):.1e} over {len(ratios) - 1} solves after the first (< 1e-6)")
         _, out = run(n, f"jac_plastic_n{n}", base=base, expect_fail=None)  # plain Picard may not converge in 5 iterations: no matter
         ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
         print(f"info: {n} rank(s), plastic ice, quadratic drag: the Picard matrix differs from the Jacobian by "
