@@ -174,6 +174,12 @@ static PetscErrorCode WriteOutput(IcePIC ip)
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
   PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_TRUE));
   PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, ip->momentum->U, ip->rheo.rho_i, ip->time));
+  if (ip->ridging->enabled) {
+    /* the cross-wind profile of this step (made above), and once the analytic one */
+    PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->grid->nx, ip->ridging->profile, PETSC_FALSE));
+    if (ip->output->count == 1)
+      PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile_analytic", ip->grid->nx, ip->ridging->analytic, PETSC_TRUE));
+  }
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }

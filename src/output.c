@@ -250,6 +250,33 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OutputWriteProfile(Output o, const char group[], const char name[], PetscInt n, const PetscReal v[],
+                                  PetscBool steady)
+{
+  Vec          p;
+  PetscMPIInt  rank;
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  PetscCall(VecCreateMPI(o->comm, rank ? 0 : n, n, &p));
+  PetscCall(PetscObjectSetName((PetscObject)p, name));
+  PetscCall(VecGetArray(p, &a));
+  if (!rank) PetscCall(PetscArraycpy(a, v, n));
+  PetscCall(VecRestoreArray(p, &a));
+  PetscCall(PetscViewerHDF5PushGroup(o->h5, group));
+  if (!steady) {
+    PetscCall(PetscViewerHDF5PushTimestepping(o->h5));
+    PetscCall(PetscViewerHDF5SetTimestep(o->h5, o->count - 1));
+  }
+  PetscCall(VecView(p, o->h5));
+  if (!steady) PetscCall(PetscViewerHDF5PopTimestepping(o->h5));
+  PetscCall(PetscViewerHDF5PopGroup(o->h5));
+  PetscCall(VecDestroy(&p));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputDestroy(Output *output)
 {
   Output o = *output;

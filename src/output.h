@@ -29,6 +29,11 @@ PETSC_INTERN PetscErrorCode OutputDestroy(Output *);
 /* Writes one output step at time t. */
 PETSC_INTERN PetscErrorCode OutputWrite(Output, Grid, Particles, Vec cell, Vec U, PetscReal rho_i, PetscReal t);
 
+/* A 1D profile of n values (held on every rank) into group/name of the HDF5 file, at the latest
+ * output step; with steady, once and without a time dimension. */
+PETSC_INTERN PetscErrorCode OutputWriteProfile(Output, const char group[], const char name[], PetscInt n, const PetscReal v[],
+                                               PetscBool steady);
+
 /* A JSON object written by rank 0, one "key": value per call. */
 typedef struct {
   FILE     *fp;
