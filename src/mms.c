@@ -12,27 +12,39 @@ void MMSExact(const MMS *s, Grid g, PetscReal x, PetscReal y, PetscReal *u, Pets
   *h = s->h0 * (1.0 + 0.5 * PetscSinReal(a) * PetscSinReal(b) + 0.2 * PetscCosReal(2 * a));
 }
 
-/* The continuous stress times thickness at a point, from strain rates by central differences of
- * the exact field with a step far below the grid spacing (its error, about 1e-8 relative, sits far
- * below the discretisation error measured). */
-static void StressH(const MMS *s, Grid g, const Rheology *r, PetscReal x, PetscReal y, PetscReal del, PetscReal *sxx,
-                    PetscReal *syy, PetscReal *sxy)
+/* Velocity gradient of the exact field at a point by central differences with a step far below the
+ * grid spacing (its error, about 1e-8 relative, sits far below the discretisation error measured). */
+typedef struct {
+  PetscReal ux, uy, vx, vy, h;
+} ExactGradient;
+
+static ExactGradient Gradient(const MMS *s, Grid g, PetscReal x, PetscReal y, PetscReal del)
 {
-  PetscReal ue, uw, un, us, ve, vw, vn, vs, h, t, zeta, eta, exx, eyy, exy, P;
+  PetscReal     ue, uw, un, us, ve, vw, vn, vs, t;
+  ExactGradient d;
   MMSExact(s, g, x + del, y, &ue, &ve, &t);
   MMSExact(s, g, x - del, y, &uw, &vw, &t);
   MMSExact(s, g, x, y + del, &un, &vn, &t);
   MMSExact(s, g, x, y - del, &us, &vs, &t);
-  MMSExact(s, g, x, y, &t, &t, &h);
-  exx = (ue - uw) / (2 * del);
-  eyy = (vn - vs) / (2 * del);
-  exy = 0.5 * ((un - us) / (2 * del) + (ve - vw) / (2 * del));
-  P   = RheologyPressure(r, h, 1.0);
-  RheologyViscosity(r, P, exx, eyy, exy * exy, &zeta, &eta);
-  RheologyNormalStress(zeta, eta, P, exx, eyy, sxx, syy);
-  *sxx *= h;
-  *syy *= h;
-  *sxy = 2 * eta * exy * h;
+  MMSExact(s, g, x, y, &t, &t, &d.h);
+  d.ux = (ue - uw) / (2 * del);
+  d.uy = (un - us) / (2 * del);
+  d.vx = (ve - vw) / (2 * del);
+  d.vy = (vn - vs) / (2 * del);
+  return d;
+}
+
+/* The continuous stress times thickness at a point. */
+static void StressH(const MMS *s, Grid g, const Rheology *r, PetscReal x, PetscReal y, PetscReal del, PetscReal *sxx,
+                    PetscReal *syy, PetscReal *sxy)
+{
+  ExactGradient d   = Gradient(s, g, x, y, del);
+  PetscReal     exy = 0.5 * (d.uy + d.vx), P = RheologyPressure(r, d.h, 1.0), zeta, eta;
+  RheologyViscosity(r, P, d.ux, d.vy, exy * exy, &zeta, &eta);
+  RheologyNormalStress(zeta, eta, P, d.ux, d.vy, sxx, syy);
+  *sxx *= d.h;
+  *syy *= d.h;
+  *sxy = 2 * eta * exy * d.h;
 }
 
 PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, PetscBool advection, Vec cell)
@@ -61,19 +73,10 @@ PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, PetscBool
     PetscReal loc = 0, glob;
     for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
       for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
-        PetscReal x = (i + 0.5) * g->dx, y = (j + 0.5) * g->dy, ue, uw, un, us, ve, vw, vn, vs, h, t, exx, eyy, exy,
-                  e2 = r->ecc * r->ecc;
-        MMSExact(s, g, x + del, y, &ue, &ve, &t);
-        MMSExact(s, g, x - del, y, &uw, &vw, &t);
-        MMSExact(s, g, x, y + del, &un, &vn, &t);
-        MMSExact(s, g, x, y - del, &us, &vs, &t);
-        MMSExact(s, g, x, y, &t, &t, &h);
-        exx = (ue - uw) / (2 * del);
-        eyy = (vn - vs) / (2 * del);
-        exy = 0.5 * ((un - us) + (ve - vw)) / (2 * del);
-        if (RheologyPressure(r, h, 1.0) / (2 * PetscSqrtReal(PetscSqr(exx + eyy) + (PetscSqr(exx - eyy) + 4 * exy * exy) / e2)) <
-            r->zeta_max)
-          loc++;
+        ExactGradient d  = Gradient(s, g, (i + 0.5) * g->dx, (j + 0.5) * g->dy, del);
+        PetscReal     e2 = r->ecc * r->ecc, exy = 0.5 * (d.uy + d.vx);
+        PetscReal     D = PetscSqrtReal(PetscSqr(d.ux + d.vy) + (PetscSqr(d.ux - d.vy) + 4 * exy * exy) / e2);
+        if (RheologyPressure(r, d.h, 1.0) / (2 * D) < r->zeta_max) loc++;
       }
     PetscCall(MPIU_Allreduce(&loc, &glob, 1, MPIU_REAL, MPIU_SUM, g->comm));
     s->plastic_fraction = glob / (g->nx * g->ny);
@@ -115,15 +118,11 @@ PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, PetscBool
           else
             S[j][i].v = -(F + tay + twy);
           if (advection) { /* + M (V . grad) V of Eq. 10 */
-            PetscReal ue, uw, un, us, ve, vw, vn, vs, t;
-            MMSExact(s, g, x + del, y, &ue, &ve, &t);
-            MMSExact(s, g, x - del, y, &uw, &vw, &t);
-            MMSExact(s, g, x, y + del, &un, &vn, &t);
-            MMSExact(s, g, x, y - del, &us, &vs, &t);
+            ExactGradient d = Gradient(s, g, x, y, del);
             if (comp == 0)
-              S[j][i].u += r->rho_i * h * (u * (ue - uw) + v * (un - us)) / (2 * del);
+              S[j][i].u += r->rho_i * h * (u * d.ux + v * d.uy);
             else
-              S[j][i].v += r->rho_i * h * (u * (ve - vw) + v * (vn - vs)) / (2 * del);
+              S[j][i].v += r->rho_i * h * (u * d.vx + v * d.vy);
           }
         }
       }
