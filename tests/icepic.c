@@ -3,8 +3,8 @@
  * output with tests/output/. petscdiff masks floating-point numbers, so the outputs compare
  * counts and status lines, and every numerical figure is checked by the program itself
  * (-check_* options) or by a script, with its own tolerance. The coarse ridging run (800 m cells,
- * dt 60 s, 16 h) fails unless its ridge height is within 10 % and its profile L2 error within 8 % of
- * the analytic ones (measured: -8.2 % and 6.2 %); every run checks its mass to 1e-12. */
+ * h0 500 m, dt 60 s, 16 h) fails unless its ridge height is within 8 % and its profile L2 error within
+ * 6 % of the analytic ones (measured: -6.6 % and 4.95 %); every run checks its mass to 1e-12. */
 
 /*TEST
 
@@ -22,7 +22,7 @@
   test:
     suffix: ridging_coarse
     nsize: {{1 2}separate output}
-    args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -ts_dt 60 -icepic_quiet -output_fields 0
-    args: -ridging_height_tol 0.10 -ridging_l2_tol 0.08 -output_prefix ridging_coarse
+    args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
+    args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse
 
 TEST*/
