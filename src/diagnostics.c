@@ -54,7 +54,7 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
   const FaceField **u;
   const CellField **c;
   DMDALocalInfo     info;
-  PetscReal         loc[3] = {0, 0, 0}, glob[3];
+  PetscReal         loc[3] = {0, 0, 0}, glob[3], vmax = 0;
 
   PetscFunctionBeginUser;
   PetscCall(VecNorm(U, NORM_INFINITY, &d->max_speed));
@@ -70,11 +70,14 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
       loc[0] += 0.5 * c[j][i].M * (uc * uc + vc * vc) * g->dx * g->dy;
       loc[1] += uc;
       loc[2] += vc;
+      /* the ice's own speed, at cells with at least 1 % ice: open water drifts as a massless skin */
+      if (c[j][i].N > 0.01) vmax = PetscMax(vmax, PetscSqrtReal(uc * uc + vc * vc));
     }
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dau, &lu));
   PetscCall(MPIU_Allreduce(loc, glob, 3, MPIU_REAL, MPIU_SUM, d->comm));
+  PetscCall(MPIU_Allreduce(&vmax, &d->max_ice_speed, 1, MPIU_REAL, MPIU_MAX, d->comm));
   d->kinetic_energy = glob[0];
   d->mean_u         = glob[1] / (g->nx * g->ny);
   d->mean_v         = glob[2] / (g->nx * g->ny);

@@ -15,6 +15,7 @@ struct _n_Diagnostics {
   PetscReal max_h;          /* latest maximum mean thickness (m) */
   PetscReal max_speed;      /* latest maximum face speed (m/s) */
   PetscReal kinetic_energy; /* J */
+  PetscReal max_ice_speed;  /* m/s, cell-centred, where N > 0.01 */
   PetscReal mean_u, mean_v; /* m/s, over cell centres */
   /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
    * prescribed rotation, say) */

@@ -232,6 +232,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
+  PetscCall(OutputJSONReal(&w, "max_ice_speed_m_s", ip->diag->max_ice_speed));
   PetscCall(OutputJSONReal(&w, "kinetic_energy_J", ip->diag->kinetic_energy));
   PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
   PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
@@ -275,8 +276,9 @@ static PetscErrorCode WriteSummary(IcePIC ip)
         (double)ip->diag->ret_l1, (double)ip->diag->ret_l2, (double)ip->diag->ret_linf, (double)ip->diag->ret_edge,
         (double)ip->diag->ret_area_ratio, (double)ip->diag->ret_mass_ratio, (double)ip->diag->ret_nmin,
         (double)ip->diag->ret_nmax));
-  PetscCall(PetscPrintf(ip->comm, "  max mean thickness %g m, max speed %g m/s\n", (double)ip->diag->max_h,
-                        (double)ip->diag->max_speed));
+  PetscCall(PetscPrintf(ip->comm,
+                        "  max mean thickness %g m, max ice speed %g m/s (max face speed %g m/s, open water included)\n",
+                        (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)ip->diag->max_speed));
   if (ip->output->enabled)
     PetscCall(
         PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
@@ -347,8 +349,8 @@ PetscErrorCode IcePICRun(IcePIC ip)
       while (next_out <= ip->time + eps) next_out += ip->output->interval;
     }
     if (!ip->quiet && ip->steps % every == 0)
-      PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max speed = %.4f m/s\n",
-                            ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_speed));
+      PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s\n",
+                            ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed));
   }
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
   if (m->ts) {
