@@ -12,6 +12,8 @@ PetscErrorCode IcePICInitialize(void)
   PetscFunctionReturn(0);
 }
 
+/* Nothing to release yet: the log stages and events live until PetscFinalize(). Kept so that
+ * callers pair it with IcePICInitialize() and need not change when something is added. */
 PetscErrorCode IcePICFinalize(void)
 {
   PetscFunctionBeginUser;

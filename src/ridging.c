@@ -150,7 +150,7 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   PetscReal         se = 0, sa = 0, me = 0, hmax = 0, edge = g->lx;
   const CellField **c;
   DMDALocalInfo     info;
-  PetscReal        *mean, *var, *gl;
+  PetscReal        *var, *gl;
 
   PetscFunctionBeginUser;
   if (!r->enabled) PetscFunctionReturn(0);
@@ -175,7 +175,7 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   r->length  = g->lx - edge;
   /* how much the profile varies across the wind, away from the side walls: the largest standard
    * deviation over the rows, relative to the ridge height */
-  PetscCall(PetscCalloc3(g->nx, &mean, g->nx, &var, g->nx, &gl));
+  PetscCall(PetscCalloc2(g->nx, &var, g->nx, &gl));
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
   PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
   for (PetscInt j = PetscMax(info.ys, r->side_cells); j < PetscMin(info.ys + info.ym, g->ny - r->side_cells); j++)
@@ -185,7 +185,7 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   r->cross_var = 0;
   for (PetscInt i = 0; i < g->nx; i++)
     r->cross_var = PetscMax(r->cross_var, PetscSqrtReal(gl[i] / (g->ny - 2 * r->side_cells)) / r->height_an);
-  PetscCall(PetscFree3(mean, var, gl));
+  PetscCall(PetscFree2(var, gl));
   PetscCall(PetscPrintf(r->comm,
                         "Ridging: ridge height %.4f m (analytic %.4f, %+.2f %%), length %.0f m (analytic %.0f); profile error L2 "
                         "%.2f %%, max %.4f m; "
