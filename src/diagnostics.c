@@ -36,6 +36,9 @@ PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, PetscReal expected, V
   PetscCall(PetscLogEventBegin(EV_CHECK, 0, 0, 0, 0));
   PetscCall(VecStrideNorm(cell, 0, NORM_1, &sumM)); /* M >= 0: the 1-norm is the sum */
   PetscCall(VecStrideMax(cell, 0, NULL, &maxM));
+  PetscCall(VecStrideMin(cell, 0, NULL, &d->min_M));
+  PetscCall(VecStrideMax(cell, 2, NULL, &d->max_N));
+  PetscCall(VecStrideMin(cell, 2, NULL, &d->min_N));
   d->mass_grid    = sumM * g->dx * g->dy;
   d->max_h        = maxM / rho_i;
   err             = expected > 0 ? PetscAbsReal(d->mass_grid - expected) / expected : d->mass_grid;

@@ -8,15 +8,16 @@
 typedef struct _n_Diagnostics *Diagnostics;
 struct _n_Diagnostics {
   MPI_Comm  comm;
-  PetscReal mass_tol;       /* allowed relative difference between grid and particle mass */
-  PetscReal mass_initial;   /* particle mass at start (kg) */
-  PetscReal mass_grid;      /* latest grid mass (kg) */
-  PetscReal mass_err_max;   /* largest relative grid-particle mass difference seen */
-  PetscReal max_h;          /* latest maximum mean thickness (m) */
-  PetscReal max_speed;      /* latest maximum face speed (m/s) */
-  PetscReal kinetic_energy; /* J */
-  PetscReal max_ice_speed;  /* m/s, cell-centred, where N > 0.01 */
-  PetscReal mean_u, mean_v; /* m/s, over cell centres */
+  PetscReal mass_tol;            /* allowed relative difference between grid and particle mass */
+  PetscReal mass_initial;        /* particle mass at start (kg) */
+  PetscReal mass_grid;           /* latest grid mass (kg) */
+  PetscReal mass_err_max;        /* largest relative grid-particle mass difference seen */
+  PetscReal max_h;               /* latest maximum mean thickness (m) */
+  PetscReal min_M, min_N, max_N; /* latest extremes of the grid mass per area and concentration */
+  PetscReal max_speed;           /* latest maximum face speed (m/s) */
+  PetscReal kinetic_energy;      /* J */
+  PetscReal max_ice_speed;       /* m/s, cell-centred, where N > 0.01 */
+  PetscReal mean_u, mean_v;      /* m/s, over cell centres */
   /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
    * prescribed rotation, say) */
   PetscBool return_check;

@@ -235,6 +235,9 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
   PetscCall(OutputJSONReal(&w, "max_ice_speed_m_s", ip->diag->max_ice_speed));
+  PetscCall(OutputJSONReal(&w, "grid_N_min", ip->diag->min_N));
+  PetscCall(OutputJSONReal(&w, "grid_N_max", ip->diag->max_N));
+  PetscCall(OutputJSONReal(&w, "grid_M_min_kg_m2", ip->diag->min_M));
   PetscCall(OutputJSONReal(&w, "kinetic_energy_J", ip->diag->kinetic_energy));
   PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
   PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));

@@ -100,3 +100,7 @@ endforeach()
 # Land masks: coasts hold the ice and its momentum like walls.
 add_test(NAME land_mask COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-land.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/land)
 set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+
+# Stiff and extreme cases (tools/stability.py): every case completes or stops cleanly, with its checks.
+add_test(NAME stability COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/stability.py $<TARGET_FILE:icepic>)
+set_tests_properties(stability PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
