@@ -117,7 +117,7 @@ FINDINGS = """
   completes with no failed solve and passes every check: the 10 km grid at dt = 3600 s, the 1 s
   step, Coriolis at 80 N, a 2 m/s current, a 40 m/s wind and a 1 mm thin ice cover among them.
 - A time step at which particles would cross more than a cell is sub-stepped
-  (-particles_courant_max, default one cell): at dt = 3600 s the ice drifts about 0.3 m/s, 2.7 cells
+  (-particles_courant_max, default one cell): at dt = 3600 s the ice drifts at up to 0.31 m/s, 2.8 cells
   of 400 m a step, and the case holds.
 - Not yet measured here: the replacement pressure of the literature, other minimum masses
   (-momentum_mass_min), and per-case harness tests (the suite runs as one ctest test).
