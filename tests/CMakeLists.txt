@@ -17,7 +17,7 @@ file(MAKE_DIRECTORY ${HARNESS_EXEC_DIR})
 # Unit tests of pure functions link the same library as the application.
 foreach(t test_kernel test_rheology)
   add_executable(${t} ${t}.c)
-  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${t} PRIVATE icepic_core)
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${HARNESS_EXEC_DIR})
 endforeach()
@@ -79,7 +79,7 @@ set_tests_properties(output_layout PROPERTIES FIXTURES_REQUIRED output)
 # The code follows the committed .clang-format.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
-  file(GLOB FORMAT_SOURCES ${PROJECT_SOURCE_DIR}/src/*.[ch] ${PROJECT_SOURCE_DIR}/include/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+  file(GLOB FORMAT_SOURCES ${PROJECT_SOURCE_DIR}/src/*.[ch] ${PROJECT_SOURCE_DIR}/include/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.[ch] ${PROJECT_SOURCE_DIR}/tools/*.c)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${FORMAT_SOURCES})
 endif()
 

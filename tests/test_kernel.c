@@ -1,19 +1,8 @@
 static const char help[] = "Unit tests of the Gaussian kernel (Eqs. 7, 13, 14): separability, normalisation, truncation.\n";
 
 #include <petsc.h>
+#include "unit.h"
 #include "interp.h"
-
-/* Each check prints one line with its verdict; a failed check also makes the exit status non-zero. */
-static PetscErrorCode Report(PetscBool pass, const char what[], PetscReal value, PetscReal tol, PetscInt *failures)
-{
-  PetscFunctionBeginUser;
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s %s\n", pass ? "pass:" : "FAIL:", what));
-  if (!pass) {
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "      value %g, tolerance %g\n", (double)value, (double)tol));
-    (*failures)++;
-  }
-  PetscFunctionReturn(0);
-}
 
 int main(int argc, char **argv)
 {

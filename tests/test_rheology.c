@@ -2,18 +2,8 @@ static const char help[] =
     "Unit tests of the viscous-plastic rheology (Eqs. 2-5): pressure, viscous and plastic regimes, caps.\n";
 
 #include <petsc.h>
+#include "unit.h"
 #include "rheology.h"
-
-static PetscErrorCode Report(PetscBool pass, const char what[], PetscReal value, PetscReal tol, PetscInt *failures)
-{
-  PetscFunctionBeginUser;
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s %s\n", pass ? "pass:" : "FAIL:", what));
-  if (!pass) {
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "      value %g, tolerance %g\n", (double)value, (double)tol));
-    (*failures)++;
-  }
-  PetscFunctionReturn(0);
-}
 
 /* Hibler's ellipse in stress invariants: ((sI + P/2)/(P/2))^2 + (sII/(P/(2e)))^2, which is 1 on the yield curve. */
 static PetscReal Ellipse(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy)
