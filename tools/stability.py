@@ -5,7 +5,7 @@ usage: tools/stability.py [ICEPIC] [--write docs/stability.md] [--quick]
 Checks for every case: no NaN or Inf in the summary; mass conserved (initial = final + lost within
 1e-12, grid against particles within 1e-12); 0 <= N <= N_max and M >= 0 on the grid; the ice's
 speed below 1.5 times a free-drift bound; and either the run completed, or it stopped cleanly (a
-non-zero exit, status solver_failure, a message naming the retries). Exits non-zero if a check
+exit status 91 (PETSC_ERR_NOT_CONVERGED), status solver_failure, a message naming the retries). Exits non-zero if a check
 fails. Stiff cases are also run on 1, 2 and 3 ranks and must agree.
 """
 import json
@@ -147,7 +147,7 @@ for name, args in CASES:
             if rc != 0:
                 problems.append("non-zero exit after completing")
         else:
-            outcome = "stopped cleanly" if rc != 0 and "retries" in out else "stopped without a clear message"
+            outcome = "stopped cleanly" if rc == 91 and "retries" in out else f"stopped without a clear message (exit {rc})"
             if outcome != "stopped cleanly":
                 problems.append(outcome)
     if problems:
