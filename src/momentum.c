@@ -131,6 +131,19 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
   return 0.5 * (dudy / g->dy + dvdx / g->dx);
 }
 
+/* The cells inside the domain that touch corner (i, j): up to four, in a fixed order. */
+static inline PetscInt CornerCells(Grid g, PetscInt i, PetscInt j, PetscInt ci[4], PetscInt cj[4])
+{
+  PetscInt n = 0;
+  for (PetscInt q = 0; q < 4; q++) {
+    PetscInt a = i - 1 + (q & 1), b = j - 1 + (q >> 1);
+    if (a < 0 || a >= g->nx || b < 0 || b >= g->ny) continue;
+    ci[n]   = a;
+    cj[n++] = b;
+  }
+  return n;
+}
+
 /* U at face (i, jj) and V at face (ii, j), with the ghosts of the boundary rules beyond the
  * domain or inside land: mirrored at walls and coasts, copied at open sides. */
 static inline PetscReal UAt(FaceField **x, Grid g, PetscInt i, PetscInt jj, PetscInt j)
@@ -207,13 +220,8 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
       PetscReal s = 0;
-      PetscInt  n = 0;
-      for (PetscInt q = 0; q < 4; q++) {
-        PetscInt ci = i - 1 + (q & 1), cj = j - 1 + (q >> 1);
-        if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
-        s += etah[WIDX(m, ci, cj)];
-        n++;
-      }
+      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+      for (PetscInt q = 0; q < n; q++) s += etah[WIDX(m, ci[q], cj[q])];
       sxy[WIDX(m, i, j)] = n ? 2.0 * (s / n) * CornerShear(x, i, j, g) : 0.0;
     }
 
@@ -429,7 +437,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
 #define ADDZ(cell, factor)                                                                                                       \
   do {                                                                                                                           \
     const CellDZeta *zz = (cell);                                                                                                \
-    for (PetscInt q = 0; q < zz->n; q++) RowAdd(&rb, zz->col[q].i, zz->col[q].j, zz->col[q].c, (factor)*zz->d[q]);               \
+    for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(&rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, (factor)*zz->d[zq]);        \
   } while (0)
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
@@ -442,17 +450,9 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx);
         ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx);
         for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
-          PetscInt  kj = j + 1 - side, n = 0;
+          PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
           PetscReal sgn = side ? 1.0 / dy : -1.0 / dy, ex = CornerShear(x, i, kj, g);
-          for (PetscInt q = 0; q < 4; q++) {
-            PetscInt ci = i - 1 + (q & 1), cj = kj - 1 + (q >> 1);
-            n += (ci >= 0 && ci < nx && cj >= 0 && cj < ny);
-          }
-          for (PetscInt q = 0; q < 4 && n; q++) {
-            PetscInt ci = i - 1 + (q & 1), cj = kj - 1 + (q >> 1);
-            if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
-            ADDZ(&z[WIDX(m, ci, cj)], sgn * 2 * ex * z[WIDX(m, ci, cj)].h / (n * e2));
-          }
+          for (PetscInt t = 0; t < n; t++) ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2));
         }
         rx = fo->uw - x[j][i].u, ry = fo->vw - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
@@ -487,17 +487,9 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy);
         ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy);
         for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
-          PetscInt  ki = i + 1 - side, n = 0;
+          PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
           PetscReal sgn = side ? 1.0 / dx : -1.0 / dx, ex = CornerShear(x, ki, j, g);
-          for (PetscInt q = 0; q < 4; q++) {
-            PetscInt ci = ki - 1 + (q & 1), cj = j - 1 + (q >> 1);
-            n += (ci >= 0 && ci < nx && cj >= 0 && cj < ny);
-          }
-          for (PetscInt q = 0; q < 4 && n; q++) {
-            PetscInt ci = ki - 1 + (q & 1), cj = j - 1 + (q >> 1);
-            if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
-            ADDZ(&z[WIDX(m, ci, cj)], sgn * 2 * ex * z[WIDX(m, ci, cj)].h / (n * e2));
-          }
+          for (PetscInt t = 0; t < n; t++) ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2));
         }
         rx = fo->uw - ub, ry = fo->vw - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
@@ -557,13 +549,8 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
       PetscReal s = 0;
-      PetscInt  n = 0;
-      for (PetscInt q = 0; q < 4; q++) {
-        PetscInt ci = i - 1 + (q & 1), cj = j - 1 + (q >> 1);
-        if (ci < 0 || ci >= nx || cj < 0 || cj >= ny) continue;
-        s += eh[WIDX(m, ci, cj)];
-        n++;
-      }
+      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+      for (PetscInt q = 0; q < n; q++) s += eh[WIDX(m, ci[q], cj[q])];
       E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
     }
   PetscCall(MatZeroEntries(P));
