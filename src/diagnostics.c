@@ -23,8 +23,13 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
   PetscCall(PetscOptionsBool("-return_to_start",
                              "At the end, compare the concentration with the initial one (after a full turn, say)", NULL,
                              d->return_check, &d->return_check, NULL));
+  PetscCall(PetscOptionsReal("-speed_max",
+                             "Stop if any face speed (ice or open water) exceeds this bound, a free-drift speed say (m/s), "
+                             "in [0, 1e3]; 0: unchecked",
+                             NULL, d->speed_max, &d->speed_max, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(d->comm, "check_mass_tol", "(relative)", d->mass_tol, 0.0, 1.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(d->comm, "check_speed_max", "m/s", d->speed_max, 0.0, 1e3, RANGE_CLOSED));
   PetscFunctionReturn(0);
 }
 
@@ -44,6 +49,10 @@ PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, PetscReal expected, V
   err             = expected > 0 ? PetscAbsReal(d->mass_grid - expected) / expected : d->mass_grid;
   d->mass_err_max = PetscMax(d->mass_err_max, err);
   PetscCheck(!PetscIsInfOrNanReal(d->mass_grid), d->comm, PETSC_ERR_FP, "The grid ice mass is not finite");
+  /* the kernels' weights are positive and N is capped at N_max <= 1: anything else is a defect */
+  PetscCheck(d->min_M >= 0 && d->min_N >= 0 && d->max_N <= 1 + 1e-12, d->comm, PETSC_ERR_PLIB,
+             "Grid fields out of bounds: M min %g kg/m^2 (>= 0), N in [%g, %g] (within [0, 1])", (double)d->min_M,
+             (double)d->min_N, (double)d->max_N);
   PetscCheck(err <= d->mass_tol, d->comm, PETSC_ERR_PLIB,
              "Grid ice mass %.15g kg differs from the ice mass %.15g kg by %g (relative), more than -check_mass_tol %g",
              (double)d->mass_grid, (double)expected, (double)err, (double)d->mass_tol);
@@ -81,6 +90,11 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
   PetscCall(DMRestoreLocalVector(g->dau, &lu));
   PetscCall(MPIU_Allreduce(loc, glob, 3, MPIU_REAL, MPIU_SUM, d->comm));
   PetscCall(MPIU_Allreduce(&vmax, &d->max_ice_speed, 1, MPIU_REAL, MPIU_MAX, d->comm));
+  PetscCheck(!PetscIsInfOrNanReal(glob[0]), d->comm, PETSC_ERR_FP, "The ice's kinetic energy is not finite");
+  /* the bound holds for open water too, which drifts as a thin skin of -momentum_mass_min */
+  PetscCheck(d->speed_max <= 0 || d->max_speed <= d->speed_max, d->comm, PETSC_ERR_PLIB,
+             "The largest face speed %g m/s (the ice's %g m/s) exceeds -check_speed_max %g m/s", (double)d->max_speed,
+             (double)d->max_ice_speed, (double)d->speed_max);
   d->kinetic_energy = glob[0];
   d->mean_u         = glob[1] / (g->nx * g->ny);
   d->mean_v         = glob[2] / (g->nx * g->ny);

@@ -9,6 +9,7 @@ typedef struct _n_Diagnostics *Diagnostics;
 struct _n_Diagnostics {
   MPI_Comm  comm;
   PetscReal mass_tol;            /* allowed relative difference between grid and particle mass */
+  PetscReal speed_max;           /* -check_speed_max: largest ice speed allowed (m/s); 0: unchecked */
   PetscReal mass_initial;        /* particle mass at start (kg) */
   PetscReal mass_grid;           /* latest grid mass (kg) */
   PetscReal mass_err_max;        /* largest relative grid-particle mass difference seen */

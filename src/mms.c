@@ -39,9 +39,9 @@ static void StressH(const MMS *s, Grid g, const Rheology *r, PetscReal x, PetscR
                     PetscReal *syy, PetscReal *sxy)
 {
   ExactGradient d   = Gradient(s, g, x, y, del);
-  PetscReal     exy = 0.5 * (d.uy + d.vx), P = RheologyPressure(r, d.h, 1.0), zeta, eta;
-  RheologyViscosity(r, P, d.ux, d.vy, exy * exy, &zeta, &eta);
-  RheologyNormalStress(zeta, eta, P, d.ux, d.vy, sxx, syy);
+  PetscReal     exy = 0.5 * (d.uy + d.vx), P = RheologyPressure(r, d.h, 1.0), zeta, eta, Ps;
+  RheologyViscosity(r, P, d.ux, d.vy, exy * exy, &zeta, &eta, &Ps);
+  RheologyNormalStress(zeta, eta, Ps, d.ux, d.vy, sxx, syy);
   *sxx *= d.h;
   *syy *= d.h;
   *sxy = 2 * eta * exy * d.h;

@@ -163,7 +163,7 @@ static inline PetscReal VAt(FaceField **x, Grid g, PetscInt ii, PetscInt j, Pets
 
 /* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x. */
 static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, PetscReal *exx,
-                                PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *h)
+                                PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
 {
   Grid      g  = m->grid;
   PetscReal s2 = 0;
@@ -171,14 +171,14 @@ static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, 
   *exx         = (x[j][i + 1].u - x[j][i].u) / g->dx;
   *eyy         = (x[j + 1][i].v - x[j][i].v) / g->dy;
   if (*h <= 0.0) {
-    *zeta = *eta = 0.0;
+    *zeta = *eta = *Ps = 0.0;
     return;
   }
   for (PetscInt q = 0; q < 4; q++) {
     PetscReal e = CornerShear(x, i + (q & 1), j + (q >> 1), g);
     s2 += 0.25 * e * e;
   }
-  RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta);
+  RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta, Ps);
 }
 
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
@@ -205,13 +205,13 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal h, zeta, eta, exx, eyy, a, b;
-      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &h);
+      PetscReal h, zeta, eta, Ps, exx, eyy, a, b;
+      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
       if (h <= 0.0) {
         sxx[WIDX(m, i, j)] = syy[WIDX(m, i, j)] = etah[WIDX(m, i, j)] = 0.0;
         continue;
       }
-      RheologyNormalStress(zeta, eta, c[j][i].P, exx, eyy, &a, &b);
+      RheologyNormalStress(zeta, eta, Ps, exx, eyy, &a, &b);
       sxx[WIDX(m, i, j)]  = a * h;
       syy[WIDX(m, i, j)]  = b * h;
       etah[WIDX(m, i, j)] = eta * h;
@@ -369,7 +369,8 @@ static inline void RowAddVAt(RowBuilder *rb, Grid g, PetscInt ii, PetscInt j, Pe
 typedef struct {
   PetscInt   n;
   MatStencil col[NZETA];
-  PetscReal  d[NZETA]; /* d zeta / d unknown */
+  PetscReal  d[NZETA]; /* d Delta / d unknown */
+  PetscReal  dz, dp;   /* d zeta / d Delta, and d(Ps/2) / d Delta of the replacement pressure (0 without it) */
   PetscReal  axx, ayy; /* h [(1 + 1/e^2) exx + (1 - 1/e^2) eyy] and its y twin: d(S)/d(zeta) */
   PetscReal  h;
 } CellDZeta;
@@ -379,12 +380,12 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
 {
   Grid            g  = m->grid;
   const Rheology *r  = m->rheo;
-  PetscReal       e2 = r->ecc * r->ecc, exx, eyy, zeta, eta, h, exy[4], s2 = 0, eI, eII2, D, dzdD, P = c[j][i].P;
+  PetscReal       e2 = r->ecc * r->ecc, exx, eyy, zeta, eta, Ps, h, exy[4], s2 = 0, eI, eII2, D, dzdD, P = c[j][i].P;
   MatStencil      col[4];
   PetscReal       cf[4];
 
   z->n = 0;
-  CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &h);
+  CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
   z->h   = h;
   z->axx = h * ((1 + 1 / e2) * exx + (1 - 1 / e2) * eyy);
   z->ayy = h * ((1 + 1 / e2) * eyy + (1 - 1 / e2) * exx);
@@ -402,10 +403,12 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
     dzdD = r->zeta_max * (1 - th * th) * (-xx / D);
   } else
     dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;
-  if (dzdD == 0.0) return;
+  z->dz = dzdD;
+  z->dp = r->replacement ? zeta + D * dzdD : 0.0; /* Ps/2 = zeta Delta */
+  if (z->dz == 0.0 && z->dp == 0.0) return;
     /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D */
 #define ZADD(ii, jj, cc, v)                                                                                                      \
-  (z->col[z->n].i = (ii), z->col[z->n].j = (jj), z->col[z->n].k = 0, z->col[z->n].c = (cc), z->d[z->n++] = dzdD * (v) / D)
+  (z->col[z->n].i = (ii), z->col[z->n].j = (jj), z->col[z->n].k = 0, z->col[z->n].c = (cc), z->d[z->n++] = (v) / D)
   ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
   ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
   ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
@@ -434,10 +437,12 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
   for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, ny); j++)
     for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, nx); i++)
       CellZetaDerivative(m, c, x, i, j, &z[WIDX(m, i, j)]);
-#define ADDZ(cell, factor)                                                                                                       \
+/* adds (fz d zeta + fp d(Ps/2)) of a cell to the row */
+#define ADDZ(cell, fz, fp)                                                                                                       \
   do {                                                                                                                           \
     const CellDZeta *zz = (cell);                                                                                                \
-    for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(&rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, (factor)*zz->d[zq]);        \
+    PetscReal        zf = (fz)*zz->dz + (fp)*zz->dp;                                                                             \
+    for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(&rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, zf * zz->d[zq]);            \
   } while (0)
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
@@ -447,12 +452,13 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 0;
-        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx);
-        ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx);
+        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
+        ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
         for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
           PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
           PetscReal sgn = side ? 1.0 / dy : -1.0 / dy, ex = CornerShear(x, i, kj, g);
-          for (PetscInt t = 0; t < n; t++) ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2));
+          for (PetscInt t = 0; t < n; t++)
+            ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
         }
         rx = fo->uw - x[j][i].u, ry = fo->vw - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
@@ -484,12 +490,13 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 1;
-        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy);
-        ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy);
+        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
+        ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
         for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
           PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
           PetscReal sgn = side ? 1.0 / dx : -1.0 / dx, ex = CornerShear(x, ki, j, g);
-          for (PetscInt t = 0; t < n; t++) ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2));
+          for (PetscInt t = 0; t < n; t++)
+            ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
         }
         rx = fo->uw - ub, ry = fo->vw - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
@@ -541,8 +548,8 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal h, zeta, eta, exx, eyy;
-      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &h);
+      PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
+      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
       zh[WIDX(m, i, j)] = zeta * h;
       eh[WIDX(m, i, j)] = eta * h;
     }

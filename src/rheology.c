@@ -8,17 +8,18 @@ PetscErrorCode RheologyDefaults(Rheology *r)
 {
   PetscFunctionBeginUser;
   /* Table 1 of the paper */
-  r->rho_i     = 910.0;
-  r->rho_w     = 1010.0;
-  r->g         = 9.81;
-  r->phi       = 46.0;
-  r->zeta_max  = 1.0e6;
-  r->ecc       = 2.0;
-  r->jexp      = 15.0;
-  r->nmax      = 1.0;
-  r->delta_min = 1.0e-20;
-  r->state     = PRESSURE_PASSIVE;
-  r->cap       = VISCOSITY_CAP_MIN;
+  r->rho_i       = 910.0;
+  r->rho_w       = 1010.0;
+  r->g           = 9.81;
+  r->phi         = 46.0;
+  r->zeta_max    = 1.0e6;
+  r->ecc         = 2.0;
+  r->jexp        = 15.0;
+  r->nmax        = 1.0;
+  r->delta_min   = 1.0e-20;
+  r->state       = PRESSURE_PASSIVE;
+  r->cap         = VISCOSITY_CAP_MIN;
+  r->replacement = PETSC_FALSE;
   PetscFunctionReturn(0);
 }
 
@@ -43,6 +44,10 @@ PetscErrorCode RheologySetFromOptions(MPI_Comm comm, Rheology *r)
                              NULL, PressureStates, (PetscEnum)r->state, (PetscEnum *)&r->state, NULL));
   PetscCall(PetscOptionsEnum("-viscosity_cap", "Viscosity cap of Eq. 3: min (as printed) or tanh (smooth, differentiable)", NULL,
                              ViscosityCaps, (PetscEnum)r->cap, (PetscEnum *)&r->cap, NULL));
+  PetscCall(PetscOptionsBool("-replacement_pressure",
+                             "Use the replacement pressure 2 zeta Delta in the stress instead of P (Kreyscher et al. 2000): "
+                             "no creep of ice at rest; not in the paper",
+                             NULL, r->replacement, &r->replacement, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(comm, "ice_density", "kg/m^3", r->rho_i, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(comm, "ice_friction_angle", "degrees", r->phi, 0.0, 90.0, RANGE_HI_OPEN));

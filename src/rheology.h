@@ -22,7 +22,8 @@ typedef struct {
   PetscReal     delta_min; /* floor on Delta (1/s) */
   PressureState state;
   ViscosityCap  cap;
-  PetscReal     kp; /* derived: tan^2(pi/4 +- phi/2) (1 - rho_i/rho_w) rho_i g (N/m^3) */
+  PetscBool     replacement; /* replacement pressure P_r = 2 zeta Delta in the stress (Kreyscher et al. 2000) */
+  PetscReal     kp;          /* derived: tan^2(pi/4 +- phi/2) (1 - rho_i/rho_w) rho_i g (N/m^3) */
 } Rheology;
 
 PETSC_INTERN PetscErrorCode RheologyDefaults(Rheology *);
@@ -39,9 +40,12 @@ static inline PetscReal RheologyPressure(const Rheology *r, PetscReal hi, PetscR
 
 /* Eqs. 3-4: zeta = min(P / (2 Delta), zeta_0) (or the smooth cap zeta_0 tanh(P / (2 Delta zeta_0))),
  * eta = zeta / e^2, with Delta = sqrt(eps_I^2 + eps_II^2 / e^2) floored at delta_min.
- * exy2 is the squared shear strain rate (a mean over corners on the C-grid). */
+ * exy2 is the squared shear strain rate (a mean over corners on the C-grid).
+ * Ps is the pressure the stress uses: P as printed, or with -ice_replacement_pressure the
+ * replacement pressure 2 zeta Delta, which equals P where the ice is plastic and vanishes with the
+ * deformation, so ice at rest under its own pressure does not creep. */
 static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy2,
-                                     PetscReal *zeta, PetscReal *eta)
+                                     PetscReal *zeta, PetscReal *eta, PetscReal *Ps)
 {
   PetscReal e2 = r->ecc * r->ecc;
   PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
@@ -54,6 +58,7 @@ static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal e
     z = PetscMin(P / (2.0 * delta), r->zeta_max);
   *zeta = z;
   *eta  = z / e2;
+  *Ps   = r->replacement ? 2.0 * z * delta : P;
 }
 
 /* Eq. 2 (Eq. 12 in components): sigma = 2 eta eps + (zeta - eta) tr(eps) I - P I / 2. */

@@ -21,9 +21,10 @@ foreach(t test_kernel test_rheology)
   target_link_libraries(${t} PRIVATE icepic_core)
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${HARNESS_EXEC_DIR})
 endforeach()
-# The scripts of tests/icepic.c run the application from beside them.
+# The scripts of tests/icepic.c and tests/stability.c run the application from beside them.
 add_custom_target(harness_link ALL
   COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:icepic> ${HARNESS_EXEC_DIR}/icepic
+  COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:icepic> ${HARNESS_EXEC_DIR}/stability
   DEPENDS icepic)
 
 # Generate the scripts now; re-run whenever a TEST block may have changed.
@@ -104,3 +105,5 @@ set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # Stiff and extreme cases (tools/stability.py): every case completes or stops cleanly, with its checks.
 add_test(NAME stability COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/stability.py $<TARGET_FILE:icepic>)
 set_tests_properties(stability PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# tests/stability.c and its masks are what tools/stability.py --harness writes from the suite's cases.
+add_test(NAME stability_harness_current COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/stability.py --harness-check)

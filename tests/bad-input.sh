@@ -19,6 +19,7 @@ cases=(
   "-output_prefix /nonexistent/dir/run|Option -output_prefix /nonexistent/dir/run: directory"
   "-options_file /nonexistent/scene.opts|/nonexistent/scene.opts"
   "-ice_eccentricity 0|Option -ice_eccentricity: value 0"
+  "-check_speed_max 0.1|exceeds -check_speed_max 0.1 m/s"
 )
 fail=0
 for n in 1 2 3; do

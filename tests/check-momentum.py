@@ -141,10 +141,13 @@ elif check == "jacobian":
         ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
         check_that(len(ratios) > 0 and max(ratios) < 1e-6, f"{n} rank(s), linear viscous ice, linear drag, Coriolis: "
                    f"||J - J_fd|| / ||J|| <= {max(ratios):.1e} over {len(ratios)} solves (< 1e-6)")
-        # the full Newton matrix (-momentum_jacobian newton) in the plastic regime, with both caps and the advection
-        # terms; the first solve starts from rest, where |V| and Delta are not differentiable, so it is left out
-        for extra in ([], ["-ice_viscosity_cap", "tanh", "-momentum_advection"]):
-            _, out = run(n, f"jac_newton_n{n}_{len(extra)}", *base[:-6], "-snes_test_jacobian", "-momentum_jacobian", "newton", *extra, base=[])
+        # the full Newton matrix (-momentum_jacobian newton) in the plastic regime, with both caps, the advection
+        # terms and the replacement pressure (which, unlike P, depends on Delta near rest, where
+        # Delta = |eps| is not differentiable: a floor of 1e-4 1/s keeps the differences off that point;
+        # with the default 1e-20 they reach 1e-3); the first solve starts from rest, where |V| and Delta are not differentiable, so it is left out
+        for k, extra in enumerate(([], ["-ice_viscosity_cap", "tanh", "-momentum_advection"], ["-ice_replacement_pressure", "-ice_delta_min", "1e-4"],
+                                   ["-ice_replacement_pressure", "-ice_viscosity_cap", "tanh", "-ice_delta_min", "1e-4"])):
+            _, out = run(n, f"jac_newton_n{n}_{k}", *base[:-6], "-snes_test_jacobian", "-momentum_jacobian", "newton", *extra, base=[])
             ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
             check_that(len(ratios) > 2 and max(ratios[1:]) < 1e-6, f"{n} rank(s), plastic ice, quadratic drag {' '.join(extra)}: the Newton "
                        f"matrix agrees, ||J - J_fd|| / ||J|| <= {max(ratios[1:]):.1e} over {len(ratios) - 1} solves after the first (< 1e-6)")

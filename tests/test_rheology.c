@@ -8,9 +8,9 @@ static const char help[] =
 /* Hibler's ellipse in stress invariants: ((sI + P/2)/(P/2))^2 + (sII/(P/(2e)))^2, which is 1 on the yield curve. */
 static PetscReal Ellipse(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy)
 {
-  PetscReal zeta, eta, sxx, syy, sxy, sI, sII;
-  RheologyViscosity(r, P, exx, eyy, exy * exy, &zeta, &eta);
-  RheologyNormalStress(zeta, eta, P, exx, eyy, &sxx, &syy);
+  PetscReal zeta, eta, sxx, syy, sxy, sI, sII, Ps;
+  RheologyViscosity(r, P, exx, eyy, exy * exy, &zeta, &eta, &Ps);
+  RheologyNormalStress(zeta, eta, Ps, exx, eyy, &sxx, &syy);
   sxy = 2.0 * eta * exy;
   sI  = 0.5 * (sxx + syy);
   sII = PetscSqrtReal(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
@@ -21,7 +21,7 @@ int main(int argc, char **argv)
 {
   Rheology  r;
   PetscInt  failures = 0;
-  PetscReal P, zeta, eta, sxx, syy, F;
+  PetscReal P, zeta, eta, sxx, syy, F, Ps;
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, help));
   PetscCall(RheologyDefaults(&r));
@@ -35,7 +35,7 @@ int main(int argc, char **argv)
                    "P scales as (N/N_max)^15", 0, 0, &failures));
   PetscCall(Report((PetscBool)(RheologyPressure(&r, 0.2, 1.2) == P), "P does not grow past N_max", 0, 0, &failures));
   /* viscous regime: tiny strain rates give zeta = zeta_0 and eta = zeta_0 / e^2 */
-  RheologyViscosity(&r, P, 1e-12, -2e-12, 1e-24, &zeta, &eta);
+  RheologyViscosity(&r, P, 1e-12, -2e-12, 1e-24, &zeta, &eta, &Ps);
   PetscCall(Report((PetscBool)(zeta == r.zeta_max && PetscAbsReal(eta - r.zeta_max / 4) < 1e-9),
                    "viscous regime: zeta = zeta_0, eta = zeta_0/e^2", zeta, 0, &failures));
   /* at rest the stress is the isotropic -P/2 of Eq. 2 */
@@ -54,7 +54,7 @@ int main(int argc, char **argv)
   PetscCall(Report((PetscBool)(F < 1.0), "viscous regime: stress inside the yield curve", F, 1.0, &failures));
   /* the floor keeps zeta finite at zero strain rate */
   r.zeta_max = 1e30;
-  RheologyViscosity(&r, P, 0, 0, 0, &zeta, &eta);
+  RheologyViscosity(&r, P, 0, 0, 0, &zeta, &eta, &Ps);
   PetscCall(Report((PetscBool)(PetscAbsReal(zeta - P / (2 * r.delta_min)) < 1e-12 * zeta),
                    "Delta_min floor: zeta = P/(2 Delta_min) at rest", zeta, 0, &failures));
   /* the tanh cap is below the min cap, and matches it in both limits */
@@ -62,20 +62,42 @@ int main(int argc, char **argv)
   {
     PetscReal zmin, ztanh, e;
     r.cap = VISCOSITY_CAP_TANH;
-    RheologyViscosity(&r, P, 1e-12, 0, 0, &ztanh, &e);
+    RheologyViscosity(&r, P, 1e-12, 0, 0, &ztanh, &e, &Ps);
     PetscCall(Report((PetscBool)(PetscAbsReal(ztanh - r.zeta_max) < 1e-9 * r.zeta_max),
                      "tanh cap: zeta -> zeta_0 at small strain rate", ztanh, 0, &failures));
-    RheologyViscosity(&r, P, 1e-1, 0, 0, &ztanh, &e);
+    RheologyViscosity(&r, P, 1e-1, 0, 0, &ztanh, &e, &Ps);
     r.cap = VISCOSITY_CAP_MIN;
-    RheologyViscosity(&r, P, 1e-1, 0, 0, &zmin, &e);
+    RheologyViscosity(&r, P, 1e-1, 0, 0, &zmin, &e, &Ps);
     /* tanh(x) = x (1 - x^2/3 + ...), with x = P/(2 Delta zeta_0) = 2.4e-3 here: a relative gap of 2e-6 */
     PetscCall(Report((PetscBool)(PetscAbsReal(ztanh - zmin) < 1e-5 * zmin),
                      "tanh cap: zeta -> P/(2 Delta) at large strain rate (within 1e-5)", ztanh - zmin, 0, &failures));
     r.cap = VISCOSITY_CAP_TANH;
-    RheologyViscosity(&r, P, P / (2 * r.zeta_max), 0, 0, &ztanh, &e);
+    RheologyViscosity(&r, P, P / (2 * r.zeta_max), 0, 0, &ztanh, &e, &Ps);
     PetscCall(Report((PetscBool)(ztanh < r.zeta_max && ztanh < P / (2 * P / (2 * r.zeta_max))),
                      "tanh cap is below both branches at the corner", ztanh, 0, &failures));
   }
+  /* replacement pressure: the same stress where the ice is plastic, none at rest, and inside the
+   * yield curve where it is viscous */
+  r.cap         = VISCOSITY_CAP_MIN;
+  r.replacement = PETSC_TRUE;
+  RheologyViscosity(&r, P, 0, 0, 0, &zeta, &eta, &Ps);
+  RheologyNormalStress(zeta, eta, Ps, 0, 0, &sxx, &syy);
+  PetscCall(
+      Report((PetscBool)(PetscAbsReal(sxx) < 1e-12 * P), "replacement pressure: no stress at rest", sxx, 1e-12 * P, &failures));
+  RheologyViscosity(&r, P, 2e-3, -1e-3, 1e-6, &zeta, &eta, &Ps);
+  PetscCall(Report((PetscBool)(PetscAbsReal(Ps - P) < 1e-12 * P), "replacement pressure: P_r = P where the ice is plastic",
+                   Ps - P, 1e-12 * P, &failures));
+  {
+    const PetscReal st[4][3] = {{1e-3, 0, 0}, {-1e-3, -1e-3, 0}, {0, 0, 3e-3}, {2e-3, -1e-3, 1e-3}};
+    PetscReal       worst    = 0;
+    for (PetscInt k = 0; k < 4; k++) worst = PetscMax(worst, PetscAbsReal(Ellipse(&r, P, st[k][0], st[k][1], st[k][2]) - 1.0));
+    PetscCall(Report((PetscBool)(worst < 1e-12), "replacement pressure, plastic regime: stress on the yield curve (within 1e-12)",
+                     worst, 1e-12, &failures));
+  }
+  F = Ellipse(&r, P, 1e-9, 0, 0);
+  PetscCall(
+      Report((PetscBool)(F < 1.0), "replacement pressure, viscous regime: stress inside the yield curve", F, 1.0, &failures));
+  r.replacement = PETSC_FALSE;
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " rheology check(s) failed", failures);
   PetscCall(PetscFinalize());
   return 0;

@@ -25,83 +25,158 @@ BASE = ["-grid_nx", "20", "-grid_ny", "20", "-grid_lx", "8000", "-grid_ly", "800
         "-ts_dt", "60", "-ts_max_time", "3600", "-output_fields", "0", "-icepic_quiet"]
 
 
-def mask(name, land):
-    path = os.path.join(work, name)
-    with open(path, "w") as f:
-        f.write("# 0 sea, 1 land, north row first\n")
-        for row in land[::-1]:
-            f.write(" ".join(map(str, row)) + "\n")
-    return path
+MASKS = os.path.join(here, "..", "tests", "data")
 
 
-def channel():  # a channel two cells wide along x through land
-    return [[0 if j in (9, 10) else 1 for i in range(20)] for j in range(20)]
-
-
-def bay():  # open water with a bay one cell wide cut into the east coast
-    land = [[1 if i >= 16 else 0 for i in range(20)] for j in range(20)]
+def mask_rows(kind):
+    if kind == "channel":  # a channel two cells wide along x through land
+        return [[0 if j in (9, 10) else 1 for i in range(20)] for j in range(20)]
+    land = [[1 if i >= 16 else 0 for i in range(20)] for j in range(20)]  # a bay one cell wide cut into the east coast
     for i in range(16, 19):
         land[10][i] = 0
     return land
 
 
+def mask_text(kind):
+    return "# 0 sea, 1 land, north row first (tools/stability.py --harness writes this file)\n" + "".join(
+        " ".join(map(str, row)) + "\n" for row in mask_rows(kind)[::-1])
+
+
+# (slug, name, changes to the reference scene, speed bound in m/s or None for the free-drift bound)
 CASES = [
-    ("reference (Table 1)", []),
-    ("stiff: zeta_0 1e9", ["-ice_zeta_max", "1e9"]),
-    ("stiff: zeta_0 1e12", ["-ice_zeta_max", "1e12"]),
-    ("stiff: eccentricity 1", ["-ice_eccentricity", "1"]),
-    ("stiff: eccentricity 3", ["-ice_eccentricity", "3"]),
-    ("stiff: pressure exponent 30", ["-ice_pressure_exponent", "30"]),
-    ("stiff: tanh cap, zeta_0 1e12", ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh"]),
-    ("stiff: zeta_0 1e12, tanh cap, Newton matrix, LU", ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh", "-momentum_jacobian", "newton",
-                                                         "-pc_type", "lu"]),
-    ("N_max wall: full cover, 40 m/s", ["-ice_init_box", "0,8000,0,8000", "-wind_speed", "40"]),
-    ("thin ice: 1 mm", ["-ice_init_thickness", "0.001"]),
-    ("low concentration: 0.01", ["-ice_init_concentration", "0.01"]),
-    ("low concentration: 0.2", ["-ice_init_concentration", "0.2"]),
-    ("one particle per cell", ["-particles_per_cell", "1"]),
-    ("wind 40 m/s", ["-wind_speed", "40"]),
-    ("current 2 m/s", ["-current_speed", "2", "-current_direction", "90"]),
-    ("Coriolis at 80 N", ["-coriolis_f", "1.436e-4"]),
-    ("strong tilt: slope 1e-4", ["-tilt_type", "uniform", "-tilt_slope_x", "-1e-4"]),
-    ("dt 1 s", ["-ts_dt", "1", "-ts_max_time", "600"]),
-    ("dt 600 s", ["-ts_dt", "600", "-ts_max_time", "7200"]),
-    ("dt 3600 s", ["-ts_dt", "3600", "-ts_max_time", "14400"]),
-    ("channel two cells wide (land mask)", ["-grid_mask_file", "CHANNEL", "-ice_init_box", "0,2000,0,8000"]),
-    ("bay one cell wide (land mask)", ["-grid_mask_file", "BAY", "-ice_init_box", "2000,6400,0,8000", "-wind_direction", "270"]),
-    ("corner: wind from 225", ["-ice_init_box", "0,8000,0,8000", "-wind_direction", "225"]),
-    ("into the wall at speed: u0 1 m/s, 40 m/s", ["-momentum_u0", "1", "-wind_speed", "40", "-ice_init_box", "2000,8000,0,8000"]),
-    ("resolution 10 m", ["-grid_lx", "200", "-grid_ly", "200", "-ice_init_box", "0,100,0,200", "-ts_dt", "2", "-ts_max_time", "120"]),
-    ("resolution 10 km", ["-grid_lx", "200000", "-grid_ly", "200000", "-ice_init_box", "0,100000,0,200000", "-ts_dt", "3600",
-                          "-ts_max_time", "86400"]),
+    ("reference", "reference (Table 1)", [], None),
+    ("zeta_1e9", "stiff: zeta_0 1e9", ["-ice_zeta_max", "1e9"], None),
+    ("zeta_1e12", "stiff: zeta_0 1e12", ["-ice_zeta_max", "1e12"], None),
+    ("ecc_1", "stiff: eccentricity 1", ["-ice_eccentricity", "1"], None),
+    ("ecc_3", "stiff: eccentricity 3", ["-ice_eccentricity", "3"], None),
+    ("jexp_30", "stiff: pressure exponent 30", ["-ice_pressure_exponent", "30"], None),
+    ("zeta_1e12_tanh", "stiff: tanh cap, zeta_0 1e12", ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh"], None),
+    ("zeta_1e12_tanh_newton_lu", "stiff: zeta_0 1e12, tanh cap, Newton matrix, LU",
+     ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh", "-momentum_jacobian", "newton", "-pc_type", "lu"], None),
+    ("zeta_1e9_replacement", "stiff: zeta_0 1e9, replacement pressure", ["-ice_zeta_max", "1e9", "-ice_replacement_pressure"], None),
+    ("zeta_1e12_replacement", "stiff: zeta_0 1e12, replacement pressure", ["-ice_zeta_max", "1e12", "-ice_replacement_pressure"], None),
+    ("zeta_1e12_replacement_tanh_newton_lu", "stiff: zeta_0 1e12, replacement pressure, tanh cap, Newton matrix, LU",
+     ["-ice_zeta_max", "1e12", "-ice_replacement_pressure", "-ice_viscosity_cap", "tanh", "-momentum_jacobian", "newton", "-pc_type", "lu"],
+     None),
+    # no wind: only the pressure gradient at the ice edge drives the ice; over one cell it is at most
+    # P/dx = 0.27 N/m^2 here, a drift of sqrt(0.27 / (rho_w C_w)) = 0.24 m/s
+    ("no_wind", "no wind: ice edge under its own pressure", ["-wind_speed", "0"], 0.37),
+    ("no_wind_replacement", "no wind, replacement pressure: ice at rest stays at rest", ["-wind_speed", "0", "-ice_replacement_pressure"], 1e-6),
+    ("nmax_wall", "N_max wall: full cover, 40 m/s", ["-ice_init_box", "0,8000,0,8000", "-wind_speed", "40"], None),
+    ("thin_1mm", "thin ice: 1 mm", ["-ice_init_thickness", "0.001"], None),
+    ("thin_1mm_mass_min_1e-3", "thin ice: 1 mm, minimum mass 1e-3 kg/m^2", ["-ice_init_thickness", "0.001", "-momentum_mass_min", "1e-3"], None),
+    ("thin_1mm_dt_1_mass_min_1e-3", "thin ice: 1 mm, dt 1 s, minimum mass 1e-3 kg/m^2",
+     ["-ice_init_thickness", "0.001", "-momentum_mass_min", "1e-3", "-ts_dt", "1", "-ts_max_time", "600"], None),
+    ("mass_min_1e-3", "minimum mass 1e-3 kg/m^2", ["-momentum_mass_min", "1e-3"], None),
+    ("mass_min_100", "minimum mass 100 kg/m^2", ["-momentum_mass_min", "100"], None),
+    ("conc_0.01", "low concentration: 0.01", ["-ice_init_concentration", "0.01"], None),
+    ("conc_0.2", "low concentration: 0.2", ["-ice_init_concentration", "0.2"], None),
+    ("one_particle", "one particle per cell", ["-particles_per_cell", "1"], None),
+    ("wind_40", "wind 40 m/s", ["-wind_speed", "40"], None),
+    ("current_2", "current 2 m/s", ["-current_speed", "2", "-current_direction", "90"], None),
+    ("coriolis_80n", "Coriolis at 80 N", ["-coriolis_f", "1.436e-4"], None),
+    ("tilt_1e-4", "strong tilt: slope 1e-4", ["-tilt_type", "uniform", "-tilt_slope_x", "-1e-4"], None),
+    ("dt_1", "dt 1 s", ["-ts_dt", "1", "-ts_max_time", "600"], None),
+    ("dt_600", "dt 600 s", ["-ts_dt", "600", "-ts_max_time", "7200"], None),
+    ("dt_3600", "dt 3600 s", ["-ts_dt", "3600", "-ts_max_time", "14400"], None),
+    ("channel", "channel two cells wide (land mask)", ["-grid_mask_file", "MASK:channel", "-ice_init_box", "0,2000,0,8000"], None),
+    ("bay", "bay one cell wide (land mask)", ["-grid_mask_file", "MASK:bay", "-ice_init_box", "2000,6400,0,8000", "-wind_direction", "270"],
+     None),
+    ("corner_225", "corner: wind from 225", ["-ice_init_box", "0,8000,0,8000", "-wind_direction", "225"], None),
+    ("wall_at_speed", "into the wall at speed: u0 1 m/s, 40 m/s", ["-momentum_u0", "1", "-wind_speed", "40", "-ice_init_box", "2000,8000,0,8000"],
+     None),
+    ("res_10m", "resolution 10 m", ["-grid_lx", "200", "-grid_ly", "200", "-ice_init_box", "0,100,0,200", "-ts_dt", "2", "-ts_max_time", "120"],
+     None),
+    ("res_10km", "resolution 10 km", ["-grid_lx", "200000", "-grid_ly", "200000", "-ice_init_box", "0,100000,0,200000", "-ts_dt", "3600",
+                                      "-ts_max_time", "86400"], None),
 ]
-MPI_CASES = ("stiff: zeta_0 1e9", "N_max wall: full cover, 40 m/s", "stiff: pressure exponent 30")
+MPI_CASES = ("zeta_1e9", "nmax_wall", "jexp_30")
+# these stop by design (exit 91 after their retries): the suite requires a clean stop, the harness,
+# whose scripts fail on any non-zero exit, leaves them out
+STOPS = ("zeta_1e12", "zeta_1e12_tanh", "zeta_1e12_replacement")
 
 
 def opt(args, name, default):
     return float(args[args.index(name) + 1]) if name in args else default
 
 
-def speed_bound(args):
-    """Free drift under wind, current and tilt: sqrt((|tau_a| + M g |slope|) / (rho_w C_w)) + |current|."""
+def speed_bound(args, explicit):
+    """1.5 times the free drift under wind, current and tilt, sqrt((|tau_a| + M g |slope|) / (rho_w C_w))
+    + |current| + |u0|, unless the case gives its own bound."""
+    if explicit is not None:
+        return explicit
     wind = opt(args, "-wind_speed", 15)
     tau = 1.29 * 0.0015 * wind * wind
     M = 910 * opt(args, "-ice_init_thickness", 0.2) * max(opt(args, "-ice_init_concentration", 1.0), 1.0)
     # at the N_max wall the ice thickens: bound the tilt force by the thickest ice the mass allows
     tilt = M * 9.81 * abs(opt(args, "-tilt_slope_x", 0.0)) * 10
-    return math.sqrt((tau + tilt) / (1010 * 0.0045)) + opt(args, "-current_speed", 0) + abs(opt(args, "-momentum_u0", 0))
+    return 1.5 * (math.sqrt((tau + tilt) / (1010 * 0.0045)) + opt(args, "-current_speed", 0) + abs(opt(args, "-momentum_u0", 0)))
 
 
-def run(name, args, n=1):
-    real = [mask(name.split()[0] + ".txt", channel() if a == "CHANNEL" else bay()) if a in ("CHANNEL", "BAY") else a for a in args]
+def case_args(args, bound, maskdir):
+    real = [os.path.join(maskdir, a[5:] + ".txt") if a.startswith("MASK:") else a for a in args]
+    return [*BASE, *real, "-check_speed_max", f"{bound:.4g}"]
+
+
+def run(args, bound, n=1):
     prefix = os.path.join(work, "case")
-    cmd = ["mpiexec", "-n", str(n), icepic, *BASE, *real, "-output_prefix", prefix]
+    cmd = ["mpiexec", "-n", str(n), icepic, *case_args(args, bound, MASKS), "-output_prefix", prefix]
     r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
     s = json.load(open(prefix + ".json")) if os.path.exists(prefix + ".json") else None
     if os.path.exists(prefix + ".json"):
         os.remove(prefix + ".json")
     return r.returncode, r.stdout + r.stderr, s
 
+
+def wrap(prefix, words, indent):
+    """Option lines of a TEST block, an option and its value kept together."""
+    groups, lines, line = [], [], prefix
+    for w in words:
+        if w.startswith("-") and not w[1:2].isdigit() or not groups:
+            groups.append(w)
+        else:
+            groups[-1] += " " + w
+    for g in groups:
+        if len(line) + len(g) + 1 > 110 and line != prefix:
+            lines.append(line)
+            line = prefix
+        line += " " + g
+    return lines + [line]
+
+
+def harness_text():
+    """tests/stability.c: one harness test per case that completes, its checks enforced by the program."""
+    out = ["/* Harness runs of the stability suite, one per case (no code: the executable is src/main.c).",
+           " * Written by tools/stability.py --harness; edit the cases there. Each run enforces its checks itself:",
+           " * mass to 1e-12 and the grid bounds every step (exit 77), finite fields (exit 72), the ice speed",
+           " * below -check_speed_max (exit 77), and a momentum solve that converges or is retried (exit 91).",
+           " * The cases that stop by design (" + ", ".join(STOPS) + ") are checked by the suite only. */",
+           "", "/*TEST", "", "  testset:", *wrap("    args:", BASE, 4), ""]
+    for slug, name, args, bound in CASES:
+        if slug in STOPS:
+            continue
+        words = case_args(args, speed_bound(args, bound), "${srcdir}/data")[len(BASE):]
+        out += ["    # " + name, "    test:", f"      suffix: {slug.replace('.', '_').replace('-', '_')}"]
+        if slug in MPI_CASES:
+            out.append("      nsize: {{1 2 3}separate output}")
+        out += wrap("      args:", words + ["-output_prefix", f"stability_{slug}"], 6) + [""]
+    out += ["TEST*/", ""]
+    return "\n".join(out)
+
+
+if "--harness" in sys.argv or "--harness-check" in sys.argv:
+    files = {os.path.join(here, "..", "tests", "stability.c"): harness_text(),
+             **{os.path.join(MASKS, k + ".txt"): mask_text(k) for k in ("channel", "bay")}}
+    stale = [f for f, t in files.items() if not os.path.exists(f) or open(f).read() != t]
+    if "--harness-check" in sys.argv:
+        for f in stale:
+            print(f"stale: {os.path.relpath(f)} differs from what tools/stability.py --harness writes")
+        sys.exit(1 if stale else 0)
+    os.makedirs(MASKS, exist_ok=True)
+    for f in stale:
+        open(f, "w").write(files[f])
+        print("wrote", os.path.relpath(f))
+    sys.exit(0)
 
 FINDINGS = """
 ## What fails, and what holds
@@ -114,22 +189,36 @@ FINDINGS = """
   hand-written Newton matrix and LU completes the hour, with its failed solves retried at
   smaller steps (the row above).
 - zeta_0 = 1e9 completes, with two failed solves retried at smaller steps. Every other case
-  completes with no failed solve and passes every check: the 10 km grid at dt = 3600 s, the 1 s
+  without the replacement pressure completes with no failed solve and passes every check: the 10 km grid at dt = 3600 s, the 1 s
   step, Coriolis at 80 N, a 2 m/s current, a 40 m/s wind and a 1 mm thin ice cover among them.
 - A time step at which particles would cross more than a cell is sub-stepped
   (-particles_courant_max, default one cell): at dt = 3600 s the ice drifts at up to 0.31 m/s, 2.8 cells
   of 400 m a step, and the case holds.
-- Not yet measured here: the replacement pressure of the literature, other minimum masses
-  (-momentum_mass_min), and per-case harness tests (the suite runs as one ctest test).
+- Replacement pressure (-ice_replacement_pressure, P_r = 2 zeta Delta in the stress; Kreyscher et
+  al. 2000): it does what it is for, since with no wind the ice edge creeps outwards at 0.059 m/s
+  under P and stays within 2e-17 m/s of rest under P_r; but that solve is hard, 31.9 Newton
+  iterations a step instead of 2.5, because near rest P_r depends on Delta = |eps|, which is not
+  differentiable at zero. It does not rescue zeta_0 = 1e12 with the default solver (stopped
+  after 3.75 s instead of at the first step), and with the tanh cap, the Newton matrix and LU it
+  costs 16.6 Newton iterations a step instead of 11.8 and 8 failed solves instead of 3. It stays an
+  option, off by default, as the paper does not use it.
+- Minimum mass (-momentum_mass_min, default 1 kg/m^2): from 1e-3 to 100 kg/m^2 it changes neither
+  the outcome nor the iterations (2.60 Newton iterations a step in both) nor the maximum speed
+  (0.315 m/s) of the reference scene, nor the 1 mm ice at dt = 60 s or 1 s: with water drag
+  rho_w C_w |u| of about 1.4 kg/(m^2 s) against M/dt = 0.9 kg/(m^2 s) for 1 mm ice at dt = 1 s,
+  the drag, not the inertia, keeps open-water faces well posed.
+- At concentration 0.01 no cell holds more than 1 % ice, so the ice speed (cells with N > 0.01)
+  is 0 and the face speed (0.303 m/s, the free drift) carries the speed check.
 """
 
 rows, fails = [], 0
-for name, args in CASES:
-    rc, out, s = run(name, args)
+for slug, name, args, explicit in CASES:
+    bound = speed_bound(args, explicit)
+    rc, out, s = run(args, bound)
     problems = []
     if s is None:
         problems.append("no summary written")
-        outcome = f"exit {rc}: " + next((l for l in out.splitlines() if "ERROR" in l and "----" not in l), "no message")[:80]
+        outcome = f"exit {rc}: " + next((l for l in out.splitlines() if "ERROR" in l and "----" not in l and "Error Message" not in l), "no message")[:100]
     else:
         vals = [v for v in s.values() if isinstance(v, (int, float))]
         if any(v is None or (isinstance(v, float) and not math.isfinite(v)) for v in vals) or "null" in json.dumps(s):
@@ -139,9 +228,8 @@ for name, args in CASES:
             problems.append("mass not conserved")
         if s["grid_N_min"] < 0 or s["grid_N_max"] > 1 + 1e-12 or s["grid_M_min_kg_m2"] < 0:
             problems.append("N or M out of bounds")
-        bound = speed_bound(args)
-        if s["max_ice_speed_m_s"] > 1.5 * bound:
-            problems.append(f"ice speed {s['max_ice_speed_m_s']:.3f} above 1.5 x {bound:.3f} m/s")
+        if max(s["max_ice_speed_m_s"], s["max_speed_m_s"]) > bound:
+            problems.append(f"speed {s['max_speed_m_s']:.3f} above {bound:.3g} m/s")
         if s["status"] == "completed":
             outcome = "completed" if rc == 0 else f"completed but exit {rc}"
             if rc != 0:
@@ -153,15 +241,16 @@ for name, args in CASES:
     if problems:
         fails += 1
     steps = max(s["steps"], 1) if s else 1
-    rows.append((name, outcome, s, steps, problems))
+    rows.append((name, outcome, s, steps, problems, bound))
     print(f"{'FAIL' if problems else 'pass'}: {name}: {outcome}" + (f" ({'; '.join(problems)})" if problems else ""), flush=True)
 
 mpi_lines = []
-for name in MPI_CASES:
-    args = dict(CASES)[name]
+for slug, name, args, explicit in CASES:
+    if slug not in MPI_CASES:
+        continue
     ref = None
     for n in (1, 2, 3):
-        rc, out, s = run(name, args, n)
+        rc, out, s = run(args, speed_bound(args, explicit), n)
         if s is None or s["status"] != "completed":
             mpi_lines.append(f"| {name} | {n} | did not complete | |")
             fails += 1
@@ -182,18 +271,21 @@ if out_md:
                 "machine: Debian 12, 2 cores). Every case starts from the reference scene: a 8 km basin of 20 x 20 cells with closed\n"
                 "walls, ice 0.2 m thick on its west half, a 15 m/s west wind, dt = 60 s, 1 h, JFNK, then changes what its name says.\n"
                 "Checks: no NaN or Inf; mass conserved within 1e-12; 0 <= N <= N_max and M >= 0; the ice's speed (cells with\n"
-                "N > 0.01) below 1.5 times the free-drift bound sqrt((|tau_a| + M g |slope|) / (rho_w C_w)) + |current| + |u0|;\n"
-                "and the run either completed or stopped with a clear message and a non-zero exit.\n\n")
-        f.write("| case | outcome | steps | Newton its/step | linear its/step | failed solves | mass error | max speed (m/s) | max h (m) | N range | checks |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
-        for name, outcome, s, steps, problems in rows:
+                "N > 0.01) and every face's speed below the case's bound, 1.5 times the free drift sqrt((|tau_a| + M g |slope|) / (rho_w C_w)) + |current|\n"
+                "+ |u0| unless the case names its own; and the run either completed or stopped with a clear message and exit\n"
+                "status 91. The program enforces these itself (mass and bounds every step, -check_speed_max), so each case that\n"
+                "completes is also a harness test (tests/stability.c, written by `tools/stability.py --harness`); the cases that\n"
+                "stop by design are checked here only.\n\n")
+        f.write("| case | outcome | steps | Newton its/step | linear its/step | failed solves | mass error | max speed, ice and any face (m/s) | speed bound (m/s) | max h (m) | N range | checks |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+        for name, outcome, s, steps, problems, bound in rows:
             if s is None:
-                f.write(f"| {name} | {outcome} | | | | | | | | | {'; '.join(problems)} |\n")
+                f.write(f"| {name} | {outcome} | | | | | | | {bound:.3g} | | | {'; '.join(problems)} |\n")
                 continue
             merr = max(abs(s['mass_initial_kg'] - s['mass_final_kg'] - s['mass_lost_open_boundary_kg']) / s['mass_initial_kg'],
                        s['mass_grid_rel_error_max'])
             f.write(f"| {name} | {outcome} | {s['steps']} | {s['snes_iterations'] / steps:.2f} | {s['ksp_iterations'] / steps:.1f} | "
-                    f"{s['snes_failures']} | {merr:.1e} | {s['max_ice_speed_m_s']:.3f} | {s['max_mean_thickness_m']:.3f} | "
+                    f"{s['snes_failures']} | {merr:.1e} | {s['max_ice_speed_m_s']:.3g}, {s['max_speed_m_s']:.3g} | {bound:.3g} | {s['max_mean_thickness_m']:.3f} | "
                     f"[{s['grid_N_min']:.3f}, {s['grid_N_max']:.3f}] | {'pass' if not problems else 'FAIL: ' + '; '.join(problems)} |\n")
         f.write("\n## The same stiff cases on 1, 2 and 3 ranks\n\n| case | ranks | max h, kinetic energy | largest relative difference from 1 rank |\n|---|---|---|---|\n")
         f.write("\n".join(mpi_lines) + "\n")
