@@ -105,5 +105,8 @@ set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # Stiff and extreme cases (tools/stability.py): every case completes or stops cleanly, with its checks.
 add_test(NAME stability COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/stability.py $<TARGET_FILE:icepic>)
 set_tests_properties(stability PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# Error against run time, quick mode: its error checks (no timings are asserted).
+add_test(NAME error_vs_runtime_quick COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/error-vs-runtime.py --quick --icepic $<TARGET_FILE:icepic>)
+set_tests_properties(error_vs_runtime_quick PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
 # tests/stability.c and its masks are what tools/stability.py --harness writes from the suite's cases.
 add_test(NAME stability_harness_current COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/stability.py --harness-check)
