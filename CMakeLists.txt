@@ -30,6 +30,8 @@ add_library(icepic_core STATIC
   src/momentum.c
   src/output.c
   src/diagnostics.c
+  src/probes.c
+  src/tide.c
   src/eulerian.c
   src/mms.c
   src/ridging.c

@@ -22,6 +22,93 @@ PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
   PetscFunctionReturn(0);
 }
 
+/* Rank 0 reads the series and broadcasts it with its verdict, so every rank fails together. */
+static PetscErrorCode ReadWindFile(Forcing fo)
+{
+  PetscMPIInt rank;
+  PetscInt    status[2] = {0, 0}, cap = 0; /* error code, line number */
+  PetscReal   bad[3] = {0, 0, 0};
+  PetscBool   other;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-wind_speed", &other));
+  if (!other) PetscCall(PetscOptionsHasName(NULL, NULL, "-wind_direction", &other));
+  PetscCheck(!other, fo->comm, PETSC_ERR_ARG_INCOMP, "Option -wind_file is incompatible with -wind_speed and -wind_direction");
+  PetscCall(OptionsCheckFileReadable(fo->comm, "wind_file", fo->wind_file));
+  PetscCallMPI(MPI_Comm_rank(fo->comm, &rank));
+  if (rank == 0) {
+    FILE *fp = fopen(fo->wind_file, "r");
+    char  line[4096];
+    while (fp && fgets(line, sizeof(line), fp) && !status[0]) {
+      double t, sp, dir;
+      status[1]++;
+      if (line[0] == '#' || line[0] == '\n') continue;
+      if (sscanf(line, "%lf , %lf , %lf", &t, &sp, &dir) != 3) {
+        status[0] = 1;
+        break;
+      }
+      if (!(sp >= 0 && sp <= 200) || !(dir >= 0 && dir <= 360) || PetscIsInfOrNanReal(t) ||
+          (fo->wind_n > 0 && !(t > fo->wind_t[fo->wind_n - 1]))) {
+        status[0] = 2, bad[0] = t, bad[1] = sp, bad[2] = dir;
+        break;
+      }
+      if (fo->wind_n == cap) {
+        cap = cap ? 2 * cap : 64;
+        PetscCall(PetscRealloc(cap * sizeof(PetscReal), &fo->wind_t));
+        PetscCall(PetscRealloc(cap * sizeof(PetscReal), &fo->wind_u));
+        PetscCall(PetscRealloc(cap * sizeof(PetscReal), &fo->wind_v));
+      }
+      /* meteorological: the wind comes from dir, measured clockwise from north */
+      fo->wind_t[fo->wind_n] = t;
+      fo->wind_u[fo->wind_n] = -sp * PetscSinReal(dir * PETSC_PI / 180.0);
+      fo->wind_v[fo->wind_n] = -sp * PetscCosReal(dir * PETSC_PI / 180.0);
+      fo->wind_n++;
+    }
+    if (fp) fclose(fp);
+    if (!status[0] && fo->wind_n == 0) status[0] = 3;
+  }
+  PetscCallMPI(MPI_Bcast(status, 2, MPIU_INT, 0, fo->comm));
+  PetscCallMPI(MPI_Bcast(bad, 3, MPIU_REAL, 0, fo->comm));
+  PetscCheck(status[0] != 1, fo->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -wind_file %s: line %" PetscInt_FMT " is not 'time (s), speed (m/s), direction (degrees)'", fo->wind_file,
+             status[1]);
+  PetscCheck(status[0] != 2, fo->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -wind_file %s: line %" PetscInt_FMT
+             " (time %g s, speed %g m/s, direction %g degrees): needs speed in [0, 200], "
+             "direction in [0, 360] and times increasing",
+             fo->wind_file, status[1], (double)bad[0], (double)bad[1], (double)bad[2]);
+  PetscCheck(status[0] != 3, fo->comm, PETSC_ERR_FILE_UNEXPECTED, "Option -wind_file %s: no data rows", fo->wind_file);
+  PetscCallMPI(MPI_Bcast(&fo->wind_n, 1, MPIU_INT, 0, fo->comm));
+  if (rank != 0) {
+    PetscCall(PetscMalloc1(fo->wind_n, &fo->wind_t));
+    PetscCall(PetscMalloc1(fo->wind_n, &fo->wind_u));
+    PetscCall(PetscMalloc1(fo->wind_n, &fo->wind_v));
+  }
+  PetscCallMPI(MPI_Bcast(fo->wind_t, (PetscMPIInt)fo->wind_n, MPIU_REAL, 0, fo->comm));
+  PetscCallMPI(MPI_Bcast(fo->wind_u, (PetscMPIInt)fo->wind_n, MPIU_REAL, 0, fo->comm));
+  PetscCallMPI(MPI_Bcast(fo->wind_v, (PetscMPIInt)fo->wind_n, MPIU_REAL, 0, fo->comm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingSetTime(Forcing fo, PetscReal t)
+{
+  PetscInt k = 0;
+
+  PetscFunctionBeginUser;
+  if (!fo->wind_n) PetscFunctionReturn(0);
+  if (t <= fo->wind_t[0]) {
+    fo->ua = fo->wind_u[0], fo->va = fo->wind_v[0];
+  } else if (t >= fo->wind_t[fo->wind_n - 1]) {
+    fo->ua = fo->wind_u[fo->wind_n - 1], fo->va = fo->wind_v[fo->wind_n - 1];
+  } else {
+    while (fo->wind_t[k + 1] < t) k++;
+    PetscReal w = (t - fo->wind_t[k]) / (fo->wind_t[k + 1] - fo->wind_t[k]);
+    fo->ua      = (1 - w) * fo->wind_u[k] + w * fo->wind_u[k + 1];
+    fo->va      = (1 - w) * fo->wind_v[k] + w * fo->wind_v[k + 1];
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ForcingSetFromOptions(Forcing fo)
 {
   PetscReal a;
@@ -43,6 +130,10 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscCall(PetscOptionsReal("-direction",
                              "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
                              fo->wind_dir, &fo->wind_dir, NULL));
+  PetscCall(PetscOptionsString("-file",
+                               "Wind time series (path, CSV): '#' comment lines, then rows time (s), speed (m/s), direction it "
+                               "blows from (degrees); replaces -wind_speed and -wind_direction",
+                               NULL, fo->wind_file, fo->wind_file, sizeof(fo->wind_file), NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "current_", "Ocean current: uniform and constant", NULL);
   PetscCall(PetscOptionsReal("-speed", "Current speed (m/s), in [0, 20]", NULL, fo->current_speed, &fo->current_speed, NULL));
@@ -75,6 +166,7 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscCall(OptionsCheckReal(fo->comm, "current_direction", "degrees", fo->current_dir, 0.0, 360.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(fo->comm, "coriolis_f", "1/s", fo->f, -1e-3, 1e-3, RANGE_CLOSED));
 
+  if (fo->wind_file[0]) PetscCall(ReadWindFile(fo));
   /* Meteorological: the wind comes from wind_dir, measured clockwise from north. */
   a      = fo->wind_dir * PETSC_PI / 180.0;
   fo->ua = -fo->wind_speed * PetscSinReal(a);
@@ -84,6 +176,7 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   fo->uw       = fo->current_speed * PetscSinReal(a);
   fo->vw       = fo->current_speed * PetscCosReal(a);
   fo->coriolis = (PetscBool)(fo->f != 0.0);
+  if (fo->wind_n) PetscCall(ForcingSetTime(fo, 0.0));
   PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_x", "(dimensionless)", fo->tilt_sx, -1e-3, 1e-3, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_y", "(dimensionless)", fo->tilt_sy, -1e-3, 1e-3, RANGE_CLOSED));
   PetscCheck(fo->tilt != TILT_GEOSTROPHIC || fo->coriolis, fo->comm, PETSC_ERR_ARG_INCOMP,
@@ -102,6 +195,11 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
 PetscErrorCode ForcingDestroy(Forcing *forcing)
 {
   PetscFunctionBeginUser;
+  if (*forcing) {
+    PetscCall(PetscFree((*forcing)->wind_t));
+    PetscCall(PetscFree((*forcing)->wind_u));
+    PetscCall(PetscFree((*forcing)->wind_v));
+  }
   PetscCall(PetscFree(*forcing));
   PetscFunctionReturn(0);
 }

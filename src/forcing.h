@@ -23,11 +23,18 @@ struct _n_Forcing {
   PetscReal tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
   PetscReal tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */
   PetscReal g;
+  /* -wind_file: a time series of the uniform wind; NULL without one */
+  char       wind_file[PETSC_MAX_PATH_LEN];
+  PetscInt   wind_n;
+  PetscReal *wind_t, *wind_u, *wind_v; /* s, m/s, m/s */
 };
 
 PETSC_INTERN PetscErrorCode ForcingCreate(MPI_Comm, Forcing *);
 PETSC_INTERN PetscErrorCode ForcingSetFromOptions(Forcing);
 PETSC_INTERN PetscErrorCode ForcingDestroy(Forcing *);
+/* Sets the wind of a -wind_file series at time t (s): its vector components are interpolated
+ * linearly, and held at the end values outside the series. Nothing to do without a file. */
+PETSC_INTERN PetscErrorCode ForcingSetTime(Forcing, PetscReal t);
 
 /* Quadratic drag rho C |Vr| Vr on a relative velocity Vr = (du, dv). */
 static inline void ForcingDrag(PetscReal rhoC, PetscReal du, PetscReal dv, PetscReal *tx, PetscReal *ty)

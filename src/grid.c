@@ -71,6 +71,55 @@ static PetscErrorCode ReadMask(Grid g)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode GridReadCellValues(Grid g, const char *option, const char *path, PetscInt nblocks, PetscReal lo, PetscReal hi,
+                                  PetscReal *vals)
+{
+  PetscMPIInt    rank;
+  PetscInt       status[3] = {0, 0, 0}; /* error code, rows found, values in the bad row */
+  PetscReal      bad       = 0;
+  const PetscInt nrows     = nblocks * g->ny;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptionsCheckFileReadable(g->comm, option, path));
+  PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
+  if (rank == 0) {
+    FILE *fp = fopen(path, "r");
+    char  line[1 << 16];
+    while (fp && fgets(line, sizeof(line), fp) && !status[0]) {
+      char    *p = line, *end;
+      PetscInt n = 0, b = status[1] / g->ny, r = status[1] % g->ny;
+      if (line[0] == '#' || line[0] == '\n') continue;
+      if (status[1] >= nrows) {
+        status[0] = 2;
+        break;
+      }
+      for (double v = strtod(p, &end); end != p; v = strtod(p, &end)) {
+        if (n < g->nx) vals[(b * g->ny + g->ny - 1 - r) * g->nx + n] = v;
+        if (!(v >= lo && v <= hi) && !status[0]) status[0] = 3, bad = v; /* NaN fails too */
+        n++;
+        p = end;
+      }
+      if (n != g->nx && !status[0]) status[0] = 1, status[2] = n;
+      status[1]++;
+    }
+    if (fp) fclose(fp);
+    if (!status[0] && status[1] != nrows) status[0] = 2;
+  }
+  PetscCallMPI(MPI_Bcast(status, 3, MPIU_INT, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(&bad, 1, MPIU_REAL, 0, g->comm));
+  PetscCheck(status[0] != 1, g->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -%s %s: row %" PetscInt_FMT " has %" PetscInt_FMT " values, but -grid_nx is %" PetscInt_FMT, option, path,
+             status[1], status[2], g->nx);
+  PetscCheck(status[0] != 2, g->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -%s %s: %" PetscInt_FMT " rows of values, but it needs %" PetscInt_FMT " (%" PetscInt_FMT
+             " blocks of -grid_ny %" PetscInt_FMT ")",
+             option, path, status[1], nrows, nblocks, g->ny);
+  PetscCheck(status[0] != 3, g->comm, PETSC_ERR_FILE_UNEXPECTED, "Option -%s %s: value %g is outside [%g, %g]", option, path,
+             (double)bad, (double)lo, (double)hi);
+  PetscCallMPI(MPI_Bcast(vals, (PetscMPIInt)(nrows * g->nx), MPIU_REAL, 0, g->comm));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode GridSetFromOptions(Grid g)
 {
   PetscFunctionBeginUser;
@@ -79,6 +128,54 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(PetscOptionsInt("-ny", "Number of cells in y (cells), in [1, 1e6]", NULL, g->ny, &g->ny, NULL));
   PetscCall(PetscOptionsReal("-lx", "Domain length in x (m), in (0, 1e8]", NULL, g->lx, &g->lx, NULL));
   PetscCall(PetscOptionsReal("-ly", "Domain length in y (m), in (0, 1e8]", NULL, g->ly, &g->ly, NULL));
+  {
+    PetscReal box[4] = {0, 0, 0, 0};
+    PetscInt  nb     = 4;
+    PetscBool set, setx, sety, setd;
+    PetscReal deg = 0;
+    PetscCall(PetscOptionsRealArray("-lonlat_box",
+                                    "Geographic grid: lon_w,lon_e,lat_s,lat_n of the cell edges (degrees), in a local "
+                                    "equirectangular projection about the middle latitude; sets -grid_lx and -grid_ly",
+                                    NULL, box, &nb, &set));
+    PetscCall(PetscOptionsReal("-deg", "Cell size of a geographic grid (degrees), in (0, 10]; sets -grid_nx and -grid_ny", NULL,
+                               deg, &deg, &setd));
+    if (set) {
+      PetscCheck(nb == 4, g->comm, PETSC_ERR_ARG_SIZ,
+                 "Option -grid_lonlat_box needs 4 values lon_w,lon_e,lat_s,lat_n (degrees), got %" PetscInt_FMT, nb);
+      for (PetscInt k = 0; k < 4; k++)
+        PetscCheck(!PetscIsInfOrNanReal(box[k]), g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                   "Option -grid_lonlat_box: value %g is not a finite number", (double)box[k]);
+      PetscCheck(box[0] >= -180 && box[1] <= 360 && box[0] < box[1], g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "Option -grid_lonlat_box: longitudes %g, %g must satisfy -180 <= lon_w < lon_e <= 360 (degrees)", (double)box[0],
+                 (double)box[1]);
+      PetscCheck(box[2] >= -85 && box[3] <= 85 && box[2] < box[3], g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "Option -grid_lonlat_box: latitudes %g, %g must satisfy -85 <= lat_s < lat_n <= 85 (degrees)", (double)box[2],
+                 (double)box[3]);
+      PetscCall(PetscOptionsHasName(NULL, NULL, "-grid_lx", &setx));
+      PetscCall(PetscOptionsHasName(NULL, NULL, "-grid_ly", &sety));
+      PetscCheck(!setx && !sety, g->comm, PETSC_ERR_ARG_INCOMP,
+                 "Options -grid_lonlat_box and -grid_lx/-grid_ly are incompatible: a geographic grid sets its own lengths");
+      g->geographic = PETSC_TRUE;
+      g->lon_w = box[0], g->lon_e = box[1], g->lat_s = box[2], g->lat_n = box[3];
+      g->phi0 = 0.5 * (box[2] + box[3]);
+      GridLonLatToXY(g, g->lon_e, g->lat_n, &g->lx, &g->ly);
+      if (setd) {
+        PetscBool setnx, setny;
+        PetscCall(PetscOptionsHasName(NULL, NULL, "-grid_nx", &setnx));
+        PetscCall(PetscOptionsHasName(NULL, NULL, "-grid_ny", &setny));
+        PetscCheck(!setnx && !setny, g->comm, PETSC_ERR_ARG_INCOMP,
+                   "Options -grid_deg and -grid_nx/-grid_ny are incompatible: -grid_deg sets the cell counts");
+        PetscCall(OptionsCheckReal(g->comm, "grid_deg", "degrees", deg, 0.0, 10.0, RANGE_LO_OPEN));
+        g->nx = (PetscInt)PetscFloorReal((box[1] - box[0]) / deg + 0.5);
+        g->ny = (PetscInt)PetscFloorReal((box[3] - box[2]) / deg + 0.5);
+        PetscCheck(PetscAbsReal(g->nx * deg - (box[1] - box[0])) < 1e-6 * deg &&
+                       PetscAbsReal(g->ny * deg - (box[3] - box[2])) < 1e-6 * deg,
+                   g->comm, PETSC_ERR_ARG_INCOMP, "Option -grid_deg %g does not divide the -grid_lonlat_box %g x %g degrees",
+                   (double)deg, (double)(box[1] - box[0]), (double)(box[3] - box[2]));
+      }
+    } else
+      PetscCheck(!setd, g->comm, PETSC_ERR_ARG_INCOMP, "Option -grid_deg needs -grid_lonlat_box");
+  }
   PetscCall(PetscOptionsString(
       "-mask_file", "Land mask (path): '#' comment lines, then ny rows of nx values 0 (sea) or 1 (land), north row first", NULL,
       g->mask_file, g->mask_file, sizeof(g->mask_file), NULL));
@@ -101,7 +198,7 @@ PetscErrorCode GridSetFromOptions(Grid g)
 }
 
 /* A node DMDA with the cell DMDA's layout: the last rank in each direction owns the extra node. */
-static PetscErrorCode CreateNodeDA(Grid g, PetscInt width, DM *da)
+PetscErrorCode GridCreateNodeDA(Grid g, PetscInt dof, PetscInt width, DM *da)
 {
   const PetscInt *lx, *ly;
   PetscInt       *nlx, *nly;
@@ -112,10 +209,8 @@ static PetscErrorCode CreateNodeDA(Grid g, PetscInt width, DM *da)
   for (PetscMPIInt p = 0; p < g->px; p++) nlx[p] = lx[p] + (p == g->px - 1);
   for (PetscMPIInt p = 0; p < g->py; p++) nly[p] = ly[p] + (p == g->py - 1);
   PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx + 1, g->ny + 1, g->px, g->py,
-                         2, width, nlx, nly, da));
+                         dof, width, nlx, nly, da));
   PetscCall(DMSetUp(*da));
-  PetscCall(DMDASetFieldName(*da, 0, "U"));
-  PetscCall(DMDASetFieldName(*da, 1, "V"));
   PetscCall(DMDASetUniformCoordinates(*da, 0.0, g->lx, 0.0, g->ly, 0.0, 0.0));
   PetscCall(PetscFree2(nlx, nly));
   PetscFunctionReturn(0);
@@ -159,8 +254,12 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
     for (PetscInt k = 0; k < lx[p]; k++) g->colx[i++] = (PetscMPIInt)p;
   for (PetscInt p = 0, j = 0; p < n; p++)
     for (PetscInt k = 0; k < ly[p]; k++) g->rowy[j++] = (PetscMPIInt)p;
-  PetscCall(CreateNodeDA(g, 2, &g->dau));
-  PetscCall(CreateNodeDA(g, kernel_width + 1, &g->dak));
+  PetscCall(GridCreateNodeDA(g, 2, 2, &g->dau));
+  PetscCall(GridCreateNodeDA(g, 2, kernel_width + 1, &g->dak));
+  for (PetscInt k = 0; k < 2; k++) {
+    PetscCall(DMDASetFieldName(k ? g->dak : g->dau, 0, "U"));
+    PetscCall(DMDASetFieldName(k ? g->dak : g->dau, 1, "V"));
+  }
   PetscFunctionReturn(0);
 }
 

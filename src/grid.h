@@ -35,6 +35,11 @@ struct _n_Grid {
   PetscInt     kernel_width; /* ghost cells the kernel needs, set by the interpolation module */
   BoundaryType side[4];      /* west, east, south, north: closed walls or open boundaries */
   PetscBool    any_open;
+  /* -grid_lonlat_box: a geographic grid in a local equirectangular projection about the middle
+   * latitude phi0, x = R cos(phi0) (lon - lon_w), y = R (lat - lat_s) (angles in radians) */
+  PetscBool    geographic;
+  PetscReal    lon_w, lon_e, lat_s, lat_n;    /* degrees, cell edges */
+  PetscReal    phi0;                          /* degrees */
   char         mask_file[PETSC_MAX_PATH_LEN]; /* -grid_mask_file: 0 sea, 1 land per cell, north row first */
   PetscBool   *land;                          /* nx*ny flags, the same on every rank; NULL without a mask */
   DM           dac, dau, dak;
@@ -46,6 +51,24 @@ PETSC_INTERN PetscErrorCode GridCreate(MPI_Comm, Grid *);
 PETSC_INTERN PetscErrorCode GridSetFromOptions(Grid);
 PETSC_INTERN PetscErrorCode GridSetUp(Grid, PetscInt kernel_width);
 PETSC_INTERN PetscErrorCode GridDestroy(Grid *);
+/* A DMDA on the (nx+1) x (ny+1) nodes with the cell DMDA's layout (the last rank in each direction
+ * owns the extra node), so node (i, j) and cell (i, j) live on the same rank. */
+PETSC_INTERN PetscErrorCode GridCreateNodeDA(Grid, PetscInt dof, PetscInt width, DM *);
+/* Reads nblocks fields of ny rows of nx values (north row first, '#' comment lines) into
+ * vals[(b ny + j) nx + i] (j from the south), on rank 0, and broadcasts them; any value outside
+ * [lo, hi], a NaN, or a wrong count is an error that names the option. */
+PETSC_INTERN PetscErrorCode GridReadCellValues(Grid, const char *option, const char *path, PetscInt nblocks, PetscReal lo,
+                                               PetscReal hi, PetscReal *vals);
+
+#define GRID_EARTH_RADIUS 6371000.0 /* m, the mean radius */
+#define GRID_EARTH_OMEGA 7.2921e-5  /* rad/s, the rotation rate */
+
+/* The position (m) of a point given in degrees, on a geographic grid. */
+static inline void GridLonLatToXY(Grid g, PetscReal lon, PetscReal lat, PetscReal *x, PetscReal *y)
+{
+  *x = GRID_EARTH_RADIUS * PetscCosReal(g->phi0 * PETSC_PI / 180.0) * (lon - g->lon_w) * PETSC_PI / 180.0;
+  *y = GRID_EARTH_RADIUS * (lat - g->lat_s) * PETSC_PI / 180.0;
+}
 
 /* The rank that owns the cell containing (x, y); the point must lie inside the domain. */
 static inline PetscMPIInt GridOwnerRank(Grid g, PetscReal x, PetscReal y)

@@ -59,6 +59,9 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscOptionsEnd();
   PetscCall(GridSetFromOptions(ip->grid));
   PetscCall(RheologySetFromOptions(ip->comm, &ip->rheo));
+  /* on a geographic grid the Coriolis parameter comes from the middle latitude (an f-plane: over
+   * Liaodong Bay f varies by 5 %); -coriolis_f still overrides it */
+  if (ip->grid->geographic) ip->forcing->f = 2.0 * GRID_EARTH_OMEGA * PetscSinReal(ip->grid->phi0 * PETSC_PI / 180.0);
   PetscCall(ForcingSetFromOptions(ip->forcing));
   PetscCall(ParticlesSetFromOptions(ip->particles, ip->grid));
   PetscCall(InterpSetFromOptions(ip->interp, ip->grid));
@@ -66,6 +69,8 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(OutputSetFromOptions(ip->output));
   PetscCall(DiagnosticsSetFromOptions(ip->diag));
   PetscCall(RidgingSetFromOptions(ip->ridging));
+  PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
+  PetscCall(ProbesCreate(ip->comm, ip->grid, ip->output->prefix, (PetscBool) !!ip->tide, &ip->probes));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -164,6 +169,14 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->cell));
   PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0, ip->output->prefix));
+  if (ip->tide) {
+    PetscCheck(ip->forcing->current_speed == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
+               "The tide model drives the water drag: -current_speed must be 0 with -tide_constituents");
+    PetscCall(TideSetUp(ip->tide));
+    PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));
+    PetscCall(TideAdvance(ip->tide, 0.0, ip->water));
+    PetscCall(MomentumSetWater(ip->momentum, ip->water));
+  }
   /* every option has been read by now: anything left is a mistake */
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
   PetscCall(PetscLogStagePop());
@@ -306,6 +319,8 @@ PetscErrorCode IcePICRun(IcePIC ip)
   nsteps_est = PetscMin(nsteps_est, m->max_steps);
   every      = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
   PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
+  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
+                         ip->tide ? ip->tide->X : NULL));
   PetscCall(WriteOutput(ip));
   next_out = ip->output->interval > 0 ? ip->output->interval : PETSC_MAX_REAL;
   if (!ip->quiet)
@@ -316,6 +331,11 @@ PetscErrorCode IcePICRun(IcePIC ip)
     PetscReal dt = PetscMin(m->dt, m->max_time - ip->time), dt_taken;
 
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
+    PetscCall(ForcingSetTime(ip->forcing, ip->time + dt)); /* backward Euler: the wind at the end of the step */
+    if (ip->tide) {                                        /* and the tidal current at the end of the step */
+      PetscCall(TideAdvance(ip->tide, ip->time + dt, ip->water));
+      PetscCall(MomentumSetWater(m, ip->water));
+    }
     PetscCall(MomentumSetCellFields(m, ip->cell));
     PetscCall(MomentumStep(m, dt, &dt_taken, &ok));
     PetscCall(PetscLogStagePop());
@@ -343,6 +363,8 @@ PetscErrorCode IcePICRun(IcePIC ip)
     ip->steps++;
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
     PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
+    PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
+                           ip->tide ? ip->tide->X : NULL));
     if (ip->ridging->enabled) {
       PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_FALSE));
       PetscCall(RidgingHistory(ip->ridging, ip->time, ip->diag->kinetic_energy));
@@ -384,6 +406,9 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   if (!ip) PetscFunctionReturn(0);
   PetscCall(VecDestroy(&ip->cell));
   PetscCall(DiagnosticsDestroy(&ip->diag));
+  PetscCall(ProbesDestroy(&ip->probes));
+  PetscCall(TideDestroy(&ip->tide));
+  PetscCall(VecDestroy(&ip->water));
   PetscCall(RidgingDestroy(&ip->ridging));
   PetscCall(OutputDestroy(&ip->output));
   PetscCall(MomentumDestroy(&ip->momentum));

@@ -13,6 +13,8 @@
 #include "diagnostics.h"
 #include "eulerian.h"
 #include "ridging.h"
+#include "probes.h"
+#include "tide.h"
 
 struct _p_IcePIC {
   MPI_Comm      comm;
@@ -25,6 +27,9 @@ struct _p_IcePIC {
   Output        output;
   Diagnostics   diag;
   Ridging       ridging;     /* scene figures of the ridging test, only with -ridging_check */
+  Probes        probes;      /* time series at named points; NULL unless the scene names some */
+  Tide          tide;        /* the tide model; NULL unless the scene names constituents */
+  Vec           water;       /* its face velocities (grid->dau), which drive the water drag */
   Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
   TransportType transport;   /* PIC, or the upwind Eulerian baseline */
   PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */

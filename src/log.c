@@ -1,7 +1,7 @@
 #include "log.h"
 
 PetscLogStage IcePICStages[STAGE_COUNT];
-PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK;
+PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE;
 
 PetscErrorCode LogRegister(void)
 {
@@ -20,6 +20,7 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogStageRegister("Advect+migrate", &IcePICStages[STAGE_ADVECT]));
   PetscCall(PetscLogStageRegister("Density update", &IcePICStages[STAGE_DENSITY]));
   PetscCall(PetscLogStageRegister("Output", &IcePICStages[STAGE_OUTPUT]));
+  PetscCall(PetscLogStageRegister("Tide", &IcePICStages[STAGE_TIDE])); /* only a scene with tides enters it */
   PetscCall(PetscLogEventRegister("IceP2G", cid, &EV_P2G));
   PetscCall(PetscLogEventRegister("IceG2P", cid, &EV_G2P));
   PetscCall(PetscLogEventRegister("IceAdvect", cid, &EV_ADVECT));
@@ -29,5 +30,6 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogEventRegister("IceResidual", cid, &EV_RESIDUAL));
   PetscCall(PetscLogEventRegister("IceOutput", cid, &EV_OUTPUT));
   PetscCall(PetscLogEventRegister("IceCheck", cid, &EV_CHECK));
+  PetscCall(PetscLogEventRegister("IceTideRHS", cid, &EV_TIDE));
   PetscFunctionReturn(0);
 }

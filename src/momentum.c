@@ -161,6 +161,27 @@ static inline PetscReal VAt(FaceField **x, Grid g, PetscInt ii, PetscInt j, Pets
   return x[j][ii].v;
 }
 
+/* The water velocity at the x-face (i, j) (or the y-face): the tide model's, with the other
+ * component averaged from the four faces around, or the uniform current. */
+static inline void WaterAtU(Momentum m, const FaceField **W, PetscInt i, PetscInt j, PetscReal *uw, PetscReal *vw)
+{
+  if (!W) {
+    *uw = m->forcing->uw, *vw = m->forcing->vw;
+    return;
+  }
+  *uw = W[j][i].u;
+  *vw = 0.25 * (W[j][i - 1].v + W[j][i].v + W[j + 1][i - 1].v + W[j + 1][i].v);
+}
+static inline void WaterAtV(Momentum m, const FaceField **W, PetscInt i, PetscInt j, PetscReal *uw, PetscReal *vw)
+{
+  if (!W) {
+    *uw = m->forcing->uw, *vw = m->forcing->vw;
+    return;
+  }
+  *uw = 0.25 * (W[j - 1][i].u + W[j - 1][i + 1].u + W[j][i].u + W[j][i + 1].u);
+  *vw = W[j][i].v;
+}
+
 /* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x. */
 static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, PetscReal *exx,
                                 PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
@@ -197,10 +218,12 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const CellField **c;
   PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
   const FaceField **S = NULL; /* the manufactured source, when verifying */
+  const FaceField **W = NULL; /* the tide model's water velocity, when there is one */
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
@@ -243,7 +266,9 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           ForcingDrag(rCa, fo->ua - x[j][i].u, fo->va - vb, &tax, &tay);
         else
           ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
-        ForcingDrag(rCw, fo->uw - x[j][i].u, fo->vw - vb, &twx, &twy);
+        PetscReal uw, vw;
+        WaterAtU(m, W, i, j, &uw, &vw);
+        ForcingDrag(rCw, uw - x[j][i].u, vw - vb, &twx, &twy);
         rhs = tax + twx + Fx;
         if (m->advection) /* M (U dU/dx + V dU/dy) of Eq. 10, centred */
           rhs -= M * (x[j][i].u * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx) +
@@ -271,7 +296,9 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           ForcingDrag(rCa, fo->ua - ub, fo->va - x[j][i].v, &tax, &tay);
         else
           ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
-        ForcingDrag(rCw, fo->uw - ub, fo->vw - x[j][i].v, &twx, &twy);
+        PetscReal uw, vw;
+        WaterAtV(m, W, i, j, &uw, &vw);
+        ForcingDrag(rCw, uw - ub, vw - x[j][i].v, &twx, &twy);
         rhs = tay + twy + Fy;
         if (m->advection)
           rhs -= M * (ub * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx) +
@@ -285,6 +312,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       }
     }
   if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_RESIDUAL, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -424,15 +452,17 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
  * advection magnitudes. Added to P, they make it the Newton Jacobian (-momentum_jacobian newton). */
 static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField **x, const CellField **c, Mat P)
 {
-  Grid            g  = m->grid;
-  Forcing         fo = m->forcing;
-  const PetscInt  nx = g->nx, ny = g->ny;
-  const PetscReal dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
-  CellDZeta      *z;
-  RowBuilder      rb;
-  MatStencil      row;
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscInt    nx = g->nx, ny = g->ny;
+  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  CellDZeta        *z;
+  RowBuilder        rb;
+  MatStencil        row;
+  const FaceField **W = NULL;
 
   PetscFunctionBeginUser;
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
   for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, ny); j++)
     for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, nx); i++)
@@ -460,7 +490,8 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
           for (PetscInt t = 0; t < n; t++)
             ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
         }
-        rx = fo->uw - x[j][i].u, ry = fo->vw - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+        WaterAtU(m, W, i, j, &rx, &ry);
+        rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
           RowAdd(&rb, i, j, 0, rCw * rx * rx / rr);
           cross += rCw * rx * ry / rr;
@@ -498,7 +529,8 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
           for (PetscInt t = 0; t < n; t++)
             ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
         }
-        rx = fo->uw - ub, ry = fo->vw - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+        WaterAtV(m, W, i, j, &rx, &ry);
+        rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
           RowAdd(&rb, i, j, 1, rCw * ry * ry / rr);
           cross += rCw * rx * ry / rr;
@@ -525,6 +557,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
     }
 #undef ADDZ
   PetscCall(PetscFree(z));
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   PetscFunctionReturn(0);
 }
 
@@ -540,12 +573,14 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
   PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym;
+  const FaceField **W = NULL;
   MatStencil        row, ccol[4];
   PetscReal         ccf[4];
   RowBuilder        rb;
 
   PetscFunctionBeginUser;
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
@@ -575,7 +610,9 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else {
         PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
-        PetscReal d  = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(fo->uw - x[j][i].u) + PetscSqr(fo->vw - vb));
+        PetscReal uw, vw;
+        WaterAtU(m, W, i, j, &uw, &vw);
+        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(uw - x[j][i].u) + PetscSqr(vw - vb));
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
         PetscInt  nc;
@@ -620,7 +657,9 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else {
         PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
-        PetscReal d  = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(fo->uw - ub) + PetscSqr(fo->vw - x[j][i].v));
+        PetscReal uw, vw;
+        WaterAtV(m, W, i, j, &uw, &vw);
+        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(uw - ub) + PetscSqr(vw - x[j][i].v));
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
         PetscInt  nc;
@@ -655,6 +694,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
     }
   if (m->jacobian == JACOBIAN_NEWTON) PetscCall(AddNewtonTerms(m, info, x, c, P));
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
@@ -729,6 +769,14 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetWater(Momentum m, Vec W)
+{
+  PetscFunctionBeginUser;
+  if (!m->lwater) PetscCall(DMCreateLocalVector(m->grid->dau, &m->lwater));
+  PetscCall(DMGlobalToLocal(m->grid->dau, W, INSERT_VALUES, m->lwater));
   PetscFunctionReturn(0);
 }
 
@@ -823,6 +871,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->U));
   PetscCall(VecDestroy(&m->Uprev));
   PetscCall(VecDestroy(&m->lcell));
+  PetscCall(VecDestroy(&m->lwater));
   PetscCall(MMSDestroy(&m->mms));
   PetscCall(PetscFree(m->work));
   PetscCall(PetscFree(m));

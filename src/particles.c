@@ -59,7 +59,25 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                                   p->box, &nbox, &set));
   PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
   PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
+  PetscCall(PetscOptionsString("-file",
+                               "Initial ice from a file (path) instead of the box: '#' comment lines, ny rows of nx ice "
+                               "thicknesses h_i (m), then ny rows of nx concentrations N (1), north row first; cells with "
+                               "h_i or N of 0 start ice-free",
+                               NULL, p->init_file, p->init_file, sizeof(p->init_file), NULL));
   PetscOptionsEnd();
+  if (p->init_file[0]) {
+    PetscBool other;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_thickness", &other));
+    if (!other) PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_concentration", &other));
+    PetscCheck(!other && !set, p->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -ice_init_file is incompatible with -ice_init_box, -ice_init_thickness and -ice_init_concentration");
+    PetscCall(PetscMalloc1(2 * g->nx * g->ny, &p->init_field));
+    PetscCall(GridReadCellValues(g, "ice_init_file", p->init_file, 2, 0.0, 100.0, p->init_field));
+    for (PetscInt k = 0; k < g->nx * g->ny; k++)
+      PetscCheck(p->init_field[g->nx * g->ny + k] <= 1.0, p->comm, PETSC_ERR_FILE_UNEXPECTED,
+                 "Option -ice_init_file %s: concentration %g of cell (%" PetscInt_FMT ", %" PetscInt_FMT ") is outside [0, 1]",
+                 p->init_file, (double)p->init_field[g->nx * g->ny + k], k % g->nx, k / g->nx);
+  }
   PetscCheck(!set || nbox == 4, p->comm, PETSC_ERR_ARG_SIZ,
              "Option -ice_init_box needs 4 values xmin,xmax,ymin,ymax (m); got %" PetscInt_FMT, nbox);
   for (PetscInt k = 0; k < 4; k++)
@@ -138,7 +156,7 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
             uint64_t key = ((((uint64_t)p->seed * 1000003ull + (uint64_t)j) * (uint64_t)g->nx + (uint64_t)i) * (uint64_t)(n * n) +
                             b * n + a) *
                            2;
-            PetscReal ox = 0.5, oy = 0.5, x, y;
+            PetscReal ox = 0.5, oy = 0.5, x, y, cell_hi = p->hi0, cell_N = p->N0;
             if (p->jitter > 0) {
               ox += p->jitter * (Uniform01(key) - 0.5);
               oy += p->jitter * (Uniform01(key + 1) - 0.5);
@@ -147,6 +165,11 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
             y = (j + (b + oy) / n) * g->dy;
             if (x < p->box[0] || x >= p->box[1] || y < p->box[2] || y >= p->box[3]) continue;
             if (GridLand(g, i, j)) continue; /* no ice starts on land */
+            if (p->init_field) {
+              cell_hi = p->init_field[j * g->nx + i];
+              cell_N  = p->init_field[(g->ny + j) * g->nx + i];
+              if (cell_hi <= 0 || cell_N <= 0) continue;
+            }
             if (pass == 0) {
               nloc++;
               continue;
@@ -154,9 +177,9 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
             coor[2 * k]     = x;
             coor[2 * k + 1] = y;
             vel[2 * k] = vel[2 * k + 1] = 0.0;
-            hi[k]                       = p->hi0;
-            conc[k]                     = p->N0;
-            dens[k] = den0[k] = rho_i * p->N0 * p->hi0;
+            hi[k]                       = cell_hi;
+            conc[k]                     = cell_N;
+            dens[k] = den0[k] = rho_i * cell_N * cell_hi;
             mass[k]           = dens[k] * area;
             h0k[k] = h00[k] = h0;
             k++;
@@ -172,6 +195,8 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
   PetscCall(DMSwarmRestoreField(p->sw, PF_VEL, NULL, NULL, (void **)&vel));
   PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&coor));
   PetscCall(ParticlesTotals(p, &p->n_global, &p->mass));
+  PetscCheck(p->n_global > 0 || !p->init_field, p->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "No particle starts: -ice_init_file %s has no ice on sea cells", p->init_file);
   PetscCheck(p->n_global > 0, p->comm, PETSC_ERR_ARG_OUTOFRANGE,
              "No particle lies inside -ice_init_box %g,%g,%g,%g (m): the box is smaller than the particle spacing",
              (double)p->box[0], (double)p->box[1], (double)p->box[2], (double)p->box[3]);
@@ -342,6 +367,7 @@ PetscErrorCode ParticlesDestroy(Particles *particles)
   PetscFunctionBeginUser;
   if (!*particles) PetscFunctionReturn(0);
   PetscCall(DMDestroy(&(*particles)->sw));
+  PetscCall(PetscFree((*particles)->init_field));
   PetscCall(PetscFree(*particles));
   PetscFunctionReturn(0);
 }

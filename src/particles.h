@@ -25,19 +25,21 @@ typedef struct _n_Particles *Particles;
 struct _n_Particles {
   MPI_Comm        comm;
   DM              sw;
-  PetscInt        ppc;           /* n: n x n particles per cell at start */
-  PetscReal       jitter;        /* random displacement, as a fraction of the particle spacing */
-  PetscInt        seed;          /* seed of the jitter (the same on any rank count) */
-  PetscReal       box[4];        /* xmin, xmax, ymin, ymax of the initial ice (m) */
-  PetscReal       hi0, N0;       /* initial ice thickness (m) and concentration */
-  PetscReal       rho_i;         /* ice density (kg/m^3), from the rheology */
-  PetscReal       h0_init;       /* initial smoothing length h0_k(0) (m) */
-  PetscReal       h0_max_factor; /* cap of Eq. 17: h0_k <= factor h0_k(0) */
-  PetscInt        sort_interval; /* steps between reorderings by cell */
-  PetscInt        n_global;      /* current global count */
-  PetscReal       mass;          /* current global mass (kg) */
-  PetscReal       mass_lost;     /* mass removed through open boundaries (kg) */
-  PetscInt        n_lost;        /* particles removed through open boundaries */
+  PetscInt        ppc;                           /* n: n x n particles per cell at start */
+  PetscReal       jitter;                        /* random displacement, as a fraction of the particle spacing */
+  PetscInt        seed;                          /* seed of the jitter (the same on any rank count) */
+  PetscReal       box[4];                        /* xmin, xmax, ymin, ymax of the initial ice (m) */
+  PetscReal       hi0, N0;                       /* initial ice thickness (m) and concentration */
+  char            init_file[PETSC_MAX_PATH_LEN]; /* -ice_init_file: gridded h_i and N instead of the box */
+  PetscReal      *init_field;                    /* 2 nx ny values read from it: h_i, then N (NULL without) */
+  PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */
+  PetscReal       h0_init;                       /* initial smoothing length h0_k(0) (m) */
+  PetscReal       h0_max_factor;                 /* cap of Eq. 17: h0_k <= factor h0_k(0) */
+  PetscInt        sort_interval;                 /* steps between reorderings by cell */
+  PetscInt        n_global;                      /* current global count */
+  PetscReal       mass;                          /* current global mass (kg) */
+  PetscReal       mass_lost;                     /* mass removed through open boundaries (kg) */
+  PetscInt        n_lost;                        /* particles removed through open boundaries */
   AdvectionScheme scheme;
   PetscReal       courant_max; /* largest particle displacement per sub-step, in cells */
 };

@@ -20,6 +20,9 @@ cases=(
   "-options_file /nonexistent/scene.opts|/nonexistent/scene.opts"
   "-ice_eccentricity 0|Option -ice_eccentricity: value 0"
   "-check_speed_max 0.1|exceeds -check_speed_max 0.1 m/s"
+  "-tide_constituents X2 -tide_amplitudes 1 -tide_depth 10 -grid_west open|unknown constituent X2"
+  "-wind_file /nonexistent/wind.csv|Option -wind_file"
+  "-grid_deg 0.1|Option -grid_deg needs -grid_lonlat_box"
 )
 fail=0
 for n in 1 2 3; do

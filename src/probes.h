@@ -1,0 +1,31 @@
+/* Probes: time series of the ice at named points (a platform, a port), interpolated from the grid.
+ * Created only when a scene names points (-probe_lonlat or -probe_xy). */
+#ifndef ICEPIC_PROBES_H
+#define ICEPIC_PROBES_H
+
+#include "grid.h"
+#include "tide.h"
+
+#define PROBE_MAX 16
+#define PROBE_FIELDS                                                                                                             \
+  9 /* mean thickness h = M / rho_i (m), N, h_i (m), u, v, speed (m/s), and with a tide eta (m), u_w, v_w (m/s) */
+
+typedef struct _n_Probes *Probes;
+struct _n_Probes {
+  MPI_Comm  comm;
+  PetscInt  n;
+  char     *names[PROBE_MAX];
+  PetscReal x[PROBE_MAX], y[PROBE_MAX]; /* m */
+  FILE     *csv;                        /* rank 0 */
+  PetscBool tide;                       /* the columns of the tide model too */
+  PetscReal last[PROBE_MAX][PROBE_FIELDS];
+};
+
+/* Reads the probe options; *probes stays NULL when the scene names none. */
+PETSC_INTERN PetscErrorCode ProbesCreate(MPI_Comm, Grid, const char *prefix, PetscBool tide, Probes *);
+/* Appends one row per probe to <prefix>_probes.csv at time t (s); tide_da and tide_X are the tide
+ * model's (eta, u, v at the nodes), or NULL. */
+PETSC_INTERN PetscErrorCode ProbesRecord(Probes, Grid, PetscReal t, Vec cell, Vec U, PetscReal rho_i, DM tide_da, Vec tide_X);
+PETSC_INTERN PetscErrorCode ProbesDestroy(Probes *);
+
+#endif
