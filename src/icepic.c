@@ -380,6 +380,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
                             ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed));
   }
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
+  PetscCall(ProbesWriteHDF5(ip->probes, ip->output));
   if (m->ts) {
     PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
     PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));

@@ -277,6 +277,31 @@ PetscErrorCode OutputWriteProfile(Output o, const char group[], const char name[
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OutputWriteTable(Output o, const char group[], const char name[], PetscInt nrows, PetscInt ncols,
+                                const PetscReal v[])
+{
+  Vec          p;
+  PetscMPIInt  rank;
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  PetscCall(VecCreate(o->comm, &p));
+  PetscCall(VecSetSizes(p, rank ? 0 : nrows * ncols, nrows * ncols));
+  PetscCall(VecSetBlockSize(p, ncols)); /* the HDF5 dataset is (nrows, ncols) */
+  PetscCall(VecSetType(p, VECMPI));
+  PetscCall(PetscObjectSetName((PetscObject)p, name));
+  PetscCall(VecGetArray(p, &a));
+  if (!rank) PetscCall(PetscArraycpy(a, v, nrows * ncols));
+  PetscCall(VecRestoreArray(p, &a));
+  PetscCall(PetscViewerHDF5PushGroup(o->h5, group));
+  PetscCall(VecView(p, o->h5));
+  PetscCall(PetscViewerHDF5PopGroup(o->h5));
+  PetscCall(VecDestroy(&p));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputDestroy(Output *output)
 {
   Output o = *output;

@@ -34,6 +34,10 @@ PETSC_INTERN PetscErrorCode OutputWrite(Output, Grid, Particles, Vec cell, Vec U
 PETSC_INTERN PetscErrorCode OutputWriteProfile(Output, const char group[], const char name[], PetscInt n, const PetscReal v[],
                                                PetscBool steady);
 
+/* A table of nrows x ncols values (held on rank 0) into group/name of the HDF5 file, once. */
+PETSC_INTERN PetscErrorCode OutputWriteTable(Output, const char group[], const char name[], PetscInt nrows, PetscInt ncols,
+                                             const PetscReal v[]);
+
 /* A JSON object written by rank 0, one "key": value per call. */
 typedef struct {
   FILE     *fp;

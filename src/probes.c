@@ -152,7 +152,43 @@ PetscErrorCode ProbesRecord(Probes p, Grid g, PetscReal t, Vec cell, Vec U, Pets
       fprintf(p->csv, "\n");
     }
     fflush(p->csv);
+    if (p->nrec == p->cap) {
+      p->cap = p->cap ? 2 * p->cap : 256;
+      PetscCall(PetscRealloc(p->cap * (1 + p->n * PROBE_FIELDS) * sizeof(PetscReal), &p->hist));
+    }
+    {
+      PetscReal *row = p->hist + p->nrec * (1 + p->n * PROBE_FIELDS);
+      row[0]         = t;
+      for (PetscInt k = 0; k < p->n; k++)
+        for (PetscInt f = 0; f < PROBE_FIELDS; f++) row[1 + k * PROBE_FIELDS + f] = p->last[k][f];
+      p->nrec++;
+    }
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ProbesWriteHDF5(Probes p, Output o)
+{
+  PetscReal  *tab = NULL;
+  PetscInt    nrec;
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  if (!p) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_rank(p->comm, &rank));
+  nrec = p->nrec;
+  PetscCallMPI(MPI_Bcast(&nrec, 1, MPIU_INT, 0, p->comm));
+  if (!rank) PetscCall(PetscMalloc1(nrec * (1 + PROBE_FIELDS), &tab));
+  for (PetscInt k = 0; k < p->n; k++) {
+    if (!rank)
+      for (PetscInt r = 0; r < nrec; r++) {
+        const PetscReal *row        = p->hist + r * (1 + p->n * PROBE_FIELDS);
+        tab[r * (1 + PROBE_FIELDS)] = row[0];
+        for (PetscInt f = 0; f < PROBE_FIELDS; f++) tab[r * (1 + PROBE_FIELDS) + 1 + f] = row[1 + k * PROBE_FIELDS + f];
+      }
+    PetscCall(OutputWriteTable(o, "/probes", p->names[k], nrec, 1 + PROBE_FIELDS, tab));
+  }
+  PetscCall(PetscFree(tab));
   PetscFunctionReturn(0);
 }
 
@@ -162,6 +198,7 @@ PetscErrorCode ProbesDestroy(Probes *probes)
   if (!*probes) PetscFunctionReturn(0);
   for (PetscInt k = 0; k < (*probes)->n; k++) PetscCall(PetscFree((*probes)->names[k]));
   if ((*probes)->csv) fclose((*probes)->csv);
+  PetscCall(PetscFree((*probes)->hist));
   PetscCall(PetscFree(*probes));
   PetscFunctionReturn(0);
 }

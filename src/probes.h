@@ -5,6 +5,7 @@
 
 #include "grid.h"
 #include "tide.h"
+#include "output.h"
 
 #define PROBE_MAX 16
 #define PROBE_FIELDS                                                                                                             \
@@ -12,13 +13,15 @@
 
 typedef struct _n_Probes *Probes;
 struct _n_Probes {
-  MPI_Comm  comm;
-  PetscInt  n;
-  char     *names[PROBE_MAX];
-  PetscReal x[PROBE_MAX], y[PROBE_MAX]; /* m */
-  FILE     *csv;                        /* rank 0 */
-  PetscBool tide;                       /* the columns of the tide model too */
-  PetscReal last[PROBE_MAX][PROBE_FIELDS];
+  MPI_Comm   comm;
+  PetscInt   n;
+  char      *names[PROBE_MAX];
+  PetscReal  x[PROBE_MAX], y[PROBE_MAX]; /* m */
+  FILE      *csv;                        /* rank 0 */
+  PetscBool  tide;                       /* the columns of the tide model too */
+  PetscReal  last[PROBE_MAX][PROBE_FIELDS];
+  PetscReal *hist; /* rank 0: per record, t and each probe's fields, for the HDF5 file */
+  PetscInt   nrec, cap;
 };
 
 /* Reads the probe options; *probes stays NULL when the scene names none. */
@@ -26,6 +29,9 @@ PETSC_INTERN PetscErrorCode ProbesCreate(MPI_Comm, Grid, const char *prefix, Pet
 /* Appends one row per probe to <prefix>_probes.csv at time t (s); tide_da and tide_X are the tide
  * model's (eta, u, v at the nodes), or NULL. */
 PETSC_INTERN PetscErrorCode ProbesRecord(Probes, Grid, PetscReal t, Vec cell, Vec U, PetscReal rho_i, DM tide_da, Vec tide_X);
+/* Writes each probe's series into /probes/<name> of the HDF5 file: (records, 1 + PROBE_FIELDS) with
+ * the columns of the CSV file (time, then the fields). */
+PETSC_INTERN PetscErrorCode ProbesWriteHDF5(Probes, Output);
 PETSC_INTERN PetscErrorCode ProbesDestroy(Probes *);
 
 #endif

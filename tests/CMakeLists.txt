@@ -105,6 +105,15 @@ set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # Stiff and extreme cases (tools/stability.py): every case completes or stops cleanly, with its checks.
 add_test(NAME stability COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/stability.py $<TARGET_FILE:icepic>)
 set_tests_properties(stability PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# The tide model against the analytic standing wave of a channel, on 1 and 2 ranks.
+add_test(NAME tide_channel COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-tide.py $<TARGET_FILE:icepic>)
+set_tests_properties(tide_channel PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
+# Liaodong Bay: the 72 h scene on 2 ranks and its checks (mass, land, tide, M2 in the ice speed, ice edge).
+add_test(NAME liaodong COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/liaodong.py --icepic $<TARGET_FILE:icepic> --ranks 2)
+set_tests_properties(liaodong PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# A scene leaves out what it does not use: the ridging scene creates no tide model and no probes.
+add_test(NAME leave_out COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-leave-out.sh $<TARGET_FILE:icepic>)
+set_tests_properties(leave_out PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # Error against run time, quick mode: its error checks (no timings are asserted).
 add_test(NAME error_vs_runtime_quick COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/error-vs-runtime.py --quick --icepic $<TARGET_FILE:icepic>)
 set_tests_properties(error_vs_runtime_quick PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)

@@ -4,7 +4,9 @@
  * counts and status lines, and every numerical figure is checked by the program itself
  * (-check_* options) or by a script, with its own tolerance. The coarse ridging run (800 m cells,
  * h0 500 m, dt 60 s, 16 h) fails unless its ridge height is within 8 % and its profile L2 error within
- * 6 % of the analytic ones (measured: -6.6 % and 4.95 %); every run checks its mass to 1e-12. */
+ * 6 % of the analytic ones (measured: -6.6 % and 4.95 %); every run checks its mass to 1e-12. The short
+ * Liaodong Bay run (6 h after a 12 h tidal spin-up) names its data files from ${srcdir}, since the
+ * scene's own paths are relative to the top of the checkout. */
 
 /*TEST
 
@@ -24,5 +26,13 @@
     nsize: {{1 2}separate output}
     args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
     args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse
+
+  test:
+    suffix: liaodong_short
+    nsize: {{1 2}separate output}
+    args: -options_file ${srcdir}/../options/liaodong.opts -ts_max_time 21600 -tide_spinup 43200 -icepic_quiet -output_fields 0
+    args: -grid_mask_file ${srcdir}/../options/data/liaodong/mask_0.1deg.txt -ice_init_file ${srcdir}/../options/data/liaodong/ice_0.1deg.txt
+    args: -wind_file ${srcdir}/../options/data/liaodong/wind_north_event.csv -tide_depth_file ${srcdir}/../options/data/liaodong/depth_0.1deg.txt
+    args: -output_prefix liaodong_short
 
 TEST*/

@@ -7,7 +7,7 @@ usage: tools/error-vs-runtime.py [--quick] [--fine] [--icepic PATH] [--out DIR]
 Every figure comes from the runs' summary JSON (error, wall time of the run loop) and, for the
 sweep base, from -log_view (time per stage of the PIC cycle). Without --quick (about 20 minutes on
 2 cores) it writes DIR/error-vs-runtime.{md,csv} and DIR/evr-*.png (DIR is docs/ by default);
---fine adds the 100 m ridging grid (about 15 minutes more). --quick (under a minute) runs a handful
+--fine adds the 100 m ridging grid (about 15 minutes) and the plain Picard solver (more than 8 minutes). --quick (under a minute) runs a handful
 of cases into DIR (a temporary folder by default) and checks what needs no timing: the sweep's
 base settings reach at most 3 % profile error and a steady ridge, and PIC's concentration error on
 the rotation is below upwind's at every resolution. Exits non-zero if a check fails or a run fails.
@@ -37,13 +37,19 @@ env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 REPEATS = 1 if quick else 3  # the two runs the time target compares are repeated; medians are quoted
 
 
-def run(args, n=1, log_view=False):
-    """One icepic run; its summary JSON, plus the time of each -log_view stage when asked."""
+def run(args, n=1, log_view=False, allow_fail=False):
+    """One icepic run; its summary JSON, plus the time of each -log_view stage when asked. A run
+    that fails stops the study, unless allow_fail: then its summary says how it ended."""
     prefix = os.path.join(work, "run")
     cmd = ["mpiexec", "-n", str(n), icepic, *args, "-output_fields", "0", "-icepic_quiet", "-output_prefix", prefix]
     if log_view:
         cmd.append("-log_view")
     r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=1800)
+    if allow_fail and r.returncode != 0 and os.path.exists(prefix + ".json"):
+        s = json.load(open(prefix + ".json"))
+        os.remove(prefix + ".json")
+        s["exit"] = r.returncode
+        return s
     if r.returncode != 0 or not os.path.exists(prefix + ".json"):
         sys.exit(f"run failed (exit {r.returncode}): {' '.join(cmd)}\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
     s = json.load(open(prefix + ".json"))
@@ -91,7 +97,9 @@ def ridging_cases():
         cases.append((f"{ppc} x {ppc} particles", dict(BASE, ppc=ppc)))
     if not quick:
         cases.append(("SPH density", dict(BASE, density="sph")))
-        for solver in ("picard", "newton", "colored"):
+        # plain Picard at dt 300 s ran for more than 8 minutes (failed solves retried at smaller steps)
+        # without finishing, so it is in --fine only
+        for solver in ("newton", "colored") + (("picard",) if "--fine" in sys.argv else ()):
             cases.append((f"{solver} Jacobian", dict(BASE, solver=solver)))
         for rtol in (1e-2, 1e-4, 1e-6):
             cases.append((f"SNES rtol {rtol:g}", dict(BASE, rtol=rtol)))
@@ -99,6 +107,9 @@ def ridging_cases():
 
 
 def ridging_row(label, p, s):
+    if "exit" in s:  # stopped early: no profile to compare
+        return dict(study="ridging", label=label, **p, ranks=s["ranks"], wall_s=s["wall_time_s"], steps=s["steps"],
+                    newton_per_step=s["snes_iterations"] / max(s["steps"], 1), L2=float("inf"), height_err=float("inf"), steady_h=-1)
     return dict(study="ridging", label=label, **p, ranks=s["ranks"], wall_s=s["wall_time_s"], steps=s["steps"],
                 newton_per_step=s["snes_iterations"] / max(s["steps"], 1), L2=s["profile_error_L2_rel"],
                 height_err=s["ridge_height_m"] / s["ridge_height_analytic_m"] - 1, steady_h=s["steady_time_s"] / 3600)
@@ -130,7 +141,9 @@ def main():
         print(("pass: " if ok else "FAIL: ") + what, flush=True)
 
     for label, p in ridging_cases():
-        s = run(ridging_args(p))
+        s = run(ridging_args(p), allow_fail=True)
+        if "exit" in s:
+            label += f" ({s['status']} at {s['simulated_time_s'] / 3600:.1f} h, exit {s['exit']})"
         rows.append(ridging_row(label, p, s))
         r = rows[-1]
         print(f"ridging {label}: L2 {100 * r['L2']:.2f} %, height {100 * r['height_err']:+.2f} %, {r['wall_s']:.2f} s", flush=True)
@@ -338,20 +351,32 @@ def report(ridge, rec, rec_times, paper_times, stages, edge, mms, checks):
 
 FINDINGS = """## What the sweeps say
 
-Read from the tables above (the figures quoted here are from the run of the tool that wrote this file):
+Read from the tables above (figures from the run of the tool that wrote this file; the timings of
+one run vary by about 15 % on this machine, as the repeated runs of the paper configuration show):
 
-- The time step is the lever: the ridge is a slow, steady feature, and backward Euler at dt = 300 s
-  resolves it as well as dt = 9 s at a small fraction of the cost; at 600 s the run is no longer
-  steady at 16 h and the error jumps.
-- The kernel width h0 matters more than the time step: the paper's h0 = 400 m at dt = 9 s is
-  less accurate than h0 = 250 m at dt = 300 s.
-- Refining the grid lowers the error (h0 kept at 0.625 dx) but needs a smaller step, and its cost
-  grows fast; the 100 m run dominates the study's time.
-- More particles, the SPH density, other Jacobians and tighter SNES tolerances change the error
-  little and cost more; a loose SNES tolerance (1e-2) is not free either, as the error shows.
-- options/ridging.opts keeps the paper's dt = 9 s and h0 = 250 m, since it is the paper's Table 1
-  scene (and docs/ridging.md reports it); options/ridging-fast.opts overlays the recommended step
-  (`-options_file options/ridging.opts -options_file options/ridging-fast.opts`).
+- The time step is the lever. The ridge is a slow, steady feature: from dt = 9 s to 150 s the
+  error does not change (2.49-2.52 %), at 300 s it is 2.06 %, and the cost falls with the number of
+  steps (124 s at 9 s, 9 s at 300 s). At 450 s and 600 s the ridge overshoots (14 % and 17 %,
+  +22 % and +28 % in height) and is not steady at 16 h.
+- The kernel width h0 matters more than the time step: the paper's h0 = 400 m gives 3.33 % at
+  dt = 9 s, h0 = 250 m gives 2.52 % at the same step.
+- The grid: 800 m cells give 5.2 % in 1 s, 200 m cells (h0 = 125 m, dt = 150 s) 1.51 % in 94 s, the
+  lowest error of the study; 1 % is not reached. With --fine, 100 m cells (dt = 150 s) gave 1.75 %
+  in 881 s in an earlier run of the tool (with other work on the second core): no better than
+  200 m, so the error there is no longer the grid's.
+- Particles per cell change the error little (1 x 1: 2.21 %, 3 x 3: 2.25 %, 4 x 4: 2.49 %) and 1 x 1
+  is the cheapest; the SPH density fails this test (a 251 % profile error: the ridge piles up to
+  several metres), as docs/ridging.md found.
+- The Jacobian does not change the answer (2.06 % with JFNK, the Newton matrix and the coloured
+  Jacobian), only the time (7-9 s). Plain Picard at dt = 300 s did not finish in 8 minutes (its
+  failed solves are retried at smaller steps) and is left to --fine.
+- The SNES tolerance: 1e-2 halves the Newton iterations (1.70 a step against 3.43) and the time
+  with the same profile error (2.06 %, ridge height -2.57 % against -2.54 %): on this steady
+  problem the nonlinear error of each step does not accumulate. That makes it the recommended
+  setting here; a transient scene (the tides of Liaodong Bay) should keep a tight tolerance.
+- options/ridging.opts keeps the paper's dt = 9 s, since it is the paper's Table 1 scene (and
+  docs/ridging.md reports it); options/ridging-fast.opts overlays the recommended dt = 300 s and
+  SNES rtol 1e-2 (`-options_file options/ridging.opts -options_file options/ridging-fast.opts`).
 """
 
 if __name__ == "__main__":
