@@ -3,6 +3,7 @@
 
 const char *const PressureStates[] = {"passive", "active", "PressureState", "PRESSURE_", NULL};
 const char *const ViscosityCaps[]  = {"min", "tanh", "ViscosityCap", "VISCOSITY_CAP_", NULL};
+const char *const StrengthTypes[]  = {"paper", "hibler", "StrengthType", "STRENGTH_", NULL};
 
 PetscErrorCode RheologyDefaults(Rheology *r)
 {
@@ -20,6 +21,9 @@ PetscErrorCode RheologyDefaults(Rheology *r)
   r->state       = PRESSURE_PASSIVE;
   r->cap         = VISCOSITY_CAP_MIN;
   r->replacement = PETSC_FALSE;
+  r->strength    = STRENGTH_PAPER;
+  r->pstar       = 2.75e4; /* Hibler (1979) */
+  r->cstar       = 20.0;
   PetscFunctionReturn(0);
 }
 
@@ -48,7 +52,13 @@ PetscErrorCode RheologySetFromOptions(MPI_Comm comm, Rheology *r)
                              "Use the replacement pressure 2 zeta Delta in the stress instead of P (Kreyscher et al. 2000): "
                              "no creep of ice at rest; not in the paper",
                              NULL, r->replacement, &r->replacement, NULL));
+  PetscCall(PetscOptionsEnum("-strength", "Ice pressure: paper (Eq. 5) or hibler (P* h exp(-C* (1 - N)), Hibler 1979)", NULL,
+                             StrengthTypes, (PetscEnum)r->strength, (PetscEnum *)&r->strength, NULL));
+  PetscCall(PetscOptionsReal("-strength_pstar", "P* of Hibler's strength (N/m^2), in [0, 1e7]", NULL, r->pstar, &r->pstar, NULL));
+  PetscCall(PetscOptionsReal("-strength_cstar", "C* of Hibler's strength (1), in [0, 100]", NULL, r->cstar, &r->cstar, NULL));
   PetscOptionsEnd();
+  PetscCall(OptionsCheckReal(comm, "ice_strength_pstar", "N/m^2", r->pstar, 0.0, 1e7, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(comm, "ice_strength_cstar", "(dimensionless)", r->cstar, 0.0, 100.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(comm, "ice_density", "kg/m^3", r->rho_i, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(comm, "ice_friction_angle", "degrees", r->phi, 0.0, 90.0, RANGE_HI_OPEN));
   PetscCall(OptionsCheckReal(comm, "ice_zeta_max", "N s/m^2", r->zeta_max, 0.0, 1e20, RANGE_LO_OPEN));

@@ -9,6 +9,8 @@ typedef enum { PRESSURE_PASSIVE, PRESSURE_ACTIVE } PressureState;
 PETSC_INTERN const char *const PressureStates[];
 typedef enum { VISCOSITY_CAP_MIN, VISCOSITY_CAP_TANH } ViscosityCap;
 PETSC_INTERN const char *const ViscosityCaps[];
+typedef enum { STRENGTH_PAPER, STRENGTH_HIBLER } StrengthType;
+PETSC_INTERN const char *const StrengthTypes[];
 
 typedef struct {
   PetscReal     rho_i;     /* ice density (kg/m^3) */
@@ -23,6 +25,9 @@ typedef struct {
   PressureState state;
   ViscosityCap  cap;
   PetscBool     replacement; /* replacement pressure P_r = 2 zeta Delta in the stress (Kreyscher et al. 2000) */
+  StrengthType  strength;    /* the pressure of Eq. 5, or Hibler's (1979) P* h exp(-C* (1 - A)) */
+  PetscReal     pstar;       /* P* (N/m^2) */
+  PetscReal     cstar;       /* C* */
   PetscReal     kp;          /* derived: tan^2(pi/4 +- phi/2) (1 - rho_i/rho_w) rho_i g (N/m^3) */
 } Rheology;
 
@@ -31,10 +36,13 @@ PETSC_INTERN PetscErrorCode RheologySetFromOptions(MPI_Comm, Rheology *);
 /* Derives kp once the water density is known. */
 PETSC_INTERN PetscErrorCode RheologySetUp(MPI_Comm, Rheology *, PetscReal rho_w);
 
-/* Eq. 5: P = kp h_i / 2 (N / N_max)^j. */
+/* Eq. 5: P = kp h_i / 2 (N / N_max)^j; or Hibler's (1979) strength P* h exp(-C* (1 - N)) of the
+ * mean thickness h = N h_i, the strength of the CICE box tests. */
 static inline PetscReal RheologyPressure(const Rheology *r, PetscReal hi, PetscReal N)
 {
   PetscReal c = PetscMin(PetscMax(N, 0.0), r->nmax) / r->nmax;
+  if (r->strength == STRENGTH_HIBLER)
+    return r->pstar * PetscMax(hi, 0.0) * c * r->nmax * PetscExpReal(-r->cstar * (1.0 - c * r->nmax));
   return 0.5 * r->kp * PetscMax(hi, 0.0) * PetscPowReal(c, r->jexp);
 }
 

@@ -98,6 +98,15 @@ int main(int argc, char **argv)
   PetscCall(
       Report((PetscBool)(F < 1.0), "replacement pressure, viscous regime: stress inside the yield curve", F, 1.0, &failures));
   r.replacement = PETSC_FALSE;
+  /* Hibler's strength: P* h at full cover, falling by e^-C* per unit of open water */
+  r.strength = STRENGTH_HIBLER;
+  P          = RheologyPressure(&r, 2.0, 1.0);
+  PetscCall(Report((PetscBool)(PetscAbsReal(P - 5.5e4) < 1e-9 * 5.5e4), "Hibler strength: P = P* h = 5.5e4 N/m at h 2 m, A = 1",
+                   P, 0, &failures));
+  F = RheologyPressure(&r, 2.0, 0.9) / (0.9 * P);
+  PetscCall(Report((PetscBool)(PetscAbsReal(F - PetscExpReal(-2.0)) < 1e-12),
+                   "Hibler strength: factor exp(-C* (1 - A)) = e^-2 at A = 0.9", F, 0, &failures));
+  r.strength = STRENGTH_PAPER;
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " rheology check(s) failed", failures);
   PetscCall(PetscFinalize());
   return 0;
