@@ -250,17 +250,20 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode OutputWriteProfile(Output o, const char group[], const char name[], PetscInt n, const PetscReal v[],
-                                  PetscBool steady)
+/* n values held on rank 0, as rows of bs, into group/name: at the latest output step, or once. */
+static PetscErrorCode WriteRank0(Output o, const char group[], const char name[], PetscInt n, PetscInt bs, const PetscReal v[],
+                                 PetscBool steady)
 {
   Vec          p;
   PetscMPIInt  rank;
   PetscScalar *a;
 
   PetscFunctionBeginUser;
-  if (!o->enabled) PetscFunctionReturn(0);
   PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
-  PetscCall(VecCreateMPI(o->comm, rank ? 0 : n, n, &p));
+  PetscCall(VecCreate(o->comm, &p));
+  PetscCall(VecSetSizes(p, rank ? 0 : n, n));
+  PetscCall(VecSetBlockSize(p, bs)); /* the HDF5 dataset is (n / bs, bs) for bs > 1 */
+  PetscCall(VecSetType(p, VECMPI));
   PetscCall(PetscObjectSetName((PetscObject)p, name));
   PetscCall(VecGetArray(p, &a));
   if (!rank) PetscCall(PetscArraycpy(a, v, n));
@@ -277,28 +280,19 @@ PetscErrorCode OutputWriteProfile(Output o, const char group[], const char name[
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OutputWriteProfile(Output o, const char group[], const char name[], PetscInt n, const PetscReal v[],
+                                  PetscBool steady)
+{
+  PetscFunctionBeginUser;
+  if (o->enabled) PetscCall(WriteRank0(o, group, name, n, 1, v, steady));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputWriteTable(Output o, const char group[], const char name[], PetscInt nrows, PetscInt ncols,
                                 const PetscReal v[])
 {
-  Vec          p;
-  PetscMPIInt  rank;
-  PetscScalar *a;
-
   PetscFunctionBeginUser;
-  if (!o->enabled) PetscFunctionReturn(0);
-  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
-  PetscCall(VecCreate(o->comm, &p));
-  PetscCall(VecSetSizes(p, rank ? 0 : nrows * ncols, nrows * ncols));
-  PetscCall(VecSetBlockSize(p, ncols)); /* the HDF5 dataset is (nrows, ncols) */
-  PetscCall(VecSetType(p, VECMPI));
-  PetscCall(PetscObjectSetName((PetscObject)p, name));
-  PetscCall(VecGetArray(p, &a));
-  if (!rank) PetscCall(PetscArraycpy(a, v, nrows * ncols));
-  PetscCall(VecRestoreArray(p, &a));
-  PetscCall(PetscViewerHDF5PushGroup(o->h5, group));
-  PetscCall(VecView(p, o->h5));
-  PetscCall(PetscViewerHDF5PopGroup(o->h5));
-  PetscCall(VecDestroy(&p));
+  if (o->enabled) PetscCall(WriteRank0(o, group, name, nrows * ncols, ncols, v, PETSC_TRUE));
   PetscFunctionReturn(0);
 }
 
