@@ -117,10 +117,14 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscOptionsBegin(fo->comm, "air_", "Air: density and drag", NULL);
   PetscCall(PetscOptionsReal("-density", "Air density rho_a (kg/m^3), in (0, 100]", NULL, fo->rho_a, &fo->rho_a, NULL));
   PetscCall(PetscOptionsReal("-drag", "Air drag coefficient C_a (1), in [0, 1]", NULL, fo->Ca, &fo->Ca, NULL));
+  PetscCall(PetscOptionsBool("-drag_concentration", "Scale the wind stress by the concentration N, as CICE does (Eq. 1 does not)",
+                             NULL, fo->air_scaled, &fo->air_scaled, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "water_", "Water: density and drag", NULL);
   PetscCall(PetscOptionsReal("-density", "Water density rho_w (kg/m^3), in (0, 1e4]", NULL, fo->rho_w, &fo->rho_w, NULL));
   PetscCall(PetscOptionsReal("-drag", "Water drag coefficient C_w (1), in [0, 1]", NULL, fo->Cw, &fo->Cw, NULL));
+  PetscCall(PetscOptionsBool("-drag_concentration", "Scale the water drag by the concentration N, as CICE does (Eq. 1 does not)",
+                             NULL, fo->water_scaled, &fo->water_scaled, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "wind_", "Wind: uniform and constant", NULL);
   PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->wind_speed, &fo->wind_speed, NULL));

@@ -19,6 +19,7 @@ struct _n_Forcing {
   PetscReal f;                          /* Coriolis parameter (1/s) */
   PetscBool coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
   PetscBool wind_relative;              /* wind stress on V_a - V (Eq. 1) or on V_a alone */
+  PetscBool air_scaled, water_scaled;   /* drag scaled by the concentration (CICE), or as in Eq. 1 */
   TiltType  tilt;                       /* sea-surface tilt term -M g grad(xi_w) */
   PetscReal tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
   PetscReal tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */

@@ -182,6 +182,17 @@ static inline void WaterAtV(Momentum m, const FaceField **W, PetscInt i, PetscIn
   *vw = W[j][i].v;
 }
 
+/* The drag coefficients rho C of the air and the water at a face between cells of concentrations
+ * Na and Nb: as in Eq. 1, or scaled by the face's concentration (the CICE convention, with
+ * -air_drag_concentration and -water_drag_concentration). */
+static inline void FaceDrag(Momentum m, PetscReal Na, PetscReal Nb, PetscReal *rCa, PetscReal *rCw)
+{
+  Forcing   fo = m->forcing;
+  PetscReal A  = 0.5 * (Na + Nb);
+  *rCa         = fo->rho_a * fo->Ca * (fo->air_scaled ? A : 1.0);
+  *rCw         = fo->rho_w * fo->Cw * (fo->water_scaled ? A : 1.0);
+}
+
 /* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x. */
 static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, PetscReal *exx,
                                 PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
@@ -212,7 +223,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   Grid              g  = m->grid;
   Forcing           fo = m->forcing;
   const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscReal   dx = g->dx, dy = g->dy, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  const PetscReal   dx = g->dx, dy = g->dy;
   const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
@@ -258,17 +269,19 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (i == nx)
         f[j][i].u = g->side[SIDE_EAST] ? x[j][nx].u - x[j][nx - 1].u : x[j][nx].u;
       else {
-        PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal Fx = (sxx[WIDX(m, i, j)] - sxx[WIDX(m, i - 1, j)]) / dx + (sxy[WIDX(m, i, j + 1)] - sxy[WIDX(m, i, j)]) / dy;
         PetscReal tax, tay, twx, twy, rhs;
         if (fo->wind_relative)
-          ForcingDrag(rCa, fo->ua - x[j][i].u, fo->va - vb, &tax, &tay);
+          ForcingDrag(rCaf, fo->ua - x[j][i].u, fo->va - vb, &tax, &tay);
         else
-          ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
+          ForcingDrag(rCaf, fo->ua, fo->va, &tax, &tay);
         PetscReal uw, vw;
         WaterAtU(m, W, i, j, &uw, &vw);
-        ForcingDrag(rCw, uw - x[j][i].u, vw - vb, &twx, &twy);
+        ForcingDrag(rCwf, uw - x[j][i].u, vw - vb, &twx, &twy);
         rhs = tax + twx + Fx;
         if (m->advection) /* M (U dU/dx + V dU/dy) of Eq. 10, centred */
           rhs -= M * (x[j][i].u * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx) +
@@ -288,17 +301,19 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (j == ny)
         f[j][i].v = g->side[SIDE_NORTH] ? x[ny][i].v - x[ny - 1][i].v : x[ny][i].v;
       else {
-        PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal Fy = (syy[WIDX(m, i, j)] - syy[WIDX(m, i, j - 1)]) / dy + (sxy[WIDX(m, i + 1, j)] - sxy[WIDX(m, i, j)]) / dx;
         PetscReal tax, tay, twx, twy, rhs;
         if (fo->wind_relative)
-          ForcingDrag(rCa, fo->ua - ub, fo->va - x[j][i].v, &tax, &tay);
+          ForcingDrag(rCaf, fo->ua - ub, fo->va - x[j][i].v, &tax, &tay);
         else
-          ForcingDrag(rCa, fo->ua, fo->va, &tax, &tay);
+          ForcingDrag(rCaf, fo->ua, fo->va, &tax, &tay);
         PetscReal uw, vw;
         WaterAtV(m, W, i, j, &uw, &vw);
-        ForcingDrag(rCw, uw - ub, vw - x[j][i].v, &twx, &twy);
+        ForcingDrag(rCwf, uw - ub, vw - x[j][i].v, &twx, &twy);
         rhs = tay + twy + Fy;
         if (m->advection)
           rhs -= M * (ub * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx) +
@@ -455,7 +470,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
   Grid              g  = m->grid;
   Forcing           fo = m->forcing;
   const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
   CellDZeta        *z;
   RowBuilder        rb;
   MatStencil        row;
@@ -478,7 +493,9 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U row, interior faces only (the others are boundary rows, already exact) */
       if (j < ny && i > 0 && i < nx && !GridUFaceLand(g, i, j)) {
-        PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 0;
@@ -493,14 +510,14 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         WaterAtU(m, W, i, j, &rx, &ry);
         rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
-          RowAdd(&rb, i, j, 0, rCw * rx * rx / rr);
-          cross += rCw * rx * ry / rr;
+          RowAdd(&rb, i, j, 0, rCwf * rx * rx / rr);
+          cross += rCwf * rx * ry / rr;
         }
         if (fo->wind_relative) {
           rx = fo->ua - x[j][i].u, ry = fo->va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
           if (rr > 0) {
-            RowAdd(&rb, i, j, 0, rCa * rx * rx / rr);
-            cross += rCa * rx * ry / rr;
+            RowAdd(&rb, i, j, 0, rCaf * rx * rx / rr);
+            cross += rCaf * rx * ry / rr;
           }
         }
         if (m->advection) {
@@ -517,7 +534,9 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
       }
       /* V row */
       if (i < nx && j > 0 && j < ny && !GridVFaceLand(g, i, j)) {
-        PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 1;
@@ -532,14 +551,14 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         WaterAtV(m, W, i, j, &rx, &ry);
         rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
-          RowAdd(&rb, i, j, 1, rCw * ry * ry / rr);
-          cross += rCw * rx * ry / rr;
+          RowAdd(&rb, i, j, 1, rCwf * ry * ry / rr);
+          cross += rCwf * rx * ry / rr;
         }
         if (fo->wind_relative) {
           rx = fo->ua - ub, ry = fo->va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
           if (rr > 0) {
-            RowAdd(&rb, i, j, 1, rCa * ry * ry / rr);
-            cross += rCa * rx * ry / rr;
+            RowAdd(&rb, i, j, 1, rCaf * ry * ry / rr);
+            cross += rCaf * rx * ry / rr;
           }
         }
         if (m->advection) {
@@ -568,7 +587,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   Grid              g  = m->grid;
   Forcing           fo = m->forcing;
   const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscReal   dx = g->dx, dy = g->dy, rCa = fo->rho_a * fo->Ca, rCw = fo->rho_w * fo->Cw;
+  const PetscReal   dx = g->dx, dy = g->dy;
   const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
@@ -608,15 +627,17 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (i == nx)
         RowAdd(&rb, nx, j, 0, 1.0), RowAdd(&rb, nx - 1, j, 0, -1.0);
       else {
-        PetscReal M  = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal uw, vw;
         WaterAtU(m, W, i, j, &uw, &vw);
-        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(uw - x[j][i].u) + PetscSqr(vw - vb));
+        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - x[j][i].u) + PetscSqr(vw - vb));
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
         PetscInt  nc;
-        if (fo->wind_relative) d += rCa * PetscSqrtReal(PetscSqr(fo->ua - x[j][i].u) + PetscSqr(fo->va - vb));
+        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(fo->ua - x[j][i].u) + PetscSqr(fo->va - vb));
         RowAdd(&rb, i, j, 0, d);
         if (m->advection) { /* Picard: the advecting velocity frozen */
           RowAdd(&rb, i + 1, j, 0, M * x[j][i].u / (2 * dx));
@@ -655,15 +676,17 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (j == ny)
         RowAdd(&rb, i, ny, 1, 1.0), RowAdd(&rb, i, ny - 1, 1, -1.0);
       else {
-        PetscReal M  = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal uw, vw;
         WaterAtV(m, W, i, j, &uw, &vw);
-        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCw * PetscSqrtReal(PetscSqr(uw - ub) + PetscSqr(vw - x[j][i].v));
+        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ub) + PetscSqr(vw - x[j][i].v));
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
         PetscInt  nc;
-        if (fo->wind_relative) d += rCa * PetscSqrtReal(PetscSqr(fo->ua - ub) + PetscSqr(fo->va - x[j][i].v));
+        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(fo->ua - ub) + PetscSqr(fo->va - x[j][i].v));
         RowAdd(&rb, i, j, 1, d);
         if (m->advection) {
           RowAddVAt(&rb, g, i + 1, j, i, M * ub / (2 * dx));

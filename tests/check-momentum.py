@@ -65,6 +65,18 @@ if check == "freedrift":
                        f"(relative error {abs(speed / s - 1):.1e} <= 1e-6)")
             check_that(abs(-right / theta - 1) <= 1e-6, f"{n} rank(s), wind from {wd}: turning angle {math.degrees(-right):.6f} deg to the "
                        f"right, analytic {math.degrees(theta):.6f} (relative error {abs(-right / theta - 1):.1e} <= 1e-6)")
+    # CICE's convention: the stresses scaled by the concentration A. With the wind's alone scaled the
+    # balance is that of A tau_a and a mass A M; with both, A cancels and the full-cover drift returns.
+    A = 0.5
+    for flags, tau_s, c_s in ((["-air_drag_concentration"], A * tau, c), (["-air_drag_concentration", "-water_drag_concentration"],
+                                                                          A * tau, A * c)):
+        Ms = A * M
+        q = (-(Ms * f) ** 2 + math.sqrt((Ms * f) ** 4 + 4 * c_s * c_s * tau_s * tau_s)) / (2 * c_s * c_s)
+        r, _ = run(1, f"freedrift_conc_{len(flags)}", "-wind_speed", str(wind), "-wind_relative", "false", "-coriolis_f", str(f),
+                   "-ice_init_concentration", str(A), *flags, "-ts_dt", "3600", "-ts_max_time", str(3600 * 60))
+        speed = math.hypot(r["mean_u_m_s"], r["mean_v_m_s"])
+        check_that(abs(speed / math.sqrt(q) - 1) <= 1e-6, f"concentration {A}, {' '.join(flags)}: speed {speed:.9f} m/s, analytic "
+                   f"{math.sqrt(q):.9f} (relative error {abs(speed / math.sqrt(q) - 1):.1e} <= 1e-6)")
 
 elif check == "inertial":
     f, u0 = 1.4e-4, 0.1
@@ -146,7 +158,8 @@ elif check == "jacobian":
         # Delta = |eps| is not differentiable: a floor of 1e-4 1/s keeps the differences off that point;
         # with the default 1e-20 they reach 1e-3); the first solve starts from rest, where |V| and Delta are not differentiable, so it is left out
         for k, extra in enumerate(([], ["-ice_viscosity_cap", "tanh", "-momentum_advection"], ["-ice_replacement_pressure", "-ice_delta_min", "1e-4"],
-                                   ["-ice_replacement_pressure", "-ice_viscosity_cap", "tanh", "-ice_delta_min", "1e-4"])):
+                                   ["-ice_replacement_pressure", "-ice_viscosity_cap", "tanh", "-ice_delta_min", "1e-4"],
+                                   ["-air_drag_concentration", "-water_drag_concentration"])):
             _, out = run(n, f"jac_newton_n{n}_{k}", *base[:-6], "-snes_test_jacobian", "-momentum_jacobian", "newton", *extra, base=[])
             ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
             check_that(len(ratios) > 2 and max(ratios[1:]) < 1e-6, f"{n} rank(s), plastic ice, quadratic drag {' '.join(extra)}: the Newton "
