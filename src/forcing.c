@@ -1,7 +1,8 @@
 #include "forcing.h"
 #include "options.h"
 
-const char *const TiltTypes[] = {"none", "uniform", "geostrophic", "TiltType", "TILT_", NULL};
+const char *const TiltTypes[]         = {"none", "uniform", "geostrophic", "TiltType", "TILT_", NULL};
+const char *const ForcingFieldTypes[] = {"none", "box2001", "ForcingFieldType", "FIELD_", NULL};
 
 PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
 {
@@ -18,6 +19,7 @@ PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
   fo->wind_dir      = 270.0;
   fo->wind_relative = PETSC_TRUE;
   fo->g             = 9.81;
+  fo->field_period  = 4 * 86400.0;
   *forcing          = fo;
   PetscFunctionReturn(0);
 }
@@ -155,6 +157,22 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscCall(
       PetscOptionsReal("-slope_y", "Sea-surface slope d xi_w/dy (1), in [-1e-3, 1e-3]", NULL, fo->tilt_sy, &fo->tilt_sy, NULL));
   PetscOptionsEnd();
+  PetscOptionsBegin(fo->comm, "forcing_", "Prescribed forcing fields", NULL);
+  PetscCall(PetscOptionsEnum(
+      "-field", "Wind and current fields instead of the uniform ones: none, or box2001 (Hunke 2001, the box test of CICE)", NULL,
+      ForcingFieldTypes, (PetscEnum)fo->field, (PetscEnum *)&fo->field, NULL));
+  PetscCall(PetscOptionsReal("-field_period", "Period T of the box2001 wind (s), in (0, 1e9]", NULL, fo->field_period,
+                             &fo->field_period, NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckReal(fo->comm, "forcing_field_period", "s", fo->field_period, 0.0, 1e9, RANGE_LO_OPEN));
+  if (fo->field) {
+    PetscBool other;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-current_speed", &other));
+    if (!other) PetscCall(PetscOptionsHasName(NULL, NULL, "-wind_speed", &other));
+    PetscCheck(!other && !fo->wind_file[0], fo->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -forcing_field sets the wind and the current: it is incompatible with -wind_speed, -wind_file and "
+               "-current_speed");
+  }
   PetscOptionsBegin(fo->comm, "coriolis_", "Coriolis", NULL);
   PetscCall(
       PetscOptionsReal("-f", "Coriolis parameter f (1/s), in [-1e-3, 1e-3]; 0 leaves the term out", NULL, fo->f, &fo->f, NULL));
@@ -193,6 +211,32 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
     fo->tilt_ax = -fo->f * fo->vw;
     fo->tilt_ay = fo->f * fo->uw;
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingFieldEvaluate(Forcing fo, Grid g, PetscReal t, Vec air, Vec water)
+{
+  FaceField     **a, **w = NULL;
+  DMDALocalInfo   info;
+  const PetscReal s = PetscSinReal(2 * PETSC_PI * t / fo->field_period) - 3.0, nx = g->nx, ny = g->ny;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAVecGetArray(g->dau, air, &a));
+  if (water) PetscCall(DMDAVecGetArray(g->dau, water, &w));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      /* cell-index coordinates of the x-face (i, j) and the y-face (i, j): cell centres are integers */
+      PetscReal Xu = i + 0.5, Yu = j + 1.0, Xv = i + 1.0, Yv = j + 0.5;
+      a[j][i].u = 5 + s * PetscSinReal(2 * PETSC_PI * Xu / nx) * PetscSinReal(PETSC_PI * Yu / ny);
+      a[j][i].v = 5 + s * PetscSinReal(PETSC_PI * Xv / nx) * PetscSinReal(2 * PETSC_PI * Yv / ny);
+      if (w) {
+        w[j][i].u = 0.2 * Yu / ny - 0.1;
+        w[j][i].v = -0.2 * Xv / nx + 0.1;
+      }
+    }
+  if (water) PetscCall(DMDAVecRestoreArray(g->dau, water, &w));
+  PetscCall(DMDAVecRestoreArray(g->dau, air, &a));
   PetscFunctionReturn(0);
 }
 

@@ -4,26 +4,32 @@
 #define ICEPIC_FORCING_H
 
 #include <petsc.h>
+#include "grid.h"
 
 typedef enum { TILT_NONE, TILT_UNIFORM, TILT_GEOSTROPHIC } TiltType;
 PETSC_INTERN const char *const TiltTypes[];
 
+typedef enum { FIELD_NONE, FIELD_BOX2001 } ForcingFieldType;
+PETSC_INTERN const char *const ForcingFieldTypes[];
+
 typedef struct _n_Forcing *Forcing;
 struct _n_Forcing {
-  MPI_Comm  comm;
-  PetscReal rho_a, Ca;                  /* air density (kg/m^3), air drag coefficient */
-  PetscReal rho_w, Cw;                  /* water density (kg/m^3), water drag coefficient */
-  PetscReal wind_speed, wind_dir;       /* m/s; degrees, meteorological (where it blows from) */
-  PetscReal current_speed, current_dir; /* m/s; degrees, oceanographic (where it flows to) */
-  PetscReal ua, va, uw, vw;             /* derived wind and current vectors (m/s) */
-  PetscReal f;                          /* Coriolis parameter (1/s) */
-  PetscBool coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
-  PetscBool wind_relative;              /* wind stress on V_a - V (Eq. 1) or on V_a alone */
-  PetscBool air_scaled, water_scaled;   /* drag scaled by the concentration (CICE), or as in Eq. 1 */
-  TiltType  tilt;                       /* sea-surface tilt term -M g grad(xi_w) */
-  PetscReal tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
-  PetscReal tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */
-  PetscReal g;
+  MPI_Comm         comm;
+  PetscReal        rho_a, Ca;                  /* air density (kg/m^3), air drag coefficient */
+  PetscReal        rho_w, Cw;                  /* water density (kg/m^3), water drag coefficient */
+  PetscReal        wind_speed, wind_dir;       /* m/s; degrees, meteorological (where it blows from) */
+  PetscReal        current_speed, current_dir; /* m/s; degrees, oceanographic (where it flows to) */
+  PetscReal        ua, va, uw, vw;             /* derived wind and current vectors (m/s) */
+  PetscReal        f;                          /* Coriolis parameter (1/s) */
+  PetscBool        coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
+  PetscBool        wind_relative;              /* wind stress on V_a - V (Eq. 1) or on V_a alone */
+  PetscBool        air_scaled, water_scaled;   /* drag scaled by the concentration (CICE), or as in Eq. 1 */
+  TiltType         tilt;                       /* sea-surface tilt term -M g grad(xi_w) */
+  PetscReal        tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
+  PetscReal        tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */
+  PetscReal        g;
+  ForcingFieldType field;        /* prescribed wind and current fields instead of the uniform ones */
+  PetscReal        field_period; /* s, of the box2001 wind */
   /* -wind_file: a time series of the uniform wind; NULL without one */
   char       wind_file[PETSC_MAX_PATH_LEN];
   PetscInt   wind_n;
@@ -36,6 +42,12 @@ PETSC_INTERN PetscErrorCode ForcingDestroy(Forcing *);
 /* Sets the wind of a -wind_file series at time t (s): its vector components are interpolated
  * linearly, and held at the end values outside the series. Nothing to do without a file. */
 PETSC_INTERN PetscErrorCode ForcingSetTime(Forcing, PetscReal t);
+/* The prescribed fields at time t (s) at the faces: the wind into air and, when water is not NULL,
+ * the current into water (global vectors of grid->dau). box2001 is the wind and current of Hunke
+ * (2001), the box test of CICE, with X = x/dx + 1/2, Y = y/dy + 1/2 the cell-index coordinates:
+ * u_a = 5 + (sin(2 pi t/T) - 3) sin(2 pi X/nx) sin(pi Y/ny), v_a = 5 + (sin(2 pi t/T) - 3) sin(pi X/nx)
+ * sin(2 pi Y/ny), u_w = 0.2 Y/ny - 0.1, v_w = -0.2 X/nx + 0.1 (m/s). */
+PETSC_INTERN PetscErrorCode ForcingFieldEvaluate(Forcing, Grid, PetscReal t, Vec air, Vec water);
 
 /* Quadratic drag rho C |Vr| Vr on a relative velocity Vr = (du, dv). */
 static inline void ForcingDrag(PetscReal rhoC, PetscReal du, PetscReal dv, PetscReal *tx, PetscReal *ty)

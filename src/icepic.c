@@ -177,6 +177,15 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(TideAdvance(ip->tide, 0.0, ip->water));
     PetscCall(MomentumSetWater(ip->momentum, ip->water));
   }
+  if (ip->forcing->field) {
+    PetscCheck(!ip->tide, ip->comm, PETSC_ERR_ARG_INCOMP,
+               "Options -forcing_field and -tide_constituents are incompatible: both set the current");
+    PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));
+    PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->air));
+    PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, 0.0, ip->air, ip->water));
+    PetscCall(MomentumSetWater(ip->momentum, ip->water));
+    PetscCall(MomentumSetAir(ip->momentum, ip->air));
+  }
   /* every option has been read by now: anything left is a mistake */
   PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
   PetscCall(PetscLogStagePop());
@@ -332,7 +341,11 @@ PetscErrorCode IcePICRun(IcePIC ip)
 
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
     PetscCall(ForcingSetTime(ip->forcing, ip->time + dt)); /* backward Euler: the wind at the end of the step */
-    if (ip->tide) {                                        /* and the tidal current at the end of the step */
+    if (ip->air) {                                         /* and the wind field */
+      PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, ip->time + dt, ip->air, NULL));
+      PetscCall(MomentumSetAir(m, ip->air));
+    }
+    if (ip->tide) { /* and the tidal current at the end of the step */
       PetscCall(TideAdvance(ip->tide, ip->time + dt, ip->water));
       PetscCall(MomentumSetWater(m, ip->water));
     }
@@ -410,6 +423,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   PetscCall(ProbesDestroy(&ip->probes));
   PetscCall(TideDestroy(&ip->tide));
   PetscCall(VecDestroy(&ip->water));
+  PetscCall(VecDestroy(&ip->air));
   PetscCall(RidgingDestroy(&ip->ridging));
   PetscCall(OutputDestroy(&ip->output));
   PetscCall(MomentumDestroy(&ip->momentum));

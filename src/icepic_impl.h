@@ -29,7 +29,8 @@ struct _p_IcePIC {
   Ridging       ridging;     /* scene figures of the ridging test, only with -ridging_check */
   Probes        probes;      /* time series at named points; NULL unless the scene names some */
   Tide          tide;        /* the tide model; NULL unless the scene names constituents */
-  Vec           water;       /* its face velocities (grid->dau), which drive the water drag */
+  Vec           water;       /* the water velocity at the faces (tide model or field), which drives the water drag */
+  Vec           air;         /* the wind at the faces, with a prescribed field */
   Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
   TransportType transport;   /* PIC, or the upwind Eulerian baseline */
   PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */

@@ -182,6 +182,26 @@ static inline void WaterAtV(Momentum m, const FaceField **W, PetscInt i, PetscIn
   *vw = W[j][i].v;
 }
 
+/* The wind at the x-face (i, j) (or the y-face): the prescribed field's, or the uniform wind. */
+static inline void AirAtU(Momentum m, const FaceField **A, PetscInt i, PetscInt j, PetscReal *ua, PetscReal *va)
+{
+  if (!A) {
+    *ua = m->forcing->ua, *va = m->forcing->va;
+    return;
+  }
+  *ua = A[j][i].u;
+  *va = 0.25 * (A[j][i - 1].v + A[j][i].v + A[j + 1][i - 1].v + A[j + 1][i].v);
+}
+static inline void AirAtV(Momentum m, const FaceField **A, PetscInt i, PetscInt j, PetscReal *ua, PetscReal *va)
+{
+  if (!A) {
+    *ua = m->forcing->ua, *va = m->forcing->va;
+    return;
+  }
+  *ua = 0.25 * (A[j - 1][i].u + A[j - 1][i + 1].u + A[j][i].u + A[j][i + 1].u);
+  *va = A[j][i].v;
+}
+
 /* The drag coefficients rho C of the air and the water at a face between cells of concentrations
  * Na and Nb: as in Eq. 1, or scaled by the face's concentration (the CICE convention, with
  * -air_drag_concentration and -water_drag_concentration). */
@@ -228,13 +248,14 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
   PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
-  const FaceField **S = NULL; /* the manufactured source, when verifying */
-  const FaceField **W = NULL; /* the tide model's water velocity, when there is one */
+  const FaceField **S = NULL;              /* the manufactured source, when verifying */
+  const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
   if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
@@ -272,13 +293,15 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        AirAtU(m, Aw, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal Fx = (sxx[WIDX(m, i, j)] - sxx[WIDX(m, i - 1, j)]) / dx + (sxy[WIDX(m, i, j + 1)] - sxy[WIDX(m, i, j)]) / dy;
         PetscReal tax, tay, twx, twy, rhs;
         if (fo->wind_relative)
-          ForcingDrag(rCaf, fo->ua - x[j][i].u, fo->va - vb, &tax, &tay);
+          ForcingDrag(rCaf, ua - x[j][i].u, va - vb, &tax, &tay);
         else
-          ForcingDrag(rCaf, fo->ua, fo->va, &tax, &tay);
+          ForcingDrag(rCaf, ua, va, &tax, &tay);
         PetscReal uw, vw;
         WaterAtU(m, W, i, j, &uw, &vw);
         ForcingDrag(rCwf, uw - x[j][i].u, vw - vb, &twx, &twy);
@@ -287,7 +310,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           rhs -= M * (x[j][i].u * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx) +
                       vb * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy));
         if (fo->coriolis) rhs += M * fo->f * vb;
-        if (fo->tilt) rhs += M * fo->tilt_ax;
+        if (fo->tilt) rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? -fo->f * vw : fo->tilt_ax); /* M f k x V_w */
         if (S)
           f[j][i].u = -(rhs + S[j][i].u); /* the manufactured problem is steady */
         else
@@ -304,13 +327,15 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        AirAtV(m, Aw, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal Fy = (syy[WIDX(m, i, j)] - syy[WIDX(m, i, j - 1)]) / dy + (sxy[WIDX(m, i + 1, j)] - sxy[WIDX(m, i, j)]) / dx;
         PetscReal tax, tay, twx, twy, rhs;
         if (fo->wind_relative)
-          ForcingDrag(rCaf, fo->ua - ub, fo->va - x[j][i].v, &tax, &tay);
+          ForcingDrag(rCaf, ua - ub, va - x[j][i].v, &tax, &tay);
         else
-          ForcingDrag(rCaf, fo->ua, fo->va, &tax, &tay);
+          ForcingDrag(rCaf, ua, va, &tax, &tay);
         PetscReal uw, vw;
         WaterAtV(m, W, i, j, &uw, &vw);
         ForcingDrag(rCwf, uw - ub, vw - x[j][i].v, &twx, &twy);
@@ -319,7 +344,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
           rhs -= M * (ub * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx) +
                       x[j][i].v * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
         if (fo->coriolis) rhs -= M * fo->f * ub;
-        if (fo->tilt) rhs += M * fo->tilt_ay;
+        if (fo->tilt) rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? fo->f * uw : fo->tilt_ay);
         if (S)
           f[j][i].v = -(rhs + S[j][i].v);
         else
@@ -328,6 +353,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
     }
   if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_RESIDUAL, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -474,10 +500,11 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
   CellDZeta        *z;
   RowBuilder        rb;
   MatStencil        row;
-  const FaceField **W = NULL;
+  const FaceField **W = NULL, **Aw = NULL;
 
   PetscFunctionBeginUser;
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
   PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
   for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, ny); j++)
     for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, nx); i++)
@@ -496,6 +523,8 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        AirAtU(m, Aw, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 0;
@@ -514,7 +543,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
           cross += rCwf * rx * ry / rr;
         }
         if (fo->wind_relative) {
-          rx = fo->ua - x[j][i].u, ry = fo->va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+          rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
           if (rr > 0) {
             RowAdd(&rb, i, j, 0, rCaf * rx * rx / rr);
             cross += rCaf * rx * ry / rr;
@@ -537,6 +566,8 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        AirAtV(m, Aw, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 1;
@@ -555,7 +586,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
           cross += rCwf * rx * ry / rr;
         }
         if (fo->wind_relative) {
-          rx = fo->ua - ub, ry = fo->va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+          rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
           if (rr > 0) {
             RowAdd(&rb, i, j, 1, rCaf * ry * ry / rr);
             cross += rCaf * rx * ry / rr;
@@ -577,6 +608,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
 #undef ADDZ
   PetscCall(PetscFree(z));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscFunctionReturn(0);
 }
 
@@ -592,7 +624,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
   PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym;
-  const FaceField **W = NULL;
+  const FaceField **W = NULL, **Aw = NULL;
   MatStencil        row, ccol[4];
   PetscReal         ccf[4];
   RowBuilder        rb;
@@ -600,6 +632,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   PetscFunctionBeginUser;
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
@@ -630,6 +663,8 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        AirAtU(m, Aw, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal uw, vw;
         WaterAtU(m, W, i, j, &uw, &vw);
@@ -637,7 +672,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
         PetscInt  nc;
-        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(fo->ua - x[j][i].u) + PetscSqr(fo->va - vb));
+        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - x[j][i].u) + PetscSqr(va - vb));
         RowAdd(&rb, i, j, 0, d);
         if (m->advection) { /* Picard: the advecting velocity frozen */
           RowAdd(&rb, i + 1, j, 0, M * x[j][i].u / (2 * dx));
@@ -679,6 +714,8 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        AirAtV(m, Aw, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal uw, vw;
         WaterAtV(m, W, i, j, &uw, &vw);
@@ -686,7 +723,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
         PetscInt  nc;
-        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(fo->ua - ub) + PetscSqr(fo->va - x[j][i].v));
+        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ub) + PetscSqr(va - x[j][i].v));
         RowAdd(&rb, i, j, 1, d);
         if (m->advection) {
           RowAddVAt(&rb, g, i + 1, j, i, M * ub / (2 * dx));
@@ -718,6 +755,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     }
   if (m->jacobian == JACOBIAN_NEWTON) PetscCall(AddNewtonTerms(m, info, x, c, P));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
@@ -800,6 +838,14 @@ PetscErrorCode MomentumSetWater(Momentum m, Vec W)
   PetscFunctionBeginUser;
   if (!m->lwater) PetscCall(DMCreateLocalVector(m->grid->dau, &m->lwater));
   PetscCall(DMGlobalToLocal(m->grid->dau, W, INSERT_VALUES, m->lwater));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetAir(Momentum m, Vec A)
+{
+  PetscFunctionBeginUser;
+  if (!m->lair) PetscCall(DMCreateLocalVector(m->grid->dau, &m->lair));
+  PetscCall(DMGlobalToLocal(m->grid->dau, A, INSERT_VALUES, m->lair));
   PetscFunctionReturn(0);
 }
 
@@ -895,6 +941,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->Uprev));
   PetscCall(VecDestroy(&m->lcell));
   PetscCall(VecDestroy(&m->lwater));
+  PetscCall(VecDestroy(&m->lair));
   PetscCall(MMSDestroy(&m->mms));
   PetscCall(PetscFree(m->work));
   PetscCall(PetscFree(m));

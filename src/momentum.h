@@ -31,7 +31,8 @@ struct _n_Momentum {
   TS             ts;           /* only for MOMENTUM_VP */
   Vec            U, Uprev;     /* face velocities (global vectors of grid->dau) */
   Vec            lcell;        /* ghosted cell fields the residual reads: M, h_i, N, P */
-  Vec            lwater;       /* ghosted water velocity of the tide model (grid->dau); NULL without tides */
+  Vec            lwater;       /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
+  Vec            lair;         /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
   PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
   PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
   PetscBool      advection;    /* the advection terms of Eq. 10 */
@@ -53,6 +54,8 @@ PETSC_INTERN PetscErrorCode MomentumDestroy(Momentum *);
 PETSC_INTERN PetscErrorCode MomentumSetCellFields(Momentum, Vec cell);
 /* The water velocity at the faces (a global vector of grid->dau) replaces the uniform current. */
 PETSC_INTERN PetscErrorCode MomentumSetWater(Momentum, Vec W);
+/* The wind at the faces (a global vector of grid->dau) replaces the uniform wind. */
+PETSC_INTERN PetscErrorCode MomentumSetAir(Momentum, Vec A);
 /* One step of at most dt from the TS's current time; on a failed solve the step is retried with
  * dt * retry_factor up to retry_max times. Returns the step taken, or *ok = false after that. */
 PETSC_INTERN PetscErrorCode MomentumStep(Momentum, PetscReal dt, PetscReal *dt_taken, PetscBool *ok);

@@ -35,4 +35,10 @@
     args: -wind_file ${srcdir}/../options/data/liaodong/wind_north_event.csv -tide_depth_file ${srcdir}/../options/data/liaodong/depth_0.1deg.txt
     args: -output_prefix liaodong_short
 
+  test:
+    suffix: box2001_short
+    args: -options_file ${srcdir}/../options/box2001.opts -ts_max_time 10800 -icepic_quiet -output_fields 0
+    args: -grid_mask_file ${srcdir}/../options/data/box2001/mask.txt -ice_init_file ${srcdir}/../options/data/box2001/ice.txt
+    args: -output_prefix box2001_short
+
 TEST*/
