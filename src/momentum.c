@@ -161,45 +161,26 @@ static inline PetscReal VAt(FaceField **x, Grid g, PetscInt ii, PetscInt j, Pets
   return x[j][ii].v;
 }
 
-/* The water velocity at the x-face (i, j) (or the y-face): the tide model's, with the other
- * component averaged from the four faces around, or the uniform current. */
-static inline void WaterAtU(Momentum m, const FaceField **W, PetscInt i, PetscInt j, PetscReal *uw, PetscReal *vw)
+/* A face field (the water velocity of the tide model or a prescribed field, or a wind field) at the
+ * x-face (i, j), with its other component averaged from the four faces around; without a field,
+ * the uniform value (u0, v0). FieldAtV is the same at the y-face (i, j). */
+static inline void FieldAtU(const FaceField **F, PetscReal u0, PetscReal v0, PetscInt i, PetscInt j, PetscReal *u, PetscReal *v)
 {
-  if (!W) {
-    *uw = m->forcing->uw, *vw = m->forcing->vw;
+  if (!F) {
+    *u = u0, *v = v0;
     return;
   }
-  *uw = W[j][i].u;
-  *vw = 0.25 * (W[j][i - 1].v + W[j][i].v + W[j + 1][i - 1].v + W[j + 1][i].v);
+  *u = F[j][i].u;
+  *v = 0.25 * (F[j][i - 1].v + F[j][i].v + F[j + 1][i - 1].v + F[j + 1][i].v);
 }
-static inline void WaterAtV(Momentum m, const FaceField **W, PetscInt i, PetscInt j, PetscReal *uw, PetscReal *vw)
+static inline void FieldAtV(const FaceField **F, PetscReal u0, PetscReal v0, PetscInt i, PetscInt j, PetscReal *u, PetscReal *v)
 {
-  if (!W) {
-    *uw = m->forcing->uw, *vw = m->forcing->vw;
+  if (!F) {
+    *u = u0, *v = v0;
     return;
   }
-  *uw = 0.25 * (W[j - 1][i].u + W[j - 1][i + 1].u + W[j][i].u + W[j][i + 1].u);
-  *vw = W[j][i].v;
-}
-
-/* The wind at the x-face (i, j) (or the y-face): the prescribed field's, or the uniform wind. */
-static inline void AirAtU(Momentum m, const FaceField **A, PetscInt i, PetscInt j, PetscReal *ua, PetscReal *va)
-{
-  if (!A) {
-    *ua = m->forcing->ua, *va = m->forcing->va;
-    return;
-  }
-  *ua = A[j][i].u;
-  *va = 0.25 * (A[j][i - 1].v + A[j][i].v + A[j + 1][i - 1].v + A[j + 1][i].v);
-}
-static inline void AirAtV(Momentum m, const FaceField **A, PetscInt i, PetscInt j, PetscReal *ua, PetscReal *va)
-{
-  if (!A) {
-    *ua = m->forcing->ua, *va = m->forcing->va;
-    return;
-  }
-  *ua = 0.25 * (A[j - 1][i].u + A[j - 1][i + 1].u + A[j][i].u + A[j][i + 1].u);
-  *va = A[j][i].v;
+  *u = 0.25 * (F[j - 1][i].u + F[j - 1][i + 1].u + F[j][i].u + F[j][i + 1].u);
+  *v = F[j][i].v;
 }
 
 /* The drag coefficients rho C of the air and the water at a face between cells of concentrations
@@ -294,7 +275,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
-        AirAtU(m, Aw, i, j, &ua, &va);
+        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal Fx = (sxx[WIDX(m, i, j)] - sxx[WIDX(m, i - 1, j)]) / dx + (sxy[WIDX(m, i, j + 1)] - sxy[WIDX(m, i, j)]) / dy;
         PetscReal tax, tay, twx, twy, rhs;
@@ -303,7 +284,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         else
           ForcingDrag(rCaf, ua, va, &tax, &tay);
         PetscReal uw, vw;
-        WaterAtU(m, W, i, j, &uw, &vw);
+        FieldAtU(W, fo->uw, fo->vw, i, j, &uw, &vw);
         ForcingDrag(rCwf, uw - x[j][i].u, vw - vb, &twx, &twy);
         rhs = tax + twx + Fx;
         if (m->advection) /* M (U dU/dx + V dU/dy) of Eq. 10, centred */
@@ -328,7 +309,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
-        AirAtV(m, Aw, i, j, &ua, &va);
+        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal Fy = (syy[WIDX(m, i, j)] - syy[WIDX(m, i, j - 1)]) / dy + (sxy[WIDX(m, i + 1, j)] - sxy[WIDX(m, i, j)]) / dx;
         PetscReal tax, tay, twx, twy, rhs;
@@ -337,7 +318,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
         else
           ForcingDrag(rCaf, ua, va, &tax, &tay);
         PetscReal uw, vw;
-        WaterAtV(m, W, i, j, &uw, &vw);
+        FieldAtV(W, fo->uw, fo->vw, i, j, &uw, &vw);
         ForcingDrag(rCwf, uw - ub, vw - x[j][i].v, &twx, &twy);
         rhs = tay + twy + Fy;
         if (m->advection)
@@ -524,7 +505,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
-        AirAtU(m, Aw, i, j, &ua, &va);
+        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 0;
@@ -536,7 +517,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
           for (PetscInt t = 0; t < n; t++)
             ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
         }
-        WaterAtU(m, W, i, j, &rx, &ry);
+        FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
         rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
           RowAdd(&rb, i, j, 0, rCwf * rx * rx / rr);
@@ -567,7 +548,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
-        AirAtV(m, Aw, i, j, &ua, &va);
+        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
         rb.n  = 0;
         row.i = i, row.j = j, row.k = 0, row.c = 1;
@@ -579,7 +560,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
           for (PetscInt t = 0; t < n; t++)
             ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
         }
-        WaterAtV(m, W, i, j, &rx, &ry);
+        FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
         rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
         if (rr > 0) {
           RowAdd(&rb, i, j, 1, rCwf * ry * ry / rr);
@@ -664,10 +645,10 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
-        AirAtU(m, Aw, i, j, &ua, &va);
+        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
         PetscReal uw, vw;
-        WaterAtU(m, W, i, j, &uw, &vw);
+        FieldAtU(W, fo->uw, fo->vw, i, j, &uw, &vw);
         PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - x[j][i].u) + PetscSqr(vw - vb));
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
@@ -715,10 +696,10 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
-        AirAtV(m, Aw, i, j, &ua, &va);
+        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
         PetscReal uw, vw;
-        WaterAtV(m, W, i, j, &uw, &vw);
+        FieldAtV(W, fo->uw, fo->vw, i, j, &uw, &vw);
         PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ub) + PetscSqr(vw - x[j][i].v));
         PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
         PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];

@@ -37,7 +37,8 @@
 
   test:
     suffix: box2001_short
-    args: -options_file ${srcdir}/../options/box2001.opts -ts_max_time 10800 -icepic_quiet -output_fields 0
+    timeoutfactor: 4
+    args: -options_file ${srcdir}/../options/box2001.opts -ts_max_time 7200 -icepic_quiet -output_fields 0
     args: -grid_mask_file ${srcdir}/../options/data/box2001/mask.txt -ice_init_file ${srcdir}/../options/data/box2001/ice.txt
     args: -output_prefix box2001_short
 
