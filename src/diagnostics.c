@@ -60,13 +60,13 @@ PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, PetscReal expected, V
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
+PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, PetscReal snow_load)
 {
   Vec               lu;
   const FaceField **u;
   const CellField **c;
   DMDALocalInfo     info;
-  PetscReal         loc[3] = {0, 0, 0}, glob[3], vmax = 0;
+  PetscReal         loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax = 0;
 
   PetscFunctionBeginUser;
   PetscCall(VecNorm(U, NORM_INFINITY, &d->max_speed));
@@ -75,20 +75,25 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
   PetscCall(DMDAVecGetArrayRead(g->dau, lu, &u));
   PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
-  /* kinetic energy of the ice, with the velocity averaged to cell centres; mean face velocities */
+  /* kinetic energy of the ice and its snow, with the velocity averaged to cell centres; mean face
+   * velocities */
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
       PetscReal uc = 0.5 * (u[j][i].u + u[j][i + 1].u), vc = 0.5 * (u[j][i].v + u[j + 1][i].v);
-      loc[0] += 0.5 * c[j][i].M * (uc * uc + vc * vc) * g->dx * g->dy;
+      loc[0] += 0.5 * (c[j][i].M + snow_load * c[j][i].N) * (uc * uc + vc * vc) * g->dx * g->dy;
       loc[1] += uc;
       loc[2] += vc;
       /* the ice's own speed, at cells with at least 1 % ice: open water drifts as a massless skin */
-      if (c[j][i].N > 0.01) vmax = PetscMax(vmax, PetscSqrtReal(uc * uc + vc * vc));
+      if (c[j][i].N > 0.01) {
+        vmax = PetscMax(vmax, PetscSqrtReal(uc * uc + vc * vc));
+        loc[3] += uc * uc + vc * vc;
+        loc[4] += 1;
+      }
     }
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dau, &lu));
-  PetscCall(MPIU_Allreduce(loc, glob, 3, MPIU_REAL, MPIU_SUM, d->comm));
+  PetscCall(MPIU_Allreduce(loc, glob, 5, MPIU_REAL, MPIU_SUM, d->comm));
   PetscCall(MPIU_Allreduce(&vmax, &d->max_ice_speed, 1, MPIU_REAL, MPIU_MAX, d->comm));
   PetscCheck(!PetscIsInfOrNanReal(glob[0]), d->comm, PETSC_ERR_FP, "The ice's kinetic energy is not finite");
   /* the bound holds for open water too, which drifts as a thin skin of -momentum_mass_min */
@@ -96,17 +101,30 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell)
              "The largest face speed %g m/s (the ice's %g m/s) exceeds -check_speed_max %g m/s", (double)d->max_speed,
              (double)d->max_ice_speed, (double)d->speed_max);
   d->kinetic_energy = glob[0];
+  d->rms_ice_speed  = glob[4] > 0 ? PetscSqrtReal(glob[3] / glob[4]) : 0.0;
   d->mean_u         = glob[1] / (g->nx * g->ny);
   d->mean_v         = glob[2] / (g->nx * g->ny);
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsSaveStart(Diagnostics d, Vec cell)
+PetscErrorCode DiagnosticsSaveStart(Diagnostics d, Grid g, Vec cell, const PetscReal *exact_N)
 {
   PetscFunctionBeginUser;
   if (!d->return_check) PetscFunctionReturn(0);
   PetscCall(VecDuplicate(cell, &d->cell0));
   PetscCall(VecCopy(cell, d->cell0));
+  /* Where the ice came from cell values, measure against them, not against their interpolation to
+   * the grid: the kernel's smoothing of the start is part of the method's error. */
+  d->return_exact = (PetscBool)(exact_N != NULL);
+  if (exact_N) {
+    CellField   **c0;
+    DMDALocalInfo info;
+    PetscCall(DMDAGetLocalInfo(g->dac, &info));
+    PetscCall(DMDAVecGetArray(g->dac, d->cell0, &c0));
+    for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+      for (PetscInt i = info.xs; i < info.xs + info.xm; i++) c0[j][i].N = exact_N[j * g->nx + i];
+    PetscCall(DMDAVecRestoreArray(g->dac, d->cell0, &c0));
+  }
   PetscFunctionReturn(0);
 }
 

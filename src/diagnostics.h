@@ -17,11 +17,13 @@ struct _n_Diagnostics {
   PetscReal min_M, min_N, max_N; /* latest extremes of the grid mass per area and concentration */
   PetscReal max_speed;           /* latest maximum face speed (m/s) */
   PetscReal kinetic_energy;      /* J */
+  PetscReal rms_ice_speed;       /* m/s, cell-centred, over cells with N > 0.01 */
   PetscReal max_ice_speed;       /* m/s, cell-centred, where N > 0.01 */
   PetscReal mean_u, mean_v;      /* m/s, over cell centres */
   /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
    * prescribed rotation, say) */
   PetscBool return_check;
+  PetscBool return_exact; /* measured against the initial data (a file), not the start's grid field */
   Vec       cell0;
   PetscReal ret_l1, ret_l2, ret_linf, ret_edge, ret_area_ratio, ret_mass_ratio, ret_nmin, ret_nmax;
 };
@@ -31,11 +33,14 @@ PETSC_INTERN PetscErrorCode DiagnosticsSetFromOptions(Diagnostics);
 PETSC_INTERN PetscErrorCode DiagnosticsDestroy(Diagnostics *);
 /* After each P2G: grid mass against the ice mass the run should hold, within mass_tol, or an error. */
 PETSC_INTERN PetscErrorCode DiagnosticsCheckMass(Diagnostics, Grid, PetscReal expected, Vec cell, PetscReal rho_i);
-PETSC_INTERN PetscErrorCode DiagnosticsSaveStart(Diagnostics, Vec cell);
+/* Keeps the start for -check_return_to_start; exact_N (nx ny cell values, or NULL) replaces its
+ * concentration when the ice came from a file. */
+PETSC_INTERN PetscErrorCode DiagnosticsSaveStart(Diagnostics, Grid, Vec cell, const PetscReal *exact_N);
 /* Concentration errors against the start (relative L1, L2, Linf), the mean displacement of the
  * N = 1/2 edge (area of the symmetric difference over the initial edge length, m), area and mass ratios. */
 PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell);
 /* Maximum face speed, kinetic energy and mean velocity (cell-centred averages). */
-PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell);
+/* Kinetic energy (with the snow load rho_s h_s per unit concentration), mean, max and rms speeds. */
+PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load);
 
 #endif

@@ -167,7 +167,8 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
                "-momentum_mms needs -transport none: the exact ice must stay put");
     PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->advection, ip->cell));
   }
-  PetscCall(DiagnosticsSaveStart(ip->diag, ip->cell));
+  PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
+                                 ip->particles->init_field ? ip->particles->init_field + ip->grid->nx * ip->grid->ny : NULL));
   PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0, ip->output->prefix));
   if (ip->tide) {
     PetscCheck(ip->forcing->current_speed == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
@@ -244,6 +245,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
     PetscCall(OutputJSONReal(&w, "steady_time_s", r->t_steady));
   }
   if (ip->diag->return_check) {
+    PetscCall(OutputJSONString(&w, "return_reference", ip->diag->return_exact ? "initial_data" : "start_grid"));
     PetscCall(OutputJSONReal(&w, "return_N_error_L1", ip->diag->ret_l1));
     PetscCall(OutputJSONReal(&w, "return_N_error_L2", ip->diag->ret_l2));
     PetscCall(OutputJSONReal(&w, "return_N_error_Linf", ip->diag->ret_linf));
@@ -260,12 +262,16 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "grid_N_min", ip->diag->min_N));
   PetscCall(OutputJSONReal(&w, "grid_N_max", ip->diag->max_N));
   PetscCall(OutputJSONReal(&w, "grid_M_min_kg_m2", ip->diag->min_M));
+  PetscCall(OutputJSONReal(&w, "rms_ice_speed_m_s", ip->diag->rms_ice_speed));
   PetscCall(OutputJSONReal(&w, "kinetic_energy_J", ip->diag->kinetic_energy));
+  PetscCall(OutputJSONReal(&w, "snow_load_kg_m2", m->snow_load));
   PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
   PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
   PetscCall(OutputJSONInt(&w, "snes_iterations", ip->snes_its));
   PetscCall(OutputJSONInt(&w, "ksp_iterations", ip->ksp_its));
   PetscCall(OutputJSONInt(&w, "snes_failures", m->snes_failures));
+  PetscCall(OutputJSONInt(&w, "snes_iterations_step_max", m->snes_its_step_max));
+  PetscCall(OutputJSONReal(&w, "snes_residual_reduction_max", m->rel_res_max));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
   if (m->mms.type) {
     PetscReal err;
@@ -289,6 +295,12 @@ static PetscErrorCode WriteSummary(IcePIC ip)
                         "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT
                         ", solver failures: %" PetscInt_FMT "\n",
                         ip->snes_its, ip->ksp_its, m->snes_failures));
+  if (m->ts)
+    PetscCall(PetscPrintf(
+        ip->comm,
+        "  per accepted step: at most %" PetscInt_FMT " nonlinear iterations, residual reduced to at worst %.2e;"
+        " kinetic energy %.4e J, rms ice speed %.4g m/s\n",
+        m->snes_its_step_max, (double)m->rel_res_max, (double)ip->diag->kinetic_energy, (double)ip->diag->rms_ice_speed));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
                         (double)ip->diag->mass_initial, (double)ExpectedMass(ip), (double)ip->diag->mass_err_max));
@@ -327,7 +339,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   nsteps_est = (PetscInt)PetscCeilReal(m->max_time / m->dt - 1e-9);
   nsteps_est = PetscMin(nsteps_est, m->max_steps);
   every      = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
-  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->snow_load));
   PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                          ip->tide ? ip->tide->X : NULL));
   PetscCall(WriteOutput(ip));
@@ -375,7 +387,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
     ip->time += dt_taken;
     ip->steps++;
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
-    PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell));
+    PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->snow_load));
     PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                            ip->tide ? ip->tide->X : NULL));
     if (ip->ridging->enabled) {

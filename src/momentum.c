@@ -61,6 +61,16 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
                              &m->retry_factor, NULL));
   PetscOptionsEnd();
+  if (m->type == MOMENTUM_VP) {
+    PetscReal hs = 0.0, rho_s = 330.0;
+    PetscOptionsBegin(m->comm, "snow_", "Snow on the ice: mass only (inertia, Coriolis, tilt), no strength", NULL);
+    PetscCall(PetscOptionsReal("-thickness", "Snow depth on the ice, uniform (m), in [0, 10]; 0: no snow", NULL, hs, &hs, NULL));
+    PetscCall(PetscOptionsReal("-density", "Snow density (kg/m^3), in (0, 1000]", NULL, rho_s, &rho_s, NULL));
+    PetscOptionsEnd();
+    PetscCall(OptionsCheckReal(m->comm, "snow_thickness", "m", hs, 0.0, 10.0, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "snow_density", "kg/m^3", rho_s, 0.0, 1000.0, RANGE_LO_OPEN));
+    m->snow_load = rho_s * hs;
+  }
   if (m->type == MOMENTUM_PRESCRIBED) {
     PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
     PetscCall(PetscOptionsEnum(
@@ -217,6 +227,13 @@ static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, 
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
  * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
  * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
+/* Mass per area at a face between two cells: the ice, plus the snow it carries, floored at
+ * -momentum_mass_min so that open water is a light skin in free drift. */
+static inline PetscReal FaceMass(Momentum m, const CellField *a, const CellField *b)
+{
+  return PetscMax(0.5 * (a->M + b->M + m->snow_load * (a->N + b->N)), m->mass_min);
+}
+
 static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, FaceField **f,
                                          void *ctx)
 {
@@ -271,7 +288,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (i == nx)
         f[j][i].u = g->side[SIDE_EAST] ? x[j][nx].u - x[j][nx - 1].u : x[j][nx].u;
       else {
-        PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
@@ -305,7 +322,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (j == ny)
         f[j][i].v = g->side[SIDE_NORTH] ? x[ny][i].v - x[ny - 1][i].v : x[ny][i].v;
       else {
-        PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
@@ -447,7 +464,11 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
   eI   = exx + eyy;
   eII2 = (exx - eyy) * (exx - eyy) + 4 * s2;
   D    = PetscSqrtReal(eI * eI + eII2 / e2);
-  if (D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
+  if (r->floor == DELTA_FLOOR_MAX && D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
+  if (D == 0.0) return;                                         /* the smooth floor is flat at rest */
+  /* from here D is the floored rate: d(floor)/du = (D_raw / D) dD_raw/du, and dD_raw/du carries
+   * 1/D_raw, so the coefficients below divide by the floored D alone */
+  D = RheologyDeltaFloor(r, D);
   if (r->cap == VISCOSITY_CAP_TANH) {
     PetscReal xx = P / (2 * D * r->zeta_max), th = PetscTanhReal(xx);
     dzdD = r->zeta_max * (1 - th * th) * (-xx / D);
@@ -501,7 +522,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U row, interior faces only (the others are boundary rows, already exact) */
       if (j < ny && i > 0 && i < nx && !GridUFaceLand(g, i, j)) {
-        PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
@@ -544,7 +565,7 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
       }
       /* V row */
       if (i < nx && j > 0 && j < ny && !GridVFaceLand(g, i, j)) {
-        PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
@@ -641,7 +662,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (i == nx)
         RowAdd(&rb, nx, j, 0, 1.0), RowAdd(&rb, nx - 1, j, 0, -1.0);
       else {
-        PetscReal M = PetscMax(0.5 * (c[j][i - 1].M + c[j][i].M), m->mass_min);
+        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
@@ -692,7 +713,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       else if (j == ny)
         RowAdd(&rb, i, ny, 1, 1.0), RowAdd(&rb, i, ny - 1, 1, -1.0);
       else {
-        PetscReal M = PetscMax(0.5 * (c[j - 1][i].M + c[j][i].M), m->mass_min);
+        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
         PetscReal rCaf, rCwf;
         FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
         PetscReal ua, va;
@@ -802,6 +823,8 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   /* JFNK: Newton on the true Jacobian's action (finite differences of the residual along the Krylov
    * vectors), preconditioned by the Picard matrix; -snes_mf_operator does the same from the command line */
   if (m->jacobian == JACOBIAN_JFNK) PetscCall(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE));
+  /* kept per solve, so that each step's residual reduction can be reported */
+  PetscCall(SNESSetConvergenceHistory(snes, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));
   PetscCall(TSSetFromOptions(m->ts));
   PetscCall(TSGetTimeStep(m->ts, &m->dt));
   PetscCall(TSGetMaxTime(m->ts, &m->max_time));
@@ -897,6 +920,14 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
                  (double)t0);
       *dt_taken = t1 - t0;
       *ok       = PETSC_TRUE;
+      {
+        PetscReal *hist;
+        PetscInt   nh, its;
+        PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+        PetscCall(SNESGetIterationNumber(snes, &its));
+        if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, hist[nh - 1] / hist[0]);
+        m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
+      }
       PetscFunctionReturn(0);
     }
     PetscCall(SNESGetConvergedReason(snes, &sreason));

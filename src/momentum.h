@@ -42,7 +42,10 @@ struct _n_Momentum {
   PetscReal      dt, max_time;
   PetscInt       max_steps;
   PetscInt       snes_failures;
-  PetscReal     *work; /* per-patch stress products, sized at set-up */
+  PetscReal      rel_res_max;       /* the largest final/initial residual norm of an accepted step */
+  PetscInt       snes_its_step_max; /* the most nonlinear iterations of an accepted step */
+  PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
+  PetscReal     *work;              /* per-patch stress products, sized at set-up */
   PetscInt       wxs, wys, wxm, wym;
 };
 

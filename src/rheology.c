@@ -4,6 +4,7 @@
 const char *const PressureStates[] = {"passive", "active", "PressureState", "PRESSURE_", NULL};
 const char *const ViscosityCaps[]  = {"min", "tanh", "ViscosityCap", "VISCOSITY_CAP_", NULL};
 const char *const StrengthTypes[]  = {"paper", "hibler", "StrengthType", "STRENGTH_", NULL};
+const char *const DeltaFloors[]    = {"max", "smooth", "DeltaFloor", "DELTA_FLOOR_", NULL};
 
 PetscErrorCode RheologyDefaults(Rheology *r)
 {
@@ -18,6 +19,7 @@ PetscErrorCode RheologyDefaults(Rheology *r)
   r->jexp        = 15.0;
   r->nmax        = 1.0;
   r->delta_min   = 1.0e-20;
+  r->floor       = DELTA_FLOOR_MAX;
   r->state       = PRESSURE_PASSIVE;
   r->cap         = VISCOSITY_CAP_MIN;
   r->replacement = PETSC_FALSE;
@@ -43,6 +45,10 @@ PetscErrorCode RheologySetFromOptions(MPI_Comm comm, Rheology *r)
   PetscCall(PetscOptionsReal("-nmax", "Maximum concentration N_max (1), in (0, 1]", NULL, r->nmax, &r->nmax, NULL));
   PetscCall(PetscOptionsReal("-delta_min", "Floor on the deformation rate Delta (1/s), in (0, 1]", NULL, r->delta_min,
                              &r->delta_min, NULL));
+  PetscCall(PetscOptionsEnum("-delta_floor",
+                             "How -ice_delta_min floors Delta: max (max(Delta, Delta_min), as CICE) or smooth "
+                             "(sqrt(Delta^2 + Delta_min^2), differentiable for Newton's method)",
+                             NULL, DeltaFloors, (PetscEnum)r->floor, (PetscEnum *)&r->floor, NULL));
   PetscCall(PetscOptionsReal("-gravity", "Gravitational acceleration g (m/s^2), in (0, 100]", NULL, r->g, &r->g, NULL));
   PetscCall(PetscOptionsEnum("-pressure_state", "Pressure of Eq. 5: passive (tan^2(pi/4+phi/2)) or active (tan^2(pi/4-phi/2))",
                              NULL, PressureStates, (PetscEnum)r->state, (PetscEnum *)&r->state, NULL));

@@ -11,6 +11,8 @@ typedef enum { VISCOSITY_CAP_MIN, VISCOSITY_CAP_TANH } ViscosityCap;
 PETSC_INTERN const char *const ViscosityCaps[];
 typedef enum { STRENGTH_PAPER, STRENGTH_HIBLER } StrengthType;
 PETSC_INTERN const char *const StrengthTypes[];
+typedef enum { DELTA_FLOOR_MAX, DELTA_FLOOR_SMOOTH } DeltaFloor;
+PETSC_INTERN const char *const DeltaFloors[];
 
 typedef struct {
   PetscReal     rho_i;     /* ice density (kg/m^3) */
@@ -22,6 +24,7 @@ typedef struct {
   PetscReal     jexp;      /* j of Eq. 5 */
   PetscReal     nmax;      /* N_max of Eqs. 5 and 18 */
   PetscReal     delta_min; /* floor on Delta (1/s) */
+  DeltaFloor    floor;     /* max(Delta, delta_min) or sqrt(Delta^2 + delta_min^2) */
   PressureState state;
   ViscosityCap  cap;
   PetscBool     replacement; /* replacement pressure P_r = 2 zeta Delta in the stress (Kreyscher et al. 2000) */
@@ -46,6 +49,14 @@ static inline PetscReal RheologyPressure(const Rheology *r, PetscReal hi, PetscR
   return 0.5 * r->kp * PetscMax(hi, 0.0) * PetscPowReal(c, r->jexp);
 }
 
+/* The floored deformation rate: max(D, delta_min) as usual, or sqrt(D^2 + delta_min^2), which is
+ * differentiable, so that Newton's method does not stall where cells cross the floor. */
+static inline PetscReal RheologyDeltaFloor(const Rheology *r, PetscReal D)
+{
+  if (r->floor == DELTA_FLOOR_SMOOTH) return PetscSqrtReal(D * D + r->delta_min * r->delta_min);
+  return PetscMax(D, r->delta_min);
+}
+
 /* Eqs. 3-4: zeta = min(P / (2 Delta), zeta_0) (or the smooth cap zeta_0 tanh(P / (2 Delta zeta_0))),
  * eta = zeta / e^2, with Delta = sqrt(eps_I^2 + eps_II^2 / e^2) floored at delta_min.
  * exy2 is the squared shear strain rate (a mean over corners on the C-grid).
@@ -57,7 +68,7 @@ static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal e
 {
   PetscReal e2 = r->ecc * r->ecc;
   PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
-  PetscReal delta = PetscMax(PetscSqrtReal(eI * eI + eII2 / e2), r->delta_min);
+  PetscReal delta = RheologyDeltaFloor(r, PetscSqrtReal(eI * eI + eII2 / e2));
   PetscReal z;
 
   if (r->cap == VISCOSITY_CAP_TANH)
