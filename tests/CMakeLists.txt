@@ -84,8 +84,8 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${FORMAT_SOURCES})
 endif()
 
-# PIC core: partition of unity, rank independence, and a full solid-body turn against upwind.
-foreach(c unity ranks rotation open)
+# PIC core: partition of unity, rank independence, a full solid-body turn against upwind, and CICE's slotted cylinder.
+foreach(c unity ranks rotation open boxslotcyl)
   add_test(NAME pic_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-pic.py $<TARGET_FILE:icepic> ${PROJECT_SOURCE_DIR}/options
                                  ${CMAKE_CURRENT_BINARY_DIR}/pic_${c} ${c})
   set_tests_properties(pic_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)

@@ -8,6 +8,9 @@ CHECK is one of:
   ranks     the same rotation run on 1, 2 and 3 ranks gives the same fields within 1e-10
   rotation  one full solid-body turn: PIC keeps the ice edge, upwind smears it (figures printed)
   open      ice leaving through an open side is removed and counted: initial = final + lost
+  boxslotcyl  CICE's slotted cylinder through one turn (options/boxslotcyl.opts), against the
+            initial data: PIC's concentration L1 error <= 0.1 and at least 5 times below CICE's
+            remapping (0.572), mass exact, 0 <= N <= 1, the same on 1 and 2 ranks; upwind printed
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
 import json
@@ -27,7 +30,8 @@ fails = []
 def run(n, name, *args):
     prefix = os.path.join(work, name)
     cmd = mpiexec + ["-n", str(n), icepic, *args, "-icepic_quiet", "-output_prefix", prefix]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    # from the repository root, where the scenes' data paths start
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=os.path.dirname(os.path.abspath(optdir)))
     if r.returncode != 0:
         print(r.stdout[-3000:], r.stderr[-3000:])
         sys.exit(f"run failed: {' '.join(cmd)}")
@@ -96,6 +100,28 @@ elif check == "rotation":
         check_that(p["return_edge_error_m"] * 5 <= u["return_edge_error_m"] or p["return_edge_error_m"] == 0,
                    f"PIC's edge stays markedly sharper: displacement {p['return_edge_error_m']:.1f} m against {u['return_edge_error_m']:.1f} m")
         check_that(p["return_N_max"] <= 1 + 1e-12 and p["return_N_min"] >= 0, "PIC keeps 0 <= N <= N_max")
+elif check == "boxslotcyl":
+    CICE_L1 = 0.572  # CICE 6 incremental remapping after one turn, the reference figure of the box tests
+    res = {}
+    for t in ("pic", "upwind"):
+        for n in (1, 2):
+            _, s = run(n, f"boxslotcyl_{t}_n{n}", "-options_file", os.path.join(optdir, "boxslotcyl.opts"), "-transport", t,
+                       "-output_interval", "0")
+            res[(t, n)] = s
+            print(f"{t:6s} {n} rank(s): A error L1 {s['return_N_error_L1']:.4f} L2 {s['return_N_error_L2']:.4f} "
+                  f"Linf {s['return_N_error_Linf']:.4f}; area ratio {s['return_area_ratio']:.6f}; "
+                  f"mass ratio {s['return_mass_ratio']:.15f}; A in [{s['return_N_min']:.4f}, {s['return_N_max']:.4f}]; "
+                  f"wall {s['wall_time_s']:.3f} s")
+            check_that(s["return_reference"] == "initial_data", f"{t}, {n} rank(s): errors against the initial data")
+            check_that(abs(s["return_mass_ratio"] - 1) <= 1e-12, f"{t}, {n} rank(s): mass unchanged after a turn (within 1e-12)")
+            check_that(s["return_N_max"] <= 1 + 1e-12 and s["return_N_min"] >= 0, f"{t}, {n} rank(s): 0 <= A <= 1")
+    for n in (1, 2):
+        e = res[("pic", n)]["return_N_error_L1"]
+        check_that(e <= 0.1 and 5 * e <= CICE_L1, f"PIC, {n} rank(s): L1 {e:.4f} <= 0.1 and 5 times below CICE's {CICE_L1}")
+        check_that(e < res[("upwind", n)]["return_N_error_L1"], "PIC below upwind")
+    for t in ("pic", "upwind"):
+        d = max(abs(res[(t, 1)][k] - res[(t, 2)][k]) for k in ("return_N_error_L1", "return_N_error_L2", "return_N_error_Linf"))
+        check_that(d <= 1e-10, f"{t}: 1 and 2 ranks agree within {d:.1e} (<= 1e-10)")
 elif check == "open":
     # ice drifting out through an open east side: every kilogram that leaves is counted
     for t in ("pic", "upwind"):

@@ -1,23 +1,64 @@
 #!/usr/bin/env python3
-"""Writes the inputs of options/box2001.opts (the box test of Hunke 2001, as CICE defines it) into
-options/data/box2001/: mask.txt, 80 x 80 cells with the outer 2 rows and columns land; ice.txt,
-h_i = 2 m everywhere and the concentration A = (i - 1/2)/80 of the global cell column i = 1..80."""
+"""Writes the inputs of the two CICE box tests into options/data/:
+
+box2001/ (options/box2001.opts, Hunke 2001): mask.txt, 80 x 80 cells with the outer 2 rows and
+columns land; ice.txt, h_i = 2 m everywhere and the concentration A = (i - 1/2)/80 of the global
+cell column i = 1..80.
+
+boxslotcyl/ (options/boxslotcyl.opts, Zalesak's slotted cylinder): ice.txt, 80 x 80 cells, A = 1
+and h_i = 1 m inside the slotted cylinder, no ice elsewhere. The geometry is CICE's, in its cell
+coordinates x = dx (i - 1): centre (0.5, 0.75) dx (n - 1), diameter 0.3 dx (n - 1), a slot of a
+sixth of the diameter wide and five sixths long from the bottom of the disc; 366 cells."""
+import math
 import os
 
-n, rim = 80, 2
-dst = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data", "box2001")
-os.makedirs(dst, exist_ok=True)
-land = [[1 if min(i, j, n - 1 - i, n - 1 - j) < rim else 0 for i in range(n)] for j in range(n)]
-with open(os.path.join(dst, "mask.txt"), "w") as f:
-    f.write("# box2001 land mask: 80 x 80 cells, the outer 2 rows and columns land; 0 sea, 1 land, north row first\n")
-    f.write("# Made by tools/box2001-data.py\n")
-    for row in land[::-1]:
-        f.write(" ".join(map(str, row)) + "\n")
-with open(os.path.join(dst, "ice.txt"), "w") as f:
-    f.write("# box2001 initial ice: h_i = 2 m, concentration A = (i - 1/2)/80 (i = 1..80 from the west), north row first\n")
-    f.write("# First block h_i (m), second block N. Made by tools/box2001-data.py\n")
-    for _ in range(n):
-        f.write(" ".join("2" for i in range(n)) + "\n")
-    for _ in range(n):
-        f.write(" ".join(f"{(i + 0.5) / n:.6f}" for i in range(n)) + "\n")
-print("wrote", dst)
+n = 80
+root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data")
+HEADER = "north row first. Made by tools/box-data.py\n"
+
+
+def write_blocks(path, title, blocks):
+    """Cell blocks (lists of rows, south row first) written north row first, one block after another."""
+    with open(path, "w") as f:
+        f.write(f"# {title}\n# {len(blocks)} blocks of {n} x {n} cells, " + HEADER)
+        for rows in blocks:
+            for row in rows[::-1]:
+                f.write(" ".join(row) + "\n")
+
+
+def box2001():
+    dst = os.path.join(root, "box2001")
+    os.makedirs(dst, exist_ok=True)
+    rim = 2
+    land = [[str(int(min(i, j, n - 1 - i, n - 1 - j) < rim)) for i in range(n)] for j in range(n)]
+    write_blocks(os.path.join(dst, "mask.txt"), "box2001 land mask: the outer 2 rows and columns land; 0 sea, 1 land", [land])
+    hi = [["2"] * n for _ in range(n)]
+    conc = [[f"{(i + 0.5) / n:.6f}" for i in range(n)] for _ in range(n)]
+    write_blocks(os.path.join(dst, "ice.txt"), "box2001 initial ice: h_i = 2 m (first block), A = (i - 1/2)/80 (second)",
+                 [hi, conc])
+    return dst
+
+
+def slotted_cylinder(i, j):
+    d = 0.3 * (n - 1)
+    cx, cy, r = 0.5 * (n - 1), 0.75 * (n - 1), 0.15 * (n - 1)
+    w, length = d / 6, 5 * d / 6
+    in_slot = cx - w / 2 <= i <= cx + w / 2 and cy - r <= j <= cy + (length - r)
+    return math.hypot(i - cx, j - cy) <= r and not in_slot
+
+
+def boxslotcyl():
+    dst = os.path.join(root, "boxslotcyl")
+    os.makedirs(dst, exist_ok=True)
+    inside = [[slotted_cylinder(i, j) for i in range(n)] for j in range(n)]
+    cells = sum(map(sum, inside))
+    assert cells == 366, cells  # the count CICE's definition gives
+    hi = [["1" if c else "0" for c in row] for row in inside]
+    write_blocks(os.path.join(dst, "ice.txt"), f"boxslotcyl initial ice: h_i = 1 m (first block) and A = 1 (second) in "
+                 f"{cells} cells", [hi, hi])
+    return dst
+
+
+if __name__ == "__main__":
+    for d in (box2001(), boxslotcyl()):
+        print("wrote", os.path.normpath(d))
