@@ -23,6 +23,8 @@ cases=(
   "-tide_constituents X2 -tide_amplitudes 1 -tide_depth 10 -grid_west open|unknown constituent X2"
   "-wind_file /nonexistent/wind.csv|Option -wind_file"
   "-grid_deg 0.1|Option -grid_deg needs -grid_lonlat_box"
+  "-snow_thickness -0.2|Option -snow_thickness: value -0.2 m is out of range"
+  "-ice_delta_floor smoth|-ice_delta_floor"
 )
 fail=0
 for n in 1 2 3; do

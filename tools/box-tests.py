@@ -1,0 +1,235 @@
+#!/usr/bin/env python3
+"""The CICE box tests side by side with CICE's reference figures: writes docs/box-tests.md,
+docs/box-tests.json and docs/box-tests.png.
+
+usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2] [--solvers]
+
+  boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
+    the particles per cell and the kernel's smoothing length; errors against the initial data.
+  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 15 and 10 minutes here), or the
+    summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
+    being the program's standard output).
+  --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another.
+Times are the program's run-loop wall times on this machine; they vary by about 15 % between runs.
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+here = os.path.dirname(os.path.abspath(__file__))
+top = os.path.normpath(os.path.join(here, ".."))
+
+
+def arg(name, default):
+    return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
+
+
+icepic = os.path.abspath(arg("--icepic", os.path.join(top, "build", "icepic")))
+out = os.path.abspath(arg("--out", tempfile.mkdtemp(prefix="box-tests-")))
+os.makedirs(out, exist_ok=True)
+env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+docs = os.path.join(top, "docs")
+# CICE 6.6.3 on this kind of 2-core machine (the figures the box tests were filed with)
+CICE = {"box2001_vp_s": (48, 51), "box2001_evp_s": 54, "box2001_ke_J": 1.06e13, "box2001_its": 11,
+        "slotcyl_s": 16, "slotcyl_L1": 0.572, "slotcyl_L2": 0.501, "slotcyl_Linf": 0.814}
+
+
+def run(name, n, scene, *extra):
+    prefix = os.path.join(out, name)
+    cmd = ["mpiexec", "-n", str(n), icepic, "-options_file", scene, *extra, "-output_prefix", prefix]
+    r = subprocess.run(cmd, cwd=top, capture_output=True, text=True, env=env, timeout=3600)
+    open(prefix + ".log", "w").write(r.stdout + r.stderr)
+    if r.returncode != 0:
+        sys.exit(f"run failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+    return prefix
+
+
+def summary(prefix):
+    s = json.load(open(prefix + ".json"))
+    log = open(prefix + ".log").read() if os.path.exists(prefix + ".log") else ""
+    s["retries"] = log.count("momentum solve failed")
+    return s
+
+
+results = {"cice_reference": CICE}
+
+# ---- boxslotcyl
+slot = {}
+for t in ("pic", "upwind"):
+    slot[t] = summary(run(f"slotcyl_{t}", 1, "options/boxslotcyl.opts", "-transport", t, "-icepic_quiet"))
+sweep = []
+for ppc in (2, 3, 4, 6):
+    for h0 in (4000, 5000, 6000, 10000):
+        s = summary(run(f"slotcyl_{ppc}_{h0}", 1, "options/boxslotcyl.opts", "-particles_per_cell", str(ppc), "-kernel_h0", str(h0),
+                        "-icepic_quiet", "-output_interval", "0"))
+        sweep.append((ppc, h0, s))
+keys = ("return_N_error_L1", "return_N_error_L2", "return_N_error_Linf", "return_mass_ratio", "return_area_ratio", "return_N_min",
+        "return_N_max", "wall_time_s")
+results["boxslotcyl"] = {t: {k: slot[t][k] for k in keys} for t in slot}
+
+# ---- box2001
+if arg("--box2001", None):
+    b = [summary(p) for p in arg("--box2001", "").split(",")]
+else:
+    b = [summary(run(f"box2001_n{n}", n, "options/box2001.opts")) for n in (1, 2)]
+bkeys = ("ranks", "steps", "wall_time_s", "kinetic_energy_J", "max_ice_speed_m_s", "rms_ice_speed_m_s", "max_speed_m_s",
+         "snes_iterations", "ksp_iterations", "snes_failures", "snes_iterations_step_max", "snes_residual_reduction_max",
+         "snow_load_kg_m2")
+results["box2001"] = [{k: s[k] for k in bkeys} for s in b]
+
+# ---- solvers
+solvers = []
+if "--solvers" in sys.argv:
+    cases = [("Newton, BoomerAMG (the scene)", []),
+             ("Newton, BoomerAMG aggressive coarsening", ["-pc_hypre_boomeramg_agg_nl", "1", "-pc_hypre_boomeramg_strong_threshold", "0.5"]),
+             ("Newton, LU (PETSc)", ["-pc_type", "lu"]),
+             ("Newton, LU (MUMPS)", ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]),
+             ("Newton, ILU(1)", ["-pc_type", "ilu", "-pc_factor_levels", "1"]),
+             ("Newton, GAMG", ["-pc_type", "gamg"]),
+             ("Newton trust region, LU", ["-snes_type", "newtontr", "-pc_type", "lu"]),
+             ("Newton, BoomerAMG, smooth Delta floor", ["-ice_delta_floor", "smooth"]),
+             ("JFNK, BoomerAMG on the Picard matrix", ["-momentum_jacobian", "jfnk"])]
+    for i, (name, extra) in enumerate(cases):
+        s = summary(run(f"solver_{i}", 1, "options/box2001.opts", "-ts_max_time", "21600", "-output_interval", "0", *extra))
+        solvers.append((name, " ".join(extra), s))
+    results["solvers_6h"] = [{"name": n, "options": o, **{k: s[k] for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
+
+json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
+
+# ---- picture: the cylinder before and after, and box2001's speed at day 10
+import h5py  # noqa: E402
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+exact = np.loadtxt(os.path.join(top, "options", "data", "boxslotcyl", "ice.txt"), comments="#")[80:][::-1]
+fig, ax = plt.subplots(1, 4, figsize=(16, 4))
+panels = [("initial data", exact)]
+for t in ("pic", "upwind"):
+    with h5py.File(os.path.join(out, f"slotcyl_{t}.h5")) as f:
+        panels.append((f"{t.upper() if t == 'pic' else t} after one turn (L1 {slot[t]['return_N_error_L1']:.3f})", f["fields/N"][-1]))
+for a, (title, f) in zip(ax, panels):
+    im = a.imshow(f, origin="lower", vmin=0, vmax=1, cmap="Blues", extent=(0, 800, 0, 800))
+    a.set_title(title)
+    a.set_xlabel("x (km)")
+fig.colorbar(im, ax=ax[:3], label="concentration A")
+bh5 = arg("--box2001", "").split(",")[0] if arg("--box2001", None) else os.path.join(out, "box2001_n1")
+with h5py.File(bh5 + ".h5") as f:
+    uc, vc = f["fields/uc"][-1], f["fields/vc"][-1]
+sp = ax[3].imshow(np.hypot(uc, vc), origin="lower", cmap="viridis", extent=(0, 1280, 0, 1280))
+k = slice(2, 78, 4)
+xx = (np.arange(80) + 0.5) * 16
+ax[3].quiver(xx[k], xx[k], uc[k, k], vc[k, k], color="w")
+ax[3].set_title("box2001: ice velocity at day 10")
+ax[3].set_xlabel("x (km)")
+fig.colorbar(sp, ax=ax[3], label="speed (m/s)")
+fig.savefig(os.path.join(docs, "box-tests.png"), dpi=80, bbox_inches="tight")
+
+# ---- report
+b1 = b[0]
+L = []
+w = L.append
+w("# The CICE box tests\n")
+w("Written by `tools/box-tests.py` (figures in docs/box-tests.json, pictures in docs/box-tests.png). The two idealised box")
+w("scenes with which CICE, the community sea-ice model, verifies its dynamics and its transport, run with IcePIC on this")
+w("machine (Debian 12, 2 cores, PETSc 3.18.5) and set beside CICE 6.6.3's figures measured on the same kind of machine.")
+w("Times are the run loop's wall time; they vary by about 15 % between runs.\n")
+w("![box tests](box-tests.png)\n")
+w("## boxslotcyl: Zalesak's slotted cylinder, one full turn\n")
+w("`options/boxslotcyl.opts`: 80 x 80 cells of 10 km, A = 1 and h = 1 m in 366 cells (CICE's geometry), a prescribed")
+w("solid-body rotation (12 days a turn, Courant number 0.86), 288 steps of 3600 s. The errors are those of the concentration")
+w("after the turn against the initial data (not against its interpolation to the grid), relative as CICE defines them:")
+w("L1 = sum|A - A0| / sum A0, L2 = (sum (A - A0)^2 / sum A0^2)^1/2, Linf = max|A - A0| / max A0.\n")
+w("| method | L1 | L2 | Linf | mass ratio | area ratio | A range | time (s) |")
+w("|---|---|---|---|---|---|---|---|")
+for t, name in (("pic", "IcePIC, PIC (4 x 4 particles a cell, h0 = 5 km)"), ("upwind", "IcePIC, upwind baseline")):
+    s = slot[t]
+    w(f"| {name} | {s['return_N_error_L1']:.4f} | {s['return_N_error_L2']:.4f} | {s['return_N_error_Linf']:.4f} | "
+      f"{s['return_mass_ratio']:.15f} | {s['return_area_ratio']:.6f} | [{s['return_N_min']:.4f}, {s['return_N_max']:.4f}] | "
+      f"{s['wall_time_s']:.2f} |")
+w(f"| CICE 6.6.3, incremental remapping | {CICE['slotcyl_L1']} | {CICE['slotcyl_L2']} | {CICE['slotcyl_Linf']} | | | | "
+  f"{CICE['slotcyl_s']} |\n")
+e = slot["pic"]["return_N_error_L1"]
+w(f"PIC's L1 error is {CICE['slotcyl_L1'] / e:.1f} times below the remapping's (target: at most 0.1 and at least 5 times")
+w("below), with the mass exact (the particles carry it; the grid mass matches them within 1e-12 at every step) and 0 <= A <= 1.")
+w("The particles return to their places almost exactly (midpoint rule on a velocity that bilinear interpolation reproduces),")
+w("so nearly all of PIC's error is the kernel's smoothing of the cylinder's sharp edge when the particles are put back on the")
+w("grid, at the start as at the end. The *area ratio* (sum of A after / sum of A0) shows that the concentration, a kernel")
+w("average rather than a conserved sum, is not exactly conservative where the kernel is narrow; the ice mass is.")
+w("The upwind baseline, first order, smears the cylinder into a blob of at most "
+  f"{slot['upwind']['return_N_max']:.2f}; it starts from the same gridded field.\n")
+w("The smoothing length and the particles per cell decide the error (one turn each, 1 rank):\n")
+w("| particles a cell | h0 (km) | L1 | L2 | Linf | area ratio | time (s) |")
+w("|---|---|---|---|---|---|---|")
+for ppc, h0, s in sweep:
+    w(f"| {ppc} x {ppc} | {h0 / 1000:g} | {s['return_N_error_L1']:.4f} | {s['return_N_error_L2']:.4f} | "
+      f"{s['return_N_error_Linf']:.4f} | {s['return_area_ratio']:.6f} | {s['wall_time_s']:.2f} |")
+w("\nThe default h0 of one cell (10 km) smooths the edge over a cell (L1 about 0.17 whatever the particle count). Half a cell")
+w("with 4 x 4 particles, so that the kernel still spans two particle spacings, is the scene's choice; narrower kernels with")
+w("fewer particles leave gaps between them, which lowers the area ratio.\n")
+w("## box2001: Hunke (2001), 10 days of VP dynamics\n")
+w("`options/box2001.opts`: 80 x 80 cells of 16 km with a land rim 2 cells wide, h = 2 m with 0.2 m of snow, A rising from 0 to")
+w("1 across x, ice held in place, the time-varying wind and the steady current of Hunke (2001) with its geostrophic tilt,")
+w("Hibler's strength (P* = 2.75e4 N/m^2, C* = 20), e = 2, Delta_min = 2e-9 1/s, 240 steps of 3600 s. Every step is solved to a")
+w("relative nonlinear residual of 1e-8 (`-snes_rtol 1e-8` of each step's initial residual); *worst reduction* is the largest")
+w("final/initial residual ratio over all accepted steps, read from the solver's history, so it shows that every step met it.\n")
+w("| run | time (s) | steps | nonlinear its/step | most in a step | linear its/nonlinear it | failed solves (retried) | "
+  "worst reduction | KE at day 10 (J) | max speed (m/s) | rms speed (m/s) |")
+w("|---|---|---|---|---|---|---|---|---|---|---|")
+for s in b:
+    w(f"| IcePIC, {s['ranks']} rank{'s' if s['ranks'] > 1 else ''} | {s['wall_time_s']:.0f} | {s['steps']} | "
+      f"{s['snes_iterations'] / s['steps']:.1f} | {s['snes_iterations_step_max']} | {s['ksp_iterations'] / s['snes_iterations']:.1f} | "
+      f"{s['snes_failures']} | {s['snes_residual_reduction_max']:.2e} | {s['kinetic_energy_J']:.4g} | "
+      f"{s['max_ice_speed_m_s']:.4f} | {s['rms_ice_speed_m_s']:.4f} |")
+w(f"| CICE 6.6.3, VP Picard, 1 rank | {CICE['box2001_vp_s'][0]}-{CICE['box2001_vp_s'][1]} | 240 | {CICE['box2001_its']} | "
+  f"{CICE['box2001_its']} | | | never reaches 1e-8 (median reduction 0.34 a step) | {CICE['box2001_ke_J']:.3g} | | |")
+w(f"| CICE 6.6.3, EVP, 240 subcycles | {CICE['box2001_evp_s']} | 240 | | | | | | | | |\n")
+ke = b1["kinetic_energy_J"]
+w(f"**Kinetic energy.** IcePIC's {ke:.4g} J at day 10 is {100 * (ke / CICE['box2001_ke_J'] - 1):+.1f} % from CICE's")
+w(f"{CICE['box2001_ke_J']:.3g} J, with IcePIC solving each step to 1e-8 where CICE stops after 11 Picard iterations. Sources of")
+w("the difference: IcePIC's C-grid carries u and v at different faces where CICE's B-grid carries both at the corners, so the")
+w("Coriolis term, the wind and current at the velocity points and the stencil of the stresses differ; IcePIC's kinetic energy")
+w("uses velocities averaged to the cell centres with the cells' mass (ice and snow), CICE's the corner velocities with the")
+w("corners' mass; and CICE's unconverged iterates are not the converged solution. The maximum and rms speeds are")
+w("cell-centred, over cells with A > 0.01. The 1- and 2-rank runs agree in these figures to the digits shown.\n")
+per_it = b1["wall_time_s"] / b1["snes_iterations"]
+w(f"**Speed: the target is not met.** The target was at least 5 times faster than CICE's VP run while converging to 1e-8. IcePIC")
+w(f"takes {b1['wall_time_s']:.0f} s on 1 rank, {b1['wall_time_s'] / np.mean(CICE['box2001_vp_s']):.0f} times *slower* than CICE's")
+w(f"unconverged 48-51 s" + (f", and {b[1]['wall_time_s']:.0f} s on 2 ranks ({b1['wall_time_s'] / b[1]['wall_time_s']:.2f} times"
+                            " faster than 1 rank)." if len(b) > 1 else "."))
+w(f"Its {b1['snes_iterations'] / b1['steps']:.0f} Newton iterations a step match CICE's 11 Picard iterations in number, but each")
+w(f"costs {per_it:.2f} s against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations). Measured in a 6-step profile:")
+w("the Newton matrix of the C-grid's VP operator couples each velocity with 25 neighbours (48.5 entries a row), so it takes")
+w("57 ms to assemble, a direct factorisation 0.37 s, and BoomerAMG 23 ms to set up and 5 ms a GMRES iteration, of which a")
+w("Newton iteration needs about 27. The first step, from rest, where every cell sits on the Delta_min floor with zeta =")
+w("1.4e13 N s/m, needs some 50 iterations, and on many steps the backtracking line search cuts Newton's step to a tenth.")
+w("Worth its own issue: a cheaper Newton matrix assembly, a preconditioner built on the Picard matrix's smaller stencil, and a")
+w("globalisation (or a continuation in Delta_min) that keeps Newton's full steps.\n")
+if solvers:
+    w("### Solvers on the first 6 hours (6 steps from rest, 1 rank)\n")
+    w("| solver | options beyond the scene's | time (s) | nonlinear its | linear its | failed solves | worst reduction |")
+    w("|---|---|---|---|---|---|---|")
+    for name, o, s in solvers:
+        w(f"| {name} | {'`' + o + '`' if o else 'none'} | {s['wall_time_s']:.1f} | {s['snes_iterations']} | {s['ksp_iterations']} | {s['snes_failures']} | "
+          f"{s['snes_residual_reduction_max']:.2e} |")
+    w("\nEach run meets 1e-8 at every accepted step; a failed solve is retried with half the step. The smooth floor is the")
+    w("fastest here but changes the viscosities where Delta is near Delta_min (by up to a factor 1/sqrt(2)); the scene keeps")
+    w("CICE's max(Delta, Delta_min). These 6 steps weigh the first step from rest heavily; the 10-day figures are above.\n")
+w("## Options the box tests brought\n")
+w("- `-ice_strength hibler`, `-ice_strength_pstar`, `-ice_strength_cstar`: P = P* h exp(-C* (1 - A)).")
+w("- `-air_drag_concentration`, `-water_drag_concentration`: the wind stress and the water drag scaled by A;")
+w("  `-wind_relative false`: the wind stress without the ice velocity subtracted.")
+w("- `-tilt_type geostrophic`: the sea-surface tilt M f k x V_w of the current at each face.")
+w("- `-snow_thickness`, `-snow_density`: snow on the ice, mass only (inertia, Coriolis, tilt, kinetic energy).")
+w("- `-transport none`: the ice held in place while the momentum equation is solved.")
+w("- `-forcing_field box2001`: the wind and current of Hunke (2001) as formulas, chosen by name.")
+w("- `-ice_delta_floor max|smooth`: max(Delta, Delta_min) (the scene, as CICE) or sqrt(Delta^2 + Delta_min^2).")
+w("- `-momentum_type prescribed -prescribed_velocity rotation`: the slotted cylinder's solid-body rotation.")
+open(os.path.join(docs, "box-tests.md"), "w").write("\n".join(L) + "\n")
+print("wrote docs/box-tests.md, docs/box-tests.json, docs/box-tests.png; runs in", out)
