@@ -9,6 +9,9 @@ CHECK is one of:
              atan(f dt)) and Crank-Nicolson (1, 2 atan(f dt / 2)), the period 2 pi / f, and the
              temporal order of each (1 and 2)
   jacobian   -snes_test_jacobian: the hand-written Picard matrix is the exact Jacobian of a linear problem
+             and the Newton matrix agrees with finite differences for plastic ice (caps, advection,
+             replacement pressure, concentration-scaled drag, the smooth Delta floor, Hibler's strength
+             with snow)
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -159,7 +162,12 @@ elif check == "jacobian":
         # with the default 1e-20 they reach 1e-3); the first solve starts from rest, where |V| and Delta are not differentiable, so it is left out
         for k, extra in enumerate(([], ["-ice_viscosity_cap", "tanh", "-momentum_advection"], ["-ice_replacement_pressure", "-ice_delta_min", "1e-4"],
                                    ["-ice_replacement_pressure", "-ice_viscosity_cap", "tanh", "-ice_delta_min", "1e-4"],
-                                   ["-air_drag_concentration", "-water_drag_concentration"])):
+                                   ["-air_drag_concentration", "-water_drag_concentration"],
+                                   # the smooth floor matters where Delta is near Delta_min: a floor of 1e-6 1/s
+                                   ["-ice_delta_floor", "smooth", "-ice_delta_min", "1e-6"],
+                                   # with the replacement pressure, 1e-4 as above (at 1e-6 the differences reach 1e-5)
+                                   ["-ice_delta_floor", "smooth", "-ice_delta_min", "1e-4", "-ice_replacement_pressure"],
+                                   ["-ice_strength", "hibler", "-snow_thickness", "0.3", "-coriolis_f", "1.4e-4"])):
             _, out = run(n, f"jac_newton_n{n}_{k}", *base[:-6], "-snes_test_jacobian", "-momentum_jacobian", "newton", *extra, base=[])
             ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
             check_that(len(ratios) > 2 and max(ratios[1:]) < 1e-6, f"{n} rank(s), plastic ice, quadratic drag {' '.join(extra)}: the Newton "
