@@ -44,6 +44,23 @@ def check_that(ok, what):
         fails.append(what)
 
 
+def full_turns(scene):
+    """One full turn of options/<scene>.opts with PIC and upwind on 1 and 2 ranks: prints the
+    figures, checks that the mass is unchanged, and returns the summaries by (transport, ranks)."""
+    res = {}
+    for t in ("pic", "upwind"):
+        for n in (1, 2):
+            _, s = run(n, f"{scene}_{t}_n{n}", "-options_file", os.path.join(optdir, f"{scene}.opts"), "-transport", t,
+                       "-output_interval", "0")
+            res[(t, n)] = s
+            print(f"{t:6s} {n} rank(s): N error L1 {s['return_N_error_L1']:.4f} L2 {s['return_N_error_L2']:.4f} "
+                  f"Linf {s['return_N_error_Linf']:.4f}; edge displacement {s['return_edge_error_m']:.1f} m; "
+                  f"area ratio {s['return_area_ratio']:.6f}; mass ratio {s['return_mass_ratio']:.15f}; "
+                  f"N in [{s['return_N_min']:.4f}, {s['return_N_max']:.4f}]; wall {s['wall_time_s']:.3f} s")
+            check_that(abs(s["return_mass_ratio"] - 1) <= 1e-12, f"{t}, {n} rank(s): mass unchanged after a turn (within 1e-12)")
+    return res
+
+
 if check == "unity":
     # one full cycle at rest (P2G, G2P, advection, density, Eqs. 17-18, P2G): the fields must stay uniform
     for density in ("grid", "sph"):
@@ -81,17 +98,7 @@ elif check == "ranks":
             check_that(d <= 1e-10, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= 1e-10 relative)")
 
 elif check == "rotation":
-    res = {}
-    for t in ("pic", "upwind"):
-        for n in (1, 2):
-            _, s = run(n, f"rotation_{t}_n{n}", "-options_file", os.path.join(optdir, "rotation.opts"), "-transport", t,
-                       "-output_interval", "0")
-            res[(t, n)] = s
-            print(f"{t:6s} {n} rank(s): N error L1 {s['return_N_error_L1']:.4f} L2 {s['return_N_error_L2']:.4f} "
-                  f"Linf {s['return_N_error_Linf']:.4f}; edge displacement {s['return_edge_error_m']:.1f} m; "
-                  f"area ratio {s['return_area_ratio']:.6f}; mass ratio {s['return_mass_ratio']:.15f}; "
-                  f"N in [{s['return_N_min']:.4f}, {s['return_N_max']:.4f}]; wall {s['wall_time_s']:.3f} s")
-            check_that(abs(s["return_mass_ratio"] - 1) <= 1e-12, f"{t}, {n} rank(s): mass unchanged after a turn (within 1e-12)")
+    res = full_turns("rotation")
     for n in (1, 2):
         p, u = res[("pic", n)], res[("upwind", n)]
         check_that(p["return_N_error_L1"] <= 0.01, f"PIC, {n} rank(s): concentration L1 error after a turn {p['return_N_error_L1']:.4f} <= 0.01")
@@ -102,19 +109,10 @@ elif check == "rotation":
         check_that(p["return_N_max"] <= 1 + 1e-12 and p["return_N_min"] >= 0, "PIC keeps 0 <= N <= N_max")
 elif check == "boxslotcyl":
     CICE_L1 = 0.572  # CICE 6 incremental remapping after one turn, the reference figure of the box tests
-    res = {}
-    for t in ("pic", "upwind"):
-        for n in (1, 2):
-            _, s = run(n, f"boxslotcyl_{t}_n{n}", "-options_file", os.path.join(optdir, "boxslotcyl.opts"), "-transport", t,
-                       "-output_interval", "0")
-            res[(t, n)] = s
-            print(f"{t:6s} {n} rank(s): A error L1 {s['return_N_error_L1']:.4f} L2 {s['return_N_error_L2']:.4f} "
-                  f"Linf {s['return_N_error_Linf']:.4f}; area ratio {s['return_area_ratio']:.6f}; "
-                  f"mass ratio {s['return_mass_ratio']:.15f}; A in [{s['return_N_min']:.4f}, {s['return_N_max']:.4f}]; "
-                  f"wall {s['wall_time_s']:.3f} s")
-            check_that(s["return_reference"] == "initial_data", f"{t}, {n} rank(s): errors against the initial data")
-            check_that(abs(s["return_mass_ratio"] - 1) <= 1e-12, f"{t}, {n} rank(s): mass unchanged after a turn (within 1e-12)")
-            check_that(s["return_N_max"] <= 1 + 1e-12 and s["return_N_min"] >= 0, f"{t}, {n} rank(s): 0 <= A <= 1")
+    res = full_turns("boxslotcyl")
+    for (t, n), r in res.items():
+        check_that(r["return_reference"] == "initial_data", f"{t}, {n} rank(s): errors against the initial data")
+        check_that(r["return_N_max"] <= 1 + 1e-12 and r["return_N_min"] >= 0, f"{t}, {n} rank(s): 0 <= A <= 1")
     for n in (1, 2):
         e = res[("pic", n)]["return_N_error_L1"]
         check_that(e <= 0.1 and 5 * e <= CICE_L1, f"PIC, {n} rank(s): L1 {e:.4f} <= 0.1 and 5 times below CICE's {CICE_L1}")
