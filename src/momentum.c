@@ -224,9 +224,6 @@ static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, 
   RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta, Ps);
 }
 
-/* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
- * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
- * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
 /* Mass per area at a face between two cells: the ice, plus the snow it carries, floored at
  * -momentum_mass_min so that open water is a light skin in free drift. */
 static inline PetscReal FaceMass(Momentum m, const CellField *a, const CellField *b)
@@ -234,6 +231,9 @@ static inline PetscReal FaceMass(Momentum m, const CellField *a, const CellField
   return PetscMax(0.5 * (a->M + b->M + m->snow_load * (a->N + b->N)), m->mass_min);
 }
 
+/* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
+ * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
+ * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
 static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, FaceField **f,
                                          void *ctx)
 {
@@ -921,11 +921,14 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       *dt_taken = t1 - t0;
       *ok       = PETSC_TRUE;
       {
-        PetscReal *hist;
+        PetscReal *hist, fnorm;
         PetscInt   nh, its;
+        /* the history's first entry is the step's initial residual; the last may be cut off, the
+         * solver's own norm is not */
         PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+        PetscCall(SNESGetFunctionNorm(snes, &fnorm));
         PetscCall(SNESGetIterationNumber(snes, &its));
-        if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, hist[nh - 1] / hist[0]);
+        if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
         m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
       }
       PetscFunctionReturn(0);
