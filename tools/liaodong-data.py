@@ -31,21 +31,25 @@ def rows(path):
     return head, [l.split() for l in data if l.strip()]
 
 
+def write_grid(name, header, lines):
+    """A cell file of options/data/liaodong/: '#' header lines, then one line per row."""
+    with open(os.path.join(dst, name), "w") as f:
+        f.write("".join(f"# {h}\n" for h in header) + "".join(f"{l}\n" for l in lines))
+
+
 for d in ("0.1", "0.05", "0.025"):
     head, reg = rows(os.path.join(src, "txt", f"liaodong_{d}deg_bohai_region.txt"))
-    with open(os.path.join(dst, f"mask_{d}deg.txt"), "w") as f:
-        f.write(f"# Liaodong Bay land mask, {d} deg cells over 119.5-122.5 E, 38.5-41.2 N (cell edges), {len(reg[0])} x {len(reg)}\n")
-        f.write("# 0 sea, 1 land, north row first. Land: not Bohai Sea proper in the source's bohai_region file\n")
-        f.write("# (GSHHG 2.3.7 full coastline, LGPL-3+, through GMT grdlandmask; see README.md). Made by tools/liaodong-data.py\n")
-        for r in reg:
-            f.write(" ".join("0" if v == "1" else "1" for v in r) + "\n")
+    write_grid(f"mask_{d}deg.txt",
+               [f"Liaodong Bay land mask, {d} deg cells over 119.5-122.5 E, 38.5-41.2 N (cell edges), {len(reg[0])} x {len(reg)}",
+                "0 sea, 1 land, north row first. Land: not Bohai Sea proper in the source's bohai_region file",
+                "(GSHHG 2.3.7 full coastline, LGPL-3+, through GMT grdlandmask; see README.md). Made by tools/liaodong-data.py"],
+               [" ".join("0" if v == "1" else "1" for v in r) for r in reg])
     head, dep = rows(os.path.join(src, "bathy", f"liaodong_{d}deg_depth_etopo5.txt"))
-    with open(os.path.join(dst, f"depth_{d}deg.txt"), "w") as f:
-        f.write(f"# Liaodong Bay depth (m, positive down) at the centres of {d} deg cells over 119.5-122.5 E, 38.5-41.2 N, north row first\n")
-        f.write("# ETOPO5 (NOAA/NGDC 1988, public domain), bilinear at the cell centres; not masked (negative: ETOPO5 land)\n")
-        f.write("# Made by tools/liaodong-data.py from the source's bathy file\n")
-        for r in dep:
-            f.write(" ".join(r) + "\n")
+    write_grid(f"depth_{d}deg.txt",
+               [f"Liaodong Bay depth (m, positive down) at the centres of {d} deg cells over 119.5-122.5 E, 38.5-41.2 N, north row first",
+                "ETOPO5 (NOAA/NGDC 1988, public domain), bilinear at the cell centres; not masked (negative: ETOPO5 land)",
+                "Made by tools/liaodong-data.py from the source's bathy file"],
+               [" ".join(r) for r in dep])
     # idealised initial ice (no 2004 satellite image is available offline): over the sea cells of the
     # bay north of ICE_EDGE, floes thinning from 20 cm at the bay head to 10 cm at the edge and
     # concentration from 100 % to 80 % (the paper: 80-100 %; observed 9-13 cm at JZ20-2)

@@ -162,30 +162,30 @@ if plots:
     fig.suptitle("Liaodong Bay, idealised north-wind event and ice (see options/liaodong.opts); JZ20-2 marked")
     fig.savefig(os.path.join(plots, "liaodong_maps.png"), dpi=90)
     plt.close(fig)
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    ax[0].plot(t / 3600, 100 * h, label="mean thickness h")
-    ax[0].plot(t / 3600, 100 * hi, label="floe thickness h_i")
+    def series(top, top_label, bottom, bottom_label):
+        """Two stacked time series at JZ20-2: top and bottom are lists of (values, legend label or None)."""
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        for a, curves, label in ((ax[0], top, top_label), (ax[1], bottom, bottom_label)):
+            for y, lab in curves:
+                a.plot(t / 3600, y, label=lab)
+            a.set_ylabel(label)
+        ax[1].set_xlabel("hours from the start")
+        return fig, ax
+
+    def save(fig, name, title):
+        fig.suptitle(title)
+        fig.savefig(os.path.join(plots, name), dpi=90)
+        plt.close(fig)
+
+    fig, ax = series([(100 * h, "mean thickness h"), (100 * hi, "floe thickness h_i")], "cm", [(col["speed_m_s"], "ice speed")], "m/s")
     ax[0].axhspan(9, 13, color="grey", alpha=0.2, label="observed 9-13 cm")
-    ax[0].set_ylabel("cm")
     ax[0].legend()
-    ax[1].plot(t / 3600, col["speed_m_s"], label="ice speed")
-    ax[1].set_ylabel("m/s")
-    ax[1].set_xlabel("hours from the start")
     ax[1].legend()
-    fig.suptitle("JZ20-2 (121.35 E, 40.5 N): ice thickness and speed (cf. Fig. 8 of the paper)")
-    fig.savefig(os.path.join(plots, "liaodong_jz20-2.png"), dpi=90)
-    plt.close(fig)
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    ax[0].plot(t / 3600, col["eta_m"])
-    ax[0].set_ylabel("elevation (m)")
-    ax[1].plot(t / 3600, col["uw_m_s"], label="u (east)")
-    ax[1].plot(t / 3600, col["vw_m_s"], label="v (north)")
-    ax[1].set_ylabel("tidal current (m/s)")
-    ax[1].set_xlabel("hours from the start")
+    save(fig, "liaodong_jz20-2.png", "JZ20-2 (121.35 E, 40.5 N): ice thickness and speed (cf. Fig. 8 of the paper)")
+    fig, ax = series([(col["eta_m"], None)], "elevation (m)", [(col["uw_m_s"], "u (east)"), (col["vw_m_s"], "v (north)")],
+                     "tidal current (m/s)")
     ax[1].legend()
-    fig.suptitle("JZ20-2: tidal elevation and current of the shallow-water model (M2)")
-    fig.savefig(os.path.join(plots, "liaodong_tide.png"), dpi=90)
-    plt.close(fig)
+    save(fig, "liaodong_tide.png", "JZ20-2: tidal elevation and current of the shallow-water model (M2)")
     print("wrote the pictures in", plots)
 
 if fails:
