@@ -3,7 +3,7 @@
 #include "log.h"
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
-const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "JacobianType", "JACOBIAN_", NULL};
+const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
 PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
@@ -45,9 +45,10 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(PetscOptionsEnum(
       "-jacobian",
       "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
-      "picard (the hand-written Picard matrix: viscosities and drag frozen), newton (the hand-written Newton Jacobian) or "
-      "colored (Newton with a Jacobian by "
-      "coloured finite differences)",
+      "picard (the hand-written Picard matrix: viscosities and drag frozen), newton (the hand-written Newton Jacobian), "
+      "colored (Newton with a Jacobian by coloured finite differences) or primaldual (Newton's matrix with the plastic "
+      "flow direction carried as a dual variable that takes its own linearised step, as in the primal-dual Newton method "
+      "of Shih et al. 2023)",
       NULL, JacobianTypes, (PetscEnum)m->jacobian, (PetscEnum *)&m->jacobian, NULL));
   PetscCall(PetscOptionsEnum(
       "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
@@ -390,19 +391,56 @@ static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col
   return n;
 }
 
+/* One matrix row gathered over its stencil box (5 x 5 nodes, 2 components, about the row's node),
+ * so that each entry goes into the matrix once, in the order of the local indices. */
+#define ROW_BOX 50
 typedef struct {
-  PetscInt   n;
-  MatStencil col[256];
-  PetscReal  val[256];
+  PetscInt  i, j; /* the row's node */
+  PetscBool out;  /* a column fell outside the box: an assembly bug, reported by RowInsert() */
+  PetscBool touched[ROW_BOX];
+  PetscReal val[ROW_BOX];
 } RowBuilder;
+
+static inline void RowBegin(RowBuilder *rb, PetscInt i, PetscInt j)
+{
+  rb->i   = i;
+  rb->j   = j;
+  rb->out = PETSC_FALSE;
+  memset(rb->touched, 0, sizeof(rb->touched));
+  memset(rb->val, 0, sizeof(rb->val));
+}
 
 static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, PetscReal v)
 {
-  rb->col[rb->n].i = i;
-  rb->col[rb->n].j = j;
-  rb->col[rb->n].k = 0;
-  rb->col[rb->n].c = c;
-  rb->val[rb->n++] = v;
+  PetscInt di = i - rb->i + 2, dj = j - rb->j + 2, k = 2 * (5 * dj + di) + c;
+  if (di < 0 || di > 4 || dj < 0 || dj > 4) {
+    rb->out = PETSC_TRUE;
+    return;
+  }
+  rb->touched[k] = PETSC_TRUE;
+  rb->val[k] += v;
+}
+
+/* Index of component c at node (i, j) in the ghosted local vector of the velocity DMDA. */
+#define LIDX(m, i, j, c) ((((j) - (m)->gys) * (m)->gxm + ((i) - (m)->gxs)) * 2 + (c))
+
+/* Adds the row of component c at the builder's node to P: every entry the assembly touched, zero or
+ * not, so that the pattern stays the one preallocated. */
+static PetscErrorCode RowInsert(Momentum m, const RowBuilder *rb, PetscInt c, Mat P)
+{
+  PetscInt  row = LIDX(m, rb->i, rb->j, c), cols[ROW_BOX], n = 0;
+  PetscReal vals[ROW_BOX];
+
+  PetscFunctionBeginUser;
+  PetscCheck(!rb->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", rb->i, rb->j);
+  for (PetscInt k = 0; k < ROW_BOX; k++)
+    if (rb->touched[k]) {
+      cols[n]   = LIDX(m, rb->i + (k / 2) % 5 - 2, rb->j + k / 10 - 2, k % 2);
+      vals[n++] = rb->val[k];
+    }
+  PetscCall(MatSetValuesLocal(P, 1, &row, n, cols, vals, ADD_VALUES));
+  PetscFunctionReturn(0);
 }
 
 /* Add v times the column of U(i, jj) (or V(ii, j)) with the ghost rules of UAt() and VAt(). */
@@ -439,11 +477,32 @@ typedef struct {
   PetscReal  d[NZETA]; /* d Delta / d unknown */
   PetscReal  dz, dp;   /* d zeta / d Delta, and d(Ps/2) / d Delta of the replacement pressure (0 without it) */
   PetscReal  axx, ayy; /* h [(1 + 1/e^2) exx + (1 - 1/e^2) eyy] and its y twin: d(S)/d(zeta) */
+  PetscReal  lg[4];    /* the shear rate at the cell's corners that multiplies d zeta in the corner stresses */
   PetscReal  h;
 } CellDZeta;
 
-/* The derivative of zeta (Eq. 3) of cell (i, j) with respect to the velocities it depends on. */
-static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, CellDZeta *z)
+/* The strain rates a cell's Delta depends on: exx, eyy and the shear at its corners
+ * (i, j), (i+1, j), (i, j+1), (i+1, j+1). */
+static inline void CellStrain(Grid g, FaceField **x, PetscInt i, PetscInt j, PetscReal e[6])
+{
+  e[0] = (x[j][i + 1].u - x[j][i].u) / g->dx;
+  e[1] = (x[j + 1][i].v - x[j][i].v) / g->dy;
+  for (PetscInt q = 0; q < 4; q++) e[2 + q] = CornerShear(x, i + (q & 1), j + (q >> 1), g);
+}
+
+/* The Delta inner product of two strain vectors, a^T C b with Delta^2 = e^T C e (Eq. 4, the shear
+ * squared as the mean over the corners). */
+static inline PetscReal DeltaDot(PetscReal e2, const PetscReal a[6], const PetscReal b[6])
+{
+  return (a[0] + a[1]) * (b[0] + b[1]) +
+         ((a[0] - a[1]) * (b[0] - b[1]) + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]) / e2;
+}
+
+/* The derivative of zeta (Eq. 3) of cell (i, j) with respect to the velocities it depends on.
+ * In Newton's matrix d zeta multiplies the strain rates (the flow direction times Delta); with a
+ * dual variable (dual != NULL, the direction divided by floored Delta) that factor is Delta times the dual. */
+static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, const PetscReal *dual,
+                               CellDZeta *z)
 {
   Grid            g  = m->grid;
   const Rheology *r  = m->rheo;
@@ -453,10 +512,8 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
 
   z->n = 0;
   CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
-  z->h   = h;
-  z->axx = h * ((1 + 1 / e2) * exx + (1 - 1 / e2) * eyy);
-  z->ayy = h * ((1 + 1 / e2) * eyy + (1 - 1 / e2) * exx);
-  if (h <= 0) return;
+  z->h = h;
+  if (h <= 0 && !m->pattern) return;
   for (PetscInt q = 0; q < 4; q++) {
     exy[q] = CornerShear(x, i + (q & 1), j + (q >> 1), g);
     s2 += 0.25 * exy[q] * exy[q];
@@ -464,6 +521,13 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
   eI   = exx + eyy;
   eII2 = (exx - eyy) * (exx - eyy) + 4 * s2;
   D    = PetscSqrtReal(eI * eI + eII2 / e2);
+  {
+    PetscReal Df = RheologyDeltaFloor(r, D), lxx = dual ? Df * dual[0] : exx, lyy = dual ? Df * dual[1] : eyy;
+    z->axx = h * ((1 + 1 / e2) * lxx + (1 - 1 / e2) * lyy);
+    z->ayy = h * ((1 + 1 / e2) * lyy + (1 - 1 / e2) * lxx);
+    for (PetscInt q = 0; q < 4; q++) z->lg[q] = dual ? Df * dual[2 + q] : exy[q];
+  }
+  if (m->pattern) D = 1.0;                                      /* every entry a cell could ever give */
   if (r->floor == DELTA_FLOOR_MAX && D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
   if (D == 0.0) return;                                         /* the smooth floor is flat at rest */
   /* from here D is the floored rate: d(floor)/du = (D_raw / D) dD_raw/du, and dD_raw/du carries
@@ -476,7 +540,7 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
     dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;
   z->dz = dzdD;
   z->dp = r->replacement ? zeta + D * dzdD : 0.0; /* Ps/2 = zeta Delta */
-  if (z->dz == 0.0 && z->dp == 0.0) return;
+  if (z->dz == 0.0 && z->dp == 0.0 && !m->pattern) return;
     /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D */
 #define ZADD(ii, jj, cc, v)                                                                                                      \
   (z->col[z->n].i = (ii), z->col[z->n].j = (jj), z->col[z->n].k = 0, z->col[z->n].c = (cc), z->d[z->n++] = (v) / D)
@@ -501,7 +565,6 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
   const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
   CellDZeta        *z;
   RowBuilder        rb;
-  MatStencil        row;
   const FaceField **W = NULL, **Aw = NULL;
 
   PetscFunctionBeginUser;
@@ -510,7 +573,8 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
   PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
   for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, ny); j++)
     for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, nx); i++)
-      CellZetaDerivative(m, c, x, i, j, &z[WIDX(m, i, j)]);
+      CellZetaDerivative(m, c, x, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
+                         &z[WIDX(m, i, j)]);
 /* adds (fz d zeta + fp d(Ps/2)) of a cell to the row */
 #define ADDZ(cell, fz, fp)                                                                                                       \
   do {                                                                                                                           \
@@ -528,40 +592,43 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal ua, va;
         FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
-        rb.n  = 0;
-        row.i = i, row.j = j, row.k = 0, row.c = 0;
+        RowBegin(&rb, i, j);
         ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
         ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
         for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
           PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
-          PetscReal sgn = side ? 1.0 / dy : -1.0 / dy, ex = CornerShear(x, i, kj, g);
-          for (PetscInt t = 0; t < n; t++)
-            ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
+          PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
+          for (PetscInt t = 0; t < n; t++) {
+            const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+            ADDZ(zt, sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
+          }
         }
         FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
         rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-        if (rr > 0) {
-          RowAdd(&rb, i, j, 0, rCwf * rx * rx / rr);
-          cross += rCwf * rx * ry / rr;
+        if (rr > 0 || m->pattern) {
+          PetscReal q = rr > 0 ? rCwf / rr : 0.0;
+          RowAdd(&rb, i, j, 0, q * rx * rx);
+          cross += q * rx * ry;
         }
         if (fo->wind_relative) {
           rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-          if (rr > 0) {
-            RowAdd(&rb, i, j, 0, rCaf * rx * rx / rr);
-            cross += rCaf * rx * ry / rr;
+          if (rr > 0 || m->pattern) {
+            PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+            RowAdd(&rb, i, j, 0, q * rx * rx);
+            cross += q * rx * ry;
           }
         }
         if (m->advection) {
           RowAdd(&rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
           cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
         }
-        if (cross != 0.0) {
+        if (cross != 0.0 || m->pattern) {
           RowAdd(&rb, i - 1, j, 1, 0.25 * cross);
           RowAdd(&rb, i, j, 1, 0.25 * cross);
           RowAdd(&rb, i - 1, j + 1, 1, 0.25 * cross);
           RowAdd(&rb, i, j + 1, 1, 0.25 * cross);
         }
-        PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+        PetscCall(RowInsert(m, &rb, 0, P));
       }
       /* V row */
       if (i < nx && j > 0 && j < ny && !GridVFaceLand(g, i, j)) {
@@ -571,46 +638,114 @@ static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField 
         PetscReal ua, va;
         FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
         PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
-        rb.n  = 0;
-        row.i = i, row.j = j, row.k = 0, row.c = 1;
+        RowBegin(&rb, i, j);
         ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
         ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
         for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
           PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
-          PetscReal sgn = side ? 1.0 / dx : -1.0 / dx, ex = CornerShear(x, ki, j, g);
-          for (PetscInt t = 0; t < n; t++)
-            ADDZ(&z[WIDX(m, ci[t], cj[t])], sgn * 2 * ex * z[WIDX(m, ci[t], cj[t])].h / (n * e2), 0.0);
+          PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
+          for (PetscInt t = 0; t < n; t++) {
+            const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+            ADDZ(zt, sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
+          }
         }
         FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
         rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-        if (rr > 0) {
-          RowAdd(&rb, i, j, 1, rCwf * ry * ry / rr);
-          cross += rCwf * rx * ry / rr;
+        if (rr > 0 || m->pattern) {
+          PetscReal q = rr > 0 ? rCwf / rr : 0.0;
+          RowAdd(&rb, i, j, 1, q * ry * ry);
+          cross += q * rx * ry;
         }
         if (fo->wind_relative) {
           rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-          if (rr > 0) {
-            RowAdd(&rb, i, j, 1, rCaf * ry * ry / rr);
-            cross += rCaf * rx * ry / rr;
+          if (rr > 0 || m->pattern) {
+            PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+            RowAdd(&rb, i, j, 1, q * ry * ry);
+            cross += q * rx * ry;
           }
         }
         if (m->advection) {
           RowAdd(&rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
           cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
         }
-        if (cross != 0.0) {
+        if (cross != 0.0 || m->pattern) {
           RowAdd(&rb, i, j - 1, 0, 0.25 * cross);
           RowAdd(&rb, i + 1, j - 1, 0, 0.25 * cross);
           RowAdd(&rb, i, j, 0, 0.25 * cross);
           RowAdd(&rb, i + 1, j, 0, 0.25 * cross);
         }
-        PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+        PetscCall(RowInsert(m, &rb, 1, P));
       }
     }
 #undef ADDZ
   PetscCall(PetscFree(z));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  PetscFunctionReturn(0);
+}
+
+/* The dual variable of the primal-dual Newton method starts as the flow direction of the iterate,
+ * strain rates over the floored Delta, over the owned cells and one ring of ghosts. */
+static void DualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
+{
+  Grid      g  = m->grid;
+  PetscReal e2 = m->rheo->ecc * m->rheo->ecc;
+
+  for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, g->ny); j++)
+    for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, g->nx); i++) {
+      PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], Df;
+      CellStrain(g, x, i, j, e);
+      Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(DeltaDot(e2, e, e)));
+      for (PetscInt k = 0; k < 6; k++) l[k] = e[k] / Df;
+    }
+}
+
+/* After each Newton step W = X - alpha Y, the dual variable takes the same step along the
+ * linearisation of Df(e) l = e at X: l_new = (e + de - chi l (C e / Df)^T de) / Df, with de the full
+ * Newton step's strain rates and chi = 0 where the max floor holds Delta, then it is projected back
+ * into |l| <= 1. Newton's own matrix is this one with l equal to e / Df. */
+static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBool *changed_y, PetscBool *changed_w, void *ctx)
+{
+  Momentum          m  = (Momentum)ctx;
+  Grid              g  = m->grid;
+  const Rheology   *r  = m->rheo;
+  PetscReal         e2 = r->ecc * r->ecc, xy, wy, yy, alpha;
+  Vec               lx, ly;
+  DMDALocalInfo     info;
+  const FaceField **x, **y;
+
+  PetscFunctionBeginUser;
+  *changed_y = *changed_w = PETSC_FALSE;
+  PetscCall(VecDot(X, Y, &xy));
+  PetscCall(VecDot(W, Y, &wy));
+  PetscCall(VecDot(Y, Y, &yy));
+  alpha = yy > 0 ? (xy - wy) / yy : 0.0;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMGetLocalVector(g->dau, &lx));
+  PetscCall(DMGetLocalVector(g->dau, &ly));
+  PetscCall(DMGlobalToLocal(g->dau, X, INSERT_VALUES, lx));
+  PetscCall(DMGlobalToLocal(g->dau, Y, INSERT_VALUES, ly));
+  PetscCall(DMDAVecGetArrayRead(g->dau, lx, &x));
+  PetscCall(DMDAVecGetArrayRead(g->dau, ly, &y));
+  for (PetscInt j = PetscMax(info.ys - 1, 0); j < PetscMin(info.ys + info.ym + 1, g->ny); j++)
+    for (PetscInt i = PetscMax(info.xs - 1, 0); i < PetscMin(info.xs + info.xm + 1, g->nx); i++) {
+      PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
+      CellStrain(g, (FaceField **)x, i, j, e);
+      CellStrain(g, (FaceField **)y, i, j, de);
+      for (PetscInt k = 0; k < 6; k++) de[k] = -de[k]; /* the full step is -Y */
+      D  = PetscSqrtReal(DeltaDot(e2, e, e));
+      Df = RheologyDeltaFloor(r, D);
+      if (!(r->floor == DELTA_FLOOR_MAX && D <= r->delta_min)) s = DeltaDot(e2, e, de) / Df;
+      for (PetscInt k = 0; k < 6; k++) l[k] += alpha * ((e[k] + de[k] - s * l[k]) / Df - l[k]);
+      nrm = PetscSqrtReal(DeltaDot(e2, l, l));
+      if (nrm > 1)
+        for (PetscInt k = 0; k < 6; k++) l[k] /= nrm;
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, lx, &x));
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, ly, &y));
+  PetscCall(DMRestoreLocalVector(g->dau, &lx));
+  PetscCall(DMRestoreLocalVector(g->dau, &ly));
+  m->dual_updated = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
 
@@ -627,7 +762,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const CellField **c;
   PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym;
   const FaceField **W = NULL, **Aw = NULL;
-  MatStencil        row, ccol[4];
+  MatStencil        ccol[4];
   PetscReal         ccf[4];
   RowBuilder        rb;
 
@@ -649,12 +784,11 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       for (PetscInt q = 0; q < n; q++) s += eh[WIDX(m, ci[q], cj[q])];
       E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
     }
-  PetscCall(MatZeroEntries(P));
+  if (!m->pattern) PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U row */
-      row.i = i, row.j = j, row.k = 0, row.c = 0;
-      rb.n = 0;
+      RowBegin(&rb, i, j);
       if (j >= ny || GridUFaceLand(g, i, j) || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
         RowAdd(&rb, i, j, 0, 1.0);
       else if (i == 0)
@@ -702,10 +836,9 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         nc = CornerShearCoeffs(g, i, j, ccol, ccf);
         for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
       }
-      PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+      PetscCall(RowInsert(m, &rb, 0, P));
       /* V row */
-      row.c = 1;
-      rb.n  = 0;
+      RowBegin(&rb, i, j);
       if (i >= nx || GridVFaceLand(g, i, j) || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
         RowAdd(&rb, i, j, 1, 1.0);
       else if (j == 0)
@@ -753,9 +886,17 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         nc = CornerShearCoeffs(g, i, j, ccol, ccf);
         for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
       }
-      PetscCall(MatSetValuesStencil(P, 1, &row, rb.n, rb.col, rb.val, ADD_VALUES));
+      PetscCall(RowInsert(m, &rb, 1, P));
     }
-  if (m->jacobian == JACOBIAN_NEWTON) PetscCall(AddNewtonTerms(m, info, x, c, P));
+  if (m->jacobian == JACOBIAN_PRIMALDUAL && !m->pattern) {
+    SNES     snes;
+    PetscInt its;
+    PetscCall(TSGetSNES(m->ts, &snes));
+    PetscCall(SNESGetIterationNumber(snes, &its));
+    if (its == 0 || !m->dual_updated) DualReset(m, info, x);
+    m->dual_updated = PETSC_FALSE;
+  }
+  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) PetscCall(AddNewtonTerms(m, info, x, c, P));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
@@ -765,6 +906,49 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
   }
+  PetscFunctionReturn(0);
+}
+
+/* The Jacobian's matrix, preallocated with just the entries the assembly can touch in any state
+ * (the DMDA's box stencil would store 50 a row, about twice as many, and every matrix product and
+ * multigrid level would carry the zeros). */
+static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
+{
+  Grid                   g = m->grid;
+  Mat                    pre;
+  Vec                    lx;
+  ISLocalToGlobalMapping ltog;
+  PetscInt               n, N;
+  DMDALocalInfo          info;
+  FaceField            **x;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalToGlobalMapping(g->dau, &ltog));
+  PetscCall(VecGetLocalSize(m->U, &n));
+  PetscCall(VecGetSize(m->U, &N));
+  PetscCall(MatCreate(m->comm, &pre));
+  PetscCall(MatSetType(pre, MATPREALLOCATOR));
+  PetscCall(MatSetSizes(pre, n, n, N, N));
+  PetscCall(MatSetBlockSize(pre, 2));
+  PetscCall(MatSetLocalToGlobalMapping(pre, ltog, ltog));
+  PetscCall(MatSetUp(pre));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMGetLocalVector(g->dau, &lx));
+  PetscCall(DMGlobalToLocal(g->dau, m->U, INSERT_VALUES, lx));
+  PetscCall(DMDAVecGetArray(g->dau, lx, &x));
+  m->pattern = PETSC_TRUE;
+  PetscCall(FormIJacobianLocal(&info, 0.0, x, x, 1.0, pre, pre, m));
+  m->pattern = PETSC_FALSE;
+  PetscCall(DMDAVecRestoreArray(g->dau, lx, &x));
+  PetscCall(DMRestoreLocalVector(g->dau, &lx));
+  PetscCall(MatCreate(m->comm, J));
+  PetscCall(MatSetType(*J, MATAIJ));
+  PetscCall(MatSetSizes(*J, n, n, N, N));
+  PetscCall(MatSetBlockSize(*J, 2));
+  PetscCall(MatSetLocalToGlobalMapping(*J, ltog, ltog));
+  PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, *J));
+  PetscCall(MatDestroy(&pre));
+  PetscCall(MatSetOption(*J, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
   PetscFunctionReturn(0);
 }
 
@@ -800,6 +984,9 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->wys = info.ys - 1;
   m->wxm = info.xm + 3;
   m->wym = info.ym + 3;
+  m->gxs = info.gxs;
+  m->gys = info.gys;
+  m->gxm = info.gxm;
   PetscCall(
       PetscMalloc1(4 * m->wxm * m->wym, &m->work)); /* four patch arrays: the residual's stresses or the Jacobian's viscosities */
 
@@ -826,12 +1013,24 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   /* kept per solve, so that each step's residual reduction can be reported */
   PetscCall(SNESSetConvergenceHistory(snes, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));
   PetscCall(TSSetFromOptions(m->ts));
+  if (m->jacobian == JACOBIAN_PRIMALDUAL) {
+    SNESLineSearch ls;
+    PetscCall(PetscCalloc1(6 * m->wxm * m->wym, &m->dual));
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(SNESLineSearchSetPostCheck(ls, DualUpdate, m));
+  }
   PetscCall(TSGetTimeStep(m->ts, &m->dt));
   PetscCall(TSGetMaxTime(m->ts, &m->max_time));
   PetscCall(TSGetMaxSteps(m->ts, &m->max_steps));
   PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
+    Mat J;
+    PetscCall(MomentumCreateMatrix(m, &J));
+    PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
+    PetscCall(MatDestroy(&J));
+  }
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);
@@ -959,6 +1158,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->lair));
   PetscCall(MMSDestroy(&m->mms));
   PetscCall(PetscFree(m->work));
+  PetscCall(PetscFree(m->dual));
   PetscCall(PetscFree(m));
   *momentum = NULL;
   PetscFunctionReturn(0);

@@ -13,7 +13,7 @@
 typedef enum { MOMENTUM_VP, MOMENTUM_PRESCRIBED } MomentumType;
 PETSC_INTERN const char *const MomentumTypes[];
 typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
-typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED } JacobianType;
+typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED, JACOBIAN_PRIMALDUAL } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];
 PETSC_INTERN const char *const PrescribedTypes[];
 
@@ -46,7 +46,12 @@ struct _n_Momentum {
   PetscInt       snes_its_step_max; /* the most nonlinear iterations of an accepted step */
   PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
   PetscReal     *work;              /* per-patch stress products, sized at set-up */
+  PetscReal     *dual;              /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
+                                       shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */
+  PetscBool      dual_updated;      /* the dual variable took the last Newton step (else it restarts from the iterate) */
   PetscInt       wxs, wys, wxm, wym;
+  PetscInt       gxs, gys, gxm; /* the ghosted patch of the velocity DMDA, for local matrix indices */
+  PetscBool      pattern;       /* assembling the matrix's pattern: every entry any state could give */
 };
 
 PETSC_INTERN PetscErrorCode MomentumCreate(MPI_Comm, Momentum *);

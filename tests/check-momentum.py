@@ -12,6 +12,9 @@ CHECK is one of:
              and the Newton matrix agrees with finite differences for plastic ice (caps, advection,
              replacement pressure, concentration-scaled drag, the smooth Delta floor, Hibler's strength
              with snow)
+  primaldual the primal-dual Newton method (-momentum_jacobian primaldual) reaches the solution Newton's
+             method reaches, on 1 and 2 ranks alike, and on the first hours of box2001 in fewer iterations
+             with full steps than Newton with backtracking
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -176,6 +179,34 @@ elif check == "jacobian":
         ratios = [float(x) for x in re.findall(r"\|\|J - Jfd\|\|_F/\|\|J\|\|_F = ([0-9.eE+-]+)", out)]
         print(f"info: {n} rank(s), plastic ice, quadratic drag: the Picard matrix differs from the Jacobian by "
               f"{min(ratios):.2f} to {max(ratios):.2f} (relative Frobenius norm), as it leaves out the Newton terms")
+elif check == "primaldual":
+    # plastic ice with an edge and quadratic drag, each step solved far below the default tolerance
+    base = ["-grid_nx", "20", "-grid_ny", "20", "-grid_lx", "8000", "-grid_ly", "8000", "-ice_init_box", "0,4000,0,8000",
+            "-wind_speed", "15", "-wind_direction", "240", "-ts_dt", "60", "-ts_max_time", "600", "-output_fields", "0", "-snes_rtol", "1e-11",
+            "-ksp_rtol", "1e-13", "-momentum_retry_max", "0"]
+    ref, _ = run(1, "pd_newton_n1", "-momentum_jacobian", "newton", base=base)
+    for n in (1, 2):
+        r, _ = run(n, f"pd_n{n}", "-momentum_jacobian", "primaldual", "-snes_linesearch_type", "basic", base=base)
+        for key in ("kinetic_energy_J", "mean_u_m_s", "mean_v_m_s", "max_ice_speed_m_s"):
+            d = abs(r[key] / ref[key] - 1)
+            check_that(d <= 1e-8, f"{n} rank(s): primal-dual Newton's {key} {r[key]:.10g} equals Newton's {ref[key]:.10g} "
+                       f"(relative difference {d:.1e} <= 1e-8)")
+        check_that(r["snes_residual_reduction_max"] <= 1e-11, f"{n} rank(s): every step's residual reduced by "
+                   f"{r['snes_residual_reduction_max']:.1e} (<= 1e-11)")
+    # the CICE box test, 3 hours: the scene's own settings against Newton's matrix with backtracking
+    scene = [os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")]
+    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data", "box2001")
+    box = ["-options_file", *scene, "-grid_mask_file", os.path.join(data, "mask.txt"), "-ice_init_file",
+           os.path.join(data, "ice.txt"), "-ts_max_time", "10800", "-output_fields", "0"]
+    rn, _ = run(1, "pd_box_newton", "-momentum_jacobian", "newton", "-snes_linesearch_type", "bt", base=box)
+    rp, _ = run(1, "pd_box_primaldual", base=box)
+    d = abs(rp["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-6, f"box2001, 3 h: the same kinetic energy, {rp['kinetic_energy_J']:.6e} J against {rn['kinetic_energy_J']:.6e} J "
+               f"(relative difference {d:.1e} <= 1e-6)")
+    check_that(rp["snes_iterations"] < rn["snes_iterations"], f"box2001, 3 h: primal-dual Newton with full steps takes "
+               f"{rp['snes_iterations']} nonlinear iterations, Newton with backtracking {rn['snes_iterations']} (fewer)")
+    check_that(max(rp["snes_residual_reduction_max"], rn["snes_residual_reduction_max"]) <= 1e-8, "box2001, 3 h: both reduce every "
+               f"step's residual below 1e-8 ({rp['snes_residual_reduction_max']:.1e}, {rn['snes_residual_reduction_max']:.1e})")
 else:
     sys.exit(f"unknown check {check}")
 
