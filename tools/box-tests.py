@@ -9,7 +9,8 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
   box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 15 and 10 minutes here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
     being the program's standard output).
-  --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another.
+  --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another, and
+    a profile of the first day (-log_view) of the scene's solver.
 Times are the program's run-loop wall times on this machine; they vary by about 15 % between runs.
 """
 import json
@@ -85,19 +86,30 @@ results["box2001"] = [{k: s[k] for k in bkeys} for s in b]
 # ---- solvers
 solvers = []
 if "--solvers" in sys.argv:
-    cases = [("Newton, BoomerAMG (the scene)", []),
-             ("Newton, BoomerAMG aggressive coarsening", ["-pc_hypre_boomeramg_agg_nl", "1", "-pc_hypre_boomeramg_strong_threshold", "0.5"]),
-             ("Newton, LU (PETSc)", ["-pc_type", "lu"]),
-             ("Newton, LU (MUMPS)", ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]),
-             ("Newton, ILU(1)", ["-pc_type", "ilu", "-pc_factor_levels", "1"]),
-             ("Newton, GAMG", ["-pc_type", "gamg"]),
-             ("Newton trust region, LU", ["-snes_type", "newtontr", "-pc_type", "lu"]),
-             ("Newton, BoomerAMG, smooth Delta floor", ["-ice_delta_floor", "smooth"]),
-             ("JFNK, BoomerAMG on the Picard matrix", ["-momentum_jacobian", "jfnk"])]
+    newton_bt = ["-momentum_jacobian", "newton", "-snes_linesearch_type", "bt"]
+    cases = [("primal-dual Newton, full steps, BoomerAMG (the scene)", []),
+             ("Newton, backtracking, BoomerAMG (the scene before)", newton_bt),
+             ("Newton, backtracking, BoomerAMG, smooth Delta floor", [*newton_bt, "-ice_delta_floor", "smooth"]),
+             ("primal-dual Newton, backtracking", ["-snes_linesearch_type", "bt"]),
+             ("primal-dual Newton, BoomerAMG aggressive coarsening", ["-pc_hypre_boomeramg_agg_nl", "1"]),
+             ("primal-dual Newton, BoomerAMG, 2 smoothing sweeps", ["-pc_hypre_boomeramg_grid_sweeps_all", "2"]),
+             ("primal-dual Newton, LU (MUMPS)", ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]),
+             ("primal-dual Newton, GAMG", ["-pc_type", "gamg"]),
+             ("primal-dual Newton, smooth Delta floor", ["-ice_delta_floor", "smooth"]),
+             ("JFNK, BoomerAMG on the Picard matrix", ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt"])]
     for i, (name, extra) in enumerate(cases):
         s = summary(run(f"solver_{i}", 1, "options/box2001.opts", "-ts_max_time", "21600", "-output_interval", "0", *extra))
         solvers.append((name, " ".join(extra), s))
     results["solvers_6h"] = [{"name": n, "options": o, **{k: s[k] for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
+    # where a Newton iteration's time goes: the first day with the scene's solver
+    p = run("profile", 1, "options/box2001.opts", "-ts_max_time", "86400", "-output_interval", "0", "-log_view")
+    prof = {"wall_time_s": summary(p)["wall_time_s"], "snes_iterations": summary(p)["snes_iterations"],
+            "ksp_iterations": summary(p)["ksp_iterations"]}
+    for line in open(p + ".log"):
+        f = line.split()
+        if len(f) > 3 and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve"):
+            prof[f[0]] = {"count": int(f[1]), "time_s": float(f[3])}
+    results["profile_1day"] = prof
 
 json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
 
@@ -200,17 +212,33 @@ w("corners' mass; and CICE's unconverged iterates are not the converged solution
 w("cell-centred, over cells with A > 0.01. The 1- and 2-rank runs agree in these figures to the digits shown.\n")
 per_it = b1["wall_time_s"] / b1["snes_iterations"]
 w(f"**Speed: the target is not met.** The target was at least 5 times faster than CICE's VP run while converging to 1e-8. IcePIC")
-w(f"takes {b1['wall_time_s']:.0f} s on 1 rank, {b1['wall_time_s'] / np.mean(CICE['box2001_vp_s']):.0f} times *slower* than CICE's")
+w(f"takes {b1['wall_time_s']:.0f} s on 1 rank, {b1['wall_time_s'] / np.mean(CICE['box2001_vp_s']):.1f} times *slower* than CICE's")
 w(f"unconverged 48-51 s" + (f", and {b[1]['wall_time_s']:.0f} s on 2 ranks ({b1['wall_time_s'] / b[1]['wall_time_s']:.2f} times"
                             " faster than 1 rank)." if len(b) > 1 else "."))
-w(f"Its {b1['snes_iterations'] / b1['steps']:.0f} Newton iterations a step match CICE's 11 Picard iterations in number, but each")
-w(f"costs {per_it:.2f} s against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations). Measured in a 6-step profile:")
-w("the Newton matrix of the C-grid's VP operator couples each velocity with 25 neighbours (48.5 entries a row), so it takes")
-w("57 ms to assemble, a direct factorisation 0.37 s, and BoomerAMG 23 ms to set up and 5 ms a GMRES iteration, of which a")
-w("Newton iteration needs about 27. The first step, from rest, where every cell sits on the Delta_min floor with zeta =")
-w("1.4e13 N s/m, needs some 50 iterations, and on many steps the backtracking line search cuts Newton's step to a tenth.")
-w("Worth its own issue: a cheaper Newton matrix assembly, a preconditioner built on the Picard matrix's smaller stencil, and a")
-w("globalisation (or a continuation in Delta_min) that keeps Newton's full steps.\n")
+w(f"It needs {b1['snes_iterations'] / b1['steps']:.1f} Newton iterations a step (CICE runs 11 Picard iterations without")
+w(f"converging), but each costs {per_it:.2f} s against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations).")
+w("The solver is the primal-dual Newton method (`-momentum_jacobian primaldual`, after Shih et al. 2023): Newton's matrix")
+w("with each cell's plastic flow direction carried as a dual variable that takes its own linearised step and stays within")
+w("the yield curve, so that Newton's full steps converge where Newton's own matrix needs a backtracking line search that")
+w("cuts most steps to a tenth (the solver comparison below; the scene used it before, at 743 s and 11 iterations a step).")
+prof = results.get("profile_1day")
+if prof:
+    n = prof["snes_iterations"]
+    w(f"A profile of the first day (24 steps, {n} Newton iterations, {prof['ksp_iterations'] / n:.0f} GMRES iterations each, "
+      f"{prof['wall_time_s']:.1f} s):")
+    w(f"BoomerAMG's V-cycles take {prof['PCApply']['time_s']:.1f} s ({1e3 * prof['PCApply']['time_s'] / prof['PCApply']['count']:.1f} ms each),"
+      f" its set-up {prof['PCSetUp']['time_s']:.1f} s ({1e3 * prof['PCSetUp']['time_s'] / prof['PCSetUp']['count']:.0f} ms a Newton"
+      f" iteration), the matrix products {prof['MatMult']['time_s']:.1f} s ({1e3 * prof['MatMult']['time_s'] / prof['MatMult']['count']:.1f} ms"
+      f" each) and the Newton matrix's assembly {prof['SNESJacobianEval']['time_s']:.1f} s"
+      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / prof['SNESJacobianEval']['count']:.0f} ms each); the residual is"
+      f" {1e3 * prof['SNESFunctionEval']['time_s'] / prof['SNESFunctionEval']['count']:.1f} ms.")
+w("The Newton matrix of the C-grid's VP operator couples each velocity with up to 30 others (about 40 entries a row are")
+w("stored, the pattern any state can give); the linear solves, about 30 GMRES iterations of BoomerAMG to 1e-4 each, are")
+w("what is left to win. Direct factorisation, GAMG (also with the rigid motions as its near null space), nodal")
+w("BoomerAMG, Eisenstat-Walker tolerances and BoomerAMG built on the Picard matrix under GMRES on the full matrix (114")
+w("GMRES iterations a Newton iteration instead of 31: the Newton terms matter to the preconditioner) were all slower in")
+w("trials on the first 10 to 24 hours. Worth its own issue: a preconditioner that sees the near-rigid ice (a block or")
+w("physics-based one), and fewer unknowns (the land rows are identity rows now).\n")
 if solvers:
     w("### Solvers on the first 6 hours (6 steps from rest, 1 rank)\n")
     w("| solver | options beyond the scene's | time (s) | nonlinear its | linear its | failed solves | worst reduction |")
@@ -218,9 +246,9 @@ if solvers:
     for name, o, s in solvers:
         w(f"| {name} | {'`' + o + '`' if o else 'none'} | {s['wall_time_s']:.1f} | {s['snes_iterations']} | {s['ksp_iterations']} | {s['snes_failures']} | "
           f"{s['snes_residual_reduction_max']:.2e} |")
-    w("\nEach run meets 1e-8 at every accepted step; a failed solve is retried with half the step. The smooth floor is the")
-    w("fastest here but changes the viscosities where Delta is near Delta_min (by up to a factor 1/sqrt(2)); the scene keeps")
-    w("CICE's max(Delta, Delta_min). These 6 steps weigh the first step from rest heavily; the 10-day figures are above.\n")
+    w("\nEach run meets 1e-8 at every accepted step; a failed solve is retried with half the step. The smooth floor")
+    w("changes the viscosities where Delta is near Delta_min (by up to a factor 1/sqrt(2)); the scene keeps CICE's")
+    w("max(Delta, Delta_min). These 6 steps weigh the first step from rest heavily; the 10-day figures are above.\n")
 w("## Options the box tests brought\n")
 w("- `-ice_strength hibler`, `-ice_strength_pstar`, `-ice_strength_cstar`: P = P* h exp(-C* (1 - A)).")
 w("- `-air_drag_concentration`, `-water_drag_concentration`: the wind stress and the water drag scaled by A;")
@@ -231,5 +259,6 @@ w("- `-transport none`: the ice held in place while the momentum equation is sol
 w("- `-forcing_field box2001`: the wind and current of Hunke (2001) as formulas, chosen by name.")
 w("- `-ice_delta_floor max|smooth`: max(Delta, Delta_min) (the scene, as CICE) or sqrt(Delta^2 + Delta_min^2).")
 w("- `-momentum_type prescribed -prescribed_velocity rotation`: the slotted cylinder's solid-body rotation.")
+w("- `-momentum_jacobian primaldual`: the primal-dual Newton method, with `-snes_linesearch_type basic` (full steps).")
 open(os.path.join(docs, "box-tests.md"), "w").write("\n".join(L) + "\n")
 print("wrote docs/box-tests.md, docs/box-tests.json, docs/box-tests.png; runs in", out)
