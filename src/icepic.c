@@ -272,6 +272,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "snes_failures", m->snes_failures));
   PetscCall(OutputJSONInt(&w, "snes_iterations_step_max", m->snes_its_step_max));
   PetscCall(OutputJSONReal(&w, "snes_residual_reduction_max", m->rel_res_max));
+  PetscCall(OutputJSONInt(&w, "snes_steps_stopped_other_test", m->snes_other_stops));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
   if (m->mms.type) {
     PetscReal err;
@@ -301,6 +302,12 @@ static PetscErrorCode WriteSummary(IcePIC ip)
         "  per accepted step: at most %" PetscInt_FMT " nonlinear iterations, residual reduced to at worst %.2e;"
         " kinetic energy %.4e J, rms ice speed %.4g m/s\n",
         m->snes_its_step_max, (double)m->rel_res_max, (double)ip->diag->kinetic_energy, (double)ip->diag->rms_ice_speed));
+  if (m->ts && m->snes_other_stops)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  %" PetscInt_FMT
+                          " accepted steps stopped on another test than -snes_rtol (the step length, -snes_stol, "
+                          "or the absolute residual, -snes_atol), so their residual reduction is what that test left\n",
+                          m->snes_other_stops));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
                         (double)ip->diag->mass_initial, (double)ExpectedMass(ip), (double)ip->diag->mass_err_max));

@@ -1129,6 +1129,10 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
         PetscCall(SNESGetIterationNumber(snes, &its));
         if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
         m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
+        /* near a steady state the initial residual can sit near round-off, where the step-length test
+         * (-snes_stol) ends the solve before -snes_rtol can: counted, so the summary says so */
+        PetscCall(SNESGetConvergedReason(snes, &sreason));
+        if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
       }
       PetscFunctionReturn(0);
     }

@@ -44,6 +44,7 @@ struct _n_Momentum {
   PetscInt       snes_failures;
   PetscReal      rel_res_max;       /* the largest final/initial residual norm of an accepted step */
   PetscInt       snes_its_step_max; /* the most nonlinear iterations of an accepted step */
+  PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol */
   PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
   PetscReal     *work;              /* per-patch stress products, sized at set-up */
   PetscReal     *dual;              /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the

@@ -207,6 +207,8 @@ elif check == "primaldual":
                f"{rp['snes_iterations']} nonlinear iterations, Newton with backtracking {rn['snes_iterations']} (fewer)")
     check_that(max(rp["snes_residual_reduction_max"], rn["snes_residual_reduction_max"]) <= 1e-8, "box2001, 3 h: both reduce every "
                f"step's residual below 1e-8 ({rp['snes_residual_reduction_max']:.1e}, {rn['snes_residual_reduction_max']:.1e})")
+    check_that(rp["snes_steps_stopped_other_test"] == 0 and rn["snes_steps_stopped_other_test"] == 0, "box2001, 3 h: every step "
+               f"stopped on -snes_rtol ({rp['snes_steps_stopped_other_test']} and {rn['snes_steps_stopped_other_test']} on another test)")
 else:
     sys.exit(f"unknown check {check}")
 
