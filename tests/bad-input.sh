@@ -25,6 +25,7 @@ cases=(
   "-grid_deg 0.1|Option -grid_deg needs -grid_lonlat_box"
   "-snow_thickness -0.2|Option -snow_thickness: value -0.2 m is out of range"
   "-ice_delta_floor smoth|-ice_delta_floor"
+  "-momentum_jacobian primaldul|Unknown option primaldul for -momentum_jacobian"
 )
 fail=0
 for n in 1 2 3; do

@@ -43,6 +43,19 @@
       args: -ice_zeta_max 1e12 -ice_viscosity_cap tanh -momentum_jacobian newton -pc_type lu
       args: -check_speed_max 0.4643 -output_prefix stability_zeta_1e12_tanh_newton_lu
 
+    # stiff: zeta_0 1e12, primal-dual Newton, full steps, LU
+    test:
+      suffix: zeta_1e12_primaldual_lu
+      args: -ice_zeta_max 1e12 -momentum_jacobian primaldual -snes_linesearch_type basic -pc_type lu
+      args: -check_speed_max 0.4643 -output_prefix stability_zeta_1e12_primaldual_lu
+
+    # stiff: zeta_0 1e12, tanh cap, primal-dual Newton, full steps, LU
+    test:
+      suffix: zeta_1e12_tanh_primaldual_lu
+      args: -ice_zeta_max 1e12 -ice_viscosity_cap tanh -momentum_jacobian primaldual
+      args: -snes_linesearch_type basic -pc_type lu -check_speed_max 0.4643
+      args: -output_prefix stability_zeta_1e12_tanh_primaldual_lu
+
     # stiff: zeta_0 1e9, replacement pressure
     test:
       suffix: zeta_1e9_replacement

@@ -53,6 +53,12 @@ CASES = [
     ("zeta_1e12_tanh", "stiff: tanh cap, zeta_0 1e12", ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh"], None),
     ("zeta_1e12_tanh_newton_lu", "stiff: zeta_0 1e12, tanh cap, Newton matrix, LU",
      ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh", "-momentum_jacobian", "newton", "-pc_type", "lu"], None),
+    # the primal-dual Newton method with full steps: the min cap at 1e12 that Newton's own matrix cannot solve
+    ("zeta_1e12_primaldual_lu", "stiff: zeta_0 1e12, primal-dual Newton, full steps, LU",
+     ["-ice_zeta_max", "1e12", "-momentum_jacobian", "primaldual", "-snes_linesearch_type", "basic", "-pc_type", "lu"], None),
+    ("zeta_1e12_tanh_primaldual_lu", "stiff: zeta_0 1e12, tanh cap, primal-dual Newton, full steps, LU",
+     ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh", "-momentum_jacobian", "primaldual", "-snes_linesearch_type", "basic",
+      "-pc_type", "lu"], None),
     ("zeta_1e9_replacement", "stiff: zeta_0 1e9, replacement pressure", ["-ice_zeta_max", "1e9", "-ice_replacement_pressure"], None),
     ("zeta_1e12_replacement", "stiff: zeta_0 1e12, replacement pressure", ["-ice_zeta_max", "1e12", "-ice_replacement_pressure"], None),
     ("zeta_1e12_replacement_tanh_newton_lu", "stiff: zeta_0 1e12, replacement pressure, tanh cap, Newton matrix, LU",
@@ -185,21 +191,27 @@ FINDINGS = """
   very first step fails (DIVERGED_LINEAR_SOLVE), at dt = 60 s and at each of four halvings, and the
   run stops cleanly. Neither LU on the Picard matrix, nor a larger Delta_min (2e-9 1/s), nor
   GAMG made it hold: the Picard matrix is too far from the Jacobian when the viscosity spans
-  twelve orders of magnitude. The tanh cap alone gets nine steps further. The tanh cap with the
-  hand-written Newton matrix and LU completes the hour, with its failed solves retried at
-  smaller steps (the row above).
-- zeta_0 = 1e9 completes, with two failed solves retried at smaller steps. Every other case
-  without the replacement pressure completes with no failed solve and passes every check: the 10 km grid at dt = 3600 s, the 1 s
-  step, Coriolis at 80 N, a 2 m/s current, a 40 m/s wind and a 1 mm thin ice cover among them.
+  twelve orders of magnitude. The tanh cap alone stops at the first step too (it took nine steps
+  while the matrix stored the DMDA's whole box stencil, on which ILU kept more fill). The tanh cap
+  with the hand-written Newton matrix and LU completes the hour, with 3 failed solves retried at
+  smaller steps and 11.8 Newton iterations a step.
+- The primal-dual Newton method (-momentum_jacobian primaldual with full steps, LU) completes the
+  hour at zeta_0 = 1e12 with the min cap, which Newton's own matrix does not (17 failed solves, then
+  the run stops at 525 s), and with the tanh cap, with no failed solve and 7.1 and 6.7 Newton
+  iterations a step. With the min cap 47 of its 60 steps end on the step-length test near round-off
+  rather than on -snes_rtol (the summary counts them; worst reduction 2.4e-8).
+- zeta_0 = 1e9 and every other case without the replacement pressure complete with no failed
+  solve and pass every check: the 10 km grid at dt = 3600 s, the 1 s step, Coriolis at 80 N, a 2 m/s
+  current, a 40 m/s wind and a 1 mm thin ice cover among them.
 - A time step at which particles would cross more than a cell is sub-stepped
   (-particles_courant_max, default one cell): at dt = 3600 s the ice drifts at up to 0.31 m/s, 2.8 cells
   of 400 m a step, and the case holds.
 - Replacement pressure (-ice_replacement_pressure, P_r = 2 zeta Delta in the stress; Kreyscher et
   al. 2000): it does what it is for, since with no wind the ice edge creeps outwards at 0.059 m/s
-  under P and stays within 2e-17 m/s of rest under P_r; but that solve is hard, 31.9 Newton
+  under P and stays within 2e-17 m/s of rest under P_r; but that solve is hard, 32.4 Newton
   iterations a step instead of 2.5, because near rest P_r depends on Delta = |eps|, which is not
-  differentiable at zero. It does not rescue zeta_0 = 1e12 with the default solver (stopped
-  after 3.75 s instead of at the first step), and with the tanh cap, the Newton matrix and LU it
+  differentiable at zero. It does not rescue zeta_0 = 1e12 with the default solver (it also stops
+  at the first step), and with the tanh cap, the Newton matrix and LU it
   costs 16.6 Newton iterations a step instead of 11.8 and 8 failed solves instead of 3. It stays an
   option, off by default, as the paper does not use it.
 - Minimum mass (-momentum_mass_min, default 1 kg/m^2): from 1e-3 to 100 kg/m^2 it changes neither
