@@ -48,7 +48,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "picard (the hand-written Picard matrix: viscosities and drag frozen), newton (the hand-written Newton Jacobian), "
       "colored (Newton with a Jacobian by coloured finite differences) or primaldual (Newton's matrix with the plastic "
       "flow direction carried as a dual variable that takes its own linearised step, as in the primal-dual Newton method "
-      "of Shih et al. 2023)",
+      "of Shih et al. 2023; full steps unless -snes_linesearch_type says otherwise)",
       NULL, JacobianTypes, (PetscEnum)m->jacobian, (PetscEnum *)&m->jacobian, NULL));
   PetscCall(PetscOptionsEnum(
       "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
@@ -1012,6 +1012,11 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   if (m->jacobian == JACOBIAN_JFNK) PetscCall(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE));
   /* kept per solve, so that each step's residual reduction can be reported */
   PetscCall(SNESSetConvergenceHistory(snes, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));
+  if (m->jacobian == JACOBIAN_PRIMALDUAL) { /* the dual variable keeps full steps bounded; backtracking on |F| only slows it */
+    SNESLineSearch ls;
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  }
   PetscCall(TSSetFromOptions(m->ts));
   if (m->jacobian == JACOBIAN_PRIMALDUAL) {
     SNESLineSearch ls;

@@ -24,9 +24,9 @@ struct _n_Momentum {
   Rheology      *rheo;
   Forcing        forcing;
   MomentumType   type;
-  JacobianType   jacobian;     /* the matrix the SNES gets: Picard (hand-written) or coloured finite differences */
-  PrescribedType prescribed;   /* with MOMENTUM_PRESCRIBED: the velocity field */
-  PetscReal      pu, pv;       /* uniform velocity (m/s) */
+  JacobianType   jacobian;   /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
+  PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */
+  PetscReal      pu, pv;     /* uniform velocity (m/s) */
   PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */
   TS             ts;           /* only for MOMENTUM_VP */
   Vec            U, Uprev;     /* face velocities (global vectors of grid->dau) */
