@@ -1,7 +1,7 @@
 #include "log.h"
 
 PetscLogStage IcePICStages[STAGE_COUNT];
-PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE;
+PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE, EV_DUAL;
 
 PetscErrorCode LogRegister(void)
 {
@@ -31,5 +31,6 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogEventRegister("IceOutput", cid, &EV_OUTPUT));
   PetscCall(PetscLogEventRegister("IceCheck", cid, &EV_CHECK));
   PetscCall(PetscLogEventRegister("IceTideRHS", cid, &EV_TIDE));
+  PetscCall(PetscLogEventRegister("IceDualUpdate", cid, &EV_DUAL));
   PetscFunctionReturn(0);
 }

@@ -715,6 +715,7 @@ static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBo
   const FaceField **x, **y;
 
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_DUAL, 0, 0, 0, 0));
   *changed_y = *changed_w = PETSC_FALSE;
   PetscCall(VecDot(X, Y, &xy));
   PetscCall(VecDot(W, Y, &wy));
@@ -746,6 +747,7 @@ static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBo
   PetscCall(DMRestoreLocalVector(g->dau, &lx));
   PetscCall(DMRestoreLocalVector(g->dau, &ly));
   m->dual_updated = PETSC_TRUE;
+  PetscCall(PetscLogEventEnd(EV_DUAL, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
