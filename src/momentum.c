@@ -396,7 +396,7 @@ static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col
 #define ROW_BOX 50
 typedef struct {
   PetscInt  i, j; /* the row's node */
-  PetscBool out;  /* a column fell outside the box: an assembly bug, reported by RowInsert() */
+  PetscBool out;  /* a column fell outside the box: an assembly bug, reported by NodeInsert() */
   PetscBool touched[ROW_BOX];
   PetscReal val[ROW_BOX];
 } RowBuilder;
@@ -424,22 +424,28 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
 /* Index of component c at node (i, j) in the ghosted local vector of the velocity DMDA. */
 #define LIDX(m, i, j, c) ((((j) - (m)->gys) * (m)->gxm + ((i) - (m)->gxs)) * 2 + (c))
 
-/* Adds the row of component c at the builder's node to P: every entry the assembly touched, zero or
- * not, so that the pattern stays the one preallocated. */
-static PetscErrorCode RowInsert(Momentum m, const RowBuilder *rb, PetscInt c, Mat P)
+/* Adds the two rows of a node (u and v, one builder each) to P as one block row of 2 x 2 blocks: every
+ * block either row touched, zero or not, so that the pattern stays the one preallocated. One blocked
+ * insertion a node costs a fraction of two point insertions a row. */
+static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P)
 {
-  PetscInt  row = LIDX(m, rb->i, rb->j, c), cols[ROW_BOX], n = 0;
-  PetscReal vals[ROW_BOX];
+  PetscInt  row = LIDX(m, ru->i, ru->j, 0) / 2, cols[ROW_BOX / 2], n = 0;
+  PetscReal vals[2 * ROW_BOX];
 
   PetscFunctionBeginUser;
-  PetscCheck(!rb->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
-             "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", rb->i, rb->j);
-  for (PetscInt k = 0; k < ROW_BOX; k++)
-    if (rb->touched[k]) {
-      cols[n]   = LIDX(m, rb->i + (k / 2) % 5 - 2, rb->j + k / 10 - 2, k % 2);
-      vals[n++] = rb->val[k];
-    }
-  PetscCall(MatSetValuesLocal(P, 1, &row, n, cols, vals, ADD_VALUES));
+  PetscCheck(!ru->out && !rv->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", ru->i, ru->j);
+  for (PetscInt b = 0; b < ROW_BOX / 2; b++)
+    if (ru->touched[2 * b] || ru->touched[2 * b + 1] || rv->touched[2 * b] || rv->touched[2 * b + 1]) cols[n++] = b;
+  for (PetscInt k = 0; k < n; k++) { /* row-major: (row r, block k, component c) at r 2n + 2k + c */
+    PetscInt b              = cols[k];
+    vals[2 * k]             = ru->val[2 * b];
+    vals[2 * k + 1]         = ru->val[2 * b + 1];
+    vals[2 * n + 2 * k]     = rv->val[2 * b];
+    vals[2 * n + 2 * k + 1] = rv->val[2 * b + 1];
+    cols[k]                 = LIDX(m, ru->i + b % 5 - 2, ru->j + b / 5 - 2, 0) / 2;
+  }
+  PetscCall(MatSetValuesBlockedLocal(P, 1, &row, n, cols, vals, ADD_VALUES));
   PetscFunctionReturn(0);
 }
 
@@ -556,133 +562,129 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
 }
 
 /* The terms the Picard matrix leaves out: the derivatives of the viscosities and of the drag and
- * advection magnitudes. Added to P, they make it the Newton Jacobian (-momentum_jacobian newton). */
-static PetscErrorCode AddNewtonTerms(Momentum m, DMDALocalInfo *info, FaceField **x, const CellField **c, Mat P)
-{
-  Grid              g  = m->grid;
-  Forcing           fo = m->forcing;
-  const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
-  CellDZeta        *z;
-  RowBuilder        rb;
-  const FaceField **W = NULL, **Aw = NULL;
+ * advection magnitudes. Added to its rows, they make it the Newton Jacobian (-momentum_jacobian newton).
+ * z holds each patch cell's viscosity derivative (CellZetaDerivative()); the rows are interior faces. */
+typedef struct {
+  const CellDZeta  *z;
+  FaceField       **x;
+  const CellField **c;
+  const FaceField **W, **Aw; /* prescribed current and wind, or NULL */
+} NewtonTerms;
 
-  PetscFunctionBeginUser;
-  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
-  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
-  PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
-  for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, ny); j++)
-    for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, nx); i++)
-      CellZetaDerivative(m, c, x, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
-                         &z[WIDX(m, i, j)]);
 /* adds (fz d zeta + fp d(Ps/2)) of a cell to the row */
 #define ADDZ(cell, fz, fp)                                                                                                       \
   do {                                                                                                                           \
     const CellDZeta *zz = (cell);                                                                                                \
     PetscReal        zf = (fz)*zz->dz + (fp)*zz->dp;                                                                             \
-    for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(&rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, zf * zz->d[zq]);            \
+    for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, zf * zz->d[zq]);             \
   } while (0)
-  for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
-    for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      /* U row, interior faces only (the others are boundary rows, already exact) */
-      if (j < ny && i > 0 && i < nx && !GridUFaceLand(g, i, j)) {
-        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
-        PetscReal rCaf, rCwf;
-        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
-        PetscReal ua, va;
-        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
-        PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
-        RowBegin(&rb, i, j);
-        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
-        ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
-        for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
-          PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
-          PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
-          for (PetscInt t = 0; t < n; t++) {
-            const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-            ADDZ(zt, sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
-          }
-        }
-        FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
-        rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-        if (rr > 0 || m->pattern) {
-          PetscReal q = rr > 0 ? rCwf / rr : 0.0;
-          RowAdd(&rb, i, j, 0, q * rx * rx);
-          cross += q * rx * ry;
-        }
-        if (fo->wind_relative) {
-          rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-          if (rr > 0 || m->pattern) {
-            PetscReal q = rr > 0 ? rCaf / rr : 0.0;
-            RowAdd(&rb, i, j, 0, q * rx * rx);
-            cross += q * rx * ry;
-          }
-        }
-        if (m->advection) {
-          RowAdd(&rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
-          cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
-        }
-        if (cross != 0.0 || m->pattern) {
-          RowAdd(&rb, i - 1, j, 1, 0.25 * cross);
-          RowAdd(&rb, i, j, 1, 0.25 * cross);
-          RowAdd(&rb, i - 1, j + 1, 1, 0.25 * cross);
-          RowAdd(&rb, i, j + 1, 1, 0.25 * cross);
-        }
-        PetscCall(RowInsert(m, &rb, 0, P));
-      }
-      /* V row */
-      if (i < nx && j > 0 && j < ny && !GridVFaceLand(g, i, j)) {
-        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
-        PetscReal rCaf, rCwf;
-        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
-        PetscReal ua, va;
-        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
-        PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
-        RowBegin(&rb, i, j);
-        ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
-        ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
-        for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
-          PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
-          PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
-          for (PetscInt t = 0; t < n; t++) {
-            const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-            ADDZ(zt, sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
-          }
-        }
-        FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
-        rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-        if (rr > 0 || m->pattern) {
-          PetscReal q = rr > 0 ? rCwf / rr : 0.0;
-          RowAdd(&rb, i, j, 1, q * ry * ry);
-          cross += q * rx * ry;
-        }
-        if (fo->wind_relative) {
-          rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-          if (rr > 0 || m->pattern) {
-            PetscReal q = rr > 0 ? rCaf / rr : 0.0;
-            RowAdd(&rb, i, j, 1, q * ry * ry);
-            cross += q * rx * ry;
-          }
-        }
-        if (m->advection) {
-          RowAdd(&rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
-          cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
-        }
-        if (cross != 0.0 || m->pattern) {
-          RowAdd(&rb, i, j - 1, 0, 0.25 * cross);
-          RowAdd(&rb, i + 1, j - 1, 0, 0.25 * cross);
-          RowAdd(&rb, i, j, 0, 0.25 * cross);
-          RowAdd(&rb, i + 1, j, 0, 0.25 * cross);
-        }
-        PetscCall(RowInsert(m, &rb, 1, P));
-      }
+
+static void NewtonRowU(Momentum m, const NewtonTerms *nt, PetscInt i, PetscInt j, RowBuilder *rb)
+{
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
+  const CellDZeta  *z = nt->z;
+  FaceField       **x = nt->x;
+  const CellField **c = nt->c;
+  const FaceField **W = nt->W, **Aw = nt->Aw;
+
+  PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
+  PetscReal rCaf, rCwf;
+  FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
+  PetscReal ua, va;
+  FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
+  PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
+  ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
+  ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
+  for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
+    PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
+    PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
+    for (PetscInt t = 0; t < n; t++) {
+      const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+      ADDZ(zt, sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
     }
-#undef ADDZ
-  PetscCall(PetscFree(z));
-  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
-  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
-  PetscFunctionReturn(0);
+  }
+  FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
+  rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+  if (rr > 0 || m->pattern) {
+    PetscReal q = rr > 0 ? rCwf / rr : 0.0;
+    RowAdd(rb, i, j, 0, q * rx * rx);
+    cross += q * rx * ry;
+  }
+  if (fo->wind_relative) {
+    rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+    if (rr > 0 || m->pattern) {
+      PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+      RowAdd(rb, i, j, 0, q * rx * rx);
+      cross += q * rx * ry;
+    }
+  }
+  if (m->advection) {
+    RowAdd(rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
+    cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
+  }
+  if (cross != 0.0 || m->pattern) {
+    RowAdd(rb, i - 1, j, 1, 0.25 * cross);
+    RowAdd(rb, i, j, 1, 0.25 * cross);
+    RowAdd(rb, i - 1, j + 1, 1, 0.25 * cross);
+    RowAdd(rb, i, j + 1, 1, 0.25 * cross);
+  }
 }
+
+static void NewtonRowV(Momentum m, const NewtonTerms *nt, PetscInt i, PetscInt j, RowBuilder *rb)
+{
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
+  const CellDZeta  *z = nt->z;
+  FaceField       **x = nt->x;
+  const CellField **c = nt->c;
+  const FaceField **W = nt->W, **Aw = nt->Aw;
+
+  PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
+  PetscReal rCaf, rCwf;
+  FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
+  PetscReal ua, va;
+  FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
+  PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
+  ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
+  ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
+  for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
+    PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
+    PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
+    for (PetscInt t = 0; t < n; t++) {
+      const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+      ADDZ(zt, sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
+    }
+  }
+  FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
+  rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+  if (rr > 0 || m->pattern) {
+    PetscReal q = rr > 0 ? rCwf / rr : 0.0;
+    RowAdd(rb, i, j, 1, q * ry * ry);
+    cross += q * rx * ry;
+  }
+  if (fo->wind_relative) {
+    rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+    if (rr > 0 || m->pattern) {
+      PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+      RowAdd(rb, i, j, 1, q * ry * ry);
+      cross += q * rx * ry;
+    }
+  }
+  if (m->advection) {
+    RowAdd(rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
+    cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
+  }
+  if (cross != 0.0 || m->pattern) {
+    RowAdd(rb, i, j - 1, 0, 0.25 * cross);
+    RowAdd(rb, i + 1, j - 1, 0, 0.25 * cross);
+    RowAdd(rb, i, j, 0, 0.25 * cross);
+    RowAdd(rb, i + 1, j, 0, 0.25 * cross);
+  }
+}
+#undef ADDZ
 
 /* The dual variable of the primal-dual Newton method starts as the flow direction of the iterate,
  * strain rates over the floored Delta, over the owned cells and one ring of ghosts. */
@@ -766,7 +768,9 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const FaceField **W = NULL, **Aw = NULL;
   MatStencil        ccol[4];
   PetscReal         ccf[4];
-  RowBuilder        rb;
+  RowBuilder        ru, rv;
+  NewtonTerms       nts, *nt = NULL;
+  CellDZeta        *z = NULL;
 
   PetscFunctionBeginUser;
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
@@ -786,17 +790,34 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       for (PetscInt q = 0; q < n; q++) s += eh[WIDX(m, ci[q], cj[q])];
       E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
     }
+  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
+    if (m->jacobian == JACOBIAN_PRIMALDUAL && !m->pattern) {
+      SNES     snes;
+      PetscInt its;
+      PetscCall(TSGetSNES(m->ts, &snes));
+      PetscCall(SNESGetIterationNumber(snes, &its));
+      if (its == 0 || !m->dual_updated) DualReset(m, info, x);
+      m->dual_updated = PETSC_FALSE;
+    }
+    PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
+    for (PetscInt j = cys; j < cye; j++)
+      for (PetscInt i = cxs; i < cxe; i++)
+        CellZetaDerivative(m, c, x, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
+                           &z[WIDX(m, i, j)]);
+    nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
+    nt = &nts;
+  }
   if (!m->pattern) PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U row */
-      RowBegin(&rb, i, j);
+      RowBegin(&ru, i, j);
       if (j >= ny || GridUFaceLand(g, i, j) || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
-        RowAdd(&rb, i, j, 0, 1.0);
+        RowAdd(&ru, i, j, 0, 1.0);
       else if (i == 0)
-        RowAdd(&rb, 0, j, 0, 1.0), RowAdd(&rb, 1, j, 0, -1.0);
+        RowAdd(&ru, 0, j, 0, 1.0), RowAdd(&ru, 1, j, 0, -1.0);
       else if (i == nx)
-        RowAdd(&rb, nx, j, 0, 1.0), RowAdd(&rb, nx - 1, j, 0, -1.0);
+        RowAdd(&ru, nx, j, 0, 1.0), RowAdd(&ru, nx - 1, j, 0, -1.0);
       else {
         PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
         PetscReal rCaf, rCwf;
@@ -811,42 +832,42 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
         PetscInt  nc;
         if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - x[j][i].u) + PetscSqr(va - vb));
-        RowAdd(&rb, i, j, 0, d);
+        RowAdd(&ru, i, j, 0, d);
         if (m->advection) { /* Picard: the advecting velocity frozen */
-          RowAdd(&rb, i + 1, j, 0, M * x[j][i].u / (2 * dx));
-          RowAdd(&rb, i - 1, j, 0, -M * x[j][i].u / (2 * dx));
-          RowAddUAt(&rb, g, i, j + 1, j, M * vb / (2 * dy));
-          RowAddUAt(&rb, g, i, j - 1, j, -M * vb / (2 * dy));
+          RowAdd(&ru, i + 1, j, 0, M * x[j][i].u / (2 * dx));
+          RowAdd(&ru, i - 1, j, 0, -M * x[j][i].u / (2 * dx));
+          RowAddUAt(&ru, g, i, j + 1, j, M * vb / (2 * dy));
+          RowAddUAt(&ru, g, i, j - 1, j, -M * vb / (2 * dy));
         }
         if (fo->coriolis) {
-          RowAdd(&rb, i - 1, j, 1, -0.25 * M * fo->f);
-          RowAdd(&rb, i, j, 1, -0.25 * M * fo->f);
-          RowAdd(&rb, i - 1, j + 1, 1, -0.25 * M * fo->f);
-          RowAdd(&rb, i, j + 1, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i - 1, j, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i, j, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i - 1, j + 1, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i, j + 1, 1, -0.25 * M * fo->f);
         }
         /* -(S(i) - S(i-1))/dx, S = (zeta+eta) h exx + (zeta-eta) h eyy */
-        RowAdd(&rb, i + 1, j, 0, -a / (dx * dx));
-        RowAdd(&rb, i, j, 0, (a + a1) / (dx * dx));
-        RowAdd(&rb, i - 1, j, 0, -a1 / (dx * dx));
-        RowAdd(&rb, i, j + 1, 1, -b / (dx * dy));
-        RowAdd(&rb, i, j, 1, b / (dx * dy));
-        RowAdd(&rb, i - 1, j + 1, 1, b1 / (dx * dy));
-        RowAdd(&rb, i - 1, j, 1, -b1 / (dx * dy));
+        RowAdd(&ru, i + 1, j, 0, -a / (dx * dx));
+        RowAdd(&ru, i, j, 0, (a + a1) / (dx * dx));
+        RowAdd(&ru, i - 1, j, 0, -a1 / (dx * dx));
+        RowAdd(&ru, i, j + 1, 1, -b / (dx * dy));
+        RowAdd(&ru, i, j, 1, b / (dx * dy));
+        RowAdd(&ru, i - 1, j + 1, 1, b1 / (dx * dy));
+        RowAdd(&ru, i - 1, j, 1, -b1 / (dx * dy));
         /* -(T(i,j+1) - T(i,j))/dy, T = 2 E exy */
         nc = CornerShearCoeffs(g, i, j + 1, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i, j + 1)] * ccf[k] / dy);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i, j + 1)] * ccf[k] / dy);
         nc = CornerShearCoeffs(g, i, j, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
+        if (nt) NewtonRowU(m, nt, i, j, &ru);
       }
-      PetscCall(RowInsert(m, &rb, 0, P));
       /* V row */
-      RowBegin(&rb, i, j);
+      RowBegin(&rv, i, j);
       if (i >= nx || GridVFaceLand(g, i, j) || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
-        RowAdd(&rb, i, j, 1, 1.0);
+        RowAdd(&rv, i, j, 1, 1.0);
       else if (j == 0)
-        RowAdd(&rb, i, 0, 1, 1.0), RowAdd(&rb, i, 1, 1, -1.0);
+        RowAdd(&rv, i, 0, 1, 1.0), RowAdd(&rv, i, 1, 1, -1.0);
       else if (j == ny)
-        RowAdd(&rb, i, ny, 1, 1.0), RowAdd(&rb, i, ny - 1, 1, -1.0);
+        RowAdd(&rv, i, ny, 1, 1.0), RowAdd(&rv, i, ny - 1, 1, -1.0);
       else {
         PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
         PetscReal rCaf, rCwf;
@@ -861,44 +882,37 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
         PetscInt  nc;
         if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ub) + PetscSqr(va - x[j][i].v));
-        RowAdd(&rb, i, j, 1, d);
+        RowAdd(&rv, i, j, 1, d);
         if (m->advection) {
-          RowAddVAt(&rb, g, i + 1, j, i, M * ub / (2 * dx));
-          RowAddVAt(&rb, g, i - 1, j, i, -M * ub / (2 * dx));
-          RowAdd(&rb, i, j + 1, 1, M * x[j][i].v / (2 * dy));
-          RowAdd(&rb, i, j - 1, 1, -M * x[j][i].v / (2 * dy));
+          RowAddVAt(&rv, g, i + 1, j, i, M * ub / (2 * dx));
+          RowAddVAt(&rv, g, i - 1, j, i, -M * ub / (2 * dx));
+          RowAdd(&rv, i, j + 1, 1, M * x[j][i].v / (2 * dy));
+          RowAdd(&rv, i, j - 1, 1, -M * x[j][i].v / (2 * dy));
         }
         if (fo->coriolis) {
-          RowAdd(&rb, i, j - 1, 0, 0.25 * M * fo->f);
-          RowAdd(&rb, i + 1, j - 1, 0, 0.25 * M * fo->f);
-          RowAdd(&rb, i, j, 0, 0.25 * M * fo->f);
-          RowAdd(&rb, i + 1, j, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i, j - 1, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i + 1, j - 1, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i, j, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i + 1, j, 0, 0.25 * M * fo->f);
         }
         /* -(S(j) - S(j-1))/dy, S = (zeta+eta) h eyy + (zeta-eta) h exx */
-        RowAdd(&rb, i, j + 1, 1, -a / (dy * dy));
-        RowAdd(&rb, i, j, 1, (a + a1) / (dy * dy));
-        RowAdd(&rb, i, j - 1, 1, -a1 / (dy * dy));
-        RowAdd(&rb, i + 1, j, 0, -b / (dx * dy));
-        RowAdd(&rb, i, j, 0, b / (dx * dy));
-        RowAdd(&rb, i + 1, j - 1, 0, b1 / (dx * dy));
-        RowAdd(&rb, i, j - 1, 0, -b1 / (dx * dy));
+        RowAdd(&rv, i, j + 1, 1, -a / (dy * dy));
+        RowAdd(&rv, i, j, 1, (a + a1) / (dy * dy));
+        RowAdd(&rv, i, j - 1, 1, -a1 / (dy * dy));
+        RowAdd(&rv, i + 1, j, 0, -b / (dx * dy));
+        RowAdd(&rv, i, j, 0, b / (dx * dy));
+        RowAdd(&rv, i + 1, j - 1, 0, b1 / (dx * dy));
+        RowAdd(&rv, i, j - 1, 0, -b1 / (dx * dy));
         /* -(T(i+1,j) - T(i,j))/dx */
         nc = CornerShearCoeffs(g, i + 1, j, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i + 1, j)] * ccf[k] / dx);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i + 1, j)] * ccf[k] / dx);
         nc = CornerShearCoeffs(g, i, j, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&rb, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
+        if (nt) NewtonRowV(m, nt, i, j, &rv);
       }
-      PetscCall(RowInsert(m, &rb, 1, P));
+      PetscCall(NodeInsert(m, &ru, &rv, P));
     }
-  if (m->jacobian == JACOBIAN_PRIMALDUAL && !m->pattern) {
-    SNES     snes;
-    PetscInt its;
-    PetscCall(TSGetSNES(m->ts, &snes));
-    PetscCall(SNESGetIterationNumber(snes, &its));
-    if (its == 0 || !m->dual_updated) DualReset(m, info, x);
-    m->dual_updated = PETSC_FALSE;
-  }
-  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) PetscCall(AddNewtonTerms(m, info, x, c, P));
+  PetscCall(PetscFree(z));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
@@ -947,6 +961,7 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscCall(MatSetType(*J, MATAIJ));
   PetscCall(MatSetSizes(*J, n, n, N, N));
   PetscCall(MatSetBlockSize(*J, 2));
+  PetscCall(MatSetFromOptions(*J));
   PetscCall(MatSetLocalToGlobalMapping(*J, ltog, ltog));
   PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, *J));
   PetscCall(MatDestroy(&pre));

@@ -78,6 +78,13 @@ static PetscBool OptionReadAtSolve(const char name[])
   }
   /* -snes_view_pre, -ksp_view_mat and such: a viewer option read at solve time; and the Jacobian test */
   if (strstr(name, "_view_") || strstr(name, "_test_jacobian")) return PETSC_TRUE;
+  /* the inner solvers of block Jacobi, additive Schwarz, multigrid and field split exist only after the
+   * first preconditioner set-up */
+  {
+    static const char *const inner[] = {"sub_", "mg_levels_", "mg_coarse_", "fieldsplit_", NULL};
+    for (PetscInt i = 0; inner[i]; i++)
+      if (!strncmp(name, inner[i], strlen(inner[i]))) return PETSC_TRUE;
+  }
   return PETSC_FALSE;
 }
 

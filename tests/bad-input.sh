@@ -26,6 +26,7 @@ cases=(
   "-snow_thickness -0.2|Option -snow_thickness: value -0.2 m is out of range"
   "-ice_delta_floor smoth|-ice_delta_floor"
   "-momentum_jacobian primaldul|Unknown option primaldul for -momentum_jacobian"
+  "-pc_type bjacobi -sub_pc_typ ilu|option -sub_pc_typ ilu was given but never used"
 )
 fail=0
 for n in 1 2 3; do
