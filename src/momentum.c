@@ -19,7 +19,8 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->dt           = 9.0;
   m->max_time     = 3600.0;
   m->max_steps    = PETSC_MAX_INT;
-  *momentum       = m;
+  PetscCall(PetscStrncpy(m->mat_type, MATAIJ, sizeof(m->mat_type)));
+  *momentum = m;
   PetscFunctionReturn(0);
 }
 
@@ -29,6 +30,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscBool set;
 
   PetscFunctionBeginUser;
+  PetscCall(MatInitializePackage()); /* the list of matrix types, for -momentum_mat_type */
   PetscOptionsBegin(m->comm, "momentum_",
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
   PetscCall(PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->u0, &m->u0, NULL));
@@ -61,7 +63,20 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                             &m->retry_max, NULL));
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
                              &m->retry_factor, NULL));
+  PetscCall(PetscOptionsFList("-mat_type",
+                              "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
+                              "products and ILU), or another PETSc matrix type",
+                              "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
   PetscOptionsEnd();
+  {
+    PetscErrorCode (*create)(Mat);
+    char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
+    PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
+    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->mat_type));
+    if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
+    PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
+               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->mat_type);
+  }
   if (m->type == MOMENTUM_VP) {
     PetscReal hs = 0.0, rho_s = 330.0;
     PetscOptionsBegin(m->comm, "snow_", "Snow on the ice: mass only (inertia, Coriolis, tilt), no strength", NULL);
@@ -799,7 +814,8 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       if (its == 0 || !m->dual_updated) DualReset(m, info, x);
       m->dual_updated = PETSC_FALSE;
     }
-    PetscCall(PetscMalloc1(m->wxm * m->wym, &z));
+    if (!m->dzeta) PetscCall(PetscMalloc1(m->wxm * m->wym, (CellDZeta **)&m->dzeta));
+    z = (CellDZeta *)m->dzeta;
     for (PetscInt j = cys; j < cye; j++)
       for (PetscInt i = cxs; i < cxe; i++)
         CellZetaDerivative(m, c, x, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
@@ -912,7 +928,6 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       }
       PetscCall(NodeInsert(m, &ru, &rv, P));
     }
-  PetscCall(PetscFree(z));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
@@ -958,10 +973,9 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscCall(DMDAVecRestoreArray(g->dau, lx, &x));
   PetscCall(DMRestoreLocalVector(g->dau, &lx));
   PetscCall(MatCreate(m->comm, J));
-  PetscCall(MatSetType(*J, MATAIJ));
+  PetscCall(MatSetType(*J, m->mat_type));
   PetscCall(MatSetSizes(*J, n, n, N, N));
   PetscCall(MatSetBlockSize(*J, 2));
-  PetscCall(MatSetFromOptions(*J));
   PetscCall(MatSetLocalToGlobalMapping(*J, ltog, ltog));
   PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, *J));
   PetscCall(MatDestroy(&pre));
@@ -1184,6 +1198,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->lair));
   PetscCall(MMSDestroy(&m->mms));
   PetscCall(PetscFree(m->work));
+  PetscCall(PetscFree(m->dzeta));
   PetscCall(PetscFree(m->dual));
   PetscCall(PetscFree(m));
   *momentum = NULL;

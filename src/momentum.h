@@ -24,6 +24,7 @@ struct _n_Momentum {
   Rheology      *rheo;
   Forcing        forcing;
   MomentumType   type;
+  char           mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
   JacobianType   jacobian;   /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
   PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */
   PetscReal      pu, pv;     /* uniform velocity (m/s) */
@@ -47,6 +48,7 @@ struct _n_Momentum {
   PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol */
   PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
   PetscReal     *work;              /* per-patch stress products, sized at set-up */
+  void          *dzeta;             /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
   PetscReal     *dual;              /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
                                        shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */
   PetscBool      dual_updated;      /* the dual variable took the last Newton step (else it restarts from the iterate) */

@@ -27,6 +27,7 @@ cases=(
   "-ice_delta_floor smoth|-ice_delta_floor"
   "-momentum_jacobian primaldul|Unknown option primaldul for -momentum_jacobian"
   "-pc_type bjacobi -sub_pc_typ ilu|option -sub_pc_typ ilu was given but never used"
+  "-momentum_mat_type baijj|Option -momentum_mat_type: unknown matrix type baijj"
 )
 fail=0
 for n in 1 2 3; do

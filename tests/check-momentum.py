@@ -15,6 +15,9 @@ CHECK is one of:
   primaldual the primal-dual Newton method (-momentum_jacobian primaldual) reaches the solution Newton's
              method reaches, on 1 and 2 ranks alike, and on the first hours of box2001 in fewer iterations
              with full steps than Newton with backtracking
+  storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
+             in points (aij) gives the same Newton iterations and solution on the first hours of box2001,
+             and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -209,6 +212,28 @@ elif check == "primaldual":
                f"step's residual below 1e-8 ({rp['snes_residual_reduction_max']:.1e}, {rn['snes_residual_reduction_max']:.1e})")
     check_that(rp["snes_steps_stopped_other_test"] == 0 and rn["snes_steps_stopped_other_test"] == 0, "box2001, 3 h: every step "
                f"stopped on -snes_rtol ({rp['snes_steps_stopped_other_test']} and {rn['snes_steps_stopped_other_test']} on another test)")
+elif check == "storage":
+    scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")
+    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data", "box2001")
+    box = ["-options_file", scene, "-grid_mask_file", os.path.join(data, "mask.txt"), "-ice_init_file",
+           os.path.join(data, "ice.txt"), "-ts_max_time", "10800", "-output_fields", "0"]
+    rb, _ = run(1, "st_baij", base=box)
+    ra, _ = run(1, "st_aij", "-momentum_mat_type", "aij", base=box)
+    r2, _ = run(2, "st_baij_n2", base=box)
+    d = abs(ra["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-10, f"box2001, 3 h: aij and baij storage give the same kinetic energy, {ra['kinetic_energy_J']:.10e} J "
+               f"against {rb['kinetic_energy_J']:.10e} J (relative difference {d:.1e} <= 1e-10)")
+    check_that(ra["snes_iterations"] == rb["snes_iterations"], f"box2001, 3 h: the same Newton iterations, {ra['snes_iterations']} "
+               f"(aij) and {rb['snes_iterations']} (baij)")
+    d = abs(r2["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks (additive Schwarz): kinetic energy {r2['kinetic_energy_J']:.10e} J against 1 rank's "
+               f"(relative difference {d:.1e} <= 1e-6)")
+    for name, r in (("aij", ra), ("baij", rb), ("baij, 2 ranks", r2)):
+        check_that(r["snes_residual_reduction_max"] <= 1e-8 and r["snes_failures"] == 0, f"box2001, 3 h, {name}: every step reduced "
+                   f"below 1e-8 ({r['snes_residual_reduction_max']:.1e}), {r['snes_failures']} failed solves")
+        most = 15 if r is r2 else 5  # the 2 overlapping blocks lose some coupling
+        check_that(r["ksp_iterations"] <= most * r["snes_iterations"], f"box2001, 3 h, {name}: {r['ksp_iterations']} GMRES iterations "
+                   f"for {r['snes_iterations']} Newton iterations (at most {most} each: ILU(4) is close to exact factors here)")
 else:
     sys.exit(f"unknown check {check}")
 

@@ -6,7 +6,7 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
-  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 15 and 10 minutes here), or the
+  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 70 and 60 s here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
     being the program's standard output).
   --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another, and
@@ -87,18 +87,27 @@ results["box2001"] = [{k: s[k] for k in bkeys} for s in b]
 solvers = []
 if "--solvers" in sys.argv:
     newton_bt = ["-momentum_jacobian", "newton", "-snes_linesearch_type", "bt"]
-    cases = [("primal-dual Newton, full steps, BoomerAMG (the scene)", []),
-             ("Newton, backtracking, BoomerAMG (the scene before)", newton_bt),
-             ("Newton, backtracking, BoomerAMG, smooth Delta floor", [*newton_bt, "-ice_delta_floor", "smooth"]),
-             ("primal-dual Newton, backtracking", ["-snes_linesearch_type", "bt"]),
-             ("primal-dual Newton, BoomerAMG aggressive coarsening", ["-pc_hypre_boomeramg_agg_nl", "1"]),
-             ("primal-dual Newton, BoomerAMG, 2 smoothing sweeps", ["-pc_hypre_boomeramg_grid_sweeps_all", "2"]),
-             ("primal-dual Newton, LU (MUMPS)", ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]),
-             ("primal-dual Newton, GAMG", ["-pc_type", "gamg"]),
-             ("primal-dual Newton, smooth Delta floor", ["-ice_delta_floor", "smooth"]),
-             ("JFNK, BoomerAMG on the Picard matrix", ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt"])]
-    for i, (name, extra) in enumerate(cases):
-        s = summary(run(f"solver_{i}", 1, "options/box2001.opts", "-ts_max_time", "21600", "-output_interval", "0", *extra))
+    # the scene without its preconditioner, for the cases that choose another one (the scene's own
+    # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
+    nopc = os.path.join(out, "box2001-nopc.opts")
+    with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
+        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type)\b", l))
+    amg = ["-pc_type", "hypre", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
+    scene, other = "options/box2001.opts", nopc
+    cases = [("primal-dual Newton, full steps, ILU(4) blocks (the scene)", scene, []),
+             ("primal-dual Newton, ILU(3) blocks", scene, ["-sub_pc_factor_levels", "3"]),
+             ("primal-dual Newton, ILU(2) blocks", scene, ["-sub_pc_factor_levels", "2"]),
+             ("primal-dual Newton, ILU(4) kept for 2 Newton iterations", scene, ["-snes_lag_preconditioner", "2"]),
+             ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4"]),
+             ("primal-dual Newton, BoomerAMG (the scene before)", other, amg),
+             ("Newton, backtracking, BoomerAMG (the scene two versions before)", other, [*newton_bt, *amg]),
+             ("Newton, backtracking, ILU(4) blocks", scene, newton_bt),
+             ("primal-dual Newton, LU (MUMPS)", other, ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]),
+             ("primal-dual Newton, GAMG", other, ["-pc_type", "gamg"]),
+             ("primal-dual Newton, smooth Delta floor", scene, ["-ice_delta_floor", "smooth"]),
+             ("JFNK, ILU(4) blocks of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt"])]
+    for i, (name, opts, extra) in enumerate(cases):
+        s = summary(run(f"solver_{i}", 1, opts, "-ts_max_time", "21600", "-output_interval", "0", *extra))
         solvers.append((name, " ".join(extra), s))
     results["solvers_6h"] = [{"name": n, "options": o, **{k: s[k] for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
     # where a Newton iteration's time goes: the first day with the scene's solver
@@ -107,7 +116,8 @@ if "--solvers" in sys.argv:
             "ksp_iterations": summary(p)["ksp_iterations"]}
     for line in open(p + ".log"):
         f = line.split()
-        if len(f) > 3 and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve"):
+        if len(f) > 3 and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve",
+                                   "MatLUFactorNum", "MatSolve", "TSStep"):
             prof[f[0]] = {"count": int(f[1]), "time_s": float(f[3])}
     results["profile_1day"] = prof
 
@@ -211,34 +221,43 @@ w("uses velocities averaged to the cell centres with the cells' mass (ice and sn
 w("corners' mass; and CICE's unconverged iterates are not the converged solution. The maximum and rms speeds are")
 w("cell-centred, over cells with A > 0.01. The 1- and 2-rank runs agree in these figures to the digits shown.\n")
 per_it = b1["wall_time_s"] / b1["snes_iterations"]
-w(f"**Speed: the target is not met.** The target was at least 5 times faster than CICE's VP run while converging to 1e-8. IcePIC")
-w(f"takes {b1['wall_time_s']:.0f} s on 1 rank, {b1['wall_time_s'] / np.mean(CICE['box2001_vp_s']):.1f} times *slower* than CICE's")
+cice = np.mean(CICE["box2001_vp_s"])
+w(f"**Speed: the target is not met.** The target was at least 5 times faster than CICE's VP run (48-51 s, so about 10 s)")
+w(f"while converging to 1e-8. IcePIC takes {b1['wall_time_s']:.0f} s on 1 rank, {b1['wall_time_s'] / cice:.1f} times as long as CICE's")
 w(f"unconverged 48-51 s" + (f", and {b[1]['wall_time_s']:.0f} s on 2 ranks ({b1['wall_time_s'] / b[1]['wall_time_s']:.2f} times"
                             " faster than 1 rank)." if len(b) > 1 else "."))
 w(f"It needs {b1['snes_iterations'] / b1['steps']:.1f} Newton iterations a step (CICE runs 11 Picard iterations without")
-w(f"converging), but each costs {per_it:.2f} s against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations).")
+w(f"converging), and each costs {1e3 * per_it:.0f} ms against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations).")
 w("The solver is the primal-dual Newton method (`-momentum_jacobian primaldual`, after Shih et al. 2023): Newton's matrix")
 w("with each cell's plastic flow direction carried as a dual variable that takes its own linearised step and stays within")
 w("the yield curve, so that Newton's full steps converge where Newton's own matrix needs a backtracking line search that")
-w("cuts most steps to a tenth (the solver comparison below; the scene used it before, at 743 s and 11 iterations a step).")
+w("cuts most steps to a tenth (the solver comparison below). Its linear solves are GMRES, preconditioned on the right")
+w("(so that `-ksp_rtol 1e-4` bounds the true linear residual), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
+w("node, `-momentum_mat_type baij`), one block a rank with an overlap of 2 nodes (`-pc_type asm`). On this 80 x 80 grid ILU(4)")
+w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30.")
 prof = results.get("profile_1day")
 if prof:
     n = prof["snes_iterations"]
-    w(f"A profile of the first day (24 steps, {n} Newton iterations, {prof['ksp_iterations'] / n:.0f} GMRES iterations each, "
-      f"{prof['wall_time_s']:.1f} s):")
-    w(f"BoomerAMG's V-cycles take {prof['PCApply']['time_s']:.1f} s ({1e3 * prof['PCApply']['time_s'] / prof['PCApply']['count']:.1f} ms each),"
-      f" its set-up {prof['PCSetUp']['time_s']:.1f} s ({1e3 * prof['PCSetUp']['time_s'] / prof['PCSetUp']['count']:.0f} ms a Newton"
-      f" iteration), the matrix products {prof['MatMult']['time_s']:.1f} s ({1e3 * prof['MatMult']['time_s'] / prof['MatMult']['count']:.1f} ms"
-      f" each) and the Newton matrix's assembly {prof['SNESJacobianEval']['time_s']:.1f} s"
-      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / prof['SNESJacobianEval']['count']:.0f} ms each); the residual is"
-      f" {1e3 * prof['SNESFunctionEval']['time_s'] / prof['SNESFunctionEval']['count']:.1f} ms.")
-w("The Newton matrix of the C-grid's VP operator couples each velocity with up to 30 others (about 40 entries a row are")
-w("stored, the pattern any state can give); the linear solves, about 30 GMRES iterations of BoomerAMG to 1e-4 each, are")
-w("what is left to win. Direct factorisation, GAMG (also with the rigid motions as its near null space), nodal")
-w("BoomerAMG, Eisenstat-Walker tolerances and BoomerAMG built on the Picard matrix under GMRES on the full matrix (114")
-w("GMRES iterations a Newton iteration instead of 31: the Newton terms matter to the preconditioner) were all slower in")
-w("trials on the first 10 to 24 hours. Worth its own issue: a preconditioner that sees the near-rigid ice (a block or")
-w("physics-based one), and fewer unknowns (the land rows are identity rows now).\n")
+
+    def ms(k):
+        return 1e3 * prof[k]["time_s"] / prof[k]["count"]
+
+    w(f"A profile of the first day (24 steps, {n} Newton iterations, {prof['ksp_iterations'] / n:.1f} GMRES iterations each, "
+      f"{prof['wall_time_s']:.1f} s): the ILU(4) factorisations take {prof['MatLUFactorNum']['time_s']:.1f} s"
+      f" ({ms('MatLUFactorNum'):.0f} ms a Newton iteration), the triangular solves {prof['MatSolve']['time_s']:.1f} s"
+      f" ({ms('MatSolve'):.1f} ms each), the Newton matrix's assembly {prof['SNESJacobianEval']['time_s']:.1f} s"
+      f" ({ms('SNESJacobianEval'):.0f} ms each), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
+      f" the residual is {ms('SNESFunctionEval'):.1f} ms.")
+w("")
+w("Why the target is out of reach with this method: each step's residual must fall by 1e8, which takes Newton 4 to 5")
+w("iterations here (the first is slowed by the cells that change between plastic and viscous), so 10 s over 240 steps")
+w("leaves about 10 ms a Newton iteration: less than one factorisation or one assembly, or a few BoomerAMG V-cycles.")
+w("Reusing a factorisation for a second Newton iteration (`-snes_lag_preconditioner 2`) and Newton's")
+w("matrix with damped viscosity derivatives were both slower: the plastic cells change between iterations. What is")
+w("left to win, each worth its own issue: fewer unknowns (the land rim and the walls are 13 % of the rows, kept as")
+w("identity rows), a cheaper factorisation (a Newton matrix without structural zeros, the pattern now holds every")
+w("entry any state can give), and a better 2-rank speed-up (the overlapping blocks need 4 times the GMRES iterations")
+w("of the single block; the two cores also share their memory bandwidth).\n")
 if solvers:
     w("### Solvers on the first 6 hours (6 steps from rest, 1 rank)\n")
     w("| solver | options beyond the scene's | time (s) | nonlinear its | linear its | failed solves | worst reduction |")
@@ -260,5 +279,6 @@ w("- `-forcing_field box2001`: the wind and current of Hunke (2001) as formulas,
 w("- `-ice_delta_floor max|smooth`: max(Delta, Delta_min) (the scene, as CICE) or sqrt(Delta^2 + Delta_min^2).")
 w("- `-momentum_type prescribed -prescribed_velocity rotation`: the slotted cylinder's solid-body rotation.")
 w("- `-momentum_jacobian primaldual`: the primal-dual Newton method, with `-snes_linesearch_type basic` (full steps).")
+w("- `-momentum_mat_type baij`: the momentum matrix in 2 x 2 blocks (any PETSc matrix type is accepted; AIJ is the default).")
 open(os.path.join(docs, "box-tests.md"), "w").write("\n".join(L) + "\n")
 print("wrote docs/box-tests.md, docs/box-tests.json, docs/box-tests.png; runs in", out)
