@@ -594,7 +594,8 @@ typedef struct {
     for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, zf * zz->d[zq]);             \
   } while (0)
 
-static void NewtonRowU(Momentum m, const NewtonTerms *nt, PetscInt i, PetscInt j, RowBuilder *rb)
+/* The Newton terms of the row of component comp (0: u, 1: v) at the interior face of node (i, j). */
+static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
 {
   Grid              g  = m->grid;
   Forcing           fo = m->forcing;
@@ -604,99 +605,90 @@ static void NewtonRowU(Momentum m, const NewtonTerms *nt, PetscInt i, PetscInt j
   const CellField **c = nt->c;
   const FaceField **W = nt->W, **Aw = nt->Aw;
 
-  PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
-  PetscReal rCaf, rCwf;
-  FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
-  PetscReal ua, va;
-  FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
-  PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
-  ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
-  ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
-  for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
-    PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
-    PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
-    for (PetscInt t = 0; t < n; t++) {
-      const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-      ADDZ(zt, sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
+  if (comp == 0) {
+    PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
+    PetscReal rCaf, rCwf;
+    FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
+    PetscReal ua, va;
+    FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
+    PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
+    ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
+    ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
+    for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
+      PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
+      PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
+      for (PetscInt t = 0; t < n; t++) {
+        const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+        ADDZ(zt, sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
+      }
     }
-  }
-  FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
-  rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-  if (rr > 0 || m->pattern) {
-    PetscReal q = rr > 0 ? rCwf / rr : 0.0;
-    RowAdd(rb, i, j, 0, q * rx * rx);
-    cross += q * rx * ry;
-  }
-  if (fo->wind_relative) {
-    rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+    FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
+    rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
     if (rr > 0 || m->pattern) {
-      PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+      PetscReal q = rr > 0 ? rCwf / rr : 0.0;
       RowAdd(rb, i, j, 0, q * rx * rx);
       cross += q * rx * ry;
     }
-  }
-  if (m->advection) {
-    RowAdd(rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
-    cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
-  }
-  if (cross != 0.0 || m->pattern) {
-    RowAdd(rb, i - 1, j, 1, 0.25 * cross);
-    RowAdd(rb, i, j, 1, 0.25 * cross);
-    RowAdd(rb, i - 1, j + 1, 1, 0.25 * cross);
-    RowAdd(rb, i, j + 1, 1, 0.25 * cross);
-  }
-}
-
-static void NewtonRowV(Momentum m, const NewtonTerms *nt, PetscInt i, PetscInt j, RowBuilder *rb)
-{
-  Grid              g  = m->grid;
-  Forcing           fo = m->forcing;
-  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
-  const CellDZeta  *z = nt->z;
-  FaceField       **x = nt->x;
-  const CellField **c = nt->c;
-  const FaceField **W = nt->W, **Aw = nt->Aw;
-
-  PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
-  PetscReal rCaf, rCwf;
-  FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
-  PetscReal ua, va;
-  FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
-  PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
-  ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
-  ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
-  for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
-    PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
-    PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
-    for (PetscInt t = 0; t < n; t++) {
-      const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-      ADDZ(zt, sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
+    if (fo->wind_relative) {
+      rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
+      if (rr > 0 || m->pattern) {
+        PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+        RowAdd(rb, i, j, 0, q * rx * rx);
+        cross += q * rx * ry;
+      }
     }
-  }
-  FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
-  rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-  if (rr > 0 || m->pattern) {
-    PetscReal q = rr > 0 ? rCwf / rr : 0.0;
-    RowAdd(rb, i, j, 1, q * ry * ry);
-    cross += q * rx * ry;
-  }
-  if (fo->wind_relative) {
-    rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+    if (m->advection) {
+      RowAdd(rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
+      cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
+    }
+    if (cross != 0.0 || m->pattern) {
+      RowAdd(rb, i - 1, j, 1, 0.25 * cross);
+      RowAdd(rb, i, j, 1, 0.25 * cross);
+      RowAdd(rb, i - 1, j + 1, 1, 0.25 * cross);
+      RowAdd(rb, i, j + 1, 1, 0.25 * cross);
+    }
+  } else {
+    PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
+    PetscReal rCaf, rCwf;
+    FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
+    PetscReal ua, va;
+    FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
+    PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
+    ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
+    ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
+    for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
+      PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
+      PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
+      for (PetscInt t = 0; t < n; t++) {
+        const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+        ADDZ(zt, sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
+      }
+    }
+    FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
+    rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
     if (rr > 0 || m->pattern) {
-      PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+      PetscReal q = rr > 0 ? rCwf / rr : 0.0;
       RowAdd(rb, i, j, 1, q * ry * ry);
       cross += q * rx * ry;
     }
-  }
-  if (m->advection) {
-    RowAdd(rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
-    cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
-  }
-  if (cross != 0.0 || m->pattern) {
-    RowAdd(rb, i, j - 1, 0, 0.25 * cross);
-    RowAdd(rb, i + 1, j - 1, 0, 0.25 * cross);
-    RowAdd(rb, i, j, 0, 0.25 * cross);
-    RowAdd(rb, i + 1, j, 0, 0.25 * cross);
+    if (fo->wind_relative) {
+      rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
+      if (rr > 0 || m->pattern) {
+        PetscReal q = rr > 0 ? rCaf / rr : 0.0;
+        RowAdd(rb, i, j, 1, q * ry * ry);
+        cross += q * rx * ry;
+      }
+    }
+    if (m->advection) {
+      RowAdd(rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
+      cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
+    }
+    if (cross != 0.0 || m->pattern) {
+      RowAdd(rb, i, j - 1, 0, 0.25 * cross);
+      RowAdd(rb, i + 1, j - 1, 0, 0.25 * cross);
+      RowAdd(rb, i, j, 0, 0.25 * cross);
+      RowAdd(rb, i + 1, j, 0, 0.25 * cross);
+    }
   }
 }
 #undef ADDZ
@@ -874,7 +866,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i, j + 1)] * ccf[k] / dy);
         nc = CornerShearCoeffs(g, i, j, ccol, ccf);
         for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
-        if (nt) NewtonRowU(m, nt, i, j, &ru);
+        if (nt) NewtonRow(m, nt, 0, i, j, &ru);
       }
       /* V row */
       RowBegin(&rv, i, j);
@@ -924,7 +916,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i + 1, j)] * ccf[k] / dx);
         nc = CornerShearCoeffs(g, i, j, ccol, ccf);
         for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
-        if (nt) NewtonRowV(m, nt, i, j, &rv);
+        if (nt) NewtonRow(m, nt, 1, i, j, &rv);
       }
       PetscCall(NodeInsert(m, &ru, &rv, P));
     }
