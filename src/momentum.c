@@ -63,11 +63,21 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                             &m->retry_max, NULL));
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
                              &m->retry_factor, NULL));
+  PetscCall(PetscOptionsBool("-pc_carry",
+                             "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
+                             "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
+                             NULL, m->pc_carry, &m->pc_carry, NULL));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
                               "products and ILU), or another PETSc matrix type",
                               "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
   PetscOptionsEnd();
+  if (m->pc_carry) {
+    PetscBool lag;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
+    PetscCheck(!lag, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Options -momentum_pc_carry and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one");
+  }
   {
     PetscErrorCode (*create)(Mat);
     char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
@@ -797,6 +807,14 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       for (PetscInt q = 0; q < n; q++) s += eh[WIDX(m, ci[q], cj[q])];
       E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
     }
+  if (m->pc_carry && !m->pattern) {
+    SNES     snes;
+    PetscInt its;
+    PetscCall(TSGetSNES(m->ts, &snes));
+    PetscCall(SNESGetIterationNumber(snes, &its));
+    /* the SNES applies its lag right after this call: -1 keeps the preconditioner once, 1 rebuilds it */
+    PetscCall(SNESSetLagPreconditioner(snes, its == 0 && m->pc_dt == m->dt_step ? -1 : 1));
+  }
   if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
     if (m->jacobian == JACOBIAN_PRIMALDUAL && !m->pattern) {
       SNES     snes;
@@ -1137,8 +1155,10 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   PetscCall(VecCopy(m->U, m->Uprev));
   for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
     PetscCall(TSSetTimeStep(m->ts, dt));
+    m->dt_step = dt;
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
+    m->pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
     if (reason >= 0) {
       PetscReal t1, nrm;
       PetscCall(TSGetTime(m->ts, &t1));

@@ -28,6 +28,7 @@ cases=(
   "-momentum_jacobian primaldul|Unknown option primaldul for -momentum_jacobian"
   "-pc_type bjacobi -sub_pc_typ ilu|option -sub_pc_typ ilu was given but never used"
   "-momentum_mat_type baijj|Option -momentum_mat_type: unknown matrix type baijj"
+  "-momentum_pc_carry -snes_lag_preconditioner 2|Options -momentum_pc_carry and -snes_lag_preconditioner both set"
 )
 fail=0
 for n in 1 2 3; do

@@ -17,7 +17,9 @@ CHECK is one of:
              with full steps than Newton with backtracking
   storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
              in points (aij) gives the same Newton iterations and solution on the first hours of box2001,
-             and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too
+             and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too; keeping a
+             step's last factorisation for the next step's first iteration (-momentum_pc_carry) saves one
+             factorisation a step and changes nothing else
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -228,7 +230,19 @@ elif check == "storage":
     d = abs(r2["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks (additive Schwarz): kinetic energy {r2['kinetic_energy_J']:.10e} J against 1 rank's "
                f"(relative difference {d:.1e} <= 1e-6)")
-    for name, r in (("aij", ra), ("baij", rb), ("baij, 2 ranks", r2)):
+    # the scene keeps a step's last factorisation for the next step's first Newton iteration
+    rc, logc = run(1, "st_carry", "-log_view", base=box)
+    rn, logn = run(1, "st_nocarry", "-momentum_pc_carry", "false", "-log_view", base=box)
+
+    def factorisations(log):
+        return next(int(l.split()[1]) for l in log.splitlines() if l.startswith("MatLUFactorNum"))
+
+    fc, fn = factorisations(logc), factorisations(logn)
+    check_that(fc == fn - (rc["steps"] - 1), f"box2001, 3 h: {fc} factorisations with -momentum_pc_carry, {fn} without "
+               f"(one fewer for each step after the first, {rc['steps'] - 1})")
+    d = abs(rc["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-7, f"box2001, 3 h: the same kinetic energy with and without it (relative difference {d:.1e} <= 1e-7)")
+    for name, r in (("aij", ra), ("baij", rb), ("baij, 2 ranks", r2), ("without -momentum_pc_carry", rn)):
         check_that(r["snes_residual_reduction_max"] <= 1e-8 and r["snes_failures"] == 0, f"box2001, 3 h, {name}: every step reduced "
                    f"below 1e-8 ({r['snes_residual_reduction_max']:.1e}), {r['snes_failures']} failed solves")
         most = 15 if r is r2 else 5  # the 2 overlapping blocks lose some coupling

@@ -87,17 +87,19 @@ results["box2001"] = [{k: s[k] for k in bkeys} for s in b]
 solvers = []
 if "--solvers" in sys.argv:
     newton_bt = ["-momentum_jacobian", "newton", "-snes_linesearch_type", "bt"]
-    # the scene without its preconditioner, for the cases that choose another one (the scene's own
+    # the scene without its matrix and preconditioner choices, for the cases that choose others (the scene's own
     # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
     nopc = os.path.join(out, "box2001-nopc.opts")
     with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
-        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type)\b", l))
+        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry)\b", l))
     amg = ["-pc_type", "hypre", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
     cases = [("primal-dual Newton, full steps, ILU(4) blocks (the scene)", scene, []),
              ("primal-dual Newton, ILU(3) blocks", scene, ["-sub_pc_factor_levels", "3"]),
              ("primal-dual Newton, ILU(2) blocks", scene, ["-sub_pc_factor_levels", "2"]),
-             ("primal-dual Newton, ILU(4) kept for 2 Newton iterations", scene, ["-snes_lag_preconditioner", "2"]),
+             ("primal-dual Newton, ILU(4), every Newton iteration factorised", scene, ["-momentum_pc_carry", "false"]),
+             ("primal-dual Newton, ILU(4) kept for 2 Newton iterations", scene,
+              ["-momentum_pc_carry", "false", "-snes_lag_preconditioner", "2"]),
              ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4"]),
              ("primal-dual Newton, BoomerAMG (the scene before)", other, amg),
              ("Newton, backtracking, BoomerAMG (the scene two versions before)", other, [*newton_bt, *amg]),
@@ -234,7 +236,9 @@ w("the yield curve, so that Newton's full steps converge where Newton's own matr
 w("cuts most steps to a tenth (the solver comparison below). Its linear solves are GMRES, preconditioned on the right")
 w("(so that `-ksp_rtol 1e-4` bounds the true linear residual), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
 w("node, `-momentum_mat_type baij`), one block a rank with an overlap of 2 nodes (`-pc_type asm`). On this 80 x 80 grid ILU(4)")
-w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30.")
+w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30. A step's first")
+w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
+w("same velocity), which saves a factorisation a step for the same GMRES iterations.")
 prof = results.get("profile_1day")
 if prof:
     n = prof["snes_iterations"]
@@ -252,7 +256,7 @@ w("")
 w("Why the target is out of reach with this method: each step's residual must fall by 1e8, which takes Newton 4 to 5")
 w("iterations here (the first is slowed by the cells that change between plastic and viscous), so 10 s over 240 steps")
 w("leaves about 10 ms a Newton iteration: less than one factorisation or one assembly, or a few BoomerAMG V-cycles.")
-w("Reusing a factorisation for a second Newton iteration (`-snes_lag_preconditioner 2`) and Newton's")
+w("Reusing a factorisation for a second Newton iteration within a step (`-snes_lag_preconditioner 2`) and Newton's")
 w("matrix with damped viscosity derivatives were both slower: the plastic cells change between iterations. What is")
 w("left to win, each worth its own issue: fewer unknowns (the land rim and the walls are 13 % of the rows, kept as")
 w("identity rows), a cheaper factorisation (a Newton matrix without structural zeros, the pattern now holds every")
@@ -267,7 +271,8 @@ if solvers:
           f"{s['snes_residual_reduction_max']:.2e} |")
     w("\nEach run meets 1e-8 at every accepted step; a failed solve is retried with half the step. The smooth floor")
     w("changes the viscosities where Delta is near Delta_min (by up to a factor 1/sqrt(2)); the scene keeps CICE's")
-    w("max(Delta, Delta_min). These 6 steps weigh the first step from rest heavily; the 10-day figures are above.\n")
+    w("max(Delta, Delta_min). These 6 steps weigh the first step from rest heavily; the 10-day figures are above. The times")
+    w("of runs this short vary by up to a third from one run to the next on this machine: compare the iteration counts.\n")
 w("## Options the box tests brought\n")
 w("- `-ice_strength hibler`, `-ice_strength_pstar`, `-ice_strength_cstar`: P = P* h exp(-C* (1 - A)).")
 w("- `-air_drag_concentration`, `-water_drag_concentration`: the wind stress and the water drag scaled by A;")
