@@ -248,7 +248,7 @@ if prof:
 
     w(f"A profile of the first day (24 steps, {n} Newton iterations, {prof['ksp_iterations'] / n:.1f} GMRES iterations each, "
       f"{prof['wall_time_s']:.1f} s): the ILU(4) factorisations take {prof['MatLUFactorNum']['time_s']:.1f} s"
-      f" ({ms('MatLUFactorNum'):.0f} ms a Newton iteration), the triangular solves {prof['MatSolve']['time_s']:.1f} s"
+      f" ({ms('MatLUFactorNum'):.0f} ms each, {prof['MatLUFactorNum']['count']} of them), the triangular solves {prof['MatSolve']['time_s']:.1f} s"
       f" ({ms('MatSolve'):.1f} ms each), the Newton matrix's assembly {prof['SNESJacobianEval']['time_s']:.1f} s"
       f" ({ms('SNESJacobianEval'):.0f} ms each), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
       f" the residual is {ms('SNESFunctionEval'):.1f} ms.")
