@@ -393,6 +393,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
 
     ip->time += dt_taken;
     ip->steps++;
+    if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
     PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->snow_load));
     PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,

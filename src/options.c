@@ -65,30 +65,30 @@ static PetscBool OptionReadAtFinalize(const char name[])
   return (PetscBool)!strncmp(name, "log_view", 8);
 }
 
-/* Viewers and reasons are read after the first solve: they are checked once the run is over. */
-static PetscBool OptionReadAtSolve(const char name[])
+/* When an option is read: at set-up, at the first preconditioner set-up (the inner solvers of block
+ * Jacobi, additive Schwarz, multigrid and field split exist only then), or at the end of a solve
+ * (viewers and reasons). Each is checked once it must have been read. */
+typedef enum { OPTION_AT_SETUP, OPTION_AT_FIRST_STEP, OPTION_AT_SOLVE_END } OptionTime;
+
+static OptionTime OptionReadAt(const char name[])
 {
   static const char *const suffix[] = {"_view", "_converged_reason", "_monitor_short", NULL};
-  size_t                   len;
+  static const char *const inner[]  = {"sub_", "mg_levels_", "mg_coarse_", "fieldsplit_", NULL};
+  size_t                   len      = strlen(name);
 
-  len = strlen(name);
+  for (PetscInt i = 0; inner[i]; i++)
+    if (!strncmp(name, inner[i], strlen(inner[i]))) return OPTION_AT_FIRST_STEP;
   for (PetscInt i = 0; suffix[i]; i++) {
     size_t n = strlen(suffix[i]);
-    if (len >= n && !strcmp(name + len - n, suffix[i])) return PETSC_TRUE;
+    if (len >= n && !strcmp(name + len - n, suffix[i])) return OPTION_AT_SOLVE_END;
   }
   /* -snes_view_pre, -ksp_view_mat and such: a viewer option read at solve time; and the Jacobian test */
-  if (strstr(name, "_view_") || strstr(name, "_test_jacobian")) return PETSC_TRUE;
-  /* the inner solvers of block Jacobi, additive Schwarz, multigrid and field split exist only after the
-   * first preconditioner set-up */
-  {
-    static const char *const inner[] = {"sub_", "mg_levels_", "mg_coarse_", "fieldsplit_", NULL};
-    for (PetscInt i = 0; inner[i]; i++)
-      if (!strncmp(name, inner[i], strlen(inner[i]))) return PETSC_TRUE;
-  }
-  return PETSC_FALSE;
+  if (strstr(name, "_view_") || strstr(name, "_test_jacobian")) return OPTION_AT_SOLVE_END;
+  return OPTION_AT_SETUP;
 }
 
-PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
+/* Errors out on the options of the given read times that are still unused. */
+static PetscErrorCode CheckUsed(MPI_Comm comm, PetscBool setup, PetscBool first_step, PetscBool solve_end)
 {
   PetscInt n, bad = 0;
   char   **names, **values;
@@ -96,8 +96,9 @@ PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsLeftGet(NULL, &n, &names, &values));
   for (PetscInt i = 0; i < n; i++) {
+    OptionTime at = OptionReadAt(names[i]);
     if (OptionReadAtFinalize(names[i])) continue;
-    if (OptionReadAtSolve(names[i]) != after_run) continue; /* checked at the other call */
+    if (!(at == OPTION_AT_SETUP ? setup : at == OPTION_AT_FIRST_STEP ? first_step : solve_end)) continue;
     PetscCall(PetscPrintf(comm, "Error: option -%s%s%s was given but never used (misspelt, or not valid for this scene)\n",
                           names[i], values[i] ? " " : "", values[i] ? values[i] : ""));
     bad++;
@@ -105,5 +106,19 @@ PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
   PetscCheck(!bad, comm, PETSC_ERR_ARG_WRONG,
              "%" PetscInt_FMT " option(s) given but never used; see the list above, or run with -help", bad);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CheckUsed(comm, (PetscBool)!after_run, after_run, after_run));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CheckUsed(comm, PETSC_FALSE, PETSC_TRUE, PETSC_FALSE));
   PetscFunctionReturn(0);
 }

@@ -11,6 +11,8 @@ PETSC_INTERN PetscErrorCode OptionsCheckReal(MPI_Comm, const char opt[], const c
                                              PetscReal hi, RangeKind);
 PETSC_INTERN PetscErrorCode OptionsCheckInt(MPI_Comm, const char opt[], PetscInt v, PetscInt lo, PetscInt hi);
 /* Errors out on a file that cannot be opened for reading. */
+/* After the first solved step: errors out on unused options of inner solvers (-sub_, -mg_levels_...). */
+PETSC_INTERN PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm);
 PETSC_INTERN PetscErrorCode OptionsCheckFileReadable(MPI_Comm, const char opt[], const char path[]);
 
 #endif
