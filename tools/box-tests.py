@@ -235,7 +235,7 @@ w("with each cell's plastic flow direction carried as a dual variable that takes
 w("the yield curve, so that Newton's full steps converge where Newton's own matrix needs a backtracking line search that")
 w("cuts most steps to a tenth (the solver comparison below). Its linear solves are GMRES, preconditioned on the right")
 w("(so that `-ksp_rtol 1e-4` bounds the true linear residual), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
-w("node, `-momentum_mat_type baij`), one block a rank with an overlap of 2 nodes (`-pc_type asm`). On this 80 x 80 grid ILU(4)")
+w("node, `-momentum_mat_type baij`), one block a rank with an overlap of 8 nodes (`-pc_type asm`). On this 80 x 80 grid ILU(4)")
 w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30. A step's first")
 w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
 w("same velocity), which saves a factorisation a step for the same GMRES iterations.")
@@ -260,8 +260,11 @@ w("Reusing a factorisation for a second Newton iteration within a step (`-snes_l
 w("matrix with damped viscosity derivatives were both slower: the plastic cells change between iterations. What is")
 w("left to win, each worth its own issue: fewer unknowns (the land rim and the walls are 13 % of the rows, kept as")
 w("identity rows), a cheaper factorisation (a Newton matrix without structural zeros, the pattern now holds every")
-w("entry any state can give), and a better 2-rank speed-up (the overlapping blocks need 4 times the GMRES iterations")
-w("of the single block; the two cores also share their memory bandwidth).\n")
+more = ""
+if len(b) > 1:
+    r2 = (b[1]["ksp_iterations"] / b[1]["snes_iterations"]) / (b1["ksp_iterations"] / b1["snes_iterations"])
+    more = f"the overlapping blocks need {r2:.1f} times the GMRES iterations of the single block; "
+w(f"entry any state can give), and a better 2-rank speed-up ({more}the two cores also share their memory bandwidth).\n")
 if solvers:
     w("### Solvers on the first 6 hours (6 steps from rest, 1 rank)\n")
     w("| solver | options beyond the scene's | time (s) | nonlinear its | linear its | failed solves | worst reduction |")
