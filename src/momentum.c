@@ -807,23 +807,21 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       for (PetscInt q = 0; q < n; q++) s += eh[WIDX(m, ci[q], cj[q])];
       E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
     }
-  if (m->pc_carry && !m->pattern) {
-    SNES     snes;
-    PetscInt its;
+  if (!m->pattern) {
+    SNES      snes;
+    PetscInt  its;
+    PetscReal dt;
     PetscCall(TSGetSNES(m->ts, &snes));
     PetscCall(SNESGetIterationNumber(snes, &its));
+    PetscCall(TSGetTimeStep(m->ts, &dt));
     /* the SNES applies its lag right after this call: -1 keeps the preconditioner once, 1 rebuilds it */
-    PetscCall(SNESSetLagPreconditioner(snes, its == 0 && m->pc_dt == m->dt_step ? -1 : 1));
-  }
-  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
-    if (m->jacobian == JACOBIAN_PRIMALDUAL && !m->pattern) {
-      SNES     snes;
-      PetscInt its;
-      PetscCall(TSGetSNES(m->ts, &snes));
-      PetscCall(SNESGetIterationNumber(snes, &its));
+    if (m->pc_carry) PetscCall(SNESSetLagPreconditioner(snes, its == 0 && m->pc_dt == dt ? -1 : 1));
+    if (m->jacobian == JACOBIAN_PRIMALDUAL) {
       if (its == 0 || !m->dual_updated) DualReset(m, info, x);
       m->dual_updated = PETSC_FALSE;
     }
+  }
+  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
     if (!m->dzeta) PetscCall(PetscMalloc1(m->wxm * m->wym, (CellDZeta **)&m->dzeta));
     z = (CellDZeta *)m->dzeta;
     for (PetscInt j = cys; j < cye; j++)
@@ -1155,7 +1153,6 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   PetscCall(VecCopy(m->U, m->Uprev));
   for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
     PetscCall(TSSetTimeStep(m->ts, dt));
-    m->dt_step = dt;
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
     m->pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */

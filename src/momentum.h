@@ -27,7 +27,6 @@ struct _n_Momentum {
   char           mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
   PetscBool      pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
   PetscReal      pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
-  PetscReal      dt_step;      /* the step being solved */
   JacobianType   jacobian;   /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
   PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */
   PetscReal      pu, pv;     /* uniform velocity (m/s) */
