@@ -67,16 +67,24 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                              "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
                              "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
                              NULL, m->pc_carry, &m->pc_carry, NULL));
+  PetscCall(PetscOptionsReal(
+      "-pc_keep_rtol",
+      "Keep the preconditioner for a Newton iteration whose residual is already below this fraction of the step's initial "
+      "residual (1), in [0, 1); 0: rebuild it at every iteration. Near convergence the matrix changes little. Not with "
+      "-snes_lag_preconditioner",
+      NULL, m->pc_keep_rtol, &m->pc_keep_rtol, NULL));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
                               "products and ILU), or another PETSc matrix type",
                               "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
   PetscOptionsEnd();
-  if (m->pc_carry) {
+  PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
+  if (m->pc_carry || m->pc_keep_rtol > 0) {
     PetscBool lag;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
     PetscCheck(!lag, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Options -momentum_pc_carry and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one");
+               "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
+               m->pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
   }
   {
     PetscErrorCode (*create)(Mat);
@@ -815,7 +823,19 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     PetscCall(SNESGetIterationNumber(snes, &its));
     PetscCall(TSGetTimeStep(m->ts, &dt));
     /* the SNES applies its lag right after this call: -1 keeps the preconditioner once, 1 rebuilds it */
-    if (m->pc_carry) PetscCall(SNESSetLagPreconditioner(snes, its == 0 && m->pc_dt == dt ? -1 : 1));
+    if (m->pc_carry || m->pc_keep_rtol > 0) {
+      PetscBool keep = PETSC_FALSE;
+      if (its == 0)
+        keep = m->pc_carry && m->pc_dt == dt;
+      else if (m->pc_keep_rtol > 0) {
+        PetscReal *hist, fnorm;
+        PetscInt   nh;
+        PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+        PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+        keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
+      }
+      PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
+    }
     if (m->jacobian == JACOBIAN_PRIMALDUAL) {
       if (its == 0 || !m->dual_updated) DualReset(m, info, x);
       m->dual_updated = PETSC_FALSE;

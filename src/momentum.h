@@ -19,15 +19,16 @@ PETSC_INTERN const char *const PrescribedTypes[];
 
 typedef struct _n_Momentum *Momentum;
 struct _n_Momentum {
-  MPI_Comm       comm;
-  Grid           grid;
-  Rheology      *rheo;
-  Forcing        forcing;
-  MomentumType   type;
-  char           mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
-  PetscBool      pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
-  PetscReal      pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
-  JacobianType   jacobian;   /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
+  MPI_Comm     comm;
+  Grid         grid;
+  Rheology    *rheo;
+  Forcing      forcing;
+  MomentumType type;
+  char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
+  PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
+  PetscReal    pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
+  PetscReal    pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
+  JacobianType jacobian;     /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
   PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */
   PetscReal      pu, pv;     /* uniform velocity (m/s) */
   PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */

@@ -19,7 +19,8 @@ CHECK is one of:
              in points (aij) gives the same Newton iterations and solution on the first hours of box2001,
              and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too; keeping a
              step's last factorisation for the next step's first iteration (-momentum_pc_carry) saves one
-             factorisation a step and changes nothing else
+             factorisation a step, keeping them for iterations already below -momentum_pc_keep_rtol of the
+             step's initial residual saves exactly those, and neither changes the solution
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -230,24 +231,48 @@ elif check == "storage":
     d = abs(r2["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks (additive Schwarz): kinetic energy {r2['kinetic_energy_J']:.10e} J against 1 rank's "
                f"(relative difference {d:.1e} <= 1e-6)")
-    # the scene keeps a step's last factorisation for the next step's first Newton iteration
-    rc, logc = run(1, "st_carry", "-log_view", base=box)
-    rn, logn = run(1, "st_nocarry", "-momentum_pc_carry", "false", "-log_view", base=box)
+    # the scene keeps a step's last factorisation for the next step's first Newton iteration, and keeps
+    # the factors for iterations already below -momentum_pc_keep_rtol of the step's initial residual
+    rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box)
+    rk, logk = run(1, "st_carryonly", "-momentum_pc_keep_rtol", "0", "-log_view", base=box)
+    rn, logn = run(1, "st_nocarry", "-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-log_view", base=box)
 
     def factorisations(log):
         return next(int(l.split()[1]) for l in log.splitlines() if l.startswith("MatLUFactorNum"))
 
-    fc, fn = factorisations(logc), factorisations(logn)
-    check_that(fc == fn - (rc["steps"] - 1), f"box2001, 3 h: {fc} factorisations with -momentum_pc_carry, {fn} without "
-               f"(one fewer for each step after the first, {rc['steps'] - 1})")
-    d = abs(rc["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
-    check_that(d <= 1e-7, f"box2001, 3 h: the same kinetic energy with and without it (relative difference {d:.1e} <= 1e-7)")
-    for name, r in (("aij", ra), ("baij", rb), ("baij, 2 ranks", r2), ("without -momentum_pc_carry", rn)):
+    def kept(log, rtol):
+        """Newton iterations (a Jacobian each) after the first whose residual is below rtol of the solve's first"""
+        n, norms = 0, []
+        for l in log.splitlines() + ["    0 SNES Function norm 0"]:
+            w = l.split()
+            if len(w) >= 5 and w[1:4] == ["SNES", "Function", "norm"]:
+                if w[0] == "0" and norms:
+                    n += sum(1 for f in norms[1:-1] if f < rtol * norms[0])  # the last norm gets no Jacobian
+                    norms = []
+                norms.append(float(w[4]))
+        return n
+
+    fc, fk, fn = factorisations(logc), factorisations(logk), factorisations(logn)
+    check_that(fn == rn["snes_iterations"], f"box2001, 3 h: {fn} factorisations without kept factors, one for each of the "
+               f"{rn['snes_iterations']} Newton iterations")
+    check_that(fk == fn - (rk["steps"] - 1), f"box2001, 3 h: {fk} factorisations with -momentum_pc_carry, {fn} without "
+               f"(one fewer for each step after the first, {rk['steps'] - 1})")
+    nk = kept(logc, 1e-3)
+    check_that(nk > 0 and fc == rc["snes_iterations"] - (rc["steps"] - 1) - nk, f"box2001, 3 h: {fc} factorisations with the "
+               f"scene's -momentum_pc_keep_rtol 1e-3 for {rc['snes_iterations']} Newton iterations: {rc['steps'] - 1} carried and "
+               f"{nk} (> 0) below 1e-3 of their step's initial residual kept")
+    for name, r in (("-momentum_pc_carry", rk), ("the scene", rc)):
+        d = abs(r["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
+        check_that(d <= 1e-7, f"box2001, 3 h: the same kinetic energy with {name} as with a factorisation at every Newton "
+                   f"iteration (relative difference {d:.1e} <= 1e-7)")
+    for name, r in (("aij", ra), ("baij", rb), ("baij, 2 ranks", r2), ("without kept factors", rn), ("carried only", rk)):
         check_that(r["snes_residual_reduction_max"] <= 1e-8 and r["snes_failures"] == 0, f"box2001, 3 h, {name}: every step reduced "
                    f"below 1e-8 ({r['snes_residual_reduction_max']:.1e}), {r['snes_failures']} failed solves")
         most = 15 if r is r2 else 5  # the 2 overlapping blocks lose some coupling
         check_that(r["ksp_iterations"] <= most * r["snes_iterations"], f"box2001, 3 h, {name}: {r['ksp_iterations']} GMRES iterations "
                    f"for {r['snes_iterations']} Newton iterations (at most {most} each: ILU(4) is close to exact factors here)")
+    check_that(rc["ksp_iterations"] <= 5 * rc["snes_iterations"], f"box2001, 3 h, the scene with kept factors: {rc['ksp_iterations']} "
+               f"GMRES iterations for {rc['snes_iterations']} Newton iterations (at most 5 each)")
 else:
     sys.exit(f"unknown check {check}")
 

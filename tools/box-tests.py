@@ -91,21 +91,24 @@ if "--solvers" in sys.argv:
     # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
     nopc = os.path.join(out, "box2001-nopc.opts")
     with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
-        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry)\b", l))
-    amg = ["-pc_type", "hypre", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
+        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|ksp_type)\b", l))
+    amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
     cases = [("primal-dual Newton, full steps, ILU(4) blocks (the scene)", scene, []),
              ("primal-dual Newton, ILU(3) blocks", scene, ["-sub_pc_factor_levels", "3"]),
              ("primal-dual Newton, ILU(2) blocks", scene, ["-sub_pc_factor_levels", "2"]),
-             ("primal-dual Newton, ILU(4), every Newton iteration factorised", scene, ["-momentum_pc_carry", "false"]),
+             ("primal-dual Newton, ILU(4), GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
+             ("primal-dual Newton, ILU(4), only the carried factorisation kept", scene, ["-momentum_pc_keep_rtol", "0"]),
+             ("primal-dual Newton, ILU(4), every Newton iteration factorised", scene,
+              ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0"]),
              ("primal-dual Newton, ILU(4) kept for 2 Newton iterations", scene,
-              ["-momentum_pc_carry", "false", "-snes_lag_preconditioner", "2"]),
-             ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4"]),
+              ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-snes_lag_preconditioner", "2"]),
+             ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, BoomerAMG (the scene before)", other, amg),
              ("Newton, backtracking, BoomerAMG (the scene two versions before)", other, [*newton_bt, *amg]),
              ("Newton, backtracking, ILU(4) blocks", scene, newton_bt),
-             ("primal-dual Newton, LU (MUMPS)", other, ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"]),
-             ("primal-dual Newton, GAMG", other, ["-pc_type", "gamg"]),
+             ("primal-dual Newton, LU (MUMPS)", other, ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps", "-ksp_type", "fgmres"]),
+             ("primal-dual Newton, GAMG", other, ["-pc_type", "gamg", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, smooth Delta floor", scene, ["-ice_delta_floor", "smooth"]),
              ("JFNK, ILU(4) blocks of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt"])]
     for i, (name, opts, extra) in enumerate(cases):
