@@ -1,6 +1,7 @@
 #include "momentum.h"
 #include "options.h"
 #include "log.h"
+#include <stdint.h>
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
@@ -428,18 +429,18 @@ static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col
  * so that each entry goes into the matrix once, in the order of the local indices. */
 #define ROW_BOX 50
 typedef struct {
-  PetscInt  i, j; /* the row's node */
-  PetscBool out;  /* a column fell outside the box: an assembly bug, reported by NodeInsert() */
-  PetscBool touched[ROW_BOX];
+  PetscInt  i, j;   /* the row's node */
+  PetscBool out;    /* a column fell outside the box: an assembly bug, reported by NodeInsert() */
+  uint32_t  blocks; /* bit b: the row touched a column of box node b (5 dj + di, offsets + 2 from the row's) */
   PetscReal val[ROW_BOX];
 } RowBuilder;
 
 static inline void RowBegin(RowBuilder *rb, PetscInt i, PetscInt j)
 {
-  rb->i   = i;
-  rb->j   = j;
-  rb->out = PETSC_FALSE;
-  memset(rb->touched, 0, sizeof(rb->touched));
+  rb->i      = i;
+  rb->j      = j;
+  rb->out    = PETSC_FALSE;
+  rb->blocks = 0;
   memset(rb->val, 0, sizeof(rb->val));
 }
 
@@ -450,7 +451,7 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
     rb->out = PETSC_TRUE;
     return;
   }
-  rb->touched[k] = PETSC_TRUE;
+  rb->blocks |= (uint32_t)1 << (k >> 1);
   rb->val[k] += v;
 }
 
@@ -469,7 +470,7 @@ static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuil
   PetscCheck(!ru->out && !rv->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
              "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", ru->i, ru->j);
   for (PetscInt b = 0; b < ROW_BOX / 2; b++)
-    if (ru->touched[2 * b] || ru->touched[2 * b + 1] || rv->touched[2 * b] || rv->touched[2 * b + 1]) cols[n++] = b;
+    if ((ru->blocks | rv->blocks) >> b & 1) cols[n++] = b;
   for (PetscInt k = 0; k < n; k++) { /* row-major: (row r, block k, component c) at r 2n + 2k + c */
     PetscInt b              = cols[k];
     vals[2 * k]             = ru->val[2 * b];
@@ -511,13 +512,14 @@ static inline void RowAddVAt(RowBuilder *rb, Grid g, PetscInt ii, PetscInt j, Pe
  * preconditioning matrix (with -snes_mf_operator, the operator is the true Jacobian's action). */
 #define NZETA 20 /* unknowns a cell's viscosity depends on: 4 normal-rate terms, 4 corners x 4 */
 typedef struct {
-  PetscInt   n;
-  MatStencil col[NZETA];
-  PetscReal  d[NZETA]; /* d Delta / d unknown */
-  PetscReal  dz, dp;   /* d zeta / d Delta, and d(Ps/2) / d Delta of the replacement pressure (0 without it) */
-  PetscReal  axx, ayy; /* h [(1 + 1/e^2) exx + (1 - 1/e^2) eyy] and its y twin: d(S)/d(zeta) */
-  PetscReal  lg[4];    /* the shear rate at the cell's corners that multiplies d zeta in the corner stresses */
-  PetscReal  h;
+  PetscInt  n;
+  PetscInt  off[NZETA]; /* each unknown's place in a row box centred on the cell's node (RowAdd()): within 1 node */
+  uint32_t  blocks;     /* the box nodes those unknowns touch, bit 5 (dj + 2) + di + 2 */
+  PetscReal d[NZETA];   /* d Delta / d unknown */
+  PetscReal dz, dp;     /* d zeta / d Delta, and d(Ps/2) / d Delta of the replacement pressure (0 without it) */
+  PetscReal axx, ayy;   /* h [(1 + 1/e^2) exx + (1 - 1/e^2) eyy] and its y twin: d(S)/d(zeta) */
+  PetscReal lg[4];      /* the shear rate at the cell's corners that multiplies d zeta in the corner stresses */
+  PetscReal h;
 } CellDZeta;
 
 /* The strain rates a cell's Delta depends on: exx, eyy and the shear at its corners
@@ -549,7 +551,8 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
   MatStencil      col[4];
   PetscReal       cf[4];
 
-  z->n = 0;
+  z->n      = 0;
+  z->blocks = 0;
   CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
   z->h = h;
   if (h <= 0 && !m->pattern) return;
@@ -582,7 +585,8 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
   if (z->dz == 0.0 && z->dp == 0.0 && !m->pattern) return;
     /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D */
 #define ZADD(ii, jj, cc, v)                                                                                                      \
-  (z->col[z->n].i = (ii), z->col[z->n].j = (jj), z->col[z->n].k = 0, z->col[z->n].c = (cc), z->d[z->n++] = (v) / D)
+  (z->blocks |= (uint32_t)1 << (5 * ((jj)-j + 2) + (ii)-i + 2), z->off[z->n] = 2 * (5 * ((jj)-j + 2) + (ii)-i + 2) + (cc),       \
+   z->d[z->n++] = (v) / D)
   ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
   ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
   ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
@@ -604,13 +608,21 @@ typedef struct {
   const FaceField **W, **Aw; /* prescribed current and wind, or NULL */
 } NewtonTerms;
 
-/* adds (fz d zeta + fp d(Ps/2)) of a cell to the row */
-#define ADDZ(cell, fz, fp)                                                                                                       \
-  do {                                                                                                                           \
-    const CellDZeta *zz = (cell);                                                                                                \
-    PetscReal        zf = (fz)*zz->dz + (fp)*zz->dp;                                                                             \
-    for (PetscInt zq = 0; zq < zz->n; zq++) RowAdd(rb, zz->col[zq].i, zz->col[zq].j, zz->col[zq].c, zf * zz->d[zq]);             \
-  } while (0)
+/* Adds (fz d zeta + fp d(Ps/2)) of cell (ci, cj) to the row. The cell's unknowns lie within 1 node
+ * of its own, so for a cell within 1 node of the row's they stay in the row's box, shifted by s
+ * nodes from the cell's. */
+static inline void RowAddDZeta(RowBuilder *rb, const CellDZeta *z, PetscInt ci, PetscInt cj, PetscReal fz, PetscReal fp)
+{
+  PetscInt  s = 5 * (cj - rb->j) + (ci - rb->i);
+  PetscReal f = fz * z->dz + fp * z->dp;
+  if (PetscAbsInt(ci - rb->i) > 1 || PetscAbsInt(cj - rb->j) > 1) {
+    rb->out = PETSC_TRUE;
+    return;
+  }
+  rb->blocks |= s >= 0 ? z->blocks << s : z->blocks >> -s;
+  for (PetscInt q = 0; q < z->n; q++) rb->val[z->off[q] + 2 * s] += f * z->d[q];
+}
+#define ADDZ(ci, cj, fz, fp) RowAddDZeta(rb, &z[WIDX(m, ci, cj)], ci, cj, fz, fp)
 
 /* The Newton terms of the row of component comp (0: u, 1: v) at the interior face of node (i, j). */
 static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
@@ -630,14 +642,14 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
     PetscReal ua, va;
     FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
     PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
-    ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
-    ADDZ(&z[WIDX(m, i - 1, j)], z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
+    ADDZ(i, j, -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
+    ADDZ(i - 1, j, z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
     for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
       PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
       PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
       for (PetscInt t = 0; t < n; t++) {
         const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-        ADDZ(zt, sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
+        ADDZ(ci[t], cj[t], sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
       }
     }
     FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
@@ -672,14 +684,14 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
     PetscReal ua, va;
     FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
     PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
-    ADDZ(&z[WIDX(m, i, j)], -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
-    ADDZ(&z[WIDX(m, i, j - 1)], z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
+    ADDZ(i, j, -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
+    ADDZ(i, j - 1, z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
     for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
       PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
       PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
       for (PetscInt t = 0; t < n; t++) {
         const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-        ADDZ(zt, sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
+        ADDZ(ci[t], cj[t], sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
       }
     }
     FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
