@@ -209,6 +209,7 @@ static inline PetscReal VAt(FaceField **x, Grid g, PetscInt ii, PetscInt j, Pets
 /* A face field (the water velocity of the tide model or a prescribed field, or a wind field) at the
  * x-face (i, j), with its other component averaged from the four faces around; without a field,
  * the uniform value (u0, v0). FieldAtV is the same at the y-face (i, j). */
+typedef void (*FieldAtFn)(const FaceField **, PetscReal, PetscReal, PetscInt, PetscInt, PetscReal *, PetscReal *);
 static inline void FieldAtU(const FaceField **F, PetscReal u0, PetscReal v0, PetscInt i, PetscInt j, PetscReal *u, PetscReal *v)
 {
   if (!F) {
@@ -624,102 +625,61 @@ static inline void RowAddDZeta(RowBuilder *rb, const CellDZeta *z, PetscInt ci, 
 }
 #define ADDZ(ci, cj, fz, fp) RowAddDZeta(rb, &z[WIDX(m, ci, cj)], ci, cj, fz, fp)
 
-/* The Newton terms of the row of component comp (0: u, 1: v) at the interior face of node (i, j). */
+/* The Newton terms of the row of component comp (0: u, 1: v) at the interior face of node (i, j).
+ * One form serves both rows: the face's normal n is x for u and y for v, and the other component
+ * sits at the 4 nodes OtherNodes[comp] about the face, listed in the order the rows sum them. */
+static const PetscInt OtherNodes[2][4][2] = {{{-1, 0}, {0, 0}, {-1, 1}, {0, 1}}, {{0, -1}, {1, -1}, {0, 0}, {1, 0}}};
+
 static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
 {
   Grid              g  = m->grid;
   Forcing           fo = m->forcing;
-  const PetscReal   dx = g->dx, dy = g->dy, e2 = m->rheo->ecc * m->rheo->ecc;
-  const CellDZeta  *z = nt->z;
-  FaceField       **x = nt->x;
-  const CellField **c = nt->c;
-  const FaceField **W = nt->W, **Aw = nt->Aw;
+  const PetscInt    ni = 1 - comp, nj = comp, oc = 1 - comp;              /* the normal, and the other component */
+  const PetscReal   dn = comp ? g->dy : g->dx, ds = comp ? g->dx : g->dy; /* spacing along and across n */
+  const PetscReal   e2 = m->rheo->ecc * m->rheo->ecc;
+  const CellDZeta  *z = nt->z, *za = &z[WIDX(m, i, j)], *zb = &z[WIDX(m, i - ni, j - nj)];
+  FaceField       **x  = nt->x;
+  const CellField **c  = nt->c;
+  FieldAtFn         at = comp ? FieldAtV : FieldAtU;
+  PetscReal         M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, other = 0, cross = 0;
+  PetscReal         rCaf, rCwf, r[2], rr;
 
-  if (comp == 0) {
-    PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
-    PetscReal rCaf, rCwf;
-    FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
-    PetscReal ua, va;
-    FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
-    PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v), rx, ry, rr, cross = 0;
-    ADDZ(i, j, -z[WIDX(m, i, j)].axx / dx, z[WIDX(m, i, j)].h / dx);
-    ADDZ(i - 1, j, z[WIDX(m, i - 1, j)].axx / dx, -z[WIDX(m, i - 1, j)].h / dx);
-    for (PetscInt side = 0; side < 2; side++) { /* corners (i, j+1) with -1/dy and (i, j) with +1/dy */
-      PetscInt  kj = j + 1 - side, ci[4], cj[4], n = CornerCells(g, i, kj, ci, cj);
-      PetscReal sgn = side ? 1.0 / dy : -1.0 / dy;
-      for (PetscInt t = 0; t < n; t++) {
-        const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-        ADDZ(ci[t], cj[t], sgn * 2 * zt->lg[(i - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
-      }
-    }
-    FieldAtU(W, fo->uw, fo->vw, i, j, &rx, &ry);
-    rx -= x[j][i].u, ry -= vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-    if (rr > 0 || m->pattern) {
-      PetscReal q = rr > 0 ? rCwf / rr : 0.0;
-      RowAdd(rb, i, j, 0, q * rx * rx);
-      cross += q * rx * ry;
-    }
-    if (fo->wind_relative) {
-      rx = ua - x[j][i].u, ry = va - vb, rr = PetscSqrtReal(rx * rx + ry * ry);
-      if (rr > 0 || m->pattern) {
-        PetscReal q = rr > 0 ? rCaf / rr : 0.0;
-        RowAdd(rb, i, j, 0, q * rx * rx);
-        cross += q * rx * ry;
-      }
-    }
-    if (m->advection) {
-      RowAdd(rb, i, j, 0, M * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx));
-      cross += M * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy);
-    }
-    if (cross != 0.0 || m->pattern) {
-      RowAdd(rb, i - 1, j, 1, 0.25 * cross);
-      RowAdd(rb, i, j, 1, 0.25 * cross);
-      RowAdd(rb, i - 1, j + 1, 1, 0.25 * cross);
-      RowAdd(rb, i, j + 1, 1, 0.25 * cross);
-    }
-  } else {
-    PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
-    PetscReal rCaf, rCwf;
-    FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
-    PetscReal ua, va;
-    FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
-    PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u), rx, ry, rr, cross = 0;
-    ADDZ(i, j, -z[WIDX(m, i, j)].ayy / dy, z[WIDX(m, i, j)].h / dy);
-    ADDZ(i, j - 1, z[WIDX(m, i, j - 1)].ayy / dy, -z[WIDX(m, i, j - 1)].h / dy);
-    for (PetscInt side = 0; side < 2; side++) { /* corners (i+1, j) with -1/dx and (i, j) with +1/dx */
-      PetscInt  ki = i + 1 - side, ci[4], cj[4], n = CornerCells(g, ki, j, ci, cj);
-      PetscReal sgn = side ? 1.0 / dx : -1.0 / dx;
-      for (PetscInt t = 0; t < n; t++) {
-        const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
-        ADDZ(ci[t], cj[t], sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (j - cj[t])] * zt->h / (n * e2), 0.0);
-      }
-    }
-    FieldAtV(W, fo->uw, fo->vw, i, j, &rx, &ry);
-    rx -= ub, ry -= x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-    if (rr > 0 || m->pattern) {
-      PetscReal q = rr > 0 ? rCwf / rr : 0.0;
-      RowAdd(rb, i, j, 1, q * ry * ry);
-      cross += q * rx * ry;
-    }
-    if (fo->wind_relative) {
-      rx = ua - ub, ry = va - x[j][i].v, rr = PetscSqrtReal(rx * rx + ry * ry);
-      if (rr > 0 || m->pattern) {
-        PetscReal q = rr > 0 ? rCaf / rr : 0.0;
-        RowAdd(rb, i, j, 1, q * ry * ry);
-        cross += q * rx * ry;
-      }
-    }
-    if (m->advection) {
-      RowAdd(rb, i, j, 1, M * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
-      cross += M * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx);
-    }
-    if (cross != 0.0 || m->pattern) {
-      RowAdd(rb, i, j - 1, 0, 0.25 * cross);
-      RowAdd(rb, i + 1, j - 1, 0, 0.25 * cross);
-      RowAdd(rb, i, j, 0, 0.25 * cross);
-      RowAdd(rb, i + 1, j, 0, 0.25 * cross);
+  FaceDrag(m, c[j - nj][i - ni].N, c[j][i].N, &rCaf, &rCwf);
+  for (PetscInt q = 0; q < 4; q++) {
+    const FaceField *o = &x[j + OtherNodes[comp][q][1]][i + OtherNodes[comp][q][0]];
+    other += comp ? o->u : o->v;
+  }
+  other *= 0.25;
+  /* the normal stress of the cells on either side of the face */
+  ADDZ(i, j, -(comp ? za->ayy : za->axx) / dn, za->h / dn);
+  ADDZ(i - ni, j - nj, (comp ? zb->ayy : zb->axx) / dn, -zb->h / dn);
+  for (PetscInt side = 0; side < 2; side++) { /* the shear at the face's corners: (i, j) + t with -1/ds, (i, j) with +1/ds */
+    PetscInt  ki = i + (1 - side) * comp, kj = j + (1 - side) * (1 - comp), ci[4], cj[4], n = CornerCells(g, ki, kj, ci, cj);
+    PetscReal sgn = side ? 1.0 / ds : -1.0 / ds;
+    for (PetscInt t = 0; t < n; t++) {
+      const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+      ADDZ(ci[t], cj[t], sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
     }
   }
+  /* the drag magnitudes, of the water and (-wind_relative) of the wind: d(|r| r)/dr = |r| I + r r^T / |r|,
+   * the first term is in the Picard matrix */
+  for (PetscInt k = 0; k < (fo->wind_relative ? 2 : 1); k++) {
+    at(k ? nt->Aw : nt->W, k ? fo->ua : fo->uw, k ? fo->va : fo->vw, i, j, &r[0], &r[1]);
+    r[comp] -= self, r[oc] -= other, rr = PetscSqrtReal(r[0] * r[0] + r[1] * r[1]);
+    if (rr > 0 || m->pattern) {
+      PetscReal q = rr > 0 ? (k ? rCaf : rCwf) / rr : 0.0;
+      RowAdd(rb, i, j, comp, q * r[comp] * r[comp]);
+      cross += q * r[0] * r[1];
+    }
+  }
+  if (m->advection) {
+    PetscReal up = comp ? x[j + 1][i].v : x[j][i + 1].u, um = comp ? x[j - 1][i].v : x[j][i - 1].u;
+    RowAdd(rb, i, j, comp, M * (up - um) / (2 * dn));
+    cross +=
+        M * (comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * ds);
+  }
+  if (cross != 0.0 || m->pattern)
+    for (PetscInt q = 0; q < 4; q++) RowAdd(rb, i + OtherNodes[comp][q][0], j + OtherNodes[comp][q][1], oc, 0.25 * cross);
 }
 #undef ADDZ
 
