@@ -6,7 +6,7 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
-  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 70 and 60 s here), or the
+  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 40 and 30 s here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
     being the program's standard output).
   --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another, and
@@ -236,12 +236,16 @@ w(f"converging), and each costs {1e3 * per_it:.0f} ms against CICE's 16-17 ms (4
 w("The solver is the primal-dual Newton method (`-momentum_jacobian primaldual`, after Shih et al. 2023): Newton's matrix")
 w("with each cell's plastic flow direction carried as a dual variable that takes its own linearised step and stays within")
 w("the yield curve, so that Newton's full steps converge where Newton's own matrix needs a backtracking line search that")
-w("cuts most steps to a tenth (the solver comparison below). Its linear solves are GMRES, preconditioned on the right")
-w("(so that `-ksp_rtol 1e-4` bounds the true linear residual), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
+w("cuts most steps to a tenth (the solver comparison below). Its linear solves are flexible GMRES, preconditioned on the")
+w("right (so that `-ksp_rtol 1e-4` bounds the true linear residual; FGMRES keeps the preconditioned vectors, which saves")
+w("GMRES's last triangular solve of each linear solve), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
 w("node, `-momentum_mat_type baij`), one block a rank with an overlap of 8 nodes (`-pc_type asm`). On this 80 x 80 grid ILU(4)")
 w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30. A step's first")
 w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
-w("same velocity), which saves a factorisation a step for the same GMRES iterations.")
+w("same velocity), which saves a factorisation a step for the same GMRES iterations, and so does each Newton iteration")
+w("whose residual is already 1e3 below the step's initial one (`-momentum_pc_keep_rtol 1e-3`): near convergence the")
+w("matrix changes little. Kept by the number of GMRES iterations instead (rebuilt after a solve that needed more than 2")
+w("to 8), or for every second iteration, the factors cost more GMRES iterations than the factorisations they save.")
 prof = results.get("profile_1day")
 if prof:
     n = prof["snes_iterations"]
@@ -258,11 +262,14 @@ if prof:
 w("")
 w("Why the target is out of reach with this method: each step's residual must fall by 1e8, which takes Newton 4 to 5")
 w("iterations here (the first is slowed by the cells that change between plastic and viscous), so 10 s over 240 steps")
-w("leaves about 10 ms a Newton iteration: less than one factorisation or one assembly, or a few BoomerAMG V-cycles.")
-w("Reusing a factorisation for a second Newton iteration within a step (`-snes_lag_preconditioner 2`) and Newton's")
-w("matrix with damped viscosity derivatives were both slower: the plastic cells change between iterations. What is")
-w("left to win, each worth its own issue: fewer unknowns (the land rim and the walls are 13 % of the rows, kept as")
-w("identity rows), a cheaper factorisation (a Newton matrix without structural zeros, the pattern now holds every")
+w("leaves about 10 ms a Newton iteration: less than one factorisation (30-40 ms) alone, or a few BoomerAMG V-cycles.")
+w("The Newton iterations a step do not come down: over the first 2 days the scene takes 222 with `-ksp_rtol` 1e-4, 1e-6")
+w("or 1e-8, and an initial guess extrapolated from the last two steps (`-ts_theta_initial_guess_extrapolate`) takes 1078")
+w("over 10 days against 1032 (3 a step once the ice moves steadily, but 14 to 17 on the first days' inertial")
+w("oscillation). Picard's matrix for a step's first iteration, Newton's matrix with damped viscosity derivatives and a")
+w("critical-point line search were no better. An exact factorisation (LU, nested dissection) is 1.2 GFlop against 0.14")
+w("for ILU(4). What is left to win, each worth its own issue: a cheaper factorisation (a Newton matrix without")
+w("structural zeros, the pattern now holds every")
 more = ""
 if len(b) > 1:
     r2 = (b[1]["ksp_iterations"] / b[1]["snes_iterations"]) / (b1["ksp_iterations"] / b1["snes_iterations"])
