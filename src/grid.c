@@ -1,7 +1,8 @@
 #include "grid.h"
 #include "options.h"
 
-const char *const BoundaryTypes[] = {"closed", "open", "BoundaryType", "BOUNDARY_", NULL};
+const char *const BoundaryTypes[]  = {"closed", "open", "BoundaryType", "BOUNDARY_", NULL};
+const char *const GridPartitions[] = {"auto", "x", "y", "GridPartition", "PARTITION_", NULL};
 
 PetscErrorCode GridCreate(MPI_Comm comm, Grid *grid)
 {
@@ -185,6 +186,10 @@ PetscErrorCode GridSetFromOptions(Grid g)
       PetscCall(PetscOptionsEnum(name[k], "Boundary on this side: closed (a wall) or open (ice may leave; it is counted)", NULL,
                                  BoundaryTypes, (PetscEnum)g->side[k], (PetscEnum *)&g->side[k], NULL));
   }
+  PetscCall(PetscOptionsEnum("-partition",
+                             "How the ranks share the cells: auto (PETSc's near-square layout), x (all ranks along x, each "
+                             "owning a band of columns) or y (bands of rows)",
+                             NULL, GridPartitions, (PetscEnum)g->partition, (PetscEnum *)&g->partition, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(g->comm, "grid_nx", g->nx, 1, 1000000));
   PetscCall(OptionsCheckInt(g->comm, "grid_ny", g->ny, 1, 1000000));
@@ -226,8 +231,23 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
   /* The momentum residual reaches two cells out (viscosities of the neighbouring cells), the
    * kernel reaches kernel_width cells. Walls are GHOSTED: the kernel folds its tails back itself. */
   width = PetscMax(2, kernel_width);
-  PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx, g->ny, PETSC_DECIDE,
-                         PETSC_DECIDE, CELL_DOF, width, NULL, NULL, &g->dac));
+  {
+    PetscMPIInt size;
+    PetscInt    m0 = PETSC_DECIDE, n0 = PETSC_DECIDE;
+    PetscCallMPI(MPI_Comm_size(g->comm, &size));
+    if (g->partition == PARTITION_X) m0 = size, n0 = 1;
+    if (g->partition == PARTITION_Y) m0 = 1, n0 = size;
+    PetscCheck(g->partition != PARTITION_X || g->nx >= size * width, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Option -grid_partition x: %d ranks along x need at least %" PetscInt_FMT
+               " cells (the stencil width %" PetscInt_FMT " each), -grid_nx is %" PetscInt_FMT,
+               size, size * width, width, g->nx);
+    PetscCheck(g->partition != PARTITION_Y || g->ny >= size * width, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Option -grid_partition y: %d ranks along y need at least %" PetscInt_FMT
+               " cells (the stencil width %" PetscInt_FMT " each), -grid_ny is %" PetscInt_FMT,
+               size, size * width, width, g->ny);
+    PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx, g->ny, m0, n0, CELL_DOF,
+                           width, NULL, NULL, &g->dac));
+  }
   PetscCall(DMSetUp(g->dac));
   PetscCall(DMDASetFieldName(g->dac, 0, "M"));
   PetscCall(DMDASetFieldName(g->dac, 1, "hi"));

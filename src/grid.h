@@ -26,6 +26,8 @@ typedef struct {
 typedef enum { SIDE_WEST, SIDE_EAST, SIDE_SOUTH, SIDE_NORTH } GridSide;
 typedef enum { BOUNDARY_CLOSED, BOUNDARY_OPEN } BoundaryType;
 PETSC_INTERN const char *const BoundaryTypes[];
+typedef enum { PARTITION_AUTO, PARTITION_X, PARTITION_Y } GridPartition;
+PETSC_INTERN const char *const GridPartitions[];
 
 typedef struct _n_Grid *Grid;
 struct _n_Grid {
@@ -37,14 +39,15 @@ struct _n_Grid {
   PetscBool    any_open;
   /* -grid_lonlat_box: a geographic grid in a local equirectangular projection about the middle
    * latitude phi0, x = R cos(phi0) (lon - lon_w), y = R (lat - lat_s) (angles in radians) */
-  PetscBool    geographic;
-  PetscReal    lon_w, lon_e, lat_s, lat_n;    /* degrees, cell edges */
-  PetscReal    phi0;                          /* degrees */
-  char         mask_file[PETSC_MAX_PATH_LEN]; /* -grid_mask_file: 0 sea, 1 land per cell, north row first */
-  PetscBool   *land;                          /* nx*ny flags, the same on every rank; NULL without a mask */
-  DM           dac, dau, dak;
-  PetscMPIInt  px, py;      /* process grid */
-  PetscMPIInt *colx, *rowy; /* owning process column of each cell column, row of each cell row */
+  PetscBool     geographic;
+  PetscReal     lon_w, lon_e, lat_s, lat_n;    /* degrees, cell edges */
+  PetscReal     phi0;                          /* degrees */
+  char          mask_file[PETSC_MAX_PATH_LEN]; /* -grid_mask_file: 0 sea, 1 land per cell, north row first */
+  PetscBool    *land;                          /* nx*ny flags, the same on every rank; NULL without a mask */
+  DM            dac, dau, dak;
+  GridPartition partition;   /* -grid_partition: how the ranks share the cells */
+  PetscMPIInt   px, py;      /* process grid */
+  PetscMPIInt  *colx, *rowy; /* owning process column of each cell column, row of each cell row */
 };
 
 PETSC_INTERN PetscErrorCode GridCreate(MPI_Comm, Grid *);

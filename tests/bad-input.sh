@@ -29,6 +29,7 @@ cases=(
   "-pc_type bjacobi -sub_pc_typ ilu|option -sub_pc_typ ilu was given but never used"
   "-momentum_mat_type baijj|Option -momentum_mat_type: unknown matrix type baijj"
   "-momentum_pc_carry -snes_lag_preconditioner 2|Options -momentum_pc_carry and -snes_lag_preconditioner both set"
+  "-grid_partition diagonal|Unknown option diagonal for -grid_partition"
   "-momentum_pc_keep_rtol 1|Option -momentum_pc_keep_rtol: value 1. (dimensionless) is out of range; valid range is [0., 1.)"
   "-momentum_pc_keep_rtol 1e-3 -snes_lag_preconditioner 2|Options -momentum_pc_keep_rtol and -snes_lag_preconditioner both set"
 )

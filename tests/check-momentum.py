@@ -17,7 +17,8 @@ CHECK is one of:
              with full steps than Newton with backtracking
   storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
              in points (aij) gives the same Newton iterations and solution on the first hours of box2001,
-             and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too; keeping a
+             and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too, in fewer GMRES
+             iterations with the ranks in bands of columns (-grid_partition x) than in PETSc's layout; keeping a
              step's last factorisation for the next step's first iteration (-momentum_pc_carry) saves one
              factorisation a step, keeping them for iterations already below -momentum_pc_keep_rtol of the
              step's initial residual saves exactly those, and neither changes the solution
@@ -231,6 +232,13 @@ elif check == "storage":
     d = abs(r2["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks (additive Schwarz): kinetic energy {r2['kinetic_energy_J']:.10e} J against 1 rank's "
                f"(relative difference {d:.1e} <= 1e-6)")
+    # the scene gives each rank a band of columns (-grid_partition x): the blocks' interface crosses weak ice
+    r2a, _ = run(2, "st_baij_n2_auto", "-grid_partition", "auto", base=box)
+    d = abs(r2a["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-6 and r2a["snes_iterations"] == r2["snes_iterations"], f"box2001, 3 h, 2 ranks in PETSc's own layout: kinetic "
+               f"energy within {d:.1e} (<= 1e-6) of 1 rank's, {r2a['snes_iterations']} Newton iterations against {r2['snes_iterations']}")
+    check_that(r2["ksp_iterations"] < r2a["ksp_iterations"], f"box2001, 3 h, 2 ranks: {r2['ksp_iterations']} GMRES iterations with "
+               f"bands of columns against {r2a['ksp_iterations']} in PETSc's layout (fewer)")
     # the scene keeps a step's last factorisation for the next step's first Newton iteration, and keeps
     # the factors for iterations already below -momentum_pc_keep_rtol of the step's initial residual
     rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box)
