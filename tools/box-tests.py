@@ -2,13 +2,14 @@
 """The CICE box tests side by side with CICE's reference figures: writes docs/box-tests.md,
 docs/box-tests.json and docs/box-tests.png.
 
-usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2] [--solvers]
+usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2] [--repeat N] [--solvers]
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
   box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 40 and 30 s here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
-    being the program's standard output).
+    being the program's standard output; several runs of one rank count joined by +, whose median is
+    taken). --repeat N: N runs of each, alternating, and the median.
   --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another, and
     a profile of the first day (-log_view) of the scene's solver.
 Times are the program's run-loop wall times on this machine; they vary by about 15 % between runs.
@@ -74,14 +75,25 @@ keys = ("return_N_error_L1", "return_N_error_L2", "return_N_error_Linf", "return
 results["boxslotcyl"] = {t: {k: slot[t][k] for k in keys} for t in slot}
 
 # ---- box2001
-if arg("--box2001", None):
-    b = [summary(p) for p in arg("--box2001", "").split(",")]
+if arg("--box2001", None):  # PREFIX1,PREFIX2, each prefix possibly several runs joined by +
+    runs = {k + 1: [dict(summary(p), prefix=p) for p in item.split("+")] for k, item in enumerate(arg("--box2001", "").split(","))}
 else:
-    b = [summary(run(f"box2001_n{n}", n, "options/box2001.opts")) for n in (1, 2)]
+    # --repeat N: each rank count N times, alternating; the run of median wall time stands for it, all times are kept
+    reps = int(arg("--repeat", "1"))
+    runs = {1: [], 2: []}
+    for k in range(reps):
+        for n in (1, 2):
+            p = run(f"box2001_n{n}" + (f"_{k}" if reps > 1 else ""), n, "options/box2001.opts")
+            runs[n].append(dict(summary(p), prefix=p))
+b = []
+for n in runs:
+    rs = sorted(runs[n], key=lambda r: r["wall_time_s"])
+    same = all(r["snes_iterations"] == rs[0]["snes_iterations"] and r["kinetic_energy_J"] == rs[0]["kinetic_energy_J"] for r in rs)
+    b.append(dict(rs[len(rs) // 2], wall_times_s=[r["wall_time_s"] for r in runs[n]], repeats_identical=same))
 bkeys = ("ranks", "steps", "wall_time_s", "kinetic_energy_J", "max_ice_speed_m_s", "rms_ice_speed_m_s", "max_speed_m_s",
          "snes_iterations", "ksp_iterations", "snes_failures", "snes_iterations_step_max", "snes_residual_reduction_max",
          "snow_load_kg_m2")
-results["box2001"] = [{k: s[k] for k in bkeys} for s in b]
+results["box2001"] = [{k: s[k] for k in bkeys + ("wall_times_s", "repeats_identical") if k in s} for s in b]
 
 # ---- solvers
 solvers = []
@@ -146,7 +158,7 @@ for a, (title, f) in zip(ax, panels):
     a.set_title(title)
     a.set_xlabel("x (km)")
 fig.colorbar(im, ax=ax[:3], label="concentration A")
-bh5 = arg("--box2001", "").split(",")[0] if arg("--box2001", None) else os.path.join(out, "box2001_n1")
+bh5 = b[0]["prefix"]  # the median 1-rank run
 with h5py.File(bh5 + ".h5") as f:
     uc, vc = f["fields/uc"][-1], f["fields/vc"][-1]
 sp = ax[3].imshow(np.hypot(uc, vc), origin="lower", cmap="viridis", extent=(0, 1280, 0, 1280))
@@ -217,6 +229,11 @@ for s in b:
 w(f"| CICE 6.6.3, VP Picard, 1 rank | {CICE['box2001_vp_s'][0]}-{CICE['box2001_vp_s'][1]} | 240 | {CICE['box2001_its']} | "
   f"{CICE['box2001_its']} | | | never reaches 1e-8 (median reduction 0.34 a step) | {CICE['box2001_ke_J']:.3g} | | |")
 w(f"| CICE 6.6.3, EVP, 240 subcycles | {CICE['box2001_evp_s']} | 240 | | | | | | | | |\n")
+if len(b1.get("wall_times_s", [])) > 1:
+    w("IcePIC's times are the medians of " + str(len(b1["wall_times_s"])) + " runs of each, made one after the other, alternating: "
+      + "; ".join(f"{s['ranks']} rank{'s' if s['ranks'] > 1 else ''} " + ", ".join(f"{t:.1f}" for t in s["wall_times_s"]) + " s"
+                  for s in b) + ". The other figures are those of the median run" + (" (the same in every run)." if all(s["repeats_identical"] for s in b)
+                                                           else "; the runs differ in their iterations or kinetic energy.") + "\n")
 ke = b1["kinetic_energy_J"]
 w(f"**Kinetic energy.** IcePIC's {ke:.4g} J at day 10 is {100 * (ke / CICE['box2001_ke_J'] - 1):+.1f} % from CICE's")
 w(f"{CICE['box2001_ke_J']:.3g} J, with IcePIC solving each step to 1e-8 where CICE stops after 11 Picard iterations. Sources of")
