@@ -189,6 +189,21 @@ static inline PetscInt CornerCells(Grid g, PetscInt i, PetscInt j, PetscInt ci[4
   return n;
 }
 
+/* The mean of a cell quantity over the cells that touch each owned corner, 0 where none does: the
+ * viscosity of the corner's shear stress. */
+static void CornerMean(Momentum m, const DMDALocalInfo *info, const PetscReal *cell, PetscReal *corner)
+{
+  Grid g = m->grid;
+
+  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, g->ny + 1); j++)
+    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, g->nx + 1); i++) {
+      PetscReal s = 0;
+      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+      for (PetscInt q = 0; q < n; q++) s += cell[WIDX(m, ci[q], cj[q])];
+      corner[WIDX(m, i, j)] = n ? s / n : 0.0;
+    }
+}
+
 /* U at face (i, jj) and V at face (ii, j), with the ghosts of the boundary rules beyond the
  * domain or inside land: mirrored at walls and coasts, copied at open sides. */
 static inline PetscReal UAt(FaceField **x, Grid g, PetscInt i, PetscInt jj, PetscInt j)
@@ -305,14 +320,11 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
       syy[WIDX(m, i, j)]  = b * h;
       etah[WIDX(m, i, j)] = eta * h;
     }
-  /* corner shear stress times thickness; eta h averaged over the cells that touch the corner */
+  /* corner shear stress times thickness, 2 (eta h) exy with eta h the mean of the cells at the corner */
+  CornerMean(m, info, etah, sxy);
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
-    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
-      PetscReal s = 0;
-      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
-      for (PetscInt q = 0; q < n; q++) s += etah[WIDX(m, ci[q], cj[q])];
-      sxy[WIDX(m, i, j)] = n ? 2.0 * (s / n) * CornerShear(x, i, j, g) : 0.0;
-    }
+    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++)
+      sxy[WIDX(m, i, j)] = 2.0 * sxy[WIDX(m, i, j)] * CornerShear(x, i, j, g);
 
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
@@ -780,13 +792,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
       zh[WIDX(m, i, j)] = zeta * h;
       eh[WIDX(m, i, j)] = eta * h;
     }
-  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
-    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
-      PetscReal s = 0;
-      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
-      for (PetscInt q = 0; q < n; q++) s += eh[WIDX(m, ci[q], cj[q])];
-      E[WIDX(m, i, j)] = n ? s / n : 0.0; /* d(sigma_xy h)/d(exy) = 2 E */
-    }
+  CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
   if (!m->pattern) {
     SNES      snes;
     PetscInt  its;
