@@ -474,7 +474,7 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
 /* Adds the two rows of a node (u and v, one builder each) to P as one block row of 2 x 2 blocks: every
  * block either row touched, zero or not, so that the pattern stays the one preallocated. One blocked
  * insertion a node costs a fraction of two point insertions a row. */
-static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P)
+static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P, PetscScalar *a)
 {
   PetscInt  row = LIDX(m, ru->i, ru->j, 0) / 2, cols[ROW_BOX / 2], n = 0;
   PetscReal vals[2 * ROW_BOX];
@@ -482,6 +482,17 @@ static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuil
   PetscFunctionBeginUser;
   PetscCheck(!ru->out && !rv->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
              "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", ru->i, ru->j);
+  if (a) { /* every block of the row's pattern, in the column-major 2 x 2 blocks of SeqBAIJ */
+    const PetscInt *slot = &m->slot[((ru->j - m->ys) * m->xm + ru->i - m->xs) * (ROW_BOX / 2)];
+    for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
+      PetscScalar *v = a + 4 * slot[b];
+      PetscCheck(slot[b] >= 0 || !((ru->blocks | rv->blocks) >> b & 1), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+                 "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") touches a block outside its pattern", ru->i, ru->j);
+      if (slot[b] < 0) continue;
+      v[0] = ru->val[2 * b], v[1] = rv->val[2 * b], v[2] = ru->val[2 * b + 1], v[3] = rv->val[2 * b + 1];
+    }
+    PetscFunctionReturn(0);
+  }
   for (PetscInt b = 0; b < ROW_BOX / 2; b++)
     if ((ru->blocks | rv->blocks) >> b & 1) cols[n++] = b;
   for (PetscInt k = 0; k < n; k++) { /* row-major: (row r, block k, component c) at r 2n + 2k + c */
@@ -780,6 +791,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   RowBuilder        ru, rv;
   NewtonTerms       nts, *nt = NULL;
   CellDZeta        *z = NULL;
+  PetscScalar      *a = NULL; /* the value array of a SeqBAIJ matrix, written in place */
 
   PetscFunctionBeginUser;
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
@@ -829,7 +841,10 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
     nt = &nts;
   }
-  if (!m->pattern) PetscCall(MatZeroEntries(P));
+  if (m->slot)
+    PetscCall(MatSeqBAIJGetArray(P, &a)); /* every entry is written below */
+  else if (!m->pattern)
+    PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       /* U row */
@@ -932,17 +947,59 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
         if (nt) NewtonRow(m, nt, 1, i, j, &rv);
       }
-      PetscCall(NodeInsert(m, &ru, &rv, P));
+      PetscCall(NodeInsert(m, &ru, &rv, P, a));
     }
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
+  if (a) PetscCall(MatSeqBAIJRestoreArray(P, &a)); /* the assembly below marks the new values for the preconditioner */
   PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
   if (J != P) {
     PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
   }
+  PetscFunctionReturn(0);
+}
+
+/* For a SeqBAIJ matrix the assembly writes the blocks straight into its value array, which saves the
+ * search of each block's column in MatSetValuesBlocked (about a third of an assembly): the place of
+ * every block of each owned node's row box, found once in the fixed pattern, -1 where it has none. */
+static PetscErrorCode MomentumSlotsCreate(Momentum m, const DMDALocalInfo *info, Mat J)
+{
+  const PetscInt        *ia, *ja;
+  PetscInt               nrows, gxs, gys, gxm, gym;
+  PetscBool              done;
+  ISLocalToGlobalMapping rmap, cmap;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetGhostCorners(m->grid->dau, &gxs, &gys, NULL, &gxm, &gym, NULL));
+  PetscCall(MatGetLocalToGlobalMapping(J, &rmap, &cmap));
+  PetscCall(MatGetRowIJ(J, 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia, &ja, &done));
+  PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The momentum matrix gave no block row structure");
+  PetscCall(PetscMalloc1(info->xm * info->ym * (ROW_BOX / 2), &m->slot));
+  m->xs = info->xs, m->ys = info->ys, m->xm = info->xm;
+  for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
+    for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
+      PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->slot[((j - m->ys) * m->xm + i - m->xs) * (ROW_BOX / 2)];
+      PetscCall(ISLocalToGlobalMappingApplyBlock(rmap, 1, &lrow, &row));
+      for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
+        PetscInt ci = i + b % 5 - 2, cj = j + b / 5 - 2, lcol, col, lo = ia[row], hi = ia[row + 1];
+        slot[b] = -1;
+        if (ci < gxs || ci >= gxs + gxm || cj < gys || cj >= gys + gym) continue;
+        lcol = LIDX(m, ci, cj, 0) / 2;
+        PetscCall(ISLocalToGlobalMappingApplyBlock(cmap, 1, &lcol, &col));
+        while (lo < hi) { /* the block columns of a row are sorted */
+          PetscInt mid = (lo + hi) / 2;
+          if (ja[mid] < col)
+            lo = mid + 1;
+          else
+            hi = mid;
+        }
+        if (lo < ia[row + 1] && ja[lo] == col) slot[b] = lo;
+      }
+    }
+  PetscCall(MatRestoreRowIJ(J, 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia, &ja, &done));
   PetscFunctionReturn(0);
 }
 
@@ -986,6 +1043,11 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, *J));
   PetscCall(MatDestroy(&pre));
   PetscCall(MatSetOption(*J, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
+  {
+    PetscBool seqbaij;
+    PetscCall(PetscObjectTypeCompare((PetscObject)*J, MATSEQBAIJ, &seqbaij));
+    if (seqbaij) PetscCall(MomentumSlotsCreate(m, &info, *J));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -1206,6 +1268,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(MMSDestroy(&m->mms));
   PetscCall(PetscFree(m->work));
   PetscCall(PetscFree(m->dzeta));
+  PetscCall(PetscFree(m->slot));
   PetscCall(PetscFree(m->dual));
   PetscCall(PetscFree(m));
   *momentum = NULL;
