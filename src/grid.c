@@ -237,14 +237,14 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
     PetscCallMPI(MPI_Comm_size(g->comm, &size));
     if (g->partition == PARTITION_X) m0 = size, n0 = 1;
     if (g->partition == PARTITION_Y) m0 = 1, n0 = size;
-    PetscCheck(g->partition != PARTITION_X || g->nx >= size * width, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
-               "Option -grid_partition x: %d ranks along x need at least %" PetscInt_FMT
-               " cells (the stencil width %" PetscInt_FMT " each), -grid_nx is %" PetscInt_FMT,
-               size, size * width, width, g->nx);
-    PetscCheck(g->partition != PARTITION_Y || g->ny >= size * width, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
-               "Option -grid_partition y: %d ranks along y need at least %" PetscInt_FMT
-               " cells (the stencil width %" PetscInt_FMT " each), -grid_ny is %" PetscInt_FMT,
-               size, size * width, width, g->ny);
+    if (g->partition != PARTITION_AUTO) { /* every rank of the band needs a stencil width of cells */
+      const char *d = GridPartitions[g->partition];
+      PetscInt    n = g->partition == PARTITION_X ? g->nx : g->ny;
+      PetscCheck(n >= size * width, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "Option -grid_partition %s: %d ranks along %s need at least %" PetscInt_FMT
+                 " cells (the stencil width %" PetscInt_FMT " each), -grid_n%s is %" PetscInt_FMT,
+                 d, size, d, size * width, width, d, n);
+    }
     PetscCall(DMDACreate2d(g->comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g->nx, g->ny, m0, n0, CELL_DOF,
                            width, NULL, NULL, &g->dac));
   }

@@ -471,9 +471,10 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
 /* Index of component c at node (i, j) in the ghosted local vector of the velocity DMDA. */
 #define LIDX(m, i, j, c) ((((j) - (m)->gys) * (m)->gxm + ((i) - (m)->gxs)) * 2 + (c))
 
-/* Adds the two rows of a node (u and v, one builder each) to P as one block row of 2 x 2 blocks: every
- * block either row touched, zero or not, so that the pattern stays the one preallocated. One blocked
- * insertion a node costs a fraction of two point insertions a row. */
+/* Adds the two rows of a node (u and v, one builder each) to P. Given a SeqBAIJ value array a, every
+ * block of the row's pattern is written in place, untouched ones as zeros. Otherwise the rows go in as
+ * one block row of 2 x 2 blocks: every block either row touched, zero or not, so that the pattern
+ * stays the one preallocated; one blocked insertion a node costs a fraction of two point insertions a row. */
 static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P, PetscScalar *a)
 {
   PetscInt  row = LIDX(m, ru->i, ru->j, 0) / 2, cols[ROW_BOX / 2], n = 0;
@@ -485,10 +486,11 @@ static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuil
   if (a) { /* every block of the row's pattern, in the column-major 2 x 2 blocks of SeqBAIJ */
     const PetscInt *slot = &m->slot[((ru->j - m->ys) * m->xm + ru->i - m->xs) * (ROW_BOX / 2)];
     for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
-      PetscScalar *v = a + 4 * slot[b];
+      PetscScalar *v;
       PetscCheck(slot[b] >= 0 || !((ru->blocks | rv->blocks) >> b & 1), PETSC_COMM_SELF, PETSC_ERR_PLIB,
                  "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") touches a block outside its pattern", ru->i, ru->j);
       if (slot[b] < 0) continue;
+      v    = a + 4 * slot[b];
       v[0] = ru->val[2 * b], v[1] = rv->val[2 * b], v[2] = ru->val[2 * b + 1], v[3] = rv->val[2 * b + 1];
     }
     PetscFunctionReturn(0);
