@@ -484,7 +484,7 @@ static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuil
   PetscCheck(!ru->out && !rv->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
              "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", ru->i, ru->j);
   if (a) { /* every block of the row's pattern, in the column-major 2 x 2 blocks of SeqBAIJ */
-    const PetscInt *slot = &m->slot[((ru->j - m->ys) * m->xm + ru->i - m->xs) * (ROW_BOX / 2)];
+    const PetscInt *slot = &m->slot[row * (ROW_BOX / 2)];
     for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
       PetscScalar *v;
       PetscCheck(slot[b] >= 0 || !((ru->blocks | rv->blocks) >> b & 1), PETSC_COMM_SELF, PETSC_ERR_PLIB,
@@ -970,25 +970,24 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
 static PetscErrorCode MomentumSlotsCreate(Momentum m, const DMDALocalInfo *info, Mat J)
 {
   const PetscInt        *ia, *ja;
-  PetscInt               nrows, gxs, gys, gxm, gym;
+  PetscInt               nrows, gym;
   PetscBool              done;
   ISLocalToGlobalMapping rmap, cmap;
 
   PetscFunctionBeginUser;
-  PetscCall(DMDAGetGhostCorners(m->grid->dau, &gxs, &gys, NULL, &gxm, &gym, NULL));
+  PetscCall(DMDAGetGhostCorners(m->grid->dau, NULL, NULL, NULL, NULL, &gym, NULL));
   PetscCall(MatGetLocalToGlobalMapping(J, &rmap, &cmap));
   PetscCall(MatGetRowIJ(J, 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia, &ja, &done));
   PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The momentum matrix gave no block row structure");
-  PetscCall(PetscMalloc1(info->xm * info->ym * (ROW_BOX / 2), &m->slot));
-  m->xs = info->xs, m->ys = info->ys, m->xm = info->xm;
+  PetscCall(PetscMalloc1(m->gxm * gym * (ROW_BOX / 2), &m->slot)); /* by local block row, as NodeInsert() reads it */
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->slot[((j - m->ys) * m->xm + i - m->xs) * (ROW_BOX / 2)];
+      PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->slot[lrow * (ROW_BOX / 2)];
       PetscCall(ISLocalToGlobalMappingApplyBlock(rmap, 1, &lrow, &row));
       for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
         PetscInt ci = i + b % 5 - 2, cj = j + b / 5 - 2, lcol, col, lo = ia[row], hi = ia[row + 1];
         slot[b] = -1;
-        if (ci < gxs || ci >= gxs + gxm || cj < gys || cj >= gys + gym) continue;
+        if (ci < m->gxs || ci >= m->gxs + m->gxm || cj < m->gys || cj >= m->gys + gym) continue;
         lcol = LIDX(m, ci, cj, 0) / 2;
         PetscCall(ISLocalToGlobalMappingApplyBlock(cmap, 1, &lcol, &col));
         while (lo < hi) { /* the block columns of a row are sorted */

@@ -51,12 +51,11 @@ struct _n_Momentum {
   PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol */
   PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
   PetscReal     *work;              /* per-patch stress products, sized at set-up */
-  PetscInt      *slot;         /* with a SeqBAIJ matrix: each owned node's box blocks' places in its value array (-1: none) */
-  PetscInt       xs, ys, xm;   /* the owned nodes that slot covers */
-  void          *dzeta;        /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
-  PetscReal     *dual;         /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
+  PetscInt      *slot;              /* SeqBAIJ: per local block row, its box blocks' places in the value array (-1: none) */
+  void          *dzeta;             /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
+  PetscReal     *dual;              /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
                                        shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */
-  PetscBool      dual_updated; /* the dual variable took the last Newton step (else it restarts from the iterate) */
+  PetscBool      dual_updated;      /* the dual variable took the last Newton step (else it restarts from the iterate) */
   PetscInt       wxs, wys, wxm, wym;
   PetscInt       gxs, gys, gxm; /* the ghosted patch of the velocity DMDA, for local matrix indices */
   PetscBool      pattern;       /* assembling the matrix's pattern: every entry any state could give */
