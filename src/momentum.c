@@ -20,6 +20,7 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->dt           = 9.0;
   m->max_time     = 3600.0;
   m->max_steps    = PETSC_MAX_INT;
+  m->asm_overlap  = -1;
   PetscCall(PetscStrncpy(m->mat_type, MATAIJ, sizeof(m->mat_type)));
   *momentum = m;
   PetscFunctionReturn(0);
@@ -74,12 +75,18 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "residual (1), in [0, 1); 0: rebuild it at every iteration. Near convergence the matrix changes little. Not with "
       "-snes_lag_preconditioner",
       NULL, m->pc_keep_rtol, &m->pc_keep_rtol, NULL));
+  PetscCall(PetscOptionsInt(
+      "-asm_overlap",
+      "With -pc_type asm: each rank's block is its own nodes and this many more on every side (nodes), listed row by row "
+      "across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap)",
+      NULL, m->asm_overlap, &m->asm_overlap, NULL));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
                               "products and ILU), or another PETSc matrix type",
                               "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
   if (m->pc_carry || m->pc_keep_rtol > 0) {
     PetscBool lag;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
@@ -1052,6 +1059,63 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscFunctionReturn(0);
 }
 
+/* -momentum_asm_overlap n: each rank's additive Schwarz block is its box of nodes grown by n on every side, listed
+ * row by row across the whole grid. PETSc's own blocks (-pc_asm_overlap) list the rows in its global order, all the
+ * rank's own nodes first and the overlap's after them, far from the nodes they couple to; ILU(k) of such a block fills
+ * in between (on box2001 with 2 ranks, one graph layer of overlap raised the factorisation's work by a third). */
+static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
+{
+  Grid          g = m->grid;
+  PC            pc;
+  PetscBool     isasm, set;
+  const char   *prefix;
+  PCType        type;
+  AO            ao;
+  DMDALocalInfo info;
+  IS            outer, inner;
+  PetscInt      xs, xe, ys, ye, no, ni, *io, *ii, k;
+
+  PetscFunctionBeginUser;
+  if (m->asm_overlap < 0) PetscFunctionReturn(0);
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCASM, &isasm));
+  PetscCall(PCGetType(pc, &type));
+  PetscCheck(isasm, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_overlap %" PetscInt_FMT " needs -pc_type asm, not %s",
+             m->asm_overlap, type);
+  PetscCall(PCGetOptionsPrefix(pc, &prefix));
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_overlap", &set));
+  PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Options -momentum_asm_overlap and -pc_asm_overlap both set: give one (the first in nodes, the second in "
+             "layers of the matrix graph)");
+  PetscCall(DMDAGetAO(g->dau, &ao));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  xs = PetscMax(info.xs - m->asm_overlap, 0), xe = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
+  ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
+  no = 2 * (xe - xs) * (ye - ys), ni = 2 * info.xm * info.ym;
+  PetscCall(PetscMalloc1(no, &io));
+  PetscCall(PetscMalloc1(ni, &ii));
+  k = 0;
+  for (PetscInt j = ys; j < ye; j++)
+    for (PetscInt i = xs; i < xe; i++)
+      for (PetscInt c = 0; c < 2; c++) io[k++] = 2 * (j * info.mx + i) + c;
+  k = 0;
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
+      for (PetscInt c = 0; c < 2; c++) ii[k++] = 2 * (j * info.mx + i) + c;
+  PetscCall(AOApplicationToPetsc(ao, no, io)); /* the grid's row-by-row numbering to PETSc's, order kept */
+  PetscCall(AOApplicationToPetsc(ao, ni, ii));
+  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, no, io, PETSC_OWN_POINTER, &outer));
+  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, ni, ii, PETSC_OWN_POINTER, &inner));
+  PetscCall(ISSetBlockSize(outer, 2));
+  PetscCall(ISSetBlockSize(inner, 2));
+  PetscCall(PCASMSetLocalSubdomains(pc, 1, &outer, &inner));
+  PetscCall(PCASMSetOverlap(pc, 0));               /* the blocks hold their overlap already */
+  PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE)); /* keep the row-by-row order for the factorisation */
+  PetscCall(ISDestroy(&outer));
+  PetscCall(ISDestroy(&inner));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
 {
   DMDALocalInfo info;
@@ -1135,6 +1199,11 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MomentumCreateMatrix(m, &J));
     PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
     PetscCall(MatDestroy(&J));
+  }
+  {
+    KSP ksp;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(MomentumASMSubdomains(m, ksp));
   }
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));

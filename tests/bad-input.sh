@@ -32,6 +32,9 @@ cases=(
   "-grid_partition diagonal|Unknown option diagonal for -grid_partition"
   "-momentum_pc_keep_rtol 1|Option -momentum_pc_keep_rtol: value 1. (dimensionless) is out of range; valid range is [0., 1.)"
   "-momentum_pc_keep_rtol 1e-3 -snes_lag_preconditioner 2|Options -momentum_pc_keep_rtol and -snes_lag_preconditioner both set"
+  "-momentum_asm_overlap 2|Option -momentum_asm_overlap 2 needs -pc_type asm"
+  "-momentum_asm_overlap 2 -pc_type asm -pc_asm_overlap 1|Options -momentum_asm_overlap and -pc_asm_overlap both set"
+  "-momentum_asm_overlap -2|Option -momentum_asm_overlap: value -2 is out of range"
 )
 fail=0
 for n in 1 2 3; do

@@ -18,7 +18,9 @@ CHECK is one of:
   storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
              in points (aij) gives the same Newton iterations and solution on the first hours of box2001,
              and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too, in fewer GMRES
-             iterations with the ranks in bands of columns (-grid_partition x) than in PETSc's layout; keeping a
+             iterations with the ranks in bands of columns (-grid_partition x) than in PETSc's layout, and with
+             each rank's block in grid order (-momentum_asm_overlap) in less factorisation work than PETSc's
+             block of the same overlap, for the same GMRES iterations; keeping a
              step's last factorisation for the next step's first iteration (-momentum_pc_carry) saves one
              factorisation a step, keeping them for iterations already below -momentum_pc_keep_rtol of the
              step's initial residual saves exactly those, and neither changes the solution
@@ -239,6 +241,22 @@ elif check == "storage":
                f"energy within {d:.1e} (<= 1e-6) of 1 rank's, {r2a['snes_iterations']} Newton iterations against {r2['snes_iterations']}")
     check_that(r2["ksp_iterations"] < r2a["ksp_iterations"], f"box2001, 3 h, 2 ranks: {r2['ksp_iterations']} GMRES iterations with "
                f"bands of columns against {r2a['ksp_iterations']} in PETSc's layout (fewer)")
+    # the scene's blocks, 4 nodes about each rank's band in grid order, against PETSc's of 2 graph layers (the
+    # same nodes: the stencil reaches 2 nodes), whose overlap rows come after all the rank's own
+    r2s, log2s = run(2, "st_asm_grid", "-log_view", base=box)
+    r2p, log2p = run(2, "st_asm_petsc", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "2", "-log_view", base=box)
+
+    def factor_flops(log):
+        """the most floating-point operations of one rank's factorisations"""
+        return next(float(l.split()[5]) for l in log.splitlines() if l.startswith("MatLUFactorNum"))
+
+    fs, fp = factor_flops(log2s), factor_flops(log2p)
+    check_that(fs < 0.9 * fp, f"box2001, 3 h, 2 ranks: {fs:.3e} flops of factorisation on a rank with blocks in grid order against "
+               f"{fp:.3e} in PETSc's order (at least 10 % fewer)")
+    check_that(r2s["ksp_iterations"] <= r2p["ksp_iterations"], f"box2001, 3 h, 2 ranks: {r2s['ksp_iterations']} GMRES iterations "
+               f"with blocks in grid order against {r2p['ksp_iterations']} in PETSc's order (no more)")
+    d = abs(r2s["kinetic_energy_J"] / r2p["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks: the two orders give the same kinetic energy (relative difference {d:.1e} <= 1e-6)")
     # the scene keeps a step's last factorisation for the next step's first Newton iteration, and keeps
     # the factors for iterations already below -momentum_pc_keep_rtol of the step's initial residual
     rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box)
