@@ -478,11 +478,12 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
 /* Index of component c at node (i, j) in the ghosted local vector of the velocity DMDA. */
 #define LIDX(m, i, j, c) ((((j) - (m)->gys) * (m)->gxm + ((i) - (m)->gxs)) * 2 + (c))
 
-/* Adds the two rows of a node (u and v, one builder each) to P. Given a SeqBAIJ value array a, every
- * block of the row's pattern is written in place, untouched ones as zeros. Otherwise the rows go in as
+/* Adds the two rows of a node (u and v, one builder each) to P. Given the BAIJ value arrays a (of the
+ * owned columns, and on more than one rank of the others), every block of the row's pattern is written
+ * in place, untouched ones as zeros. Otherwise the rows go in as
  * one block row of 2 x 2 blocks: every block either row touched, zero or not, so that the pattern
  * stays the one preallocated; one blocked insertion a node costs a fraction of two point insertions a row. */
-static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P, PetscScalar *a)
+static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P, PetscScalar *const a[2])
 {
   PetscInt  row = LIDX(m, ru->i, ru->j, 0) / 2, cols[ROW_BOX / 2], n = 0;
   PetscReal vals[2 * ROW_BOX];
@@ -490,14 +491,14 @@ static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuil
   PetscFunctionBeginUser;
   PetscCheck(!ru->out && !rv->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
              "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", ru->i, ru->j);
-  if (a) { /* every block of the row's pattern, in the column-major 2 x 2 blocks of SeqBAIJ */
+  if (a[0]) { /* every block of the row's pattern, in the column-major 2 x 2 blocks of SeqBAIJ */
     const PetscInt *slot = &m->slot[row * (ROW_BOX / 2)];
     for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
       PetscScalar *v;
-      PetscCheck(slot[b] >= 0 || !((ru->blocks | rv->blocks) >> b & 1), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+      PetscCheck(slot[b] != -1 || !((ru->blocks | rv->blocks) >> b & 1), PETSC_COMM_SELF, PETSC_ERR_PLIB,
                  "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") touches a block outside its pattern", ru->i, ru->j);
-      if (slot[b] < 0) continue;
-      v    = a + 4 * slot[b];
+      if (slot[b] == -1) continue;
+      v    = slot[b] >= 0 ? a[0] + 4 * slot[b] : a[1] + 4 * (-2 - slot[b]);
       v[0] = ru->val[2 * b], v[1] = rv->val[2 * b], v[2] = ru->val[2 * b + 1], v[3] = rv->val[2 * b + 1];
     }
     PetscFunctionReturn(0);
@@ -799,8 +800,9 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   PetscReal         ccf[4];
   RowBuilder        ru, rv;
   NewtonTerms       nts, *nt = NULL;
-  CellDZeta        *z = NULL;
-  PetscScalar      *a = NULL; /* the value array of a SeqBAIJ matrix, written in place */
+  CellDZeta        *z     = NULL;
+  PetscScalar      *a[2]  = {NULL, NULL}; /* BAIJ value arrays, written in place: owned columns, others */
+  Mat               Pb[2] = {NULL, NULL}; /* and their matrices */
 
   PetscFunctionBeginUser;
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
@@ -850,9 +852,16 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
     nt = &nts;
   }
-  if (m->slot)
-    PetscCall(MatSeqBAIJGetArray(P, &a)); /* every entry is written below */
-  else if (!m->pattern)
+  if (m->slot) { /* every entry is written below */
+    PetscBool seq;
+    PetscCall(PetscObjectTypeCompare((PetscObject)P, MATSEQBAIJ, &seq));
+    if (seq)
+      Pb[0] = P;
+    else
+      PetscCall(MatMPIBAIJGetSeqBAIJ(P, &Pb[0], &Pb[1], NULL));
+    for (PetscInt k = 0; k < 2; k++)
+      if (Pb[k]) PetscCall(MatSeqBAIJGetArray(Pb[k], &a[k]));
+  } else if (!m->pattern)
     PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
@@ -961,7 +970,8 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
-  if (a) PetscCall(MatSeqBAIJRestoreArray(P, &a)); /* the assembly below marks the new values for the preconditioner */
+  for (PetscInt k = 0; k < 2; k++) /* the assembly below marks the new values for the preconditioner */
+    if (a[k]) PetscCall(MatSeqBAIJRestoreArray(Pb[k], &a[k]));
   PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
   if (J != P) {
@@ -971,43 +981,69 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   PetscFunctionReturn(0);
 }
 
-/* For a SeqBAIJ matrix the assembly writes the blocks straight into its value array, which saves the
+/* With BAIJ storage the assembly writes the blocks straight into the value arrays, which saves the
  * search of each block's column in MatSetValuesBlocked (about a third of an assembly): the place of
- * every block of each owned node's row box, found once in the fixed pattern, -1 where it has none. */
+ * every block of each owned node's row box, found once in the fixed pattern. On more than one rank the
+ * owned columns and the others are two SeqBAIJ matrices, the others' columns numbered by their place in
+ * the sorted list of their global columns. A place p >= 0 is in the first, -2 - p in the second; -1: none. */
+static PetscInt BlockPlace(const PetscInt *ia, const PetscInt *ja, const PetscInt *colmap, PetscInt row, PetscInt col)
+{
+  PetscInt lo = ia[row], hi = ia[row + 1];
+  while (lo < hi) { /* the block columns of a row are sorted, and so is colmap */
+    PetscInt mid = (lo + hi) / 2, c = colmap ? colmap[ja[mid]] : ja[mid];
+    if (c < col)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return (lo < ia[row + 1] && (colmap ? colmap[ja[lo]] : ja[lo]) == col) ? lo : -1;
+}
+
 static PetscErrorCode MomentumSlotsCreate(Momentum m, const DMDALocalInfo *info, Mat J)
 {
-  const PetscInt        *ia, *ja;
-  PetscInt               nrows, gym;
-  PetscBool              done;
+  const PetscInt        *ia[2], *ja[2], *colmap = NULL;
+  PetscInt               nrows, gym, rstart, cstart, cend;
+  PetscBool              done, seq;
+  Mat                    Jb[2] = {NULL, NULL};
   ISLocalToGlobalMapping rmap, cmap;
 
   PetscFunctionBeginUser;
   PetscCall(DMDAGetGhostCorners(m->grid->dau, NULL, NULL, NULL, NULL, &gym, NULL));
   PetscCall(MatGetLocalToGlobalMapping(J, &rmap, &cmap));
-  PetscCall(MatGetRowIJ(J, 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia, &ja, &done));
-  PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The momentum matrix gave no block row structure");
+  PetscCall(PetscObjectTypeCompare((PetscObject)J, MATSEQBAIJ, &seq));
+  if (seq)
+    Jb[0] = J;
+  else
+    PetscCall(MatMPIBAIJGetSeqBAIJ(J, &Jb[0], &Jb[1], &colmap));
+  PetscCall(MatGetOwnershipRange(J, &rstart, NULL));
+  PetscCall(MatGetOwnershipRangeColumn(J, &cstart, &cend));
+  rstart /= 2, cstart /= 2, cend /= 2;
+  for (PetscInt k = 0; k < 2; k++) {
+    ia[k] = ja[k] = NULL;
+    if (!Jb[k]) continue;
+    PetscCall(MatGetRowIJ(Jb[k], 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia[k], &ja[k], &done));
+    PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The momentum matrix gave no block row structure");
+  }
   PetscCall(PetscMalloc1(m->gxm * gym * (ROW_BOX / 2), &m->slot)); /* by local block row, as NodeInsert() reads it */
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->slot[lrow * (ROW_BOX / 2)];
       PetscCall(ISLocalToGlobalMappingApplyBlock(rmap, 1, &lrow, &row));
+      row -= rstart;
       for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
-        PetscInt ci = i + b % 5 - 2, cj = j + b / 5 - 2, lcol, col, lo = ia[row], hi = ia[row + 1];
+        PetscInt ci = i + b % 5 - 2, cj = j + b / 5 - 2, lcol, col, p;
         slot[b] = -1;
         if (ci < m->gxs || ci >= m->gxs + m->gxm || cj < m->gys || cj >= m->gys + gym) continue;
         lcol = LIDX(m, ci, cj, 0) / 2;
         PetscCall(ISLocalToGlobalMappingApplyBlock(cmap, 1, &lcol, &col));
-        while (lo < hi) { /* the block columns of a row are sorted */
-          PetscInt mid = (lo + hi) / 2;
-          if (ja[mid] < col)
-            lo = mid + 1;
-          else
-            hi = mid;
-        }
-        if (lo < ia[row + 1] && ja[lo] == col) slot[b] = lo;
+        if (col >= cstart && col < cend)
+          slot[b] = BlockPlace(ia[0], ja[0], NULL, row, col - cstart);
+        else if (Jb[1] && (p = BlockPlace(ia[1], ja[1], colmap, row, col)) >= 0)
+          slot[b] = -2 - p;
       }
     }
-  PetscCall(MatRestoreRowIJ(J, 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia, &ja, &done));
+  for (PetscInt k = 0; k < 2; k++)
+    if (Jb[k]) PetscCall(MatRestoreRowIJ(Jb[k], 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia[k], &ja[k], &done));
   PetscFunctionReturn(0);
 }
 
@@ -1052,9 +1088,9 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscCall(MatDestroy(&pre));
   PetscCall(MatSetOption(*J, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
   {
-    PetscBool seqbaij;
-    PetscCall(PetscObjectTypeCompare((PetscObject)*J, MATSEQBAIJ, &seqbaij));
-    if (seqbaij) PetscCall(MomentumSlotsCreate(m, &info, *J));
+    PetscBool baij;
+    PetscCall(PetscObjectTypeCompareAny((PetscObject)*J, &baij, MATSEQBAIJ, MATMPIBAIJ, ""));
+    if (baij) PetscCall(MomentumSlotsCreate(m, &info, *J));
   }
   PetscFunctionReturn(0);
 }

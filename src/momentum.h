@@ -52,7 +52,7 @@ struct _n_Momentum {
   PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol */
   PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
   PetscReal     *work;              /* per-patch stress products, sized at set-up */
-  PetscInt      *slot;              /* SeqBAIJ: per local block row, its box blocks' places in the value array (-1: none) */
+  PetscInt      *slot;              /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */
   void          *dzeta;             /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
   PetscReal     *dual;              /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
                                        shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */

@@ -55,6 +55,10 @@ def summary(prefix):
     s = json.load(open(prefix + ".json"))
     log = open(prefix + ".log").read() if os.path.exists(prefix + ".log") else ""
     s["retries"] = log.count("momentum solve failed")
+    for line in log.splitlines():  # with -log_view: the factorisations, and the most flops of one rank's
+        f = line.split()
+        if len(f) > 5 and f[0] == "MatLUFactorNum":
+            s["factorisations"], s["factor_flops_rank_max"] = int(f[1]), float(f[5])
     return s
 
 
@@ -83,7 +87,7 @@ else:
     runs = {1: [], 2: []}
     for k in range(reps):
         for n in (1, 2):
-            p = run(f"box2001_n{n}" + (f"_{k}" if reps > 1 else ""), n, "options/box2001.opts")
+            p = run(f"box2001_n{n}" + (f"_{k}" if reps > 1 else ""), n, "options/box2001.opts", "-log_view")
             runs[n].append(dict(summary(p), prefix=p))
 b = []
 for n in runs:
@@ -91,9 +95,9 @@ for n in runs:
     same = all(r["snes_iterations"] == rs[0]["snes_iterations"] and r["kinetic_energy_J"] == rs[0]["kinetic_energy_J"] for r in rs)
     b.append(dict(rs[len(rs) // 2], wall_times_s=[r["wall_time_s"] for r in runs[n]], repeats_identical=same))
 bkeys = ("ranks", "steps", "wall_time_s", "kinetic_energy_J", "max_ice_speed_m_s", "rms_ice_speed_m_s", "max_speed_m_s",
-         "snes_iterations", "ksp_iterations", "snes_failures", "snes_iterations_step_max", "snes_residual_reduction_max",
+         "snes_iterations", "ksp_iterations", "factorisations", "factor_flops_rank_max", "snes_failures", "snes_iterations_step_max", "snes_residual_reduction_max",
          "snow_load_kg_m2")
-results["box2001"] = [{k: s[k] for k in bkeys + ("wall_times_s", "repeats_identical") if k in s} for s in b]
+results["box2001"] = [{k: s.get(k) for k in bkeys + ("wall_times_s", "repeats_identical") if k in s} for s in b]
 
 # ---- solvers
 solvers = []
@@ -103,7 +107,7 @@ if "--solvers" in sys.argv:
     # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
     nopc = os.path.join(out, "box2001-nopc.opts")
     with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
-        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|ksp_type)\b", l))
+        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|ksp_type)\b", l))
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
     cases = [("primal-dual Newton, full steps, ILU(4) blocks (the scene)", scene, []),
@@ -126,7 +130,7 @@ if "--solvers" in sys.argv:
     for i, (name, opts, extra) in enumerate(cases):
         s = summary(run(f"solver_{i}", 1, opts, "-ts_max_time", "21600", "-output_interval", "0", *extra))
         solvers.append((name, " ".join(extra), s))
-    results["solvers_6h"] = [{"name": n, "options": o, **{k: s[k] for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
+    results["solvers_6h"] = [{"name": n, "options": o, **{k: s.get(k) for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
     # where a Newton iteration's time goes: the first day with the scene's solver
     p = run("profile", 1, "options/box2001.opts", "-ts_max_time", "86400", "-output_interval", "0", "-log_view")
     prof = {"wall_time_s": summary(p)["wall_time_s"], "snes_iterations": summary(p)["snes_iterations"],
@@ -137,6 +141,14 @@ if "--solvers" in sys.argv:
                                    "MatLUFactorNum", "MatSolve", "TSStep"):
             prof[f[0]] = {"count": int(f[1]), "time_s": float(f[3])}
     results["profile_1day"] = prof
+    # 10 days of two variants: CICE's max floor against a smooth one (what the kink costs Newton), and the
+    # scene's additive Schwarz blocks in grid order against PETSc's own
+    variants = []
+    for name, n, extra in (("smooth Delta floor sqrt(Delta^2 + Delta_min^2), not CICE's", 1, ["-ice_delta_floor", "smooth"]),
+                           ("PETSc's blocks, 8 graph layers of overlap (the scene before)", 2,
+                            ["-momentum_asm_overlap", "-1", "-pc_asm_overlap", "8"])):
+        variants.append((name, n, " ".join(extra), summary(run(f"variant_{len(variants)}", n, "options/box2001.opts", "-log_view", *extra))))
+    results["box2001_variants"] = [{"name": v, "options": o, **{k: s.get(k) for k in bkeys}} for v, n, o, s in variants]
 
 json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
 
@@ -218,17 +230,17 @@ w("1 across x, ice held in place, the time-varying wind and the steady current o
 w("Hibler's strength (P* = 2.75e4 N/m^2, C* = 20), e = 2, Delta_min = 2e-9 1/s, 240 steps of 3600 s. Every step is solved to a")
 w("relative nonlinear residual of 1e-8 (`-snes_rtol 1e-8` of each step's initial residual); *worst reduction* is the largest")
 w("final/initial residual ratio over all accepted steps, read from the solver's history, so it shows that every step met it.\n")
-w("| run | time (s) | steps | nonlinear its/step | most in a step | linear its/nonlinear it | failed solves (retried) | "
+w("| run | time (s) | steps | nonlinear its/step | most in a step | linear its/nonlinear it | factorisations | failed solves (retried) | "
   "worst reduction | KE at day 10 (J) | max speed (m/s) | rms speed (m/s) |")
-w("|---|---|---|---|---|---|---|---|---|---|---|")
+w("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for s in b:
     w(f"| IcePIC, {s['ranks']} rank{'s' if s['ranks'] > 1 else ''} | {s['wall_time_s']:.0f} | {s['steps']} | "
       f"{s['snes_iterations'] / s['steps']:.1f} | {s['snes_iterations_step_max']} | {s['ksp_iterations'] / s['snes_iterations']:.1f} | "
-      f"{s['snes_failures']} | {s['snes_residual_reduction_max']:.2e} | {s['kinetic_energy_J']:.4g} | "
+      f"{s.get('factorisations', '')} | {s['snes_failures']} | {s['snes_residual_reduction_max']:.2e} | {s['kinetic_energy_J']:.4g} | "
       f"{s['max_ice_speed_m_s']:.4f} | {s['rms_ice_speed_m_s']:.4f} |")
 w(f"| CICE 6.6.3, VP Picard, 1 rank | {CICE['box2001_vp_s'][0]}-{CICE['box2001_vp_s'][1]} | 240 | {CICE['box2001_its']} | "
-  f"{CICE['box2001_its']} | | | never reaches 1e-8 (median reduction 0.34 a step) | {CICE['box2001_ke_J']:.3g} | | |")
-w(f"| CICE 6.6.3, EVP, 240 subcycles | {CICE['box2001_evp_s']} | 240 | | | | | | | | |\n")
+  f"{CICE['box2001_its']} | | | | never reaches 1e-8 (median reduction 0.34 a step) | {CICE['box2001_ke_J']:.3g} | | |")
+w(f"| CICE 6.6.3, EVP, 240 subcycles | {CICE['box2001_evp_s']} | 240 | | | | | | | | | |\n")
 if len(b1.get("wall_times_s", [])) > 1:
     w("IcePIC's times are the medians of " + str(len(b1["wall_times_s"])) + " runs of each, made one after the other, alternating: "
       + "; ".join(f"{s['ranks']} rank{'s' if s['ranks'] > 1 else ''} " + ", ".join(f"{t:.1f}" for t in s["wall_times_s"]) + " s"
@@ -256,9 +268,12 @@ w("the yield curve, so that Newton's full steps converge where Newton's own matr
 w("cuts most steps to a tenth (the solver comparison below). Its linear solves are flexible GMRES, preconditioned on the")
 w("right (so that `-ksp_rtol 1e-4` bounds the true linear residual; FGMRES keeps the preconditioned vectors, which saves")
 w("GMRES's last triangular solve of each linear solve), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
-w("node, `-momentum_mat_type baij`), one block a rank with an overlap of 8 nodes (`-pc_type asm`), the ranks owning bands")
-w("of columns (`-grid_partition x`: their interface then crosses the ramp of A where the ice is weak; in PETSc's own layout,")
-w("bands of rows, the 2 blocks need 1.4 times the GMRES iterations). On this 80 x 80 grid ILU(4)")
+w("node, `-momentum_mat_type baij`), one block a rank (`-pc_type asm`): the ranks own bands of columns (`-grid_partition x`:")
+w("their interface then crosses the ramp of A where the ice is weak; in PETSc's own layout, bands of rows, the 2 blocks need")
+w("3 times the GMRES iterations over the first 3 hours), and each block holds its rank's nodes and 4 more on every side,")
+w("listed row by row across the grid (`-momentum_asm_overlap 4`). PETSc's blocks (`-pc_asm_overlap`) list the overlap's")
+w("rows after all the rank's own, far from the nodes they couple to, and ILU(4) fills in between: with 8 graph layers of")
+w("overlap (the scene before) a rank's factorisations took 1.5 times the work (the variants below). On this 80 x 80 grid ILU(4)")
 w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30. A step's first")
 w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
 w("same velocity), which saves a factorisation a step for the same GMRES iterations, and so does each Newton iteration")
@@ -287,13 +302,29 @@ w("or 1e-8, and an initial guess extrapolated from the last two steps (`-ts_thet
 w("over 10 days against 1032 (3 a step once the ice moves steadily, but 14 to 17 on the first days' inertial")
 w("oscillation). Picard's matrix for a step's first iteration, Newton's matrix with damped viscosity derivatives and a")
 w("critical-point line search were no better. An exact factorisation (LU, nested dissection) is 1.2 GFlop against 0.14")
-w("for ILU(4). What is left to win, each worth its own issue: a cheaper factorisation (a Newton matrix without")
-w("structural zeros, the pattern now holds every")
+w("for ILU(4). The kink of CICE's floor max(Delta, Delta_min) is what slows the first iteration of each step: with the")
+w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
+w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy equal to")
+w("5 digits; but that is not CICE's rheology, and even then a step costs more than 42 ms. What is left to win, each worth")
+w("its own issue: a Newton step that handles the switching between the floor and the plastic regime, and a better 2-rank")
 more = ""
 if len(b) > 1:
     r2 = (b[1]["ksp_iterations"] / b[1]["snes_iterations"]) / (b1["ksp_iterations"] / b1["snes_iterations"])
-    more = f"the overlapping blocks need {r2:.1f} times the GMRES iterations of the single block; "
-w(f"entry any state can give), and a better 2-rank speed-up ({more}the two cores also share their memory bandwidth).\n")
+    more = f"the overlapping blocks need {r2:.1f} times the GMRES iterations of the single block, but each still factorises more than half the grid; "
+w(f"speed-up ({more}the two cores also share their memory bandwidth).\n")
+variants = results.get("box2001_variants")
+if variants:
+    w("### Variants of the scene, 10 days\n")
+    w("| run | ranks | options beyond the scene's | time (s) | Newton its | GMRES its | factorisations | factorisation flops (most on a rank) | "
+      "worst reduction | KE at day 10 (J) | KE against the scene |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|")
+    for v in [dict(b[0], name="the scene", options=""), *([dict(b[1], name="the scene", options="")] if len(b) > 1 else []), *variants]:
+        fl = f"{v['factor_flops_rank_max']:.3g}" if v.get("factor_flops_rank_max") else ""
+        w(f"| {v['name']} | {v['ranks']} | {'`' + v['options'] + '`' if v['options'] else 'none'} | {v['wall_time_s']:.1f} | "
+          f"{v['snes_iterations']} | {v['ksp_iterations']} | {v.get('factorisations') or ''} | {fl} | "
+          f"{v['snes_residual_reduction_max']:.2e} | {v['kinetic_energy_J']:.6g} | {v['kinetic_energy_J'] / ke - 1:+.1e} |")
+    w("\nThe scene's rows are its median runs above; each variant ran once, after them, so compare its iterations and flops")
+    w("rather than its time.\n")
 if solvers:
     w("### Solvers on the first 6 hours (6 steps from rest, 1 rank)\n")
     w("| solver | options beyond the scene's | time (s) | nonlinear its | linear its | failed solves | worst reduction |")
