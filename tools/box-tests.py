@@ -304,8 +304,8 @@ w("oscillation). Picard's matrix for a step's first iteration, Newton's matrix w
 w("critical-point line search were no better. An exact factorisation (LU, nested dissection) is 1.2 GFlop against 0.14")
 w("for ILU(4). The kink of CICE's floor max(Delta, Delta_min) is what slows the first iteration of each step: with the")
 w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
-w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy equal to")
-w("5 digits; but that is not CICE's rheology, and even then a step costs more than 42 ms. What is left to win, each worth")
+w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy within")
+w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. What is left to win, each worth")
 w("its own issue: a Newton step that handles the switching between the floor and the plastic regime, and a better 2-rank")
 more = ""
 if len(b) > 1:
