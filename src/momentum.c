@@ -1099,6 +1099,22 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
  * row by row across the whole grid. PETSc's own blocks (-pc_asm_overlap) list the rows in its global order, all the
  * rank's own nodes first and the overlap's after them, far from the nodes they couple to; ILU(k) of such a block fills
  * in between (on box2001 with 2 ranks, one graph layer of overlap raised the factorisation's work by a third). */
+/* The u and v unknowns of the nodes [xs, xe) x [ys, ye) in PETSc's numbering, listed row by row. */
+static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, PetscInt ys, PetscInt ye, IS *is)
+{
+  PetscInt n = 2 * (xe - xs) * (ye - ys), *idx, k = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(n, &idx));
+  for (PetscInt j = ys; j < ye; j++)
+    for (PetscInt i = xs; i < xe; i++)
+      for (PetscInt c = 0; c < 2; c++) idx[k++] = 2 * (j * mx + i) + c;
+  PetscCall(AOApplicationToPetsc(ao, n, idx)); /* the grid's row-by-row numbering to PETSc's, order kept */
+  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, n, idx, PETSC_OWN_POINTER, is));
+  PetscCall(ISSetBlockSize(*is, 2));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
 {
   Grid          g = m->grid;
@@ -1109,7 +1125,7 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   AO            ao;
   DMDALocalInfo info;
   IS            outer, inner;
-  PetscInt      xs, xe, ys, ye, no, ni, *io, *ii, k;
+  PetscInt      xs, xe, ys, ye;
 
   PetscFunctionBeginUser;
   if (m->asm_overlap < 0) PetscFunctionReturn(0);
@@ -1119,31 +1135,17 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   PetscCheck(isasm, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_overlap %" PetscInt_FMT " needs -pc_type asm, not %s",
              m->asm_overlap, type);
   PetscCall(PCGetOptionsPrefix(pc, &prefix));
-  PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_overlap", &set));
-  PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
-             "Options -momentum_asm_overlap and -pc_asm_overlap both set: give one (the first in nodes, the second in "
-             "layers of the matrix graph)");
+  for (PetscInt q = 0; q < 4; q++) { /* PETSc's own ways to choose the blocks */
+    const char *other[] = {"-pc_asm_overlap", "-pc_asm_blocks", "-pc_asm_local_blocks", "-pc_asm_dm_subdomains"};
+    PetscCall(PetscOptionsHasName(NULL, prefix, other[q], &set));
+    PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP, "Options -momentum_asm_overlap and %s both set: give one", other[q]);
+  }
   PetscCall(DMDAGetAO(g->dau, &ao));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   xs = PetscMax(info.xs - m->asm_overlap, 0), xe = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
   ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
-  no = 2 * (xe - xs) * (ye - ys), ni = 2 * info.xm * info.ym;
-  PetscCall(PetscMalloc1(no, &io));
-  PetscCall(PetscMalloc1(ni, &ii));
-  k = 0;
-  for (PetscInt j = ys; j < ye; j++)
-    for (PetscInt i = xs; i < xe; i++)
-      for (PetscInt c = 0; c < 2; c++) io[k++] = 2 * (j * info.mx + i) + c;
-  k = 0;
-  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
-    for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
-      for (PetscInt c = 0; c < 2; c++) ii[k++] = 2 * (j * info.mx + i) + c;
-  PetscCall(AOApplicationToPetsc(ao, no, io)); /* the grid's row-by-row numbering to PETSc's, order kept */
-  PetscCall(AOApplicationToPetsc(ao, ni, ii));
-  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, no, io, PETSC_OWN_POINTER, &outer));
-  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, ni, ii, PETSC_OWN_POINTER, &inner));
-  PetscCall(ISSetBlockSize(outer, 2));
-  PetscCall(ISSetBlockSize(inner, 2));
+  PetscCall(NodeBoxIS(ao, info.mx, xs, xe, ys, ye, &outer));
+  PetscCall(NodeBoxIS(ao, info.mx, info.xs, info.xs + info.xm, info.ys, info.ys + info.ym, &inner));
   PetscCall(PCASMSetLocalSubdomains(pc, 1, &outer, &inner));
   PetscCall(PCASMSetOverlap(pc, 0));               /* the blocks hold their overlap already */
   PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE)); /* keep the row-by-row order for the factorisation */
