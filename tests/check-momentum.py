@@ -16,7 +16,8 @@ CHECK is one of:
              method reaches, on 1 and 2 ranks alike, and on the first hours of box2001 in fewer iterations
              with full steps than Newton with backtracking
   storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
-             in points (aij) gives the same Newton iterations and solution on the first hours of box2001,
+             in points (aij) gives the same Newton iterations and solution on the first hours of box2001
+             on 1 and 2 ranks,
              and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too, in fewer GMRES
              iterations with the ranks in bands of columns (-grid_partition x) than in PETSc's layout, and with
              each rank's block in grid order (-momentum_asm_overlap) in less factorisation work than PETSc's
@@ -234,6 +235,12 @@ elif check == "storage":
     d = abs(r2["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks (additive Schwarz): kinetic energy {r2['kinetic_energy_J']:.10e} J against 1 rank's "
                f"(relative difference {d:.1e} <= 1e-6)")
+    # on 2 ranks baij is written in place into its two value arrays, aij through MatSetValuesBlockedLocal
+    r2x, _ = run(2, "st_aij_n2", "-momentum_mat_type", "aij", base=box)
+    d = abs(r2x["kinetic_energy_J"] / r2["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-10 and r2x["snes_iterations"] == r2["snes_iterations"], f"box2001, 3 h, 2 ranks: aij and baij storage give "
+               f"the same kinetic energy (relative difference {d:.1e} <= 1e-10) and Newton iterations ({r2x['snes_iterations']} and "
+               f"{r2['snes_iterations']})")
     # the scene gives each rank a band of columns (-grid_partition x): the blocks' interface crosses weak ice
     r2a, _ = run(2, "st_baij_n2_auto", "-grid_partition", "auto", base=box)
     d = abs(r2a["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
