@@ -75,6 +75,11 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "residual (1), in [0, 1); 0: rebuild it at every iteration. Near convergence the matrix changes little. Not with "
       "-snes_lag_preconditioner",
       NULL, m->pc_keep_rtol, &m->pc_keep_rtol, NULL));
+  PetscCall(PetscOptionsBool("-mf_kept",
+                             "Newton iterations that keep the preconditioner (-momentum_pc_carry, -momentum_pc_keep_rtol) take "
+                             "the matrix's action from differences of the residual instead of assembling it (with newton or "
+                             "primaldual: the primal-dual matrix is Newton's at a step's first iteration)",
+                             NULL, m->mf_kept, &m->mf_kept, NULL));
   PetscCall(PetscOptionsInt(
       "-asm_overlap",
       "With -pc_type asm: each rank's block is its own nodes and this many more on every side (nodes), listed row by row "
@@ -87,6 +92,13 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
+  PetscCheck(
+      !m->mf_kept || m->pc_carry || m->pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
+      "Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol: no iteration keeps the preconditioner");
+  PetscCheck(!m->mf_kept || m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
+             "direction",
+             JacobianTypes[m->jacobian]);
   if (m->pc_carry || m->pc_keep_rtol > 0) {
     PetscBool lag;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
@@ -783,6 +795,17 @@ static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBo
   PetscFunctionReturn(0);
 }
 
+/* -momentum_mf_kept: the operator of the linear solves, the assembled matrix or the residual's differences. */
+static PetscErrorCode OperatorMult(Mat A, Vec x, Vec y)
+{
+  Momentum m;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &m));
+  PetscCall(MatMult(m->use_mf ? m->mf : m->P, x, y));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, PetscReal shift,
                                          Mat J, Mat P, void *ctx)
 {
@@ -805,17 +828,6 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   Mat               Pb[2] = {NULL, NULL}; /* and their matrices */
 
   PetscFunctionBeginUser;
-  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
-  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
-  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
-  for (PetscInt j = cys; j < cye; j++)
-    for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
-      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
-      zh[WIDX(m, i, j)] = zeta * h;
-      eh[WIDX(m, i, j)] = eta * h;
-    }
-  CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
   if (!m->pattern) {
     SNES      snes;
     PetscInt  its;
@@ -836,12 +848,29 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
         keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
       }
       PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
+      m->use_mf = m->mf_kept && keep;
     }
     if (m->jacobian == JACOBIAN_PRIMALDUAL) {
       if (its == 0 || !m->dual_updated) DualReset(m, info, x);
       m->dual_updated = PETSC_FALSE;
     }
+    if (m->use_mf) { /* the kept factors stay, the matrix is not assembled: the differences take its place */
+      PetscCall(MatAssemblyBegin(m->mf, MAT_FINAL_ASSEMBLY)); /* at the SNES's current iterate and residual */
+      PetscCall(MatAssemblyEnd(m->mf, MAT_FINAL_ASSEMBLY));
+      PetscFunctionReturn(0);
+    }
   }
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
+      PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
+      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+      zh[WIDX(m, i, j)] = zeta * h;
+      eh[WIDX(m, i, j)] = eta * h;
+    }
+  CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
   if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
     if (!m->dzeta) PetscCall(PetscMalloc1(m->wxm * m->wym, (CellDZeta **)&m->dzeta));
     z = (CellDZeta *)m->dzeta;
@@ -1235,7 +1264,20 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
     Mat J;
     PetscCall(MomentumCreateMatrix(m, &J));
-    PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
+    if (m->mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
+      Mat      A;
+      PetscInt n, N;
+      PetscCall(MatCreateSNESMF(snes, &m->mf));
+      PetscCall(MatSetFromOptions(m->mf));
+      PetscCall(MatGetLocalSize(J, &n, NULL));
+      PetscCall(MatGetSize(J, &N, NULL));
+      PetscCall(MatCreateShell(m->comm, n, n, N, N, m, &A));
+      PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OperatorMult));
+      m->P = J;
+      PetscCall(TSSetIJacobian(m->ts, A, J, NULL, NULL));
+      PetscCall(MatDestroy(&A));
+    } else
+      PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
     PetscCall(MatDestroy(&J));
   }
   {
@@ -1377,6 +1419,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(PetscFree(m->work));
   PetscCall(PetscFree(m->dzeta));
   PetscCall(PetscFree(m->slot));
+  PetscCall(MatDestroy(&m->mf));
   PetscCall(PetscFree(m->dual));
   PetscCall(PetscFree(m));
   *momentum = NULL;

@@ -27,6 +27,9 @@ struct _n_Momentum {
   char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
   PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
   PetscReal    pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
+  PetscBool    mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
+  Mat          mf, P;        /* with it: the residual's differences, and the assembled matrix */
+  PetscBool    use_mf;       /* this Newton iteration takes the differences */
   PetscInt     asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
   PetscReal    pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
   JacobianType jacobian;     /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */

@@ -35,6 +35,8 @@ cases=(
   "-momentum_asm_overlap 2|Option -momentum_asm_overlap 2 needs -pc_type asm"
   "-momentum_asm_overlap 2 -pc_type asm -pc_asm_overlap 1|Options -momentum_asm_overlap and -pc_asm_overlap both set"
   "-momentum_asm_overlap -2|Option -momentum_asm_overlap: value -2 is out of range"
+  "-momentum_mf_kept|Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol"
+  "-momentum_mf_kept -momentum_pc_carry -momentum_jacobian picard|Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not picard"
 )
 fail=0
 for n in 1 2 3; do

@@ -24,7 +24,9 @@ CHECK is one of:
              block of the same overlap, for the same GMRES iterations; keeping a
              step's last factorisation for the next step's first iteration (-momentum_pc_carry) saves one
              factorisation a step, keeping them for iterations already below -momentum_pc_keep_rtol of the
-             step's initial residual saves exactly those, and neither changes the solution
+             step's initial residual saves exactly those, and neither changes the solution; those iterations
+             take the matrix's action from differences of the residual (-momentum_mf_kept), with the same
+             solution and about the same iterations as when they assemble it
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -268,7 +270,14 @@ elif check == "storage":
     # the factors for iterations already below -momentum_pc_keep_rtol of the step's initial residual
     rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box)
     rk, logk = run(1, "st_carryonly", "-momentum_pc_keep_rtol", "0", "-log_view", base=box)
-    rn, logn = run(1, "st_nocarry", "-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-log_view", base=box)
+    rn, logn = run(1, "st_nocarry", "-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false",
+                   "-log_view", base=box)
+    # the scene's kept iterations difference the residual instead of assembling the matrix
+    ra2, loga2 = run(1, "st_assembled", "-momentum_mf_kept", "false", "-log_view", "-snes_monitor", base=box)
+
+    def mf_products(log):
+        """products by differences of the residual (PETSc's MatMult MF event)"""
+        return next((int(l.split()[2]) for l in log.splitlines() if l.startswith("MatMult MF")), 0)
 
     def factorisations(log):
         return next(int(l.split()[1]) for l in log.splitlines() if l.startswith("MatLUFactorNum"))
@@ -294,6 +303,16 @@ elif check == "storage":
     check_that(nk > 0 and fc == rc["snes_iterations"] - (rc["steps"] - 1) - nk, f"box2001, 3 h: {fc} factorisations with the "
                f"scene's -momentum_pc_keep_rtol 1e-3 for {rc['snes_iterations']} Newton iterations: {rc['steps'] - 1} carried and "
                f"{nk} (> 0) below 1e-3 of their step's initial residual kept")
+    fa = factorisations(loga2)
+    check_that(fc == rc["snes_iterations"] - (rc["steps"] - 1) - nk and fa == ra2["snes_iterations"] - (ra2["steps"] - 1) - kept(loga2, 1e-3),
+               f"box2001, 3 h: with the kept iterations assembled (-momentum_mf_kept false) {fa} factorisations for "
+               f"{ra2['snes_iterations']} Newton iterations, by the same count")
+    check_that(mf_products(logc) > 0 and mf_products(loga2) == 0, f"box2001, 3 h: {mf_products(logc)} products by differences of "
+               f"the residual in the scene's kept iterations (> 0), {mf_products(loga2)} with them assembled")
+    d = abs(ra2["kinetic_energy_J"] / rc["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-7 and abs(ra2["snes_iterations"] - rc["snes_iterations"]) <= 2, f"box2001, 3 h: the kept iterations "
+               f"differenced or assembled give the same kinetic energy (relative difference {d:.1e} <= 1e-7) and Newton iterations "
+               f"within 2 ({rc['snes_iterations']} and {ra2['snes_iterations']})")
     for name, r in (("-momentum_pc_carry", rk), ("the scene", rc)):
         d = abs(r["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
         check_that(d <= 1e-7, f"box2001, 3 h: the same kinetic energy with {name} as with a factorisation at every Newton "

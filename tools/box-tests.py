@@ -107,7 +107,7 @@ if "--solvers" in sys.argv:
     # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
     nopc = os.path.join(out, "box2001-nopc.opts")
     with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
-        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|ksp_type)\b", l))
+        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b", l))
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
     cases = [("primal-dual Newton, full steps, ILU(4) blocks (the scene)", scene, []),
@@ -116,9 +116,9 @@ if "--solvers" in sys.argv:
              ("primal-dual Newton, ILU(4), GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
              ("primal-dual Newton, ILU(4), only the carried factorisation kept", scene, ["-momentum_pc_keep_rtol", "0"]),
              ("primal-dual Newton, ILU(4), every Newton iteration factorised", scene,
-              ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0"]),
+              ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false"]),
              ("primal-dual Newton, ILU(4) kept for 2 Newton iterations", scene,
-              ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-snes_lag_preconditioner", "2"]),
+              ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false", "-snes_lag_preconditioner", "2"]),
              ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, BoomerAMG (the scene before)", other, amg),
              ("Newton, backtracking, BoomerAMG (the scene two versions before)", other, [*newton_bt, *amg]),
@@ -278,7 +278,9 @@ w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, w
 w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
 w("same velocity), which saves a factorisation a step for the same GMRES iterations, and so does each Newton iteration")
 w("whose residual is already 1e3 below the step's initial one (`-momentum_pc_keep_rtol 1e-3`): near convergence the")
-w("matrix changes little. Kept by the number of GMRES iterations instead (rebuilt after a solve that needed more than 2")
+w("matrix changes little. Those iterations also skip the matrix's assembly: the linear solves take its action from")
+w("differences of the residual (`-momentum_mf_kept`; at a step's first iteration the primal-dual matrix is Newton's, and")
+w("near convergence the two agree), for about 2 % more Newton iterations. Kept by the number of GMRES iterations instead (rebuilt after a solve that needed more than 2")
 w("to 8), or for every second iteration, the factors cost more GMRES iterations than the factorisations they save.")
 prof = results.get("profile_1day")
 if prof:
