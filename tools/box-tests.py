@@ -126,7 +126,7 @@ if "--solvers" in sys.argv:
              ("primal-dual Newton, LU (MUMPS)", other, ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, GAMG", other, ["-pc_type", "gamg", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, smooth Delta floor", scene, ["-ice_delta_floor", "smooth"]),
-             ("JFNK, ILU(4) blocks of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt"])]
+             ("JFNK, ILU(4) blocks of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt", "-momentum_mf_kept", "false"])]
     for i, (name, opts, extra) in enumerate(cases):
         s = summary(run(f"solver_{i}", 1, opts, "-ts_max_time", "21600", "-output_interval", "0", *extra))
         solvers.append((name, " ".join(extra), s))
@@ -137,7 +137,7 @@ if "--solvers" in sys.argv:
             "ksp_iterations": summary(p)["ksp_iterations"]}
     for line in open(p + ".log"):
         f = line.split()
-        if len(f) > 3 and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve",
+        if len(f) > 3 and f[1].isdigit() and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve",
                                    "MatLUFactorNum", "MatSolve", "TSStep"):
             prof[f[0]] = {"count": int(f[1]), "time_s": float(f[3])}
     results["profile_1day"] = prof
@@ -292,8 +292,8 @@ if prof:
     w(f"A profile of the first day (24 steps, {n} Newton iterations, {prof['ksp_iterations'] / n:.1f} GMRES iterations each, "
       f"{prof['wall_time_s']:.1f} s): the ILU(4) factorisations take {prof['MatLUFactorNum']['time_s']:.1f} s"
       f" ({ms('MatLUFactorNum'):.0f} ms each, {prof['MatLUFactorNum']['count']} of them), the triangular solves {prof['MatSolve']['time_s']:.1f} s"
-      f" ({ms('MatSolve'):.1f} ms each), the Newton matrix's assembly {prof['SNESJacobianEval']['time_s']:.1f} s"
-      f" ({ms('SNESJacobianEval'):.0f} ms each), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
+      f" ({ms('MatSolve'):.1f} ms each), the Newton matrix's {prof['MatLUFactorNum']['count']} assemblies {prof['SNESJacobianEval']['time_s']:.1f} s"
+      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / prof['MatLUFactorNum']['count']:.0f} ms each; the other {n - prof['MatLUFactorNum']['count']} iterations difference the residual), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
       f" the residual is {ms('SNESFunctionEval'):.1f} ms.")
 w("")
 w("Why the target is out of reach with this method: each step's residual must fall by 1e8, which takes Newton 4 to 5")
