@@ -490,11 +490,28 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
 /* Index of component c at node (i, j) in the ghosted local vector of the velocity DMDA. */
 #define LIDX(m, i, j, c) ((((j) - (m)->gys) * (m)->gxm + ((i) - (m)->gxs)) * 2 + (c))
 
+/* The SeqBAIJ matrices that hold a BAIJ matrix's values: itself on one rank; on more, its owned columns
+ * and its others, with the global block column of each of the others (colmap, may be NULL). */
+static PetscErrorCode BAIJParts(Mat P, Mat part[2], const PetscInt **colmap)
+{
+  PetscBool seq;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompare((PetscObject)P, MATSEQBAIJ, &seq));
+  part[0] = part[1] = NULL;
+  if (colmap) *colmap = NULL;
+  if (seq)
+    part[0] = P;
+  else
+    PetscCall(MatMPIBAIJGetSeqBAIJ(P, &part[0], &part[1], colmap));
+  PetscFunctionReturn(0);
+}
+
 /* Adds the two rows of a node (u and v, one builder each) to P. Given the BAIJ value arrays a (of the
  * owned columns, and on more than one rank of the others), every block of the row's pattern is written
- * in place, untouched ones as zeros. Otherwise the rows go in as
- * one block row of 2 x 2 blocks: every block either row touched, zero or not, so that the pattern
- * stays the one preallocated; one blocked insertion a node costs a fraction of two point insertions a row. */
+ * in place, untouched ones as zeros. Otherwise the rows go in as one block row of 2 x 2 blocks: every
+ * block either row touched, zero or not, so that the pattern stays the one preallocated; one blocked
+ * insertion a node costs a fraction of two point insertions a row. */
 static PetscErrorCode NodeInsert(Momentum m, const RowBuilder *ru, const RowBuilder *rv, Mat P, PetscScalar *const a[2])
 {
   PetscInt  row = LIDX(m, ru->i, ru->j, 0) / 2, cols[ROW_BOX / 2], n = 0;
@@ -882,12 +899,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     nt = &nts;
   }
   if (m->slot) { /* every entry is written below */
-    PetscBool seq;
-    PetscCall(PetscObjectTypeCompare((PetscObject)P, MATSEQBAIJ, &seq));
-    if (seq)
-      Pb[0] = P;
-    else
-      PetscCall(MatMPIBAIJGetSeqBAIJ(P, &Pb[0], &Pb[1], NULL));
+    PetscCall(BAIJParts(P, Pb, NULL));
     for (PetscInt k = 0; k < 2; k++)
       if (Pb[k]) PetscCall(MatSeqBAIJGetArray(Pb[k], &a[k]));
   } else if (!m->pattern)
@@ -1030,20 +1042,16 @@ static PetscInt BlockPlace(const PetscInt *ia, const PetscInt *ja, const PetscIn
 
 static PetscErrorCode MomentumSlotsCreate(Momentum m, const DMDALocalInfo *info, Mat J)
 {
-  const PetscInt        *ia[2], *ja[2], *colmap = NULL;
+  const PetscInt        *ia[2], *ja[2], *colmap;
   PetscInt               nrows, gym, rstart, cstart, cend;
-  PetscBool              done, seq;
-  Mat                    Jb[2] = {NULL, NULL};
+  PetscBool              done;
+  Mat                    Jb[2];
   ISLocalToGlobalMapping rmap, cmap;
 
   PetscFunctionBeginUser;
   PetscCall(DMDAGetGhostCorners(m->grid->dau, NULL, NULL, NULL, NULL, &gym, NULL));
   PetscCall(MatGetLocalToGlobalMapping(J, &rmap, &cmap));
-  PetscCall(PetscObjectTypeCompare((PetscObject)J, MATSEQBAIJ, &seq));
-  if (seq)
-    Jb[0] = J;
-  else
-    PetscCall(MatMPIBAIJGetSeqBAIJ(J, &Jb[0], &Jb[1], &colmap));
+  PetscCall(BAIJParts(J, Jb, &colmap));
   PetscCall(MatGetOwnershipRange(J, &rstart, NULL));
   PetscCall(MatGetOwnershipRangeColumn(J, &cstart, &cend));
   rstart /= 2, cstart /= 2, cend /= 2;
@@ -1124,10 +1132,6 @@ static PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscFunctionReturn(0);
 }
 
-/* -momentum_asm_overlap n: each rank's additive Schwarz block is its box of nodes grown by n on every side, listed
- * row by row across the whole grid. PETSc's own blocks (-pc_asm_overlap) list the rows in its global order, all the
- * rank's own nodes first and the overlap's after them, far from the nodes they couple to; ILU(k) of such a block fills
- * in between (on box2001 with 2 ranks, one graph layer of overlap raised the factorisation's work by a third). */
 /* The u and v unknowns of the nodes [xs, xe) x [ys, ye) in PETSc's numbering, listed row by row. */
 static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, PetscInt ys, PetscInt ye, IS *is)
 {
@@ -1144,6 +1148,10 @@ static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, Pe
   PetscFunctionReturn(0);
 }
 
+/* -momentum_asm_overlap n: each rank's additive Schwarz block is its box of nodes grown by n on every side, listed
+ * row by row across the whole grid. PETSc's own blocks (-pc_asm_overlap) list the rows in its global order, all the
+ * rank's own nodes first and the overlap's after them, far from the nodes they couple to; ILU(k) of such a block fills
+ * in between (on box2001 with 2 ranks, one graph layer of overlap raised the factorisation's work by a third). */
 static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
 {
   Grid          g = m->grid;

@@ -304,7 +304,7 @@ elif check == "storage":
                f"scene's -momentum_pc_keep_rtol 1e-3 for {rc['snes_iterations']} Newton iterations: {rc['steps'] - 1} carried and "
                f"{nk} (> 0) below 1e-3 of their step's initial residual kept")
     fa = factorisations(loga2)
-    check_that(fc == rc["snes_iterations"] - (rc["steps"] - 1) - nk and fa == ra2["snes_iterations"] - (ra2["steps"] - 1) - kept(loga2, 1e-3),
+    check_that(fa == ra2["snes_iterations"] - (ra2["steps"] - 1) - kept(loga2, 1e-3),
                f"box2001, 3 h: with the kept iterations assembled (-momentum_mf_kept false) {fa} factorisations for "
                f"{ra2['snes_iterations']} Newton iterations, by the same count")
     check_that(mf_products(logc) > 0 and mf_products(loga2) == 0, f"box2001, 3 h: {mf_products(logc)} products by differences of "
