@@ -83,7 +83,8 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(PetscOptionsInt(
       "-asm_overlap",
       "With -pc_type asm: each rank's block is its own nodes and this many more on every side (nodes), listed row by row "
-      "across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap)",
+      "across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap). On one "
+      "rank the one block is the whole matrix, factored in place as block Jacobi's",
       NULL, m->asm_overlap, &m->asm_overlap, NULL));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
@@ -1163,6 +1164,7 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   DMDALocalInfo info;
   IS            outer, inner;
   PetscInt      xs, xe, ys, ye;
+  PetscMPIInt   size;
 
   PetscFunctionBeginUser;
   if (m->asm_overlap < 0) PetscFunctionReturn(0);
@@ -1176,6 +1178,16 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     const char *other[] = {"-pc_asm_overlap", "-pc_asm_blocks", "-pc_asm_local_blocks", "-pc_asm_dm_subdomains"};
     PetscCall(PetscOptionsHasName(NULL, prefix, other[q], &set));
     PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP, "Options -momentum_asm_overlap and %s both set: give one", other[q]);
+  }
+  PetscCallMPI(MPI_Comm_size(m->comm, &size));
+  if (size == 1) { /* the one block is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
+    PetscBool asm_type, local_type;
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_type", &asm_type));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_local_type", &local_type));
+    if (!asm_type && !local_type) {        /* both read by ASM alone, and harmless on one block */
+      PetscCall(PCSetType(pc, PCBJACOBI)); /* its block solver has ASM's prefix, sub_ */
+      PetscFunctionReturn(0);
+    }
   }
   PetscCall(DMDAGetAO(g->dau, &ao));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));

@@ -266,6 +266,18 @@ elif check == "storage":
                f"with blocks in grid order against {r2p['ksp_iterations']} in PETSc's order (no more)")
     d = abs(r2s["kinetic_energy_J"] / r2p["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks: the two orders give the same kinetic energy (relative difference {d:.1e} <= 1e-6)")
+    # on 1 rank the scene's one block is the whole matrix: factored in place (block Jacobi), not copied as ASM does
+    r1s, log1s = run(1, "st_one_block", "-log_view", "-ksp_view", base=box)
+    r1p, log1p = run(1, "st_one_block_asm", "-momentum_asm_overlap", "-1", "-log_view", base=box)
+    copies = lambda log: sum(1 for l in log.splitlines() if l.startswith("MatCreateSubMats"))
+    check_that("type: bjacobi" in log1s and copies(log1s) == 0 and copies(log1p) == 1, "box2001, 3 h, 1 rank: the scene's "
+               f"preconditioner is block Jacobi without a copy of the matrix (MatCreateSubMats events: {copies(log1s)}; PETSc's "
+               f"ASM: {copies(log1p)})")
+    d = abs(r1s["kinetic_energy_J"] / r1p["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-12 and r1s["snes_iterations"] == r1p["snes_iterations"] and r1s["ksp_iterations"] == r1p["ksp_iterations"],
+               f"box2001, 3 h, 1 rank: block Jacobi and ASM give the same kinetic energy (relative difference {d:.1e} <= 1e-12), "
+               f"Newton iterations ({r1s['snes_iterations']}, {r1p['snes_iterations']}) and GMRES iterations "
+               f"({r1s['ksp_iterations']}, {r1p['ksp_iterations']})")
     # the scene keeps a step's last factorisation for the next step's first Newton iteration, and keeps
     # the factors for iterations already below -momentum_pc_keep_rtol of the step's initial residual
     rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box)
