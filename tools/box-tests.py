@@ -321,7 +321,15 @@ w("iterations and CICE's after them stopped on day 1 after 345 to 460 Newton ite
 w("The kink of CICE's floor max(Delta, Delta_min) is what slows the first iteration of each step: with the")
 w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
 w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy within")
-w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. What is left to win, each worth")
+w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. A few cells do it: over the 10 days,")
+w("of the 5776 ocean cells a median 229 are held by the floor at a step's start and 67 more lie within 2 Delta_min, and")
+w("the 37 steps whose first Newton iteration takes no cell across Delta_min cut the residual there by a median 0.019, never")
+w("raise it, and take 3.41 Newton iterations; where it takes 1 to 2, 3 to 5 or 6 to 10 cells across (71, 96 and 33 steps),")
+w("the first iteration changes the residual by a median factor 0.17, 0.77 and 8.0 (a rise), and the steps take 4.10, 4.62")
+w("and 4.85 iterations. Solving that first iteration again from the iterate with the crossing cells on the branch")
+w("they reach (residual and differenced operator both, the same factors, up to 2 times) cut its median reduction over the")
+w("first 2 days from 0.28 to 0.13 and the Newton iterations from 225 to 217, but the 50 extra solves took 300 GMRES")
+w("iterations and the run was slower (medians of 3 alternating pairs, 10.97 s against 9.58 s). What is left to win, each worth")
 w("its own issue: a Newton step that handles the switching between the floor and the plastic regime, and a better 2-rank")
 more = ""
 if len(b) > 1:
