@@ -321,7 +321,7 @@ w("iterations and CICE's after them stopped on day 1 after 345 to 460 Newton ite
 w("The kink of CICE's floor max(Delta, Delta_min) is what slows the first iteration of each step: with the")
 w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
 w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy within")
-w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. A few cells do it: over the 10 days,")
+w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. Slow first iterations go with cells crossing the floor: over 10 days,")
 w("of the 5776 ocean cells a median 229 are held by the floor at a step's start and 67 more lie within 2 Delta_min, and")
 w("the 37 steps whose first Newton iteration takes no cell across Delta_min cut the residual there by a median 0.019, never")
 w("raise it, and take 3.41 Newton iterations; where it takes 1 to 2, 3 to 5 or 6 to 10 cells across (71, 96 and 33 steps),")
