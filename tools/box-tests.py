@@ -318,7 +318,7 @@ w("the reference BLAS. Over 2 days, damping only a step's first iteration (`bt`,
 w("takes 224 to 236 Newton iterations against 225, and keeping the factors at the second iteration (while the last")
 w("solve took at most k GMRES iterations, k = 1 to 5) fails 3 to 5 solves and stops on day 1 for k >= 2; the smooth floor for a step's first")
 w("iterations and CICE's after them stopped on day 1 after 345 to 460 Newton iterations: the two floors' solutions lie too far apart.")
-w("The kink of CICE's floor max(Delta, Delta_min) is what slows the first iteration of each step: with the")
+w("The kink of CICE's floor max(Delta, Delta_min) slows the first iteration of most steps: with the")
 w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
 w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy within")
 w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. Slow first iterations go with cells crossing the floor: over 10 days,")
