@@ -73,8 +73,10 @@ typedef enum { OPTION_AT_SETUP, OPTION_AT_FIRST_STEP, OPTION_AT_SOLVE_END } Opti
 static OptionTime OptionReadAt(const char name[])
 {
   static const char *const suffix[] = {"_view", "_converged_reason", "_monitor_short", NULL};
-  static const char *const inner[]  = {"sub_", "mg_levels_", "mg_coarse_", "fieldsplit_", NULL};
-  size_t                   len      = strlen(name);
+  /* and the external factorisations, which read theirs when they first factor */
+  static const char *const inner[] = {"sub_",       "mg_levels_",   "mg_coarse_", "fieldsplit_",  "mat_superlu_",
+                                      "mat_mumps_", "mat_umfpack_", "mat_klu_",   "mat_cholmod_", NULL};
+  size_t                   len     = strlen(name);
 
   for (PetscInt i = 0; inner[i]; i++)
     if (!strncmp(name, inner[i], strlen(inner[i]))) return OPTION_AT_FIRST_STEP;

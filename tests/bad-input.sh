@@ -37,6 +37,12 @@ cases=(
   "-momentum_asm_overlap -2|Option -momentum_asm_overlap: value -2 is out of range"
   "-momentum_mf_kept|Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol"
   "-momentum_mf_kept -momentum_pc_carry -momentum_jacobian picard|Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not picard"
+  "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_999 40|option -mat_mumps_icntl_999 40 was given but never used"
+)
+# Good input that PETSc reads late must not be taken for a misspelling: an external factorisation's
+# options are read when it first factors, after the set-up's check.
+accepted=(
+  "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_14 40"
 )
 fail=0
 for n in 1 2 3; do
@@ -54,6 +60,18 @@ for n in 1 2 3; do
       echo "FAIL n=$n [$args]: message lacks '$want'"; sed 's/^/    /' "$work/log" | head -n 12; fail=1
     else
       echo "pass n=$n [$args]: exit $rc, $(grep -m1 -F -- "$want" "$work/log" | sed 's/^\[[0-9]*\]PETSC ERROR: //' | cut -c1-110)"
+    fi
+  done
+done
+for n in 1 2; do
+  for args in "${accepted[@]}"; do
+    # shellcheck disable=SC2086
+    (cd "$work" && timeout 120 $mpiexec -n $n "$exe" -options_file "$opts" -ts_max_time 60 -output_prefix "$work/out" $args) > "$work/log" 2>&1
+    rc=$?
+    if [ $rc -ne 0 ]; then
+      echo "FAIL n=$n [$args]: good input rejected, exit status $rc"; sed 's/^/    /' "$work/log" | head -n 12; fail=1
+    else
+      echo "pass n=$n [$args]: accepted"
     fi
   done
 done
