@@ -45,12 +45,16 @@ accepted=(
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_14 40"
 )
 fail=0
+# run RANKS "ARGS": the scene with the extra arguments, its output in $work/log; returns its exit status
+run() {
+  # shellcheck disable=SC2086
+  (cd "$work" && timeout 120 $mpiexec -n "$1" "$exe" -options_file "$opts" -ts_max_time 60 -output_prefix "$work/out" $2) > "$work/log" 2>&1
+}
 for n in 1 2 3; do
   for c in "${cases[@]}"; do
     args=${c%%|*}
     want=${c#*|}
-    # shellcheck disable=SC2086
-    (cd "$work" && timeout 120 $mpiexec -n $n "$exe" -options_file "$opts" -ts_max_time 60 -output_prefix "$work/out" $args) > "$work/log" 2>&1
+    run "$n" "$args"
     rc=$?
     if [ $rc -eq 0 ]; then
       echo "FAIL n=$n [$args]: exit status 0"; fail=1
@@ -65,8 +69,7 @@ for n in 1 2 3; do
 done
 for n in 1 2; do
   for args in "${accepted[@]}"; do
-    # shellcheck disable=SC2086
-    (cd "$work" && timeout 120 $mpiexec -n $n "$exe" -options_file "$opts" -ts_max_time 60 -output_prefix "$work/out" $args) > "$work/log" 2>&1
+    run "$n" "$args"
     rc=$?
     if [ $rc -ne 0 ]; then
       echo "FAIL n=$n [$args]: good input rejected, exit status $rc"; sed 's/^/    /' "$work/log" | head -n 12; fail=1
