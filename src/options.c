@@ -66,17 +66,19 @@ static PetscBool OptionReadAtFinalize(const char name[])
 }
 
 /* When an option is read: at set-up, at the first preconditioner set-up (the inner solvers of block
- * Jacobi, additive Schwarz, multigrid and field split exist only then), or at the end of a solve
+ * Jacobi, additive Schwarz, multigrid and field split exist only then, and so do the objects the
+ * preconditioner makes for itself), or at the end of a solve
  * (viewers and reasons). Each is checked once it must have been read. */
 typedef enum { OPTION_AT_SETUP, OPTION_AT_FIRST_STEP, OPTION_AT_SOLVE_END } OptionTime;
 
 static OptionTime OptionReadAt(const char name[])
 {
   static const char *const suffix[] = {"_view", "_converged_reason", "_monitor_short", NULL};
-  /* and the external factorisations, which read theirs when they first factor */
-  static const char *const inner[] = {"sub_",       "mg_levels_",   "mg_coarse_", "fieldsplit_",  "mat_superlu_",
-                                      "mat_mumps_", "mat_umfpack_", "mat_klu_",   "mat_cholmod_", NULL};
-  size_t                   len     = strlen(name);
+  /* with them GAMG's coarsening and eigenvalue estimate, and the external factorisations when they first factor */
+  static const char *const inner[] = {
+      "sub_",         "mg_levels_", "mg_coarse_",   "fieldsplit_", "pc_gamg_esteig_", "mat_coarsen_",
+      "mat_superlu_", "mat_mumps_", "mat_umfpack_", "mat_klu_",    "mat_cholmod_",    NULL};
+  size_t len = strlen(name);
 
   for (PetscInt i = 0; inner[i]; i++)
     if (!strncmp(name, inner[i], strlen(inner[i]))) return OPTION_AT_FIRST_STEP;
