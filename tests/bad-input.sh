@@ -39,13 +39,15 @@ cases=(
   "-momentum_mf_kept -momentum_pc_carry -momentum_jacobian picard|Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not picard"
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_999 40|option -mat_mumps_icntl_999 40 was given but never used"
   "-pc_type gamg -mat_coarsen_typo mis|option -mat_coarsen_typo mis was given but never used"
+  "-momentum_jacobian jfnk -mat_mffd_typo ds|option -mat_mffd_typo ds was given but never used"
 )
 # Good input that PETSc reads late must not be taken for a misspelling: an external factorisation's
-# options, and GAMG's coarsening and eigenvalue estimate, are read at the first preconditioner set-up,
-# after the set-up's check.
+# options, GAMG's coarsening and eigenvalue estimate, and JFNK's differencing, are read at the first
+# solve, after the set-up's check.
 accepted=(
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_14 40"
   "-pc_type gamg -mat_coarsen_type mis -pc_gamg_esteig_ksp_max_it 12"
+  "-momentum_jacobian jfnk -mat_mffd_type ds"
 )
 fail=0
 # run RANKS "ARGS": the scene with the extra arguments, its output in $work/log; returns its exit status
