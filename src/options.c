@@ -74,12 +74,11 @@ typedef enum { OPTION_AT_SETUP, OPTION_AT_FIRST_STEP, OPTION_AT_SOLVE_END } Opti
 static OptionTime OptionReadAt(const char name[])
 {
   static const char *const suffix[] = {"_view", "_converged_reason", "_monitor_short", NULL};
-  /* with them GAMG's coarsening and eigenvalue estimate, JFNK's differencing (its matrix is made at the
+  /* with them GAMG's coarsening, repartitioning and eigenvalue estimate, JFNK's differencing (its matrix is made at the
    * first solve) and the external factorisations when they first factor */
   static const char *const inner[] = {
-      "sub_",      "mg_levels_",   "mg_coarse_", "fieldsplit_",  "pc_gamg_esteig_", "mat_coarsen_",
-      "mat_mffd_", "mat_superlu_", "mat_mumps_", "mat_umfpack_", "mat_klu_",        "mat_cholmod_",
-      NULL};
+      "sub_",      "mg_levels_",   "mg_coarse_", "fieldsplit_",  "pc_gamg_esteig_", "mat_coarsen_", "mat_partitioning_",
+      "mat_mffd_", "mat_superlu_", "mat_mumps_", "mat_umfpack_", "mat_klu_",        "mat_cholmod_", NULL};
   size_t len = strlen(name);
 
   for (PetscInt i = 0; inner[i]; i++)
