@@ -74,8 +74,8 @@ typedef enum { OPTION_AT_SETUP, OPTION_AT_FIRST_STEP, OPTION_AT_SOLVE_END } Opti
 static OptionTime OptionReadAt(const char name[])
 {
   static const char *const suffix[] = {"_view", "_converged_reason", "_monitor_short", NULL};
-  /* with them GAMG's coarsening, repartitioning and eigenvalue estimate, JFNK's differencing (its matrix is made at the
-   * first solve) and the external factorisations when they first factor */
+  /* read at the first solve: inner solvers; GAMG's coarsening, repartitioning and eigenvalue estimate;
+   * JFNK's differenced matrix, which SNES makes then; external factorisations, when they first factor */
   static const char *const inner[] = {
       "sub_",      "mg_levels_",   "mg_coarse_", "fieldsplit_",  "pc_gamg_esteig_", "mat_coarsen_", "mat_partitioning_",
       "mat_mffd_", "mat_superlu_", "mat_mumps_", "mat_umfpack_", "mat_klu_",        "mat_cholmod_", NULL};
