@@ -86,6 +86,38 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap). On one "
       "rank the one block is the whole matrix, factored in place as block Jacobi's",
       NULL, m->asm_overlap, &m->asm_overlap, NULL));
+  {
+    PetscInt  ne = MOMENTUM_BANDS_MAX - 1, nl = MOMENTUM_BANDS_MAX;
+    PetscBool se, sl;
+    PetscCall(PetscOptionsIntArray(
+        "-asm_band_edges",
+        "With -momentum_asm_band_levels: where bands of the grid meet (cell columns, counted from 0 at the west edge), "
+        "increasing, each in (0, columns)",
+        NULL, m->asm_band_edge, &ne, &se));
+    PetscCall(PetscOptionsIntArray(
+        "-asm_band_levels",
+        "With -momentum_asm_overlap and ILU blocks: the ILU fill level of each band (1), west to east (one more than "
+        "-momentum_asm_band_edges), each in [0, 20], in place of "
+        "-sub_pc_factor_levels. Each rank's part of a band is its own additive Schwarz block, grown by -momentum_asm_overlap: "
+        "where the ice is weak its rows are nearly diagonal, and little fill does. The bands stay where they are for the run",
+        NULL, m->asm_band_level, &nl, &sl));
+    PetscCheck(se == sl, m->comm, PETSC_ERR_ARG_WRONG,
+               "Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: %s given alone",
+               se ? "-momentum_asm_band_edges" : "-momentum_asm_band_levels");
+    if (se) {
+      PetscCheck(nl == ne + 1, m->comm, PETSC_ERR_ARG_WRONG,
+                 "Option -momentum_asm_band_levels has %" PetscInt_FMT " values; it needs one more than the %" PetscInt_FMT
+                 " of -momentum_asm_band_edges",
+                 nl, ne);
+      for (PetscInt k = 0; k < nl; k++)
+        PetscCall(OptionsCheckInt(m->comm, "momentum_asm_band_levels", m->asm_band_level[k], 0, 20));
+      for (PetscInt k = 1; k < ne; k++)
+        PetscCheck(m->asm_band_edge[k] > m->asm_band_edge[k - 1], m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                   "Option -momentum_asm_band_edges must increase: %" PetscInt_FMT " follows %" PetscInt_FMT, m->asm_band_edge[k],
+                   m->asm_band_edge[k - 1]);
+      m->asm_nbands = nl;
+    }
+  }
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
                               "products and ILU), or another PETSc matrix type",
@@ -93,6 +125,9 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
+  PetscCheck(!m->asm_nbands || m->asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
+             m->asm_overlap);
   PetscCheck(
       !m->mf_kept || m->pc_carry || m->pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
       "Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol: no iteration keeps the preconditioner");
@@ -1149,6 +1184,35 @@ static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, Pe
   PetscFunctionReturn(0);
 }
 
+/* -momentum_asm_band_levels: ASM makes its blocks' solvers at its set-up, all from the -sub_ options, and
+ * factorises them only at the first solve; in between, each band's block gets its own fill level. */
+static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  Momentum m = (Momentum)ctx;
+  PC       pc, sub_pc;
+  KSP     *sub;
+  PetscInt n;
+
+  PetscFunctionBeginUser;
+  if (m->asm_levels_set) PetscFunctionReturn(0);
+  PetscCall(KSPSetUp(ksp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
+  PetscCheck(n == m->asm_nsub, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "ASM has %" PetscInt_FMT " blocks here, not the %" PetscInt_FMT " bands given", n, m->asm_nsub);
+  for (PetscInt k = 0; k < n; k++) {
+    PetscBool ilu;
+    PCType    type;
+    PetscCall(KSPGetPC(sub[k], &sub_pc));
+    PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
+    PetscCall(PCGetType(sub_pc, &type));
+    PetscCheck(ilu, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_band_levels needs -sub_pc_type ilu, not %s", type);
+    PetscCall(PCFactorSetLevels(sub_pc, m->asm_sub_level[k]));
+  }
+  m->asm_levels_set = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
 /* -momentum_asm_overlap n: each rank's additive Schwarz block is its box of nodes grown by n on every side, listed
  * row by row across the whole grid. PETSc's own blocks (-pc_asm_overlap) list the rows in its global order, all the
  * rank's own nodes first and the overlap's after them, far from the nodes they couple to; ILU(k) of such a block fills
@@ -1180,7 +1244,8 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP, "Options -momentum_asm_overlap and %s both set: give one", other[q]);
   }
   PetscCallMPI(MPI_Comm_size(m->comm, &size));
-  if (size == 1) { /* the one block is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
+  /* one block on one rank is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
+  if (size == 1 && !m->asm_nbands) {
     PetscBool asm_type, local_type;
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_type", &asm_type));
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_local_type", &local_type));
@@ -1193,6 +1258,34 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   xs = PetscMax(info.xs - m->asm_overlap, 0), xe = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
   ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
+  if (m->asm_nbands) { /* a block for each band this rank meets, grown by the overlap on every side */
+    IS outers[MOMENTUM_BANDS_MAX], inners[MOMENTUM_BANDS_MAX];
+
+    for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
+      PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < g->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
+                 m->asm_band_edge[k], g->nx);
+    m->asm_nsub = 0;
+    for (PetscInt k = 0; k < m->asm_nbands; k++) {
+      PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < m->asm_nbands - 1 ? m->asm_band_edge[k] : info.mx;
+      PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->asm_nsub;
+
+      if (x0 >= x1) continue;
+      PetscCall(
+          NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
+      PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
+      m->asm_sub_level[m->asm_nsub++] = m->asm_band_level[k];
+    }
+    PetscCall(PCASMSetLocalSubdomains(pc, m->asm_nsub, outers, inners));
+    PetscCall(PCASMSetOverlap(pc, 0));
+    PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE));
+    for (PetscInt k = 0; k < m->asm_nsub; k++) {
+      PetscCall(ISDestroy(&outers[k]));
+      PetscCall(ISDestroy(&inners[k]));
+    }
+    PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m));
+    PetscFunctionReturn(0);
+  }
   PetscCall(NodeBoxIS(ao, info.mx, xs, xe, ys, ye, &outer));
   PetscCall(NodeBoxIS(ao, info.mx, info.xs, info.xs + info.xm, info.ys, info.ys + info.ym, &inner));
   PetscCall(PCASMSetLocalSubdomains(pc, 1, &outer, &inner));

@@ -17,6 +17,8 @@ typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED
 PETSC_INTERN const char *const JacobianTypes[];
 PETSC_INTERN const char *const PrescribedTypes[];
 
+#define MOMENTUM_BANDS_MAX 16 /* -momentum_asm_band_levels: at most this many bands */
+
 typedef struct _n_Momentum *Momentum;
 struct _n_Momentum {
   MPI_Comm     comm;
@@ -31,6 +33,11 @@ struct _n_Momentum {
   Mat          mf, P;        /* with it: the residual's differences, and the assembled matrix */
   PetscBool    use_mf;       /* this Newton iteration takes the differences */
   PetscInt     asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
+  PetscInt     asm_nbands;   /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
+  PetscInt     asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
+  PetscInt     asm_nsub;                          /* this rank's ASM blocks with bands, one a band it meets */
+  PetscInt     asm_sub_level[MOMENTUM_BANDS_MAX]; /* and their ILU fill levels */
+  PetscBool    asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
   PetscReal    pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
   JacobianType jacobian;     /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
   PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */

@@ -36,6 +36,14 @@ cases=(
   "-momentum_asm_overlap 2 -pc_type asm -pc_asm_overlap 1|Options -momentum_asm_overlap and -pc_asm_overlap both set"
   "-momentum_asm_overlap -2|Option -momentum_asm_overlap: value -2 is out of range"
   "-momentum_mf_kept|Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol"
+  "-momentum_asm_band_edges 20|Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: -momentum_asm_band_edges given alone"
+  "-momentum_asm_band_edges 20 -momentum_asm_band_levels 0|Option -momentum_asm_band_levels has 1 values; it needs one more than the 1 of -momentum_asm_band_edges"
+  "-momentum_asm_band_edges 20 -momentum_asm_band_levels 0,21|Option -momentum_asm_band_levels: value 21 is out of range; valid range is [0, 20]"
+  "-momentum_asm_band_edges 20,10 -momentum_asm_band_levels 0,1,2|Option -momentum_asm_band_edges must increase: 10 follows 20"
+  "-momentum_asm_band_levels 2|Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: -momentum_asm_band_levels given alone"
+  "-momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2|Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0"
+  "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 40 -momentum_asm_band_levels 0,2|Option -momentum_asm_band_edges: 40 is not in (0, 40)"
+  "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2 -sub_pc_type jacobi|Option -momentum_asm_band_levels needs -sub_pc_type ilu, not jacobi"
   "-momentum_mf_kept -momentum_pc_carry -momentum_jacobian picard|Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not picard"
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_999 40|option -mat_mumps_icntl_999 40 was given but never used"
   "-pc_type gamg -mat_coarsen_typo mis|option -mat_coarsen_typo mis was given but never used"
@@ -48,6 +56,7 @@ accepted=(
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_14 40"
   "-pc_type gamg -mat_coarsen_type mis -pc_gamg_esteig_ksp_max_it 12"
   "-momentum_jacobian jfnk -mat_mffd_type ds"
+  "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 10,30 -momentum_asm_band_levels 0,2,1"
 )
 fail=0
 # run RANKS "ARGS": the scene with the extra arguments, its output in $work/log; returns its exit status

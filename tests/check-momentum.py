@@ -18,10 +18,12 @@ CHECK is one of:
   storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
              in points (aij) gives the same Newton iterations and solution on the first hours of box2001
              on 1 and 2 ranks,
-             and the scene's solver (additive Schwarz, ILU(4) blocks) gives it on 2 ranks too, in fewer GMRES
+             and the scene's solver (additive Schwarz, ILU blocks) gives it on 2 ranks too, in fewer GMRES
              iterations with the ranks in bands of columns (-grid_partition x) than in PETSc's layout, and with
              each rank's block in grid order (-momentum_asm_overlap) in less factorisation work than PETSc's
-             block of the same overlap, for the same GMRES iterations; keeping a
+             block of the same overlap, for the same GMRES iterations; the scene's bands of ILU fill (ILU(0)
+             where the ice is weak, ILU(2), ILU(4) where it is strong, -momentum_asm_band_levels) give one ILU(4)
+             block's Newton iterations and solution in at most half its factorisation work; keeping a
              step's last factorisation for the next step's first iteration (-momentum_pc_carry) saves one
              factorisation a step, keeping them for iterations already below -momentum_pc_keep_rtol of the
              step's initial residual saves exactly those, and neither changes the solution; those iterations
@@ -226,7 +228,12 @@ elif check == "storage":
     data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data", "box2001")
     box = ["-options_file", scene, "-grid_mask_file", os.path.join(data, "mask.txt"), "-ice_init_file",
            os.path.join(data, "ice.txt"), "-ts_max_time", "10800", "-output_fields", "0"]
-    rb, _ = run(1, "st_baij", base=box)
+    # the scene without its bands of ILU fill: one ILU(4) block a rank
+    one = os.path.join(work, "box2001-one-block.opts")
+    with open(scene) as f, open(one, "w") as g:
+        g.writelines(l for l in f if not l.startswith("-momentum_asm_band_"))
+    box1 = ["-options_file", one] + box[2:]
+    rb, logb = run(1, "st_baij", "-log_view", base=box)
     ra, _ = run(1, "st_aij", "-momentum_mat_type", "aij", base=box)
     r2, _ = run(2, "st_baij_n2", base=box)
     d = abs(ra["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
@@ -252,8 +259,8 @@ elif check == "storage":
                f"bands of columns against {r2a['ksp_iterations']} in PETSc's layout (fewer)")
     # the scene's blocks, 4 nodes about each rank's band in grid order, against PETSc's of 2 graph layers (the
     # same nodes: the stencil reaches 2 nodes), whose overlap rows come after all the rank's own
-    r2s, log2s = run(2, "st_asm_grid", "-log_view", base=box)
-    r2p, log2p = run(2, "st_asm_petsc", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "2", "-log_view", base=box)
+    r2s, log2s = run(2, "st_asm_grid", "-log_view", base=box1)
+    r2p, log2p = run(2, "st_asm_petsc", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "2", "-log_view", base=box1)
 
     def factor_flops(log):
         """the most floating-point operations of one rank's factorisations"""
@@ -267,8 +274,8 @@ elif check == "storage":
     d = abs(r2s["kinetic_energy_J"] / r2p["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks: the two orders give the same kinetic energy (relative difference {d:.1e} <= 1e-6)")
     # on 1 rank the scene's one block is the whole matrix: factored in place (block Jacobi), not copied as ASM does
-    r1s, log1s = run(1, "st_one_block", "-log_view", "-ksp_view", base=box)
-    r1p, log1p = run(1, "st_one_block_asm", "-momentum_asm_overlap", "-1", "-log_view", base=box)
+    r1s, log1s = run(1, "st_one_block", "-log_view", "-ksp_view", base=box1)
+    r1p, log1p = run(1, "st_one_block_asm", "-momentum_asm_overlap", "-1", "-log_view", base=box1)
     copies = lambda log: sum(1 for l in log.splitlines() if l.startswith("MatCreateSubMats"))
     check_that("type: bjacobi" in log1s and copies(log1s) == 0 and copies(log1p) == 1, "box2001, 3 h, 1 rank: the scene's "
                f"preconditioner is block Jacobi without a copy of the matrix (MatCreateSubMats events: {copies(log1s)}; PETSc's "
@@ -278,14 +285,27 @@ elif check == "storage":
                f"box2001, 3 h, 1 rank: block Jacobi and ASM give the same kinetic energy (relative difference {d:.1e} <= 1e-12), "
                f"Newton iterations ({r1s['snes_iterations']}, {r1p['snes_iterations']}) and GMRES iterations "
                f"({r1s['ksp_iterations']}, {r1p['ksp_iterations']})")
+    # the scene's bands: ILU(0) where the ice is weak, ILU(2) and ILU(4) where it is strong, each its own block
+    fb, f1 = factor_flops(logb), factor_flops(log1s)
+    d = abs(rb["kinetic_energy_J"] / r1s["kinetic_energy_J"] - 1)
+    check_that(rb["snes_iterations"] == r1s["snes_iterations"] and d <= 1e-7, f"box2001, 3 h, 1 rank: the scene's bands of ILU fill "
+               f"give the Newton iterations ({rb['snes_iterations']}) and kinetic energy (relative difference {d:.1e} <= 1e-7) of one "
+               f"ILU(4) block ({r1s['snes_iterations']})")
+    check_that(fb <= 0.5 * f1 and rb["ksp_iterations"] <= 1.2 * r1s["ksp_iterations"], f"box2001, 3 h, 1 rank: the bands take "
+               f"{fb:.3e} flops of factorisation against one block's {f1:.3e} (at most half) and {rb['ksp_iterations']} GMRES "
+               f"iterations against {r1s['ksp_iterations']} (at most 1.2 times)")
+    check_that(r2["snes_iterations"] == rb["snes_iterations"] and r2["ksp_iterations"] <= 1.2 * rb["ksp_iterations"],
+               f"box2001, 3 h, 2 ranks with the bands: {r2['snes_iterations']} Newton iterations ({rb['snes_iterations']} on 1 rank) "
+               f"and {r2['ksp_iterations']} GMRES iterations (at most 1.2 times 1 rank's {rb['ksp_iterations']})")
     # the scene keeps a step's last factorisation for the next step's first Newton iteration, and keeps
     # the factors for iterations already below -momentum_pc_keep_rtol of the step's initial residual
-    rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box)
-    rk, logk = run(1, "st_carryonly", "-momentum_pc_keep_rtol", "0", "-log_view", base=box)
+    # (with one block, so that each factorisation is one MatLUFactorNum event)
+    rc, logc = run(1, "st_carry", "-log_view", "-snes_monitor", base=box1)
+    rk, logk = run(1, "st_carryonly", "-momentum_pc_keep_rtol", "0", "-log_view", base=box1)
     rn, logn = run(1, "st_nocarry", "-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false",
-                   "-log_view", base=box)
+                   "-log_view", base=box1)
     # the scene's kept iterations difference the residual instead of assembling the matrix
-    ra2, loga2 = run(1, "st_assembled", "-momentum_mf_kept", "false", "-log_view", "-snes_monitor", base=box)
+    ra2, loga2 = run(1, "st_assembled", "-momentum_mf_kept", "false", "-log_view", "-snes_monitor", base=box1)
 
     def mf_products(log):
         """products by differences of the residual (PETSc's MatMult MF event)"""
