@@ -1261,6 +1261,10 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   if (m->asm_nbands) { /* a block for each band this rank meets, grown by the overlap on every side */
     IS outers[MOMENTUM_BANDS_MAX], inners[MOMENTUM_BANDS_MAX];
 
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
+    PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
+
     for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
       PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < g->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
                  "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",

@@ -44,6 +44,7 @@ cases=(
   "-momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2|Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 40 -momentum_asm_band_levels 0,2|Option -momentum_asm_band_edges: 40 is not in (0, 40)"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2 -sub_pc_type jacobi|Option -momentum_asm_band_levels needs -sub_pc_type ilu, not jacobi"
+  "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2 -sub_pc_factor_levels 1|Options -momentum_asm_band_levels and -sub_pc_factor_levels both set"
   "-momentum_mf_kept -momentum_pc_carry -momentum_jacobian picard|Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not picard"
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_999 40|option -mat_mumps_icntl_999 40 was given but never used"
   "-pc_type gamg -mat_coarsen_typo mis|option -mat_coarsen_typo mis was given but never used"

@@ -232,7 +232,7 @@ elif check == "storage":
     one = os.path.join(work, "box2001-one-block.opts")
     with open(scene) as f, open(one, "w") as g:
         g.writelines(l for l in f if not l.startswith("-momentum_asm_band_"))
-    box1 = ["-options_file", one] + box[2:]
+    box1 = ["-options_file", one] + box[2:] + ["-sub_pc_factor_levels", "4"]
     rb, logb = run(1, "st_baij", "-log_view", base=box)
     ra, _ = run(1, "st_aij", "-momentum_mat_type", "aij", base=box)
     r2, _ = run(2, "st_baij_n2", base=box)

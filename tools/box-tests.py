@@ -55,10 +55,17 @@ def summary(prefix):
     s = json.load(open(prefix + ".json"))
     log = open(prefix + ".log").read() if os.path.exists(prefix + ".log") else ""
     s["retries"] = log.count("momentum solve failed")
+    blocks = 1
     for line in log.splitlines():  # with -log_view: the factorisations, and the most flops of one rank's
         f = line.split()
         if len(f) > 5 and f[0] == "MatLUFactorNum":
             s["factorisations"], s["factor_flops_rank_max"] = int(f[1]), float(f[5])
+        if len(f) > 5 and f[0] in ("MatILUFactorSym", "MatLUFactorSym"):  # once a block: the blocks of the busiest rank
+            blocks = int(f[1])
+        if len(f) > 5 and f[0] == "MatCreateSubMats":  # ASM's copies of its blocks
+            s["copies_s"] = float(f[3])
+    if "factorisations" in s:  # one factorisation of the preconditioner factorises each of its blocks
+        s["factorisations"] //= blocks
     return s
 
 
@@ -105,28 +112,33 @@ if "--solvers" in sys.argv:
     newton_bt = ["-momentum_jacobian", "newton", "-snes_linesearch_type", "bt"]
     # the scene without its matrix and preconditioner choices, for the cases that choose others (the scene's own
     # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
-    nopc = os.path.join(out, "box2001-nopc.opts")
+    nopc, onefill = os.path.join(out, "box2001-nopc.opts"), os.path.join(out, "box2001-onefill.opts")
+    # and the scene without its bands of ILU fill, for one fill level everywhere (-sub_pc_factor_levels)
+    with open(os.path.join(top, "options", "box2001.opts")) as f, open(onefill, "w") as g:
+        g.writelines(l for l in f if not l.startswith("-momentum_asm_band_"))
     with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
-        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b", l))
+        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|momentum_asm_band_edges|momentum_asm_band_levels|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b", l))
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
-    cases = [("primal-dual Newton, full steps, ILU(4) blocks (the scene)", scene, []),
-             ("primal-dual Newton, ILU(3) blocks", scene, ["-sub_pc_factor_levels", "3"]),
-             ("primal-dual Newton, ILU(2) blocks", scene, ["-sub_pc_factor_levels", "2"]),
-             ("primal-dual Newton, ILU(4), GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
-             ("primal-dual Newton, ILU(4), only the carried factorisation kept", scene, ["-momentum_pc_keep_rtol", "0"]),
-             ("primal-dual Newton, ILU(4), every Newton iteration factorised", scene,
+    cases = [("primal-dual Newton, full steps, bands of ILU(0), (2), (4) (the scene)", scene, []),
+             ("primal-dual Newton, bands of ILU(0), (2), (3)", scene, ["-momentum_asm_band_levels", "0,2,3"]),
+             ("primal-dual Newton, ILU(4) everywhere (the scene before)", onefill, ["-sub_pc_factor_levels", "4"]),
+             ("primal-dual Newton, ILU(3) everywhere", onefill, ["-sub_pc_factor_levels", "3"]),
+             ("primal-dual Newton, ILU(2) everywhere", onefill, ["-sub_pc_factor_levels", "2"]),
+             ("primal-dual Newton, banded ILU, GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
+             ("primal-dual Newton, banded ILU, only the carried factorisation kept", scene, ["-momentum_pc_keep_rtol", "0"]),
+             ("primal-dual Newton, banded ILU, every Newton iteration factorised", scene,
               ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false"]),
-             ("primal-dual Newton, ILU(4) kept for 2 Newton iterations", scene,
+             ("primal-dual Newton, banded ILU kept for 2 Newton iterations", scene,
               ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false", "-snes_lag_preconditioner", "2"]),
              ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, BoomerAMG (the scene before)", other, amg),
              ("Newton, backtracking, BoomerAMG (the scene two versions before)", other, [*newton_bt, *amg]),
-             ("Newton, backtracking, ILU(4) blocks", scene, newton_bt),
+             ("Newton, backtracking, banded ILU", scene, newton_bt),
              ("primal-dual Newton, LU (MUMPS)", other, ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, GAMG", other, ["-pc_type", "gamg", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, smooth Delta floor", scene, ["-ice_delta_floor", "smooth"]),
-             ("JFNK, ILU(4) blocks of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt", "-momentum_mf_kept", "false"])]
+             ("JFNK, banded ILU of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt", "-momentum_mf_kept", "false"])]
     for i, (name, opts, extra) in enumerate(cases):
         s = summary(run(f"solver_{i}", 1, opts, "-ts_max_time", "21600", "-output_interval", "0", *extra))
         solvers.append((name, " ".join(extra), s))
@@ -138,16 +150,18 @@ if "--solvers" in sys.argv:
     for line in open(p + ".log"):
         f = line.split()
         if len(f) > 3 and f[1].isdigit() and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve",
-                                   "MatLUFactorNum", "MatSolve", "TSStep"):
+                                   "MatLUFactorNum", "MatILUFactorSym", "MatSolve", "MatCreateSubMats", "TSStep"):
             prof[f[0]] = {"count": int(f[1]), "time_s": float(f[3])}
     results["profile_1day"] = prof
     # 10 days of two variants: CICE's max floor against a smooth one (what the kink costs Newton), and the
     # scene's additive Schwarz blocks in grid order against PETSc's own
     variants = []
-    for name, n, extra in (("smooth Delta floor sqrt(Delta^2 + Delta_min^2), not CICE's", 1, ["-ice_delta_floor", "smooth"]),
-                           ("PETSc's blocks, 8 graph layers of overlap (the scene before)", 2,
-                            ["-momentum_asm_overlap", "-1", "-pc_asm_overlap", "8"])):
-        variants.append((name, n, " ".join(extra), summary(run(f"variant_{len(variants)}", n, "options/box2001.opts", "-log_view", *extra))))
+    for name, n, opts, extra in (("ILU(4) everywhere, without the bands (the scene before)", 1, onefill, ["-sub_pc_factor_levels", "4"]),
+                                 ("ILU(4) everywhere, without the bands (the scene before)", 2, onefill, ["-sub_pc_factor_levels", "4"]),
+                                 ("smooth Delta floor sqrt(Delta^2 + Delta_min^2), not CICE's", 1, scene, ["-ice_delta_floor", "smooth"]),
+                                 ("PETSc's blocks, 8 graph layers of overlap, ILU(4) (two scenes before)", 2, onefill,
+                                  ["-sub_pc_factor_levels", "4", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "8"])):
+        variants.append((name, n, " ".join(extra), summary(run(f"variant_{len(variants)}", n, opts, "-log_view", *extra))))
     results["box2001_variants"] = [{"name": v, "options": o, **{k: s.get(k) for k in bkeys}} for v, n, o, s in variants]
 
 json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
@@ -267,17 +281,32 @@ w("with each cell's plastic flow direction carried as a dual variable that takes
 w("the yield curve, so that Newton's full steps converge where Newton's own matrix needs a backtracking line search that")
 w("cuts most steps to a tenth (the solver comparison below). Its linear solves are flexible GMRES, preconditioned on the")
 w("right (so that `-ksp_rtol 1e-4` bounds the true linear residual; FGMRES keeps the preconditioned vectors, which saves")
-w("GMRES's last triangular solve of each linear solve), by ILU(4) of the matrix in 2 x 2 blocks (u and v of a")
-w("node, `-momentum_mat_type baij`), one block a rank (`-pc_type asm`): the ranks own bands of columns (`-grid_partition x`:")
-w("their interface then crosses the ramp of A where the ice is weak; in PETSc's own layout, bands of rows, the 2 blocks need")
-w("3 times the GMRES iterations over the first 3 hours), and each block holds its rank's nodes and 4 more on every side,")
-w("listed row by row across the grid (`-momentum_asm_overlap 4`). On 1 rank that block is the whole matrix, which the")
-w("program then factors in place as block Jacobi's one block, for the same iterations: ASM would copy it before each")
-w("factorisation, 1.35 s of a 39.6 s run over the 10 days (PETSc's MatCreateSubMats event). PETSc's blocks")
-w("(`-pc_asm_overlap`) list the overlap's")
-w("rows after all the rank's own, far from the nodes they couple to, and ILU(4) fills in between: with 8 graph layers of")
-w("overlap (the scene before) a rank's factorisations took 1.5 times the work (the variants below). On this 80 x 80 grid ILU(4)")
-w("is close to the exact factors: about 2 GMRES iterations a Newton iteration, where BoomerAMG needed 30. A step's first")
+w("GMRES's last triangular solve of each linear solve), by incomplete LU factorisations of the matrix in 2 x 2 blocks (u and")
+w("v of a node, `-momentum_mat_type baij`), in additive Schwarz blocks (`-pc_type asm`). The ranks own bands of columns")
+w("(`-grid_partition x`: their interface then crosses the ramp of A where the ice is weak; in PETSc's own layout, bands of")
+w("rows, the 2 ranks' blocks need 3 times the GMRES iterations over the first 3 hours). The grid is cut into three bands of")
+w("cell columns, each with its own fill level (`-momentum_asm_band_edges 48,62 -momentum_asm_band_levels 0,2,4`): Hibler's")
+w("strength falls by e^-20 across the ramp of A, and where the ice is weak (columns 0-47, P < 21 N/m) the rows are nearly")
+w("diagonal (drag, inertia and Coriolis outweigh the viscous coupling) and ILU(0) does; columns 48-61 (P < 690 N/m) take")
+w("ILU(2) and the strong ice ILU(4). Each rank's part of each band is a block of its own, holding those nodes and 4 more on")
+w("every side, listed row by row across the grid (`-momentum_asm_overlap 4`).")
+vs = {(v["name"], v["ranks"]): v for v in results.get("box2001_variants", [])}
+one1 = vs.get(("ILU(4) everywhere, without the bands (the scene before)", 1))
+if one1:
+    w(f"Against ILU(4) everywhere (the scene before, the variants below) the bands take {one1['factor_flops_rank_max'] / b1['factor_flops_rank_max']:.1f}"
+      f" times fewer flops of factorisation over the 10 days, for the same Newton iterations ({b1['snes_iterations']} and"
+      f" {one1['snes_iterations']}) and {100 * (b1['ksp_iterations'] / one1['ksp_iterations'] - 1):.0f} % more GMRES iterations.")
+w("On 1 rank ASM copies its blocks out of the matrix before each factorisation" +
+  (f" ({b1['copies_s']:.1f} s of the 10 days, PETSc's MatCreateSubMats event)" if b1.get("copies_s") else "") +
+  "; with one block, the program factors the whole matrix in place as block Jacobi's.")
+petsc2, one2 = vs.get(("PETSc's blocks, 8 graph layers of overlap, ILU(4) (two scenes before)", 2)), vs.get(("ILU(4) everywhere, without the bands (the scene before)", 2))
+w("PETSc's blocks (`-pc_asm_overlap`) list the overlap's rows after all the rank's own, far from the nodes they couple to, and")
+w("ILU(4) fills in between" + (f": with 8 graph layers of overlap (two scenes before) a rank's factorisations took"
+                               f" {petsc2['factor_flops_rank_max'] / one2['factor_flops_rank_max']:.1f} times the work of the blocks in grid order."
+                               if petsc2 and one2 else "."))
+w("On this 80 x 80 grid ILU(4)")
+w("is close to the exact factors where the ice is strong: about 2 GMRES iterations a Newton iteration, where BoomerAMG")
+w("needed 30. A step's first")
 w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
 w("same velocity), which saves a factorisation a step for the same GMRES iterations, and so does each Newton iteration")
 w("whose residual is already 1e3 below the step's initial one (`-momentum_pc_keep_rtol 1e-3`): near convergence the")
@@ -292,20 +321,26 @@ if prof:
     def ms(k):
         return 1e3 * prof[k]["time_s"] / prof[k]["count"]
 
-    w(f"A profile of the first day (24 steps, {n} Newton iterations, {prof['ksp_iterations'] / n:.1f} GMRES iterations each, "
-      f"{prof['wall_time_s']:.1f} s): the ILU(4) factorisations take {prof['MatLUFactorNum']['time_s']:.1f} s"
-      f" ({ms('MatLUFactorNum'):.0f} ms each, {prof['MatLUFactorNum']['count']} of them), the triangular solves {prof['MatSolve']['time_s']:.1f} s"
-      f" ({ms('MatSolve'):.1f} ms each), the Newton matrix's {prof['MatLUFactorNum']['count']} assemblies {prof['SNESJacobianEval']['time_s']:.1f} s"
-      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / prof['MatLUFactorNum']['count']:.0f} ms each; the other {n - prof['MatLUFactorNum']['count']} iterations difference the residual), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
+    nb = prof["MatILUFactorSym"]["count"] if "MatILUFactorSym" in prof else 1
+    nf = prof["MatLUFactorNum"]["count"] // nb
+    gm = prof["ksp_iterations"]
+    w(f"A profile of the first day (24 steps, {n} Newton iterations, {gm / n:.1f} GMRES iterations each, "
+      f"{prof['wall_time_s']:.1f} s): the factorisations take {prof['MatLUFactorNum']['time_s']:.1f} s"
+      f" ({1e3 * prof['MatLUFactorNum']['time_s'] / nf:.0f} ms each, {nf} of them, each of {nb} blocks)"
+      + (f", ASM's copies of the blocks {prof['MatCreateSubMats']['time_s']:.1f} s" if "MatCreateSubMats" in prof else "") +
+      f", the triangular solves {prof['MatSolve']['time_s']:.1f} s"
+      f" ({1e3 * prof['MatSolve']['time_s'] / gm:.1f} ms a GMRES iteration), the Newton matrix's {nf} assemblies {prof['SNESJacobianEval']['time_s']:.1f} s"
+      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / nf:.0f} ms each; the other {n - nf} iterations difference the residual), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
       f" the residual is {ms('SNESFunctionEval'):.1f} ms.")
 w("")
 w("Why the target is out of reach with this method: each step's residual must fall by 1e8, which takes Newton 4 to 5")
 w("iterations here (the first is slowed by the cells that change between plastic and viscous), so 10 s over 240 steps")
-w("leaves about 10 ms a Newton iteration: less than one factorisation (30-40 ms) alone, or a few BoomerAMG V-cycles.")
-w("Even the cheapest steps cost twice that budget: over 10 days no step takes fewer than 3 Newton iterations, and the 36")
-w("that take 3 need one factorisation and 7 or 8 GMRES iterations; at a 10-day profile's prices (40 ms a factorisation,")
-w("5.2 ms a GMRES iteration with its triangular solve and matrix product, 8 ms an assembly of Newton's matrix, 0.9 ms a")
-w("residual) that is about 90 ms a step against the 42 ms that 10 s leaves, or 22 s for 240 such steps.")
+w("leaves about 10 ms a Newton iteration: less than one factorisation (17 ms with the bands, 37 ms with ILU(4) everywhere)")
+w("alone, or a few BoomerAMG V-cycles. Even the cheapest steps cost 1.7 times that budget: over 10 days no step takes fewer")
+w("than 3 Newton iterations, and the 34 that take 3 need one factorisation and 7 or 8 GMRES iterations; at a 10-day")
+w("profile's prices (17 ms a factorisation and 3.8 ms for ASM's copies of its blocks, 4.1 ms a GMRES iteration with its")
+w("triangular solves and matrix product, 8 ms an assembly of Newton's matrix, 1 ms a residual) that is about 70 ms a step")
+w("against the 42 ms that 10 s leaves, or 17 s for 240 such steps. With ILU(4) everywhere the same steps cost about 90 ms.")
 w("The Newton iterations a step do not come down: over the first 2 days the scene takes 222 with `-ksp_rtol` 1e-4, 1e-6")
 w("or 1e-8, and an initial guess extrapolated from the last two steps (`-ts_theta_initial_guess_extrapolate`) takes 1078")
 w("over 10 days against 1032 (3 a step once the ice moves steadily, but 14 to 17 on the first days' inertial")
@@ -331,10 +366,10 @@ w("superlu`, drop tolerance 1e-4 or 1e-6, without its MC64 row permutation, whic
 w("217 GMRES iterations against 262, with triangular solves of 2.5 and 2.8 ms against 5.1 ms, but factorisations of 0.16")
 w("and 0.20 s against 37 to 52 ms (14.6 and 16.6 s for the day against 5.8 to 7.0 s), and hypre's PILUT (tolerance 1e-4,")
 w("60 entries a row) fails the first step's solves.")
-w("Reordering the ILU(4) factors (`-sub_pc_factor_mat_ordering_type`, 2 days, against 476 GMRES iterations and 1.62e10")
-w("factorisation flops in the grid's own order): reverse Cuthill-McKee needs 414 GMRES iterations but 2.14e10 flops;")
+w("Reordering the factors of ILU(4) everywhere (`-sub_pc_factor_mat_ordering_type`, 2 days, against 476 GMRES iterations and")
+w("1.62e10 factorisation flops in the grid's own order): reverse Cuthill-McKee needs 414 GMRES iterations but 2.14e10 flops;")
 w("nested dissection, quotient minimum degree and one-way dissection need 1818 to 2053. Looser linear solves save GMRES")
-w("iterations but cost Newton iterations: over 2 days Eisenstat and Walker's forcing terms (`-snes_ksp_ew`) take 248 Newton")
+w("iterations but cost Newton iterations: with ILU(4) everywhere over 2 days, Eisenstat and Walker's forcing terms (`-snes_ksp_ew`) take 248 Newton")
 w("iterations, 121 factorisations and 353 GMRES iterations against 225, 113 and 476, and `-ksp_rtol` 1e-2 and 1e-1 take 249")
 w("and 269 Newton and 365 and 310 GMRES iterations; none was faster (one run each, 9.5, 7.7 and 7.2 s against 7.3 s).")
 w("The kink of CICE's floor max(Delta, Delta_min) slows the first iteration of most steps: with the")
@@ -350,11 +385,10 @@ w("they reach (residual and differenced operator both, the same factors, up to 2
 w("first 2 days from 0.28 to 0.13 and the Newton iterations from 225 to 217, but the 50 extra solves took 300 GMRES")
 w("iterations and the run was slower (medians of 3 alternating pairs, 10.97 s against 9.58 s). What is left to win, each worth")
 w("its own issue: a Newton step that handles the switching between the floor and the plastic regime, and a better 2-rank")
-more = ""
-if len(b) > 1:
-    r2 = (b[1]["ksp_iterations"] / b[1]["snes_iterations"]) / (b1["ksp_iterations"] / b1["snes_iterations"])
-    more = f"the overlapping blocks need {r2:.1f} times the GMRES iterations of the single block, but each still factorises more than half the grid; "
-w(f"speed-up ({more}the two cores also share their memory bandwidth).\n")
+w("speed-up: with the bands, the rank that owns the eastern half of the grid holds all of the strong ice and its ILU(4) and")
+w("ILU(2) blocks, while the other's columns 0-39 all take ILU(0), so most of the factorisation stays on one rank (an")
+w("ownership that splits the strong band between the ranks would balance it); the two cores also share their memory")
+w("bandwidth.\n")
 variants = results.get("box2001_variants")
 if variants:
     w("### Variants of the scene, 10 days\n")
@@ -391,5 +425,7 @@ w("- `-ice_delta_floor max|smooth`: max(Delta, Delta_min) (the scene, as CICE) o
 w("- `-momentum_type prescribed -prescribed_velocity rotation`: the slotted cylinder's solid-body rotation.")
 w("- `-momentum_jacobian primaldual`: the primal-dual Newton method, with `-snes_linesearch_type basic` (full steps).")
 w("- `-momentum_mat_type baij`: the momentum matrix in 2 x 2 blocks (any PETSc matrix type is accepted; AIJ is the default).")
+w("- `-momentum_asm_band_edges`, `-momentum_asm_band_levels`: bands of cell columns, each its own additive Schwarz block with")
+w("  its own ILU fill level (ILU(0) where the ice is weak).")
 open(os.path.join(docs, "box-tests.md"), "w").write("\n".join(L) + "\n")
 print("wrote docs/box-tests.md, docs/box-tests.json, docs/box-tests.png; runs in", out)
