@@ -84,7 +84,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "-asm_overlap",
       "With -pc_type asm: each rank's block is its own nodes and this many more on every side (nodes), listed row by row "
       "across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap). On one "
-      "rank the one block is the whole matrix, factored in place as block Jacobi's",
+      "rank the one block (without -momentum_asm_band_levels) is the whole matrix, factored in place as block Jacobi's",
       NULL, m->asm_overlap, &m->asm_overlap, NULL));
   {
     PetscInt  ne = MOMENTUM_BANDS_MAX - 1, nl = MOMENTUM_BANDS_MAX;
