@@ -6,7 +6,7 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
-  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 40 and 30 s here), or the
+  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 22 and 18 s here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
     being the program's standard output; several runs of one rank count joined by +, whose median is
     taken). --repeat N: N runs of each, alternating, and the median.
