@@ -1226,8 +1226,8 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   PCType        type;
   AO            ao;
   DMDALocalInfo info;
-  IS            outer, inner;
-  PetscInt      xs, xe, ys, ye;
+  IS            outers[MOMENTUM_BANDS_MAX], inners[MOMENTUM_BANDS_MAX];
+  PetscInt      ys, ye, nb;
   PetscMPIInt   size;
 
   PetscFunctionBeginUser;
@@ -1256,47 +1256,38 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   }
   PetscCall(DMDAGetAO(g->dau, &ao));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
-  xs = PetscMax(info.xs - m->asm_overlap, 0), xe = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
   ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
-  if (m->asm_nbands) { /* a block for each band this rank meets, grown by the overlap on every side */
-    IS outers[MOMENTUM_BANDS_MAX], inners[MOMENTUM_BANDS_MAX];
-
+  if (m->asm_nbands) {
     PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
     PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
                "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
-
     for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
       PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < g->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
                  "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
                  m->asm_band_edge[k], g->nx);
-    m->asm_nsub = 0;
-    for (PetscInt k = 0; k < m->asm_nbands; k++) {
-      PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < m->asm_nbands - 1 ? m->asm_band_edge[k] : info.mx;
-      PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->asm_nsub;
-
-      if (x0 >= x1) continue;
-      PetscCall(
-          NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
-      PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
-      m->asm_sub_level[m->asm_nsub++] = m->asm_band_level[k];
-    }
-    PetscCall(PCASMSetLocalSubdomains(pc, m->asm_nsub, outers, inners));
-    PetscCall(PCASMSetOverlap(pc, 0));
-    PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE));
-    for (PetscInt k = 0; k < m->asm_nsub; k++) {
-      PetscCall(ISDestroy(&outers[k]));
-      PetscCall(ISDestroy(&inners[k]));
-    }
-    PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m));
-    PetscFunctionReturn(0);
   }
-  PetscCall(NodeBoxIS(ao, info.mx, xs, xe, ys, ye, &outer));
-  PetscCall(NodeBoxIS(ao, info.mx, info.xs, info.xs + info.xm, info.ys, info.ys + info.ym, &inner));
-  PetscCall(PCASMSetLocalSubdomains(pc, 1, &outer, &inner));
+  /* a block for each band this rank meets (without bands, one band: the rank's box), grown by the overlap on every side */
+  nb          = PetscMax(m->asm_nbands, 1);
+  m->asm_nsub = 0;
+  for (PetscInt k = 0; k < nb; k++) {
+    PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < nb - 1 ? m->asm_band_edge[k] : info.mx;
+    PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->asm_nsub;
+
+    if (x0 >= x1) continue;
+    PetscCall(
+        NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
+    PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
+    if (m->asm_nbands) m->asm_sub_level[n] = m->asm_band_level[k];
+    m->asm_nsub++;
+  }
+  PetscCall(PCASMSetLocalSubdomains(pc, m->asm_nsub, outers, inners));
   PetscCall(PCASMSetOverlap(pc, 0));               /* the blocks hold their overlap already */
   PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE)); /* keep the row-by-row order for the factorisation */
-  PetscCall(ISDestroy(&outer));
-  PetscCall(ISDestroy(&inner));
+  for (PetscInt k = 0; k < m->asm_nsub; k++) {
+    PetscCall(ISDestroy(&outers[k]));
+    PetscCall(ISDestroy(&inners[k]));
+  }
+  if (m->asm_nbands) PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m));
   PetscFunctionReturn(0);
 }
 

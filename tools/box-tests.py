@@ -112,12 +112,16 @@ if "--solvers" in sys.argv:
     newton_bt = ["-momentum_jacobian", "newton", "-snes_linesearch_type", "bt"]
     # the scene without its matrix and preconditioner choices, for the cases that choose others (the scene's own
     # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
-    nopc, onefill = os.path.join(out, "box2001-nopc.opts"), os.path.join(out, "box2001-onefill.opts")
+    def scene_without(name, pattern):
+        """a copy of the scene without the option lines that match pattern"""
+        path = os.path.join(out, name)
+        with open(os.path.join(top, "options", "box2001.opts")) as f, open(path, "w") as g:
+            g.writelines(l for l in f if not re.match(pattern, l))
+        return path
+
+    nopc = scene_without("box2001-nopc.opts", r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|momentum_asm_band_edges|momentum_asm_band_levels|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b")
     # and the scene without its bands of ILU fill, for one fill level everywhere (-sub_pc_factor_levels)
-    with open(os.path.join(top, "options", "box2001.opts")) as f, open(onefill, "w") as g:
-        g.writelines(l for l in f if not l.startswith("-momentum_asm_band_"))
-    with open(os.path.join(top, "options", "box2001.opts")) as f, open(nopc, "w") as g:
-        g.writelines(l for l in f if not re.match(r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|momentum_asm_band_edges|momentum_asm_band_levels|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b", l))
+    onefill = scene_without("box2001-onefill.opts", r"-momentum_asm_band_")
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
     cases = [("primal-dual Newton, full steps, bands of ILU(0), (2), (4) (the scene)", scene, []),
