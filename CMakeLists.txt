@@ -27,6 +27,7 @@ add_library(icepic_core STATIC
   src/interp.c
   src/rheology.c
   src/forcing.c
+  src/bandilu.c
   src/momentum.c
   src/output.c
   src/diagnostics.c
@@ -49,3 +50,7 @@ add_subdirectory(tests)
 add_executable(bench_pic tools/bench-pic.c)
 target_include_directories(bench_pic PRIVATE src)
 target_link_libraries(bench_pic PRIVATE icepic_core)
+
+add_executable(bench_ilu tools/bench-ilu.c)
+target_include_directories(bench_ilu PRIVATE src)
+target_link_libraries(bench_ilu PRIVATE icepic_core)

@@ -1,7 +1,8 @@
 #include "log.h"
 
 PetscLogStage IcePICStages[STAGE_COUNT];
-PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE, EV_DUAL;
+PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE, EV_DUAL,
+    EV_BANDILU_SYMBOLIC, EV_BANDILU_NUMERIC, EV_BANDILU_SOLVE;
 
 PetscErrorCode LogRegister(void)
 {
@@ -32,5 +33,8 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogEventRegister("IceCheck", cid, &EV_CHECK));
   PetscCall(PetscLogEventRegister("IceTideRHS", cid, &EV_TIDE));
   PetscCall(PetscLogEventRegister("IceDualUpdate", cid, &EV_DUAL));
+  PetscCall(PetscLogEventRegister("IceILUSymbolic", cid, &EV_BANDILU_SYMBOLIC));
+  PetscCall(PetscLogEventRegister("IceILUFactor", cid, &EV_BANDILU_NUMERIC));
+  PetscCall(PetscLogEventRegister("IceILUSolve", cid, &EV_BANDILU_SOLVE));
   PetscFunctionReturn(0);
 }

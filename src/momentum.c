@@ -1,9 +1,11 @@
 #include "momentum.h"
 #include "options.h"
 #include "log.h"
+#include "bandilu.h"
 #include <stdint.h>
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
+const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
@@ -117,6 +119,12 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                    m->asm_band_edge[k - 1]);
       m->asm_nbands = nl;
     }
+    PetscCall(PetscOptionsEnum(
+        "-asm_band_split",
+        "With -momentum_asm_band_levels: blocks (each rank's part of each band is its own additive Schwarz block, with "
+        "PETSc's ILU) or rows (each rank has one block, factored by IcePIC's ILU with each node's fill level from its band: "
+        "no copies of the blocks, no overlaps between the bands; needs -momentum_mat_type baij)",
+        NULL, BandSplits, (PetscEnum)m->asm_band_split, (PetscEnum *)&m->asm_band_split, NULL));
   }
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
@@ -125,6 +133,12 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
+  {
+    PetscBool baij;
+    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ));
+    PetscCheck(!m->asm_nbands || m->asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->mat_type);
+  }
   PetscCheck(!m->asm_nbands || m->asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
              "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
              m->asm_overlap);
@@ -1184,22 +1198,36 @@ static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, Pe
   PetscFunctionReturn(0);
 }
 
-/* -momentum_asm_band_levels: ASM makes its blocks' solvers at its set-up, all from the -sub_ options, and
- * factorises them only at the first solve; in between, each band's block gets its own fill level. */
+/* The ILU fill level of node column i: that of the band holding it. */
+static PetscInt BandLevel(Momentum m, PetscInt i)
+{
+  PetscInt k = 0;
+  while (k < m->asm_nbands - 1 && i >= m->asm_band_edge[k]) k++;
+  return m->asm_band_level[k];
+}
+
+/* -momentum_asm_band_levels: ASM (or block Jacobi) makes its blocks' solvers at its set-up, all from the -sub_
+ * options, and factorises them only at the first solve; in between, each band's block gets its own fill level, or
+ * (-momentum_asm_band_split rows) the rank's one block gets IcePIC's ILU with a level a row. */
 static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
 {
-  Momentum m = (Momentum)ctx;
-  PC       pc, sub_pc;
-  KSP     *sub;
-  PetscInt n;
+  Momentum  m = (Momentum)ctx;
+  PC        pc, sub_pc;
+  KSP      *sub;
+  PetscInt  n;
+  PetscBool bjacobi;
 
   PetscFunctionBeginUser;
   if (m->asm_levels_set) PetscFunctionReturn(0);
   PetscCall(KSPSetUp(ksp));
   PetscCall(KSPGetPC(ksp, &pc));
-  PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCBJACOBI, &bjacobi));
+  if (bjacobi)
+    PetscCall(PCBJacobiGetSubKSP(pc, &n, NULL, &sub));
+  else
+    PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
   PetscCheck(n == m->asm_nsub, PETSC_COMM_SELF, PETSC_ERR_PLIB,
-             "ASM has %" PetscInt_FMT " blocks here, not the %" PetscInt_FMT " bands given", n, m->asm_nsub);
+             "ASM has %" PetscInt_FMT " blocks here, not the %" PetscInt_FMT " expected", n, m->asm_nsub);
   for (PetscInt k = 0; k < n; k++) {
     PetscBool ilu;
     PCType    type;
@@ -1207,9 +1235,39 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
     PetscCall(PCGetType(sub_pc, &type));
     PetscCheck(ilu, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_band_levels needs -sub_pc_type ilu, not %s", type);
-    PetscCall(PCFactorSetLevels(sub_pc, m->asm_sub_level[k]));
+    if (m->asm_band_split == BAND_SPLIT_BLOCKS)
+      PetscCall(PCFactorSetLevels(sub_pc, m->asm_sub_level[k]));
+    else { /* the block's nodes lie row by row in the columns [box[0], box[1]) */
+      Mat      Pk;
+      PetscInt nr, w = m->asm_box[1] - m->asm_box[0], *level;
+      PetscCall(KSPGetOperators(sub[k], NULL, &Pk));
+      PetscCall(MatGetLocalSize(Pk, &nr, NULL));
+      nr /= 2;
+      PetscCheck(nr % w == 0, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+                 "The block's %" PetscInt_FMT " nodes do not fill rows of %" PetscInt_FMT, nr, w);
+      PetscCall(PetscMalloc1(nr, &level));
+      for (PetscInt r = 0; r < nr; r++) level[r] = BandLevel(m, m->asm_box[0] + r % w);
+      PetscCall(PCSetBandILU(sub_pc, nr, level));
+      PetscCall(PetscFree(level));
+    }
   }
   m->asm_levels_set = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* What the bands need beside them, checked where the blocks are made. */
+static PetscErrorCode BandOptionsCheck(Momentum m, const char *prefix)
+{
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
+  PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
+  for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
+    PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < m->grid->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
+               m->asm_band_edge[k], m->grid->nx);
   PetscFunctionReturn(0);
 }
 
@@ -1228,6 +1286,7 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   DMDALocalInfo info;
   IS            outers[MOMENTUM_BANDS_MAX], inners[MOMENTUM_BANDS_MAX];
   PetscInt      ys, ye, nb;
+  PetscBool     split;
   PetscMPIInt   size;
 
   PetscFunctionBeginUser;
@@ -1244,30 +1303,31 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP, "Options -momentum_asm_overlap and %s both set: give one", other[q]);
   }
   PetscCallMPI(MPI_Comm_size(m->comm, &size));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  split = m->asm_nbands && m->asm_band_split == BAND_SPLIT_BLOCKS;
+  if (m->asm_nbands && !split) { /* the rank's one block, its nodes row by row */
+    m->asm_box[0] = PetscMax(info.xs - m->asm_overlap, 0);
+    m->asm_box[1] = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
+    m->asm_nsub   = 1;
+  }
   /* one block on one rank is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
-  if (size == 1 && !m->asm_nbands) {
+  if (size == 1 && !split) {
     PetscBool asm_type, local_type;
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_type", &asm_type));
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_local_type", &local_type));
     if (!asm_type && !local_type) {        /* both read by ASM alone, and harmless on one block */
       PetscCall(PCSetType(pc, PCBJACOBI)); /* its block solver has ASM's prefix, sub_ */
+      if (m->asm_nbands) PetscCall(BandOptionsCheck(m, prefix));
+      if (m->asm_nbands) PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m));
       PetscFunctionReturn(0);
     }
   }
   PetscCall(DMDAGetAO(g->dau, &ao));
-  PetscCall(DMDAGetLocalInfo(g->dau, &info));
   ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
-  if (m->asm_nbands) {
-    PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
-    PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
-    for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
-      PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < g->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
-                 "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
-                 m->asm_band_edge[k], g->nx);
-  }
-  /* a block for each band this rank meets (without bands, one band: the rank's box), grown by the overlap on every side */
-  nb          = PetscMax(m->asm_nbands, 1);
+  if (m->asm_nbands) PetscCall(BandOptionsCheck(m, prefix));
+  /* a block for each band this rank meets (without bands or with a level a row, one: the rank's box), grown by the
+   * overlap on every side */
+  nb          = split ? m->asm_nbands : 1;
   m->asm_nsub = 0;
   for (PetscInt k = 0; k < nb; k++) {
     PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < nb - 1 ? m->asm_band_edge[k] : info.mx;
@@ -1277,7 +1337,7 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     PetscCall(
         NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
     PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
-    if (m->asm_nbands) m->asm_sub_level[n] = m->asm_band_level[k];
+    if (split) m->asm_sub_level[n] = m->asm_band_level[k];
     m->asm_nsub++;
   }
   PetscCall(PCASMSetLocalSubdomains(pc, m->asm_nsub, outers, inners));

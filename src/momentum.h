@@ -15,6 +15,8 @@ PETSC_INTERN const char *const MomentumTypes[];
 typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
 typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED, JACOBIAN_PRIMALDUAL } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];
+typedef enum { BAND_SPLIT_BLOCKS, BAND_SPLIT_ROWS } BandSplit;
+PETSC_INTERN const char *const BandSplits[];
 PETSC_INTERN const char *const PrescribedTypes[];
 
 #define MOMENTUM_BANDS_MAX 16 /* -momentum_asm_band_levels: at most this many bands */
@@ -35,7 +37,9 @@ struct _n_Momentum {
   PetscInt     asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
   PetscInt     asm_nbands;   /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
   PetscInt     asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
+  BandSplit    asm_band_split;                    /* -momentum_asm_band_split: a block a band, or one block with a level a row */
   PetscInt     asm_nsub;                          /* this rank's ASM blocks with bands, one a band it meets */
+  PetscInt     asm_box[2];                        /* with rows: the node columns [box[0], box[1]) of the rank's one block */
   PetscInt     asm_sub_level[MOMENTUM_BANDS_MAX]; /* and their ILU fill levels */
   PetscBool    asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
   PetscReal    pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */

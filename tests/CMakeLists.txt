@@ -15,7 +15,7 @@ set(HARNESS_EXEC_DIR ${HARNESS_DIR}/tests)
 file(MAKE_DIRECTORY ${HARNESS_EXEC_DIR})
 
 # Unit tests of pure functions link the same library as the application.
-foreach(t test_kernel test_rheology)
+foreach(t test_kernel test_rheology test_bandilu)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${t} PRIVATE icepic_core)

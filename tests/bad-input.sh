@@ -45,6 +45,8 @@ cases=(
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 40 -momentum_asm_band_levels 0,2|Option -momentum_asm_band_edges: 40 is not in (0, 40)"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2 -sub_pc_type jacobi|Option -momentum_asm_band_levels needs -sub_pc_type ilu, not jacobi"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2 -sub_pc_factor_levels 1|Options -momentum_asm_band_levels and -sub_pc_factor_levels both set"
+  "-momentum_asm_band_split row|Unknown option row for -momentum_asm_band_split"
+  "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 20 -momentum_asm_band_levels 0,2 -momentum_asm_band_split rows|Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not aij"
   "-momentum_mf_kept -momentum_pc_carry -momentum_jacobian picard|Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not picard"
   "-pc_type lu -pc_factor_mat_solver_type mumps -mat_mumps_icntl_999 40|option -mat_mumps_icntl_999 40 was given but never used"
   "-pc_type gamg -mat_coarsen_typo mis|option -mat_coarsen_typo mis was given but never used"
@@ -58,6 +60,7 @@ accepted=(
   "-pc_type gamg -mat_coarsen_type mis -pc_gamg_esteig_ksp_max_it 12"
   "-momentum_jacobian jfnk -mat_mffd_type ds"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 10,30 -momentum_asm_band_levels 0,2,1"
+  "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 10,30 -momentum_asm_band_levels 0,2,1 -momentum_asm_band_split rows -momentum_mat_type baij"
 )
 fail=0
 # run RANKS "ARGS": the scene with the extra arguments, its output in $work/log; returns its exit status

@@ -234,22 +234,26 @@ elif check == "storage":
         g.writelines(l for l in f if not l.startswith("-momentum_asm_band_"))
     box1 = ["-options_file", one] + box[2:] + ["-sub_pc_factor_levels", "4"]
     rb, logb = run(1, "st_baij", "-log_view", base=box)
-    ra, _ = run(1, "st_aij", "-momentum_mat_type", "aij", base=box)
+    # IcePIC's ILU with a level a row takes 2 x 2 blocks only: storage compares with a block a band (PETSc's ILU)
+    blocks = ["-momentum_asm_band_split", "blocks"]
+    rk, logk = run(1, "st_baij_blocks", "-log_view", *blocks, base=box)
+    ra, _ = run(1, "st_aij", "-momentum_mat_type", "aij", *blocks, base=box)
     r2, _ = run(2, "st_baij_n2", base=box)
-    d = abs(ra["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
+    d = abs(ra["kinetic_energy_J"] / rk["kinetic_energy_J"] - 1)
     check_that(d <= 1e-10, f"box2001, 3 h: aij and baij storage give the same kinetic energy, {ra['kinetic_energy_J']:.10e} J "
-               f"against {rb['kinetic_energy_J']:.10e} J (relative difference {d:.1e} <= 1e-10)")
-    check_that(ra["snes_iterations"] == rb["snes_iterations"], f"box2001, 3 h: the same Newton iterations, {ra['snes_iterations']} "
-               f"(aij) and {rb['snes_iterations']} (baij)")
+               f"against {rk['kinetic_energy_J']:.10e} J (relative difference {d:.1e} <= 1e-10)")
+    check_that(ra["snes_iterations"] == rk["snes_iterations"], f"box2001, 3 h: the same Newton iterations, {ra['snes_iterations']} "
+               f"(aij) and {rk['snes_iterations']} (baij)")
     d = abs(r2["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
     check_that(d <= 1e-6, f"box2001, 3 h, 2 ranks (additive Schwarz): kinetic energy {r2['kinetic_energy_J']:.10e} J against 1 rank's "
                f"(relative difference {d:.1e} <= 1e-6)")
     # on 2 ranks baij is written in place into its two value arrays, aij through MatSetValuesBlockedLocal
-    r2x, _ = run(2, "st_aij_n2", "-momentum_mat_type", "aij", base=box)
-    d = abs(r2x["kinetic_energy_J"] / r2["kinetic_energy_J"] - 1)
-    check_that(d <= 1e-10 and r2x["snes_iterations"] == r2["snes_iterations"], f"box2001, 3 h, 2 ranks: aij and baij storage give "
+    r2k, _ = run(2, "st_baij_n2_blocks", *blocks, base=box)
+    r2x, _ = run(2, "st_aij_n2", "-momentum_mat_type", "aij", *blocks, base=box)
+    d = abs(r2x["kinetic_energy_J"] / r2k["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-10 and r2x["snes_iterations"] == r2k["snes_iterations"], f"box2001, 3 h, 2 ranks: aij and baij storage give "
                f"the same kinetic energy (relative difference {d:.1e} <= 1e-10) and Newton iterations ({r2x['snes_iterations']} and "
-               f"{r2['snes_iterations']})")
+               f"{r2k['snes_iterations']})")
     # the scene gives each rank a band of columns (-grid_partition x): the blocks' interface crosses weak ice
     r2a, _ = run(2, "st_baij_n2_auto", "-grid_partition", "auto", base=box)
     d = abs(r2a["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
@@ -263,8 +267,8 @@ elif check == "storage":
     r2p, log2p = run(2, "st_asm_petsc", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "2", "-log_view", base=box1)
 
     def factor_flops(log):
-        """the most floating-point operations of one rank's factorisations"""
-        return next(float(l.split()[5]) for l in log.splitlines() if l.startswith("MatLUFactorNum"))
+        """the most floating-point operations of one rank's factorisations, PETSc's or IcePIC's ILU"""
+        return next(float(l.split()[5]) for l in log.splitlines() if l.split()[:1] in (["MatLUFactorNum"], ["IceILUFactor"]))
 
     fs, fp = factor_flops(log2s), factor_flops(log2p)
     check_that(fs < 0.9 * fp, f"box2001, 3 h, 2 ranks: {fs:.3e} flops of factorisation on a rank with blocks in grid order against "
@@ -285,7 +289,7 @@ elif check == "storage":
                f"box2001, 3 h, 1 rank: block Jacobi and ASM give the same kinetic energy (relative difference {d:.1e} <= 1e-12), "
                f"Newton iterations ({r1s['snes_iterations']}, {r1p['snes_iterations']}) and GMRES iterations "
                f"({r1s['ksp_iterations']}, {r1p['ksp_iterations']})")
-    # the scene's bands: ILU(0) where the ice is weak, ILU(2) and ILU(4) where it is strong, each its own block
+    # the scene's bands: ILU(0) where the ice is weak, ILU(2) and ILU(5) where it is strong
     fb, f1 = factor_flops(logb), factor_flops(log1s)
     d = abs(rb["kinetic_energy_J"] / r1s["kinetic_energy_J"] - 1)
     check_that(rb["snes_iterations"] == r1s["snes_iterations"] and d <= 1e-7, f"box2001, 3 h, 1 rank: the scene's bands of ILU fill "
@@ -294,6 +298,16 @@ elif check == "storage":
     check_that(fb <= 0.5 * f1 and rb["ksp_iterations"] <= 1.2 * r1s["ksp_iterations"], f"box2001, 3 h, 1 rank: the bands take "
                f"{fb:.3e} flops of factorisation against one block's {f1:.3e} (at most half) and {rb['ksp_iterations']} GMRES "
                f"iterations against {r1s['ksp_iterations']} (at most 1.2 times)")
+    # the scene factors each rank's one block with a level a row; a block a band is what it replaced
+    fk = factor_flops(logk)
+    d = abs(rb["kinetic_energy_J"] / rk["kinetic_energy_J"] - 1)
+    check_that(rb["snes_iterations"] == rk["snes_iterations"] and d <= 1e-7 and fb < 0.95 * fk and
+               rb["ksp_iterations"] <= 1.2 * rk["ksp_iterations"], f"box2001, 3 h, 1 rank: a level a row (the scene) against a block "
+               f"a band: {rb['snes_iterations']} and {rk['snes_iterations']} Newton iterations, kinetic energies within {d:.1e} "
+               f"(<= 1e-7), {fb:.3e} against {fk:.3e} flops of factorisation (at least 5 % fewer), {rb['ksp_iterations']} against "
+               f"{rk['ksp_iterations']} GMRES iterations (at most 1.2 times)")
+    check_that(copies(logb) == 0 and copies(logk) == 1, f"box2001, 3 h, 1 rank: a level a row copies no block out of the matrix "
+               f"(MatCreateSubMats events: {copies(logb)}; a block a band: {copies(logk)})")
     check_that(r2["snes_iterations"] == rb["snes_iterations"] and r2["ksp_iterations"] <= 1.2 * rb["ksp_iterations"],
                f"box2001, 3 h, 2 ranks with the bands: {r2['snes_iterations']} Newton iterations ({rb['snes_iterations']} on 1 rank) "
                f"and {r2['ksp_iterations']} GMRES iterations (at most 1.2 times 1 rank's {rb['ksp_iterations']})")

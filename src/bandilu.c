@@ -1,0 +1,327 @@
+#include "bandilu.h"
+#include "log.h"
+
+/* The factors L U of the matrix with L unit lower triangular, in 2 x 2 blocks stored row-major (a00, a01, a10,
+ * a11). Row r of L holds the blocks lj[li[r]..li[r+1]) left of the diagonal, row r of U those uj[ui[r]..ui[r+1])
+ * right of it, and dv[r] is the inverse of U's diagonal block, so that the triangular solves only multiply. */
+typedef struct {
+  PetscInt   n;       /* block rows */
+  PetscInt  *level;   /* fill level of each block row */
+  PetscInt  *ai, *aj; /* the block pattern of the matrix the symbolic factorisation saw */
+  PetscInt  *li, *lj, *ui, *uj;
+  MatScalar *lv, *uv, *dv;
+  MatScalar *w; /* one dense block row of work */
+  PetscBool  symbolic;
+} BandILU;
+
+/* Two doubles that the compiler keeps in one SSE register: a row of a 2 x 2 block. */
+typedef double Pair __attribute__((vector_size(16), aligned(8)));
+
+/* A growing array of block columns (and, for U, their fill levels). */
+typedef struct {
+  PetscInt *col, *lev, n, size;
+} Pattern;
+
+static PetscErrorCode PatternPush(Pattern *p, PetscInt col, PetscInt lev)
+{
+  PetscFunctionBeginUser;
+  if (p->n == p->size) {
+    p->size = PetscMax(2 * p->size, 1024);
+    PetscCall(PetscRealloc(p->size * sizeof(PetscInt), &p->col));
+    PetscCall(PetscRealloc(p->size * sizeof(PetscInt), &p->lev));
+  }
+  p->col[p->n] = col;
+  p->lev[p->n] = lev;
+  p->n++;
+  PetscFunctionReturn(0);
+}
+
+/* The level-of-fill rule of ILU(k), row by row: a fill block (i, j) reached through row k of U has level
+ * lev(i, k) + lev(k, j) + 1, and row i keeps the blocks whose level is at most its own cap. Row i's blocks sit in
+ * a sorted linked list over the columns (next[], ending at n); blocks inserted while row i is eliminated all lie
+ * right of the pivot column that reaches them, so each walk starts there. */
+static PetscErrorCode BandILUSymbolic(BandILU *f, const PetscInt *ai, const PetscInt *aj)
+{
+  const PetscInt n = f->n, END = n;
+  PetscInt      *next, *lev, *mark;
+  Pattern        L = {NULL, NULL, 0, 0}, U = {NULL, NULL, 0, 0};
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree4(f->li, f->ui, f->ai, f->aj));
+  PetscCall(PetscFree4(f->lj, f->uj, f->lv, f->uv));
+  PetscCall(PetscFree(f->dv));
+  PetscCall(PetscMalloc4(n + 1, &f->li, n + 1, &f->ui, n + 1, &f->ai, ai[n], &f->aj));
+  PetscCall(PetscArraycpy(f->ai, ai, n + 1));
+  PetscCall(PetscArraycpy(f->aj, aj, ai[n]));
+  PetscCall(PetscMalloc3(n + 1, &next, n, &lev, n, &mark));
+  for (PetscInt c = 0; c < n; c++) mark[c] = -1;
+  f->li[0] = f->ui[0] = 0;
+  for (PetscInt i = 0; i < n; i++) {
+    const PetscInt cap   = f->level[i];
+    PetscInt       first = END, tail = -1;
+    PetscBool      diag = PETSC_FALSE;
+
+    for (PetscInt p = ai[i]; p < ai[i + 1]; p++) { /* the matrix's own blocks, level 0; the diagonal always */
+      PetscInt c = aj[p];
+      PetscCheck(c >= 0 && c < n && (p == ai[i] || c > aj[p - 1]), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+                 "Block row %" PetscInt_FMT " of the matrix is not sorted", i);
+      if (!diag && c > i) { /* a structurally missing diagonal block */
+        mark[i] = i, lev[i] = 0, diag = PETSC_TRUE;
+        if (tail < 0)
+          first = i;
+        else
+          next[tail] = i;
+        tail = i;
+      }
+      if (c == i) diag = PETSC_TRUE;
+      mark[c] = i, lev[c] = 0;
+      if (tail < 0)
+        first = c;
+      else
+        next[tail] = c;
+      tail = c;
+    }
+    if (!diag) {
+      mark[i] = i, lev[i] = 0;
+      if (tail < 0)
+        first = i;
+      else
+        next[tail] = i;
+      tail = i;
+    }
+    next[tail] = END;
+    for (PetscInt k = first; k < i; k = next[k]) { /* the pivots, in order */
+      PetscInt p = k;
+      if (lev[k] + 1 > cap) continue; /* any fill through k would exceed the cap */
+      for (PetscInt q = f->ui[k]; q < f->ui[k + 1]; q++) {
+        PetscInt j = U.col[q], nl = lev[k] + U.lev[q] + 1;
+        if (nl > cap) continue;
+        if (mark[j] == i) {
+          if (nl < lev[j]) lev[j] = nl;
+          continue;
+        }
+        while (next[p] < j) p = next[p];
+        next[j] = next[p], next[p] = j, mark[j] = i, lev[j] = nl;
+        p = j;
+      }
+    }
+    for (PetscInt c = first; c != END; c = next[c]) {
+      if (c < i)
+        PetscCall(PatternPush(&L, c, 0));
+      else if (c > i)
+        PetscCall(PatternPush(&U, c, lev[c]));
+    }
+    f->li[i + 1] = L.n, f->ui[i + 1] = U.n;
+  }
+  PetscCall(PetscFree3(next, lev, mark));
+  PetscCall(PetscFree(L.lev));
+  PetscCall(PetscFree(U.lev));
+  PetscCall(PetscMalloc4(L.n, &f->lj, U.n, &f->uj, 4 * L.n, &f->lv, 4 * U.n, &f->uv));
+  PetscCall(PetscArraycpy(f->lj, L.col, L.n));
+  PetscCall(PetscArraycpy(f->uj, U.col, U.n));
+  PetscCall(PetscFree(L.col));
+  PetscCall(PetscFree(U.col));
+  PetscCall(PetscMalloc1(4 * n, &f->dv));
+  if (!f->w) PetscCall(PetscMalloc1(4 * n, &f->w));
+  f->symbolic = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* Row-oriented (IKJ) elimination into a dense block row: the row's pattern is zeroed and loaded, each pivot
+ * block becomes L's block and subtracts its multiple of U's row. Updates that land outside the pattern go to
+ * places no later step of this row reads, and the next row that holds such a place zeroes it first. */
+static PetscErrorCode BandILUNumeric(PC pc, BandILU *f, const MatScalar *aa)
+{
+  const PetscInt n     = f->n;
+  MatScalar     *w     = f->w;
+  PetscLogDouble flops = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < n; i++) {
+    MatScalar *d = &w[4 * i], det;
+    for (PetscInt p = f->li[i]; p < f->li[i + 1]; p++) PetscArrayzero(&w[4 * f->lj[p]], 4);
+    for (PetscInt p = f->ui[i]; p < f->ui[i + 1]; p++) PetscArrayzero(&w[4 * f->uj[p]], 4);
+    d[0] = d[1] = d[2] = d[3] = 0;
+    for (PetscInt p = f->ai[i]; p < f->ai[i + 1]; p++) { /* SeqBAIJ's blocks are column-major */
+      MatScalar       *t = &w[4 * f->aj[p]];
+      const MatScalar *v = &aa[4 * p];
+      t[0] = v[0], t[1] = v[2], t[2] = v[1], t[3] = v[3];
+    }
+    for (PetscInt p = f->li[i]; p < f->li[i + 1]; p++) {
+      const PetscInt   k = f->lj[p], *uj = f->uj;
+      const MatScalar *a = &w[4 * k], *q = &f->dv[4 * k];
+      MatScalar        l0, l1, l2, l3;
+      if (a[0] == 0 && a[1] == 0 && a[2] == 0 && a[3] == 0) {
+        PetscArrayzero(&f->lv[4 * p], 4);
+        continue;
+      }
+      /* in locals: w, L and U are separate arrays, but the compiler cannot know it */
+      l0 = a[0] * q[0] + a[1] * q[2], l1 = a[0] * q[1] + a[1] * q[3];
+      l2 = a[2] * q[0] + a[3] * q[2], l3 = a[2] * q[1] + a[3] * q[3];
+      f->lv[4 * p] = l0, f->lv[4 * p + 1] = l1, f->lv[4 * p + 2] = l2, f->lv[4 * p + 3] = l3;
+      {
+        const Pair L0 = {l0, l0}, L1 = {l1, l1}, L2 = {l2, l2}, L3 = {l3, l3};
+        for (PetscInt r = f->ui[k]; r < f->ui[k + 1]; r++) {
+          Pair       *t = (Pair *)&w[4 * uj[r]];
+          const Pair *u = (const Pair *)&f->uv[4 * r];
+          t[0] -= L0 * u[0] + L1 * u[1];
+          t[1] -= L2 * u[0] + L3 * u[1];
+        }
+      }
+      flops += 12 + 16.0 * (f->ui[k + 1] - f->ui[k]);
+    }
+    det = d[0] * d[3] - d[1] * d[2];
+    if (det == 0 || PetscIsInfOrNanScalar(det)) { /* a zero or undefined pivot: the solve fails and the step is retried */
+      PetscCall(PetscInfo(pc, "Zero pivot in block row %" PetscInt_FMT " (determinant %g)\n", i, (double)det));
+      PetscCall(PCSetFailedReason(pc, PC_FACTOR_NUMERIC_ZEROPIVOT));
+      PetscFunctionReturn(0);
+    }
+    {
+      MatScalar *v = &f->dv[4 * i];
+      v[0] = d[3] / det, v[1] = -d[1] / det, v[2] = -d[2] / det, v[3] = d[0] / det;
+    }
+    for (PetscInt p = f->ui[i]; p < f->ui[i + 1]; p++) PetscArraycpy(&f->uv[4 * p], &w[4 * f->uj[p]], 4);
+  }
+  PetscCall(PetscLogFlops(flops + 10.0 * n));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCSetUp_BandILU(PC pc)
+{
+  BandILU        *f;
+  Mat             P;
+  PetscBool       seqbaij, done, same;
+  PetscInt        bs, nb;
+  MatType         type;
+  const PetscInt *ai, *aj;
+  MatScalar      *aa;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &f));
+  PetscCall(PCSetFailedReason(pc, PC_NOERROR));
+  PetscCall(PCGetOperators(pc, NULL, &P));
+  PetscCall(PetscObjectTypeCompare((PetscObject)P, MATSEQBAIJ, &seqbaij));
+  PetscCall(MatGetBlockSize(P, &bs));
+  PetscCall(MatGetType(P, &type));
+  PetscCheck(
+      seqbaij && bs == 2, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+      "The banded ILU needs a SeqBAIJ matrix of block size 2 (-momentum_mat_type baij), not %s of block size %" PetscInt_FMT,
+      type, bs);
+  PetscCall(MatGetRowIJ(P, 0, PETSC_FALSE, PETSC_TRUE, &nb, &ai, &aj, &done));
+  PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The matrix gave no block row structure");
+  PetscCheck(nb == f->n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "The matrix has %" PetscInt_FMT " block rows, the levels %" PetscInt_FMT, nb, f->n);
+  same = (PetscBool)(f->symbolic && f->ai[nb] == ai[nb]);
+  if (same) PetscCall(PetscArraycmp(f->ai, ai, nb + 1, &same));
+  if (same) PetscCall(PetscArraycmp(f->aj, aj, ai[nb], &same));
+  if (!same) {
+    PetscCall(PetscLogEventBegin(EV_BANDILU_SYMBOLIC, pc, P, 0, 0));
+    PetscCall(BandILUSymbolic(f, ai, aj));
+    PetscCall(PetscLogEventEnd(EV_BANDILU_SYMBOLIC, pc, P, 0, 0));
+  }
+  PetscCall(MatRestoreRowIJ(P, 0, PETSC_FALSE, PETSC_TRUE, &nb, &ai, &aj, &done));
+  PetscCall(PetscLogEventBegin(EV_BANDILU_NUMERIC, pc, P, 0, 0));
+  PetscCall(MatSeqBAIJGetArray(P, &aa));
+  PetscCall(BandILUNumeric(pc, f, aa));
+  PetscCall(MatSeqBAIJRestoreArray(P, &aa));
+  PetscCall(PetscLogEventEnd(EV_BANDILU_NUMERIC, pc, P, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCApply_BandILU(PC pc, Vec x, Vec y)
+{
+  BandILU           *f;
+  const PetscScalar *b;
+  PetscScalar       *t;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &f));
+  n = f->n;
+  PetscCall(PetscLogEventBegin(EV_BANDILU_SOLVE, pc, x, y, 0));
+  PetscCall(VecGetArrayRead(x, &b));
+  PetscCall(VecGetArray(y, &t));
+  for (PetscInt i = 0; i < n; i++) { /* L t = b */
+    PetscScalar s0 = b[2 * i], s1 = b[2 * i + 1];
+    for (PetscInt p = f->li[i]; p < f->li[i + 1]; p++) {
+      const MatScalar   *l = &f->lv[4 * p];
+      const PetscScalar *z = &t[2 * f->lj[p]];
+      s0 -= l[0] * z[0] + l[1] * z[1], s1 -= l[2] * z[0] + l[3] * z[1];
+    }
+    t[2 * i] = s0, t[2 * i + 1] = s1;
+  }
+  for (PetscInt i = n - 1; i >= 0; i--) { /* U y = t, in place */
+    PetscScalar      s0 = t[2 * i], s1 = t[2 * i + 1];
+    const MatScalar *d = &f->dv[4 * i];
+    for (PetscInt p = f->ui[i]; p < f->ui[i + 1]; p++) {
+      const MatScalar   *u = &f->uv[4 * p];
+      const PetscScalar *z = &t[2 * f->uj[p]];
+      s0 -= u[0] * z[0] + u[1] * z[1], s1 -= u[2] * z[0] + u[3] * z[1];
+    }
+    t[2 * i] = d[0] * s0 + d[1] * s1, t[2 * i + 1] = d[2] * s0 + d[3] * s1;
+  }
+  PetscCall(VecRestoreArray(y, &t));
+  PetscCall(VecRestoreArrayRead(x, &b));
+  PetscCall(PetscLogFlops(8.0 * (f->li[n] + f->ui[n]) + 6.0 * n));
+  PetscCall(PetscLogEventEnd(EV_BANDILU_SOLVE, pc, x, y, 0));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCView_BandILU(PC pc, PetscViewer viewer)
+{
+  BandILU  *f;
+  PetscBool ascii;
+  PetscInt  lo = BANDILU_LEVEL_MAX, hi = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &f));
+  PetscCall(PetscObjectTypeCompare((PetscObject)viewer, PETSCVIEWERASCII, &ascii));
+  if (!ascii) PetscFunctionReturn(0);
+  for (PetscInt i = 0; i < f->n; i++) lo = PetscMin(lo, f->level[i]), hi = PetscMax(hi, f->level[i]);
+  PetscCall(PetscViewerASCIIPrintf(
+      viewer, "  %" PetscInt_FMT " block rows of 2 x 2, fill levels %" PetscInt_FMT " to %" PetscInt_FMT "\n", f->n, lo, hi));
+  if (f->symbolic)
+    PetscCall(PetscViewerASCIIPrintf(viewer,
+                                     "  factor blocks %" PetscInt_FMT " (L) + %" PetscInt_FMT " (U) + %" PetscInt_FMT
+                                     " (diagonal), %.3g times the matrix's %" PetscInt_FMT "\n",
+                                     f->li[f->n], f->ui[f->n], f->n, (double)(f->li[f->n] + f->ui[f->n] + f->n) / f->ai[f->n],
+                                     f->ai[f->n]));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCDestroy_BandILU(PC pc)
+{
+  BandILU *f;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &f));
+  PetscCall(PetscFree4(f->li, f->ui, f->ai, f->aj));
+  PetscCall(PetscFree4(f->lj, f->uj, f->lv, f->uv));
+  PetscCall(PetscFree(f->dv));
+  PetscCall(PetscFree(f->w));
+  PetscCall(PetscFree(f->level));
+  PetscCall(PetscFree(f));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PCSetBandILU(PC pc, PetscInt nrows, const PetscInt level[])
+{
+  BandILU *f;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < nrows; i++)
+    PetscCheck(level[i] >= 0 && level[i] <= BANDILU_LEVEL_MAX, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+               "Fill level %" PetscInt_FMT " of block row %" PetscInt_FMT " is not in [0, %d]", level[i], i, BANDILU_LEVEL_MAX);
+  PetscCall(PetscNew(&f));
+  f->n = nrows;
+  PetscCall(PetscMalloc1(nrows, &f->level));
+  PetscCall(PetscArraycpy(f->level, level, nrows));
+  PetscCall(PCSetType(pc, PCSHELL));
+  PetscCall(PCShellSetContext(pc, f));
+  PetscCall(PCShellSetName(pc, "IcePIC's ILU with a fill level a row"));
+  PetscCall(PCShellSetSetUp(pc, PCSetUp_BandILU));
+  PetscCall(PCShellSetApply(pc, PCApply_BandILU));
+  PetscCall(PCShellSetView(pc, PCView_BandILU));
+  PetscCall(PCShellSetDestroy(pc, PCDestroy_BandILU));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,16 @@
+/* An incomplete LU factorisation of a matrix in 2 x 2 blocks (SeqBAIJ, block size 2) whose fill level varies by
+ * block row. ILU(k) spends the same fill on every row; where the ice is weak the momentum rows are nearly
+ * diagonal and ILU(0) is close to exact, where it is strong they need ILU(4). One factorisation with a level a
+ * row does what one additive Schwarz block a band did, without the copies of the blocks and their overlaps. */
+#ifndef ICEPIC_BANDILU_H
+#define ICEPIC_BANDILU_H
+
+#include <petscpc.h>
+
+#define BANDILU_LEVEL_MAX 20
+
+/* Makes pc (not yet set up) this factorisation of its preconditioning matrix, with level[r] the fill level of
+ * block row r, 0 <= level[r] <= BANDILU_LEVEL_MAX, for the nrows block rows of the matrix. */
+PETSC_INTERN PetscErrorCode PCSetBandILU(PC pc, PetscInt nrows, const PetscInt level[]);
+
+#endif
