@@ -689,7 +689,7 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
    * 1/D_raw, so the coefficients below divide by the floored D alone */
   D = RheologyDeltaFloor(r, D);
   if (r->cap == VISCOSITY_CAP_TANH) {
-    PetscReal xx = P / (2 * D * r->zeta_max), th = PetscTanhReal(xx);
+    PetscReal xx = P / (2 * D * r->zeta_max), th = RheologyTanh(xx);
     dzdD = r->zeta_max * (1 - th * th) * (-xx / D);
   } else
     dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;

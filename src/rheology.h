@@ -57,6 +57,13 @@ static inline PetscReal RheologyDeltaFloor(const Rheology *r, PetscReal D)
   return PetscMax(D, r->delta_min);
 }
 
+/* tanh(x); below 1e-4 its series x - x^3/3, whose next term is 1.3e-17 of it: with zeta_0 far above P / (2 Delta)
+ * (box2001's 1e20) every cell's argument is tiny, and libm's tanh costs as much as the rest of the viscosity. */
+static inline PetscReal RheologyTanh(PetscReal x)
+{
+  return PetscAbsReal(x) < 1e-4 ? x * (1.0 - x * x / 3.0) : PetscTanhReal(x);
+}
+
 /* Eqs. 3-4: zeta = min(P / (2 Delta), zeta_0) (or the smooth cap zeta_0 tanh(P / (2 Delta zeta_0))),
  * eta = zeta / e^2, with Delta = sqrt(eps_I^2 + eps_II^2 / e^2) floored at delta_min.
  * exy2 is the squared shear strain rate (a mean over corners on the C-grid).
@@ -72,7 +79,7 @@ static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal e
   PetscReal z;
 
   if (r->cap == VISCOSITY_CAP_TANH)
-    z = r->zeta_max * PetscTanhReal(P / (2.0 * delta * r->zeta_max));
+    z = r->zeta_max * RheologyTanh(P / (2.0 * delta * r->zeta_max));
   else
     z = PetscMin(P / (2.0 * delta), r->zeta_max);
   *zeta = z;

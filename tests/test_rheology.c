@@ -107,6 +107,16 @@ int main(int argc, char **argv)
   PetscCall(Report((PetscBool)(PetscAbsReal(F - PetscExpReal(-2.0)) < 1e-12),
                    "Hibler strength: factor exp(-C* (1 - A)) = e^-2 at A = 0.9", F, 0, &failures));
   r.strength = STRENGTH_PAPER;
+  /* the smooth cap's tanh: its series below 1e-4 agrees with libm's to rounding */
+  {
+    const PetscReal xs[]  = {1e-12, 3e-7, 9.99e-5, 1e-4, 0.3, 5.0};
+    PetscReal       worst = 0;
+    for (PetscInt k = 0; k < 6; k++)
+      for (PetscInt sgn = -1; sgn <= 1; sgn += 2)
+        worst = PetscMax(worst, PetscAbsReal(RheologyTanh(sgn * xs[k]) / PetscTanhReal(sgn * xs[k]) - 1));
+    PetscCall(Report((PetscBool)(worst < 4e-16), "tanh of the smooth cap: libm's to 4e-16 (series below 1e-4)", worst, 4e-16,
+                     &failures));
+  }
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " rheology check(s) failed", failures);
   PetscCall(PetscFinalize());
   return 0;
