@@ -696,17 +696,28 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
   z->dz = dzdD;
   z->dp = r->replacement ? zeta + D * dzdD : 0.0; /* Ps/2 = zeta Delta */
   if (z->dz == 0.0 && z->dp == 0.0 && !m->pattern) return;
-    /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D */
+  /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D; an unknown that several terms share
+   * (the corners share their faces) gets one entry, so that each row that adds the cell's derivative adds it once */
+  {
+    signed char place[ROW_BOX];
+    memset(place, -1, sizeof(place));
 #define ZADD(ii, jj, cc, v)                                                                                                      \
-  (z->blocks |= (uint32_t)1 << (5 * ((jj)-j + 2) + (ii)-i + 2), z->off[z->n] = 2 * (5 * ((jj)-j + 2) + (ii)-i + 2) + (cc),       \
-   z->d[z->n++] = (v) / D)
-  ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
-  ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
-  ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
-  ZADD(i, j, 1, -(eI - (exx - eyy) / e2) / g->dy);
-  for (PetscInt q = 0; q < 4; q++) {
-    PetscInt n = CornerShearCoeffs(g, i + (q & 1), j + (q >> 1), col, cf);
-    for (PetscInt k = 0; k < n; k++) ZADD(col[k].i, col[k].j, col[k].c, exy[q] * cf[k] / e2);
+  do {                                                                                                                           \
+    PetscInt o_ = 2 * (5 * ((jj)-j + 2) + (ii)-i + 2) + (cc);                                                                    \
+    if (place[o_] < 0) {                                                                                                         \
+      place[o_] = (signed char)z->n, z->off[z->n] = o_, z->d[z->n++] = 0;                                                        \
+      z->blocks |= (uint32_t)1 << (o_ >> 1);                                                                                     \
+    }                                                                                                                            \
+    z->d[place[o_]] += (v) / D;                                                                                                  \
+  } while (0)
+    ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
+    ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
+    ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
+    ZADD(i, j, 1, -(eI - (exx - eyy) / e2) / g->dy);
+    for (PetscInt q = 0; q < 4; q++) {
+      PetscInt n = CornerShearCoeffs(g, i + (q & 1), j + (q >> 1), col, cf);
+      for (PetscInt k = 0; k < n; k++) ZADD(col[k].i, col[k].j, col[k].c, exy[q] * cf[k] / e2);
+    }
   }
 #undef ZADD
 }
