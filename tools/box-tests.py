@@ -6,7 +6,7 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
-  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 22 and 18 s here), or the
+  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 10 and 8 s here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
     being the program's standard output; several runs of one rank count joined by +, whose median is
     taken). --repeat N: N runs of each, alternating, and the median.
@@ -59,6 +59,8 @@ def summary(prefix):
     for line in log.splitlines():  # with -log_view: the factorisations, and the most flops of one rank's
         f = line.split()
         if len(f) > 5 and f[0] == "MatLUFactorNum":
+            s["factorisations"], s["factor_flops_rank_max"] = int(f[1]), float(f[5])
+        if len(f) > 5 and f[0] == "IceILUFactor":  # IceILUFactor: IcePIC's ILU with a level a row, one event a factorisation
             s["factorisations"], s["factor_flops_rank_max"] = int(f[1]), float(f[5])
         if len(f) > 5 and f[0] in ("MatILUFactorSym", "MatLUFactorSym"):  # once a block: the blocks of the busiest rank
             blocks = int(f[1])
@@ -124,9 +126,11 @@ if "--solvers" in sys.argv:
     onefill = scene_without("box2001-onefill.opts", r"-momentum_asm_band_")
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
-    cases = [("primal-dual Newton, full steps, bands of ILU(0), (2), (4) (the scene)", scene, []),
-             ("primal-dual Newton, bands of ILU(0), (2), (3)", scene, ["-momentum_asm_band_levels", "0,2,3"]),
-             ("primal-dual Newton, ILU(4) everywhere (the scene before)", onefill, ["-sub_pc_factor_levels", "4"]),
+    blocks = ["-momentum_asm_band_split", "blocks", "-momentum_asm_band_edges", "48,62", "-momentum_asm_band_levels", "0,2,4"]
+    cases = [("primal-dual Newton, full steps, a level a row: ILU(0), (2), (5) by band (the scene)", scene, []),
+             ("primal-dual Newton, a level a row, ILU(0), (2), (4) by band", scene, ["-momentum_asm_band_levels", "0,2,4"]),
+             ("primal-dual Newton, a block a band, ILU(0), (2), (4) (the scene before)", scene, blocks),
+             ("primal-dual Newton, ILU(4) everywhere (two scenes before)", onefill, ["-sub_pc_factor_levels", "4"]),
              ("primal-dual Newton, ILU(3) everywhere", onefill, ["-sub_pc_factor_levels", "3"]),
              ("primal-dual Newton, ILU(2) everywhere", onefill, ["-sub_pc_factor_levels", "2"]),
              ("primal-dual Newton, banded ILU, GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
@@ -154,16 +158,18 @@ if "--solvers" in sys.argv:
     for line in open(p + ".log"):
         f = line.split()
         if len(f) > 3 and f[1].isdigit() and f[0] in ("SNESJacobianEval", "SNESFunctionEval", "PCSetUp", "PCApply", "MatMult", "KSPSolve",
-                                   "MatLUFactorNum", "MatILUFactorSym", "MatSolve", "MatCreateSubMats", "TSStep"):
+                                   "MatLUFactorNum", "MatILUFactorSym", "MatSolve", "MatCreateSubMats", "TSStep", "IceILUFactor",
+                                   "IceILUSolve", "IceResidual", "IceDualUpdate"):
             prof[f[0]] = {"count": int(f[1]), "time_s": float(f[3])}
     results["profile_1day"] = prof
     # 10 days of two variants: CICE's max floor against a smooth one (what the kink costs Newton), and the
     # scene's additive Schwarz blocks in grid order against PETSc's own
     variants = []
-    for name, n, opts, extra in (("ILU(4) everywhere, without the bands (the scene before)", 1, onefill, ["-sub_pc_factor_levels", "4"]),
-                                 ("ILU(4) everywhere, without the bands (the scene before)", 2, onefill, ["-sub_pc_factor_levels", "4"]),
+    for name, n, opts, extra in (("a block a band, ILU(0), (2), (4), PETSc's ILU (the scene before)", 1, scene, blocks),
+                                 ("ILU(4) everywhere, without the bands (two scenes before)", 1, onefill, ["-sub_pc_factor_levels", "4"]),
+                                 ("ILU(4) everywhere, without the bands (two scenes before)", 2, onefill, ["-sub_pc_factor_levels", "4"]),
                                  ("smooth Delta floor sqrt(Delta^2 + Delta_min^2), not CICE's", 1, scene, ["-ice_delta_floor", "smooth"]),
-                                 ("PETSc's blocks, 8 graph layers of overlap, ILU(4) (two scenes before)", 2, onefill,
+                                 ("PETSc's blocks, 8 graph layers of overlap, ILU(4) (three scenes before)", 2, onefill,
                                   ["-sub_pc_factor_levels", "4", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "8"])):
         variants.append((name, n, " ".join(extra), summary(run(f"variant_{len(variants)}", n, opts, "-log_view", *extra))))
     results["box2001_variants"] = [{"name": v, "options": o, **{k: s.get(k) for k in bkeys}} for v, n, o, s in variants]
@@ -208,7 +214,8 @@ w("# The CICE box tests\n")
 w("Written by `tools/box-tests.py` (figures in docs/box-tests.json, pictures in docs/box-tests.png). The two idealised box")
 w("scenes with which CICE, the community sea-ice model, verifies its dynamics and its transport, run with IcePIC on this")
 w("machine (Debian 12, 2 cores, PETSc 3.18.5) and set beside CICE 6.6.3's figures measured on the same kind of machine.")
-w("Times are the run loop's wall time; they vary by about 15 % between runs.\n")
+w("Times are the run loop's wall time; on this machine the same run takes up to 1.5 times as long in a slow spell as in a")
+w("quiet one, so the report runs the cases it compares alternately and gives medians.\n")
 w("![box tests](box-tests.png)\n")
 w("## boxslotcyl: Zalesak's slotted cylinder, one full turn\n")
 w("`options/boxslotcyl.opts`: 80 x 80 cells of 10 km, A = 1 and h = 1 m in 366 cells (CICE's geometry), a prescribed")
@@ -273,44 +280,55 @@ w("uses velocities averaged to the cell centres with the cells' mass (ice and sn
 w("corners' mass; and CICE's unconverged iterates are not the converged solution. The maximum and rms speeds are")
 w("cell-centred, over cells with A > 0.01. The 1- and 2-rank runs agree in these figures to the digits shown.\n")
 per_it = b1["wall_time_s"] / b1["snes_iterations"]
-cice = np.mean(CICE["box2001_vp_s"])
-w(f"**Speed: the target is not met.** The target was at least 5 times faster than CICE's VP run (48-51 s, so about 10 s)")
-w(f"while converging to 1e-8. IcePIC takes {b1['wall_time_s']:.0f} s on 1 rank, {b1['wall_time_s'] / cice:.1f} times as long as CICE's")
-w(f"unconverged 48-51 s" + (f", and {b[1]['wall_time_s']:.0f} s on 2 ranks ({b1['wall_time_s'] / b[1]['wall_time_s']:.2f} times"
-                            " faster than 1 rank)." if len(b) > 1 else "."))
-w(f"It needs {b1['snes_iterations'] / b1['steps']:.1f} Newton iterations a step (CICE runs 11 Picard iterations without")
-w(f"converging), and each costs {1e3 * per_it:.0f} ms against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations).")
+lo, hi = CICE["box2001_vp_s"]
+t1 = b1["wall_time_s"]
+verdict = ("the target is met" if lo / t1 >= 5 else
+           f"the target is met against CICE's {hi} s but not its {lo} s" if hi / t1 >= 5 else "the target is not met")
+w(f"**Speed: {verdict}.** The target was at least 5 times faster than CICE's VP run ({lo}-{hi} s, so {lo / 5:.1f} to")
+w(f"{hi / 5:.1f} s) while converging to 1e-8 at every step. IcePIC takes {t1:.1f} s on 1 rank (the median above), {lo / t1:.1f} to")
+w(f"{hi / t1:.1f} times faster than CICE's unconverged {lo}-{hi} s" +
+  (f", and {b[1]['wall_time_s']:.1f} s on 2 ranks ({t1 / b[1]['wall_time_s']:.2f} times faster than 1 rank)." if len(b) > 1 else "."))
+w("CICE's figure was measured once on this kind of machine; this machine's slow spells stretch IcePIC's 10 days by up to 1.5")
+w("times, so a run of this report in such a spell can miss the target with the same program.")
+w(f"IcePIC needs {b1['snes_iterations'] / b1['steps']:.1f} Newton iterations a step (CICE runs 11 Picard iterations without")
+w(f"converging), and each costs {1e3 * per_it:.1f} ms against CICE's 16-17 ms (42-46 s of dynamics over 2640 iterations).")
 w("The solver is the primal-dual Newton method (`-momentum_jacobian primaldual`, after Shih et al. 2023): Newton's matrix")
 w("with each cell's plastic flow direction carried as a dual variable that takes its own linearised step and stays within")
 w("the yield curve, so that Newton's full steps converge where Newton's own matrix needs a backtracking line search that")
 w("cuts most steps to a tenth (the solver comparison below). Its linear solves are flexible GMRES, preconditioned on the")
 w("right (so that `-ksp_rtol 1e-3` bounds the true linear residual; FGMRES keeps the preconditioned vectors, which saves")
-w("GMRES's last triangular solve of each linear solve), by incomplete LU factorisations of the matrix in 2 x 2 blocks (u and")
-w("v of a node, `-momentum_mat_type baij`), in additive Schwarz blocks (`-pc_type asm`). The ranks own bands of columns")
-w("(`-grid_partition x`: their interface then crosses the ramp of A where the ice is weak; in PETSc's own layout, bands of")
-w("rows, the 2 ranks' blocks need 3 times the GMRES iterations over the first 3 hours). The grid is cut into three bands of")
-w("cell columns, each with its own fill level (`-momentum_asm_band_edges 48,62 -momentum_asm_band_levels 0,2,4`): Hibler's")
-w("strength falls by e^-20 across the ramp of A, and where the ice is weak (columns 0-47, P < 21 N/m) the rows are nearly")
-w("diagonal (drag, inertia and Coriolis outweigh the viscous coupling) and ILU(0) does; columns 48-61 (P < 690 N/m) take")
-w("ILU(2) and the strong ice ILU(4). Each rank's part of each band is a block of its own, holding those nodes and 4 more on")
-w("every side, listed row by row across the grid (`-momentum_asm_overlap 4`).")
+w("GMRES's last triangular solve of each linear solve), by an incomplete LU factorisation of the matrix in 2 x 2 blocks (u")
+w("and v of a node, `-momentum_mat_type baij`), one block a rank (`-pc_type asm`; on 1 rank the whole matrix, factored in")
+w("place as block Jacobi's). The ranks own bands of columns (`-grid_partition x`: their interface then crosses the ramp of A")
+w("where the ice is weak; in PETSc's own layout, bands of rows, the 2 ranks' blocks need 3 times the GMRES iterations over")
+w("the first 3 hours), and each rank's block holds its nodes and 4 more on every side, listed row by row across the grid")
+w("(`-momentum_asm_overlap 4`). The fill level of each node follows the ice (`-momentum_asm_band_edges 48,66")
+w("-momentum_asm_band_levels 0,2,5 -momentum_asm_band_split rows`): Hibler's strength falls by e^-20 across the ramp of A,")
+w("and where the ice is weak (cell columns 0-47, P < 17 N/m) the rows are nearly diagonal (drag, inertia and Coriolis")
+w("outweigh the viscous coupling) and ILU(0) does; columns 48-65 (P < 1.5 kN/m) take ILU(2) and the strong ice ILU(5).")
+w("PETSc's ILU spends one level on every row, so this is IcePIC's own factorisation (src/bandilu.c): the level-of-fill rule")
+w("of ILU(k) with each row's own cap, which gives PETSc's ILU(k) to rounding where every row has level k (tests/test_bandilu.c),")
+w("and an elimination that writes each 2 x 2 block in registers (PETSc's BAIJ ILU copies each block with a call to memcpy).")
+w("Over 2 days, ILU(2) at columns 68-69 (the edge at 70) takes 3 times the GMRES iterations, so the edge at 66 keeps two")
+w("columns of margin.")
 vs = {(v["name"], v["ranks"]): v for v in results.get("box2001_variants", [])}
-one1 = vs.get(("ILU(4) everywhere, without the bands (the scene before)", 1))
-if one1:
-    w(f"Against ILU(4) everywhere (the scene before, the variants below) the bands take {one1['factor_flops_rank_max'] / b1['factor_flops_rank_max']:.1f}"
-      f" times fewer flops of factorisation over the 10 days, for the same Newton iterations ({b1['snes_iterations']} and"
-      f" {one1['snes_iterations']}) and {100 * (b1['ksp_iterations'] / one1['ksp_iterations'] - 1):.0f} % more GMRES iterations.")
-w("On 1 rank ASM copies its blocks out of the matrix before each factorisation" +
-  (f" ({b1['copies_s']:.1f} s of the 10 days, PETSc's MatCreateSubMats event)" if b1.get("copies_s") else "") +
-  "; with one block, the program factors the whole matrix in place as block Jacobi's.")
-petsc2, one2 = vs.get(("PETSc's blocks, 8 graph layers of overlap, ILU(4) (two scenes before)", 2)), vs.get(("ILU(4) everywhere, without the bands (the scene before)", 2))
-w("PETSc's blocks (`-pc_asm_overlap`) list the overlap's rows after all the rank's own, far from the nodes they couple to, and")
-w("ILU(4) fills in between" + (f": with 8 graph layers of overlap (two scenes before) a rank's factorisations took"
+blk1 = vs.get(("a block a band, ILU(0), (2), (4), PETSc's ILU (the scene before)", 1))
+one1 = vs.get(("ILU(4) everywhere, without the bands (two scenes before)", 1))
+if blk1 and one1:
+    w(f"The scene before gave each band its own additive Schwarz block with PETSc's ILU (`-momentum_asm_band_split blocks`,")
+    w(f"edges 48,62 and levels 0,2,4): on 1 rank ASM copied the 3 blocks out of the matrix before each factorisation"
+      + (f" ({blk1['copies_s']:.1f} s of the 10 days)" if blk1.get("copies_s") else "") + ", and each block carried 4 nodes of")
+    w(f"overlap into its neighbours. Against it the scene takes {b1['snes_iterations']} Newton and {b1['ksp_iterations']} GMRES iterations")
+    w(f"({blk1['snes_iterations']} and {blk1['ksp_iterations']}) and {b1['factor_flops_rank_max']:.3g} flops of factorisation ({blk1['factor_flops_rank_max']:.3g}),"
+      f" and ran in {t1:.1f} s against {blk1['wall_time_s']:.1f} s (one run, after the medians); ILU(4) everywhere (two scenes before)")
+    w(f"took {one1['factor_flops_rank_max']:.3g} flops and {one1['wall_time_s']:.1f} s.")
+petsc2, one2 = vs.get(("PETSc's blocks, 8 graph layers of overlap, ILU(4) (three scenes before)", 2)), vs.get(("ILU(4) everywhere, without the bands (two scenes before)", 2))
+w("PETSc's own blocks (`-pc_asm_overlap`) list the overlap's rows after all the rank's own, far from the nodes they couple to,")
+w("and ILU fills in between" + (f": with ILU(4) and 8 graph layers of overlap (three scenes before) a rank's factorisations took"
                                f" {petsc2['factor_flops_rank_max'] / one2['factor_flops_rank_max']:.1f} times the work of the blocks in grid order."
                                if petsc2 and one2 else "."))
-w("On this 80 x 80 grid ILU(4)")
-w("is close to the exact factors where the ice is strong: about 2 GMRES iterations a Newton iteration, where BoomerAMG")
-w("needed 30. A step's first")
+w("On this 80 x 80 grid the factorisation is close to exact where the ice is strong: about 1.5 GMRES iterations a Newton")
+w("iteration, where BoomerAMG needed 30. A step's first")
 w("Newton iteration keeps the factors of the previous step's last one (`-momentum_pc_carry`: its matrix is at nearly the")
 w("same velocity), which saves a factorisation a step for the same GMRES iterations, and so does each Newton iteration")
 w("whose residual is already 1e3 below the step's initial one (`-momentum_pc_keep_rtol 1e-3`): near convergence the")
@@ -325,27 +343,24 @@ if prof:
     def ms(k):
         return 1e3 * prof[k]["time_s"] / prof[k]["count"]
 
-    nb = prof["MatILUFactorSym"]["count"] if "MatILUFactorSym" in prof else 1
-    nf = prof["MatLUFactorNum"]["count"] // nb
+    fk = "IceILUFactor" if "IceILUFactor" in prof else "MatLUFactorNum"
+    sk = "IceILUSolve" if "IceILUSolve" in prof else "MatSolve"
+    nb = 1 if fk == "IceILUFactor" else (prof["MatILUFactorSym"]["count"] if "MatILUFactorSym" in prof else 1)
+    nf = prof[fk]["count"] // nb
     gm = prof["ksp_iterations"]
     w(f"A profile of the first day (24 steps, {n} Newton iterations, {gm / n:.1f} GMRES iterations each, "
-      f"{prof['wall_time_s']:.1f} s): the factorisations take {prof['MatLUFactorNum']['time_s']:.1f} s"
-      f" ({1e3 * prof['MatLUFactorNum']['time_s'] / nf:.0f} ms each, {nf} of them, each of {nb} blocks)"
-      + (f", ASM's copies of the blocks {prof['MatCreateSubMats']['time_s']:.1f} s" if "MatCreateSubMats" in prof else "") +
-      f", the triangular solves {prof['MatSolve']['time_s']:.1f} s"
-      f" ({1e3 * prof['MatSolve']['time_s'] / gm:.1f} ms a GMRES iteration), the Newton matrix's {nf} assemblies {prof['SNESJacobianEval']['time_s']:.1f} s"
-      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / nf:.0f} ms each; the other {n - nf} iterations difference the residual), the matrix products {prof['MatMult']['time_s']:.1f} s ({ms('MatMult'):.1f} ms each);"
-      f" the residual is {ms('SNESFunctionEval'):.1f} ms.")
+      f"{prof['wall_time_s']:.1f} s, with `-log_view`): the {nf} factorisations take {prof[fk]['time_s']:.2f} s"
+      f" ({1e3 * prof[fk]['time_s'] / nf:.1f} ms each)"
+      + (f", ASM's copies of the blocks {prof['MatCreateSubMats']['time_s']:.2f} s" if "MatCreateSubMats" in prof else "") +
+      f", the triangular solves {prof[sk]['time_s']:.2f} s ({1e3 * prof[sk]['time_s'] / gm:.2f} ms a GMRES iteration),"
+      f" the Newton matrix's {nf} assemblies {prof['SNESJacobianEval']['time_s']:.2f} s"
+      f" ({1e3 * prof['SNESJacobianEval']['time_s'] / nf:.1f} ms each; the other {n - nf} iterations difference the residual),"
+      f" the matrix products {prof['MatMult']['time_s']:.2f} s ({ms('MatMult'):.2f} ms each) and the {prof['SNESFunctionEval']['count']}"
+      f" residuals {prof['SNESFunctionEval']['time_s']:.2f} s ({ms('SNESFunctionEval'):.2f} ms each)"
+      + (f", the dual variable's updates {prof['IceDualUpdate']['time_s']:.2f} s" if "IceDualUpdate" in prof else "") + ".")
 w("")
-w("Why the target is out of reach with this method: each step's residual must fall by 1e8, which takes Newton 4 to 5")
-w("iterations here (the first is slowed by the cells that change between plastic and viscous), so 10 s over 240 steps")
-w("leaves about 10 ms a Newton iteration: less than one factorisation (15 ms with the bands, 37 ms with ILU(4) everywhere)")
-w("alone, or a few BoomerAMG V-cycles. Even the cheapest steps cost 1.4 times the 42 ms a step that 10 s leaves: over 10")
-w("days no step takes fewer than 3 Newton iterations, and the 34 that take 3 need one factorisation and 6 or 7 GMRES")
-w("iterations; at a 10-day profile's prices (15 ms a factorisation and 3.9 ms for ASM's copies of its blocks, 3.9 ms a GMRES")
-w("iteration with its triangular solves and matrix product, 8 ms an assembly of Newton's matrix, 0.9 ms a residual) that is")
-w("about 60 ms a step, or 15 s for 240 such steps. With ILU(4) everywhere and `-ksp_rtol 1e-4` the same steps cost about 90 ms.")
-w("The Newton iterations a step do not come down: over the first 2 days the scene takes 222 with `-ksp_rtol` 1e-4, 1e-6")
+w("What did not pay, measured with earlier scenes (their figures, with ILU(4) everywhere or a block a band, stand as they were")
+w("measured). The Newton iterations a step do not come down: over the first 2 days the scene then took 222 with `-ksp_rtol` 1e-4, 1e-6")
 w("or 1e-8, and an initial guess extrapolated from the last two steps (`-ts_theta_initial_guess_extrapolate`) takes 1078")
 w("over 10 days against 1032 (3 a step once the ice moves steadily, but 14 to 17 on the first days' inertial")
 w("oscillation). Picard's matrix for a step's first iteration, Newton's matrix with damped viscosity derivatives and a")
@@ -376,13 +391,15 @@ w("nested dissection, quotient minimum degree and one-way dissection need 1818 t
 w("iterations but cost Newton iterations: with ILU(4) everywhere over 2 days, Eisenstat and Walker's forcing terms (`-snes_ksp_ew`) take 248 Newton")
 w("iterations, 121 factorisations and 353 GMRES iterations against 225, 113 and 476, and `-ksp_rtol` 1e-2 and 1e-1 take 249")
 w("and 269 Newton and 365 and 310 GMRES iterations (one run each, 9.5, 7.7 and 7.2 s against 7.3 s, within the noise).")
-w("With the bands, over 10 days, `-ksp_rtol 1e-3` (the scene since) takes 1067 Newton and 1949 GMRES iterations against 1055")
+w("With a block a band, over 10 days, `-ksp_rtol 1e-3` (the scene since) takes 1067 Newton and 1949 GMRES iterations against 1055")
 w("and 2242 with 1e-4, for the same 473 factorisations, and was faster in each of 3 alternating runs (19.3, 20.0 and 21.5 s")
-w("against 23.6, 22.1 and 27.1 s); 1e-2 takes 1148 and 1682 (20.4, 22.1 and 23.5 s).")
+w("against 23.6, 22.1 and 27.1 s); 1e-2 takes 1148 and 1682 (20.4, 22.1 and 23.5 s). With the scene's level a row, 10 days")
+w("with `-momentum_pc_keep_rtol 3e-3` (433 factorisations, 1761 GMRES iterations against 473 and 1643) or the band edge at 68")
+w("(1063 Newton and 1635 GMRES iterations) took 10.3 to 11.7 s in 3 alternating rounds against the scene's 10.4 to 12.7 s: no change.")
 w("The kink of CICE's floor max(Delta, Delta_min) slows the first iteration of most steps: with the")
 w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
 w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy within")
-w("1e-4; but that is not CICE's rheology, and even then a step costs more than 42 ms. Slow first iterations go with cells crossing the floor: over 10 days,")
+w("1e-4; but that is not CICE's rheology. Slow first iterations go with cells crossing the floor: over 10 days (a block a band),")
 w("of the 5776 ocean cells a median 229 are held by the floor at a step's start and 67 more lie within 2 Delta_min, and")
 w("the 37 steps whose first Newton iteration takes no cell across Delta_min cut the residual there by a median 0.019, never")
 w("raise it, and take 3.41 Newton iterations; where it takes 1 to 2, 3 to 5 or 6 to 10 cells across (71, 96 and 33 steps),")
@@ -392,10 +409,9 @@ w("they reach (residual and differenced operator both, the same factors, up to 2
 w("first 2 days from 0.28 to 0.13 and the Newton iterations from 225 to 217, but the 50 extra solves took 300 GMRES")
 w("iterations and the run was slower (medians of 3 alternating pairs, 10.97 s against 9.58 s). What is left to win, each worth")
 w("its own issue: a Newton step that handles the switching between the floor and the plastic regime, and a better 2-rank")
-w("speed-up: with the bands, the rank that owns the eastern half of the grid holds all of the strong ice and its ILU(4) and")
-w("ILU(2) blocks, while the other's columns 0-39 all take ILU(0), so most of the factorisation stays on one rank (an")
-w("ownership that splits the strong band between the ranks would balance it); the two cores also share their memory")
-w("bandwidth.\n")
+w("speed-up: the rank that owns the eastern half of the grid holds all of the strong ice and its ILU(5) rows, while the")
+w("other's columns 0-39 all take ILU(0), so most of the factorisation stays on one rank (an ownership that splits the strong")
+w("band between the ranks would balance it); the two cores also share their memory bandwidth.\n")
 variants = results.get("box2001_variants")
 if variants:
     w("### Variants of the scene, 10 days\n")
@@ -432,7 +448,8 @@ w("- `-ice_delta_floor max|smooth`: max(Delta, Delta_min) (the scene, as CICE) o
 w("- `-momentum_type prescribed -prescribed_velocity rotation`: the slotted cylinder's solid-body rotation.")
 w("- `-momentum_jacobian primaldual`: the primal-dual Newton method, with `-snes_linesearch_type basic` (full steps).")
 w("- `-momentum_mat_type baij`: the momentum matrix in 2 x 2 blocks (any PETSc matrix type is accepted; AIJ is the default).")
-w("- `-momentum_asm_band_edges`, `-momentum_asm_band_levels`: bands of cell columns, each its own additive Schwarz block with")
-w("  its own ILU fill level (ILU(0) where the ice is weak).")
+w("- `-momentum_asm_band_edges`, `-momentum_asm_band_levels`: bands of cell columns with their own ILU fill level (ILU(0)")
+w("  where the ice is weak); `-momentum_asm_band_split rows` (the scene) factors each rank's block once, each node at its")
+w("  band's level, with IcePIC's ILU in 2 x 2 blocks; `blocks` makes each band its own additive Schwarz block with PETSc's ILU.")
 open(os.path.join(docs, "box-tests.md"), "w").write("\n".join(L) + "\n")
 print("wrote docs/box-tests.md, docs/box-tests.json, docs/box-tests.png; runs in", out)
