@@ -245,6 +245,14 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
   return 0.5 * (dudy / g->dy + dvdx / g->dx);
 }
 
+/* The shear rate at the corners of the cells [cxs, cxe) x [cys, cye), into the patch array exy: each corner once,
+ * where its 4 cells would each compute it again. */
+static void CornerShearRates(Momentum m, FaceField **x, PetscInt cxs, PetscInt cxe, PetscInt cys, PetscInt cye, PetscReal *exy)
+{
+  for (PetscInt j = cys; j <= cye; j++)
+    for (PetscInt i = cxs; i <= cxe; i++) exy[WIDX(m, i, j)] = CornerShear(x, i, j, m->grid);
+}
+
 /* The cells inside the domain that touch corner (i, j): up to four, in a fixed order. */
 static inline PetscInt CornerCells(Grid g, PetscInt i, PetscInt j, PetscInt ci[4], PetscInt cj[4])
 {
@@ -324,9 +332,10 @@ static inline void FaceDrag(Momentum m, PetscReal Na, PetscReal Nb, PetscReal *r
   *rCw         = fo->rho_w * fo->Cw * (fo->water_scaled ? A : 1.0);
 }
 
-/* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x. */
-static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, PetscReal *exx,
-                                PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
+/* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x, whose corner shear rates
+ * are exy (CornerShearRates()). */
+static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, const PetscReal *exy, PetscInt i, PetscInt j,
+                                PetscReal *exx, PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
 {
   Grid      g  = m->grid;
   PetscReal s2 = 0;
@@ -338,7 +347,7 @@ static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, 
     return;
   }
   for (PetscInt q = 0; q < 4; q++) {
-    PetscReal e = CornerShear(x, i + (q & 1), j + (q >> 1), g);
+    PetscReal e = exy[WIDX(m, i + (q & 1), j + (q >> 1))];
     s2 += 0.25 * e * e;
   }
   RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta, Ps);
@@ -366,7 +375,8 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
   PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
-  const FaceField **S = NULL;              /* the manufactured source, when verifying */
+  PetscReal        *exy = m->work + 4 * m->wxm * m->wym;
+  const FaceField **S   = NULL;            /* the manufactured source, when verifying */
   const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
 
   PetscFunctionBeginUser;
@@ -375,11 +385,12 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
   if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
+  CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy, a, b;
-      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+      CellRheology(m, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
       if (h <= 0.0) {
         sxx[WIDX(m, i, j)] = syy[WIDX(m, i, j)] = etah[WIDX(m, i, j)] = 0.0;
         continue;
@@ -393,7 +404,7 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   CornerMean(m, info, etah, sxy);
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++)
-      sxy[WIDX(m, i, j)] = 2.0 * sxy[WIDX(m, i, j)] * CornerShear(x, i, j, g);
+      sxy[WIDX(m, i, j)] = 2.0 * sxy[WIDX(m, i, j)] * exy[WIDX(m, i, j)];
 
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
@@ -637,11 +648,11 @@ typedef struct {
 
 /* The strain rates a cell's Delta depends on: exx, eyy and the shear at its corners
  * (i, j), (i+1, j), (i, j+1), (i+1, j+1). */
-static inline void CellStrain(Grid g, FaceField **x, PetscInt i, PetscInt j, PetscReal e[6])
+static inline void CellStrain(Momentum m, FaceField **x, const PetscReal *exy, PetscInt i, PetscInt j, PetscReal e[6])
 {
-  e[0] = (x[j][i + 1].u - x[j][i].u) / g->dx;
-  e[1] = (x[j + 1][i].v - x[j][i].v) / g->dy;
-  for (PetscInt q = 0; q < 4; q++) e[2 + q] = CornerShear(x, i + (q & 1), j + (q >> 1), g);
+  e[0] = (x[j][i + 1].u - x[j][i].u) / m->grid->dx;
+  e[1] = (x[j + 1][i].v - x[j][i].v) / m->grid->dy;
+  for (PetscInt q = 0; q < 4; q++) e[2 + q] = exy[WIDX(m, i + (q & 1), j + (q >> 1))];
 }
 
 /* The Delta inner product of two strain vectors, a^T C b with Delta^2 = e^T C e (Eq. 4, the shear
@@ -655,8 +666,8 @@ static inline PetscReal DeltaDot(PetscReal e2, const PetscReal a[6], const Petsc
 /* The derivative of zeta (Eq. 3) of cell (i, j) with respect to the velocities it depends on.
  * In Newton's matrix d zeta multiplies the strain rates (the flow direction times Delta); with a
  * dual variable (dual != NULL, the direction divided by floored Delta) that factor is Delta times the dual. */
-static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, PetscInt i, PetscInt j, const PetscReal *dual,
-                               CellDZeta *z)
+static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, const PetscReal *exyc, PetscInt i, PetscInt j,
+                               const PetscReal *dual, CellDZeta *z)
 {
   Grid            g  = m->grid;
   const Rheology *r  = m->rheo;
@@ -666,11 +677,11 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, P
 
   z->n      = 0;
   z->blocks = 0;
-  CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+  CellRheology(m, c, x, exyc, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
   z->h = h;
   if (h <= 0 && !m->pattern) return;
   for (PetscInt q = 0; q < 4; q++) {
-    exy[q] = CornerShear(x, i + (q & 1), j + (q >> 1), g);
+    exy[q] = exyc[WIDX(m, i + (q & 1), j + (q >> 1))];
     s2 += 0.25 * exy[q] * exy[q];
   }
   eI   = exx + eyy;
@@ -810,13 +821,16 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
  * strain rates over the floored Delta, over the owned cells and one ring of ghosts. */
 static void DualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
 {
-  Grid      g  = m->grid;
-  PetscReal e2 = m->rheo->ecc * m->rheo->ecc;
+  Grid           g  = m->grid;
+  PetscReal      e2 = m->rheo->ecc * m->rheo->ecc, *exy = m->work + 4 * m->wxm * m->wym;
+  const PetscInt cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, g->nx);
+  const PetscInt cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, g->ny);
 
-  for (PetscInt j = PetscMax(info->ys - 1, 0); j < PetscMin(info->ys + info->ym + 1, g->ny); j++)
-    for (PetscInt i = PetscMax(info->xs - 1, 0); i < PetscMin(info->xs + info->xm + 1, g->nx); i++) {
+  CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], Df;
-      CellStrain(g, x, i, j, e);
+      CellStrain(m, x, exy, i, j, e);
       Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(DeltaDot(e2, e, e)));
       for (PetscInt k = 0; k < 6; k++) l[k] = e[k] / Df;
     }
@@ -828,10 +842,11 @@ static void DualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
  * into |l| <= 1. Newton's own matrix is this one with l equal to e / Df. */
 static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBool *changed_y, PetscBool *changed_w, void *ctx)
 {
-  Momentum          m  = (Momentum)ctx;
-  Grid              g  = m->grid;
-  const Rheology   *r  = m->rheo;
-  PetscReal         e2 = r->ecc * r->ecc, xy, wy, yy, alpha;
+  Momentum          m   = (Momentum)ctx;
+  Grid              g   = m->grid;
+  const Rheology   *r   = m->rheo;
+  PetscReal         e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
+  PetscReal        *exy = m->work + 4 * m->wxm * m->wym, *dexy = m->work; /* the corner shear rates of X and of Y */
   Vec               lx, ly;
   DMDALocalInfo     info;
   const FaceField **x, **y;
@@ -850,11 +865,17 @@ static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBo
   PetscCall(DMGlobalToLocal(g->dau, Y, INSERT_VALUES, ly));
   PetscCall(DMDAVecGetArrayRead(g->dau, lx, &x));
   PetscCall(DMDAVecGetArrayRead(g->dau, ly, &y));
+  {
+    const PetscInt cxs = PetscMax(info.xs - 1, 0), cxe = PetscMin(info.xs + info.xm + 1, g->nx);
+    const PetscInt cys = PetscMax(info.ys - 1, 0), cye = PetscMin(info.ys + info.ym + 1, g->ny);
+    CornerShearRates(m, (FaceField **)x, cxs, cxe, cys, cye, exy);
+    CornerShearRates(m, (FaceField **)y, cxs, cxe, cys, cye, dexy);
+  }
   for (PetscInt j = PetscMax(info.ys - 1, 0); j < PetscMin(info.ys + info.ym + 1, g->ny); j++)
     for (PetscInt i = PetscMax(info.xs - 1, 0); i < PetscMin(info.xs + info.xm + 1, g->nx); i++) {
       PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
-      CellStrain(g, (FaceField **)x, i, j, e);
-      CellStrain(g, (FaceField **)y, i, j, de);
+      CellStrain(m, (FaceField **)x, exy, i, j, e);
+      CellStrain(m, (FaceField **)y, dexy, i, j, de);
       for (PetscInt k = 0; k < 6; k++) de[k] = -de[k]; /* the full step is -Y */
       D  = PetscSqrtReal(DeltaDot(e2, e, e));
       Df = RheologyDeltaFloor(r, D);
@@ -895,7 +916,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
-  PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym;
+  PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym, *exy = m->work + 4 * m->wxm * m->wym;
   const FaceField **W = NULL, **Aw = NULL;
   MatStencil        ccol[4];
   PetscReal         ccf[4];
@@ -941,10 +962,11 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
-      CellRheology(m, c, x, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+      CellRheology(m, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
       zh[WIDX(m, i, j)] = zeta * h;
       eh[WIDX(m, i, j)] = eta * h;
     }
@@ -954,7 +976,7 @@ static PetscErrorCode FormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceF
     z = (CellDZeta *)m->dzeta;
     for (PetscInt j = cys; j < cye; j++)
       for (PetscInt i = cxs; i < cxe; i++)
-        CellZetaDerivative(m, c, x, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
+        CellZetaDerivative(m, c, x, exy, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
                            &z[WIDX(m, i, j)]);
     nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
     nt = &nts;
@@ -1397,8 +1419,8 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->gxs = info.gxs;
   m->gys = info.gys;
   m->gxm = info.gxm;
-  PetscCall(
-      PetscMalloc1(4 * m->wxm * m->wym, &m->work)); /* four patch arrays: the residual's stresses or the Jacobian's viscosities */
+  PetscCall(PetscMalloc1(5 * m->wxm * m->wym, &m->work)); /* patch arrays: the residual's stresses or the Jacobian's viscosities,
+                                                       and the corner shear rates */
 
   PetscCall(TSCreate(m->comm, &m->ts));
   PetscCall(TSSetDM(m->ts, g->dau));
