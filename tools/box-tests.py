@@ -6,7 +6,7 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
-  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 10 and 8 s here), or the
+  box2001 (options/box2001.opts): 10 days on 1 and 2 ranks (about 8 and 6 s here), or the
     summaries of runs already made (--box2001 PREFIX1,PREFIX2: their .json and .log files, the log
     being the program's standard output; several runs of one rank count joined by +, whose median is
     taken). --repeat N: N runs of each, alternating, and the median.
@@ -105,7 +105,7 @@ for n in runs:
     b.append(dict(rs[len(rs) // 2], wall_times_s=[r["wall_time_s"] for r in runs[n]], repeats_identical=same))
 bkeys = ("ranks", "steps", "wall_time_s", "kinetic_energy_J", "max_ice_speed_m_s", "rms_ice_speed_m_s", "max_speed_m_s",
          "snes_iterations", "ksp_iterations", "factorisations", "factor_flops_rank_max", "snes_failures", "snes_iterations_step_max", "snes_residual_reduction_max",
-         "snow_load_kg_m2")
+         "snow_load_kg_m2", "copies_s")
 results["box2001"] = [{k: s.get(k) for k in bkeys + ("wall_times_s", "repeats_identical") if k in s} for s in b]
 
 # ---- solvers
@@ -259,7 +259,7 @@ w("| run | time (s) | steps | nonlinear its/step | most in a step | linear its/n
   "worst reduction | KE at day 10 (J) | max speed (m/s) | rms speed (m/s) |")
 w("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for s in b:
-    w(f"| IcePIC, {s['ranks']} rank{'s' if s['ranks'] > 1 else ''} | {s['wall_time_s']:.0f} | {s['steps']} | "
+    w(f"| IcePIC, {s['ranks']} rank{'s' if s['ranks'] > 1 else ''} | {s['wall_time_s']:.1f} | {s['steps']} | "
       f"{s['snes_iterations'] / s['steps']:.1f} | {s['snes_iterations_step_max']} | {s['ksp_iterations'] / s['snes_iterations']:.1f} | "
       f"{s.get('factorisations', '')} | {s['snes_failures']} | {s['snes_residual_reduction_max']:.2e} | {s['kinetic_energy_J']:.4g} | "
       f"{s['max_ice_speed_m_s']:.4f} | {s['rms_ice_speed_m_s']:.4f} |")
@@ -395,7 +395,8 @@ w("With a block a band, over 10 days, `-ksp_rtol 1e-3` (the scene since) takes 1
 w("and 2242 with 1e-4, for the same 473 factorisations, and was faster in each of 3 alternating runs (19.3, 20.0 and 21.5 s")
 w("against 23.6, 22.1 and 27.1 s); 1e-2 takes 1148 and 1682 (20.4, 22.1 and 23.5 s). With the scene's level a row, 10 days")
 w("with `-momentum_pc_keep_rtol 3e-3` (433 factorisations, 1761 GMRES iterations against 473 and 1643) or the band edge at 68")
-w("(1063 Newton and 1635 GMRES iterations) took 10.3 to 11.7 s in 3 alternating rounds against the scene's 10.4 to 12.7 s: no change.")
+w("(1063 Newton and 1635 GMRES iterations) took 10.3 to 11.7 s in 3 alternating rounds against the scene's 10.4 to 12.7 s, before")
+w("the corner shear rates were computed once a corner: no change.")
 w("The kink of CICE's floor max(Delta, Delta_min) slows the first iteration of most steps: with the")
 w("smooth floor sqrt(Delta^2 + Delta_min^2) (the variants below) the first iteration cuts the residual about 20 times")
 w("instead of about 3, and the run takes fewer Newton iterations and far fewer factorisations for a kinetic energy within")
