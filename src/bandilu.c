@@ -36,6 +36,18 @@ static PetscErrorCode PatternPush(Pattern *p, PetscInt col, PetscInt lev)
   PetscFunctionReturn(0);
 }
 
+/* Appends column c at level 0 to row i's list, which ends at tail (-1: empty, first then set). */
+static inline void ListAppend(PetscInt *next, PetscInt *mark, PetscInt *lev, PetscInt i, PetscInt c, PetscInt *first,
+                              PetscInt *tail)
+{
+  mark[c] = i, lev[c] = 0;
+  if (*tail < 0)
+    *first = c;
+  else
+    next[*tail] = c;
+  *tail = c;
+}
+
 /* The level-of-fill rule of ILU(k), row by row: a fill block (i, j) reached through row k of U has level
  * lev(i, k) + lev(k, j) + 1, and row i keeps the blocks whose level is at most its own cap. Row i's blocks sit in
  * a sorted linked list over the columns (next[], ending at n); blocks inserted while row i is eliminated all lie
@@ -65,30 +77,11 @@ static PetscErrorCode BandILUSymbolic(BandILU *f, const PetscInt *ai, const Pets
       PetscInt c = aj[p];
       PetscCheck(c >= 0 && c < n && (p == ai[i] || c > aj[p - 1]), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                  "Block row %" PetscInt_FMT " of the matrix is not sorted", i);
-      if (!diag && c > i) { /* a structurally missing diagonal block */
-        mark[i] = i, lev[i] = 0, diag = PETSC_TRUE;
-        if (tail < 0)
-          first = i;
-        else
-          next[tail] = i;
-        tail = i;
-      }
+      if (!diag && c > i) ListAppend(next, mark, lev, i, i, &first, &tail), diag = PETSC_TRUE; /* a missing diagonal block */
       if (c == i) diag = PETSC_TRUE;
-      mark[c] = i, lev[c] = 0;
-      if (tail < 0)
-        first = c;
-      else
-        next[tail] = c;
-      tail = c;
+      ListAppend(next, mark, lev, i, c, &first, &tail);
     }
-    if (!diag) {
-      mark[i] = i, lev[i] = 0;
-      if (tail < 0)
-        first = i;
-      else
-        next[tail] = i;
-      tail = i;
-    }
+    if (!diag) ListAppend(next, mark, lev, i, i, &first, &tail);
     next[tail] = END;
     for (PetscInt k = first; k < i; k = next[k]) { /* the pivots, in order */
       PetscInt p = k;

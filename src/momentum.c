@@ -847,6 +847,7 @@ static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBo
   const Rheology   *r   = m->rheo;
   PetscReal         e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
   PetscReal        *exy = m->work + 4 * m->wxm * m->wym, *dexy = m->work; /* the corner shear rates of X and of Y */
+  PetscInt          cxs, cxe, cys, cye;
   Vec               lx, ly;
   DMDALocalInfo     info;
   const FaceField **x, **y;
@@ -865,14 +866,12 @@ static PetscErrorCode DualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBo
   PetscCall(DMGlobalToLocal(g->dau, Y, INSERT_VALUES, ly));
   PetscCall(DMDAVecGetArrayRead(g->dau, lx, &x));
   PetscCall(DMDAVecGetArrayRead(g->dau, ly, &y));
-  {
-    const PetscInt cxs = PetscMax(info.xs - 1, 0), cxe = PetscMin(info.xs + info.xm + 1, g->nx);
-    const PetscInt cys = PetscMax(info.ys - 1, 0), cye = PetscMin(info.ys + info.ym + 1, g->ny);
-    CornerShearRates(m, (FaceField **)x, cxs, cxe, cys, cye, exy);
-    CornerShearRates(m, (FaceField **)y, cxs, cxe, cys, cye, dexy);
-  }
-  for (PetscInt j = PetscMax(info.ys - 1, 0); j < PetscMin(info.ys + info.ym + 1, g->ny); j++)
-    for (PetscInt i = PetscMax(info.xs - 1, 0); i < PetscMin(info.xs + info.xm + 1, g->nx); i++) {
+  cxs = PetscMax(info.xs - 1, 0), cxe = PetscMin(info.xs + info.xm + 1, g->nx);
+  cys = PetscMax(info.ys - 1, 0), cye = PetscMin(info.ys + info.ym + 1, g->ny);
+  CornerShearRates(m, (FaceField **)x, cxs, cxe, cys, cye, exy);
+  CornerShearRates(m, (FaceField **)y, cxs, cxe, cys, cye, dexy);
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
       CellStrain(m, (FaceField **)x, exy, i, j, e);
       CellStrain(m, (FaceField **)y, dexy, i, j, de);
