@@ -1342,6 +1342,10 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     m->asm_box[1] = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
     m->asm_nsub   = 1;
   }
+  if (m->asm_nbands) {
+    PetscCall(BandOptionsCheck(m, prefix));
+    PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m)); /* gives the blocks their levels before they are factored */
+  }
   /* one block on one rank is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
   if (size == 1 && !split) {
     PetscBool asm_type, local_type;
@@ -1349,14 +1353,11 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_local_type", &local_type));
     if (!asm_type && !local_type) {        /* both read by ASM alone, and harmless on one block */
       PetscCall(PCSetType(pc, PCBJACOBI)); /* its block solver has ASM's prefix, sub_ */
-      if (m->asm_nbands) PetscCall(BandOptionsCheck(m, prefix));
-      if (m->asm_nbands) PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m));
       PetscFunctionReturn(0);
     }
   }
   PetscCall(DMDAGetAO(g->dau, &ao));
   ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
-  if (m->asm_nbands) PetscCall(BandOptionsCheck(m, prefix));
   /* a block for each band this rank meets (without bands or with a level a row, one: the rank's box), grown by the
    * overlap on every side */
   nb          = split ? m->asm_nbands : 1;
@@ -1379,7 +1380,6 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     PetscCall(ISDestroy(&outers[k]));
     PetscCall(ISDestroy(&inners[k]));
   }
-  if (m->asm_nbands) PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m));
   PetscFunctionReturn(0);
 }
 
