@@ -8,9 +8,12 @@ PetscErrorCode DiagnosticsCreate(MPI_Comm comm, Diagnostics *diag)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&d));
-  d->comm     = comm;
-  d->mass_tol = 1e-12;
-  *diag       = d;
+  d->comm         = comm;
+  d->mass_tol     = 1e-12;
+  d->speed_factor = 2.0;
+  d->ringing      = PETSC_TRUE;
+  d->its_max      = -1;
+  *diag           = d;
   PetscFunctionReturn(0);
 }
 
@@ -27,7 +30,24 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
                              "Stop if any face speed (ice or open water) exceeds this bound, a free-drift speed say (m/s), "
                              "in [0, 1e3]; 0: unchecked",
                              NULL, d->speed_max, &d->speed_max, NULL));
+  PetscCall(PetscOptionsReal(
+      "-speed_factor",
+      "Cut a step (and stop once its retries run out) whose largest face speed exceeds this many times the free drift "
+      "sqrt(|f| / (rho_w C_w)) of the largest force f on ice at rest (wind, tilt or pressure) plus the fastest water, or "
+      "the previous step's speed if faster (1), in [1, 1e6]; 0: unchecked",
+      NULL, d->speed_factor, &d->speed_factor, NULL));
+  PetscCall(PetscOptionsInt("-snes_its_max",
+                            "Stop if an accepted step's momentum solve took more nonlinear iterations than this (1), in [-1, "
+                            "1e6]; -1: any (a regression check: ice at rest must converge at once)",
+                            NULL, d->its_max, &d->its_max, NULL));
+  PetscCall(PetscOptionsBool("-ringing",
+                             "Refuse a theta method (-ts_type theta or cn, theta < 1) whose step does not resolve the fastest "
+                             "decay of the velocity (rate dt > 1/(1 - theta)): that mode would change sign every step",
+                             NULL, d->ringing, &d->ringing, NULL));
   PetscOptionsEnd();
+  if (d->speed_factor != 0)
+    PetscCall(OptionsCheckReal(d->comm, "check_speed_factor", "(dimensionless)", d->speed_factor, 1.0, 1e6, RANGE_CLOSED));
+  PetscCall(OptionsCheckInt(d->comm, "check_snes_its_max", d->its_max, -1, 1000000));
   PetscCall(OptionsCheckReal(d->comm, "check_mass_tol", "(relative)", d->mass_tol, 0.0, 1.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(d->comm, "check_speed_max", "m/s", d->speed_max, 0.0, 1e3, RANGE_CLOSED));
   PetscFunctionReturn(0);

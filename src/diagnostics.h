@@ -10,6 +10,9 @@ struct _n_Diagnostics {
   MPI_Comm  comm;
   PetscReal mass_tol;            /* allowed relative difference between grid and particle mass */
   PetscReal speed_max;           /* -check_speed_max: largest ice speed allowed (m/s); 0: unchecked */
+  PetscInt  its_max;             /* -check_snes_its_max: most nonlinear iterations an accepted step may take; -1: any */
+  PetscBool ringing;             /* -check_ringing: refuse a theta method that would ring on the stiffest mode */
+  PetscReal speed_factor;        /* -check_speed_factor: a step's face speed stays below this many free drifts; 0: off */
   PetscReal mass_initial;        /* particle mass at start (kg) */
   PetscReal mass_grid;           /* latest grid mass (kg) */
   PetscReal mass_err_max;        /* largest relative grid-particle mass difference seen */

@@ -22,10 +22,20 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->dt           = 9.0;
   m->max_time     = 3600.0;
   m->max_steps    = PETSC_MAX_INT;
-  m->asm_overlap  = -1;
-  PetscCall(PetscStrncpy(m->mat_type, MATAIJ, sizeof(m->mat_type)));
+  m->asm_overlap  = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
+  m->speed_last   = -1; /* not known before the first step */
+  m->its_max      = -1;
+  m->jacobian     = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
+  PetscCall(PetscStrncpy(m->mat_type, "auto", sizeof(m->mat_type)));
   *momentum = m;
   PetscFunctionReturn(0);
+}
+
+/* Stands for -momentum_mat_type auto in the check of the type's name; never called. */
+static PetscErrorCode MatCreate_Auto(Mat A)
+{
+  PetscFunctionBeginUser;
+  SETERRQ(PetscObjectComm((PetscObject)A), PETSC_ERR_PLIB, "-momentum_mat_type auto is resolved at set-up");
 }
 
 PetscErrorCode MomentumSetFromOptions(Momentum m)
@@ -84,10 +94,11 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                              NULL, m->mf_kept, &m->mf_kept, NULL));
   PetscCall(PetscOptionsInt(
       "-asm_overlap",
-      "With -pc_type asm: each rank's block is its own nodes and this many more on every side (nodes), listed row by row "
-      "across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap). On one "
-      "rank the one block (without -momentum_asm_band_levels) is the whole matrix, factored in place as block Jacobi's",
-      NULL, m->asm_overlap, &m->asm_overlap, NULL));
+      "With -pc_type asm (the default): each rank's block is its own nodes and this many more on every side (nodes), listed "
+      "row by row across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap, "
+      "also taken when one of PETSc's ASM options is given). On one rank the one block (without -momentum_asm_band_levels) "
+      "is the whole matrix, factored in place as block Jacobi's",
+      NULL, m->asm_overlap, &m->asm_overlap, &m->asm_overlap_set));
   {
     PetscInt  ne = MOMENTUM_BANDS_MAX - 1, nl = MOMENTUM_BANDS_MAX;
     PetscBool se, sl;
@@ -127,15 +138,17 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
         NULL, BandSplits, (PetscEnum)m->asm_band_split, (PetscEnum *)&m->asm_band_split, NULL));
   }
   PetscCall(PetscOptionsFList("-mat_type",
-                              "Storage of the momentum matrix: aij (points), baij (2 x 2 blocks, the u and v of a node: faster "
-                              "products and ILU), or another PETSc matrix type",
+                              "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
+                              "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
+                              "(points), baij (2 x 2 blocks, the u and v of a node), or another PETSc matrix type",
                               "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
   {
     PetscBool baij;
-    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ));
+    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ) ||
+                       !strcmp(m->mat_type, "auto")); /* the bands' additive Schwarz takes baij */
     PetscCheck(!m->asm_nbands || m->asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
                "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->mat_type);
   }
@@ -159,7 +172,10 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   {
     PetscErrorCode (*create)(Mat);
     char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
-    PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
+    if (!strcmp(m->mat_type, "auto"))
+      create = MatCreate_Auto;
+    else
+      PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
     PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->mat_type));
     if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
     PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
@@ -482,6 +498,136 @@ static PetscErrorCode FormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceF
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_RESIDUAL, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* The force scales of a step (docs/momentum.md, "When a step is solved"), from the cell fields it is solved with:
+ *   drive: the 2-norm over the faces of the net force on ice at rest: wind and water stress on V = 0, the tilt, the
+ *          divergence of the stress of ice at rest (its pressure) and a manufactured source. A step is solved once its
+ *          residual is below -snes_rtol times this, or times its own initial residual;
+ *   terms: the 2-norm of the sum of those terms' magnitudes at each face, the stress's bounded by the strength's
+ *          P h/2 over a cell: the scale of the residual's rounding. Ice at rest under a balanced pressure has a
+ *          residual of a few eps times it, which no iteration reduces;
+ *   drift: the free-drift speed sqrt(|f| / (rho_w C_w)) of the largest force f on ice at rest at one face, plus the
+ *          fastest water: [0] of the wind and tilt, [1] of those and the pressure: the references of the speed bound;
+ *   rate:  the fastest decay rate of a face's velocity (1/s): the water drag linearised at the face's free drift,
+ *          2 rho_w C_w |V - V_w|, and the viscous coupling of ice at rest, 2 (zeta + 2 eta) h (1/dx^2 + 1/dy^2), over
+ *          the face's mass. A step of a theta method resolves it only if rate dt <= 1/(1 - theta). */
+static PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *terms, PetscReal drift[2], PetscReal *rate)
+{
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscInt    nx = g->nx, ny = g->ny;
+  const CellField **c;
+  const FaceField **W = NULL, **Aw = NULL, **S = NULL;
+  DMDALocalInfo     info;
+  PetscReal         loc[2] = {0, 0}, glob[2], vmax[3] = {0, 0, 0}, rCw0 = fo->rho_w * fo->Cw;
+  const PetscReal   lap = 1.0 / (g->dx * g->dx) + 1.0 / (g->dy * g->dy);
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
+      for (PetscInt comp = 0; comp < 2; comp++) {
+        /* the face between cells a (west or south) and b; wall, coast and unused rows carry no force */
+        PetscInt ia = comp ? i : i - 1, ja = comp ? j - 1 : j;
+        if (comp == 0 && (j >= ny || i == 0 || i == nx || GridUFaceLand(g, i, j))) continue;
+        if (comp == 1 && (i >= nx || j == 0 || j == ny || GridVFaceLand(g, i, j))) continue;
+        const CellField *a = &c[ja][ia], *b = &c[j][i];
+        PetscReal        M = FaceMass(m, a, b), rCa, rCw, ua, va, uw, vw, tax, tay, twx, twy, sa = 0, sb = 0;
+        PetscReal        d = comp ? g->dy : g->dx, tilt = 0, src = 0, strength = 0, visc = 0;
+        FaceDrag(m, a->N, b->N, &rCa, &rCw);
+        (comp ? FieldAtV : FieldAtU)(Aw, fo->ua, fo->va, i, j, &ua, &va);
+        (comp ? FieldAtV : FieldAtU)(W, fo->uw, fo->vw, i, j, &uw, &vw);
+        ForcingDrag(rCa, ua, va, &tax, &tay);
+        ForcingDrag(rCw, uw, vw, &twx, &twy);
+        /* the normal stress of ice at rest times its thickness, -P/2 (or the replacement pressure's), and the
+         * strength's P h/2, which bounds every stress of the cell (viscous ones included) */
+        for (PetscInt k = 0; k < 2; k++) {
+          const CellField *e = k ? b : a;
+          PetscReal        h = e->M / m->rheo->rho_i, zeta, eta, Ps, sxx, syy;
+          if (h <= 0) continue;
+          RheologyViscosity(m->rheo, e->P, 0, 0, 0, &zeta, &eta, &Ps);
+          RheologyNormalStress(zeta, eta, Ps, 0, 0, &sxx, &syy);
+          if (k)
+            sb = sxx * h;
+          else
+            sa = sxx * h;
+          strength += 0.5 * e->P * h;
+          visc = PetscMax(visc, 2.0 * (zeta + 2.0 * eta) * h * lap);
+        }
+        if (fo->tilt)
+          tilt = M * (comp ? (W && fo->tilt == TILT_GEOSTROPHIC ? fo->f * uw : fo->tilt_ay)
+                           : (W && fo->tilt == TILT_GEOSTROPHIC ? -fo->f * vw : fo->tilt_ax));
+        if (S) src = comp ? S[j][i].v : S[j][i].u;
+        {
+          PetscReal ta = comp ? tay : tax, tw = comp ? twy : twx, fp = (sb - sa) / d;
+          PetscReal net = ta + tw + fp + tilt + src;
+          PetscReal mag = PetscAbsReal(ta) + PetscAbsReal(tw) + PetscMax(PetscAbsReal(sa) + PetscAbsReal(sb), strength) / d +
+                          PetscAbsReal(tilt) + PetscAbsReal(src);
+          PetscReal push  = PetscSqrtReal(tax * tax + tay * tay) + PetscAbsReal(tilt) + PetscAbsReal(src),
+                    water = PetscSqrtReal(uw * uw + vw * vw);
+          loc[0] += net * net;
+          loc[1] += mag * mag;
+          /* without water drag nothing bounds the drift */
+          vmax[0] = PetscMax(vmax[0], rCw0 > 0 ? PetscSqrtReal(push / rCw0) + water : (push > 0 ? PETSC_INFINITY : water));
+          vmax[1] = PetscMax(vmax[1], rCw0 > 0 ? PetscSqrtReal((push + PetscAbsReal(fp)) / rCw0) + water
+                                               : (push + PetscAbsReal(fp) > 0 ? PETSC_INFINITY : water));
+          vmax[2] = PetscMax(
+              vmax[2], ((rCw0 > 0 ? 2.0 * rCw * PetscSqrtReal(PetscSqrtReal(tax * tax + tay * tay) / rCw0) : 0) + visc) / M);
+        }
+      }
+  if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
+  PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_REAL, MPIU_SUM, m->comm));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, vmax, 3, MPIU_REAL, MPIU_MAX, m->comm));
+  drift[0] = vmax[0];
+  drift[1] = vmax[1];
+  *rate    = vmax[2];
+  *drive   = PetscSqrtReal(glob[0]);
+  *terms   = PetscSqrtReal(glob[1]);
+  PetscFunctionReturn(0);
+}
+
+/* The largest speed at a face of U, each component with the other averaged from the four faces about it (the
+ * residual's own average); unused slots and coasts hold zero. */
+static PetscErrorCode MomentumFaceSpeedMax(Momentum m, Vec U, PetscReal *smax)
+{
+  Grid              g  = m->grid;
+  const PetscInt    nx = g->nx, ny = g->ny;
+  const FaceField **x;
+  DMDALocalInfo     info;
+  Vec               lu;
+  PetscReal         s2 = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMGetLocalVector(g->dau, &lu));
+  PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
+  PetscCall(DMDAVecGetArrayRead(g->dau, lu, &x));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      if (j < ny) {
+        PetscReal u = x[j][i].u, v = 0;
+        if (i > 0 && i < nx) v = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
+        s2 = PetscMax(s2, u * u + v * v);
+      }
+      if (i < nx) {
+        PetscReal v = x[j][i].v, u = 0;
+        if (j > 0 && j < ny) u = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
+        s2 = PetscMax(s2, u * u + v * v);
+      }
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &x));
+  PetscCall(DMRestoreLocalVector(g->dau, &lu));
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &s2, 1, MPIU_REAL, MPIU_MAX, m->comm));
+  *smax = PetscSqrtReal(s2);
   PetscFunctionReturn(0);
 }
 
@@ -1287,6 +1433,41 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
   PetscFunctionReturn(0);
 }
 
+/* The default fill of the momentum's ILU (MOMENTUM_ILU_LEVELS, where PETSc's is 0) for the blocks of block Jacobi or
+ * additive Schwarz, whose solvers exist only after the outer set-up and are factorised at the first solve: given in
+ * between, like the bands' levels. A block whose solver is not ILU, or a -sub_pc_factor_levels, is left alone. */
+static PetscErrorCode DefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  Momentum    m = (Momentum)ctx;
+  PC          pc;
+  KSP        *sub;
+  PetscInt    n = 0;
+  PetscBool   bjacobi, isasm, set;
+  const char *prefix;
+
+  PetscFunctionBeginUser;
+  if (m->asm_levels_set) PetscFunctionReturn(0);
+  m->asm_levels_set = PETSC_TRUE;
+  PetscCall(KSPSetUp(ksp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCBJACOBI, &bjacobi));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCASM, &isasm));
+  if (bjacobi)
+    PetscCall(PCBJacobiGetSubKSP(pc, &n, NULL, &sub));
+  else if (isasm)
+    PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
+  for (PetscInt k = 0; k < n; k++) {
+    PC        sub_pc;
+    PetscBool ilu;
+    PetscCall(KSPGetPC(sub[k], &sub_pc));
+    PetscCall(PCGetOptionsPrefix(sub_pc, &prefix));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+    PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
+    if (ilu && !set) PetscCall(PCFactorSetLevels(sub_pc, MOMENTUM_ILU_LEVELS));
+  }
+  PetscFunctionReturn(0);
+}
+
 /* What the bands need beside them, checked where the blocks are made. */
 static PetscErrorCode BandOptionsCheck(Momentum m, const char *prefix)
 {
@@ -1326,13 +1507,26 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCASM, &isasm));
   PetscCall(PCGetType(pc, &type));
+  PetscCheck(isasm || !m->asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_asm_band_levels needs -pc_type asm (the bands are its blocks), not %s", type);
+  if (!isasm && !m->asm_overlap_set) { /* the default overlap, of a preconditioner the user replaced */
+    m->asm_overlap = -1;
+    PetscFunctionReturn(0);
+  }
   PetscCheck(isasm, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_overlap %" PetscInt_FMT " needs -pc_type asm, not %s",
              m->asm_overlap, type);
   PetscCall(PCGetOptionsPrefix(pc, &prefix));
   for (PetscInt q = 0; q < 4; q++) { /* PETSc's own ways to choose the blocks */
     const char *other[] = {"-pc_asm_overlap", "-pc_asm_blocks", "-pc_asm_local_blocks", "-pc_asm_dm_subdomains"};
     PetscCall(PetscOptionsHasName(NULL, prefix, other[q], &set));
-    PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP, "Options -momentum_asm_overlap and %s both set: give one", other[q]);
+    PetscCheck(!set || !m->asm_overlap_set, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Options -momentum_asm_overlap and %s both set: give one", other[q]);
+    if (set) { /* PETSc's blocks, as asked */
+      PetscCheck(!m->asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
+                 "Options -momentum_asm_band_levels and %s both set: the bands are IcePIC's blocks", other[q]);
+      m->asm_overlap = -1;
+      PetscFunctionReturn(0);
+    }
   }
   PetscCallMPI(MPI_Comm_size(m->comm, &size));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
@@ -1345,7 +1539,8 @@ static PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   if (m->asm_nbands) {
     PetscCall(BandOptionsCheck(m, prefix));
     PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m)); /* gives the blocks their levels before they are factored */
-  }
+  } else
+    PetscCall(KSPSetPreSolve(ksp, DefaultSubLevels, m));
   /* one block on one rank is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
   if (size == 1 && !split) {
     PetscBool asm_type, local_type;
@@ -1448,7 +1643,20 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
   }
+  {
+    KSP ksp;
+    PC  pc;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    /* the default preconditioner: additive Schwarz with IcePIC's blocks (-momentum_asm_overlap), ILU(1) in each */
+    PetscCall(PCSetType(pc, PCASM));
+  }
   PetscCall(TSSetFromOptions(m->ts));
+  {
+    const char *prefix;
+    PetscCall(SNESGetOptionsPrefix(snes, &prefix));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_atol", &m->atol_user));
+  }
   if (m->jacobian == JACOBIAN_PRIMALDUAL) {
     SNESLineSearch ls;
     PetscCall(PetscCalloc1(6 * m->wxm * m->wym, &m->dual));
@@ -1461,6 +1669,15 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  if (!strcmp(m->mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
+    KSP       ksp;
+    PC        pc;
+    PetscBool blocks;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCILU, PCBJACOBI, PCASM, ""));
+    PetscCall(PetscStrncpy(m->mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->mat_type)));
+  }
   if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
     Mat J;
     PetscCall(MomentumCreateMatrix(m, &J));
@@ -1481,9 +1698,20 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MatDestroy(&J));
   }
   {
-    KSP ksp;
+    KSP         ksp;
+    PC          pc;
+    PetscBool   ilu, set;
+    const char *prefix;
     PetscCall(SNESGetKSP(snes, &ksp));
     PetscCall(MomentumASMSubdomains(m, ksp));
+    /* ILU's default fill: one level, where PETSc's is none. With the primal-dual matrix of stiff ice (zeta_0 = 1e12)
+     * ILU(0) leaves GMRES stalling; one level completes the stability suite (docs/stability.md) */
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCGetOptionsPrefix(pc, &prefix));
+    PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCILU, &ilu));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+    if (ilu && !set) PetscCall(PCFactorSetLevels(pc, MOMENTUM_ILU_LEVELS));
+    if (m->asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, DefaultSubLevels, m)); /* and the blocks' of block Jacobi or ASM */
   }
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));
@@ -1545,7 +1773,7 @@ static PetscErrorCode PrescribedVelocity(Momentum m)
 
 PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
 {
-  PetscReal           t0;
+  PetscReal           t0, bound = 0, drift[2];
   TSConvergedReason   reason;
   SNESConvergedReason sreason;
   SNES                snes;
@@ -1557,44 +1785,109 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
     *ok       = PETSC_TRUE;
     PetscFunctionReturn(0);
   }
-  *ok = PETSC_FALSE;
+  *ok             = PETSC_FALSE;
+  m->speed_failed = PETSC_FALSE;
   PetscCall(TSGetTime(m->ts, &t0));
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(VecCopy(m->U, m->Uprev));
+  PetscCall(MomentumForceScales(m, &m->force_drive, &m->force_terms, drift, &m->decay_rate));
+  if (m->ringing_check) {
+    PetscBool theta;
+    PetscCall(PetscObjectTypeCompareAny((PetscObject)m->ts, &theta, TSTHETA, TSCN, ""));
+    if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
+      PetscReal th;
+      PetscCall(TSThetaGetTheta(m->ts, &th));
+      PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
+                 "The theta method with theta = %g does not damp this scene's stiffest mode: it decays at %g 1/s (water drag "
+                 "and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, more than "
+                 "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
+                 "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
+                 (double)th, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt), (double)(1.0 / (1.0 - th)),
+                 (double)(1.0 / ((1.0 - th) * m->decay_rate)));
+    }
+  }
+  {
+    PetscReal atol, rtol, stol;
+    PetscInt  maxit, maxf;
+    PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
+    if (!m->atol_user) {
+      atol = PetscMax(rtol * m->force_drive, MOMENTUM_ROUNDING * PETSC_MACHINE_EPSILON * m->force_terms);
+      PetscCall(SNESSetTolerances(snes, atol, rtol, stol, maxit, maxf));
+    }
+    m->atol = atol;
+  }
+  if (m->speed_factor > 0) {
+    /* Inertia and the stress the ice has built up may carry it as fast as any earlier forcing drove it, so the
+     * reference is the largest free drift of the run so far: of the wind, current and tilt at every step, and of the
+     * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
+     * forcing and balances it, and a ringing step would pile up a false ridge whose pressure widened its own bound. */
+    if (m->speed_last < 0) {
+      PetscCall(MomentumFaceSpeedMax(m, m->U, &m->speed_start));
+      m->speed_last  = m->speed_start;
+      m->speed_drift = drift[1];
+    }
+    m->speed_drift = PetscMax(m->speed_drift, drift[0]);
+    bound          = PetscMax(m->speed_factor * m->speed_drift, m->speed_start);
+    if (PetscIsInfOrNanReal(bound)) bound = 0; /* no water drag: nothing bounds the drift, so nothing is checked */
+  }
+  m->speed_bound = bound;
   for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
+    PetscBool more = (PetscBool)(attempt < m->retry_max);
     PetscCall(TSSetTimeStep(m->ts, dt));
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
     m->pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
     if (reason >= 0) {
-      PetscReal t1, nrm;
+      PetscReal t1, nrm, speed = 0;
       PetscCall(TSGetTime(m->ts, &t1));
       PetscCall(VecNorm(m->U, NORM_INFINITY, &nrm));
       PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity",
                  (double)t0);
-      *dt_taken = t1 - t0;
-      *ok       = PETSC_TRUE;
-      {
+      if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
+      if (speed <= bound * (1 + 1e-12)) {
         PetscReal *hist, fnorm;
         PetscInt   nh, its;
+        *dt_taken     = t1 - t0;
+        *ok           = PETSC_TRUE;
+        m->speed_last = speed;
         /* the history's first entry is the step's initial residual; the last may be cut off, the
          * solver's own norm is not */
         PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
         PetscCall(SNESGetFunctionNorm(snes, &fnorm));
         PetscCall(SNESGetIterationNumber(snes, &its));
-        if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
         m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
-        /* near a steady state the initial residual can sit near round-off, where the step-length test
-         * (-snes_stol) ends the solve before -snes_rtol can: counted, so the summary says so */
+        PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
+                   "The momentum solve of the step from t = %g s took %" PetscInt_FMT
+                   " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
+                   (double)t0, its, m->its_max);
         PetscCall(SNESGetConvergedReason(snes, &sreason));
-        if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
+        /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
+         * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
+        if (sreason == SNES_CONVERGED_FNORM_ABS)
+          m->snes_abs_stops++;
+        else {
+          if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
+          /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
+          if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
+        }
+        PetscFunctionReturn(0);
       }
-      PetscFunctionReturn(0);
+      /* a solved step faster than the forcing can drive the ice: a stiff mode rings (theta < 1 not damping it) or the
+       * step is too long; cut it like a failed solve */
+      m->speed_cuts++;
+      m->pc_dt = 0.0;
+      PetscCall(PetscPrintf(m->comm,
+                            "  momentum step at t = %g s with dt = %g s: face speed %g m/s above the bound %g m/s "
+                            "(-check_speed_factor %g times the free drift %g m/s, or the initial %g m/s)%s\n",
+                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->speed_factor, (double)m->speed_drift,
+                            (double)m->speed_start, more ? "; retrying with a smaller step" : ""));
+      if (!more) m->speed_failed = PETSC_TRUE;
+    } else {
+      PetscCall(SNESGetConvergedReason(snes, &sreason));
+      m->snes_failures++;
+      PetscCall(PetscPrintf(m->comm, "  momentum solve failed at t = %g s with dt = %g s (%s)%s\n", (double)t0, (double)dt,
+                            SNESConvergedReasons[sreason], more ? "; retrying with a smaller step" : ""));
     }
-    PetscCall(SNESGetConvergedReason(snes, &sreason));
-    m->snes_failures++;
-    PetscCall(PetscPrintf(m->comm, "  momentum solve failed at t = %g s with dt = %g s (%s)%s\n", (double)t0, (double)dt,
-                          SNESConvergedReasons[sreason], attempt < m->retry_max ? "; retrying with a smaller step" : ""));
     PetscCall(VecCopy(m->Uprev, m->U));
     PetscCall(TSSetTime(m->ts, t0));
     PetscCall(TSSetConvergedReason(m->ts, TS_CONVERGED_ITERATING));

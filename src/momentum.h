@@ -20,6 +20,11 @@ PETSC_INTERN const char *const BandSplits[];
 PETSC_INTERN const char *const PrescribedTypes[];
 
 #define MOMENTUM_BANDS_MAX 16 /* -momentum_asm_band_levels: at most this many bands */
+/* A residual below this many machine epsilons times the magnitude of the terms it sums is their rounding, not an
+ * imbalance: the residual of ice at rest under a balanced pressure measures a few (docs/momentum.md) */
+#define MOMENTUM_ROUNDING 1000.0
+/* The fill level of the momentum's ILU unless -pc_factor_levels (or -sub_pc_factor_levels) says otherwise */
+#define MOMENTUM_ILU_LEVELS 1
 
 typedef struct _n_Momentum *Momentum;
 struct _n_Momentum {
@@ -35,7 +40,8 @@ struct _n_Momentum {
   Mat          mf, P;        /* with it: the residual's differences, and the assembled matrix */
   PetscBool    use_mf;       /* this Newton iteration takes the differences */
   PetscInt     asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
-  PetscInt     asm_nbands;   /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
+  PetscBool    asm_overlap_set; /* given by the user (else the default's, dropped for another preconditioner) */
+  PetscInt     asm_nbands;      /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
   PetscInt     asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
   BandSplit    asm_band_split;                    /* -momentum_asm_band_split: a block a band, or one block with a level a row */
   PetscInt     asm_nsub;                          /* this rank's ASM blocks with bands, one a band it meets */
@@ -63,7 +69,22 @@ struct _n_Momentum {
   PetscInt       snes_failures;
   PetscReal      rel_res_max;       /* the largest final/initial residual norm of an accepted step */
   PetscInt       snes_its_step_max; /* the most nonlinear iterations of an accepted step */
-  PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol */
+  PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol or the force scale */
+  PetscInt       snes_abs_stops;    /* accepted steps that converged on the absolute test (the force scale, or -snes_atol) */
+  PetscBool      atol_user;         /* -snes_atol given: it replaces the tolerance derived from the force scale */
+  PetscReal      force_drive;       /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */
+  PetscReal      force_terms;       /* and of the sum of the magnitudes of the forcing terms, the rounding scale (N/m^2) */
+  PetscReal      atol;              /* the absolute tolerance derived from them (N/m^2) */
+  PetscReal      speed_drift;       /* the largest free drift of the run so far, plus the fastest water (m/s) */
+  PetscReal      speed_start;       /* the largest face speed at the start (m/s) */
+  PetscReal      speed_factor;      /* -check_speed_factor: an accepted step's face speed stays below this many speed_drift */
+  PetscReal      speed_bound;       /* the bound the last step was held to (m/s); 0: none */
+  PetscReal      speed_last;        /* the largest face speed of the last accepted step (m/s); -1 before the first */
+  PetscInt       speed_cuts;        /* steps cut because their speed passed the bound */
+  PetscBool      speed_failed;      /* the last step could not be brought under the bound by its retries */
+  PetscReal      decay_rate;        /* the fastest decay rate of a face's velocity, drag and viscosity over mass (1/s) */
+  PetscInt       its_max;           /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
+  PetscBool      ringing_check;     /* -check_ringing: refuse a theta method whose step leaves that decay unresolved */
   PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
   PetscReal     *work;              /* per-patch stress products, sized at set-up */
   PetscInt      *slot;              /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */

@@ -42,4 +42,37 @@
     args: -grid_mask_file ${srcdir}/../options/data/box2001/mask.txt -ice_init_file ${srcdir}/../options/data/box2001/ice.txt
     args: -output_prefix box2001_short
 
+  # Ice at rest (no wind, no current, no Coriolis) is the exact solution: each step converges at once (0 or 1
+  # nonlinear iterations) on the absolute tolerance from its forces, not on -snes_rtol, which rounding cannot meet.
+  test:
+    suffix: calm_start
+    nsize: {{1 2}separate output}
+    args: -grid_nx 25 -grid_ny 20 -grid_lx 10000 -grid_ly 8000 -ice_init_box 0,10000,0,8000 -ice_init_thickness 0.3
+    args: -ice_init_concentration 0.9 -particles_per_cell 3 -wind_speed 0 -current_speed 0 -coriolis_f 0 -ts_dt 60
+    args: -ts_max_time 600 -check_snes_its_max 1 -icepic_quiet -output_fields 0 -output_prefix calm_start
+
+  # Ice on the west half at rest under its own pressure: with the replacement pressure it stays at rest, and each step
+  # takes at most 2 nonlinear iterations (it took 32 before the force-scale tolerance).
+  test:
+    suffix: rest_replacement
+    nsize: {{1 2}separate output}
+    args: -grid_nx 20 -grid_ny 20 -grid_lx 8000 -grid_ly 8000 -ice_init_box 0,4000,0,8000 -wind_speed 0
+    args: -ice_replacement_pressure -ts_dt 60 -ts_max_time 3600 -check_snes_its_max 2 -check_speed_max 1e-6
+    args: -icepic_quiet -output_fields 0 -output_prefix rest_replacement
+
+  # A full cover at rest under a wind file that is calm for an hour, then blows 20 m/s: at most 2 nonlinear iterations
+  # a step while calm (the first run, to 1 h), and the whole run completes with its mass and speed checks (the second,
+  # to 2 h).
+  testset:
+    nsize: {{1 2}separate output}
+    args: -grid_nx 20 -grid_ny 20 -grid_lx 8000 -grid_ly 8000 -ice_init_box 0,8000,0,8000 -ice_init_thickness 0.3
+    args: -wind_file ${srcdir}/data/wind_calm_then_20.csv -ts_dt 60 -icepic_quiet -output_fields 0
+    args: -output_prefix calm_then_wind
+    test:
+      suffix: calm_then_wind_calm
+      args: -ts_max_time 3600 -check_snes_its_max 2
+    test:
+      suffix: calm_then_wind
+      args: -ts_max_time 7200
+
 TEST*/

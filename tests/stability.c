@@ -2,7 +2,7 @@
  * Written by tools/stability.py --harness; edit the cases there. Each run enforces its checks itself:
  * mass to 1e-12 and the grid bounds every step (exit 77), finite fields (exit 72), the ice speed
  * below -check_speed_max (exit 77), and a momentum solve that converges or is retried (exit 91).
- * The cases that stop by design (zeta_1e12, zeta_1e12_tanh, zeta_1e12_replacement) are checked by the suite only. */
+ * The cases that stop by design (zeta_1e12_jfnk) are checked by the suite only. */
 
 /*TEST
 
@@ -21,6 +21,12 @@
       nsize: {{1 2 3}separate output}
       args: -ice_zeta_max 1e9 -check_speed_max 0.4643 -output_prefix stability_zeta_1e9
 
+    # stiff: zeta_0 1e12
+    test:
+      suffix: zeta_1e12
+      nsize: {{1 2 3}separate output}
+      args: -ice_zeta_max 1e12 -check_speed_max 0.4643 -output_prefix stability_zeta_1e12
+
     # stiff: eccentricity 1
     test:
       suffix: ecc_1
@@ -36,6 +42,12 @@
       suffix: jexp_30
       nsize: {{1 2 3}separate output}
       args: -ice_pressure_exponent 30 -check_speed_max 0.4643 -output_prefix stability_jexp_30
+
+    # stiff: tanh cap, zeta_0 1e12
+    test:
+      suffix: zeta_1e12_tanh
+      args: -ice_zeta_max 1e12 -ice_viscosity_cap tanh -check_speed_max 0.4643
+      args: -output_prefix stability_zeta_1e12_tanh
 
     # stiff: zeta_0 1e12, tanh cap, Newton matrix, LU
     test:
@@ -62,6 +74,13 @@
       args: -ice_zeta_max 1e9 -ice_replacement_pressure -check_speed_max 0.4643
       args: -output_prefix stability_zeta_1e9_replacement
 
+    # stiff: zeta_0 1e12, replacement pressure
+    test:
+      suffix: zeta_1e12_replacement
+      nsize: {{1 2 3}separate output}
+      args: -ice_zeta_max 1e12 -ice_replacement_pressure -check_speed_max 0.4643
+      args: -output_prefix stability_zeta_1e12_replacement
+
     # stiff: zeta_0 1e12, replacement pressure, tanh cap, Newton matrix, LU
     test:
       suffix: zeta_1e12_replacement_tanh_newton_lu
@@ -76,8 +95,21 @@
     # no wind, replacement pressure: ice at rest stays at rest
     test:
       suffix: no_wind_replacement
-      args: -wind_speed 0 -ice_replacement_pressure -check_speed_max 1e-06
+      args: -wind_speed 0 -ice_replacement_pressure -check_snes_its_max 2 -check_speed_max 1e-06
       args: -output_prefix stability_no_wind_replacement
+
+    # calm: full cover at rest, no wind, no current
+    test:
+      suffix: calm
+      nsize: {{1 2 3}separate output}
+      args: -ice_init_box 0,8000,0,8000 -wind_speed 0 -check_snes_its_max 1 -check_speed_max 1e-06
+      args: -output_prefix stability_calm
+
+    # calm: full cover at rest, replacement pressure
+    test:
+      suffix: calm_replacement
+      args: -ice_init_box 0,8000,0,8000 -wind_speed 0 -ice_replacement_pressure -check_snes_its_max 1
+      args: -check_speed_max 1e-06 -output_prefix stability_calm_replacement
 
     # N_max wall: full cover, 40 m/s
     test:

@@ -26,6 +26,7 @@ BASE = ["-grid_nx", "20", "-grid_ny", "20", "-grid_lx", "8000", "-grid_ly", "800
 
 
 MASKS = os.path.join(here, "..", "tests", "data")
+CALM_WIND = "DATA:wind_calm_then_20.csv"  # tests/data: calm for an hour, then 20 m/s from the west
 
 
 def mask_rows(kind):
@@ -51,6 +52,9 @@ CASES = [
     ("ecc_3", "stiff: eccentricity 3", ["-ice_eccentricity", "3"], None),
     ("jexp_30", "stiff: pressure exponent 30", ["-ice_pressure_exponent", "30"], None),
     ("zeta_1e12_tanh", "stiff: tanh cap, zeta_0 1e12", ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh"], None),
+    # the default solver before the primal-dual Newton method: JFNK on the Picard matrix, ILU(0), aij
+    ("zeta_1e12_jfnk", "stiff: zeta_0 1e12, JFNK on the Picard matrix, ILU(0) (the default before)",
+     ["-ice_zeta_max", "1e12", "-momentum_jacobian", "jfnk", "-pc_factor_levels", "0", "-momentum_mat_type", "aij"], None),
     ("zeta_1e12_tanh_newton_lu", "stiff: zeta_0 1e12, tanh cap, Newton matrix, LU",
      ["-ice_zeta_max", "1e12", "-ice_viscosity_cap", "tanh", "-momentum_jacobian", "newton", "-pc_type", "lu"], None),
     # the primal-dual Newton method with full steps: the min cap at 1e12 that Newton's own matrix cannot solve
@@ -67,7 +71,19 @@ CASES = [
     # no wind: only the pressure gradient at the ice edge drives the ice; over one cell it is at most
     # P/dx = 0.27 N/m^2 here, a drift of sqrt(0.27 / (rho_w C_w)) = 0.24 m/s
     ("no_wind", "no wind: ice edge under its own pressure", ["-wind_speed", "0"], 0.37),
-    ("no_wind_replacement", "no wind, replacement pressure: ice at rest stays at rest", ["-wind_speed", "0", "-ice_replacement_pressure"], 1e-6),
+    ("no_wind_replacement", "no wind, replacement pressure: ice at rest stays at rest",
+     ["-wind_speed", "0", "-ice_replacement_pressure", "-check_snes_its_max", "2"], 1e-6),
+    # ice at rest and in balance is the exact solution; its residual is the rounding of a zero force, so each step must
+    # converge at once on the absolute tolerance from the scene's forces (docs/momentum.md)
+    ("calm", "calm: full cover at rest, no wind, no current", ["-ice_init_box", "0,8000,0,8000", "-wind_speed", "0", "-check_snes_its_max", "1"],
+     1e-6),
+    ("calm_replacement", "calm: full cover at rest, replacement pressure",
+     ["-ice_init_box", "0,8000,0,8000", "-wind_speed", "0", "-ice_replacement_pressure", "-check_snes_its_max", "1"], 1e-6),
+    ("calm_then_wind_calm", "calm hour of a wind file, full cover (then 20 m/s: the next case)",
+     ["-ice_init_box", "0,8000,0,8000", "-wind_file", CALM_WIND, "-check_snes_its_max", "2"], 1e-6),
+    # 20 m/s from the west: free drift sqrt(1.29 0.0015 400 / (1010 0.0045)) = 0.41 m/s
+    ("calm_then_wind", "calm hour of a wind file, then 20 m/s, full cover", ["-ice_init_box", "0,8000,0,8000", "-wind_file", CALM_WIND,
+                                                                              "-ts_max_time", "7200"], 1.5 * 0.412),
     ("nmax_wall", "N_max wall: full cover, 40 m/s", ["-ice_init_box", "0,8000,0,8000", "-wind_speed", "40"], None),
     ("thin_1mm", "thin ice: 1 mm", ["-ice_init_thickness", "0.001"], None),
     ("thin_1mm_mass_min_1e-3", "thin ice: 1 mm, minimum mass 1e-3 kg/m^2", ["-ice_init_thickness", "0.001", "-momentum_mass_min", "1e-3"], None),
@@ -96,10 +112,13 @@ CASES = [
     ("res_10km", "resolution 10 km", ["-grid_lx", "200000", "-grid_ly", "200000", "-ice_init_box", "0,100000,0,200000", "-ts_dt", "3600",
                                       "-ts_max_time", "86400"], None),
 ]
-MPI_CASES = ("zeta_1e9", "nmax_wall", "jexp_30")
+MPI_CASES = ("zeta_1e9", "zeta_1e12", "zeta_1e12_replacement", "nmax_wall", "jexp_30", "calm")
 # these stop by design (exit 91 after their retries): the suite requires a clean stop, the harness,
 # whose scripts fail on any non-zero exit, leaves them out
-STOPS = ("zeta_1e12", "zeta_1e12_tanh", "zeta_1e12_replacement")
+STOPS = ("zeta_1e12_jfnk",)
+# the wind file's cases replace the reference's wind, which the harness's test set gives every case: tests/icepic.c
+# runs them (calm_then_wind)
+NO_HARNESS = ("calm_then_wind_calm", "calm_then_wind")
 
 
 def opt(args, name, default):
@@ -120,8 +139,13 @@ def speed_bound(args, explicit):
 
 
 def case_args(args, bound, maskdir):
-    real = [os.path.join(maskdir, a[5:] + ".txt") if a.startswith("MASK:") else a for a in args]
-    return [*BASE, *real, "-check_speed_max", f"{bound:.4g}"]
+    base = BASE
+    if "-wind_file" in args:  # the file replaces the uniform wind
+        k = BASE.index("-wind_speed")
+        base = BASE[:k] + BASE[k + 2:]
+    real = [os.path.join(maskdir, a[5:] + ".txt") if a.startswith("MASK:") else os.path.join(maskdir, a[5:]) if a.startswith("DATA:") else a
+            for a in args]
+    return [*base, *real, "-check_speed_max", f"{bound:.4g}"]
 
 
 def run(args, bound, n=1):
@@ -159,7 +183,7 @@ def harness_text():
            " * The cases that stop by design (" + ", ".join(STOPS) + ") are checked by the suite only. */",
            "", "/*TEST", "", "  testset:", *wrap("    args:", BASE, 4), ""]
     for slug, name, args, bound in CASES:
-        if slug in STOPS:
+        if slug in STOPS or slug in NO_HARNESS:
             continue
         words = case_args(args, speed_bound(args, bound), "${srcdir}/data")[len(BASE):]
         out += ["    # " + name, "    test:", f"      suffix: {slug.replace('.', '_').replace('-', '_')}"]
