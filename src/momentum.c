@@ -1798,12 +1798,13 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       PetscReal th;
       PetscCall(TSThetaGetTheta(m->ts, &th));
       PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
-                 "The theta method with theta = %g does not damp this scene's stiffest mode: it decays at %g 1/s (water drag "
-                 "and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, more than "
+                 "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
+                 "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
+                 "more than "
                  "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
                  "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
-                 (double)th, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt), (double)(1.0 / (1.0 - th)),
-                 (double)(1.0 / ((1.0 - th) * m->decay_rate)));
+                 (double)th, (double)t0, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt),
+                 (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->decay_rate)));
     }
   }
   {

@@ -211,40 +211,40 @@ if "--harness" in sys.argv or "--harness-check" in sys.argv:
 FINDINGS = """
 ## What fails, and what holds
 
-- zeta_0 = 1e12 (Hibler-like) with the default solver (JFNK, GMRES, ILU on the Picard matrix): the
-  very first step fails (DIVERGED_LINEAR_SOLVE), at dt = 60 s and at each of four halvings, and the
-  run stops cleanly. Neither LU on the Picard matrix, nor a larger Delta_min (2e-9 1/s), nor
-  GAMG made it hold: the Picard matrix is too far from the Jacobian when the viscosity spans
-  twelve orders of magnitude. The tanh cap alone stops at the first step too (it took nine steps
-  while the matrix stored the DMDA's whole box stencil, on which ILU kept more fill). The tanh cap
-  with the hand-written Newton matrix and LU completes the hour, with 3 failed solves retried at
-  smaller steps and 11.8 Newton iterations a step.
-- The primal-dual Newton method (-momentum_jacobian primaldual with full steps, LU) completes the
-  hour at zeta_0 = 1e12 with the min cap, which Newton's own matrix does not (17 failed solves, then
-  the run stops at 525 s), and with the tanh cap, with no failed solve and 7.1 and 6.7 Newton
-  iterations a step. With the min cap 47 of its 60 steps end on the step-length test near round-off
-  rather than on -snes_rtol (the summary counts them; worst reduction 2.4e-8).
-- zeta_0 = 1e9 and every other case without the replacement pressure complete with no failed
-  solve and pass every check: the 10 km grid at dt = 3600 s, the 1 s step, Coriolis at 80 N, a 2 m/s
-  current, a 40 m/s wind and a 1 mm thin ice cover among them.
+- Every case completes with the default solver (the primal-dual Newton method with full steps, GMRES,
+  additive Schwarz with IcePIC's blocks of 4 nodes of overlap and ILU(1), the matrix in 2 x 2 blocks;
+  docs/momentum.md), zeta_0 = 1e12 with the min cap, the tanh cap and the replacement pressure
+  included, on 1, 2 and 3 ranks, with no failed solve. The default before (JFNK on the Picard matrix,
+  ILU(0)) stops at the first step there, at dt = 60 s and at each of four halvings (the row "the
+  default before"): the Picard matrix is too far from the Jacobian when the viscosity spans twelve
+  orders of magnitude.
+- Hand-chosen solvers: the tanh cap with the hand-written Newton matrix and LU completes with 3 failed
+  solves retried at smaller steps; the primal-dual method with LU completes with none, and 47 of the
+  60 steps of its min-cap case used to end on the step-length test near round-off; they now end on
+  the absolute tolerance from the scene's forces.
+- Ice at rest converges at once. A step is solved when its residual is below -snes_rtol times its
+  initial residual or times the force on the ice at rest, or below the rounding of its terms
+  (docs/momentum.md): a full cover at rest takes 0 nonlinear iterations a step, with or without the
+  replacement pressure, as does the ice edge held at rest by the replacement pressure (32.4 a step
+  before) and the calm hour of a wind file; when the wind then blows 20 m/s the solve follows it.
 - A time step at which particles would cross more than a cell is sub-stepped
   (-particles_courant_max, default one cell): at dt = 3600 s the ice drifts at up to 0.31 m/s, 2.8 cells
   of 400 m a step, and the case holds.
 - Replacement pressure (-ice_replacement_pressure, P_r = 2 zeta Delta in the stress; Kreyscher et
-  al. 2000): it does what it is for, since with no wind the ice edge creeps outwards at 0.059 m/s
-  under P and stays within 2e-17 m/s of rest under P_r; but that solve is hard, 32.4 Newton
-  iterations a step instead of 2.5, because near rest P_r depends on Delta = |eps|, which is not
-  differentiable at zero. It does not rescue zeta_0 = 1e12 with the default solver (it also stops
-  at the first step), and with the tanh cap, the Newton matrix and LU it
-  costs 16.6 Newton iterations a step instead of 11.8 and 8 failed solves instead of 3. It stays an
-  option, off by default, as the paper does not use it.
+  al. 2000): with no wind the ice edge creeps outwards at 0.059 m/s under P and stays at rest under
+  P_r. With the primal-dual method it costs little more than P (zeta_0 = 1e12: 6.55 against 5.97
+  Newton iterations a step); with the tanh cap, the Newton matrix and LU it costs 16.0 instead of
+  11.2 and 8 failed solves instead of 3. It stays an option, off by default, as the paper does not
+  use it.
 - Minimum mass (-momentum_mass_min, default 1 kg/m^2): from 1e-3 to 100 kg/m^2 it changes neither
-  the outcome nor the iterations (2.60 Newton iterations a step in both) nor the maximum speed
-  (0.315 m/s) of the reference scene, nor the 1 mm ice at dt = 60 s or 1 s: with water drag
-  rho_w C_w |u| of about 1.4 kg/(m^2 s) against M/dt = 0.9 kg/(m^2 s) for 1 mm ice at dt = 1 s,
-  the drag, not the inertia, keeps open-water faces well posed.
+  the outcome nor the maximum speed (0.315 m/s) of the reference scene, nor the 1 mm ice at dt = 60 s
+  or 1 s: with water drag rho_w C_w |u| of about 1.4 kg/(m^2 s) against M/dt = 0.9 kg/(m^2 s) for
+  1 mm ice at dt = 1 s, the drag, not the inertia, keeps open-water faces well posed.
 - At concentration 0.01 no cell holds more than 1 % ice, so the ice speed (cells with N > 0.01)
   is 0 and the face speed (0.303 m/s, the free drift) carries the speed check.
+- Every run also holds its own speed bound (-check_speed_factor, 2 free drifts of the run's forcing
+  by default) and refuses a theta method whose step cannot damp the stiffest mode (-check_ringing);
+  no case here needed either.
 """
 
 rows, fails = [], 0
@@ -305,13 +305,16 @@ if out_md:
         f.write("# Numerical stability on stiff and extreme cases\n\n")
         f.write("Regenerated by `/usr/bin/python3 tools/stability.py --write docs/stability.md` (about a minute on the development\n"
                 "machine: Debian 12, 2 cores). Every case starts from the reference scene: a 8 km basin of 20 x 20 cells with closed\n"
-                "walls, ice 0.2 m thick on its west half, a 15 m/s west wind, dt = 60 s, 1 h, JFNK, then changes what its name says.\n"
+                "walls, ice 0.2 m thick on its west half, a 15 m/s west wind, dt = 60 s, 1 h, the default solver, then changes what its\n"
+                "name says. Newton its/step are nonlinear iterations a step, linear its/step GMRES iterations a step.\n"
                 "Checks: no NaN or Inf; mass conserved within 1e-12; 0 <= N <= N_max and M >= 0; the ice's speed (cells with\n"
                 "N > 0.01) and every face's speed below the case's bound, 1.5 times the free drift sqrt((|tau_a| + M g |slope|) / (rho_w C_w)) + |current|\n"
                 "+ |u0| unless the case names its own; and the run either completed or stopped with a clear message and exit\n"
-                "status 91. The program enforces these itself (mass and bounds every step, -check_speed_max), so each case that\n"
-                "completes is also a harness test (tests/stability.c, written by `tools/stability.py --harness`); the cases that\n"
-                "stop by design are checked here only.\n\n")
+                "status 91. The program enforces these itself (mass and bounds every step, -check_speed_max, and for the calm\n"
+                "cases at most 1 or 2 nonlinear iterations a step, -check_snes_its_max), so each case that completes is also a\n"
+                "harness test (tests/stability.c, written by `tools/stability.py --harness`; the wind file's cases are\n"
+                "tests/icepic.c's calm_then_wind); the case that stops by design, the default before on zeta_0 = 1e12, is\n"
+                "checked here only.\n\n")
         f.write("| case | outcome | steps | Newton its/step | linear its/step | failed solves | mass error | max speed, ice and any face (m/s) | speed bound (m/s) | max h (m) | N range | checks |\n")
         f.write("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for name, outcome, s, steps, problems, bound in rows:
