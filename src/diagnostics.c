@@ -32,14 +32,15 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
                              NULL, d->speed_max, &d->speed_max, NULL));
   PetscCall(PetscOptionsReal(
       "-speed_factor",
-      "Cut a step (and stop once its retries run out) whose largest face speed exceeds this many times the free drift "
-      "sqrt(|f| / (rho_w C_w)) of the largest force f on ice at rest (wind, tilt or pressure) plus the fastest water, or "
-      "the previous step's speed if faster (1), in [1, 1e6]; 0: unchecked",
+      "Cut a step (and stop once its retries run out) whose largest face speed exceeds this many times the largest free "
+      "drift of the run, sqrt(|f| / (rho_w C_w)) of the force f at a face of the wind and tilt (each step) and of the "
+      "initial ice's pressure, plus the fastest water, or the initial speed if faster (1), in [1, 1e6]; 0: unchecked",
       NULL, d->speed_factor, &d->speed_factor, NULL));
-  PetscCall(PetscOptionsInt("-snes_its_max",
-                            "Stop if an accepted step's momentum solve took more nonlinear iterations than this (1), in [-1, "
-                            "1e6]; -1: any (a regression check: ice at rest must converge at once)",
-                            NULL, d->its_max, &d->its_max, NULL));
+  PetscCall(
+      PetscOptionsInt("-snes_its_max",
+                      "Stop if an accepted step's momentum solve took more nonlinear iterations than this (iterations), in [-1, "
+                      "1e6]; -1: any (a regression check: ice at rest must converge at once)",
+                      NULL, d->its_max, &d->its_max, NULL));
   PetscCall(PetscOptionsBool("-ringing",
                              "Refuse a theta method (-ts_type theta or cn, theta < 1) whose step does not resolve the fastest "
                              "decay of the velocity (rate dt > 1/(1 - theta)): that mode would change sign every step",

@@ -30,6 +30,9 @@ CHECK is one of:
              take the matrix's action from differences of the residual (-momentum_mf_kept), with the same
              solution and about the same iterations as when they assemble it
   mms        manufactured solutions: spatial order of the VP operator in the viscous and plastic regimes
+  bounds     the speed bound and the ringing check: backward Euler stays under the bound, Crank-Nicolson is refused
+             where its step cannot damp the stiffest mode, and without that check the bound cuts its steps; an
+             unstable theta stops with status speed_bound_exceeded
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -137,6 +140,26 @@ elif check == "retry":
     check_that("after 2 retries" in out and "last state" in out, "the run stopped with a clear message naming the retries")
     check_that(r["status"] == "solver_failure" and r["snes_failures"] == 3, f"the summary says solver_failure with 3 failed solves "
                f"({r['status']}, {r['snes_failures']})")
+elif check == "bounds":
+    # the defaults' guards against wrong physics with exit 0: the speed bound and the theta method's ringing check
+    opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    scene = ["-options_file", os.path.join(opts, "ridging.opts"), "-options_file", os.path.join(opts, "ridging-fast.opts"), "-output_fields", "0"]
+    r, out = run(1, "bounds_beuler", base=scene)
+    check_that(r["status"] == "completed" and r["speed_bound_cuts"] == 0 and 0 < r["max_speed_m_s"] <= r["speed_bound_m_s"],
+               f"ridging-fast, backward Euler: no step cut, face speed {r['max_speed_m_s']:.3f} below the bound {r['speed_bound_m_s']:.3f} m/s")
+    for ts in (["-ts_type", "cn"], ["-ts_type", "theta", "-ts_theta_theta", "0.5"]):
+        r, out = run(2, "bounds_cn", *ts, base=scene, expect_fail=True)
+        check_that("does not damp this scene's stiffest mode" in out and "Use -ts_type beuler" in out,
+                   f"ridging-fast, {' '.join(ts)}: refused before the first step, with the reason and the remedy")
+    r, out = run(1, "bounds_cn_unchecked", "-ts_type", "cn", "-check_ringing", "false", base=scene)
+    check_that(r["status"] == "completed" and r["speed_bound_cuts"] > 0 and r["max_speed_m_s"] <= r["speed_bound_m_s"],
+               f"ridging-fast, Crank-Nicolson without the ringing check: {r['speed_bound_cuts']} steps cut by the speed bound, face "
+               f"speed {r['max_speed_m_s']:.3f} below {r['speed_bound_m_s']:.3f} m/s (36 m/s without it)")
+    # theta < 1/2 amplifies the stiff modes; with no retry left the run stops as a failed check
+    r, out = run(1, "bounds_unstable", "-ts_type", "theta", "-ts_theta_theta", "0.3", "-check_ringing", "false", "-ts_max_time", "3600", "-momentum_retry_max", "0",
+                 base=scene, expect_fail=True)
+    check_that(r is not None and r["status"] == "speed_bound_exceeded" and "moved the ice faster than" in out,
+               f"theta 0.3: the run stops with status {r['status'] if r else None} and a message naming the bound")
 elif check == "mms":
     # steady manufactured solutions of the VP operator (src/mms.c), solved with Newton (coloured Jacobian) and LU
     common = ["-grid_lx", "10000", "-grid_ly", "10000", "-transport", "none", "-momentum_jacobian", "colored", "-ts_dt", "1",
