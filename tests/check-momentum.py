@@ -160,6 +160,16 @@ elif check == "bounds":
                  base=scene, expect_fail=True)
     check_that(r is not None and r["status"] == "speed_bound_exceeded" and "moved the ice faster than" in out,
                f"theta 0.3: the run stops with status {r['status'] if r else None} and a message naming the bound")
+    # a user's -snes_atol replaces the tolerance from the forces: at 1e-50 ice at rest cannot converge, as before it
+    calm = ["-grid_nx", "25", "-grid_ny", "20", "-grid_lx", "10000", "-grid_ly", "8000", "-ice_init_box", "0,10000,0,8000",
+            "-ice_init_thickness", "0.3", "-ice_init_concentration", "0.9", "-wind_speed", "0", "-ts_dt", "60", "-ts_max_time", "120",
+            "-output_fields", "0"]
+    r, out = run(1, "bounds_calm", base=calm)
+    check_that(r["snes_iterations"] == 0 and r["snes_steps_converged_absolute"] == r["steps"] == 2,
+               f"calm start: {r['snes_iterations']} nonlinear iterations in {r['steps']} steps, each on the absolute test")
+    r, out = run(1, "bounds_calm_atol", "-snes_atol", "1e-50", "-momentum_retry_max", "0", base=calm, expect_fail=True)
+    check_that(r is not None and r["status"] == "solver_failure", f"calm start with -snes_atol 1e-50: the user's tolerance holds, and "
+               f"the solve fails ({r['status'] if r else None})")
 elif check == "mms":
     # steady manufactured solutions of the VP operator (src/mms.c), solved with Newton (coloured Jacobian) and LU
     common = ["-grid_lx", "10000", "-grid_ly", "10000", "-transport", "none", "-momentum_jacobian", "colored", "-ts_dt", "1",
