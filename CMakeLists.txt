@@ -28,7 +28,13 @@ add_library(icepic_core STATIC
   src/rheology.c
   src/forcing.c
   src/bandilu.c
-  src/momentum.c
+  src/momentum/momentum.c
+  src/momentum/residual.c
+  src/momentum/scales.c
+  src/momentum/jacobian.c
+  src/momentum/matrix.c
+  src/momentum/dual.c
+  src/momentum/pc.c
   src/output.c
   src/diagnostics.c
   src/probes.c

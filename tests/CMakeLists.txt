@@ -80,7 +80,7 @@ set_tests_properties(output_layout PROPERTIES FIXTURES_REQUIRED output)
 # The code follows the committed .clang-format.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
-  file(GLOB FORMAT_SOURCES ${PROJECT_SOURCE_DIR}/src/*.[ch] ${PROJECT_SOURCE_DIR}/include/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.[ch] ${PROJECT_SOURCE_DIR}/tools/*.c)
+  file(GLOB FORMAT_SOURCES ${PROJECT_SOURCE_DIR}/src/*.[ch] ${PROJECT_SOURCE_DIR}/src/momentum/*.[ch] ${PROJECT_SOURCE_DIR}/include/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.[ch] ${PROJECT_SOURCE_DIR}/tools/*.c)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${FORMAT_SOURCES})
 endif()
 

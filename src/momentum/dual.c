@@ -1,0 +1,78 @@
+/* The dual variable of the primal-dual Newton method: reset from the iterate, and its own linearised step. */
+#include "momentum_impl.h"
+
+/* The dual variable of the primal-dual Newton method starts as the flow direction of the iterate,
+ * strain rates over the floored Delta, over the owned cells and one ring of ghosts. */
+void MomentumDualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
+{
+  Grid           g  = m->grid;
+  PetscReal      e2 = m->rheo->ecc * m->rheo->ecc, *exy = m->work + 4 * m->wxm * m->wym;
+  const PetscInt cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, g->nx);
+  const PetscInt cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, g->ny);
+
+  CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
+      PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], Df;
+      CellStrain(m, x, exy, i, j, e);
+      Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(DeltaDot(e2, e, e)));
+      for (PetscInt k = 0; k < 6; k++) l[k] = e[k] / Df;
+    }
+}
+
+/* After each Newton step W = X - alpha Y, the dual variable takes the same step along the
+ * linearisation of Df(e) l = e at X: l_new = (e + de - chi l (C e / Df)^T de) / Df, with de the full
+ * Newton step's strain rates and chi = 0 where the max floor holds Delta, then it is projected back
+ * into |l| <= 1. Newton's own matrix is this one with l equal to e / Df. */
+PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBool *changed_y, PetscBool *changed_w, void *ctx)
+{
+  Momentum          m   = (Momentum)ctx;
+  Grid              g   = m->grid;
+  const Rheology   *r   = m->rheo;
+  PetscReal         e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
+  PetscReal        *exy = m->work + 4 * m->wxm * m->wym, *dexy = m->work; /* the corner shear rates of X and of Y */
+  PetscInt          cxs, cxe, cys, cye;
+  Vec               lx, ly;
+  DMDALocalInfo     info;
+  const FaceField **x, **y;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_DUAL, 0, 0, 0, 0));
+  *changed_y = *changed_w = PETSC_FALSE;
+  PetscCall(VecDot(X, Y, &xy));
+  PetscCall(VecDot(W, Y, &wy));
+  PetscCall(VecDot(Y, Y, &yy));
+  alpha = yy > 0 ? (xy - wy) / yy : 0.0;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMGetLocalVector(g->dau, &lx));
+  PetscCall(DMGetLocalVector(g->dau, &ly));
+  PetscCall(DMGlobalToLocal(g->dau, X, INSERT_VALUES, lx));
+  PetscCall(DMGlobalToLocal(g->dau, Y, INSERT_VALUES, ly));
+  PetscCall(DMDAVecGetArrayRead(g->dau, lx, &x));
+  PetscCall(DMDAVecGetArrayRead(g->dau, ly, &y));
+  cxs = PetscMax(info.xs - 1, 0), cxe = PetscMin(info.xs + info.xm + 1, g->nx);
+  cys = PetscMax(info.ys - 1, 0), cye = PetscMin(info.ys + info.ym + 1, g->ny);
+  CornerShearRates(m, (FaceField **)x, cxs, cxe, cys, cye, exy);
+  CornerShearRates(m, (FaceField **)y, cxs, cxe, cys, cye, dexy);
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
+      PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
+      CellStrain(m, (FaceField **)x, exy, i, j, e);
+      CellStrain(m, (FaceField **)y, dexy, i, j, de);
+      for (PetscInt k = 0; k < 6; k++) de[k] = -de[k]; /* the full step is -Y */
+      D  = PetscSqrtReal(DeltaDot(e2, e, e));
+      Df = RheologyDeltaFloor(r, D);
+      if (!(r->floor == DELTA_FLOOR_MAX && D <= r->delta_min)) s = DeltaDot(e2, e, de) / Df;
+      for (PetscInt k = 0; k < 6; k++) l[k] += alpha * ((e[k] + de[k] - s * l[k]) / Df - l[k]);
+      nrm = PetscSqrtReal(DeltaDot(e2, l, l));
+      if (nrm > 1)
+        for (PetscInt k = 0; k < 6; k++) l[k] /= nrm;
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, lx, &x));
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, ly, &y));
+  PetscCall(DMRestoreLocalVector(g->dau, &lx));
+  PetscCall(DMRestoreLocalVector(g->dau, &ly));
+  m->dual_updated = PETSC_TRUE;
+  PetscCall(PetscLogEventEnd(EV_DUAL, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,428 @@
+/* The Picard, Newton and primal-dual matrices (the TS IJacobian), a node's u and v rows at a time. */
+#include "momentum_impl.h"
+
+/* Coefficients of the corner shear rate exy(i, j) = sum cf[k] x[col[k]], with the wall rules of CornerShear(). */
+static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col[], PetscReal cf[])
+{
+  PetscInt n = 0;
+#define ADD(ii, jj, cc, v) (col[n].i = (ii), col[n].j = (jj), col[n].k = 0, col[n].c = (cc), cf[n++] = (v))
+  if (j == 0) {
+    if (!g->side[SIDE_SOUTH]) ADD(i, 0, 0, 1.0 / g->dy);
+  } else if (j == g->ny) {
+    if (!g->side[SIDE_NORTH]) ADD(i, g->ny - 1, 0, -1.0 / g->dy);
+  } else if (g->land && GridUFaceInLand(g, i, j - 1)) {
+    if (!GridUFaceInLand(g, i, j)) ADD(i, j, 0, 1.0 / g->dy);
+  } else if (g->land && GridUFaceInLand(g, i, j)) {
+    ADD(i, j - 1, 0, -1.0 / g->dy);
+  } else {
+    ADD(i, j, 0, 0.5 / g->dy);
+    ADD(i, j - 1, 0, -0.5 / g->dy);
+  }
+  if (i == 0) {
+    if (!g->side[SIDE_WEST]) ADD(0, j, 1, 1.0 / g->dx);
+  } else if (i == g->nx) {
+    if (!g->side[SIDE_EAST]) ADD(g->nx - 1, j, 1, -1.0 / g->dx);
+  } else if (g->land && GridVFaceInLand(g, i - 1, j)) {
+    if (!GridVFaceInLand(g, i, j)) ADD(i, j, 1, 1.0 / g->dx);
+  } else if (g->land && GridVFaceInLand(g, i, j)) {
+    ADD(i - 1, j, 1, -1.0 / g->dx);
+  } else {
+    ADD(i, j, 1, 0.5 / g->dx);
+    ADD(i - 1, j, 1, -0.5 / g->dx);
+  }
+#undef ADD
+  return n;
+}
+
+/* Add v times the column of U(i, jj) (or V(ii, j)) with the ghost rules of UAt() and VAt(). */
+static inline void RowAddUAt(RowBuilder *rb, Grid g, PetscInt i, PetscInt jj, PetscInt j, PetscReal v)
+{
+  if (jj < 0)
+    RowAdd(rb, i, 0, 0, g->side[SIDE_SOUTH] ? v : -v);
+  else if (jj >= g->ny)
+    RowAdd(rb, i, g->ny - 1, 0, g->side[SIDE_NORTH] ? v : -v);
+  else if (g->land && GridUFaceInLand(g, i, jj))
+    RowAdd(rb, i, j, 0, -v);
+  else
+    RowAdd(rb, i, jj, 0, v);
+}
+static inline void RowAddVAt(RowBuilder *rb, Grid g, PetscInt ii, PetscInt j, PetscInt i, PetscReal v)
+{
+  if (ii < 0)
+    RowAdd(rb, 0, j, 1, g->side[SIDE_WEST] ? v : -v);
+  else if (ii >= g->nx)
+    RowAdd(rb, g->nx - 1, j, 1, g->side[SIDE_EAST] ? v : -v);
+  else if (g->land && GridVFaceInLand(g, ii, j))
+    RowAdd(rb, i, j, 1, -v);
+  else
+    RowAdd(rb, ii, j, 1, v);
+}
+
+/* The Picard linearisation of the residual: viscosities and drag magnitudes frozen at the iterate.
+ * It is the exact Jacobian where the ice is viscous and the drag linear, and the default
+ * preconditioning matrix (with -snes_mf_operator, the operator is the true Jacobian's action). */
+#define NZETA 20 /* unknowns a cell's viscosity depends on: 4 normal-rate terms, 4 corners x 4 */
+typedef struct {
+  PetscInt  n;
+  PetscInt  off[NZETA]; /* each unknown's place in a row box centred on the cell's node (RowAdd()): within 1 node */
+  uint32_t  blocks;     /* the box nodes those unknowns touch, bit 5 (dj + 2) + di + 2 */
+  PetscReal d[NZETA];   /* d Delta / d unknown */
+  PetscReal dz, dp;     /* d zeta / d Delta, and d(Ps/2) / d Delta of the replacement pressure (0 without it) */
+  PetscReal axx, ayy;   /* h [(1 + 1/e^2) exx + (1 - 1/e^2) eyy] and its y twin: d(S)/d(zeta) */
+  PetscReal lg[4];      /* the shear rate at the cell's corners that multiplies d zeta in the corner stresses */
+  PetscReal h;
+} CellDZeta;
+
+/* The derivative of zeta (Eq. 3) of cell (i, j) with respect to the velocities it depends on.
+ * In Newton's matrix d zeta multiplies the strain rates (the flow direction times Delta); with a
+ * dual variable (dual != NULL, the direction divided by floored Delta) that factor is Delta times the dual. */
+static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, const PetscReal *exyc, PetscInt i, PetscInt j,
+                               const PetscReal *dual, CellDZeta *z)
+{
+  Grid            g  = m->grid;
+  const Rheology *r  = m->rheo;
+  PetscReal       e2 = r->ecc * r->ecc, exx, eyy, zeta, eta, Ps, h, exy[4], s2 = 0, eI, eII2, D, dzdD, P = c[j][i].P;
+  MatStencil      col[4];
+  PetscReal       cf[4];
+
+  z->n      = 0;
+  z->blocks = 0;
+  CellRheology(m, c, x, exyc, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+  z->h = h;
+  if (h <= 0 && !m->pattern) return;
+  for (PetscInt q = 0; q < 4; q++) {
+    exy[q] = exyc[WIDX(m, i + (q & 1), j + (q >> 1))];
+    s2 += 0.25 * exy[q] * exy[q];
+  }
+  eI   = exx + eyy;
+  eII2 = (exx - eyy) * (exx - eyy) + 4 * s2;
+  D    = PetscSqrtReal(eI * eI + eII2 / e2);
+  {
+    PetscReal Df = RheologyDeltaFloor(r, D), lxx = dual ? Df * dual[0] : exx, lyy = dual ? Df * dual[1] : eyy;
+    z->axx = h * ((1 + 1 / e2) * lxx + (1 - 1 / e2) * lyy);
+    z->ayy = h * ((1 + 1 / e2) * lyy + (1 - 1 / e2) * lxx);
+    for (PetscInt q = 0; q < 4; q++) z->lg[q] = dual ? Df * dual[2 + q] : exy[q];
+  }
+  if (m->pattern) D = 1.0;                                      /* every entry a cell could ever give */
+  if (r->floor == DELTA_FLOOR_MAX && D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
+  if (D == 0.0) return;                                         /* the smooth floor is flat at rest */
+  /* from here D is the floored rate: d(floor)/du = (D_raw / D) dD_raw/du, and dD_raw/du carries
+   * 1/D_raw, so the coefficients below divide by the floored D alone */
+  D = RheologyDeltaFloor(r, D);
+  if (r->cap == VISCOSITY_CAP_TANH) {
+    PetscReal xx = P / (2 * D * r->zeta_max), th = RheologyTanh(xx);
+    dzdD = r->zeta_max * (1 - th * th) * (-xx / D);
+  } else
+    dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;
+  z->dz = dzdD;
+  z->dp = r->replacement ? zeta + D * dzdD : 0.0; /* Ps/2 = zeta Delta */
+  if (z->dz == 0.0 && z->dp == 0.0 && !m->pattern) return;
+  /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D; an unknown that several terms share
+   * (the corners share their faces) gets one entry, so that each row that adds the cell's derivative adds it once */
+  {
+    signed char place[ROW_BOX];
+    memset(place, -1, sizeof(place));
+#define ZADD(ii, jj, cc, v)                                                                                                      \
+  do {                                                                                                                           \
+    PetscInt o_ = 2 * (5 * ((jj)-j + 2) + (ii)-i + 2) + (cc);                                                                    \
+    if (place[o_] < 0) {                                                                                                         \
+      place[o_] = (signed char)z->n, z->off[z->n] = o_, z->d[z->n++] = 0;                                                        \
+      z->blocks |= (uint32_t)1 << (o_ >> 1);                                                                                     \
+    }                                                                                                                            \
+    z->d[place[o_]] += (v) / D;                                                                                                  \
+  } while (0)
+    ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
+    ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
+    ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
+    ZADD(i, j, 1, -(eI - (exx - eyy) / e2) / g->dy);
+    for (PetscInt q = 0; q < 4; q++) {
+      PetscInt n = CornerShearCoeffs(g, i + (q & 1), j + (q >> 1), col, cf);
+      for (PetscInt k = 0; k < n; k++) ZADD(col[k].i, col[k].j, col[k].c, exy[q] * cf[k] / e2);
+    }
+  }
+#undef ZADD
+}
+
+/* The terms the Picard matrix leaves out: the derivatives of the viscosities and of the drag and
+ * advection magnitudes. Added to its rows, they make it the Newton Jacobian (-momentum_jacobian newton).
+ * z holds each patch cell's viscosity derivative (CellZetaDerivative()); the rows are interior faces. */
+typedef struct {
+  const CellDZeta  *z;
+  FaceField       **x;
+  const CellField **c;
+  const FaceField **W, **Aw; /* prescribed current and wind, or NULL */
+} NewtonTerms;
+
+/* Adds (fz d zeta + fp d(Ps/2)) of cell (ci, cj) to the row. The cell's unknowns lie within 1 node
+ * of its own, so for a cell within 1 node of the row's they stay in the row's box, shifted by s
+ * nodes from the cell's. */
+static inline void RowAddDZeta(RowBuilder *rb, const CellDZeta *z, PetscInt ci, PetscInt cj, PetscReal fz, PetscReal fp)
+{
+  PetscInt  s = 5 * (cj - rb->j) + (ci - rb->i);
+  PetscReal f = fz * z->dz + fp * z->dp;
+  if (PetscAbsInt(ci - rb->i) > 1 || PetscAbsInt(cj - rb->j) > 1) {
+    rb->out = PETSC_TRUE;
+    return;
+  }
+  rb->blocks |= s >= 0 ? z->blocks << s : z->blocks >> -s;
+  for (PetscInt q = 0; q < z->n; q++) rb->val[z->off[q] + 2 * s] += f * z->d[q];
+}
+#define ADDZ(ci, cj, fz, fp) RowAddDZeta(rb, &z[WIDX(m, ci, cj)], ci, cj, fz, fp)
+
+/* The Newton terms of the row of component comp (0: u, 1: v) at the interior face of node (i, j).
+ * One form serves both rows: the face's normal n is x for u and y for v, and the other component
+ * sits at the 4 nodes OtherNodes[comp] about the face, listed in the order the rows sum them. */
+static const PetscInt OtherNodes[2][4][2] = {{{-1, 0}, {0, 0}, {-1, 1}, {0, 1}}, {{0, -1}, {1, -1}, {0, 0}, {1, 0}}};
+
+static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
+{
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscInt    ni = 1 - comp, nj = comp, oc = 1 - comp;              /* the normal, and the other component */
+  const PetscReal   dn = comp ? g->dy : g->dx, ds = comp ? g->dx : g->dy; /* spacing along and across n */
+  const PetscReal   e2 = m->rheo->ecc * m->rheo->ecc;
+  const CellDZeta  *z = nt->z, *za = &z[WIDX(m, i, j)], *zb = &z[WIDX(m, i - ni, j - nj)];
+  FaceField       **x  = nt->x;
+  const CellField **c  = nt->c;
+  FieldAtFn         at = comp ? FieldAtV : FieldAtU;
+  PetscReal         M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, other = 0, cross = 0;
+  PetscReal         rCaf, rCwf, r[2], rr;
+
+  FaceDrag(m, c[j - nj][i - ni].N, c[j][i].N, &rCaf, &rCwf);
+  for (PetscInt q = 0; q < 4; q++) {
+    const FaceField *o = &x[j + OtherNodes[comp][q][1]][i + OtherNodes[comp][q][0]];
+    other += comp ? o->u : o->v;
+  }
+  other *= 0.25;
+  /* the normal stress of the cells on either side of the face */
+  ADDZ(i, j, -(comp ? za->ayy : za->axx) / dn, za->h / dn);
+  ADDZ(i - ni, j - nj, (comp ? zb->ayy : zb->axx) / dn, -zb->h / dn);
+  for (PetscInt side = 0; side < 2; side++) { /* the shear at the face's corners: (i, j) + t with -1/ds, (i, j) with +1/ds */
+    PetscInt  ki = i + (1 - side) * comp, kj = j + (1 - side) * (1 - comp), ci[4], cj[4], n = CornerCells(g, ki, kj, ci, cj);
+    PetscReal sgn = side ? 1.0 / ds : -1.0 / ds;
+    for (PetscInt t = 0; t < n; t++) {
+      const CellDZeta *zt = &z[WIDX(m, ci[t], cj[t])];
+      ADDZ(ci[t], cj[t], sgn * 2 * zt->lg[(ki - ci[t]) + 2 * (kj - cj[t])] * zt->h / (n * e2), 0.0);
+    }
+  }
+  /* the drag magnitudes, of the water and (-wind_relative) of the wind: d(|r| r)/dr = |r| I + r r^T / |r|,
+   * the first term is in the Picard matrix */
+  for (PetscInt k = 0; k < (fo->wind_relative ? 2 : 1); k++) {
+    at(k ? nt->Aw : nt->W, k ? fo->ua : fo->uw, k ? fo->va : fo->vw, i, j, &r[0], &r[1]);
+    r[comp] -= self, r[oc] -= other, rr = PetscSqrtReal(r[0] * r[0] + r[1] * r[1]);
+    if (rr > 0 || m->pattern) {
+      PetscReal q = rr > 0 ? (k ? rCaf : rCwf) / rr : 0.0;
+      RowAdd(rb, i, j, comp, q * r[comp] * r[comp]);
+      cross += q * r[0] * r[1];
+    }
+  }
+  if (m->advection) {
+    PetscReal up = comp ? x[j + 1][i].v : x[j][i + 1].u, um = comp ? x[j - 1][i].v : x[j][i - 1].u;
+    RowAdd(rb, i, j, comp, M * (up - um) / (2 * dn));
+    cross +=
+        M * (comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * ds);
+  }
+  if (cross != 0.0 || m->pattern)
+    for (PetscInt q = 0; q < 4; q++) RowAdd(rb, i + OtherNodes[comp][q][0], j + OtherNodes[comp][q][1], oc, 0.25 * cross);
+}
+#undef ADDZ
+
+PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, PetscReal shift,
+                                          Mat J, Mat P, void *ctx)
+{
+  Momentum          m  = (Momentum)ctx;
+  Grid              g  = m->grid;
+  Forcing           fo = m->forcing;
+  const PetscInt    nx = g->nx, ny = g->ny;
+  const PetscReal   dx = g->dx, dy = g->dy;
+  const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
+  const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
+  const CellField **c;
+  PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym, *exy = m->work + 4 * m->wxm * m->wym;
+  const FaceField **W = NULL, **Aw = NULL;
+  MatStencil        ccol[4];
+  PetscReal         ccf[4];
+  RowBuilder        ru, rv;
+  NewtonTerms       nts, *nt = NULL;
+  CellDZeta        *z     = NULL;
+  PetscScalar      *a[2]  = {NULL, NULL}; /* BAIJ value arrays, written in place: owned columns, others */
+  Mat               Pb[2] = {NULL, NULL}; /* and their matrices */
+
+  PetscFunctionBeginUser;
+  if (!m->pattern) {
+    SNES      snes;
+    PetscInt  its;
+    PetscReal dt;
+    PetscCall(TSGetSNES(m->ts, &snes));
+    PetscCall(SNESGetIterationNumber(snes, &its));
+    PetscCall(TSGetTimeStep(m->ts, &dt));
+    /* the SNES applies its lag right after this call: -1 keeps the preconditioner once, 1 rebuilds it */
+    if (m->pc_carry || m->pc_keep_rtol > 0) {
+      PetscBool keep = PETSC_FALSE;
+      if (its == 0)
+        keep = m->pc_carry && m->pc_dt == dt;
+      else if (m->pc_keep_rtol > 0) {
+        PetscReal *hist, fnorm;
+        PetscInt   nh;
+        PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+        PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+        keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
+      }
+      PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
+      m->use_mf = m->mf_kept && keep;
+    }
+    if (m->jacobian == JACOBIAN_PRIMALDUAL) {
+      if (its == 0 || !m->dual_updated) MomentumDualReset(m, info, x);
+      m->dual_updated = PETSC_FALSE;
+    }
+    if (m->use_mf) { /* the kept factors stay, the matrix is not assembled: the differences take its place */
+      PetscCall(MatAssemblyBegin(m->mf, MAT_FINAL_ASSEMBLY)); /* at the SNES's current iterate and residual */
+      PetscCall(MatAssemblyEnd(m->mf, MAT_FINAL_ASSEMBLY));
+      PetscFunctionReturn(0);
+    }
+  }
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
+  for (PetscInt j = cys; j < cye; j++)
+    for (PetscInt i = cxs; i < cxe; i++) {
+      PetscReal h, zeta, eta, Ps, exx, eyy; /* the stress pressure is a source here: frozen, as the viscosities */
+      CellRheology(m, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+      zh[WIDX(m, i, j)] = zeta * h;
+      eh[WIDX(m, i, j)] = eta * h;
+    }
+  CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
+  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
+    if (!m->dzeta) PetscCall(PetscMalloc1(m->wxm * m->wym, (CellDZeta **)&m->dzeta));
+    z = (CellDZeta *)m->dzeta;
+    for (PetscInt j = cys; j < cye; j++)
+      for (PetscInt i = cxs; i < cxe; i++)
+        CellZetaDerivative(m, c, x, exy, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
+                           &z[WIDX(m, i, j)]);
+    nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
+    nt = &nts;
+  }
+  if (m->slot) { /* every entry is written below */
+    PetscCall(MomentumBAIJParts(P, Pb, NULL));
+    for (PetscInt k = 0; k < 2; k++)
+      if (Pb[k]) PetscCall(MatSeqBAIJGetArray(Pb[k], &a[k]));
+  } else if (!m->pattern)
+    PetscCall(MatZeroEntries(P));
+  for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
+    for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
+      /* U row */
+      RowBegin(&ru, i, j);
+      if (j >= ny || GridUFaceLand(g, i, j) || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
+        RowAdd(&ru, i, j, 0, 1.0);
+      else if (i == 0)
+        RowAdd(&ru, 0, j, 0, 1.0), RowAdd(&ru, 1, j, 0, -1.0);
+      else if (i == nx)
+        RowAdd(&ru, nx, j, 0, 1.0), RowAdd(&ru, nx - 1, j, 0, -1.0);
+      else {
+        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
+        PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
+        PetscReal uw, vw;
+        FieldAtU(W, fo->uw, fo->vw, i, j, &uw, &vw);
+        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - x[j][i].u) + PetscSqr(vw - vb));
+        PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
+        PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
+        PetscInt  nc;
+        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - x[j][i].u) + PetscSqr(va - vb));
+        RowAdd(&ru, i, j, 0, d);
+        if (m->advection) { /* Picard: the advecting velocity frozen */
+          RowAdd(&ru, i + 1, j, 0, M * x[j][i].u / (2 * dx));
+          RowAdd(&ru, i - 1, j, 0, -M * x[j][i].u / (2 * dx));
+          RowAddUAt(&ru, g, i, j + 1, j, M * vb / (2 * dy));
+          RowAddUAt(&ru, g, i, j - 1, j, -M * vb / (2 * dy));
+        }
+        if (fo->coriolis) {
+          RowAdd(&ru, i - 1, j, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i, j, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i - 1, j + 1, 1, -0.25 * M * fo->f);
+          RowAdd(&ru, i, j + 1, 1, -0.25 * M * fo->f);
+        }
+        /* -(S(i) - S(i-1))/dx, S = (zeta+eta) h exx + (zeta-eta) h eyy */
+        RowAdd(&ru, i + 1, j, 0, -a / (dx * dx));
+        RowAdd(&ru, i, j, 0, (a + a1) / (dx * dx));
+        RowAdd(&ru, i - 1, j, 0, -a1 / (dx * dx));
+        RowAdd(&ru, i, j + 1, 1, -b / (dx * dy));
+        RowAdd(&ru, i, j, 1, b / (dx * dy));
+        RowAdd(&ru, i - 1, j + 1, 1, b1 / (dx * dy));
+        RowAdd(&ru, i - 1, j, 1, -b1 / (dx * dy));
+        /* -(T(i,j+1) - T(i,j))/dy, T = 2 E exy */
+        nc = CornerShearCoeffs(g, i, j + 1, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i, j + 1)] * ccf[k] / dy);
+        nc = CornerShearCoeffs(g, i, j, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
+        if (nt) NewtonRow(m, nt, 0, i, j, &ru);
+      }
+      /* V row */
+      RowBegin(&rv, i, j);
+      if (i >= nx || GridVFaceLand(g, i, j) || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
+        RowAdd(&rv, i, j, 1, 1.0);
+      else if (j == 0)
+        RowAdd(&rv, i, 0, 1, 1.0), RowAdd(&rv, i, 1, 1, -1.0);
+      else if (j == ny)
+        RowAdd(&rv, i, ny, 1, 1.0), RowAdd(&rv, i, ny - 1, 1, -1.0);
+      else {
+        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
+        PetscReal rCaf, rCwf;
+        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
+        PetscReal ua, va;
+        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
+        PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
+        PetscReal uw, vw;
+        FieldAtV(W, fo->uw, fo->vw, i, j, &uw, &vw);
+        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ub) + PetscSqr(vw - x[j][i].v));
+        PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
+        PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
+        PetscInt  nc;
+        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ub) + PetscSqr(va - x[j][i].v));
+        RowAdd(&rv, i, j, 1, d);
+        if (m->advection) {
+          RowAddVAt(&rv, g, i + 1, j, i, M * ub / (2 * dx));
+          RowAddVAt(&rv, g, i - 1, j, i, -M * ub / (2 * dx));
+          RowAdd(&rv, i, j + 1, 1, M * x[j][i].v / (2 * dy));
+          RowAdd(&rv, i, j - 1, 1, -M * x[j][i].v / (2 * dy));
+        }
+        if (fo->coriolis) {
+          RowAdd(&rv, i, j - 1, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i + 1, j - 1, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i, j, 0, 0.25 * M * fo->f);
+          RowAdd(&rv, i + 1, j, 0, 0.25 * M * fo->f);
+        }
+        /* -(S(j) - S(j-1))/dy, S = (zeta+eta) h eyy + (zeta-eta) h exx */
+        RowAdd(&rv, i, j + 1, 1, -a / (dy * dy));
+        RowAdd(&rv, i, j, 1, (a + a1) / (dy * dy));
+        RowAdd(&rv, i, j - 1, 1, -a1 / (dy * dy));
+        RowAdd(&rv, i + 1, j, 0, -b / (dx * dy));
+        RowAdd(&rv, i, j, 0, b / (dx * dy));
+        RowAdd(&rv, i + 1, j - 1, 0, b1 / (dx * dy));
+        RowAdd(&rv, i, j - 1, 0, -b1 / (dx * dy));
+        /* -(T(i+1,j) - T(i,j))/dx */
+        nc = CornerShearCoeffs(g, i + 1, j, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i + 1, j)] * ccf[k] / dx);
+        nc = CornerShearCoeffs(g, i, j, ccol, ccf);
+        for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
+        if (nt) NewtonRow(m, nt, 1, i, j, &rv);
+      }
+      PetscCall(MomentumNodeInsert(m, &ru, &rv, P, a));
+    }
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
+  for (PetscInt k = 0; k < 2; k++) /* the assembly below marks the new values for the preconditioner */
+    if (a[k]) PetscCall(MatSeqBAIJRestoreArray(Pb[k], &a[k]));
+  PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
+  if (J != P) {
+    PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  }
+  PetscFunctionReturn(0);
+}

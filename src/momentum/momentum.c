@@ -1,0 +1,568 @@
+#include "momentum_impl.h"
+
+const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
+const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
+const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
+const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
+PetscErrorCode    MomentumCreate(MPI_Comm comm, Momentum *momentum)
+{
+  Momentum m;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&m));
+  m->comm         = comm;
+  m->mass_min     = 1.0;
+  m->retry_max    = 4;
+  m->retry_factor = 0.5;
+  m->dt           = 9.0;
+  m->max_time     = 3600.0;
+  m->max_steps    = PETSC_MAX_INT;
+  m->asm_overlap  = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
+  m->speed_last   = -1; /* not known before the first step */
+  m->its_max      = -1;
+  m->jacobian     = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
+  PetscCall(PetscStrncpy(m->mat_type, "auto", sizeof(m->mat_type)));
+  *momentum = m;
+  PetscFunctionReturn(0);
+}
+
+/* Stands for -momentum_mat_type auto in the check of the type's name; never called. */
+static PetscErrorCode MatCreate_Auto(Mat A)
+{
+  PetscFunctionBeginUser;
+  SETERRQ(PetscObjectComm((PetscObject)A), PETSC_ERR_PLIB, "-momentum_mat_type auto is resolved at set-up");
+}
+
+PetscErrorCode MomentumSetFromOptions(Momentum m)
+{
+  PetscInt  nc = 2;
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatInitializePackage()); /* the list of matrix types, for -momentum_mat_type */
+  PetscOptionsBegin(m->comm, "momentum_",
+                    "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
+  PetscCall(PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->u0, &m->u0, NULL));
+  PetscCall(PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->v0, &m->v0, NULL));
+  PetscCall(PetscOptionsBool("-advection", "Keep the momentum advection terms U dU/dx + V dU/dy of Eq. 10 (centred)", NULL,
+                             m->advection, &m->advection, NULL));
+  PetscCall(PetscOptionsEnum(
+      "-mms", "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)", NULL,
+      MMSTypes, (PetscEnum)m->mms.type, (PetscEnum *)&m->mms.type, NULL));
+  m->mms.U0 = 0.1;
+  m->mms.h0 = 0.5;
+  PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, m->mms.U0,
+                             &m->mms.U0, NULL));
+  PetscCall(PetscOptionsEnum(
+      "-jacobian",
+      "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
+      "picard (the hand-written Picard matrix: viscosities and drag frozen), newton (the hand-written Newton Jacobian), "
+      "colored (Newton with a Jacobian by coloured finite differences) or primaldual (Newton's matrix with the plastic "
+      "flow direction carried as a dual variable that takes its own linearised step, as in the primal-dual Newton method "
+      "of Shih et al. 2023; full steps unless -snes_linesearch_type says otherwise)",
+      NULL, JacobianTypes, (PetscEnum)m->jacobian, (PetscEnum *)&m->jacobian, NULL));
+  PetscCall(PetscOptionsEnum(
+      "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
+      MomentumTypes, (PetscEnum)m->type, (PetscEnum *)&m->type, NULL));
+  PetscCall(PetscOptionsReal(
+      "-mass_min",
+      "Minimum ice mass per area at a face (kg/m^2), in (0, 1e4]; below it the face is free drift of this mass (open water)",
+      NULL, m->mass_min, &m->mass_min, NULL));
+  PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL, m->retry_max,
+                            &m->retry_max, NULL));
+  PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
+                             &m->retry_factor, NULL));
+  PetscCall(PetscOptionsBool("-pc_carry",
+                             "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
+                             "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
+                             NULL, m->pc_carry, &m->pc_carry, NULL));
+  PetscCall(PetscOptionsReal(
+      "-pc_keep_rtol",
+      "Keep the preconditioner for a Newton iteration whose residual is already below this fraction of the step's initial "
+      "residual (1), in [0, 1); 0: rebuild it at every iteration. Near convergence the matrix changes little. Not with "
+      "-snes_lag_preconditioner",
+      NULL, m->pc_keep_rtol, &m->pc_keep_rtol, NULL));
+  PetscCall(PetscOptionsBool("-mf_kept",
+                             "Newton iterations that keep the preconditioner (-momentum_pc_carry, -momentum_pc_keep_rtol) take "
+                             "the matrix's action from differences of the residual instead of assembling it (with newton or "
+                             "primaldual: the primal-dual matrix is Newton's at a step's first iteration)",
+                             NULL, m->mf_kept, &m->mf_kept, NULL));
+  PetscCall(PetscOptionsInt(
+      "-asm_overlap",
+      "With -pc_type asm (the default): each rank's block is its own nodes and this many more on every side (nodes), listed "
+      "row by row across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap, "
+      "also taken when one of PETSc's ASM options is given). On one rank the one block (without -momentum_asm_band_levels) "
+      "is the whole matrix, factored in place as block Jacobi's",
+      NULL, m->asm_overlap, &m->asm_overlap, &m->asm_overlap_set));
+  {
+    PetscInt  ne = MOMENTUM_BANDS_MAX - 1, nl = MOMENTUM_BANDS_MAX;
+    PetscBool se, sl;
+    PetscCall(PetscOptionsIntArray(
+        "-asm_band_edges",
+        "With -momentum_asm_band_levels: where bands of the grid meet (cell columns, counted from 0 at the west edge), "
+        "increasing, each in (0, columns)",
+        NULL, m->asm_band_edge, &ne, &se));
+    PetscCall(PetscOptionsIntArray(
+        "-asm_band_levels",
+        "With -momentum_asm_overlap and ILU blocks: the ILU fill level of each band (1), west to east (one more than "
+        "-momentum_asm_band_edges), each in [0, 20], in place of "
+        "-sub_pc_factor_levels. Each rank's part of a band is its own additive Schwarz block, grown by -momentum_asm_overlap: "
+        "where the ice is weak its rows are nearly diagonal, and little fill does. The bands stay where they are for the run",
+        NULL, m->asm_band_level, &nl, &sl));
+    PetscCheck(se == sl, m->comm, PETSC_ERR_ARG_WRONG,
+               "Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: %s given alone",
+               se ? "-momentum_asm_band_edges" : "-momentum_asm_band_levels");
+    if (se) {
+      PetscCheck(nl == ne + 1, m->comm, PETSC_ERR_ARG_WRONG,
+                 "Option -momentum_asm_band_levels has %" PetscInt_FMT " values; it needs one more than the %" PetscInt_FMT
+                 " of -momentum_asm_band_edges",
+                 nl, ne);
+      for (PetscInt k = 0; k < nl; k++)
+        PetscCall(OptionsCheckInt(m->comm, "momentum_asm_band_levels", m->asm_band_level[k], 0, 20));
+      for (PetscInt k = 1; k < ne; k++)
+        PetscCheck(m->asm_band_edge[k] > m->asm_band_edge[k - 1], m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                   "Option -momentum_asm_band_edges must increase: %" PetscInt_FMT " follows %" PetscInt_FMT, m->asm_band_edge[k],
+                   m->asm_band_edge[k - 1]);
+      m->asm_nbands = nl;
+    }
+    PetscCall(PetscOptionsEnum(
+        "-asm_band_split",
+        "With -momentum_asm_band_levels: blocks (each rank's part of each band is its own additive Schwarz block, with "
+        "PETSc's ILU) or rows (each rank has one block, factored by IcePIC's ILU with each node's fill level from its band: "
+        "no copies of the blocks, no overlaps between the bands; needs -momentum_mat_type baij)",
+        NULL, BandSplits, (PetscEnum)m->asm_band_split, (PetscEnum *)&m->asm_band_split, NULL));
+  }
+  PetscCall(PetscOptionsFList("-mat_type",
+                              "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
+                              "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
+                              "(points), baij (2 x 2 blocks, the u and v of a node), or another PETSc matrix type",
+                              "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
+  {
+    PetscBool baij;
+    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ) ||
+                       !strcmp(m->mat_type, "auto")); /* the bands' additive Schwarz takes baij */
+    PetscCheck(!m->asm_nbands || m->asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->mat_type);
+  }
+  PetscCheck(!m->asm_nbands || m->asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
+             m->asm_overlap);
+  PetscCheck(
+      !m->mf_kept || m->pc_carry || m->pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
+      "Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol: no iteration keeps the preconditioner");
+  PetscCheck(!m->mf_kept || m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
+             "direction",
+             JacobianTypes[m->jacobian]);
+  if (m->pc_carry || m->pc_keep_rtol > 0) {
+    PetscBool lag;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
+    PetscCheck(!lag, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
+               m->pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
+  }
+  {
+    PetscErrorCode (*create)(Mat);
+    char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
+    if (!strcmp(m->mat_type, "auto"))
+      create = MatCreate_Auto;
+    else
+      PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
+    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->mat_type));
+    if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
+    PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
+               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->mat_type);
+  }
+  if (m->type == MOMENTUM_VP) {
+    PetscReal hs = 0.0, rho_s = 330.0;
+    PetscOptionsBegin(m->comm, "snow_", "Snow on the ice: mass only (inertia, Coriolis, tilt), no strength", NULL);
+    PetscCall(PetscOptionsReal("-thickness", "Snow depth on the ice, uniform (m), in [0, 10]; 0: no snow", NULL, hs, &hs, NULL));
+    PetscCall(PetscOptionsReal("-density", "Snow density (kg/m^3), in (0, 1000]", NULL, rho_s, &rho_s, NULL));
+    PetscOptionsEnd();
+    PetscCall(OptionsCheckReal(m->comm, "snow_thickness", "m", hs, 0.0, 10.0, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "snow_density", "kg/m^3", rho_s, 0.0, 1000.0, RANGE_LO_OPEN));
+    m->snow_load = rho_s * hs;
+  }
+  if (m->type == MOMENTUM_PRESCRIBED) {
+    PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
+    PetscCall(PetscOptionsEnum(
+        "-velocity", "The field: uniform (-prescribed_u, -prescribed_v) or rotation (-prescribed_omega about -prescribed_center)",
+        NULL, PrescribedTypes, (PetscEnum)m->prescribed, (PetscEnum *)&m->prescribed, NULL));
+    PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->pu, &m->pu, NULL));
+    PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->pv, &m->pv, NULL));
+    PetscCall(
+        PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->omega, &m->omega, NULL));
+    PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->pc, &nc, &set));
+    PetscOptionsEnd();
+    PetscCheck(!set || nc == 2, m->comm, PETSC_ERR_ARG_SIZ,
+               "Option -prescribed_center needs 2 values x,y (m); got %" PetscInt_FMT, nc);
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->pu, -100, 100, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->pv, -100, 100, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->omega, -1, 1, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[0], -1e8, 1e8, RANGE_CLOSED));
+    PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[1], -1e8, 1e8, RANGE_CLOSED));
+    /* no TS is created: the time step and end time keep their TS names */
+    PetscOptionsBegin(m->comm, "ts_", "Time stepping of a prescribed-velocity run", NULL);
+    PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->dt, &m->dt, NULL));
+    PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->max_time, &m->max_time, NULL));
+    PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->max_steps, &m->max_steps, NULL));
+    PetscOptionsEnd();
+    PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
+    PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
+    PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  }
+  PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->u0, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", m->mms.U0, 0.0, 10.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->v0, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_retry_factor", "(dimensionless)", m->retry_factor, 0.0, 1.0, RANGE_OPEN));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
+{
+  DMDALocalInfo info;
+  SNES          snes;
+
+  PetscFunctionBeginUser;
+  m->grid    = g;
+  m->rheo    = r;
+  m->forcing = fo;
+  PetscCall(DMCreateGlobalVector(g->dau, &m->U));
+  PetscCall(PetscObjectSetName((PetscObject)m->U, "velocity"));
+  if (m->u0 != 0.0 || m->v0 != 0.0) {
+    FaceField   **u;
+    DMDALocalInfo vi;
+    PetscCall(DMDAGetLocalInfo(g->dau, &vi));
+    PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
+    for (PetscInt j = vi.ys; j < vi.ys + vi.ym; j++)
+      for (PetscInt i = vi.xs; i < vi.xs + vi.xm; i++) {
+        u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->u0;
+        u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->v0;
+      }
+    PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
+  }
+  PetscCall(VecDuplicate(m->U, &m->Uprev));
+  if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0); /* no residual, no TS */
+  PetscCall(DMCreateLocalVector(g->dac, &m->lcell));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  /* cells [xs-1, xs+xm+1) and corners [xs, xs+xm+1) of the patch, in both directions */
+  m->wxs = info.xs - 1;
+  m->wys = info.ys - 1;
+  m->wxm = info.xm + 3;
+  m->wym = info.ym + 3;
+  m->gxs = info.gxs;
+  m->gys = info.gys;
+  m->gxm = info.gxm;
+  PetscCall(PetscMalloc1(5 * m->wxm * m->wym, &m->work)); /* patch arrays: the residual's stresses or the Jacobian's viscosities,
+                                                       and the corner shear rates */
+
+  PetscCall(TSCreate(m->comm, &m->ts));
+  PetscCall(TSSetDM(m->ts, g->dau));
+  PetscCall(TSSetProblemType(m->ts, TS_NONLINEAR));
+  PetscCall(TSSetType(m->ts, TSBEULER));
+  PetscCall(DMDATSSetIFunctionLocal(g->dau, INSERT_VALUES, (DMDATSIFunctionLocal)MomentumFormIFunctionLocal, m));
+  /* without a hand-written Jacobian, PETSc colours the DMDA stencil and differences the residual:
+   * the exact (Newton) Jacobian, at one residual per colour */
+  if (m->jacobian != JACOBIAN_COLORED)
+    PetscCall(DMDATSSetIJacobianLocal(g->dau, (DMDATSIJacobianLocal)MomentumFormIJacobianLocal, m));
+  PetscCall(TSSetTimeStep(m->ts, 9.0));
+  PetscCall(TSSetMaxTime(m->ts, 3600.0));
+  PetscCall(TSSetMaxSteps(m->ts, PETSC_MAX_INT));
+  PetscCall(TSSetExactFinalTime(m->ts, TS_EXACTFINALTIME_MATCHSTEP));
+  /* a failed solve is ours to retry; the TS must report it, not error out */
+  PetscCall(TSSetMaxSNESFailures(m->ts, 1));
+  PetscCall(TSSetErrorIfStepFails(m->ts, PETSC_FALSE));
+  PetscCall(TSGetSNES(m->ts, &snes));
+  PetscCall(SNESSetTolerances(snes, 1e-50, 1e-8, 1e-12, 50, 10000));
+  /* JFNK: Newton on the true Jacobian's action (finite differences of the residual along the Krylov
+   * vectors), preconditioned by the Picard matrix; -snes_mf_operator does the same from the command line */
+  if (m->jacobian == JACOBIAN_JFNK) PetscCall(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE));
+  /* kept per solve, so that each step's residual reduction can be reported */
+  PetscCall(SNESSetConvergenceHistory(snes, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));
+  if (m->jacobian == JACOBIAN_PRIMALDUAL) { /* the dual variable keeps full steps bounded; backtracking on |F| only slows it */
+    SNESLineSearch ls;
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  }
+  {
+    KSP ksp;
+    PC  pc;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    /* the default preconditioner: additive Schwarz with IcePIC's blocks (-momentum_asm_overlap), ILU(1) in each */
+    PetscCall(PCSetType(pc, PCASM));
+  }
+  PetscCall(TSSetFromOptions(m->ts));
+  {
+    const char *prefix;
+    PetscCall(SNESGetOptionsPrefix(snes, &prefix));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_atol", &m->atol_user));
+  }
+  if (m->jacobian == JACOBIAN_PRIMALDUAL) {
+    SNESLineSearch ls;
+    PetscCall(PetscCalloc1(6 * m->wxm * m->wym, &m->dual));
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(SNESLineSearchSetPostCheck(ls, MomentumDualUpdate, m));
+  }
+  PetscCall(TSGetTimeStep(m->ts, &m->dt));
+  PetscCall(TSGetMaxTime(m->ts, &m->max_time));
+  PetscCall(TSGetMaxSteps(m->ts, &m->max_steps));
+  PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  if (!strcmp(m->mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
+    KSP       ksp;
+    PC        pc;
+    PetscBool blocks;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCILU, PCBJACOBI, PCASM, ""));
+    PetscCall(PetscStrncpy(m->mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->mat_type)));
+  }
+  if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
+    Mat J;
+    PetscCall(MomentumCreateMatrix(m, &J));
+    if (m->mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
+      Mat      A;
+      PetscInt n, N;
+      PetscCall(MatCreateSNESMF(snes, &m->mf));
+      PetscCall(MatSetFromOptions(m->mf));
+      PetscCall(MatGetLocalSize(J, &n, NULL));
+      PetscCall(MatGetSize(J, &N, NULL));
+      PetscCall(MatCreateShell(m->comm, n, n, N, N, m, &A));
+      PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))MomentumOperatorMult));
+      m->P = J;
+      PetscCall(TSSetIJacobian(m->ts, A, J, NULL, NULL));
+      PetscCall(MatDestroy(&A));
+    } else
+      PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
+    PetscCall(MatDestroy(&J));
+  }
+  {
+    KSP         ksp;
+    PC          pc;
+    PetscBool   ilu, set;
+    const char *prefix;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(MomentumASMSubdomains(m, ksp));
+    /* ILU's default fill: one level, where PETSc's is none. With the primal-dual matrix of stiff ice (zeta_0 = 1e12)
+     * ILU(0) leaves GMRES stalling; one level completes the stability suite (docs/stability.md) */
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCGetOptionsPrefix(pc, &prefix));
+    PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCILU, &ilu));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+    if (ilu && !set) PetscCall(PCFactorSetLevels(pc, MOMENTUM_ILU_LEVELS));
+    if (m->asm_overlap < 0)
+      PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m)); /* and the blocks' of block Jacobi or ASM */
+  }
+  PetscCall(TSSetSolution(m->ts, m->U));
+  PetscCall(TSSetUp(m->ts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetWater(Momentum m, Vec W)
+{
+  PetscFunctionBeginUser;
+  if (!m->lwater) PetscCall(DMCreateLocalVector(m->grid->dau, &m->lwater));
+  PetscCall(DMGlobalToLocal(m->grid->dau, W, INSERT_VALUES, m->lwater));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetAir(Momentum m, Vec A)
+{
+  PetscFunctionBeginUser;
+  if (!m->lair) PetscCall(DMCreateLocalVector(m->grid->dau, &m->lair));
+  PetscCall(DMGlobalToLocal(m->grid->dau, A, INSERT_VALUES, m->lair));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetCellFields(Momentum m, Vec cell)
+{
+  PetscFunctionBeginUser;
+  if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0);
+  PetscCall(DMGlobalToLocal(m->grid->dac, cell, INSERT_VALUES, m->lcell));
+  PetscFunctionReturn(0);
+}
+
+/* The prescribed field at the faces; walls keep zero normal velocity unless open. */
+static PetscErrorCode PrescribedVelocity(Momentum m)
+{
+  Grid          g = m->grid;
+  FaceField   **u;
+  DMDALocalInfo info;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      PetscReal yu = (j + 0.5) * g->dy, xv = (i + 0.5) * g->dx; /* U at (i dx, yu), V at (xv, j dy) */
+      if (m->prescribed == PRESCRIBED_UNIFORM) {
+        u[j][i].u = m->pu;
+        u[j][i].v = m->pv;
+      } else {
+        u[j][i].u = -m->omega * (yu - m->pc[1]);
+        u[j][i].v = m->omega * (xv - m->pc[0]);
+      }
+      if (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) u[j][i].u = 0.0;
+      if (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) u[j][i].v = 0.0;
+      if (GridUFaceLand(g, i, j)) u[j][i].u = 0.0;
+      if (GridVFaceLand(g, i, j)) u[j][i].v = 0.0;
+    }
+  PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
+{
+  PetscReal           t0, bound = 0, drift[2];
+  TSConvergedReason   reason;
+  SNESConvergedReason sreason;
+  SNES                snes;
+
+  PetscFunctionBeginUser;
+  if (m->type == MOMENTUM_PRESCRIBED) {
+    PetscCall(PrescribedVelocity(m));
+    *dt_taken = dt;
+    *ok       = PETSC_TRUE;
+    PetscFunctionReturn(0);
+  }
+  *ok             = PETSC_FALSE;
+  m->speed_failed = PETSC_FALSE;
+  PetscCall(TSGetTime(m->ts, &t0));
+  PetscCall(TSGetSNES(m->ts, &snes));
+  PetscCall(VecCopy(m->U, m->Uprev));
+  PetscCall(MomentumForceScales(m, &m->force_drive, &m->force_terms, drift, &m->decay_rate));
+  if (m->ringing_check) {
+    PetscBool theta;
+    PetscCall(PetscObjectTypeCompareAny((PetscObject)m->ts, &theta, TSTHETA, TSCN, ""));
+    if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
+      PetscReal th;
+      PetscCall(TSThetaGetTheta(m->ts, &th));
+      PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
+                 "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
+                 "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
+                 "more than "
+                 "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
+                 "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
+                 (double)th, (double)t0, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt),
+                 (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->decay_rate)));
+    }
+  }
+  {
+    PetscReal atol, rtol, stol;
+    PetscInt  maxit, maxf;
+    PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
+    if (!m->atol_user) {
+      atol = PetscMax(rtol * m->force_drive, MOMENTUM_ROUNDING * PETSC_MACHINE_EPSILON * m->force_terms);
+      PetscCall(SNESSetTolerances(snes, atol, rtol, stol, maxit, maxf));
+    }
+    m->atol = atol;
+  }
+  if (m->speed_factor > 0) {
+    /* Inertia and the stress the ice has built up may carry it as fast as any earlier forcing drove it, so the
+     * reference is the largest free drift of the run so far: of the wind, current and tilt at every step, and of the
+     * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
+     * forcing and balances it, and a ringing step would pile up a false ridge whose pressure widened its own bound. */
+    if (m->speed_last < 0) {
+      PetscCall(MomentumFaceSpeedMax(m, m->U, &m->speed_start));
+      m->speed_last  = m->speed_start;
+      m->speed_drift = drift[1];
+    }
+    m->speed_drift = PetscMax(m->speed_drift, drift[0]);
+    bound          = PetscMax(m->speed_factor * m->speed_drift, m->speed_start);
+    if (PetscIsInfOrNanReal(bound)) bound = 0; /* no water drag: nothing bounds the drift, so nothing is checked */
+  }
+  m->speed_bound = bound;
+  for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
+    PetscBool more = (PetscBool)(attempt < m->retry_max);
+    PetscCall(TSSetTimeStep(m->ts, dt));
+    PetscCall(TSStep(m->ts));
+    PetscCall(TSGetConvergedReason(m->ts, &reason));
+    m->pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
+    if (reason >= 0) {
+      PetscReal t1, nrm, speed = 0;
+      PetscCall(TSGetTime(m->ts, &t1));
+      PetscCall(VecNorm(m->U, NORM_INFINITY, &nrm));
+      PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity",
+                 (double)t0);
+      if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
+      if (speed <= bound * (1 + 1e-12)) {
+        PetscReal *hist, fnorm;
+        PetscInt   nh, its;
+        *dt_taken     = t1 - t0;
+        *ok           = PETSC_TRUE;
+        m->speed_last = speed;
+        /* the history's first entry is the step's initial residual; the last may be cut off, the
+         * solver's own norm is not */
+        PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+        PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+        PetscCall(SNESGetIterationNumber(snes, &its));
+        m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
+        PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
+                   "The momentum solve of the step from t = %g s took %" PetscInt_FMT
+                   " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
+                   (double)t0, its, m->its_max);
+        PetscCall(SNESGetConvergedReason(snes, &sreason));
+        /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
+         * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
+        if (sreason == SNES_CONVERGED_FNORM_ABS)
+          m->snes_abs_stops++;
+        else {
+          if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
+          /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
+          if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
+        }
+        PetscFunctionReturn(0);
+      }
+      /* a solved step faster than the forcing can drive the ice: a stiff mode rings (theta < 1 not damping it) or the
+       * step is too long; cut it like a failed solve */
+      m->speed_cuts++;
+      m->pc_dt = 0.0;
+      PetscCall(PetscPrintf(m->comm,
+                            "  momentum step at t = %g s with dt = %g s: face speed %g m/s above the bound %g m/s "
+                            "(-check_speed_factor %g times the free drift %g m/s, or the initial %g m/s)%s\n",
+                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->speed_factor, (double)m->speed_drift,
+                            (double)m->speed_start, more ? "; retrying with a smaller step" : ""));
+      if (!more) m->speed_failed = PETSC_TRUE;
+    } else {
+      PetscCall(SNESGetConvergedReason(snes, &sreason));
+      m->snes_failures++;
+      PetscCall(PetscPrintf(m->comm, "  momentum solve failed at t = %g s with dt = %g s (%s)%s\n", (double)t0, (double)dt,
+                            SNESConvergedReasons[sreason], more ? "; retrying with a smaller step" : ""));
+    }
+    PetscCall(VecCopy(m->Uprev, m->U));
+    PetscCall(TSSetTime(m->ts, t0));
+    PetscCall(TSSetConvergedReason(m->ts, TS_CONVERGED_ITERATING));
+    dt *= m->retry_factor;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumDestroy(Momentum *momentum)
+{
+  Momentum m = *momentum;
+
+  PetscFunctionBeginUser;
+  if (!m) PetscFunctionReturn(0);
+  PetscCall(TSDestroy(&m->ts));
+  PetscCall(VecDestroy(&m->U));
+  PetscCall(VecDestroy(&m->Uprev));
+  PetscCall(VecDestroy(&m->lcell));
+  PetscCall(VecDestroy(&m->lwater));
+  PetscCall(VecDestroy(&m->lair));
+  PetscCall(MMSDestroy(&m->mms));
+  PetscCall(PetscFree(m->work));
+  PetscCall(PetscFree(m->dzeta));
+  PetscCall(PetscFree(m->slot));
+  PetscCall(MatDestroy(&m->mf));
+  PetscCall(PetscFree(m->dual));
+  PetscCall(PetscFree(m));
+  *momentum = NULL;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,232 @@
+/* The preconditioner policy: IcePIC's additive Schwarz blocks, the bands of ILU fill, the default fill, and the
+ * operator of the iterations that keep their factors. */
+#include "momentum_impl.h"
+
+/* -momentum_mf_kept: the operator of the linear solves, the assembled matrix or the residual's differences. */
+PetscErrorCode MomentumOperatorMult(Mat A, Vec x, Vec y)
+{
+  Momentum m;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &m));
+  PetscCall(MatMult(m->use_mf ? m->mf : m->P, x, y));
+  PetscFunctionReturn(0);
+}
+
+/* The u and v unknowns of the nodes [xs, xe) x [ys, ye) in PETSc's numbering, listed row by row. */
+static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, PetscInt ys, PetscInt ye, IS *is)
+{
+  PetscInt n = 2 * (xe - xs) * (ye - ys), *idx, k = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(n, &idx));
+  for (PetscInt j = ys; j < ye; j++)
+    for (PetscInt i = xs; i < xe; i++)
+      for (PetscInt c = 0; c < 2; c++) idx[k++] = 2 * (j * mx + i) + c;
+  PetscCall(AOApplicationToPetsc(ao, n, idx)); /* the grid's row-by-row numbering to PETSc's, order kept */
+  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, n, idx, PETSC_OWN_POINTER, is));
+  PetscCall(ISSetBlockSize(*is, 2));
+  PetscFunctionReturn(0);
+}
+
+/* The ILU fill level of node column i: that of the band holding it. */
+static PetscInt BandLevel(Momentum m, PetscInt i)
+{
+  PetscInt k = 0;
+  while (k < m->asm_nbands - 1 && i >= m->asm_band_edge[k]) k++;
+  return m->asm_band_level[k];
+}
+
+/* -momentum_asm_band_levels: ASM (or block Jacobi) makes its blocks' solvers at its set-up, all from the -sub_
+ * options, and factorises them only at the first solve; in between, each band's block gets its own fill level, or
+ * (-momentum_asm_band_split rows) the rank's one block gets IcePIC's ILU with a level a row. */
+static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  Momentum  m = (Momentum)ctx;
+  PC        pc, sub_pc;
+  KSP      *sub;
+  PetscInt  n;
+  PetscBool bjacobi;
+
+  PetscFunctionBeginUser;
+  if (m->asm_levels_set) PetscFunctionReturn(0);
+  PetscCall(KSPSetUp(ksp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCBJACOBI, &bjacobi));
+  if (bjacobi)
+    PetscCall(PCBJacobiGetSubKSP(pc, &n, NULL, &sub));
+  else
+    PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
+  PetscCheck(n == m->asm_nsub, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "ASM has %" PetscInt_FMT " blocks here, not the %" PetscInt_FMT " expected", n, m->asm_nsub);
+  for (PetscInt k = 0; k < n; k++) {
+    PetscBool ilu;
+    PCType    type;
+    PetscCall(KSPGetPC(sub[k], &sub_pc));
+    PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
+    PetscCall(PCGetType(sub_pc, &type));
+    PetscCheck(ilu, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_band_levels needs -sub_pc_type ilu, not %s", type);
+    if (m->asm_band_split == BAND_SPLIT_BLOCKS)
+      PetscCall(PCFactorSetLevels(sub_pc, m->asm_sub_level[k]));
+    else { /* the block's nodes lie row by row in the columns [box[0], box[1]) */
+      Mat      Pk;
+      PetscInt nr, w = m->asm_box[1] - m->asm_box[0], *level;
+      PetscCall(KSPGetOperators(sub[k], NULL, &Pk));
+      PetscCall(MatGetLocalSize(Pk, &nr, NULL));
+      nr /= 2;
+      PetscCheck(nr % w == 0, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+                 "The block's %" PetscInt_FMT " nodes do not fill rows of %" PetscInt_FMT, nr, w);
+      PetscCall(PetscMalloc1(nr, &level));
+      for (PetscInt r = 0; r < nr; r++) level[r] = BandLevel(m, m->asm_box[0] + r % w);
+      PetscCall(PCSetBandILU(sub_pc, nr, level));
+      PetscCall(PetscFree(level));
+    }
+  }
+  m->asm_levels_set = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* The default fill of the momentum's ILU (MOMENTUM_ILU_LEVELS, where PETSc's is 0) for the blocks of block Jacobi or
+ * additive Schwarz, whose solvers exist only after the outer set-up and are factorised at the first solve: given in
+ * between, like the bands' levels. A block whose solver is not ILU, or a -sub_pc_factor_levels, is left alone. */
+PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  Momentum    m = (Momentum)ctx;
+  PC          pc;
+  KSP        *sub;
+  PetscInt    n = 0;
+  PetscBool   bjacobi, isasm, set;
+  const char *prefix;
+
+  PetscFunctionBeginUser;
+  if (m->asm_levels_set) PetscFunctionReturn(0);
+  m->asm_levels_set = PETSC_TRUE;
+  PetscCall(KSPSetUp(ksp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCBJACOBI, &bjacobi));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCASM, &isasm));
+  if (bjacobi)
+    PetscCall(PCBJacobiGetSubKSP(pc, &n, NULL, &sub));
+  else if (isasm)
+    PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
+  for (PetscInt k = 0; k < n; k++) {
+    PC        sub_pc;
+    PetscBool ilu;
+    PetscCall(KSPGetPC(sub[k], &sub_pc));
+    PetscCall(PCGetOptionsPrefix(sub_pc, &prefix));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+    PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
+    if (ilu && !set) PetscCall(PCFactorSetLevels(sub_pc, MOMENTUM_ILU_LEVELS));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* What the bands need beside them, checked where the blocks are made. */
+static PetscErrorCode BandOptionsCheck(Momentum m, const char *prefix)
+{
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
+  PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
+  for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
+    PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < m->grid->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
+               m->asm_band_edge[k], m->grid->nx);
+  PetscFunctionReturn(0);
+}
+
+/* -momentum_asm_overlap n: each rank's additive Schwarz block is its box of nodes grown by n on every side, listed
+ * row by row across the whole grid. PETSc's own blocks (-pc_asm_overlap) list the rows in its global order, all the
+ * rank's own nodes first and the overlap's after them, far from the nodes they couple to; ILU(k) of such a block fills
+ * in between (on box2001 with 2 ranks, one graph layer of overlap raised the factorisation's work by a third). */
+PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
+{
+  Grid          g = m->grid;
+  PC            pc;
+  PetscBool     isasm, set;
+  const char   *prefix;
+  PCType        type;
+  AO            ao;
+  DMDALocalInfo info;
+  IS            outers[MOMENTUM_BANDS_MAX], inners[MOMENTUM_BANDS_MAX];
+  PetscInt      ys, ye, nb;
+  PetscBool     split;
+  PetscMPIInt   size;
+
+  PetscFunctionBeginUser;
+  if (m->asm_overlap < 0) PetscFunctionReturn(0);
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCASM, &isasm));
+  PetscCall(PCGetType(pc, &type));
+  PetscCheck(isasm || !m->asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_asm_band_levels needs -pc_type asm (the bands are its blocks), not %s", type);
+  if (!isasm && !m->asm_overlap_set) { /* the default overlap, of a preconditioner the user replaced */
+    m->asm_overlap = -1;
+    PetscFunctionReturn(0);
+  }
+  PetscCheck(isasm, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_overlap %" PetscInt_FMT " needs -pc_type asm, not %s",
+             m->asm_overlap, type);
+  PetscCall(PCGetOptionsPrefix(pc, &prefix));
+  for (PetscInt q = 0; q < 4; q++) { /* PETSc's own ways to choose the blocks */
+    const char *other[] = {"-pc_asm_overlap", "-pc_asm_blocks", "-pc_asm_local_blocks", "-pc_asm_dm_subdomains"};
+    PetscCall(PetscOptionsHasName(NULL, prefix, other[q], &set));
+    PetscCheck(!set || !m->asm_overlap_set, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Options -momentum_asm_overlap and %s both set: give one", other[q]);
+    if (set) { /* PETSc's blocks, as asked */
+      PetscCheck(!m->asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
+                 "Options -momentum_asm_band_levels and %s both set: the bands are IcePIC's blocks", other[q]);
+      m->asm_overlap = -1;
+      PetscFunctionReturn(0);
+    }
+  }
+  PetscCallMPI(MPI_Comm_size(m->comm, &size));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  split = m->asm_nbands && m->asm_band_split == BAND_SPLIT_BLOCKS;
+  if (m->asm_nbands && !split) { /* the rank's one block, its nodes row by row */
+    m->asm_box[0] = PetscMax(info.xs - m->asm_overlap, 0);
+    m->asm_box[1] = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
+    m->asm_nsub   = 1;
+  }
+  if (m->asm_nbands) {
+    PetscCall(BandOptionsCheck(m, prefix));
+    PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m)); /* gives the blocks their levels before they are factored */
+  } else
+    PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
+  /* one block on one rank is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
+  if (size == 1 && !split) {
+    PetscBool asm_type, local_type;
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_type", &asm_type));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_asm_local_type", &local_type));
+    if (!asm_type && !local_type) {        /* both read by ASM alone, and harmless on one block */
+      PetscCall(PCSetType(pc, PCBJACOBI)); /* its block solver has ASM's prefix, sub_ */
+      PetscFunctionReturn(0);
+    }
+  }
+  PetscCall(DMDAGetAO(g->dau, &ao));
+  ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
+  /* a block for each band this rank meets (without bands or with a level a row, one: the rank's box), grown by the
+   * overlap on every side */
+  nb          = split ? m->asm_nbands : 1;
+  m->asm_nsub = 0;
+  for (PetscInt k = 0; k < nb; k++) {
+    PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < nb - 1 ? m->asm_band_edge[k] : info.mx;
+    PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->asm_nsub;
+
+    if (x0 >= x1) continue;
+    PetscCall(
+        NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
+    PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
+    if (split) m->asm_sub_level[n] = m->asm_band_level[k];
+    m->asm_nsub++;
+  }
+  PetscCall(PCASMSetLocalSubdomains(pc, m->asm_nsub, outers, inners));
+  PetscCall(PCASMSetOverlap(pc, 0));               /* the blocks hold their overlap already */
+  PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE)); /* keep the row-by-row order for the factorisation */
+  for (PetscInt k = 0; k < m->asm_nsub; k++) {
+    PetscCall(ISDestroy(&outers[k]));
+    PetscCall(ISDestroy(&inners[k]));
+  }
+  PetscFunctionReturn(0);
+}
