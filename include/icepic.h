@@ -21,7 +21,4 @@ PETSC_EXTERN PetscErrorCode IcePICSetUp(IcePIC);
 PETSC_EXTERN PetscErrorCode IcePICRun(IcePIC);
 PETSC_EXTERN PetscErrorCode IcePICDestroy(IcePIC *);
 
-/* Errors out, naming each option that was given but never read (a misspelling, say). */
-PETSC_EXTERN PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm, PetscBool after_run);
-
 #endif

@@ -73,12 +73,19 @@ static inline void GridLonLatToXY(Grid g, PetscReal lon, PetscReal lat, PetscRea
   *y = GRID_EARTH_RADIUS * (lat - g->lat_s) * PETSC_PI / 180.0;
 }
 
+/* The cell (i, j) that contains the point (x, y) (m); a point on the domain's east or north edge, or past an edge by
+ * rounding, belongs to the cell inside. */
+static inline void GridCellOf(Grid g, PetscReal x, PetscReal y, PetscInt *i, PetscInt *j)
+{
+  *i = PetscMin(PetscMax((PetscInt)(x / g->dx), 0), g->nx - 1);
+  *j = PetscMin(PetscMax((PetscInt)(y / g->dy), 0), g->ny - 1);
+}
+
 /* The rank that owns the cell containing (x, y); the point must lie inside the domain. */
 static inline PetscMPIInt GridOwnerRank(Grid g, PetscReal x, PetscReal y)
 {
-  PetscInt i = (PetscInt)(x / g->dx), j = (PetscInt)(y / g->dy);
-  i = PetscMin(PetscMax(i, 0), g->nx - 1);
-  j = PetscMin(PetscMax(j, 0), g->ny - 1);
+  PetscInt i, j;
+  GridCellOf(g, x, y, &i, &j);
   return g->colx[i] + g->px * g->rowy[j];
 }
 

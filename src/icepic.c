@@ -191,7 +191,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(MomentumSetAir(ip->momentum, ip->air));
   }
   /* every option has been read by now: anything left is a mistake */
-  PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_FALSE));
+  PetscCall(OptionsCheckUsed(ip->comm, PETSC_FALSE));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -443,7 +443,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   ip->wall   = MPI_Wtime() - wall0;
   ip->status = ok ? "completed" : m->speed_failed ? "speed_bound_exceeded" : "solver_failure";
   PetscCall(WriteSummary(ip));
-  PetscCall(IcePICCheckOptionsUsed(ip->comm, PETSC_TRUE));
+  PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCall(RidgingCheck(ip->ridging));
   PetscCheck(ok || !m->speed_failed, ip->comm, PETSC_ERR_PLIB,
              "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT

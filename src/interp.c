@@ -93,7 +93,8 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
   PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
-    PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
+    PetscInt  ci, cj;
+    GridCellOf(g, px, py, &ci, &cj);
     PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
     PetscReal sx = KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
     PetscReal sy = KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
@@ -188,8 +189,9 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   PetscCall(DMSwarmGetField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
-    PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
-    PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
+    PetscInt  ci, cj;
+    GridCellOf(g, px, py, &ci, &cj);
+    PetscInt i0 = ci - in->rx, j0 = cj - in->ry;
     /* U lives at (i dx, (j+1/2) dy), V at ((i+1/2) dx, j dy) */
     /* faces and centres interleave at half spacing: one recurrence gives both sets */
     KernelWeights1D(i0 * g->dx, 0.5 * g->dx, nf + nc, px, in->h0, in->support, wh);
@@ -251,7 +253,8 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
       PetscCall(PetscArrayzero(scount, size));
     }
     for (PetscInt k = 0; k < nloc; k++) {
-      PetscInt ci = PetscMin((PetscInt)(x[2 * k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(x[2 * k + 1] / g->dy), g->ny - 1);
+      PetscInt ci, cj;
+      GridCellOf(g, x[2 * k], x[2 * k + 1], &ci, &cj);
       PetscMPIInt qx0 = g->colx[PetscMax(ci - H, 0)], qx1 = g->colx[PetscMin(ci + H, g->nx - 1)];
       PetscMPIInt qy0 = g->rowy[PetscMax(cj - H, 0)], qy1 = g->rowy[PetscMin(cj + H, g->ny - 1)];
       for (PetscMPIInt qy = qy0; qy <= qy1; qy++)
@@ -390,8 +393,9 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
   PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1], s = 0, ws = 0;
-    PetscInt  ci = PetscMin((PetscInt)(px / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(py / g->dy), g->ny - 1);
-    PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
+    PetscInt  ci, cj;
+    GridCellOf(g, px, py, &ci, &cj);
+    PetscInt i0 = ci - in->rx, j0 = cj - in->ry;
     KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
     KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
     for (PetscInt b = 0; b < nwy; b++) {

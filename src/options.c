@@ -1,5 +1,4 @@
 #include "options.h"
-#include <icepic.h>
 
 PetscErrorCode OptionsCheckReal(MPI_Comm comm, const char opt[], const char unit[], PetscReal v, PetscReal lo, PetscReal hi,
                                 RangeKind kind)
@@ -114,7 +113,7 @@ static PetscErrorCode CheckUsed(MPI_Comm comm, PetscBool setup, PetscBool first_
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode IcePICCheckOptionsUsed(MPI_Comm comm, PetscBool after_run)
+PetscErrorCode OptionsCheckUsed(MPI_Comm comm, PetscBool after_run)
 {
   PetscFunctionBeginUser;
   PetscCall(CheckUsed(comm, (PetscBool)!after_run, after_run, after_run));

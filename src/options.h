@@ -10,6 +10,8 @@ typedef enum { RANGE_CLOSED = 0, RANGE_LO_OPEN = 1, RANGE_HI_OPEN = 2, RANGE_OPE
 PETSC_INTERN PetscErrorCode OptionsCheckReal(MPI_Comm, const char opt[], const char unit[], PetscReal v, PetscReal lo,
                                              PetscReal hi, RangeKind);
 PETSC_INTERN PetscErrorCode OptionsCheckInt(MPI_Comm, const char opt[], PetscInt v, PetscInt lo, PetscInt hi);
+/* Errors out, naming each option that was given but never read (a misspelling, say); after_run: at the end of a run. */
+PETSC_INTERN PetscErrorCode OptionsCheckUsed(MPI_Comm, PetscBool after_run);
 /* After the first solved step: errors out on unused options of inner solvers (-sub_, -mg_levels_...). */
 PETSC_INTERN PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm);
 /* Errors out on a file that cannot be opened for reading. */

@@ -268,6 +268,7 @@ PetscErrorCode ParticlesMove(Particles p, Grid g, PetscReal h, PetscBool from_st
   if (g->any_open) PetscCall(PetscMalloc1(nloc, &out));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal xn = x0[2 * k] + h * v[2 * k], yn = x0[2 * k + 1] + h * v[2 * k + 1];
+    PetscInt  ci = 0, cj = 0;
     PetscBool in = (PetscBool)(Wall(&xn, g->lx, (PetscBool)g->side[SIDE_WEST], (PetscBool)g->side[SIDE_EAST]) &&
                                Wall(&yn, g->ly, (PetscBool)g->side[SIDE_SOUTH], (PetscBool)g->side[SIDE_NORTH]));
     if (!in) {
@@ -280,7 +281,8 @@ PetscErrorCode ParticlesMove(Particles p, Grid g, PetscReal h, PetscBool from_st
       yn = PetscMin(PetscMax(yn, 0.0), g->ly * (1 - PETSC_MACHINE_EPSILON));
     }
     /* a particle that would enter land stops where it was: coasts hold the ice like walls */
-    if (g->land && GridLand(g, PetscMin((PetscInt)(xn / g->dx), g->nx - 1), PetscMin((PetscInt)(yn / g->dy), g->ny - 1))) {
+    if (g->land) GridCellOf(g, xn, yn, &ci, &cj);
+    if (g->land && GridLand(g, ci, cj)) {
       xn = x[2 * k];
       yn = x[2 * k + 1];
     }
@@ -388,12 +390,14 @@ PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
     PetscCall(PetscCalloc1(ncell + 1, &count));
     PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
     for (PetscInt k = 0; k < nloc; k++) {
-      PetscInt ci = PetscMin((PetscInt)(x[2 * k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(x[2 * k + 1] / g->dy), g->ny - 1);
+      PetscInt ci, cj;
+      GridCellOf(g, x[2 * k], x[2 * k + 1], &ci, &cj);
       count[cj * g->nx + ci + 1]++;
     }
     for (PetscInt c = 0; c < ncell; c++) count[c + 1] += count[c];
     for (PetscInt k = 0; k < nloc; k++) {
-      PetscInt ci = PetscMin((PetscInt)(x[2 * k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(x[2 * k + 1] / g->dy), g->ny - 1);
+      PetscInt ci, cj;
+      GridCellOf(g, x[2 * k], x[2 * k + 1], &ci, &cj);
       perm[count[cj * g->nx + ci]++] = k;
     }
     PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));

@@ -104,7 +104,8 @@ PetscErrorCode ProbesRecord(Probes p, Grid g, PetscReal t, Vec cell, Vec U, Pets
   PetscCallMPI(MPI_Comm_rank(p->comm, &rank));
   for (PetscInt k = 0; k < p->n; k++) {
     /* the owner of the cell that holds the point interpolates between the four nearest centres */
-    PetscInt ci = PetscMin((PetscInt)(p->x[k] / g->dx), g->nx - 1), cj = PetscMin((PetscInt)(p->y[k] / g->dy), g->ny - 1);
+    PetscInt ci, cj;
+    GridCellOf(g, p->x[k], p->y[k], &ci, &cj);
     if (ci < info.xs || ci >= info.xs + info.xm || cj < info.ys || cj >= info.ys + info.ym) continue;
     PetscReal fx = p->x[k] / g->dx - 0.5, fy = p->y[k] / g->dy - 0.5, wsum = 0;
     PetscInt  i0 = (PetscInt)PetscFloorReal(fx), j0 = (PetscInt)PetscFloorReal(fy);

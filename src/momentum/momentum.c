@@ -26,6 +26,17 @@ PetscErrorCode    MomentumCreate(MPI_Comm comm, Momentum *momentum)
   PetscFunctionReturn(0);
 }
 
+/* The time step, end time and step count, read by the TS or (with a prescribed velocity, which has none) by
+ * MomentumSetFromOptions() under the TS's names. */
+static PetscErrorCode TimeOptionsCheck(Momentum m)
+{
+  PetscFunctionBeginUser;
+  PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  PetscFunctionReturn(0);
+}
+
 /* Stands for -momentum_mat_type auto in the check of the type's name; never called. */
 static PetscErrorCode MatCreate_Auto(Mat A)
 {
@@ -210,9 +221,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
     PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->max_time, &m->max_time, NULL));
     PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->max_steps, &m->max_steps, NULL));
     PetscOptionsEnd();
-    PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
-    PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
-    PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+    PetscCall(TimeOptionsCheck(m));
   }
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->u0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", m->mms.U0, 0.0, 10.0, RANGE_LO_OPEN));
@@ -270,9 +279,9 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
    * the exact (Newton) Jacobian, at one residual per colour */
   if (m->jacobian != JACOBIAN_COLORED)
     PetscCall(DMDATSSetIJacobianLocal(g->dau, (DMDATSIJacobianLocal)MomentumFormIJacobianLocal, m));
-  PetscCall(TSSetTimeStep(m->ts, 9.0));
-  PetscCall(TSSetMaxTime(m->ts, 3600.0));
-  PetscCall(TSSetMaxSteps(m->ts, PETSC_MAX_INT));
+  PetscCall(TSSetTimeStep(m->ts, m->dt)); /* the defaults of MomentumCreate(), which a prescribed run keeps too */
+  PetscCall(TSSetMaxTime(m->ts, m->max_time));
+  PetscCall(TSSetMaxSteps(m->ts, m->max_steps));
   PetscCall(TSSetExactFinalTime(m->ts, TS_EXACTFINALTIME_MATCHSTEP));
   /* a failed solve is ours to retry; the TS must report it, not error out */
   PetscCall(TSSetMaxSNESFailures(m->ts, 1));
@@ -312,9 +321,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(TSGetTimeStep(m->ts, &m->dt));
   PetscCall(TSGetMaxTime(m->ts, &m->max_time));
   PetscCall(TSGetMaxSteps(m->ts, &m->max_steps));
-  PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  PetscCall(TimeOptionsCheck(m));
   if (!strcmp(m->mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
     KSP       ksp;
     PC        pc;

@@ -1,6 +1,58 @@
 /* The residual of the momentum equation (the TS IFunction). */
 #include "momentum_impl.h"
 
+/* The residual at the face of component comp of node (i, j): U at the x-face (comp 0) or V at the y-face (comp 1), the
+ * other component averaged from the four faces about it. sn is the normal stress of that component times thickness
+ * at the cell centres, sxy the shear stress times thickness at the corners. The two components are one form: n is the
+ * face's normal direction, t its tangent, and the cell "below" (a) lies one step back along n. */
+static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField **x, FaceField **xdot, const FaceField **W,
+                                     const FaceField **Aw, const FaceField **S, const PetscReal *sn, const PetscReal *sxy,
+                                     PetscInt comp, PetscInt i, PetscInt j)
+{
+  Grid            g  = m->grid;
+  Forcing         fo = m->forcing;
+  const PetscInt  k = comp ? j : i, kn = comp ? g->ny : g->nx;        /* the face's index along its normal, and the last */
+  const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
+  const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
+  const PetscReal xc = FaceComp(x, i, j, comp);
+
+  if ((comp ? i >= g->nx : j >= g->ny) || FaceLand(g, i, j, comp)) return xc; /* unused slot, or a coast: no flow through it */
+  if (k == 0)                                                                 /* open: zero gradient; wall: no flow */
+    return g->side[comp ? SIDE_SOUTH : SIDE_WEST] ? xc - FaceComp(x, i + ni, j + nj, comp) : xc;
+  if (k == kn) return g->side[comp ? SIDE_NORTH : SIDE_EAST] ? xc - FaceComp(x, i - ni, j - nj, comp) : xc;
+  {
+    PetscReal M  = FaceMass(m, &c[aj][ai], &c[j][i]);
+    PetscReal ob = FaceOther(x, i, j, comp);
+    PetscReal F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
+    PetscReal rCaf, rCwf, ua, va, uw, vw, ta[2], tw[2], rhs;
+    FaceDrag(m, c[aj][ai].N, c[j][i].N, &rCaf, &rCwf);
+    FieldAt(comp, Aw, fo->ua, fo->va, i, j, &ua, &va);
+    if (fo->wind_relative)
+      ForcingDrag(rCaf, ua - (comp ? ob : xc), va - (comp ? xc : ob), &ta[0], &ta[1]);
+    else
+      ForcingDrag(rCaf, ua, va, &ta[0], &ta[1]);
+    FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
+    ForcingDrag(rCwf, uw - (comp ? ob : xc), vw - (comp ? xc : ob), &tw[0], &tw[1]);
+    rhs = ta[comp] + tw[comp] + F;
+    if (m->advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
+      PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
+      PetscReal ddx = comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : x[j][i + 1].u - x[j][i - 1].u;
+      PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j);
+      rhs -= M * (u * ddx / (2 * g->dx) + v * ddy / (2 * g->dy));
+    }
+    if (fo->coriolis) { /* M f k x V */
+      if (comp)
+        rhs -= M * fo->f * ob;
+      else
+        rhs += M * fo->f * ob;
+    }
+    if (fo->tilt) /* M f k x V_w, or the uniform slope's */
+      rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? (comp ? fo->f * uw : -fo->f * vw) : (comp ? fo->tilt_ay : fo->tilt_ax));
+    if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
+    return M * FaceComp(xdot, i, j, comp) - rhs;
+  }
+}
+
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
  * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
  * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
@@ -9,9 +61,7 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
 {
   Momentum          m  = (Momentum)ctx;
   Grid              g  = m->grid;
-  Forcing           fo = m->forcing;
   const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscReal   dx = g->dx, dy = g->dy;
   const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
@@ -49,74 +99,8 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
 
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      /* U at the x-face (i, j) */
-      if (j >= ny || GridUFaceLand(g, i, j))
-        f[j][i].u = x[j][i].u; /* unused slot, or a coast: no flow through it */
-      else if (i == 0)
-        f[j][i].u = g->side[SIDE_WEST] ? x[j][0].u - x[j][1].u : x[j][0].u; /* open: zero gradient; wall: no flow */
-      else if (i == nx)
-        f[j][i].u = g->side[SIDE_EAST] ? x[j][nx].u - x[j][nx - 1].u : x[j][nx].u;
-      else {
-        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
-        PetscReal rCaf, rCwf;
-        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
-        PetscReal ua, va;
-        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
-        PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
-        PetscReal Fx = (sxx[WIDX(m, i, j)] - sxx[WIDX(m, i - 1, j)]) / dx + (sxy[WIDX(m, i, j + 1)] - sxy[WIDX(m, i, j)]) / dy;
-        PetscReal tax, tay, twx, twy, rhs;
-        if (fo->wind_relative)
-          ForcingDrag(rCaf, ua - x[j][i].u, va - vb, &tax, &tay);
-        else
-          ForcingDrag(rCaf, ua, va, &tax, &tay);
-        PetscReal uw, vw;
-        FieldAtU(W, fo->uw, fo->vw, i, j, &uw, &vw);
-        ForcingDrag(rCwf, uw - x[j][i].u, vw - vb, &twx, &twy);
-        rhs = tax + twx + Fx;
-        if (m->advection) /* M (U dU/dx + V dU/dy) of Eq. 10, centred */
-          rhs -= M * (x[j][i].u * (x[j][i + 1].u - x[j][i - 1].u) / (2 * dx) +
-                      vb * (UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * dy));
-        if (fo->coriolis) rhs += M * fo->f * vb;
-        if (fo->tilt) rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? -fo->f * vw : fo->tilt_ax); /* M f k x V_w */
-        if (S)
-          f[j][i].u = -(rhs + S[j][i].u); /* the manufactured problem is steady */
-        else
-          f[j][i].u = M * xdot[j][i].u - rhs;
-      }
-      /* V at the y-face (i, j) */
-      if (i >= nx || GridVFaceLand(g, i, j))
-        f[j][i].v = x[j][i].v;
-      else if (j == 0)
-        f[j][i].v = g->side[SIDE_SOUTH] ? x[0][i].v - x[1][i].v : x[0][i].v;
-      else if (j == ny)
-        f[j][i].v = g->side[SIDE_NORTH] ? x[ny][i].v - x[ny - 1][i].v : x[ny][i].v;
-      else {
-        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
-        PetscReal rCaf, rCwf;
-        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
-        PetscReal ua, va;
-        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
-        PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
-        PetscReal Fy = (syy[WIDX(m, i, j)] - syy[WIDX(m, i, j - 1)]) / dy + (sxy[WIDX(m, i + 1, j)] - sxy[WIDX(m, i, j)]) / dx;
-        PetscReal tax, tay, twx, twy, rhs;
-        if (fo->wind_relative)
-          ForcingDrag(rCaf, ua - ub, va - x[j][i].v, &tax, &tay);
-        else
-          ForcingDrag(rCaf, ua, va, &tax, &tay);
-        PetscReal uw, vw;
-        FieldAtV(W, fo->uw, fo->vw, i, j, &uw, &vw);
-        ForcingDrag(rCwf, uw - ub, vw - x[j][i].v, &twx, &twy);
-        rhs = tay + twy + Fy;
-        if (m->advection)
-          rhs -= M * (ub * (VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i)) / (2 * dx) +
-                      x[j][i].v * (x[j + 1][i].v - x[j - 1][i].v) / (2 * dy));
-        if (fo->coriolis) rhs -= M * fo->f * ub;
-        if (fo->tilt) rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? fo->f * uw : fo->tilt_ay);
-        if (S)
-          f[j][i].v = -(rhs + S[j][i].v);
-        else
-          f[j][i].v = M * xdot[j][i].v - rhs;
-      }
+      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, sxx, sxy, 0, i, j);
+      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, syy, sxy, 1, i, j);
     }
   if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));

@@ -116,6 +116,32 @@ static inline void FieldAtV(const FaceField **F, PetscReal u0, PetscReal v0, Pet
   *v = F[j][i].v;
 }
 
+/* Component comp (0: u, 1: v) of node (i, j). */
+static inline PetscReal FaceComp(FaceField **x, PetscInt i, PetscInt j, PetscInt comp)
+{
+  return comp ? x[j][i].v : x[j][i].u;
+}
+
+/* The other component at the face of component comp of node (i, j): the mean of the four faces about it. */
+static inline PetscReal FaceOther(FaceField **x, PetscInt i, PetscInt j, PetscInt comp)
+{
+  if (comp) return 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
+  return 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
+}
+
+/* A face with land on either side carries no flow. */
+static inline PetscBool FaceLand(Grid g, PetscInt i, PetscInt j, PetscInt comp)
+{
+  return comp ? GridVFaceLand(g, i, j) : GridUFaceLand(g, i, j);
+}
+
+/* A face field at the face of component comp of node (i, j) (FieldAtU, FieldAtV). */
+static inline void FieldAt(PetscInt comp, const FaceField **F, PetscReal u0, PetscReal v0, PetscInt i, PetscInt j, PetscReal *u,
+                           PetscReal *v)
+{
+  (comp ? FieldAtV : FieldAtU)(F, u0, v0, i, j, u, v);
+}
+
 /* The drag coefficients rho C of the air and the water at a face between cells of concentrations
  * Na and Nb: as in Eq. 1, or scaled by the face's concentration (the CICE convention, with
  * -air_drag_concentration and -water_drag_concentration). */
