@@ -44,11 +44,144 @@ static PetscErrorCode MatCreate_Auto(Mat A)
   SETERRQ(PetscObjectComm((PetscObject)A), PETSC_ERR_PLIB, "-momentum_mat_type auto is resolved at set-up");
 }
 
-PetscErrorCode MomentumSetFromOptions(Momentum m)
+/* -momentum_asm_band_edges, -momentum_asm_band_levels and -momentum_asm_band_split, in the momentum_ options block. */
+static PetscErrorCode BandOptions(PetscOptionItems *PetscOptionsObject, Momentum m)
+{
+  PetscFunctionBeginUser;
+  PetscInt  ne = MOMENTUM_BANDS_MAX - 1, nl = MOMENTUM_BANDS_MAX;
+  PetscBool se, sl;
+  PetscCall(PetscOptionsIntArray(
+      "-asm_band_edges",
+      "With -momentum_asm_band_levels: where bands of the grid meet (cell columns, counted from 0 at the west edge), "
+      "increasing, each in (0, columns)",
+      NULL, m->asm_band_edge, &ne, &se));
+  PetscCall(PetscOptionsIntArray(
+      "-asm_band_levels",
+      "With -momentum_asm_overlap and ILU blocks: the ILU fill level of each band (1), west to east (one more than "
+      "-momentum_asm_band_edges), each in [0, 20], in place of "
+      "-sub_pc_factor_levels. Each rank's part of a band is its own additive Schwarz block, grown by -momentum_asm_overlap: "
+      "where the ice is weak its rows are nearly diagonal, and little fill does. The bands stay where they are for the run",
+      NULL, m->asm_band_level, &nl, &sl));
+  PetscCheck(se == sl, m->comm, PETSC_ERR_ARG_WRONG,
+             "Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: %s given alone",
+             se ? "-momentum_asm_band_edges" : "-momentum_asm_band_levels");
+  if (se) {
+    PetscCheck(nl == ne + 1, m->comm, PETSC_ERR_ARG_WRONG,
+               "Option -momentum_asm_band_levels has %" PetscInt_FMT " values; it needs one more than the %" PetscInt_FMT
+               " of -momentum_asm_band_edges",
+               nl, ne);
+    for (PetscInt k = 0; k < nl; k++)
+      PetscCall(OptionsCheckInt(m->comm, "momentum_asm_band_levels", m->asm_band_level[k], 0, 20));
+    for (PetscInt k = 1; k < ne; k++)
+      PetscCheck(m->asm_band_edge[k] > m->asm_band_edge[k - 1], m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "Option -momentum_asm_band_edges must increase: %" PetscInt_FMT " follows %" PetscInt_FMT, m->asm_band_edge[k],
+                 m->asm_band_edge[k - 1]);
+    m->asm_nbands = nl;
+  }
+  PetscCall(PetscOptionsEnum(
+      "-asm_band_split",
+      "With -momentum_asm_band_levels: blocks (each rank's part of each band is its own additive Schwarz block, with "
+      "PETSc's ILU) or rows (each rank has one block, factored by IcePIC's ILU with each node's fill level from its band: "
+      "no copies of the blocks, no overlaps between the bands; needs -momentum_mat_type baij)",
+      NULL, BandSplits, (PetscEnum)m->asm_band_split, (PetscEnum *)&m->asm_band_split, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* The momentum_ solver options against each other and against PETSc's. */
+static PetscErrorCode SolverOptionsCheck(Momentum m)
+{
+  PetscFunctionBeginUser;
+  PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
+  {
+    PetscBool baij;
+    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ) ||
+                       !strcmp(m->mat_type, "auto")); /* the bands' additive Schwarz takes baij */
+    PetscCheck(!m->asm_nbands || m->asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->mat_type);
+  }
+  PetscCheck(!m->asm_nbands || m->asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
+             m->asm_overlap);
+  PetscCheck(
+      !m->mf_kept || m->pc_carry || m->pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
+      "Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol: no iteration keeps the preconditioner");
+  PetscCheck(!m->mf_kept || m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
+             "direction",
+             JacobianTypes[m->jacobian]);
+  if (m->pc_carry || m->pc_keep_rtol > 0) {
+    PetscBool lag;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
+    PetscCheck(!lag, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
+               m->pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
+  }
+  {
+    PetscErrorCode (*create)(Mat);
+    char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
+    if (!strcmp(m->mat_type, "auto"))
+      create = MatCreate_Auto;
+    else
+      PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
+    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->mat_type));
+    if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
+    PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
+               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->mat_type);
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Snow on the ice (-snow_thickness, -snow_density): its mass only. */
+static PetscErrorCode SnowFromOptions(Momentum m)
+{
+  PetscFunctionBeginUser;
+  PetscReal hs = 0.0, rho_s = 330.0;
+  PetscOptionsBegin(m->comm, "snow_", "Snow on the ice: mass only (inertia, Coriolis, tilt), no strength", NULL);
+  PetscCall(PetscOptionsReal("-thickness", "Snow depth on the ice, uniform (m), in [0, 10]; 0: no snow", NULL, hs, &hs, NULL));
+  PetscCall(PetscOptionsReal("-density", "Snow density (kg/m^3), in (0, 1000]", NULL, rho_s, &rho_s, NULL));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckReal(m->comm, "snow_thickness", "m", hs, 0.0, 10.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "snow_density", "kg/m^3", rho_s, 0.0, 1000.0, RANGE_LO_OPEN));
+  m->snow_load = rho_s * hs;
+  PetscFunctionReturn(0);
+}
+
+/* The prescribed velocity (-momentum_type prescribed) and, with no TS, the time options under the TS's names. */
+static PetscErrorCode PrescribedFromOptions(Momentum m)
 {
   PetscInt  nc = 2;
   PetscBool set;
 
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
+  PetscCall(PetscOptionsEnum(
+      "-velocity", "The field: uniform (-prescribed_u, -prescribed_v) or rotation (-prescribed_omega about -prescribed_center)",
+      NULL, PrescribedTypes, (PetscEnum)m->prescribed, (PetscEnum *)&m->prescribed, NULL));
+  PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->pu, &m->pu, NULL));
+  PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->pv, &m->pv, NULL));
+  PetscCall(PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->omega, &m->omega, NULL));
+  PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->pc, &nc, &set));
+  PetscOptionsEnd();
+  PetscCheck(!set || nc == 2, m->comm, PETSC_ERR_ARG_SIZ, "Option -prescribed_center needs 2 values x,y (m); got %" PetscInt_FMT,
+             nc);
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->pu, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->pv, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->omega, -1, 1, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[0], -1e8, 1e8, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[1], -1e8, 1e8, RANGE_CLOSED));
+  /* no TS is created: the time step and end time keep their TS names */
+  PetscOptionsBegin(m->comm, "ts_", "Time stepping of a prescribed-velocity run", NULL);
+  PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->dt, &m->dt, NULL));
+  PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->max_time, &m->max_time, NULL));
+  PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->max_steps, &m->max_steps, NULL));
+  PetscOptionsEnd();
+  PetscCall(TimeOptionsCheck(m));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumSetFromOptions(Momentum m)
+{
   PetscFunctionBeginUser;
   PetscCall(MatInitializePackage()); /* the list of matrix types, for -momentum_mat_type */
   PetscOptionsBegin(m->comm, "momentum_",
@@ -105,130 +238,77 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "also taken when one of PETSc's ASM options is given). On one rank the one block (without -momentum_asm_band_levels) "
       "is the whole matrix, factored in place as block Jacobi's",
       NULL, m->asm_overlap, &m->asm_overlap, &m->asm_overlap_set));
-  {
-    PetscInt  ne = MOMENTUM_BANDS_MAX - 1, nl = MOMENTUM_BANDS_MAX;
-    PetscBool se, sl;
-    PetscCall(PetscOptionsIntArray(
-        "-asm_band_edges",
-        "With -momentum_asm_band_levels: where bands of the grid meet (cell columns, counted from 0 at the west edge), "
-        "increasing, each in (0, columns)",
-        NULL, m->asm_band_edge, &ne, &se));
-    PetscCall(PetscOptionsIntArray(
-        "-asm_band_levels",
-        "With -momentum_asm_overlap and ILU blocks: the ILU fill level of each band (1), west to east (one more than "
-        "-momentum_asm_band_edges), each in [0, 20], in place of "
-        "-sub_pc_factor_levels. Each rank's part of a band is its own additive Schwarz block, grown by -momentum_asm_overlap: "
-        "where the ice is weak its rows are nearly diagonal, and little fill does. The bands stay where they are for the run",
-        NULL, m->asm_band_level, &nl, &sl));
-    PetscCheck(se == sl, m->comm, PETSC_ERR_ARG_WRONG,
-               "Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: %s given alone",
-               se ? "-momentum_asm_band_edges" : "-momentum_asm_band_levels");
-    if (se) {
-      PetscCheck(nl == ne + 1, m->comm, PETSC_ERR_ARG_WRONG,
-                 "Option -momentum_asm_band_levels has %" PetscInt_FMT " values; it needs one more than the %" PetscInt_FMT
-                 " of -momentum_asm_band_edges",
-                 nl, ne);
-      for (PetscInt k = 0; k < nl; k++)
-        PetscCall(OptionsCheckInt(m->comm, "momentum_asm_band_levels", m->asm_band_level[k], 0, 20));
-      for (PetscInt k = 1; k < ne; k++)
-        PetscCheck(m->asm_band_edge[k] > m->asm_band_edge[k - 1], m->comm, PETSC_ERR_ARG_OUTOFRANGE,
-                   "Option -momentum_asm_band_edges must increase: %" PetscInt_FMT " follows %" PetscInt_FMT, m->asm_band_edge[k],
-                   m->asm_band_edge[k - 1]);
-      m->asm_nbands = nl;
-    }
-    PetscCall(PetscOptionsEnum(
-        "-asm_band_split",
-        "With -momentum_asm_band_levels: blocks (each rank's part of each band is its own additive Schwarz block, with "
-        "PETSc's ILU) or rows (each rank has one block, factored by IcePIC's ILU with each node's fill level from its band: "
-        "no copies of the blocks, no overlaps between the bands; needs -momentum_mat_type baij)",
-        NULL, BandSplits, (PetscEnum)m->asm_band_split, (PetscEnum *)&m->asm_band_split, NULL));
-  }
+  PetscCall(BandOptions(PetscOptionsObject, m));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
                               "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
                               "(points), baij (2 x 2 blocks, the u and v of a node), or another PETSc matrix type",
                               "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
   PetscOptionsEnd();
-  PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
-  PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
-  {
-    PetscBool baij;
-    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ) ||
-                       !strcmp(m->mat_type, "auto")); /* the bands' additive Schwarz takes baij */
-    PetscCheck(!m->asm_nbands || m->asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->mat_type);
-  }
-  PetscCheck(!m->asm_nbands || m->asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
-             "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
-             m->asm_overlap);
-  PetscCheck(
-      !m->mf_kept || m->pc_carry || m->pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
-      "Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol: no iteration keeps the preconditioner");
-  PetscCheck(!m->mf_kept || m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL, m->comm, PETSC_ERR_ARG_INCOMP,
-             "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
-             "direction",
-             JacobianTypes[m->jacobian]);
-  if (m->pc_carry || m->pc_keep_rtol > 0) {
-    PetscBool lag;
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
-    PetscCheck(!lag, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
-               m->pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
-  }
-  {
-    PetscErrorCode (*create)(Mat);
-    char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
-    if (!strcmp(m->mat_type, "auto"))
-      create = MatCreate_Auto;
-    else
-      PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
-    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->mat_type));
-    if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
-    PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
-               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->mat_type);
-  }
-  if (m->type == MOMENTUM_VP) {
-    PetscReal hs = 0.0, rho_s = 330.0;
-    PetscOptionsBegin(m->comm, "snow_", "Snow on the ice: mass only (inertia, Coriolis, tilt), no strength", NULL);
-    PetscCall(PetscOptionsReal("-thickness", "Snow depth on the ice, uniform (m), in [0, 10]; 0: no snow", NULL, hs, &hs, NULL));
-    PetscCall(PetscOptionsReal("-density", "Snow density (kg/m^3), in (0, 1000]", NULL, rho_s, &rho_s, NULL));
-    PetscOptionsEnd();
-    PetscCall(OptionsCheckReal(m->comm, "snow_thickness", "m", hs, 0.0, 10.0, RANGE_CLOSED));
-    PetscCall(OptionsCheckReal(m->comm, "snow_density", "kg/m^3", rho_s, 0.0, 1000.0, RANGE_LO_OPEN));
-    m->snow_load = rho_s * hs;
-  }
-  if (m->type == MOMENTUM_PRESCRIBED) {
-    PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
-    PetscCall(PetscOptionsEnum(
-        "-velocity", "The field: uniform (-prescribed_u, -prescribed_v) or rotation (-prescribed_omega about -prescribed_center)",
-        NULL, PrescribedTypes, (PetscEnum)m->prescribed, (PetscEnum *)&m->prescribed, NULL));
-    PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->pu, &m->pu, NULL));
-    PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->pv, &m->pv, NULL));
-    PetscCall(
-        PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->omega, &m->omega, NULL));
-    PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->pc, &nc, &set));
-    PetscOptionsEnd();
-    PetscCheck(!set || nc == 2, m->comm, PETSC_ERR_ARG_SIZ,
-               "Option -prescribed_center needs 2 values x,y (m); got %" PetscInt_FMT, nc);
-    PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->pu, -100, 100, RANGE_CLOSED));
-    PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->pv, -100, 100, RANGE_CLOSED));
-    PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->omega, -1, 1, RANGE_CLOSED));
-    PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[0], -1e8, 1e8, RANGE_CLOSED));
-    PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[1], -1e8, 1e8, RANGE_CLOSED));
-    /* no TS is created: the time step and end time keep their TS names */
-    PetscOptionsBegin(m->comm, "ts_", "Time stepping of a prescribed-velocity run", NULL);
-    PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->dt, &m->dt, NULL));
-    PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->max_time, &m->max_time, NULL));
-    PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->max_steps, &m->max_steps, NULL));
-    PetscOptionsEnd();
-    PetscCall(TimeOptionsCheck(m));
-  }
+  PetscCall(SolverOptionsCheck(m));
+  if (m->type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
+  if (m->type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->u0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", m->mms.U0, 0.0, 10.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
   PetscCall(OptionsCheckReal(m->comm, "momentum_retry_factor", "(dimensionless)", m->retry_factor, 0.0, 1.0, RANGE_OPEN));
+  PetscFunctionReturn(0);
+}
+
+/* -momentum_u0, -momentum_v0: a uniform start, with no flow through the closed walls. */
+static PetscErrorCode InitialVelocity(Momentum m)
+{
+  Grid g = m->grid;
+
+  PetscFunctionBeginUser;
+  FaceField   **u;
+  DMDALocalInfo vi;
+  PetscCall(DMDAGetLocalInfo(g->dau, &vi));
+  PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
+  for (PetscInt j = vi.ys; j < vi.ys + vi.ym; j++)
+    for (PetscInt i = vi.xs; i < vi.xs + vi.xm; i++) {
+      u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->u0;
+      u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->v0;
+    }
+  PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
+  PetscFunctionReturn(0);
+}
+
+/* The momentum matrix in the storage -momentum_mat_type resolves to, and the operator of the linear solves: the
+ * matrix, or with -momentum_mf_kept a shell that differences the residual in the iterations that keep the factors. */
+static PetscErrorCode SolverMatrices(Momentum m, SNES snes)
+{
+  PetscFunctionBeginUser;
+  if (!strcmp(m->mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
+    KSP       ksp;
+    PC        pc;
+    PetscBool blocks;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCILU, PCBJACOBI, PCASM, ""));
+    PetscCall(PetscStrncpy(m->mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->mat_type)));
+  }
+  if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
+    Mat J;
+    PetscCall(MomentumCreateMatrix(m, &J));
+    if (m->mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
+      Mat      A;
+      PetscInt n, N;
+      PetscCall(MatCreateSNESMF(snes, &m->mf));
+      PetscCall(MatSetFromOptions(m->mf));
+      PetscCall(MatGetLocalSize(J, &n, NULL));
+      PetscCall(MatGetSize(J, &N, NULL));
+      PetscCall(MatCreateShell(m->comm, n, n, N, N, m, &A));
+      PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))MomentumOperatorMult));
+      m->P = J;
+      PetscCall(TSSetIJacobian(m->ts, A, J, NULL, NULL));
+      PetscCall(MatDestroy(&A));
+    } else
+      PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
+    PetscCall(MatDestroy(&J));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -243,18 +323,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->forcing = fo;
   PetscCall(DMCreateGlobalVector(g->dau, &m->U));
   PetscCall(PetscObjectSetName((PetscObject)m->U, "velocity"));
-  if (m->u0 != 0.0 || m->v0 != 0.0) {
-    FaceField   **u;
-    DMDALocalInfo vi;
-    PetscCall(DMDAGetLocalInfo(g->dau, &vi));
-    PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
-    for (PetscInt j = vi.ys; j < vi.ys + vi.ym; j++)
-      for (PetscInt i = vi.xs; i < vi.xs + vi.xm; i++) {
-        u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->u0;
-        u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->v0;
-      }
-    PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
-  }
+  if (m->u0 != 0.0 || m->v0 != 0.0) PetscCall(InitialVelocity(m));
   PetscCall(VecDuplicate(m->U, &m->Uprev));
   if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0); /* no residual, no TS */
   PetscCall(DMCreateLocalVector(g->dac, &m->lcell));
@@ -322,50 +391,12 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(TSGetMaxTime(m->ts, &m->max_time));
   PetscCall(TSGetMaxSteps(m->ts, &m->max_steps));
   PetscCall(TimeOptionsCheck(m));
-  if (!strcmp(m->mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
-    KSP       ksp;
-    PC        pc;
-    PetscBool blocks;
-    PetscCall(SNESGetKSP(snes, &ksp));
-    PetscCall(KSPGetPC(ksp, &pc));
-    PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCILU, PCBJACOBI, PCASM, ""));
-    PetscCall(PetscStrncpy(m->mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->mat_type)));
-  }
-  if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
-    Mat J;
-    PetscCall(MomentumCreateMatrix(m, &J));
-    if (m->mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
-      Mat      A;
-      PetscInt n, N;
-      PetscCall(MatCreateSNESMF(snes, &m->mf));
-      PetscCall(MatSetFromOptions(m->mf));
-      PetscCall(MatGetLocalSize(J, &n, NULL));
-      PetscCall(MatGetSize(J, &N, NULL));
-      PetscCall(MatCreateShell(m->comm, n, n, N, N, m, &A));
-      PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))MomentumOperatorMult));
-      m->P = J;
-      PetscCall(TSSetIJacobian(m->ts, A, J, NULL, NULL));
-      PetscCall(MatDestroy(&A));
-    } else
-      PetscCall(TSSetIJacobian(m->ts, J, J, NULL, NULL));
-    PetscCall(MatDestroy(&J));
-  }
+  PetscCall(SolverMatrices(m, snes));
   {
-    KSP         ksp;
-    PC          pc;
-    PetscBool   ilu, set;
-    const char *prefix;
+    KSP ksp;
     PetscCall(SNESGetKSP(snes, &ksp));
     PetscCall(MomentumASMSubdomains(m, ksp));
-    /* ILU's default fill: one level, where PETSc's is none. With the primal-dual matrix of stiff ice (zeta_0 = 1e12)
-     * ILU(0) leaves GMRES stalling; one level completes the stability suite (docs/stability.md) */
-    PetscCall(KSPGetPC(ksp, &pc));
-    PetscCall(PCGetOptionsPrefix(pc, &prefix));
-    PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCILU, &ilu));
-    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
-    if (ilu && !set) PetscCall(PCFactorSetLevels(pc, MOMENTUM_ILU_LEVELS));
-    if (m->asm_overlap < 0)
-      PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m)); /* and the blocks' of block Jacobi or ASM */
+    PetscCall(MomentumILUDefaults(m, ksp));
   }
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));
@@ -425,6 +456,59 @@ static PetscErrorCode PrescribedVelocity(Momentum m)
   PetscFunctionReturn(0);
 }
 
+/* A theta method (TSTHETA, TSCN) whose step leaves the fastest decay rate unresolved would flip that mode's sign
+ * every step: refused, with the largest step that resolves it (docs/momentum.md, "Time integrators and step sizes"). */
+static PetscErrorCode RingingCheck(Momentum m, PetscReal dt, PetscReal t0)
+{
+  PetscBool theta;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompareAny((PetscObject)m->ts, &theta, TSTHETA, TSCN, ""));
+  if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
+    PetscReal th;
+    PetscCall(TSThetaGetTheta(m->ts, &th));
+    PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
+               "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
+               "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
+               "more than "
+               "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
+               "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
+               (double)th, (double)t0, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt),
+               (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->decay_rate)));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* An accepted step's solver figures for the summary, and the -check_snes_its_max check. */
+static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
+{
+  SNESConvergedReason sreason;
+  PetscReal          *hist, fnorm;
+  PetscInt            nh, its;
+
+  PetscFunctionBeginUser;
+  /* the history's first entry is the step's initial residual; the last may be cut off, the solver's own norm is not */
+  PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+  PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+  PetscCall(SNESGetIterationNumber(snes, &its));
+  m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
+  PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
+             "The momentum solve of the step from t = %g s took %" PetscInt_FMT
+             " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
+             (double)t0, its, m->its_max);
+  PetscCall(SNESGetConvergedReason(snes, &sreason));
+  /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
+   * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
+  if (sreason == SNES_CONVERGED_FNORM_ABS)
+    m->snes_abs_stops++;
+  else {
+    if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
+    /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
+    if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
 {
   PetscReal           t0, bound = 0, drift[2];
@@ -445,22 +529,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(VecCopy(m->U, m->Uprev));
   PetscCall(MomentumForceScales(m, &m->force_drive, &m->force_terms, drift, &m->decay_rate));
-  if (m->ringing_check) {
-    PetscBool theta;
-    PetscCall(PetscObjectTypeCompareAny((PetscObject)m->ts, &theta, TSTHETA, TSCN, ""));
-    if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
-      PetscReal th;
-      PetscCall(TSThetaGetTheta(m->ts, &th));
-      PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
-                 "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
-                 "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
-                 "more than "
-                 "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
-                 "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
-                 (double)th, (double)t0, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt),
-                 (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->decay_rate)));
-    }
-  }
+  if (m->ringing_check) PetscCall(RingingCheck(m, dt, t0));
   {
     PetscReal atol, rtol, stol;
     PetscInt  maxit, maxf;
@@ -500,31 +569,10 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
                  (double)t0);
       if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
       if (speed <= bound * (1 + 1e-12)) {
-        PetscReal *hist, fnorm;
-        PetscInt   nh, its;
         *dt_taken     = t1 - t0;
         *ok           = PETSC_TRUE;
         m->speed_last = speed;
-        /* the history's first entry is the step's initial residual; the last may be cut off, the
-         * solver's own norm is not */
-        PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
-        PetscCall(SNESGetFunctionNorm(snes, &fnorm));
-        PetscCall(SNESGetIterationNumber(snes, &its));
-        m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
-        PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
-                   "The momentum solve of the step from t = %g s took %" PetscInt_FMT
-                   " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
-                   (double)t0, its, m->its_max);
-        PetscCall(SNESGetConvergedReason(snes, &sreason));
-        /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
-         * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
-        if (sreason == SNES_CONVERGED_FNORM_ABS)
-          m->snes_abs_stops++;
-        else {
-          if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
-          /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
-          if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
-        }
+        PetscCall(StepStatistics(m, snes, t0));
         PetscFunctionReturn(0);
       }
       /* a solved step faster than the forcing can drive the ice: a stiff mode rings (theta < 1 not damping it) or the

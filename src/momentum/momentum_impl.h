@@ -59,6 +59,7 @@ PETSC_INTERN PetscErrorCode MomentumDualUpdate(SNESLineSearch, Vec, Vec, Vec, Pe
 /* pc.c */
 PETSC_INTERN PetscErrorCode MomentumASMSubdomains(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumDefaultSubLevels(KSP, Vec, Vec, void *);
+PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
 
 #endif

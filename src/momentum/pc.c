@@ -230,3 +230,22 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   }
   PetscFunctionReturn(0);
 }
+
+/* ILU's default fill: one level, where PETSc's is none. With the primal-dual matrix of stiff ice (zeta_0 = 1e12)
+ * ILU(0) leaves GMRES stalling; one level completes the stability suite (docs/stability.md). A -pc_factor_levels
+ * keeps its own; the blocks of block Jacobi or ASM get theirs at the first solve (MomentumDefaultSubLevels). */
+PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
+{
+  PC          pc;
+  PetscBool   ilu, set;
+  const char *prefix;
+
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCGetOptionsPrefix(pc, &prefix));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCILU, &ilu));
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+  if (ilu && !set) PetscCall(PCFactorSetLevels(pc, MOMENTUM_ILU_LEVELS));
+  if (m->asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
+  PetscFunctionReturn(0);
+}
