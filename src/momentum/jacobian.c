@@ -227,21 +227,95 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
 }
 #undef ADDZ
 
+/* The row of component comp (0: U at the x-face, 1: V at the y-face) of node (i, j): the Picard matrix (viscosities
+ * and drag magnitudes frozen), and with nt Newton's terms too. zh and eh are each cell's zeta h and eta h, E the corner
+ * means of eta h. One form for both components, as in FaceResidual(): n is the face's normal, t its tangent. The
+ * terms go in in the same order for both, so that each column sums its parts in the same order. */
+static void PicardRow(Momentum m, const CellField **c, FaceField **x, const FaceField **W, const FaceField **Aw,
+                      const PetscReal *zh, const PetscReal *eh, const PetscReal *E, PetscReal shift, const NewtonTerms *nt,
+                      PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
+{
+  Grid            g  = m->grid;
+  Forcing         fo = m->forcing;
+  const PetscInt  k = comp ? j : i, kn = comp ? g->ny : g->nx;
+  const PetscInt  ni = 1 - comp, nj = comp, ti = comp, tj = 1 - comp, oc = 1 - comp;
+  const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy, dxdy = g->dx * g->dy;
+  MatStencil      ccol[4];
+  PetscReal       ccf[4];
+
+  RowBegin(rb, i, j);
+  if ((comp ? i >= g->nx : j >= g->ny) || FaceLand(g, i, j, comp) ||
+      ((k == 0 || k == kn) && !g->side[comp ? (k == 0 ? SIDE_SOUTH : SIDE_NORTH) : (k == 0 ? SIDE_WEST : SIDE_EAST)])) {
+    RowAdd(rb, i, j, comp, 1.0);
+    return;
+  }
+  if (k == 0 || k == kn) { /* an open side: zero gradient across it */
+    RowAdd(rb, i, j, comp, 1.0);
+    if (k == 0)
+      RowAdd(rb, i + ni, j + nj, comp, -1.0);
+    else
+      RowAdd(rb, i - ni, j - nj, comp, -1.0);
+    return;
+  }
+  {
+    PetscInt  ai = i - ni, aj = j - nj, nc;
+    PetscReal M  = FaceMass(m, &c[aj][ai], &c[j][i]), rCaf, rCwf, ua, va, uw, vw;
+    PetscReal xc = FaceComp(x, i, j, comp), ob = FaceOther(x, i, j, comp), ux = comp ? ob : xc, vy = comp ? xc : ob;
+    PetscReal d, a, b, a1, b1, fc = (comp ? 0.25 : -0.25) * M * fo->f;
+    FaceDrag(m, c[aj][ai].N, c[j][i].N, &rCaf, &rCwf);
+    FieldAt(comp, Aw, fo->ua, fo->va, i, j, &ua, &va);
+    FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
+    d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ux) + PetscSqr(vw - vy));
+    a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
+    a1 = zh[WIDX(m, ai, aj)] + eh[WIDX(m, ai, aj)], b1 = zh[WIDX(m, ai, aj)] - eh[WIDX(m, ai, aj)];
+    if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ux) + PetscSqr(va - vy));
+    RowAdd(rb, i, j, comp, d);
+    if (m->advection) { /* Picard: the advecting velocity frozen */
+      RowAdd(rb, i + ni, j + nj, comp, M * xc / (2 * dn));
+      RowAdd(rb, i - ni, j - nj, comp, -M * xc / (2 * dn));
+      if (comp) {
+        RowAddVAt(rb, g, i + 1, j, i, M * ob / (2 * dt));
+        RowAddVAt(rb, g, i - 1, j, i, -M * ob / (2 * dt));
+      } else {
+        RowAddUAt(rb, g, i, j + 1, j, M * ob / (2 * dt));
+        RowAddUAt(rb, g, i, j - 1, j, -M * ob / (2 * dt));
+      }
+    }
+    if (fo->coriolis) { /* at the four faces of the other component about this one */
+      RowAdd(rb, ai, aj, oc, fc);
+      RowAdd(rb, ai + ti, aj + tj, oc, fc);
+      RowAdd(rb, i, j, oc, fc);
+      RowAdd(rb, i + ti, j + tj, oc, fc);
+    }
+    /* -(S(s) - S(a))/dn, S = (zeta+eta) h e_nn + (zeta-eta) h e_tt */
+    RowAdd(rb, i + ni, j + nj, comp, -a / (dn * dn));
+    RowAdd(rb, i, j, comp, (a + a1) / (dn * dn));
+    RowAdd(rb, ai, aj, comp, -a1 / (dn * dn));
+    RowAdd(rb, i + ti, j + tj, oc, -b / dxdy);
+    RowAdd(rb, i, j, oc, b / dxdy);
+    RowAdd(rb, ai + ti, aj + tj, oc, b1 / dxdy);
+    RowAdd(rb, ai, aj, oc, -b1 / dxdy);
+    /* -(T(s + t) - T(s))/dt, T = 2 E exy at the corners */
+    nc = CornerShearCoeffs(g, i + ti, j + tj, ccol, ccf);
+    for (PetscInt q = 0; q < nc; q++)
+      RowAdd(rb, ccol[q].i, ccol[q].j, ccol[q].c, -2.0 * E[WIDX(m, i + ti, j + tj)] * ccf[q] / dt);
+    nc = CornerShearCoeffs(g, i, j, ccol, ccf);
+    for (PetscInt q = 0; q < nc; q++) RowAdd(rb, ccol[q].i, ccol[q].j, ccol[q].c, 2.0 * E[WIDX(m, i, j)] * ccf[q] / dt);
+    if (nt) NewtonRow(m, nt, comp, i, j, rb);
+  }
+}
+
 PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, PetscReal shift,
                                           Mat J, Mat P, void *ctx)
 {
   Momentum          m  = (Momentum)ctx;
   Grid              g  = m->grid;
-  Forcing           fo = m->forcing;
   const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscReal   dx = g->dx, dy = g->dy;
   const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
   const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
   const CellField **c;
   PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym, *exy = m->work + 4 * m->wxm * m->wym;
   const FaceField **W = NULL, **Aw = NULL;
-  MatStencil        ccol[4];
-  PetscReal         ccf[4];
   RowBuilder        ru, rv;
   NewtonTerms       nts, *nt = NULL;
   CellDZeta        *z     = NULL;
@@ -311,106 +385,8 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
     PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      /* U row */
-      RowBegin(&ru, i, j);
-      if (j >= ny || GridUFaceLand(g, i, j) || ((i == 0 || i == nx) && !g->side[i == 0 ? SIDE_WEST : SIDE_EAST]))
-        RowAdd(&ru, i, j, 0, 1.0);
-      else if (i == 0)
-        RowAdd(&ru, 0, j, 0, 1.0), RowAdd(&ru, 1, j, 0, -1.0);
-      else if (i == nx)
-        RowAdd(&ru, nx, j, 0, 1.0), RowAdd(&ru, nx - 1, j, 0, -1.0);
-      else {
-        PetscReal M = FaceMass(m, &c[j][i - 1], &c[j][i]);
-        PetscReal rCaf, rCwf;
-        FaceDrag(m, c[j][i - 1].N, c[j][i].N, &rCaf, &rCwf);
-        PetscReal ua, va;
-        FieldAtU(Aw, fo->ua, fo->va, i, j, &ua, &va);
-        PetscReal vb = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
-        PetscReal uw, vw;
-        FieldAtU(W, fo->uw, fo->vw, i, j, &uw, &vw);
-        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - x[j][i].u) + PetscSqr(vw - vb));
-        PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
-        PetscReal a1 = zh[WIDX(m, i - 1, j)] + eh[WIDX(m, i - 1, j)], b1 = zh[WIDX(m, i - 1, j)] - eh[WIDX(m, i - 1, j)];
-        PetscInt  nc;
-        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - x[j][i].u) + PetscSqr(va - vb));
-        RowAdd(&ru, i, j, 0, d);
-        if (m->advection) { /* Picard: the advecting velocity frozen */
-          RowAdd(&ru, i + 1, j, 0, M * x[j][i].u / (2 * dx));
-          RowAdd(&ru, i - 1, j, 0, -M * x[j][i].u / (2 * dx));
-          RowAddUAt(&ru, g, i, j + 1, j, M * vb / (2 * dy));
-          RowAddUAt(&ru, g, i, j - 1, j, -M * vb / (2 * dy));
-        }
-        if (fo->coriolis) {
-          RowAdd(&ru, i - 1, j, 1, -0.25 * M * fo->f);
-          RowAdd(&ru, i, j, 1, -0.25 * M * fo->f);
-          RowAdd(&ru, i - 1, j + 1, 1, -0.25 * M * fo->f);
-          RowAdd(&ru, i, j + 1, 1, -0.25 * M * fo->f);
-        }
-        /* -(S(i) - S(i-1))/dx, S = (zeta+eta) h exx + (zeta-eta) h eyy */
-        RowAdd(&ru, i + 1, j, 0, -a / (dx * dx));
-        RowAdd(&ru, i, j, 0, (a + a1) / (dx * dx));
-        RowAdd(&ru, i - 1, j, 0, -a1 / (dx * dx));
-        RowAdd(&ru, i, j + 1, 1, -b / (dx * dy));
-        RowAdd(&ru, i, j, 1, b / (dx * dy));
-        RowAdd(&ru, i - 1, j + 1, 1, b1 / (dx * dy));
-        RowAdd(&ru, i - 1, j, 1, -b1 / (dx * dy));
-        /* -(T(i,j+1) - T(i,j))/dy, T = 2 E exy */
-        nc = CornerShearCoeffs(g, i, j + 1, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i, j + 1)] * ccf[k] / dy);
-        nc = CornerShearCoeffs(g, i, j, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&ru, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dy);
-        if (nt) NewtonRow(m, nt, 0, i, j, &ru);
-      }
-      /* V row */
-      RowBegin(&rv, i, j);
-      if (i >= nx || GridVFaceLand(g, i, j) || ((j == 0 || j == ny) && !g->side[j == 0 ? SIDE_SOUTH : SIDE_NORTH]))
-        RowAdd(&rv, i, j, 1, 1.0);
-      else if (j == 0)
-        RowAdd(&rv, i, 0, 1, 1.0), RowAdd(&rv, i, 1, 1, -1.0);
-      else if (j == ny)
-        RowAdd(&rv, i, ny, 1, 1.0), RowAdd(&rv, i, ny - 1, 1, -1.0);
-      else {
-        PetscReal M = FaceMass(m, &c[j - 1][i], &c[j][i]);
-        PetscReal rCaf, rCwf;
-        FaceDrag(m, c[j - 1][i].N, c[j][i].N, &rCaf, &rCwf);
-        PetscReal ua, va;
-        FieldAtV(Aw, fo->ua, fo->va, i, j, &ua, &va);
-        PetscReal ub = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
-        PetscReal uw, vw;
-        FieldAtV(W, fo->uw, fo->vw, i, j, &uw, &vw);
-        PetscReal d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ub) + PetscSqr(vw - x[j][i].v));
-        PetscReal a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
-        PetscReal a1 = zh[WIDX(m, i, j - 1)] + eh[WIDX(m, i, j - 1)], b1 = zh[WIDX(m, i, j - 1)] - eh[WIDX(m, i, j - 1)];
-        PetscInt  nc;
-        if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ub) + PetscSqr(va - x[j][i].v));
-        RowAdd(&rv, i, j, 1, d);
-        if (m->advection) {
-          RowAddVAt(&rv, g, i + 1, j, i, M * ub / (2 * dx));
-          RowAddVAt(&rv, g, i - 1, j, i, -M * ub / (2 * dx));
-          RowAdd(&rv, i, j + 1, 1, M * x[j][i].v / (2 * dy));
-          RowAdd(&rv, i, j - 1, 1, -M * x[j][i].v / (2 * dy));
-        }
-        if (fo->coriolis) {
-          RowAdd(&rv, i, j - 1, 0, 0.25 * M * fo->f);
-          RowAdd(&rv, i + 1, j - 1, 0, 0.25 * M * fo->f);
-          RowAdd(&rv, i, j, 0, 0.25 * M * fo->f);
-          RowAdd(&rv, i + 1, j, 0, 0.25 * M * fo->f);
-        }
-        /* -(S(j) - S(j-1))/dy, S = (zeta+eta) h eyy + (zeta-eta) h exx */
-        RowAdd(&rv, i, j + 1, 1, -a / (dy * dy));
-        RowAdd(&rv, i, j, 1, (a + a1) / (dy * dy));
-        RowAdd(&rv, i, j - 1, 1, -a1 / (dy * dy));
-        RowAdd(&rv, i + 1, j, 0, -b / (dx * dy));
-        RowAdd(&rv, i, j, 0, b / (dx * dy));
-        RowAdd(&rv, i + 1, j - 1, 0, b1 / (dx * dy));
-        RowAdd(&rv, i, j - 1, 0, -b1 / (dx * dy));
-        /* -(T(i+1,j) - T(i,j))/dx */
-        nc = CornerShearCoeffs(g, i + 1, j, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, -2.0 * E[WIDX(m, i + 1, j)] * ccf[k] / dx);
-        nc = CornerShearCoeffs(g, i, j, ccol, ccf);
-        for (PetscInt k = 0; k < nc; k++) RowAdd(&rv, ccol[k].i, ccol[k].j, ccol[k].c, 2.0 * E[WIDX(m, i, j)] * ccf[k] / dx);
-        if (nt) NewtonRow(m, nt, 1, i, j, &rv);
-      }
+      PicardRow(m, c, x, W, Aw, zh, eh, E, shift, nt, 0, i, j, &ru);
+      PicardRow(m, c, x, W, Aw, zh, eh, E, shift, nt, 1, i, j, &rv);
       PetscCall(MomentumNodeInsert(m, &ru, &rv, P, a));
     }
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
