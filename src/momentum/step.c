@@ -1,0 +1,174 @@
+/* One step of the momentum solve: the tolerance and bounds from its forces, the TS step, its retries and its figures. */
+#include "momentum_impl.h"
+
+/* The prescribed field at the faces; walls keep zero normal velocity unless open. */
+static PetscErrorCode PrescribedVelocity(Momentum m)
+{
+  Grid          g = m->grid;
+  FaceField   **u;
+  DMDALocalInfo info;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      PetscReal yu = (j + 0.5) * g->dy, xv = (i + 0.5) * g->dx; /* U at (i dx, yu), V at (xv, j dy) */
+      if (m->prescribed == PRESCRIBED_UNIFORM) {
+        u[j][i].u = m->pu;
+        u[j][i].v = m->pv;
+      } else {
+        u[j][i].u = -m->omega * (yu - m->pc[1]);
+        u[j][i].v = m->omega * (xv - m->pc[0]);
+      }
+      if (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) u[j][i].u = 0.0;
+      if (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) u[j][i].v = 0.0;
+      if (GridUFaceLand(g, i, j)) u[j][i].u = 0.0;
+      if (GridVFaceLand(g, i, j)) u[j][i].v = 0.0;
+    }
+  PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
+  PetscFunctionReturn(0);
+}
+
+/* A theta method (TSTHETA, TSCN) whose step leaves the fastest decay rate unresolved would flip that mode's sign
+ * every step: refused, with the largest step that resolves it (docs/momentum.md, "Time integrators and step sizes"). */
+static PetscErrorCode RingingCheck(Momentum m, PetscReal dt, PetscReal t0)
+{
+  PetscBool theta;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompareAny((PetscObject)m->ts, &theta, TSTHETA, TSCN, ""));
+  if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
+    PetscReal th;
+    PetscCall(TSThetaGetTheta(m->ts, &th));
+    PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
+               "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
+               "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
+               "more than "
+               "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
+               "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
+               (double)th, (double)t0, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt),
+               (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->decay_rate)));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* An accepted step's solver figures for the summary, and the -check_snes_its_max check. */
+static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
+{
+  SNESConvergedReason sreason;
+  PetscReal          *hist, fnorm;
+  PetscInt            nh, its;
+
+  PetscFunctionBeginUser;
+  /* the history's first entry is the step's initial residual; the last may be cut off, the solver's own norm is not */
+  PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+  PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+  PetscCall(SNESGetIterationNumber(snes, &its));
+  m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
+  PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
+             "The momentum solve of the step from t = %g s took %" PetscInt_FMT
+             " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
+             (double)t0, its, m->its_max);
+  PetscCall(SNESGetConvergedReason(snes, &sreason));
+  /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
+   * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
+  if (sreason == SNES_CONVERGED_FNORM_ABS)
+    m->snes_abs_stops++;
+  else {
+    if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
+    /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
+    if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
+{
+  PetscReal           t0, bound = 0, drift[2];
+  TSConvergedReason   reason;
+  SNESConvergedReason sreason;
+  SNES                snes;
+
+  PetscFunctionBeginUser;
+  if (m->type == MOMENTUM_PRESCRIBED) {
+    PetscCall(PrescribedVelocity(m));
+    *dt_taken = dt;
+    *ok       = PETSC_TRUE;
+    PetscFunctionReturn(0);
+  }
+  *ok             = PETSC_FALSE;
+  m->speed_failed = PETSC_FALSE;
+  PetscCall(TSGetTime(m->ts, &t0));
+  PetscCall(TSGetSNES(m->ts, &snes));
+  PetscCall(VecCopy(m->U, m->Uprev));
+  PetscCall(MomentumForceScales(m, &m->force_drive, &m->force_terms, drift, &m->decay_rate));
+  if (m->ringing_check) PetscCall(RingingCheck(m, dt, t0));
+  {
+    PetscReal atol, rtol, stol;
+    PetscInt  maxit, maxf;
+    PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
+    if (!m->atol_user) {
+      atol = PetscMax(rtol * m->force_drive, MOMENTUM_ROUNDING * PETSC_MACHINE_EPSILON * m->force_terms);
+      PetscCall(SNESSetTolerances(snes, atol, rtol, stol, maxit, maxf));
+    }
+    m->atol = atol;
+  }
+  if (m->speed_factor > 0) {
+    /* Inertia and the stress the ice has built up may carry it as fast as any earlier forcing drove it, so the
+     * reference is the largest free drift of the run so far: of the wind, current and tilt at every step, and of the
+     * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
+     * forcing and balances it, and a ringing step would pile up a false ridge whose pressure widened its own bound. */
+    if (m->speed_last < 0) {
+      PetscCall(MomentumFaceSpeedMax(m, m->U, &m->speed_start));
+      m->speed_last  = m->speed_start;
+      m->speed_drift = drift[1];
+    }
+    m->speed_drift = PetscMax(m->speed_drift, drift[0]);
+    bound          = PetscMax(m->speed_factor * m->speed_drift, m->speed_start);
+    if (PetscIsInfOrNanReal(bound)) bound = 0; /* no water drag: nothing bounds the drift, so nothing is checked */
+  }
+  m->speed_bound = bound;
+  for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
+    PetscBool more = (PetscBool)(attempt < m->retry_max);
+    PetscCall(TSSetTimeStep(m->ts, dt));
+    PetscCall(TSStep(m->ts));
+    PetscCall(TSGetConvergedReason(m->ts, &reason));
+    m->pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
+    if (reason >= 0) {
+      PetscReal t1, nrm, speed = 0;
+      PetscCall(TSGetTime(m->ts, &t1));
+      PetscCall(VecNorm(m->U, NORM_INFINITY, &nrm));
+      PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity",
+                 (double)t0);
+      if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
+      if (speed <= bound * (1 + 1e-12)) {
+        *dt_taken     = t1 - t0;
+        *ok           = PETSC_TRUE;
+        m->speed_last = speed;
+        PetscCall(StepStatistics(m, snes, t0));
+        PetscFunctionReturn(0);
+      }
+      /* a solved step faster than the forcing can drive the ice: a stiff mode rings (theta < 1 not damping it) or the
+       * step is too long; cut it like a failed solve */
+      m->speed_cuts++;
+      m->pc_dt = 0.0;
+      PetscCall(PetscPrintf(m->comm,
+                            "  momentum step at t = %g s with dt = %g s: face speed %g m/s above the bound %g m/s "
+                            "(-check_speed_factor %g times the free drift %g m/s, or the initial %g m/s)%s\n",
+                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->speed_factor, (double)m->speed_drift,
+                            (double)m->speed_start, more ? "; retrying with a smaller step" : ""));
+      if (!more) m->speed_failed = PETSC_TRUE;
+    } else {
+      PetscCall(SNESGetConvergedReason(snes, &sreason));
+      m->snes_failures++;
+      PetscCall(PetscPrintf(m->comm, "  momentum solve failed at t = %g s with dt = %g s (%s)%s\n", (double)t0, (double)dt,
+                            SNESConvergedReasons[sreason], more ? "; retrying with a smaller step" : ""));
+    }
+    PetscCall(VecCopy(m->Uprev, m->U));
+    PetscCall(TSSetTime(m->ts, t0));
+    PetscCall(TSSetConvergedReason(m->ts, TS_CONVERGED_ITERATING));
+    dt *= m->retry_factor;
+  }
+  PetscFunctionReturn(0);
+}
