@@ -308,11 +308,10 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
 PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, PetscReal shift,
                                           Mat J, Mat P, void *ctx)
 {
-  Momentum          m  = (Momentum)ctx;
-  Grid              g  = m->grid;
-  const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
-  const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
+  Momentum          m   = (Momentum)ctx;
+  Grid              g   = m->grid;
+  const PatchRange  pr  = PatchCells(info, g);
+  const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   const CellField **c;
   PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym, *exy = m->work + 4 * m->wxm * m->wym;
   const FaceField **W = NULL, **Aw = NULL;

@@ -62,8 +62,8 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   Momentum          m  = (Momentum)ctx;
   Grid              g  = m->grid;
   const PetscInt    nx = g->nx, ny = g->ny;
-  const PetscInt    cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, nx);
-  const PetscInt    cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, ny);
+  const PatchRange  pr  = PatchCells(info, g);
+  const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   const CellField **c;
   PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
   PetscReal        *exy = m->work + 4 * m->wxm * m->wym;

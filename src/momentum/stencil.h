@@ -9,6 +9,17 @@
 /* Index of the work arrays: cells and corners of the patch [wxs, wxs+wxm) x [wys, wys+wym). */
 #define WIDX(m, i, j) (((j) - (m)->wys) * (m)->wxm + ((i) - (m)->wxs))
 
+/* The cells whose stresses the owned faces of info need: the owned cells and one ring of ghosts, within the grid. */
+typedef struct {
+  PetscInt xs, xe, ys, ye;
+} PatchRange;
+static inline PatchRange PatchCells(const DMDALocalInfo *info, Grid g)
+{
+  PatchRange r = {PetscMax(info->xs - 1, 0), PetscMin(info->xs + info->xm + 1, g->nx), PetscMax(info->ys - 1, 0),
+                  PetscMin(info->ys + info->ym + 1, g->ny)};
+  return r;
+}
+
 /* Shear strain rate at corner (i, j), with no slip at the walls (a mirrored ghost velocity). */
 static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid g)
 {
