@@ -10,22 +10,16 @@ usage: check-land.py ICEPIC WORKDIR
 """
 import json
 import os
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 
+import icepic_check
+from icepic_check import check_that
+
 icepic, work = sys.argv[1:3]
 os.makedirs(work, exist_ok=True)
-mpiexec = os.environ.get("MPIEXEC", "mpiexec --oversubscribe").split()
-fails = []
-
-
-def check_that(ok, what):
-    print(("pass: " if ok else "FAIL: ") + what)
-    if not ok:
-        fails.append(what)
 
 
 def write_mask(name, land):
@@ -39,12 +33,7 @@ def write_mask(name, land):
 
 def run(n, name, *args, expect_fail=False):
     prefix = os.path.join(work, name)
-    cmd = mpiexec + ["-n", str(n), icepic, *args, "-icepic_quiet", "-output_prefix", prefix]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    if (r.returncode != 0) != expect_fail:
-        print(r.stdout[-3000:], r.stderr[-3000:])
-        sys.exit(f"run {'succeeded' if expect_fail else 'failed'} unexpectedly: {' '.join(cmd)}")
-    return prefix, r.stdout + r.stderr
+    return prefix, icepic_check.run(icepic, n, prefix, args, expect_fail=expect_fail)[1]
 
 
 common = ["-wind_speed", "15", "-ts_dt", "60", "-ts_max_time", "3600", "-output_particles", "1"]
@@ -102,6 +91,5 @@ for n in (1, 2, 3):
     _, out = run(n, f"bad_n{n}", "-grid_nx", "30", "-grid_ny", "30", "-grid_mask_file", bad, *common, expect_fail=True)
     check_that("Option -grid_mask_file" in out and "-grid_nx is 30" in out, f"{n} rank(s): a mask of the wrong size is refused by name")
 
-if fails:
-    sys.exit(f"{len(fails)} check(s) failed")
+icepic_check.finish()
 print("all land checks passed")

@@ -37,35 +37,22 @@ CHECK is one of:
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
 """
-import json
 import math
 import os
-import subprocess
 import sys
+
+import icepic_check
+from icepic_check import check_that
 
 icepic, work, check = sys.argv[1:4]
 os.makedirs(work, exist_ok=True)
-mpiexec = os.environ.get("MPIEXEC", "mpiexec --oversubscribe").split()
-fails = []
 UNIFORM = ["-grid_nx", "8", "-grid_ny", "8", "-grid_lx", "8000", "-grid_ly", "8000", "-grid_west", "open", "-grid_east", "open",
            "-grid_south", "open", "-grid_north", "open", "-transport", "none", "-ice_init_thickness", "1.0", "-output_fields", "0",
            "-snes_rtol", "1e-14", "-snes_atol", "1e-14", "-ksp_rtol", "1e-14"]
 
 
 def run(n, name, *args, expect_fail=False, base=UNIFORM):
-    prefix = os.path.join(work, name)
-    cmd = mpiexec + ["-n", str(n), icepic, *base, *args, "-icepic_quiet", "-output_prefix", prefix]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    if expect_fail is not None and (r.returncode != 0) != expect_fail:
-        print(r.stdout[-3000:], r.stderr[-3000:])
-        sys.exit(f"run {'succeeded' if expect_fail else 'failed'} unexpectedly: {' '.join(cmd)}")
-    return (json.load(open(prefix + ".json")) if os.path.exists(prefix + ".json") else None), r.stdout + r.stderr
-
-
-def check_that(ok, what):
-    print(("pass: " if ok else "FAIL: ") + what)
-    if not ok:
-        fails.append(what)
+    return icepic_check.run(icepic, n, os.path.join(work, name), [*base, *args], expect_fail=expect_fail)
 
 
 if check == "freedrift":
@@ -407,6 +394,5 @@ elif check == "storage":
 else:
     sys.exit(f"unknown check {check}")
 
-if fails:
-    sys.exit(f"{len(fails)} check(s) failed")
+icepic_check.finish()
 print(f"all {check} checks passed")

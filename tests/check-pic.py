@@ -13,35 +13,25 @@ CHECK is one of:
             remapping (0.572), mass exact, 0 <= N <= 1, the same on 1 and 2 ranks; upwind printed
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
-import json
 import os
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 
+import icepic_check
+from icepic_check import check_that
+
 icepic, optdir, work, check = sys.argv[1:5]
 os.makedirs(work, exist_ok=True)
-mpiexec = os.environ.get("MPIEXEC", "mpiexec --oversubscribe").split()
-fails = []
 
 
 def run(n, name, *args):
     prefix = os.path.join(work, name)
-    cmd = mpiexec + ["-n", str(n), icepic, *args, "-icepic_quiet", "-output_prefix", prefix]
     # from the repository root, where the scenes' data paths start
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=os.path.dirname(os.path.abspath(optdir)))
-    if r.returncode != 0:
-        print(r.stdout[-3000:], r.stderr[-3000:])
-        sys.exit(f"run failed: {' '.join(cmd)}")
-    return prefix, json.load(open(prefix + ".json"))
+    return prefix, icepic_check.run(icepic, n, prefix, args, cwd=os.path.dirname(os.path.abspath(optdir)))[0]
 
 
-def check_that(ok, what):
-    print(("pass: " if ok else "FAIL: ") + what)
-    if not ok:
-        fails.append(what)
 
 
 def full_turns(scene):
@@ -134,6 +124,5 @@ elif check == "open":
 else:
     sys.exit(f"unknown check {check}")
 
-if fails:
-    sys.exit(f"{len(fails)} check(s) failed")
+icepic_check.finish()
 print(f"all {check} checks passed")
