@@ -69,6 +69,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(OutputSetFromOptions(ip->output));
   PetscCall(DiagnosticsSetFromOptions(ip->diag));
   PetscCall(RidgingSetFromOptions(ip->ridging));
+  if (!ip->ridging->enabled) PetscCall(RidgingDestroy(&ip->ridging)); /* a scene without the test holds none */
   PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
   PetscCall(ProbesCreate(ip->comm, ip->grid, ip->output->prefix, (PetscBool) !!ip->tide, &ip->probes));
   PetscCall(PetscLogStagePop());
@@ -202,7 +203,7 @@ static PetscErrorCode WriteOutput(IcePIC ip)
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
   PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_TRUE));
   PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, ip->momentum->U, ip->rheo.rho_i, ip->time));
-  if (ip->ridging->enabled) {
+  if (ip->ridging) {
     /* the cross-wind profile of this step (made above), and once the analytic one */
     PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->grid->nx, ip->ridging->profile, PETSC_FALSE));
     if (ip->output->count == 1)
@@ -236,17 +237,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "mass_grid_rel_error_max", ip->diag->mass_err_max));
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", MassLost(ip)));
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
-  if (ip->ridging->enabled) {
-    Ridging r = ip->ridging;
-    PetscCall(OutputJSONReal(&w, "ridge_height_m", r->height));
-    PetscCall(OutputJSONReal(&w, "ridge_height_analytic_m", r->height_an));
-    PetscCall(OutputJSONReal(&w, "ridge_length_m", r->length));
-    PetscCall(OutputJSONReal(&w, "ridge_length_analytic_m", r->length_an));
-    PetscCall(OutputJSONReal(&w, "profile_error_L2_rel", r->l2_err));
-    PetscCall(OutputJSONReal(&w, "profile_error_max_m", r->max_err));
-    PetscCall(OutputJSONReal(&w, "cross_wind_variation_rel", r->cross_var));
-    PetscCall(OutputJSONReal(&w, "steady_time_s", r->t_steady));
-  }
+  PetscCall(RidgingWriteSummary(ip->ridging, &w));
   if (ip->diag->return_check) {
     PetscCall(OutputJSONString(&w, "return_reference", ip->diag->return_exact ? "initial_data" : "start_grid"));
     PetscCall(OutputJSONReal(&w, "return_N_error_L1", ip->diag->ret_l1));
@@ -418,7 +409,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
     PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->snow_load));
     PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                            ip->tide ? ip->tide->X : NULL));
-    if (ip->ridging->enabled) {
+    if (ip->ridging) {
       PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_FALSE));
       PetscCall(RidgingHistory(ip->ridging, ip->time, ip->diag->kinetic_energy));
     }

@@ -1,5 +1,6 @@
 #include "ridging.h"
 #include "options.h"
+#include "output.h"
 
 PetscErrorCode RidgingCreate(MPI_Comm comm, Ridging *ridging)
 {
@@ -57,7 +58,7 @@ PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, P
   PetscMPIInt rank;
 
   PetscFunctionBeginUser;
-  if (!r->enabled) PetscFunctionReturn(0);
+  if (!r) PetscFunctionReturn(0);
   PetscCheck(PetscAbsReal(fo->va) < 1e-12 * PetscMax(fo->wind_speed, 1e-300) + 1e-12 && fo->wind_speed > 0, r->comm,
              PETSC_ERR_ARG_INCOMP, "-ridging_check needs a wind along x (-wind_direction 270 or 90) and -wind_speed > 0");
   PetscCheck(2 * r->side_cells < g->ny, r->comm, PETSC_ERR_ARG_OUTOFRANGE,
@@ -109,10 +110,11 @@ PetscErrorCode RidgingProfile(Ridging r, Grid g, Vec cell, PetscReal rho_i, Pets
   const CellField **c;
   DMDALocalInfo     info;
   PetscReal        *loc;
-  PetscInt          nrow = g->ny - 2 * r->side_cells;
+  PetscInt          nrow;
 
   PetscFunctionBeginUser;
-  if (!r->enabled) PetscFunctionReturn(0);
+  if (!r) PetscFunctionReturn(0);
+  nrow = g->ny - 2 * r->side_cells;
   PetscCall(PetscCalloc1(g->nx, &loc));
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
   PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
@@ -133,7 +135,7 @@ PetscErrorCode RidgingProfile(Ridging r, Grid g, Vec cell, PetscReal rho_i, Pets
 PetscErrorCode RidgingHistory(Ridging r, PetscReal t, PetscReal ke)
 {
   PetscFunctionBeginUser;
-  if (!r->enabled) PetscFunctionReturn(0);
+  if (!r) PetscFunctionReturn(0);
   r->ke_peak = PetscMax(r->ke_peak, ke);
   if (r->t_steady < 0 && t > 0 && ke < r->steady_ratio * r->ke_peak) r->t_steady = t;
   if (r->t_steady >= 0 && ke >= r->steady_ratio * r->ke_peak) r->t_steady = -1; /* it moved again: not steady yet */
@@ -153,7 +155,7 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   PetscReal        *var, *gl;
 
   PetscFunctionBeginUser;
-  if (!r->enabled) PetscFunctionReturn(0);
+  if (!r) PetscFunctionReturn(0);
   PetscCall(RidgingProfile(r, g, cell, rho_i, 0, PETSC_FALSE));
   for (PetscInt i = 0; i < g->nx; i++) {
     PetscReal e = r->profile[i] - r->analytic[i];
@@ -196,10 +198,25 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode RidgingWriteSummary(Ridging r, JSONWriter *w)
+{
+  PetscFunctionBeginUser;
+  if (!r) PetscFunctionReturn(0);
+  PetscCall(OutputJSONReal(w, "ridge_height_m", r->height));
+  PetscCall(OutputJSONReal(w, "ridge_height_analytic_m", r->height_an));
+  PetscCall(OutputJSONReal(w, "ridge_length_m", r->length));
+  PetscCall(OutputJSONReal(w, "ridge_length_analytic_m", r->length_an));
+  PetscCall(OutputJSONReal(w, "profile_error_L2_rel", r->l2_err));
+  PetscCall(OutputJSONReal(w, "profile_error_max_m", r->max_err));
+  PetscCall(OutputJSONReal(w, "cross_wind_variation_rel", r->cross_var));
+  PetscCall(OutputJSONReal(w, "steady_time_s", r->t_steady));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode RidgingCheck(Ridging r)
 {
   PetscFunctionBeginUser;
-  if (!r->enabled) PetscFunctionReturn(0);
+  if (!r) PetscFunctionReturn(0);
   PetscCheck(r->height_tol == 0 || PetscAbsReal(r->height / r->height_an - 1) <= r->height_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
              "Ridge height %.4f m misses the analytic %.4f m by more than -ridging_height_tol %g", (double)r->height,
              (double)r->height_an, (double)r->height_tol);

@@ -1,17 +1,18 @@
 /* Diagnostics of the ridging test (Sec. 4 of the paper): the thickness profile averaged across
- * the wind, against the analytic steady profile derived from Eq. 2 (docs/ridging.md). Created
- * only with -ridging_check; the wind must blow along x. */
+ * the wind, against the analytic steady profile derived from Eq. 2 (docs/ridging.md). Kept only
+ * with -ridging_check, a NULL handle otherwise (every call takes NULL and does nothing); the wind must blow along x. */
 #ifndef ICEPIC_RIDGING_H
 #define ICEPIC_RIDGING_H
 
 #include "grid.h"
 #include "rheology.h"
 #include "forcing.h"
+#include "output.h"
 
 typedef struct _n_Ridging *Ridging;
 struct _n_Ridging {
   MPI_Comm   comm;
-  PetscBool  enabled;
+  PetscBool  enabled;      /* -ridging_check: without it the PIC cycle destroys the object and holds NULL */
   PetscInt   side_cells;   /* cells next to the side walls left out of the cross-wind average */
   PetscReal  t0;           /* level ice thickness t_i0 (m) */
   PetscReal  tau_a;        /* wind stress on ice at rest (N/m^2) */
@@ -38,6 +39,8 @@ PETSC_INTERN PetscErrorCode RidgingHistory(Ridging, PetscReal t, PetscReal ke);
 PETSC_INTERN PetscErrorCode RidgingFinal(Ridging, Grid, Vec cell, PetscReal rho_i);
 /* Fails the run if the final figures miss the tolerances given (after the summary is written). */
 PETSC_INTERN PetscErrorCode RidgingCheck(Ridging);
+/* Its figures in the run's JSON summary. */
+PETSC_INTERN PetscErrorCode RidgingWriteSummary(Ridging, JSONWriter *);
 PETSC_INTERN PetscErrorCode RidgingDestroy(Ridging *);
 
 #endif
