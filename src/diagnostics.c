@@ -208,3 +208,19 @@ PetscErrorCode DiagnosticsDestroy(Diagnostics *diag)
   PetscCall(PetscFree(*diag));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode DiagnosticsWriteReturn(Diagnostics d, JSONWriter *w)
+{
+  PetscFunctionBeginUser;
+  if (!d->return_check) PetscFunctionReturn(0);
+  PetscCall(OutputJSONString(w, "return_reference", d->return_exact ? "initial_data" : "start_grid"));
+  PetscCall(OutputJSONReal(w, "return_N_error_L1", d->ret_l1));
+  PetscCall(OutputJSONReal(w, "return_N_error_L2", d->ret_l2));
+  PetscCall(OutputJSONReal(w, "return_N_error_Linf", d->ret_linf));
+  PetscCall(OutputJSONReal(w, "return_edge_error_m", d->ret_edge));
+  PetscCall(OutputJSONReal(w, "return_area_ratio", d->ret_area_ratio));
+  PetscCall(OutputJSONReal(w, "return_mass_ratio", d->ret_mass_ratio));
+  PetscCall(OutputJSONReal(w, "return_N_min", d->ret_nmin));
+  PetscCall(OutputJSONReal(w, "return_N_max", d->ret_nmax));
+  PetscFunctionReturn(0);
+}

@@ -4,6 +4,7 @@
 
 #include "grid.h"
 #include "particles.h"
+#include "output.h"
 
 typedef struct _n_Diagnostics *Diagnostics;
 struct _n_Diagnostics {
@@ -45,5 +46,7 @@ PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell
 /* Maximum face speed, kinetic energy and mean velocity (cell-centred averages). */
 /* Kinetic energy (with the snow load rho_s h_s per unit concentration), mean, max and rms speeds. */
 PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load);
+/* With -check_return_to_start: its figures in the run's JSON summary. */
+PETSC_INTERN PetscErrorCode DiagnosticsWriteReturn(Diagnostics, JSONWriter *);
 
 #endif

@@ -238,17 +238,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", MassLost(ip)));
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
   PetscCall(RidgingWriteSummary(ip->ridging, &w));
-  if (ip->diag->return_check) {
-    PetscCall(OutputJSONString(&w, "return_reference", ip->diag->return_exact ? "initial_data" : "start_grid"));
-    PetscCall(OutputJSONReal(&w, "return_N_error_L1", ip->diag->ret_l1));
-    PetscCall(OutputJSONReal(&w, "return_N_error_L2", ip->diag->ret_l2));
-    PetscCall(OutputJSONReal(&w, "return_N_error_Linf", ip->diag->ret_linf));
-    PetscCall(OutputJSONReal(&w, "return_edge_error_m", ip->diag->ret_edge));
-    PetscCall(OutputJSONReal(&w, "return_area_ratio", ip->diag->ret_area_ratio));
-    PetscCall(OutputJSONReal(&w, "return_mass_ratio", ip->diag->ret_mass_ratio));
-    PetscCall(OutputJSONReal(&w, "return_N_min", ip->diag->ret_nmin));
-    PetscCall(OutputJSONReal(&w, "return_N_max", ip->diag->ret_nmax));
-  }
+  PetscCall(DiagnosticsWriteReturn(ip->diag, &w));
   PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
@@ -261,16 +251,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "snow_load_kg_m2", m->snow_load));
   PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
   PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
-  PetscCall(OutputJSONInt(&w, "snes_iterations", ip->snes_its));
-  PetscCall(OutputJSONInt(&w, "ksp_iterations", ip->ksp_its));
-  PetscCall(OutputJSONInt(&w, "snes_failures", m->snes_failures));
-  PetscCall(OutputJSONInt(&w, "snes_iterations_step_max", m->snes_its_step_max));
-  PetscCall(OutputJSONReal(&w, "snes_residual_reduction_max", m->rel_res_max));
-  PetscCall(OutputJSONInt(&w, "snes_steps_stopped_other_test", m->snes_other_stops));
-  PetscCall(OutputJSONInt(&w, "snes_steps_converged_absolute", m->snes_abs_stops));
-  PetscCall(OutputJSONReal(&w, "snes_atol_last", m->atol));
-  PetscCall(OutputJSONReal(&w, "speed_bound_m_s", m->speed_bound));
-  PetscCall(OutputJSONInt(&w, "speed_bound_cuts", m->speed_cuts));
+  PetscCall(MomentumWriteSummary(m, &w));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
   if (m->mms.type) {
     PetscReal err;

@@ -9,6 +9,7 @@
 #include "rheology.h"
 #include "forcing.h"
 #include "mms.h"
+#include "output.h"
 
 typedef enum { MOMENTUM_VP, MOMENTUM_PRESCRIBED } MomentumType;
 PETSC_INTERN const char *const MomentumTypes[];
@@ -110,5 +111,7 @@ PETSC_INTERN PetscErrorCode MomentumSetAir(Momentum, Vec A);
 /* One step of at most dt from the TS's current time; on a failed solve the step is retried with
  * dt * retry_factor up to retry_max times. Returns the step taken, or *ok = false after that. */
 PETSC_INTERN PetscErrorCode MomentumStep(Momentum, PetscReal dt, PetscReal *dt_taken, PetscBool *ok);
+/* The solver's figures in the run's JSON summary: iterations, failures, the tolerances and the speed bound. */
+PETSC_INTERN PetscErrorCode MomentumWriteSummary(Momentum, JSONWriter *);
 
 #endif

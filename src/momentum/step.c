@@ -172,3 +172,25 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   }
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
+{
+  PetscInt snes_its = 0, ksp_its = 0;
+
+  PetscFunctionBeginUser;
+  if (m->ts) {
+    PetscCall(TSGetSNESIterations(m->ts, &snes_its));
+    PetscCall(TSGetKSPIterations(m->ts, &ksp_its));
+  }
+  PetscCall(OutputJSONInt(w, "snes_iterations", snes_its));
+  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its));
+  PetscCall(OutputJSONInt(w, "snes_failures", m->snes_failures));
+  PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->snes_its_step_max));
+  PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->rel_res_max));
+  PetscCall(OutputJSONInt(w, "snes_steps_stopped_other_test", m->snes_other_stops));
+  PetscCall(OutputJSONInt(w, "snes_steps_converged_absolute", m->snes_abs_stops));
+  PetscCall(OutputJSONReal(w, "snes_atol_last", m->atol));
+  PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->speed_bound));
+  PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->speed_cuts));
+  PetscFunctionReturn(0);
+}
