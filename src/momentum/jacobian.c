@@ -323,27 +323,10 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
 
   PetscFunctionBeginUser;
   if (!m->pattern) {
-    SNES      snes;
-    PetscInt  its;
-    PetscReal dt;
+    SNES     snes;
+    PetscInt its;
     PetscCall(TSGetSNES(m->ts, &snes));
     PetscCall(SNESGetIterationNumber(snes, &its));
-    PetscCall(TSGetTimeStep(m->ts, &dt));
-    /* the SNES applies its lag right after this call: -1 keeps the preconditioner once, 1 rebuilds it */
-    if (m->pc_carry || m->pc_keep_rtol > 0) {
-      PetscBool keep = PETSC_FALSE;
-      if (its == 0)
-        keep = m->pc_carry && m->pc_dt == dt;
-      else if (m->pc_keep_rtol > 0) {
-        PetscReal *hist, fnorm;
-        PetscInt   nh;
-        PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
-        PetscCall(SNESGetFunctionNorm(snes, &fnorm));
-        keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
-      }
-      PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
-      m->use_mf = m->mf_kept && keep;
-    }
     if (m->jacobian == JACOBIAN_PRIMALDUAL) {
       if (its == 0 || !m->dual_updated) MomentumDualReset(m, info, x);
       m->dual_updated = PETSC_FALSE;

@@ -398,6 +398,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MomentumASMSubdomains(m, ksp));
     PetscCall(MomentumILUDefaults(m, ksp));
   }
+  PetscCall(MomentumKeepFactorsSetUp(m, snes)); /* a step's first iteration and those near convergence keep factors */
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);

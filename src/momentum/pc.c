@@ -249,3 +249,49 @@ PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
   if (m->asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
   PetscFunctionReturn(0);
 }
+
+/* -momentum_pc_carry, -momentum_pc_keep_rtol: at the start of each Newton iteration (SNESSetUpdate), before the
+ * matrix is formed, whether this iteration keeps the preconditioner: a step's first iteration keeps the last step's
+ * if the step is the same and it was solved; a later one keeps it once its residual is below -momentum_pc_keep_rtol
+ * times the step's initial residual. The SNES lag then keeps it (-1) or rebuilds it (1), and with -momentum_mf_kept
+ * the kept iterations take the matrix's action from differences of the residual. */
+PetscErrorCode MomentumKeepFactors(SNES snes, PetscInt its)
+{
+  Momentum       m;
+  PetscBool      keep = PETSC_FALSE;
+  PetscReal      dt;
+  PetscContainer c;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)snes, "IcePIC_Momentum", (PetscObject *)&c));
+  PetscCheck(c, PetscObjectComm((PetscObject)snes), PETSC_ERR_PLIB, "The momentum SNES has lost its solver");
+  PetscCall(PetscContainerGetPointer(c, (void **)&m));
+  PetscCall(TSGetTimeStep(m->ts, &dt));
+  if (its == 0)
+    keep = m->pc_carry && m->pc_dt == dt;
+  else if (m->pc_keep_rtol > 0) {
+    PetscReal *hist, fnorm;
+    PetscInt   nh;
+    PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
+    PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+    keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
+  }
+  PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
+  m->use_mf = m->mf_kept && keep;
+  PetscFunctionReturn(0);
+}
+
+/* Installs MomentumKeepFactors() as the SNES's update, with the solver it reads composed on the SNES. */
+PetscErrorCode MomentumKeepFactorsSetUp(Momentum m, SNES snes)
+{
+  PetscContainer c;
+
+  PetscFunctionBeginUser;
+  if (!m->pc_carry && !(m->pc_keep_rtol > 0)) PetscFunctionReturn(0);
+  PetscCall(PetscContainerCreate(m->comm, &c));
+  PetscCall(PetscContainerSetPointer(c, m));
+  PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));
+  PetscCall(PetscContainerDestroy(&c));
+  PetscCall(SNESSetUpdate(snes, MomentumKeepFactors));
+  PetscFunctionReturn(0);
+}
