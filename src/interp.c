@@ -85,12 +85,12 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
   PetscCall(PetscLogEventBegin(EV_P2G, 0, 0, 0, 0));
   PetscCall(VecZeroEntries(in->lcell));
   PetscCall(DMDAVecGetArray(g->dac, in->lcell, &c));
-  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
-  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
-  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
-  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
-  PetscCall(DMSwarmGetField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
-  PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
+  PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
+  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
+  PetscCall(ParticlesGetField(p, PARTICLE_HI, NULL, &hi));
+  PetscCall(ParticlesGetField(p, PARTICLE_CONC, NULL, &conc));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
     PetscInt  ci, cj;
@@ -128,11 +128,11 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
       }
     }
   }
-  PetscCall(DMSwarmRestoreField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_CONC, &conc));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_HI, &hi));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
   PetscCall(DMDAVecRestoreArray(g->dac, in->lcell, &c));
   if (mass_only) {
     /* keep h_i, N and P of the cell field: zero only the M slot before adding */
@@ -184,9 +184,9 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   PetscCall(DMGetLocalVector(g->dak, &lu));
   PetscCall(DMGlobalToLocal(g->dak, U, INSERT_VALUES, lu));
   PetscCall(DMDAVecGetArrayRead(g->dak, lu, &u));
-  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
-  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
-  PetscCall(DMSwarmGetField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
+  PetscCall(ParticlesGetField(p, PARTICLE_VEL, NULL, &v));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
     PetscInt  ci, cj;
@@ -203,8 +203,8 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
     v[2 * k]     = Gather(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc);
     v[2 * k + 1] = Gather(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf);
   }
-  PetscCall(DMSwarmRestoreField(p->sw, PF_VEL, NULL, NULL, (void **)&v));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_VEL, &v));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
   PetscCall(DMDAVecRestoreArrayRead(g->dak, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dak, &lu));
   PetscCall(PetscLogEventEnd(EV_G2P, 0, 0, 0, 0));
@@ -233,11 +233,11 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
   PetscCallMPI(MPI_Comm_size(in->comm, &size));
   PetscCallMPI(MPI_Comm_rank(in->comm, &rank));
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
-  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
-  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
-  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
-  PetscCall(DMSwarmGetField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
-  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
+  PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
+  PetscCall(ParticlesGetField(p, PARTICLE_H0, NULL, &h0));
+  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
   for (PetscInt k = 0; k < nloc; k++) h0max = PetscMax(h0max, h0[k]);
   PetscCall(MPIU_Allreduce(&h0max, &gh0max, 1, MPIU_REAL, MPIU_MAX, in->comm));
   reach = in->support * gh0max;
@@ -366,10 +366,10 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
   PetscCall(PetscFree(pts));
   PetscCall(PetscFree(send));
   PetscCall(PetscFree4(scount, rcount, sdisp, rdisp));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_H0, &h0));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
   PetscFunctionReturn(0);
 }
 
@@ -388,9 +388,9 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
   }
   PetscCall(DMGlobalToLocal(g->dac, cell, INSERT_VALUES, in->lcell));
   PetscCall(DMDAVecGetArrayRead(g->dac, in->lcell, &c));
-  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
-  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
-  PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
+  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1], s = 0, ws = 0;
     PetscInt  ci, cj;
@@ -412,8 +412,8 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
     }
     dens[k] = s / ws;
   }
-  PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, in->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
   PetscFunctionReturn(0);

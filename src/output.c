@@ -141,21 +141,21 @@ static PetscErrorCode WriteXDMF(Output o, Grid g)
   PetscFunctionReturn(0);
 }
 
-/* A swarm field as a named parallel Vec over the field's own storage (no copy). */
-static PetscErrorCode WriteSwarmField(Output o, DM sw, const char field[], const char name[])
+/* A particle field as a named parallel Vec over the field's own storage (no copy). */
+static PetscErrorCode WriteParticleField(Output o, Particles p, ParticleField field, const char name[])
 {
   PetscInt   nloc, bs;
   PetscReal *a;
   Vec        v;
 
   PetscFunctionBeginUser;
-  PetscCall(DMSwarmGetLocalSize(sw, &nloc));
-  PetscCall(DMSwarmGetField(sw, field, &bs, NULL, (void **)&a));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetField(p, field, &bs, &a));
   PetscCall(VecCreateMPIWithArray(o->comm, bs, bs * nloc, PETSC_DECIDE, a, &v));
   PetscCall(PetscObjectSetName((PetscObject)v, name));
   PetscCall(VecView(v, o->h5));
   PetscCall(VecDestroy(&v));
-  PetscCall(DMSwarmRestoreField(sw, field, &bs, NULL, (void **)&a));
+  PetscCall(ParticlesRestoreField(p, field, &a));
   PetscFunctionReturn(0);
 }
 
@@ -233,13 +233,13 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
   if (o->particles) {
     PetscCall(PetscSNPrintf(group, sizeof(group), "/particles/step%04" PetscInt_FMT, o->count));
     PetscCall(PetscViewerHDF5PushGroup(o->h5, group));
-    PetscCall(WriteSwarmField(o, p->sw, PF_COOR, "position"));
-    PetscCall(WriteSwarmField(o, p->sw, PF_VEL, "velocity"));
-    PetscCall(WriteSwarmField(o, p->sw, PF_MASS, "mass"));
-    PetscCall(WriteSwarmField(o, p->sw, PF_DENS, "density"));
-    PetscCall(WriteSwarmField(o, p->sw, PF_H0, "h0"));
-    PetscCall(WriteSwarmField(o, p->sw, PF_HI, "hi"));
-    PetscCall(WriteSwarmField(o, p->sw, PF_CONC, "N"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_COOR, "position"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_VEL, "velocity"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_MASS, "mass"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_DENS, "density"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_H0, "h0"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_HI, "hi"));
+    PetscCall(WriteParticleField(o, p, PARTICLE_CONC, "N"));
     PetscCall(PetscViewerHDF5WriteAttribute(o->h5, NULL, "time", PETSC_REAL, &t));
     PetscCall(PetscViewerHDF5PopGroup(o->h5));
   }

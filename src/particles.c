@@ -2,6 +2,19 @@
 #include "options.h"
 #include "log.h"
 
+/* The DMSwarm's fields: the layout of the particles, known to this file alone */
+#define PF_COOR "DMSwarmPIC_coor"
+#define PF_VEL "velocity"
+#define PF_MASS "mass"
+#define PF_DENS "density"
+#define PF_DEN0 "density0"
+#define PF_H0 "h0"
+#define PF_H00 "h00"
+#define PF_HI "hi"
+#define PF_CONC "conc"
+#define PF_X0 "coor0" /* start-of-step position, registered only for RK2 advection */
+static const char *const FieldNames[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_H0, PF_HI, PF_CONC}; /* by ParticleField */
+
 const char *const AdvectionSchemes[] = {"euler", "rk2", "AdvectionScheme", "ADVECTION_", NULL};
 
 PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
@@ -413,5 +426,26 @@ PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
     PetscCall(DMSwarmRestoreField(p->sw, names[f], &bs, NULL, (void **)&a));
   }
   PetscCall(PetscFree2(perm, tmp));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesGetLocalSize(Particles p, PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(p->sw, n));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesGetField(Particles p, ParticleField f, PetscInt *bs, PetscReal **a)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetField(p->sw, FieldNames[f], bs, NULL, (void **)a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesRestoreField(Particles p, ParticleField f, PetscReal **a)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmRestoreField(p->sw, FieldNames[f], NULL, NULL, (void **)a));
   PetscFunctionReturn(0);
 }

@@ -7,16 +7,8 @@
 #include "grid.h"
 
 /* Field names, registered once; DMSwarmPIC_coor is the name DMSwarm's sort and location use. */
-#define PF_COOR "DMSwarmPIC_coor"
-#define PF_VEL "velocity"
-#define PF_MASS "mass"
-#define PF_DENS "density"
-#define PF_DEN0 "density0"
-#define PF_H0 "h0"
-#define PF_H00 "h00"
-#define PF_HI "hi"
-#define PF_CONC "conc"
-#define PF_X0 "coor0" /* start-of-step position, registered only for RK2 advection */
+/* The per-particle fields other modules read or write (their storage lives in particles.c). */
+typedef enum { PARTICLE_COOR, PARTICLE_VEL, PARTICLE_MASS, PARTICLE_DENS, PARTICLE_H0, PARTICLE_HI, PARTICLE_CONC } ParticleField;
 
 typedef enum { ADVECTION_EULER, ADVECTION_RK2 } AdvectionScheme;
 PETSC_INTERN const char *const AdvectionSchemes[];
@@ -48,6 +40,11 @@ PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
 PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
 PETSC_INTERN PetscErrorCode ParticlesSetUp(Particles, Grid, PetscReal rho_i, PetscReal h0);
 PETSC_INTERN PetscErrorCode ParticlesDestroy(Particles *);
+/* This rank's particles, and one field's values (bs per particle: 2 for the position and velocity, else 1; bs may be
+ * NULL); a field is taken once at a time and given back before the particles move. */
+PETSC_INTERN PetscErrorCode ParticlesGetLocalSize(Particles, PetscInt *);
+PETSC_INTERN PetscErrorCode ParticlesGetField(Particles, ParticleField, PetscInt *bs, PetscReal **);
+PETSC_INTERN PetscErrorCode ParticlesRestoreField(Particles, ParticleField, PetscReal **);
 
 /* Eq. 15: x = (from_start ? x0 : x) + h v, reflected at closed walls. With final, particles beyond an
  * open side are removed and their mass counted as lost; otherwise (a midpoint) they stay inside. */
