@@ -274,32 +274,32 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(PetscPrintf(ip->comm,
                         "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT
                         ", solver failures: %" PetscInt_FMT "\n",
-                        ip->snes_its, ip->ksp_its, m->snes_failures));
+                        ip->snes_its, ip->ksp_its, m->stats.snes_failures));
   if (m->ts) {
     char reduced[64] = "no step converged on -snes_rtol"; /* every step was below its absolute tolerance */
-    if (m->snes_abs_stops < ip->steps)
-      PetscCall(PetscSNPrintf(reduced, sizeof(reduced), "residual reduced to at worst %.2e", (double)m->rel_res_max));
-    PetscCall(PetscPrintf(ip->comm,
-                          "  per accepted step: at most %" PetscInt_FMT
-                          " nonlinear iterations, %s; kinetic energy %.4e J, rms ice "
-                          "speed %.4g m/s\n",
-                          m->snes_its_step_max, reduced, (double)ip->diag->kinetic_energy, (double)ip->diag->rms_ice_speed));
+    if (m->stats.snes_abs_stops < ip->steps)
+      PetscCall(PetscSNPrintf(reduced, sizeof(reduced), "residual reduced to at worst %.2e", (double)m->stats.rel_res_max));
+    PetscCall(
+        PetscPrintf(ip->comm,
+                    "  per accepted step: at most %" PetscInt_FMT " nonlinear iterations, %s; kinetic energy %.4e J, rms ice "
+                    "speed %.4g m/s\n",
+                    m->stats.snes_its_step_max, reduced, (double)ip->diag->kinetic_energy, (double)ip->diag->rms_ice_speed));
   }
-  if (m->ts && m->snes_other_stops)
+  if (m->ts && m->stats.snes_other_stops)
     PetscCall(PetscPrintf(ip->comm,
                           "  %" PetscInt_FMT
                           " accepted steps stopped on another test than -snes_rtol (the step length, -snes_stol), "
                           "so their residual reduction is what that test left\n",
-                          m->snes_other_stops));
-  if (m->ts && m->snes_abs_stops)
+                          m->stats.snes_other_stops));
+  if (m->ts && m->stats.snes_abs_stops)
     PetscCall(PetscPrintf(ip->comm,
                           "  %" PetscInt_FMT " accepted steps converged on the absolute test (%s), not counted in the worst "
                           "reduction\n",
-                          m->snes_abs_stops,
+                          m->stats.snes_abs_stops,
                           m->atol_user ? "-snes_atol" : "-snes_rtol times the force on ice at rest, or the residual's rounding"));
-  if (m->ts && m->speed_cuts)
+  if (m->ts && m->stats.speed_cuts)
     PetscCall(PetscPrintf(ip->comm, "  %" PetscInt_FMT " steps cut for a face speed above the bound (-check_speed_factor)\n",
-                          m->speed_cuts));
+                          m->stats.speed_cuts));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
                         (double)ip->diag->mass_initial, (double)ExpectedMass(ip), (double)ip->diag->mass_err_max));
@@ -413,16 +413,16 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
   ip->wall   = MPI_Wtime() - wall0;
-  ip->status = ok ? "completed" : m->speed_failed ? "speed_bound_exceeded" : "solver_failure";
+  ip->status = ok ? "completed" : m->stats.speed_failed ? "speed_bound_exceeded" : "solver_failure";
   PetscCall(WriteSummary(ip));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCall(RidgingCheck(ip->ridging));
-  PetscCheck(ok || !m->speed_failed, ip->comm, PETSC_ERR_PLIB,
+  PetscCheck(ok || !m->stats.speed_failed, ip->comm, PETSC_ERR_PLIB,
              "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT
              " retries (-momentum_retry_max), moved the ice faster than %g m/s, -check_speed_factor %g times the free drift "
              "%g m/s of its forcing: a stiff mode is ringing or growing. The theta method needs theta > 1/2 to damp the VP "
              "equations' stiff modes (docs/momentum.md); or the step is too long. The last state is in %s.h5",
-             (double)ip->time, m->retry_max, (double)m->speed_bound, (double)m->speed_factor, (double)m->speed_drift,
+             (double)ip->time, m->retry_max, (double)m->scale.speed_bound, (double)m->speed_factor, (double)m->scale.speed_drift,
              ip->output->prefix);
   PetscCheck(ok, ip->comm, PETSC_ERR_NOT_CONVERGED,
              "The momentum solve failed at t = %g s after %" PetscInt_FMT

@@ -38,18 +38,11 @@ struct _n_Momentum {
   PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
   PetscReal    pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
   PetscBool    mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
-  Mat          mf, P;        /* with it: the residual's differences, and the assembled matrix */
-  PetscBool    use_mf;       /* this Newton iteration takes the differences */
   PetscInt     asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
   PetscBool    asm_overlap_set; /* given by the user (else the default's, dropped for another preconditioner) */
   PetscInt     asm_nbands;      /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
   PetscInt     asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
-  BandSplit    asm_band_split;                    /* -momentum_asm_band_split: a block a band, or one block with a level a row */
-  PetscInt     asm_nsub;                          /* this rank's ASM blocks with bands, one a band it meets */
-  PetscInt     asm_box[2];                        /* with rows: the node columns [box[0], box[1]) of the rank's one block */
-  PetscInt     asm_sub_level[MOMENTUM_BANDS_MAX]; /* and their ILU fill levels */
-  PetscBool    asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
-  PetscReal    pc_dt;        /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
+  BandSplit    asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
   JacobianType jacobian;     /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
   PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */
   PetscReal      pu, pv;     /* uniform velocity (m/s) */
@@ -67,35 +60,50 @@ struct _n_Momentum {
   PetscReal      retry_factor;
   PetscReal      dt, max_time;
   PetscInt       max_steps;
-  PetscInt       snes_failures;
-  PetscReal      rel_res_max;       /* the largest final/initial residual norm of an accepted step */
-  PetscInt       snes_its_step_max; /* the most nonlinear iterations of an accepted step */
-  PetscInt       snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol or the force scale */
-  PetscInt       snes_abs_stops;    /* accepted steps that converged on the absolute test (the force scale, or -snes_atol) */
-  PetscBool      atol_user;         /* -snes_atol given: it replaces the tolerance derived from the force scale */
-  PetscReal      force_drive;       /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */
-  PetscReal      force_terms;       /* and of the sum of the magnitudes of the forcing terms, the rounding scale (N/m^2) */
-  PetscReal      atol;              /* the absolute tolerance derived from them (N/m^2) */
-  PetscReal      speed_drift;       /* the largest free drift of the run so far, plus the fastest water (m/s) */
-  PetscReal      speed_start;       /* the largest face speed at the start (m/s) */
-  PetscReal      speed_factor;      /* -check_speed_factor: an accepted step's face speed stays below this many speed_drift */
-  PetscReal      speed_bound;       /* the bound the last step was held to (m/s); 0: none */
-  PetscReal      speed_last;        /* the largest face speed of the last accepted step (m/s); -1 before the first */
-  PetscInt       speed_cuts;        /* steps cut because their speed passed the bound */
-  PetscBool      speed_failed;      /* the last step could not be brought under the bound by its retries */
-  PetscReal      decay_rate;        /* the fastest decay rate of a face's velocity, drag and viscosity over mass (1/s) */
-  PetscInt       its_max;           /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
-  PetscBool      ringing_check;     /* -check_ringing: refuse a theta method whose step leaves that decay unresolved */
-  PetscReal      snow_load;         /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
-  PetscReal     *work;              /* per-patch stress products, sized at set-up */
-  PetscInt      *slot;              /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */
-  void          *dzeta;             /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
-  PetscReal     *dual;              /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
+  PetscBool      atol_user;     /* -snes_atol given: it replaces the tolerance derived from the force scale */
+  PetscReal      speed_factor;  /* -check_speed_factor: an accepted step's face speed stays below this many speed_drift */
+  PetscInt       its_max;       /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
+  PetscBool      ringing_check; /* -check_ringing: refuse a theta method whose step leaves that decay unresolved */
+  PetscReal      snow_load;     /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
+  struct {                      /* the preconditioner state: kept factors, the ASM blocks and their levels */
+    Mat       mf, P;            /* with it: the residual's differences, and the assembled matrix */
+    PetscBool use_mf;           /* this Newton iteration takes the differences */
+    PetscInt  asm_nsub;         /* this rank's ASM blocks with bands, one a band it meets */
+    PetscInt  asm_box[2];       /* with rows: the node columns [box[0], box[1]) of the rank's one block */
+    PetscInt  asm_sub_level[MOMENTUM_BANDS_MAX]; /* and their ILU fill levels */
+    PetscBool asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
+    PetscReal pc_dt; /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
+  } pcs;
+  struct { /* the run's solver figures, for the summary */
+    PetscInt  snes_failures;
+    PetscReal rel_res_max;       /* the largest final/initial residual norm of an accepted step */
+    PetscInt  snes_its_step_max; /* the most nonlinear iterations of an accepted step */
+    PetscInt  snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol or the force scale */
+    PetscInt  snes_abs_stops;    /* accepted steps that converged on the absolute test (the force scale, or -snes_atol) */
+    PetscInt  speed_cuts;        /* steps cut because their speed passed the bound */
+    PetscBool speed_failed;      /* the last step could not be brought under the bound by its retries */
+  } stats;
+  struct { /* the step being solved: its force scales, absolute tolerance and speed bound (MomentumForceScales()) */
+    PetscReal force_drive; /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */
+    PetscReal force_terms; /* and of the sum of the magnitudes of the forcing terms, the rounding scale (N/m^2) */
+    PetscReal atol;        /* the absolute tolerance derived from them (N/m^2) */
+    PetscReal speed_drift; /* the largest free drift of the run so far, plus the fastest water (m/s) */
+    PetscReal speed_start; /* the largest face speed at the start (m/s) */
+    PetscReal speed_bound; /* the bound the last step was held to (m/s); 0: none */
+    PetscReal speed_last;  /* the largest face speed of the last accepted step (m/s); -1 before the first */
+    PetscReal decay_rate;  /* the fastest decay rate of a face's velocity, drag and viscosity over mass (1/s) */
+  } scale;
+  struct {                   /* work arrays over the rank's patch of cells and corners, and the matrix's places */
+    PetscReal *work;         /* per-patch stress products, sized at set-up */
+    PetscInt  *slot;         /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */
+    void      *dzeta;        /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
+    PetscReal *dual;         /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
                                        shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */
-  PetscBool      dual_updated;      /* the dual variable took the last Newton step (else it restarts from the iterate) */
-  PetscInt       wxs, wys, wxm, wym;
-  PetscInt       gxs, gys, gxm; /* the ghosted patch of the velocity DMDA, for local matrix indices */
-  PetscBool      pattern;       /* assembling the matrix's pattern: every entry any state could give */
+    PetscBool  dual_updated; /* the dual variable took the last Newton step (else it restarts from the iterate) */
+    PetscInt   wxs, wys, wxm, wym;
+    PetscInt   gxs, gys, gxm; /* the ghosted patch of the velocity DMDA, for local matrix indices */
+    PetscBool  pattern;       /* assembling the matrix's pattern: every entry any state could give */
+  } patch;
 };
 
 PETSC_INTERN PetscErrorCode MomentumCreate(MPI_Comm, Momentum *);

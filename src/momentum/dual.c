@@ -6,14 +6,14 @@
 void MomentumDualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
 {
   Grid           g  = m->grid;
-  PetscReal      e2 = m->rheo->ecc * m->rheo->ecc, *exy = m->work + 4 * m->wxm * m->wym;
+  PetscReal      e2 = m->rheo->ecc * m->rheo->ecc, *exy = m->patch.work + 4 * m->patch.wxm * m->patch.wym;
   const PetscInt cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, g->nx);
   const PetscInt cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, g->ny);
 
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], Df;
+      PetscReal *l = &m->patch.dual[6 * WIDX(m, i, j)], e[6], Df;
       CellStrain(m, x, exy, i, j, e);
       Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(DeltaDot(e2, e, e)));
       for (PetscInt k = 0; k < 6; k++) l[k] = e[k] / Df;
@@ -26,11 +26,12 @@ void MomentumDualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
  * into |l| <= 1. Newton's own matrix is this one with l equal to e / Df. */
 PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBool *changed_y, PetscBool *changed_w, void *ctx)
 {
-  Momentum          m   = (Momentum)ctx;
-  Grid              g   = m->grid;
-  const Rheology   *r   = m->rheo;
-  PetscReal         e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
-  PetscReal        *exy = m->work + 4 * m->wxm * m->wym, *dexy = m->work; /* the corner shear rates of X and of Y */
+  Momentum        m   = (Momentum)ctx;
+  Grid            g   = m->grid;
+  const Rheology *r   = m->rheo;
+  PetscReal       e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
+  PetscReal      *exy = m->patch.work + 4 * m->patch.wxm * m->patch.wym,
+            *dexy     = m->patch.work; /* the corner shear rates of X and of Y */
   PetscInt          cxs, cxe, cys, cye;
   Vec               lx, ly;
   DMDALocalInfo     info;
@@ -56,7 +57,7 @@ PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscB
   CornerShearRates(m, (FaceField **)y, cxs, cxe, cys, cye, dexy);
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal *l = &m->dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
+      PetscReal *l = &m->patch.dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
       CellStrain(m, (FaceField **)x, exy, i, j, e);
       CellStrain(m, (FaceField **)y, dexy, i, j, de);
       for (PetscInt k = 0; k < 6; k++) de[k] = -de[k]; /* the full step is -Y */
@@ -72,7 +73,7 @@ PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscB
   PetscCall(DMDAVecRestoreArrayRead(g->dau, ly, &y));
   PetscCall(DMRestoreLocalVector(g->dau, &lx));
   PetscCall(DMRestoreLocalVector(g->dau, &ly));
-  m->dual_updated = PETSC_TRUE;
+  m->patch.dual_updated = PETSC_TRUE;
   PetscCall(PetscLogEventEnd(EV_DUAL, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

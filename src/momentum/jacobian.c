@@ -89,7 +89,7 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, c
   z->blocks = 0;
   CellRheology(m, c, x, exyc, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
   z->h = h;
-  if (h <= 0 && !m->pattern) return;
+  if (h <= 0 && !m->patch.pattern) return;
   for (PetscInt q = 0; q < 4; q++) {
     exy[q] = exyc[WIDX(m, i + (q & 1), j + (q >> 1))];
     s2 += 0.25 * exy[q] * exy[q];
@@ -103,7 +103,7 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, c
     z->ayy = h * ((1 + 1 / e2) * lyy + (1 - 1 / e2) * lxx);
     for (PetscInt q = 0; q < 4; q++) z->lg[q] = dual ? Df * dual[2 + q] : exy[q];
   }
-  if (m->pattern) D = 1.0;                                      /* every entry a cell could ever give */
+  if (m->patch.pattern) D = 1.0;                                /* every entry a cell could ever give */
   if (r->floor == DELTA_FLOOR_MAX && D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
   if (D == 0.0) return;                                         /* the smooth floor is flat at rest */
   /* from here D is the floored rate: d(floor)/du = (D_raw / D) dD_raw/du, and dD_raw/du carries
@@ -116,7 +116,7 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, c
     dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;
   z->dz = dzdD;
   z->dp = r->replacement ? zeta + D * dzdD : 0.0; /* Ps/2 = zeta Delta */
-  if (z->dz == 0.0 && z->dp == 0.0 && !m->pattern) return;
+  if (z->dz == 0.0 && z->dp == 0.0 && !m->patch.pattern) return;
   /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D; an unknown that several terms share
    * (the corners share their faces) gets one entry, so that each row that adds the cell's derivative adds it once */
   {
@@ -210,7 +210,7 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
   for (PetscInt k = 0; k < (fo->wind_relative ? 2 : 1); k++) {
     at(k ? nt->Aw : nt->W, k ? fo->ua : fo->uw, k ? fo->va : fo->vw, i, j, &r[0], &r[1]);
     r[comp] -= self, r[oc] -= other, rr = PetscSqrtReal(r[0] * r[0] + r[1] * r[1]);
-    if (rr > 0 || m->pattern) {
+    if (rr > 0 || m->patch.pattern) {
       PetscReal q = rr > 0 ? (k ? rCaf : rCwf) / rr : 0.0;
       RowAdd(rb, i, j, comp, q * r[comp] * r[comp]);
       cross += q * r[0] * r[1];
@@ -222,7 +222,7 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
     cross +=
         M * (comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * ds);
   }
-  if (cross != 0.0 || m->pattern)
+  if (cross != 0.0 || m->patch.pattern)
     for (PetscInt q = 0; q < 4; q++) RowAdd(rb, i + OtherNodes[comp][q][0], j + OtherNodes[comp][q][1], oc, 0.25 * cross);
 }
 #undef ADDZ
@@ -313,7 +313,8 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
   const PatchRange  pr  = PatchCells(info, g);
   const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   const CellField **c;
-  PetscReal        *zh = m->work, *eh = zh + m->wxm * m->wym, *E = eh + m->wxm * m->wym, *exy = m->work + 4 * m->wxm * m->wym;
+  PetscReal        *zh = m->patch.work, *eh = zh + m->patch.wxm * m->patch.wym, *E = eh + m->patch.wxm * m->patch.wym,
+            *exy      = m->patch.work + 4 * m->patch.wxm * m->patch.wym;
   const FaceField **W = NULL, **Aw = NULL;
   RowBuilder        ru, rv;
   NewtonTerms       nts, *nt = NULL;
@@ -322,18 +323,18 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
   Mat               Pb[2] = {NULL, NULL}; /* and their matrices */
 
   PetscFunctionBeginUser;
-  if (!m->pattern) {
+  if (!m->patch.pattern) {
     SNES     snes;
     PetscInt its;
     PetscCall(TSGetSNES(m->ts, &snes));
     PetscCall(SNESGetIterationNumber(snes, &its));
     if (m->jacobian == JACOBIAN_PRIMALDUAL) {
-      if (its == 0 || !m->dual_updated) MomentumDualReset(m, info, x);
-      m->dual_updated = PETSC_FALSE;
+      if (its == 0 || !m->patch.dual_updated) MomentumDualReset(m, info, x);
+      m->patch.dual_updated = PETSC_FALSE;
     }
-    if (m->use_mf) { /* the kept factors stay, the matrix is not assembled: the differences take its place */
-      PetscCall(MatAssemblyBegin(m->mf, MAT_FINAL_ASSEMBLY)); /* at the SNES's current iterate and residual */
-      PetscCall(MatAssemblyEnd(m->mf, MAT_FINAL_ASSEMBLY));
+    if (m->pcs.use_mf) { /* the kept factors stay, the matrix is not assembled: the differences take its place */
+      PetscCall(MatAssemblyBegin(m->pcs.mf, MAT_FINAL_ASSEMBLY)); /* at the SNES's current iterate and residual */
+      PetscCall(MatAssemblyEnd(m->pcs.mf, MAT_FINAL_ASSEMBLY));
       PetscFunctionReturn(0);
     }
   }
@@ -350,20 +351,20 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
     }
   CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
   if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
-    if (!m->dzeta) PetscCall(PetscMalloc1(m->wxm * m->wym, (CellDZeta **)&m->dzeta));
-    z = (CellDZeta *)m->dzeta;
+    if (!m->patch.dzeta) PetscCall(PetscMalloc1(m->patch.wxm * m->patch.wym, (CellDZeta **)&m->patch.dzeta));
+    z = (CellDZeta *)m->patch.dzeta;
     for (PetscInt j = cys; j < cye; j++)
       for (PetscInt i = cxs; i < cxe; i++)
-        CellZetaDerivative(m, c, x, exy, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->dual[6 * WIDX(m, i, j)] : NULL,
+        CellZetaDerivative(m, c, x, exy, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->patch.dual[6 * WIDX(m, i, j)] : NULL,
                            &z[WIDX(m, i, j)]);
     nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
     nt = &nts;
   }
-  if (m->slot) { /* every entry is written below */
+  if (m->patch.slot) { /* every entry is written below */
     PetscCall(MomentumBAIJParts(P, Pb, NULL));
     for (PetscInt k = 0; k < 2; k++)
       if (Pb[k]) PetscCall(MatSeqBAIJGetArray(Pb[k], &a[k]));
-  } else if (!m->pattern)
+  } else if (!m->patch.pattern)
     PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {

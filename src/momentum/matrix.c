@@ -32,7 +32,7 @@ PetscErrorCode MomentumNodeInsert(Momentum m, const RowBuilder *ru, const RowBui
   PetscCheck(!ru->out && !rv->out, PETSC_COMM_SELF, PETSC_ERR_PLIB,
              "Matrix row (%" PetscInt_FMT ", %" PetscInt_FMT ") reaches beyond its stencil", ru->i, ru->j);
   if (a[0]) { /* every block of the row's pattern, in the column-major 2 x 2 blocks of SeqBAIJ */
-    const PetscInt *slot = &m->slot[row * (ROW_BOX / 2)];
+    const PetscInt *slot = &m->patch.slot[row * (ROW_BOX / 2)];
     for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
       PetscScalar *v;
       PetscCheck(slot[b] != -1 || !((ru->blocks | rv->blocks) >> b & 1), PETSC_COMM_SELF, PETSC_ERR_PLIB,
@@ -96,16 +96,17 @@ static PetscErrorCode MomentumSlotsCreate(Momentum m, const DMDALocalInfo *info,
     PetscCall(MatGetRowIJ(Jb[k], 0, PETSC_FALSE, PETSC_TRUE, &nrows, &ia[k], &ja[k], &done));
     PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The momentum matrix gave no block row structure");
   }
-  PetscCall(PetscMalloc1(m->gxm * gym * (ROW_BOX / 2), &m->slot)); /* by local block row, as MomentumNodeInsert() reads it */
+  PetscCall(PetscMalloc1(m->patch.gxm * gym * (ROW_BOX / 2),
+                         &m->patch.slot)); /* by local block row, as MomentumNodeInsert() reads it */
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->slot[lrow * (ROW_BOX / 2)];
+      PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->patch.slot[lrow * (ROW_BOX / 2)];
       PetscCall(ISLocalToGlobalMappingApplyBlock(rmap, 1, &lrow, &row));
       row -= rstart;
       for (PetscInt b = 0; b < ROW_BOX / 2; b++) {
         PetscInt ci = i + b % 5 - 2, cj = j + b / 5 - 2, lcol, col, p;
         slot[b] = -1;
-        if (ci < m->gxs || ci >= m->gxs + m->gxm || cj < m->gys || cj >= m->gys + gym) continue;
+        if (ci < m->patch.gxs || ci >= m->patch.gxs + m->patch.gxm || cj < m->patch.gys || cj >= m->patch.gys + gym) continue;
         lcol = LIDX(m, ci, cj, 0) / 2;
         PetscCall(ISLocalToGlobalMappingApplyBlock(cmap, 1, &lcol, &col));
         if (col >= cstart && col < cend)
@@ -146,9 +147,9 @@ PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscCall(DMGetLocalVector(g->dau, &lx));
   PetscCall(DMGlobalToLocal(g->dau, m->U, INSERT_VALUES, lx));
   PetscCall(DMDAVecGetArray(g->dau, lx, &x));
-  m->pattern = PETSC_TRUE;
+  m->patch.pattern = PETSC_TRUE;
   PetscCall(MomentumFormIJacobianLocal(&info, 0.0, x, x, 1.0, pre, pre, m));
-  m->pattern = PETSC_FALSE;
+  m->patch.pattern = PETSC_FALSE;
   PetscCall(DMDAVecRestoreArray(g->dau, lx, &x));
   PetscCall(DMRestoreLocalVector(g->dau, &lx));
   PetscCall(MatCreate(m->comm, J));

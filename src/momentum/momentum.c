@@ -10,17 +10,17 @@ PetscErrorCode    MomentumCreate(MPI_Comm comm, Momentum *momentum)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&m));
-  m->comm         = comm;
-  m->mass_min     = 1.0;
-  m->retry_max    = 4;
-  m->retry_factor = 0.5;
-  m->dt           = 9.0;
-  m->max_time     = 3600.0;
-  m->max_steps    = PETSC_MAX_INT;
-  m->asm_overlap  = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
-  m->speed_last   = -1; /* not known before the first step */
-  m->its_max      = -1;
-  m->jacobian     = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
+  m->comm             = comm;
+  m->mass_min         = 1.0;
+  m->retry_max        = 4;
+  m->retry_factor     = 0.5;
+  m->dt               = 9.0;
+  m->max_time         = 3600.0;
+  m->max_steps        = PETSC_MAX_INT;
+  m->asm_overlap      = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
+  m->scale.speed_last = -1; /* not known before the first step */
+  m->its_max          = -1;
+  m->jacobian         = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->mat_type, "auto", sizeof(m->mat_type)));
   *momentum = m;
   PetscFunctionReturn(0);
@@ -296,13 +296,13 @@ static PetscErrorCode SolverMatrices(Momentum m, SNES snes)
     if (m->mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
       Mat      A;
       PetscInt n, N;
-      PetscCall(MatCreateSNESMF(snes, &m->mf));
-      PetscCall(MatSetFromOptions(m->mf));
+      PetscCall(MatCreateSNESMF(snes, &m->pcs.mf));
+      PetscCall(MatSetFromOptions(m->pcs.mf));
       PetscCall(MatGetLocalSize(J, &n, NULL));
       PetscCall(MatGetSize(J, &N, NULL));
       PetscCall(MatCreateShell(m->comm, n, n, N, N, m, &A));
       PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))MomentumOperatorMult));
-      m->P = J;
+      m->pcs.P = J;
       PetscCall(TSSetIJacobian(m->ts, A, J, NULL, NULL));
       PetscCall(MatDestroy(&A));
     } else
@@ -329,14 +329,15 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(DMCreateLocalVector(g->dac, &m->lcell));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   /* cells [xs-1, xs+xm+1) and corners [xs, xs+xm+1) of the patch, in both directions */
-  m->wxs = info.xs - 1;
-  m->wys = info.ys - 1;
-  m->wxm = info.xm + 3;
-  m->wym = info.ym + 3;
-  m->gxs = info.gxs;
-  m->gys = info.gys;
-  m->gxm = info.gxm;
-  PetscCall(PetscMalloc1(5 * m->wxm * m->wym, &m->work)); /* patch arrays: the residual's stresses or the Jacobian's viscosities,
+  m->patch.wxs = info.xs - 1;
+  m->patch.wys = info.ys - 1;
+  m->patch.wxm = info.xm + 3;
+  m->patch.wym = info.ym + 3;
+  m->patch.gxs = info.gxs;
+  m->patch.gys = info.gys;
+  m->patch.gxm = info.gxm;
+  PetscCall(PetscMalloc1(5 * m->patch.wxm * m->patch.wym,
+                         &m->patch.work)); /* patch arrays: the residual's stresses or the Jacobian's viscosities,
                                                        and the corner shear rates */
 
   PetscCall(TSCreate(m->comm, &m->ts));
@@ -383,7 +384,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   }
   if (m->jacobian == JACOBIAN_PRIMALDUAL) {
     SNESLineSearch ls;
-    PetscCall(PetscCalloc1(6 * m->wxm * m->wym, &m->dual));
+    PetscCall(PetscCalloc1(6 * m->patch.wxm * m->patch.wym, &m->patch.dual));
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetPostCheck(ls, MomentumDualUpdate, m));
   }
@@ -441,11 +442,11 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->lwater));
   PetscCall(VecDestroy(&m->lair));
   PetscCall(MMSDestroy(&m->mms));
-  PetscCall(PetscFree(m->work));
-  PetscCall(PetscFree(m->dzeta));
-  PetscCall(PetscFree(m->slot));
-  PetscCall(MatDestroy(&m->mf));
-  PetscCall(PetscFree(m->dual));
+  PetscCall(PetscFree(m->patch.work));
+  PetscCall(PetscFree(m->patch.dzeta));
+  PetscCall(PetscFree(m->patch.slot));
+  PetscCall(MatDestroy(&m->pcs.mf));
+  PetscCall(PetscFree(m->patch.dual));
   PetscCall(PetscFree(m));
   *momentum = NULL;
   PetscFunctionReturn(0);

@@ -39,7 +39,7 @@ static inline void RowAdd(RowBuilder *rb, PetscInt i, PetscInt j, PetscInt c, Pe
 }
 
 /* Index of component c at node (i, j) in the ghosted local vector of the velocity DMDA. */
-#define LIDX(m, i, j, c) ((((j) - (m)->gys) * (m)->gxm + ((i) - (m)->gxs)) * 2 + (c))
+#define LIDX(m, i, j, c) ((((j) - (m)->patch.gys) * (m)->patch.gxm + ((i) - (m)->patch.gxs)) * 2 + (c))
 
 /* residual.c, jacobian.c: the TS callbacks */
 PETSC_INTERN PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *, PetscReal, FaceField **, FaceField **, FaceField **,

@@ -9,7 +9,7 @@ PetscErrorCode MomentumOperatorMult(Mat A, Vec x, Vec y)
 
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(A, &m));
-  PetscCall(MatMult(m->use_mf ? m->mf : m->P, x, y));
+  PetscCall(MatMult(m->pcs.use_mf ? m->pcs.mf : m->pcs.P, x, y));
   PetscFunctionReturn(0);
 }
 
@@ -49,7 +49,7 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
   PetscBool bjacobi;
 
   PetscFunctionBeginUser;
-  if (m->asm_levels_set) PetscFunctionReturn(0);
+  if (m->pcs.asm_levels_set) PetscFunctionReturn(0);
   PetscCall(KSPSetUp(ksp));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCBJACOBI, &bjacobi));
@@ -57,8 +57,8 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PCBJacobiGetSubKSP(pc, &n, NULL, &sub));
   else
     PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
-  PetscCheck(n == m->asm_nsub, PETSC_COMM_SELF, PETSC_ERR_PLIB,
-             "ASM has %" PetscInt_FMT " blocks here, not the %" PetscInt_FMT " expected", n, m->asm_nsub);
+  PetscCheck(n == m->pcs.asm_nsub, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "ASM has %" PetscInt_FMT " blocks here, not the %" PetscInt_FMT " expected", n, m->pcs.asm_nsub);
   for (PetscInt k = 0; k < n; k++) {
     PetscBool ilu;
     PCType    type;
@@ -67,22 +67,22 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PCGetType(sub_pc, &type));
     PetscCheck(ilu, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_band_levels needs -sub_pc_type ilu, not %s", type);
     if (m->asm_band_split == BAND_SPLIT_BLOCKS)
-      PetscCall(PCFactorSetLevels(sub_pc, m->asm_sub_level[k]));
+      PetscCall(PCFactorSetLevels(sub_pc, m->pcs.asm_sub_level[k]));
     else { /* the block's nodes lie row by row in the columns [box[0], box[1]) */
       Mat      Pk;
-      PetscInt nr, w = m->asm_box[1] - m->asm_box[0], *level;
+      PetscInt nr, w = m->pcs.asm_box[1] - m->pcs.asm_box[0], *level;
       PetscCall(KSPGetOperators(sub[k], NULL, &Pk));
       PetscCall(MatGetLocalSize(Pk, &nr, NULL));
       nr /= 2;
       PetscCheck(nr % w == 0, PETSC_COMM_SELF, PETSC_ERR_PLIB,
                  "The block's %" PetscInt_FMT " nodes do not fill rows of %" PetscInt_FMT, nr, w);
       PetscCall(PetscMalloc1(nr, &level));
-      for (PetscInt r = 0; r < nr; r++) level[r] = BandLevel(m, m->asm_box[0] + r % w);
+      for (PetscInt r = 0; r < nr; r++) level[r] = BandLevel(m, m->pcs.asm_box[0] + r % w);
       PetscCall(PCSetBandILU(sub_pc, nr, level));
       PetscCall(PetscFree(level));
     }
   }
-  m->asm_levels_set = PETSC_TRUE;
+  m->pcs.asm_levels_set = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
 
@@ -99,8 +99,8 @@ PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
   const char *prefix;
 
   PetscFunctionBeginUser;
-  if (m->asm_levels_set) PetscFunctionReturn(0);
-  m->asm_levels_set = PETSC_TRUE;
+  if (m->pcs.asm_levels_set) PetscFunctionReturn(0);
+  m->pcs.asm_levels_set = PETSC_TRUE;
   PetscCall(KSPSetUp(ksp));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCBJACOBI, &bjacobi));
@@ -185,9 +185,9 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   split = m->asm_nbands && m->asm_band_split == BAND_SPLIT_BLOCKS;
   if (m->asm_nbands && !split) { /* the rank's one block, its nodes row by row */
-    m->asm_box[0] = PetscMax(info.xs - m->asm_overlap, 0);
-    m->asm_box[1] = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
-    m->asm_nsub   = 1;
+    m->pcs.asm_box[0] = PetscMax(info.xs - m->asm_overlap, 0);
+    m->pcs.asm_box[1] = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
+    m->pcs.asm_nsub   = 1;
   }
   if (m->asm_nbands) {
     PetscCall(BandOptionsCheck(m, prefix));
@@ -208,23 +208,23 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
   /* a block for each band this rank meets (without bands or with a level a row, one: the rank's box), grown by the
    * overlap on every side */
-  nb          = split ? m->asm_nbands : 1;
-  m->asm_nsub = 0;
+  nb              = split ? m->asm_nbands : 1;
+  m->pcs.asm_nsub = 0;
   for (PetscInt k = 0; k < nb; k++) {
     PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < nb - 1 ? m->asm_band_edge[k] : info.mx;
-    PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->asm_nsub;
+    PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->pcs.asm_nsub;
 
     if (x0 >= x1) continue;
     PetscCall(
         NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
     PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
-    if (split) m->asm_sub_level[n] = m->asm_band_level[k];
-    m->asm_nsub++;
+    if (split) m->pcs.asm_sub_level[n] = m->asm_band_level[k];
+    m->pcs.asm_nsub++;
   }
-  PetscCall(PCASMSetLocalSubdomains(pc, m->asm_nsub, outers, inners));
+  PetscCall(PCASMSetLocalSubdomains(pc, m->pcs.asm_nsub, outers, inners));
   PetscCall(PCASMSetOverlap(pc, 0));               /* the blocks hold their overlap already */
   PetscCall(PCASMSetSortIndices(pc, PETSC_FALSE)); /* keep the row-by-row order for the factorisation */
-  for (PetscInt k = 0; k < m->asm_nsub; k++) {
+  for (PetscInt k = 0; k < m->pcs.asm_nsub; k++) {
     PetscCall(ISDestroy(&outers[k]));
     PetscCall(ISDestroy(&inners[k]));
   }
@@ -268,7 +268,7 @@ PetscErrorCode MomentumKeepFactors(SNES snes, PetscInt its)
   PetscCall(PetscContainerGetPointer(c, (void **)&m));
   PetscCall(TSGetTimeStep(m->ts, &dt));
   if (its == 0)
-    keep = m->pc_carry && m->pc_dt == dt;
+    keep = m->pc_carry && m->pcs.pc_dt == dt;
   else if (m->pc_keep_rtol > 0) {
     PetscReal *hist, fnorm;
     PetscInt   nh;
@@ -277,7 +277,7 @@ PetscErrorCode MomentumKeepFactors(SNES snes, PetscInt its)
     keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
   }
   PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
-  m->use_mf = m->mf_kept && keep;
+  m->pcs.use_mf = m->mf_kept && keep;
   PetscFunctionReturn(0);
 }
 

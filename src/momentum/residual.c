@@ -65,8 +65,9 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   const PatchRange  pr  = PatchCells(info, g);
   const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   const CellField **c;
-  PetscReal        *sxx = m->work, *syy = sxx + m->wxm * m->wym, *etah = syy + m->wxm * m->wym, *sxy = etah + m->wxm * m->wym;
-  PetscReal        *exy = m->work + 4 * m->wxm * m->wym;
+  PetscReal        *sxx = m->patch.work, *syy = sxx + m->patch.wxm * m->patch.wym, *etah = syy + m->patch.wxm * m->patch.wym,
+            *sxy        = etah + m->patch.wxm * m->patch.wym;
+  PetscReal        *exy = m->patch.work + 4 * m->patch.wxm * m->patch.wym;
   const FaceField **S   = NULL;            /* the manufactured source, when verifying */
   const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
 

@@ -7,7 +7,7 @@
 #include "../momentum.h"
 
 /* Index of the work arrays: cells and corners of the patch [wxs, wxs+wxm) x [wys, wys+wym). */
-#define WIDX(m, i, j) (((j) - (m)->wys) * (m)->wxm + ((i) - (m)->wxs))
+#define WIDX(m, i, j) (((j) - (m)->patch.wys) * (m)->patch.wxm + ((i) - (m)->patch.wxs))
 
 /* The cells whose stresses the owned faces of info need: the owned cells and one ring of ghosts, within the grid. */
 typedef struct {

@@ -41,14 +41,14 @@ static PetscErrorCode RingingCheck(Momentum m, PetscReal dt, PetscReal t0)
   if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
     PetscReal th;
     PetscCall(TSThetaGetTheta(m->ts, &th));
-    PetscCheck(th >= 1 || m->decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
+    PetscCheck(th >= 1 || m->scale.decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
                "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
                "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
                "more than "
                "1/(1 - theta) = %g). Only theta = 1 (-ts_type beuler) is L-stable; theta < 1 rings on the VP equations "
                "(docs/momentum.md). Use -ts_type beuler, a step of at most %g s, or -check_ringing false",
-               (double)th, (double)t0, (double)m->decay_rate, (double)dt, (double)(m->decay_rate * dt),
-               (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->decay_rate)));
+               (double)th, (double)t0, (double)m->scale.decay_rate, (double)dt, (double)(m->scale.decay_rate * dt),
+               (double)(1.0 / (1.0 - th)), (double)(1.0 / ((1.0 - th) * m->scale.decay_rate)));
   }
   PetscFunctionReturn(0);
 }
@@ -65,7 +65,7 @@ static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
   PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
   PetscCall(SNESGetFunctionNorm(snes, &fnorm));
   PetscCall(SNESGetIterationNumber(snes, &its));
-  m->snes_its_step_max = PetscMax(m->snes_its_step_max, its);
+  m->stats.snes_its_step_max = PetscMax(m->stats.snes_its_step_max, its);
   PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
              "The momentum solve of the step from t = %g s took %" PetscInt_FMT
              " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
@@ -74,11 +74,11 @@ static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
   /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
    * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
   if (sreason == SNES_CONVERGED_FNORM_ABS)
-    m->snes_abs_stops++;
+    m->stats.snes_abs_stops++;
   else {
-    if (nh > 0 && hist[0] > 0) m->rel_res_max = PetscMax(m->rel_res_max, fnorm / hist[0]);
+    if (nh > 0 && hist[0] > 0) m->stats.rel_res_max = PetscMax(m->stats.rel_res_max, fnorm / hist[0]);
     /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
-    if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->snes_other_stops++;
+    if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->stats.snes_other_stops++;
   }
   PetscFunctionReturn(0);
 }
@@ -97,44 +97,44 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
     *ok       = PETSC_TRUE;
     PetscFunctionReturn(0);
   }
-  *ok             = PETSC_FALSE;
-  m->speed_failed = PETSC_FALSE;
+  *ok                   = PETSC_FALSE;
+  m->stats.speed_failed = PETSC_FALSE;
   PetscCall(TSGetTime(m->ts, &t0));
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(VecCopy(m->U, m->Uprev));
-  PetscCall(MomentumForceScales(m, &m->force_drive, &m->force_terms, drift, &m->decay_rate));
+  PetscCall(MomentumForceScales(m, &m->scale.force_drive, &m->scale.force_terms, drift, &m->scale.decay_rate));
   if (m->ringing_check) PetscCall(RingingCheck(m, dt, t0));
   {
     PetscReal atol, rtol, stol;
     PetscInt  maxit, maxf;
     PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
     if (!m->atol_user) {
-      atol = PetscMax(rtol * m->force_drive, MOMENTUM_ROUNDING * PETSC_MACHINE_EPSILON * m->force_terms);
+      atol = PetscMax(rtol * m->scale.force_drive, MOMENTUM_ROUNDING * PETSC_MACHINE_EPSILON * m->scale.force_terms);
       PetscCall(SNESSetTolerances(snes, atol, rtol, stol, maxit, maxf));
     }
-    m->atol = atol;
+    m->scale.atol = atol;
   }
   if (m->speed_factor > 0) {
     /* Inertia and the stress the ice has built up may carry it as fast as any earlier forcing drove it, so the
      * reference is the largest free drift of the run so far: of the wind, current and tilt at every step, and of the
      * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
      * forcing and balances it, and a ringing step would pile up a false ridge whose pressure widened its own bound. */
-    if (m->speed_last < 0) {
-      PetscCall(MomentumFaceSpeedMax(m, m->U, &m->speed_start));
-      m->speed_last  = m->speed_start;
-      m->speed_drift = drift[1];
+    if (m->scale.speed_last < 0) {
+      PetscCall(MomentumFaceSpeedMax(m, m->U, &m->scale.speed_start));
+      m->scale.speed_last  = m->scale.speed_start;
+      m->scale.speed_drift = drift[1];
     }
-    m->speed_drift = PetscMax(m->speed_drift, drift[0]);
-    bound          = PetscMax(m->speed_factor * m->speed_drift, m->speed_start);
+    m->scale.speed_drift = PetscMax(m->scale.speed_drift, drift[0]);
+    bound                = PetscMax(m->speed_factor * m->scale.speed_drift, m->scale.speed_start);
     if (PetscIsInfOrNanReal(bound)) bound = 0; /* no water drag: nothing bounds the drift, so nothing is checked */
   }
-  m->speed_bound = bound;
+  m->scale.speed_bound = bound;
   for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
     PetscBool more = (PetscBool)(attempt < m->retry_max);
     PetscCall(TSSetTimeStep(m->ts, dt));
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
-    m->pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
+    m->pcs.pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
     if (reason >= 0) {
       PetscReal t1, nrm, speed = 0;
       PetscCall(TSGetTime(m->ts, &t1));
@@ -143,25 +143,26 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
                  (double)t0);
       if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
       if (speed <= bound * (1 + 1e-12)) {
-        *dt_taken     = t1 - t0;
-        *ok           = PETSC_TRUE;
-        m->speed_last = speed;
+        *dt_taken           = t1 - t0;
+        *ok                 = PETSC_TRUE;
+        m->scale.speed_last = speed;
         PetscCall(StepStatistics(m, snes, t0));
         PetscFunctionReturn(0);
       }
       /* a solved step faster than the forcing can drive the ice: a stiff mode rings (theta < 1 not damping it) or the
        * step is too long; cut it like a failed solve */
-      m->speed_cuts++;
-      m->pc_dt = 0.0;
+      m->stats.speed_cuts++;
+      m->pcs.pc_dt = 0.0;
       PetscCall(PetscPrintf(m->comm,
                             "  momentum step at t = %g s with dt = %g s: face speed %g m/s above the bound %g m/s "
                             "(-check_speed_factor %g times the free drift %g m/s, or the initial %g m/s)%s\n",
-                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->speed_factor, (double)m->speed_drift,
-                            (double)m->speed_start, more ? "; retrying with a smaller step" : ""));
-      if (!more) m->speed_failed = PETSC_TRUE;
+                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->speed_factor,
+                            (double)m->scale.speed_drift, (double)m->scale.speed_start,
+                            more ? "; retrying with a smaller step" : ""));
+      if (!more) m->stats.speed_failed = PETSC_TRUE;
     } else {
       PetscCall(SNESGetConvergedReason(snes, &sreason));
-      m->snes_failures++;
+      m->stats.snes_failures++;
       PetscCall(PetscPrintf(m->comm, "  momentum solve failed at t = %g s with dt = %g s (%s)%s\n", (double)t0, (double)dt,
                             SNESConvergedReasons[sreason], more ? "; retrying with a smaller step" : ""));
     }
@@ -184,13 +185,13 @@ PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
   }
   PetscCall(OutputJSONInt(w, "snes_iterations", snes_its));
   PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its));
-  PetscCall(OutputJSONInt(w, "snes_failures", m->snes_failures));
-  PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->snes_its_step_max));
-  PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->rel_res_max));
-  PetscCall(OutputJSONInt(w, "snes_steps_stopped_other_test", m->snes_other_stops));
-  PetscCall(OutputJSONInt(w, "snes_steps_converged_absolute", m->snes_abs_stops));
-  PetscCall(OutputJSONReal(w, "snes_atol_last", m->atol));
-  PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->speed_bound));
-  PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->speed_cuts));
+  PetscCall(OutputJSONInt(w, "snes_failures", m->stats.snes_failures));
+  PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->stats.snes_its_step_max));
+  PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->stats.rel_res_max));
+  PetscCall(OutputJSONInt(w, "snes_steps_stopped_other_test", m->stats.snes_other_stops));
+  PetscCall(OutputJSONInt(w, "snes_steps_converged_absolute", m->stats.snes_abs_stops));
+  PetscCall(OutputJSONReal(w, "snes_atol_last", m->scale.atol));
+  PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));
+  PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->stats.speed_cuts));
   PetscFunctionReturn(0);
 }
