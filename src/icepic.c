@@ -158,9 +158,9 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
   PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, ip->interp->h0));
-  ip->momentum->speed_factor  = ip->diag->speed_factor;
-  ip->momentum->ringing_check = ip->diag->ringing;
-  ip->momentum->its_max       = ip->diag->its_max;
+  ip->momentum->opt.speed_factor  = ip->diag->speed_factor;
+  ip->momentum->opt.ringing_check = ip->diag->ringing;
+  ip->momentum->opt.its_max       = ip->diag->its_max;
   PetscCall(MomentumSetUp(ip->momentum, ip->grid, &ip->rheo, ip->forcing));
   PetscCall(OutputSetUp(ip->output, ip->grid));
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
@@ -169,7 +169,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   if (ip->momentum->mms.type) {
     PetscCheck(ip->transport == TRANSPORT_NONE, ip->comm, PETSC_ERR_ARG_INCOMP,
                "-momentum_mms needs -transport none: the exact ice must stay put");
-    PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->advection, ip->cell));
+    PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->opt.advection, ip->cell));
   }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
                                  ip->particles->init_field ? ip->particles->init_field + ip->grid->nx * ip->grid->ny : NULL));
@@ -248,7 +248,7 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "grid_M_min_kg_m2", ip->diag->min_M));
   PetscCall(OutputJSONReal(&w, "rms_ice_speed_m_s", ip->diag->rms_ice_speed));
   PetscCall(OutputJSONReal(&w, "kinetic_energy_J", ip->diag->kinetic_energy));
-  PetscCall(OutputJSONReal(&w, "snow_load_kg_m2", m->snow_load));
+  PetscCall(OutputJSONReal(&w, "snow_load_kg_m2", m->opt.snow_load));
   PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
   PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
   PetscCall(MomentumWriteSummary(m, &w));
@@ -292,11 +292,12 @@ static PetscErrorCode WriteSummary(IcePIC ip)
                           "so their residual reduction is what that test left\n",
                           m->stats.snes_other_stops));
   if (m->ts && m->stats.snes_abs_stops)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  %" PetscInt_FMT " accepted steps converged on the absolute test (%s), not counted in the worst "
-                          "reduction\n",
-                          m->stats.snes_abs_stops,
-                          m->atol_user ? "-snes_atol" : "-snes_rtol times the force on ice at rest, or the residual's rounding"));
+    PetscCall(
+        PetscPrintf(ip->comm,
+                    "  %" PetscInt_FMT " accepted steps converged on the absolute test (%s), not counted in the worst "
+                    "reduction\n",
+                    m->stats.snes_abs_stops,
+                    m->opt.atol_user ? "-snes_atol" : "-snes_rtol times the force on ice at rest, or the residual's rounding"));
   if (m->ts && m->stats.speed_cuts)
     PetscCall(PetscPrintf(ip->comm, "  %" PetscInt_FMT " steps cut for a face speed above the bound (-check_speed_factor)\n",
                           m->stats.speed_cuts));
@@ -334,11 +335,11 @@ PetscErrorCode IcePICRun(IcePIC ip)
 
   PetscFunctionBeginUser;
   wall0      = MPI_Wtime();
-  eps        = 1e-9 * m->dt;
-  nsteps_est = (PetscInt)PetscCeilReal(m->max_time / m->dt - 1e-9);
-  nsteps_est = PetscMin(nsteps_est, m->max_steps);
+  eps        = 1e-9 * m->opt.dt;
+  nsteps_est = (PetscInt)PetscCeilReal(m->opt.max_time / m->opt.dt - 1e-9);
+  nsteps_est = PetscMin(nsteps_est, m->opt.max_steps);
   every      = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
-  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->snow_load));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->opt.snow_load));
   PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                          ip->tide ? ip->tide->X : NULL));
   PetscCall(WriteOutput(ip));
@@ -346,9 +347,9 @@ PetscErrorCode IcePICRun(IcePIC ip)
   if (!ip->quiet)
     PetscCall(PetscPrintf(
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
-        ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->dt, (double)m->max_time));
-  while (ip->time < m->max_time - eps && ip->steps < m->max_steps) {
-    PetscReal dt = PetscMin(m->dt, m->max_time - ip->time), dt_taken;
+        ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->opt.dt, (double)m->opt.max_time));
+  while (ip->time < m->opt.max_time - eps && ip->steps < m->opt.max_steps) {
+    PetscReal dt = PetscMin(m->opt.dt, m->opt.max_time - ip->time), dt_taken;
 
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
     PetscCall(ForcingSetTime(ip->forcing, ip->time + dt)); /* backward Euler: the wind at the end of the step */
@@ -387,7 +388,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
     ip->steps++;
     if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
-    PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->snow_load));
+    PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->opt.snow_load));
     PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                            ip->tide ? ip->tide->X : NULL));
     if (ip->ridging) {
@@ -422,12 +423,12 @@ PetscErrorCode IcePICRun(IcePIC ip)
              " retries (-momentum_retry_max), moved the ice faster than %g m/s, -check_speed_factor %g times the free drift "
              "%g m/s of its forcing: a stiff mode is ringing or growing. The theta method needs theta > 1/2 to damp the VP "
              "equations' stiff modes (docs/momentum.md); or the step is too long. The last state is in %s.h5",
-             (double)ip->time, m->retry_max, (double)m->scale.speed_bound, (double)m->speed_factor, (double)m->scale.speed_drift,
-             ip->output->prefix);
+             (double)ip->time, m->opt.retry_max, (double)m->scale.speed_bound, (double)m->opt.speed_factor,
+             (double)m->scale.speed_drift, ip->output->prefix);
   PetscCheck(ok, ip->comm, PETSC_ERR_NOT_CONVERGED,
              "The momentum solve failed at t = %g s after %" PetscInt_FMT
              " retries (-momentum_retry_max); the last state is in %s.h5",
-             (double)ip->time, m->retry_max, ip->output->prefix);
+             (double)ip->time, m->opt.retry_max, ip->output->prefix);
   PetscFunctionReturn(0);
 }
 

@@ -29,47 +29,49 @@ PETSC_INTERN const char *const PrescribedTypes[];
 
 typedef struct _n_Momentum *Momentum;
 struct _n_Momentum {
-  MPI_Comm     comm;
-  Grid         grid;
-  Rheology    *rheo;
-  Forcing      forcing;
-  MomentumType type;
-  char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
-  PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
-  PetscReal    pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
-  PetscBool    mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
-  PetscInt     asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
-  PetscBool    asm_overlap_set; /* given by the user (else the default's, dropped for another preconditioner) */
-  PetscInt     asm_nbands;      /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
-  PetscInt     asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
-  BandSplit    asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
-  JacobianType jacobian;     /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
-  PrescribedType prescribed; /* with MOMENTUM_PRESCRIBED: the velocity field */
-  PetscReal      pu, pv;     /* uniform velocity (m/s) */
-  PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */
-  TS             ts;           /* only for MOMENTUM_VP */
-  Vec            U, Uprev;     /* face velocities (global vectors of grid->dau) */
-  Vec            lcell;        /* ghosted cell fields the residual reads: M, h_i, N, P */
-  Vec            lwater;       /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
-  Vec            lair;         /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
-  PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
-  PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
-  PetscBool      advection;    /* the advection terms of Eq. 10 */
-  MMS            mms;          /* manufactured solution: source and exact velocity, only with -momentum_mms */
-  PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
-  PetscReal      retry_factor;
-  PetscReal      dt, max_time;
-  PetscInt       max_steps;
-  PetscBool      atol_user;     /* -snes_atol given: it replaces the tolerance derived from the force scale */
-  PetscReal      speed_factor;  /* -check_speed_factor: an accepted step's face speed stays below this many speed_drift */
-  PetscInt       its_max;       /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
-  PetscBool      ringing_check; /* -check_ringing: refuse a theta method whose step leaves that decay unresolved */
-  PetscReal      snow_load;     /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
-  struct {                      /* the preconditioner state: kept factors, the ASM blocks and their levels */
-    Mat       mf, P;            /* with it: the residual's differences, and the assembled matrix */
-    PetscBool use_mf;           /* this Newton iteration takes the differences */
-    PetscInt  asm_nsub;         /* this rank's ASM blocks with bands, one a band it meets */
-    PetscInt  asm_box[2];       /* with rows: the node columns [box[0], box[1]) of the rank's one block */
+  MPI_Comm  comm;
+  Grid      grid;
+  Rheology *rheo;
+  Forcing   forcing;
+  TS        ts;       /* only for MOMENTUM_VP */
+  Vec       U, Uprev; /* face velocities (global vectors of grid->dau) */
+  Vec       lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
+  Vec       lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
+  Vec       lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
+  MMS       mms;      /* manufactured solution: source and exact velocity, only with -momentum_mms */
+  struct {            /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
+    MomentumType type;
+    char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
+    PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
+    PetscReal pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
+    PetscBool mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
+    PetscInt  asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
+    PetscBool asm_overlap_set; /* given by the user (else the default's, dropped for another preconditioner) */
+    PetscInt  asm_nbands;      /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
+    PetscInt  asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
+    BandSplit asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
+    JacobianType   jacobian;  /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
+    PrescribedType prescribed;   /* with MOMENTUM_PRESCRIBED: the velocity field */
+    PetscReal      pu, pv;       /* uniform velocity (m/s) */
+    PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */
+    PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
+    PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
+    PetscBool      advection;    /* the advection terms of Eq. 10 */
+    PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
+    PetscReal      retry_factor;
+    PetscReal      dt, max_time;
+    PetscInt       max_steps;
+    PetscBool      atol_user;     /* -snes_atol given: it replaces the tolerance derived from the force scale */
+    PetscReal      speed_factor;  /* -check_speed_factor: an accepted step's face speed stays below this many speed_drift */
+    PetscInt       its_max;       /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
+    PetscBool      ringing_check; /* -check_ringing: refuse a theta method whose step leaves that decay unresolved */
+    PetscReal      snow_load;     /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
+  } opt;
+  struct {                                       /* the preconditioner state: kept factors, the ASM blocks and their levels */
+    Mat       mf, P;                             /* with it: the residual's differences, and the assembled matrix */
+    PetscBool use_mf;                            /* this Newton iteration takes the differences */
+    PetscInt  asm_nsub;                          /* this rank's ASM blocks with bands, one a band it meets */
+    PetscInt  asm_box[2];                        /* with rows: the node columns [box[0], box[1]) of the rank's one block */
     PetscInt  asm_sub_level[MOMENTUM_BANDS_MAX]; /* and their ILU fill levels */
     PetscBool asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
     PetscReal pc_dt; /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */

@@ -216,7 +216,7 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
       cross += q * r[0] * r[1];
     }
   }
-  if (m->advection) {
+  if (m->opt.advection) {
     PetscReal up = comp ? x[j + 1][i].v : x[j][i + 1].u, um = comp ? x[j - 1][i].v : x[j][i - 1].u;
     RowAdd(rb, i, j, comp, M * (up - um) / (2 * dn));
     cross +=
@@ -270,7 +270,7 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
     a1 = zh[WIDX(m, ai, aj)] + eh[WIDX(m, ai, aj)], b1 = zh[WIDX(m, ai, aj)] - eh[WIDX(m, ai, aj)];
     if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ux) + PetscSqr(va - vy));
     RowAdd(rb, i, j, comp, d);
-    if (m->advection) { /* Picard: the advecting velocity frozen */
+    if (m->opt.advection) { /* Picard: the advecting velocity frozen */
       RowAdd(rb, i + ni, j + nj, comp, M * xc / (2 * dn));
       RowAdd(rb, i - ni, j - nj, comp, -M * xc / (2 * dn));
       if (comp) {
@@ -328,7 +328,7 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
     PetscInt its;
     PetscCall(TSGetSNES(m->ts, &snes));
     PetscCall(SNESGetIterationNumber(snes, &its));
-    if (m->jacobian == JACOBIAN_PRIMALDUAL) {
+    if (m->opt.jacobian == JACOBIAN_PRIMALDUAL) {
       if (its == 0 || !m->patch.dual_updated) MomentumDualReset(m, info, x);
       m->patch.dual_updated = PETSC_FALSE;
     }
@@ -350,12 +350,12 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
       eh[WIDX(m, i, j)] = eta * h;
     }
   CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
-  if (m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL) {
+  if (m->opt.jacobian == JACOBIAN_NEWTON || m->opt.jacobian == JACOBIAN_PRIMALDUAL) {
     if (!m->patch.dzeta) PetscCall(PetscMalloc1(m->patch.wxm * m->patch.wym, (CellDZeta **)&m->patch.dzeta));
     z = (CellDZeta *)m->patch.dzeta;
     for (PetscInt j = cys; j < cye; j++)
       for (PetscInt i = cxs; i < cxe; i++)
-        CellZetaDerivative(m, c, x, exy, i, j, m->jacobian == JACOBIAN_PRIMALDUAL ? &m->patch.dual[6 * WIDX(m, i, j)] : NULL,
+        CellZetaDerivative(m, c, x, exy, i, j, m->opt.jacobian == JACOBIAN_PRIMALDUAL ? &m->patch.dual[6 * WIDX(m, i, j)] : NULL,
                            &z[WIDX(m, i, j)]);
     nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
     nt = &nts;

@@ -153,7 +153,7 @@ PetscErrorCode MomentumCreateMatrix(Momentum m, Mat *J)
   PetscCall(DMDAVecRestoreArray(g->dau, lx, &x));
   PetscCall(DMRestoreLocalVector(g->dau, &lx));
   PetscCall(MatCreate(m->comm, J));
-  PetscCall(MatSetType(*J, m->mat_type));
+  PetscCall(MatSetType(*J, m->opt.mat_type));
   PetscCall(MatSetSizes(*J, n, n, N, N));
   PetscCall(MatSetBlockSize(*J, 2));
   PetscCall(MatSetLocalToGlobalMapping(*J, ltog, ltog));

@@ -11,17 +11,17 @@ PetscErrorCode    MomentumCreate(MPI_Comm comm, Momentum *momentum)
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&m));
   m->comm             = comm;
-  m->mass_min         = 1.0;
-  m->retry_max        = 4;
-  m->retry_factor     = 0.5;
-  m->dt               = 9.0;
-  m->max_time         = 3600.0;
-  m->max_steps        = PETSC_MAX_INT;
-  m->asm_overlap      = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
+  m->opt.mass_min     = 1.0;
+  m->opt.retry_max    = 4;
+  m->opt.retry_factor = 0.5;
+  m->opt.dt           = 9.0;
+  m->opt.max_time     = 3600.0;
+  m->opt.max_steps    = PETSC_MAX_INT;
+  m->opt.asm_overlap  = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
   m->scale.speed_last = -1; /* not known before the first step */
-  m->its_max          = -1;
-  m->jacobian         = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
-  PetscCall(PetscStrncpy(m->mat_type, "auto", sizeof(m->mat_type)));
+  m->opt.its_max      = -1;
+  m->opt.jacobian     = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
+  PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
   PetscFunctionReturn(0);
 }
@@ -31,9 +31,9 @@ PetscErrorCode    MomentumCreate(MPI_Comm comm, Momentum *momentum)
 static PetscErrorCode TimeOptionsCheck(Momentum m)
 {
   PetscFunctionBeginUser;
-  PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->dt, 0.0, 1e7, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->max_time, 0.0, 1e10, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->max_steps, 1, PETSC_MAX_INT));
+  PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->opt.dt, 0.0, 1e7, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->opt.max_time, 0.0, 1e10, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->opt.max_steps, 1, PETSC_MAX_INT));
   PetscFunctionReturn(0);
 }
 
@@ -54,14 +54,14 @@ static PetscErrorCode BandOptions(PetscOptionItems *PetscOptionsObject, Momentum
       "-asm_band_edges",
       "With -momentum_asm_band_levels: where bands of the grid meet (cell columns, counted from 0 at the west edge), "
       "increasing, each in (0, columns)",
-      NULL, m->asm_band_edge, &ne, &se));
+      NULL, m->opt.asm_band_edge, &ne, &se));
   PetscCall(PetscOptionsIntArray(
       "-asm_band_levels",
       "With -momentum_asm_overlap and ILU blocks: the ILU fill level of each band (1), west to east (one more than "
       "-momentum_asm_band_edges), each in [0, 20], in place of "
       "-sub_pc_factor_levels. Each rank's part of a band is its own additive Schwarz block, grown by -momentum_asm_overlap: "
       "where the ice is weak its rows are nearly diagonal, and little fill does. The bands stay where they are for the run",
-      NULL, m->asm_band_level, &nl, &sl));
+      NULL, m->opt.asm_band_level, &nl, &sl));
   PetscCheck(se == sl, m->comm, PETSC_ERR_ARG_WRONG,
              "Options -momentum_asm_band_edges and -momentum_asm_band_levels go together: %s given alone",
              se ? "-momentum_asm_band_edges" : "-momentum_asm_band_levels");
@@ -71,19 +71,19 @@ static PetscErrorCode BandOptions(PetscOptionItems *PetscOptionsObject, Momentum
                " of -momentum_asm_band_edges",
                nl, ne);
     for (PetscInt k = 0; k < nl; k++)
-      PetscCall(OptionsCheckInt(m->comm, "momentum_asm_band_levels", m->asm_band_level[k], 0, 20));
+      PetscCall(OptionsCheckInt(m->comm, "momentum_asm_band_levels", m->opt.asm_band_level[k], 0, 20));
     for (PetscInt k = 1; k < ne; k++)
-      PetscCheck(m->asm_band_edge[k] > m->asm_band_edge[k - 1], m->comm, PETSC_ERR_ARG_OUTOFRANGE,
-                 "Option -momentum_asm_band_edges must increase: %" PetscInt_FMT " follows %" PetscInt_FMT, m->asm_band_edge[k],
-                 m->asm_band_edge[k - 1]);
-    m->asm_nbands = nl;
+      PetscCheck(m->opt.asm_band_edge[k] > m->opt.asm_band_edge[k - 1], m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "Option -momentum_asm_band_edges must increase: %" PetscInt_FMT " follows %" PetscInt_FMT,
+                 m->opt.asm_band_edge[k], m->opt.asm_band_edge[k - 1]);
+    m->opt.asm_nbands = nl;
   }
   PetscCall(PetscOptionsEnum(
       "-asm_band_split",
       "With -momentum_asm_band_levels: blocks (each rank's part of each band is its own additive Schwarz block, with "
       "PETSc's ILU) or rows (each rank has one block, factored by IcePIC's ILU with each node's fill level from its band: "
       "no copies of the blocks, no overlaps between the bands; needs -momentum_mat_type baij)",
-      NULL, BandSplits, (PetscEnum)m->asm_band_split, (PetscEnum *)&m->asm_band_split, NULL));
+      NULL, BandSplits, (PetscEnum)m->opt.asm_band_split, (PetscEnum *)&m->opt.asm_band_split, NULL));
   PetscFunctionReturn(0);
 }
 
@@ -91,43 +91,45 @@ static PetscErrorCode BandOptions(PetscOptionItems *PetscOptionsObject, Momentum
 static PetscErrorCode SolverOptionsCheck(Momentum m)
 {
   PetscFunctionBeginUser;
-  PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
-  PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->asm_overlap, -1, 1000));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->opt.pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->opt.asm_overlap, -1, 1000));
   {
     PetscBool baij;
-    baij = (PetscBool)(!strcmp(m->mat_type, MATBAIJ) || !strcmp(m->mat_type, MATSEQBAIJ) || !strcmp(m->mat_type, MATMPIBAIJ) ||
-                       !strcmp(m->mat_type, "auto")); /* the bands' additive Schwarz takes baij */
-    PetscCheck(!m->asm_nbands || m->asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->mat_type);
+    baij = (PetscBool)(!strcmp(m->opt.mat_type, MATBAIJ) || !strcmp(m->opt.mat_type, MATSEQBAIJ) ||
+                       !strcmp(m->opt.mat_type, MATMPIBAIJ) ||
+                       !strcmp(m->opt.mat_type, "auto")); /* the bands' additive Schwarz takes baij */
+    PetscCheck(!m->opt.asm_nbands || m->opt.asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->opt.mat_type);
   }
-  PetscCheck(!m->asm_nbands || m->asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
+  PetscCheck(!m->opt.asm_nbands || m->opt.asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
              "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
-             m->asm_overlap);
+             m->opt.asm_overlap);
   PetscCheck(
-      !m->mf_kept || m->pc_carry || m->pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
+      !m->opt.mf_kept || m->opt.pc_carry || m->opt.pc_keep_rtol > 0, m->comm, PETSC_ERR_ARG_INCOMP,
       "Option -momentum_mf_kept needs -momentum_pc_carry or -momentum_pc_keep_rtol: no iteration keeps the preconditioner");
-  PetscCheck(!m->mf_kept || m->jacobian == JACOBIAN_NEWTON || m->jacobian == JACOBIAN_PRIMALDUAL, m->comm, PETSC_ERR_ARG_INCOMP,
+  PetscCheck(!m->opt.mf_kept || m->opt.jacobian == JACOBIAN_NEWTON || m->opt.jacobian == JACOBIAN_PRIMALDUAL, m->comm,
+             PETSC_ERR_ARG_INCOMP,
              "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
              "direction",
-             JacobianTypes[m->jacobian]);
-  if (m->pc_carry || m->pc_keep_rtol > 0) {
+             JacobianTypes[m->opt.jacobian]);
+  if (m->opt.pc_carry || m->opt.pc_keep_rtol > 0) {
     PetscBool lag;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
     PetscCheck(!lag, m->comm, PETSC_ERR_ARG_INCOMP,
                "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
-               m->pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
+               m->opt.pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
   }
   {
     PetscErrorCode (*create)(Mat);
-    char seq[sizeof(m->mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
-    if (!strcmp(m->mat_type, "auto"))
+    char seq[sizeof(m->opt.mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
+    if (!strcmp(m->opt.mat_type, "auto"))
       create = MatCreate_Auto;
     else
-      PetscCall(PetscFunctionListFind(MatList, m->mat_type, &create));
-    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->mat_type));
+      PetscCall(PetscFunctionListFind(MatList, m->opt.mat_type, &create));
+    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->opt.mat_type));
     if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
     PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
-               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->mat_type);
+               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->opt.mat_type);
   }
   PetscFunctionReturn(0);
 }
@@ -143,7 +145,7 @@ static PetscErrorCode SnowFromOptions(Momentum m)
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "snow_thickness", "m", hs, 0.0, 10.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "snow_density", "kg/m^3", rho_s, 0.0, 1000.0, RANGE_LO_OPEN));
-  m->snow_load = rho_s * hs;
+  m->opt.snow_load = rho_s * hs;
   PetscFunctionReturn(0);
 }
 
@@ -157,24 +159,26 @@ static PetscErrorCode PrescribedFromOptions(Momentum m)
   PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
   PetscCall(PetscOptionsEnum(
       "-velocity", "The field: uniform (-prescribed_u, -prescribed_v) or rotation (-prescribed_omega about -prescribed_center)",
-      NULL, PrescribedTypes, (PetscEnum)m->prescribed, (PetscEnum *)&m->prescribed, NULL));
-  PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->pu, &m->pu, NULL));
-  PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->pv, &m->pv, NULL));
-  PetscCall(PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->omega, &m->omega, NULL));
-  PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->pc, &nc, &set));
+      NULL, PrescribedTypes, (PetscEnum)m->opt.prescribed, (PetscEnum *)&m->opt.prescribed, NULL));
+  PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->opt.pu, &m->opt.pu, NULL));
+  PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->opt.pv, &m->opt.pv, NULL));
+  PetscCall(PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->opt.omega, &m->opt.omega,
+                             NULL));
+  PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->opt.pc, &nc, &set));
   PetscOptionsEnd();
   PetscCheck(!set || nc == 2, m->comm, PETSC_ERR_ARG_SIZ, "Option -prescribed_center needs 2 values x,y (m); got %" PetscInt_FMT,
              nc);
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->pu, -100, 100, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->pv, -100, 100, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->omega, -1, 1, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[0], -1e8, 1e8, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->pc[1], -1e8, 1e8, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->opt.pu, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->opt.pv, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->opt.omega, -1, 1, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.pc[0], -1e8, 1e8, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.pc[1], -1e8, 1e8, RANGE_CLOSED));
   /* no TS is created: the time step and end time keep their TS names */
   PetscOptionsBegin(m->comm, "ts_", "Time stepping of a prescribed-velocity run", NULL);
-  PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->dt, &m->dt, NULL));
-  PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->max_time, &m->max_time, NULL));
-  PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->max_steps, &m->max_steps, NULL));
+  PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->opt.dt, &m->opt.dt, NULL));
+  PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->opt.max_time, &m->opt.max_time, NULL));
+  PetscCall(
+      PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->opt.max_steps, &m->opt.max_steps, NULL));
   PetscOptionsEnd();
   PetscCall(TimeOptionsCheck(m));
   PetscFunctionReturn(0);
@@ -186,10 +190,12 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(MatInitializePackage()); /* the list of matrix types, for -momentum_mat_type */
   PetscOptionsBegin(m->comm, "momentum_",
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
-  PetscCall(PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->u0, &m->u0, NULL));
-  PetscCall(PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->v0, &m->v0, NULL));
+  PetscCall(
+      PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->opt.u0, &m->opt.u0, NULL));
+  PetscCall(
+      PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->opt.v0, &m->opt.v0, NULL));
   PetscCall(PetscOptionsBool("-advection", "Keep the momentum advection terms U dU/dx + V dU/dy of Eq. 10 (centred)", NULL,
-                             m->advection, &m->advection, NULL));
+                             m->opt.advection, &m->opt.advection, NULL));
   PetscCall(PetscOptionsEnum(
       "-mms", "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)", NULL,
       MMSTypes, (PetscEnum)m->mms.type, (PetscEnum *)&m->mms.type, NULL));
@@ -204,56 +210,56 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "colored (Newton with a Jacobian by coloured finite differences) or primaldual (Newton's matrix with the plastic "
       "flow direction carried as a dual variable that takes its own linearised step, as in the primal-dual Newton method "
       "of Shih et al. 2023; full steps unless -snes_linesearch_type says otherwise)",
-      NULL, JacobianTypes, (PetscEnum)m->jacobian, (PetscEnum *)&m->jacobian, NULL));
+      NULL, JacobianTypes, (PetscEnum)m->opt.jacobian, (PetscEnum *)&m->opt.jacobian, NULL));
   PetscCall(PetscOptionsEnum(
       "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
-      MomentumTypes, (PetscEnum)m->type, (PetscEnum *)&m->type, NULL));
+      MomentumTypes, (PetscEnum)m->opt.type, (PetscEnum *)&m->opt.type, NULL));
   PetscCall(PetscOptionsReal(
       "-mass_min",
       "Minimum ice mass per area at a face (kg/m^2), in (0, 1e4]; below it the face is free drift of this mass (open water)",
-      NULL, m->mass_min, &m->mass_min, NULL));
-  PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL, m->retry_max,
-                            &m->retry_max, NULL));
-  PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->retry_factor,
-                             &m->retry_factor, NULL));
+      NULL, m->opt.mass_min, &m->opt.mass_min, NULL));
+  PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL,
+                            m->opt.retry_max, &m->opt.retry_max, NULL));
+  PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->opt.retry_factor,
+                             &m->opt.retry_factor, NULL));
   PetscCall(PetscOptionsBool("-pc_carry",
                              "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
                              "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
-                             NULL, m->pc_carry, &m->pc_carry, NULL));
+                             NULL, m->opt.pc_carry, &m->opt.pc_carry, NULL));
   PetscCall(PetscOptionsReal(
       "-pc_keep_rtol",
       "Keep the preconditioner for a Newton iteration whose residual is already below this fraction of the step's initial "
       "residual (1), in [0, 1); 0: rebuild it at every iteration. Near convergence the matrix changes little. Not with "
       "-snes_lag_preconditioner",
-      NULL, m->pc_keep_rtol, &m->pc_keep_rtol, NULL));
+      NULL, m->opt.pc_keep_rtol, &m->opt.pc_keep_rtol, NULL));
   PetscCall(PetscOptionsBool("-mf_kept",
                              "Newton iterations that keep the preconditioner (-momentum_pc_carry, -momentum_pc_keep_rtol) take "
                              "the matrix's action from differences of the residual instead of assembling it (with newton or "
                              "primaldual: the primal-dual matrix is Newton's at a step's first iteration)",
-                             NULL, m->mf_kept, &m->mf_kept, NULL));
+                             NULL, m->opt.mf_kept, &m->opt.mf_kept, NULL));
   PetscCall(PetscOptionsInt(
       "-asm_overlap",
       "With -pc_type asm (the default): each rank's block is its own nodes and this many more on every side (nodes), listed "
       "row by row across the grid, so that its ILU sees a banded matrix, in [0, 1000]; -1: PETSc's blocks (-pc_asm_overlap, "
       "also taken when one of PETSc's ASM options is given). On one rank the one block (without -momentum_asm_band_levels) "
       "is the whole matrix, factored in place as block Jacobi's",
-      NULL, m->asm_overlap, &m->asm_overlap, &m->asm_overlap_set));
+      NULL, m->opt.asm_overlap, &m->opt.asm_overlap, &m->opt.asm_overlap_set));
   PetscCall(BandOptions(PetscOptionsObject, m));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
                               "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
                               "(points), baij (2 x 2 blocks, the u and v of a node), or another PETSc matrix type",
-                              "MatSetType", MatList, m->mat_type, m->mat_type, sizeof(m->mat_type), NULL));
+                              "MatSetType", MatList, m->opt.mat_type, m->opt.mat_type, sizeof(m->opt.mat_type), NULL));
   PetscOptionsEnd();
   PetscCall(SolverOptionsCheck(m));
-  if (m->type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
-  if (m->type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
-  PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->u0, -100, 100, RANGE_CLOSED));
+  if (m->opt.type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
+  if (m->opt.type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->opt.u0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", m->mms.U0, 0.0, 10.0, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->v0, -100, 100, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->mass_min, 0.0, 1e4, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->retry_max, 0, 30));
-  PetscCall(OptionsCheckReal(m->comm, "momentum_retry_factor", "(dimensionless)", m->retry_factor, 0.0, 1.0, RANGE_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->opt.v0, -100, 100, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->opt.mass_min, 0.0, 1e4, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->opt.retry_max, 0, 30));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_retry_factor", "(dimensionless)", m->opt.retry_factor, 0.0, 1.0, RANGE_OPEN));
   PetscFunctionReturn(0);
 }
 
@@ -269,8 +275,8 @@ static PetscErrorCode InitialVelocity(Momentum m)
   PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
   for (PetscInt j = vi.ys; j < vi.ys + vi.ym; j++)
     for (PetscInt i = vi.xs; i < vi.xs + vi.xm; i++) {
-      u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->u0;
-      u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->v0;
+      u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->opt.u0;
+      u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->opt.v0;
     }
   PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
   PetscFunctionReturn(0);
@@ -281,19 +287,19 @@ static PetscErrorCode InitialVelocity(Momentum m)
 static PetscErrorCode SolverMatrices(Momentum m, SNES snes)
 {
   PetscFunctionBeginUser;
-  if (!strcmp(m->mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
+  if (!strcmp(m->opt.mat_type, "auto")) { /* 2 x 2 blocks where the preconditioner is an incomplete factorisation */
     KSP       ksp;
     PC        pc;
     PetscBool blocks;
     PetscCall(SNESGetKSP(snes, &ksp));
     PetscCall(KSPGetPC(ksp, &pc));
     PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCILU, PCBJACOBI, PCASM, ""));
-    PetscCall(PetscStrncpy(m->mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->mat_type)));
+    PetscCall(PetscStrncpy(m->opt.mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->opt.mat_type)));
   }
-  if (m->jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
+  if (m->opt.jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
     Mat J;
     PetscCall(MomentumCreateMatrix(m, &J));
-    if (m->mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
+    if (m->opt.mf_kept) { /* the linear solves' operator: the matrix, or in iterations that keep the factors the differences */
       Mat      A;
       PetscInt n, N;
       PetscCall(MatCreateSNESMF(snes, &m->pcs.mf));
@@ -323,9 +329,9 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->forcing = fo;
   PetscCall(DMCreateGlobalVector(g->dau, &m->U));
   PetscCall(PetscObjectSetName((PetscObject)m->U, "velocity"));
-  if (m->u0 != 0.0 || m->v0 != 0.0) PetscCall(InitialVelocity(m));
+  if (m->opt.u0 != 0.0 || m->opt.v0 != 0.0) PetscCall(InitialVelocity(m));
   PetscCall(VecDuplicate(m->U, &m->Uprev));
-  if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0); /* no residual, no TS */
+  if (m->opt.type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0); /* no residual, no TS */
   PetscCall(DMCreateLocalVector(g->dac, &m->lcell));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   /* cells [xs-1, xs+xm+1) and corners [xs, xs+xm+1) of the patch, in both directions */
@@ -347,11 +353,11 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(DMDATSSetIFunctionLocal(g->dau, INSERT_VALUES, (DMDATSIFunctionLocal)MomentumFormIFunctionLocal, m));
   /* without a hand-written Jacobian, PETSc colours the DMDA stencil and differences the residual:
    * the exact (Newton) Jacobian, at one residual per colour */
-  if (m->jacobian != JACOBIAN_COLORED)
+  if (m->opt.jacobian != JACOBIAN_COLORED)
     PetscCall(DMDATSSetIJacobianLocal(g->dau, (DMDATSIJacobianLocal)MomentumFormIJacobianLocal, m));
-  PetscCall(TSSetTimeStep(m->ts, m->dt)); /* the defaults of MomentumCreate(), which a prescribed run keeps too */
-  PetscCall(TSSetMaxTime(m->ts, m->max_time));
-  PetscCall(TSSetMaxSteps(m->ts, m->max_steps));
+  PetscCall(TSSetTimeStep(m->ts, m->opt.dt)); /* the defaults of MomentumCreate(), which a prescribed run keeps too */
+  PetscCall(TSSetMaxTime(m->ts, m->opt.max_time));
+  PetscCall(TSSetMaxSteps(m->ts, m->opt.max_steps));
   PetscCall(TSSetExactFinalTime(m->ts, TS_EXACTFINALTIME_MATCHSTEP));
   /* a failed solve is ours to retry; the TS must report it, not error out */
   PetscCall(TSSetMaxSNESFailures(m->ts, 1));
@@ -360,10 +366,11 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(SNESSetTolerances(snes, 1e-50, 1e-8, 1e-12, 50, 10000));
   /* JFNK: Newton on the true Jacobian's action (finite differences of the residual along the Krylov
    * vectors), preconditioned by the Picard matrix; -snes_mf_operator does the same from the command line */
-  if (m->jacobian == JACOBIAN_JFNK) PetscCall(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE));
+  if (m->opt.jacobian == JACOBIAN_JFNK) PetscCall(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE));
   /* kept per solve, so that each step's residual reduction can be reported */
   PetscCall(SNESSetConvergenceHistory(snes, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));
-  if (m->jacobian == JACOBIAN_PRIMALDUAL) { /* the dual variable keeps full steps bounded; backtracking on |F| only slows it */
+  if (m->opt.jacobian ==
+      JACOBIAN_PRIMALDUAL) { /* the dual variable keeps full steps bounded; backtracking on |F| only slows it */
     SNESLineSearch ls;
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
@@ -380,17 +387,17 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   {
     const char *prefix;
     PetscCall(SNESGetOptionsPrefix(snes, &prefix));
-    PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_atol", &m->atol_user));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_atol", &m->opt.atol_user));
   }
-  if (m->jacobian == JACOBIAN_PRIMALDUAL) {
+  if (m->opt.jacobian == JACOBIAN_PRIMALDUAL) {
     SNESLineSearch ls;
     PetscCall(PetscCalloc1(6 * m->patch.wxm * m->patch.wym, &m->patch.dual));
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetPostCheck(ls, MomentumDualUpdate, m));
   }
-  PetscCall(TSGetTimeStep(m->ts, &m->dt));
-  PetscCall(TSGetMaxTime(m->ts, &m->max_time));
-  PetscCall(TSGetMaxSteps(m->ts, &m->max_steps));
+  PetscCall(TSGetTimeStep(m->ts, &m->opt.dt));
+  PetscCall(TSGetMaxTime(m->ts, &m->opt.max_time));
+  PetscCall(TSGetMaxSteps(m->ts, &m->opt.max_steps));
   PetscCall(TimeOptionsCheck(m));
   PetscCall(SolverMatrices(m, snes));
   {
@@ -424,7 +431,7 @@ PetscErrorCode MomentumSetAir(Momentum m, Vec A)
 PetscErrorCode MomentumSetCellFields(Momentum m, Vec cell)
 {
   PetscFunctionBeginUser;
-  if (m->type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0);
+  if (m->opt.type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0);
   PetscCall(DMGlobalToLocal(m->grid->dac, cell, INSERT_VALUES, m->lcell));
   PetscFunctionReturn(0);
 }

@@ -33,8 +33,8 @@ static PetscErrorCode NodeBoxIS(AO ao, PetscInt mx, PetscInt xs, PetscInt xe, Pe
 static PetscInt BandLevel(Momentum m, PetscInt i)
 {
   PetscInt k = 0;
-  while (k < m->asm_nbands - 1 && i >= m->asm_band_edge[k]) k++;
-  return m->asm_band_level[k];
+  while (k < m->opt.asm_nbands - 1 && i >= m->opt.asm_band_edge[k]) k++;
+  return m->opt.asm_band_level[k];
 }
 
 /* -momentum_asm_band_levels: ASM (or block Jacobi) makes its blocks' solvers at its set-up, all from the -sub_
@@ -66,7 +66,7 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
     PetscCall(PCGetType(sub_pc, &type));
     PetscCheck(ilu, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_band_levels needs -sub_pc_type ilu, not %s", type);
-    if (m->asm_band_split == BAND_SPLIT_BLOCKS)
+    if (m->opt.asm_band_split == BAND_SPLIT_BLOCKS)
       PetscCall(PCFactorSetLevels(sub_pc, m->pcs.asm_sub_level[k]));
     else { /* the block's nodes lie row by row in the columns [box[0], box[1]) */
       Mat      Pk;
@@ -130,10 +130,10 @@ static PetscErrorCode BandOptionsCheck(Momentum m, const char *prefix)
   PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
   PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
              "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
-  for (PetscInt k = 0; k < m->asm_nbands - 1; k++)
-    PetscCheck(m->asm_band_edge[k] > 0 && m->asm_band_edge[k] < m->grid->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+  for (PetscInt k = 0; k < m->opt.asm_nbands - 1; k++)
+    PetscCheck(m->opt.asm_band_edge[k] > 0 && m->opt.asm_band_edge[k] < m->grid->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
                "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
-               m->asm_band_edge[k], m->grid->nx);
+               m->opt.asm_band_edge[k], m->grid->nx);
   PetscFunctionReturn(0);
 }
 
@@ -156,40 +156,40 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   PetscMPIInt   size;
 
   PetscFunctionBeginUser;
-  if (m->asm_overlap < 0) PetscFunctionReturn(0);
+  if (m->opt.asm_overlap < 0) PetscFunctionReturn(0);
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCASM, &isasm));
   PetscCall(PCGetType(pc, &type));
-  PetscCheck(isasm || !m->asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
+  PetscCheck(isasm || !m->opt.asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
              "Option -momentum_asm_band_levels needs -pc_type asm (the bands are its blocks), not %s", type);
-  if (!isasm && !m->asm_overlap_set) { /* the default overlap, of a preconditioner the user replaced */
-    m->asm_overlap = -1;
+  if (!isasm && !m->opt.asm_overlap_set) { /* the default overlap, of a preconditioner the user replaced */
+    m->opt.asm_overlap = -1;
     PetscFunctionReturn(0);
   }
   PetscCheck(isasm, m->comm, PETSC_ERR_ARG_INCOMP, "Option -momentum_asm_overlap %" PetscInt_FMT " needs -pc_type asm, not %s",
-             m->asm_overlap, type);
+             m->opt.asm_overlap, type);
   PetscCall(PCGetOptionsPrefix(pc, &prefix));
   for (PetscInt q = 0; q < 4; q++) { /* PETSc's own ways to choose the blocks */
     const char *other[] = {"-pc_asm_overlap", "-pc_asm_blocks", "-pc_asm_local_blocks", "-pc_asm_dm_subdomains"};
     PetscCall(PetscOptionsHasName(NULL, prefix, other[q], &set));
-    PetscCheck(!set || !m->asm_overlap_set, m->comm, PETSC_ERR_ARG_INCOMP,
+    PetscCheck(!set || !m->opt.asm_overlap_set, m->comm, PETSC_ERR_ARG_INCOMP,
                "Options -momentum_asm_overlap and %s both set: give one", other[q]);
     if (set) { /* PETSc's blocks, as asked */
-      PetscCheck(!m->asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
+      PetscCheck(!m->opt.asm_nbands, m->comm, PETSC_ERR_ARG_INCOMP,
                  "Options -momentum_asm_band_levels and %s both set: the bands are IcePIC's blocks", other[q]);
-      m->asm_overlap = -1;
+      m->opt.asm_overlap = -1;
       PetscFunctionReturn(0);
     }
   }
   PetscCallMPI(MPI_Comm_size(m->comm, &size));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
-  split = m->asm_nbands && m->asm_band_split == BAND_SPLIT_BLOCKS;
-  if (m->asm_nbands && !split) { /* the rank's one block, its nodes row by row */
-    m->pcs.asm_box[0] = PetscMax(info.xs - m->asm_overlap, 0);
-    m->pcs.asm_box[1] = PetscMin(info.xs + info.xm + m->asm_overlap, info.mx);
+  split = m->opt.asm_nbands && m->opt.asm_band_split == BAND_SPLIT_BLOCKS;
+  if (m->opt.asm_nbands && !split) { /* the rank's one block, its nodes row by row */
+    m->pcs.asm_box[0] = PetscMax(info.xs - m->opt.asm_overlap, 0);
+    m->pcs.asm_box[1] = PetscMin(info.xs + info.xm + m->opt.asm_overlap, info.mx);
     m->pcs.asm_nsub   = 1;
   }
-  if (m->asm_nbands) {
+  if (m->opt.asm_nbands) {
     PetscCall(BandOptionsCheck(m, prefix));
     PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m)); /* gives the blocks their levels before they are factored */
   } else
@@ -205,20 +205,20 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
     }
   }
   PetscCall(DMDAGetAO(g->dau, &ao));
-  ys = PetscMax(info.ys - m->asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->asm_overlap, info.my);
+  ys = PetscMax(info.ys - m->opt.asm_overlap, 0), ye = PetscMin(info.ys + info.ym + m->opt.asm_overlap, info.my);
   /* a block for each band this rank meets (without bands or with a level a row, one: the rank's box), grown by the
    * overlap on every side */
-  nb              = split ? m->asm_nbands : 1;
+  nb              = split ? m->opt.asm_nbands : 1;
   m->pcs.asm_nsub = 0;
   for (PetscInt k = 0; k < nb; k++) {
-    PetscInt b0 = k ? m->asm_band_edge[k - 1] : 0, b1 = k < nb - 1 ? m->asm_band_edge[k] : info.mx;
+    PetscInt b0 = k ? m->opt.asm_band_edge[k - 1] : 0, b1 = k < nb - 1 ? m->opt.asm_band_edge[k] : info.mx;
     PetscInt x0 = PetscMax(b0, info.xs), x1 = PetscMin(b1, info.xs + info.xm), n = m->pcs.asm_nsub;
 
     if (x0 >= x1) continue;
-    PetscCall(
-        NodeBoxIS(ao, info.mx, PetscMax(x0 - m->asm_overlap, 0), PetscMin(x1 + m->asm_overlap, info.mx), ys, ye, &outers[n]));
+    PetscCall(NodeBoxIS(ao, info.mx, PetscMax(x0 - m->opt.asm_overlap, 0), PetscMin(x1 + m->opt.asm_overlap, info.mx), ys, ye,
+                        &outers[n]));
     PetscCall(NodeBoxIS(ao, info.mx, x0, x1, info.ys, info.ys + info.ym, &inners[n]));
-    if (split) m->pcs.asm_sub_level[n] = m->asm_band_level[k];
+    if (split) m->pcs.asm_sub_level[n] = m->opt.asm_band_level[k];
     m->pcs.asm_nsub++;
   }
   PetscCall(PCASMSetLocalSubdomains(pc, m->pcs.asm_nsub, outers, inners));
@@ -246,7 +246,7 @@ PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCILU, &ilu));
   PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
   if (ilu && !set) PetscCall(PCFactorSetLevels(pc, MOMENTUM_ILU_LEVELS));
-  if (m->asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
+  if (m->opt.asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
   PetscFunctionReturn(0);
 }
 
@@ -268,16 +268,16 @@ PetscErrorCode MomentumKeepFactors(SNES snes, PetscInt its)
   PetscCall(PetscContainerGetPointer(c, (void **)&m));
   PetscCall(TSGetTimeStep(m->ts, &dt));
   if (its == 0)
-    keep = m->pc_carry && m->pcs.pc_dt == dt;
-  else if (m->pc_keep_rtol > 0) {
+    keep = m->opt.pc_carry && m->pcs.pc_dt == dt;
+  else if (m->opt.pc_keep_rtol > 0) {
     PetscReal *hist, fnorm;
     PetscInt   nh;
     PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
     PetscCall(SNESGetFunctionNorm(snes, &fnorm));
-    keep = nh > 0 && fnorm < m->pc_keep_rtol * hist[0];
+    keep = nh > 0 && fnorm < m->opt.pc_keep_rtol * hist[0];
   }
   PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
-  m->pcs.use_mf = m->mf_kept && keep;
+  m->pcs.use_mf = m->opt.mf_kept && keep;
   PetscFunctionReturn(0);
 }
 
@@ -287,7 +287,7 @@ PetscErrorCode MomentumKeepFactorsSetUp(Momentum m, SNES snes)
   PetscContainer c;
 
   PetscFunctionBeginUser;
-  if (!m->pc_carry && !(m->pc_keep_rtol > 0)) PetscFunctionReturn(0);
+  if (!m->opt.pc_carry && !(m->opt.pc_keep_rtol > 0)) PetscFunctionReturn(0);
   PetscCall(PetscContainerCreate(m->comm, &c));
   PetscCall(PetscContainerSetPointer(c, m));
   PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));

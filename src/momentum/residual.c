@@ -34,7 +34,7 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
     ForcingDrag(rCwf, uw - (comp ? ob : xc), vw - (comp ? xc : ob), &tw[0], &tw[1]);
     rhs = ta[comp] + tw[comp] + F;
-    if (m->advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
+    if (m->opt.advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
       PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
       PetscReal ddx = comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : x[j][i + 1].u - x[j][i - 1].u;
       PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j);

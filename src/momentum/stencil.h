@@ -189,7 +189,7 @@ static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, 
  * -momentum_mass_min so that open water is a light skin in free drift. */
 static inline PetscReal FaceMass(Momentum m, const CellField *a, const CellField *b)
 {
-  return PetscMax(0.5 * (a->M + b->M + m->snow_load * (a->N + b->N)), m->mass_min);
+  return PetscMax(0.5 * (a->M + b->M + m->opt.snow_load * (a->N + b->N)), m->opt.mass_min);
 }
 
 /* The strain rates a cell's Delta depends on: exx, eyy and the shear at its corners

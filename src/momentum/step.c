@@ -14,12 +14,12 @@ static PetscErrorCode PrescribedVelocity(Momentum m)
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
       PetscReal yu = (j + 0.5) * g->dy, xv = (i + 0.5) * g->dx; /* U at (i dx, yu), V at (xv, j dy) */
-      if (m->prescribed == PRESCRIBED_UNIFORM) {
-        u[j][i].u = m->pu;
-        u[j][i].v = m->pv;
+      if (m->opt.prescribed == PRESCRIBED_UNIFORM) {
+        u[j][i].u = m->opt.pu;
+        u[j][i].v = m->opt.pv;
       } else {
-        u[j][i].u = -m->omega * (yu - m->pc[1]);
-        u[j][i].v = m->omega * (xv - m->pc[0]);
+        u[j][i].u = -m->opt.omega * (yu - m->opt.pc[1]);
+        u[j][i].v = m->opt.omega * (xv - m->opt.pc[0]);
       }
       if (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) u[j][i].u = 0.0;
       if (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) u[j][i].v = 0.0;
@@ -66,10 +66,10 @@ static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
   PetscCall(SNESGetFunctionNorm(snes, &fnorm));
   PetscCall(SNESGetIterationNumber(snes, &its));
   m->stats.snes_its_step_max = PetscMax(m->stats.snes_its_step_max, its);
-  PetscCheck(m->its_max < 0 || its <= m->its_max, m->comm, PETSC_ERR_PLIB,
+  PetscCheck(m->opt.its_max < 0 || its <= m->opt.its_max, m->comm, PETSC_ERR_PLIB,
              "The momentum solve of the step from t = %g s took %" PetscInt_FMT
              " nonlinear iterations, more than -check_snes_its_max %" PetscInt_FMT,
-             (double)t0, its, m->its_max);
+             (double)t0, its, m->opt.its_max);
   PetscCall(SNESGetConvergedReason(snes, &sreason));
   /* a step solved below the absolute tolerance (ice at rest, or a residual already small against the force that
    * drives the ice) has reduced its own residual by less: counted apart, not taken for the worst reduction */
@@ -91,7 +91,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   SNES                snes;
 
   PetscFunctionBeginUser;
-  if (m->type == MOMENTUM_PRESCRIBED) {
+  if (m->opt.type == MOMENTUM_PRESCRIBED) {
     PetscCall(PrescribedVelocity(m));
     *dt_taken = dt;
     *ok       = PETSC_TRUE;
@@ -103,18 +103,18 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(VecCopy(m->U, m->Uprev));
   PetscCall(MomentumForceScales(m, &m->scale.force_drive, &m->scale.force_terms, drift, &m->scale.decay_rate));
-  if (m->ringing_check) PetscCall(RingingCheck(m, dt, t0));
+  if (m->opt.ringing_check) PetscCall(RingingCheck(m, dt, t0));
   {
     PetscReal atol, rtol, stol;
     PetscInt  maxit, maxf;
     PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
-    if (!m->atol_user) {
+    if (!m->opt.atol_user) {
       atol = PetscMax(rtol * m->scale.force_drive, MOMENTUM_ROUNDING * PETSC_MACHINE_EPSILON * m->scale.force_terms);
       PetscCall(SNESSetTolerances(snes, atol, rtol, stol, maxit, maxf));
     }
     m->scale.atol = atol;
   }
-  if (m->speed_factor > 0) {
+  if (m->opt.speed_factor > 0) {
     /* Inertia and the stress the ice has built up may carry it as fast as any earlier forcing drove it, so the
      * reference is the largest free drift of the run so far: of the wind, current and tilt at every step, and of the
      * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
@@ -125,12 +125,12 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       m->scale.speed_drift = drift[1];
     }
     m->scale.speed_drift = PetscMax(m->scale.speed_drift, drift[0]);
-    bound                = PetscMax(m->speed_factor * m->scale.speed_drift, m->scale.speed_start);
+    bound                = PetscMax(m->opt.speed_factor * m->scale.speed_drift, m->scale.speed_start);
     if (PetscIsInfOrNanReal(bound)) bound = 0; /* no water drag: nothing bounds the drift, so nothing is checked */
   }
   m->scale.speed_bound = bound;
-  for (PetscInt attempt = 0; attempt <= m->retry_max; attempt++) {
-    PetscBool more = (PetscBool)(attempt < m->retry_max);
+  for (PetscInt attempt = 0; attempt <= m->opt.retry_max; attempt++) {
+    PetscBool more = (PetscBool)(attempt < m->opt.retry_max);
     PetscCall(TSSetTimeStep(m->ts, dt));
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
@@ -156,7 +156,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       PetscCall(PetscPrintf(m->comm,
                             "  momentum step at t = %g s with dt = %g s: face speed %g m/s above the bound %g m/s "
                             "(-check_speed_factor %g times the free drift %g m/s, or the initial %g m/s)%s\n",
-                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->speed_factor,
+                            (double)t0, (double)dt, (double)speed, (double)bound, (double)m->opt.speed_factor,
                             (double)m->scale.speed_drift, (double)m->scale.speed_start,
                             more ? "; retrying with a smaller step" : ""));
       if (!more) m->stats.speed_failed = PETSC_TRUE;
@@ -169,7 +169,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
     PetscCall(VecCopy(m->Uprev, m->U));
     PetscCall(TSSetTime(m->ts, t0));
     PetscCall(TSSetConvergedReason(m->ts, TS_CONVERGED_ITERATING));
-    dt *= m->retry_factor;
+    dt *= m->opt.retry_factor;
   }
   PetscFunctionReturn(0);
 }
