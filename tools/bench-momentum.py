@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Nonlinear solver comparison: JFNK (default), plain Picard and coloured Newton, on the ridging scene
+"""Nonlinear solver comparison: the primal-dual default, JFNK (the default before), plain Picard and coloured Newton, on the ridging scene
 and on a 512 x 512 grid, at two time steps. Prints a markdown table of nonlinear and linear iterations
 per step and wall time per step, each from the run's JSON summary.
 
@@ -24,7 +24,10 @@ for dt, steps in ((9, 40 if quick else 400), (300, 12 if quick else 48)):
     cases.append(("ridging 50 x 50", dt, steps, []))
 for dt, steps in ((9, 3 if quick else 5), (300, 3 if quick else 5)):
     cases.append(("ridging 512 x 512", dt, steps, ["-grid_nx", "512", "-grid_ny", "512", "-particles_per_cell", "1"]))
-solvers = (("JFNK (default)", ["-momentum_jacobian", "jfnk"]), ("Picard", ["-momentum_jacobian", "picard", "-snes_max_it", "100"]),
+solvers = (("primal-dual (default)", []),
+           ("JFNK, ILU(0) (the default before)", ["-momentum_jacobian", "jfnk", "-pc_type", "ilu", "-pc_factor_levels", "0",
+                                                  "-momentum_mat_type", "aij"]),
+           ("Picard", ["-momentum_jacobian", "picard", "-snes_max_it", "100"]),
            ("Newton, coloured FD Jacobian", ["-momentum_jacobian", "colored"]))
 print("| scene | dt (s) | solver | steps | nonlinear its/step | linear its/step | wall s/step | status |")
 print("|---|---|---|---|---|---|---|---|")
