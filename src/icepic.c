@@ -166,10 +166,10 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
   ip->diag->mass_initial = ip->particles->mass;
   PetscCall(ParticlesToGrid(ip));
-  if (ip->momentum->mms.type) {
+  if (ip->momentum->mms) {
     PetscCheck(ip->transport == TRANSPORT_NONE, ip->comm, PETSC_ERR_ARG_INCOMP,
                "-momentum_mms needs -transport none: the exact ice must stay put");
-    PetscCall(MMSSetUp(&ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->opt.advection, ip->cell));
+    PetscCall(MMSSetUp(ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->opt.advection, ip->cell));
   }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
                                  ip->particles->init_field ? ip->particles->init_field + ip->grid->nx * ip->grid->ny : NULL));
@@ -253,14 +253,14 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
   PetscCall(MomentumWriteSummary(m, &w));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
-  if (m->mms.type) {
+  if (m->mms) {
     PetscReal err;
-    PetscCall(MMSError(&m->mms, ip->grid, m->U, &err));
+    PetscCall(MMSError(m->mms, ip->grid, m->U, &err));
     PetscCall(OutputJSONReal(&w, "mms_error_L2", err));
-    PetscCall(OutputJSONReal(&w, "mms_plastic_fraction", m->mms.plastic_fraction));
+    PetscCall(OutputJSONReal(&w, "mms_plastic_fraction", m->mms->plastic_fraction));
     PetscCall(PetscPrintf(ip->comm,
                           "  manufactured solution (%s): relative L2 velocity error %.6e; plastic in %.1f %% of the cells\n",
-                          MMSTypes[m->mms.type], (double)err, (double)(100 * m->mms.plastic_fraction)));
+                          MMSTypes[m->mms->type], (double)err, (double)(100 * m->mms->plastic_fraction)));
   }
   PetscCall(OutputJSONClose(&w));
 

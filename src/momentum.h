@@ -38,7 +38,7 @@ struct _n_Momentum {
   Vec       lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
   Vec       lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
   Vec       lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
-  MMS       mms;      /* manufactured solution: source and exact velocity, only with -momentum_mms */
+  MMS      *mms;      /* manufactured solution: source and exact velocity; NULL without -momentum_mms */
   struct {            /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
     MomentumType type;
     char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */

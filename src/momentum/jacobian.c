@@ -265,7 +265,7 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
     FaceDrag(m, c[aj][ai].N, c[j][i].N, &rCaf, &rCwf);
     FieldAt(comp, Aw, fo->ua, fo->va, i, j, &ua, &va);
     FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
-    d = (m->mms.S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ux) + PetscSqr(vw - vy));
+    d = (m->mms && m->mms->S ? 0.0 : M * shift) + rCwf * PetscSqrtReal(PetscSqr(uw - ux) + PetscSqr(vw - vy));
     a = zh[WIDX(m, i, j)] + eh[WIDX(m, i, j)], b = zh[WIDX(m, i, j)] - eh[WIDX(m, i, j)];
     a1 = zh[WIDX(m, ai, aj)] + eh[WIDX(m, ai, aj)], b1 = zh[WIDX(m, ai, aj)] - eh[WIDX(m, ai, aj)];
     if (fo->wind_relative) d += rCaf * PetscSqrtReal(PetscSqr(ua - ux) + PetscSqr(va - vy));

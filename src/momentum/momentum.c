@@ -186,6 +186,9 @@ static PetscErrorCode PrescribedFromOptions(Momentum m)
 
 PetscErrorCode MomentumSetFromOptions(Momentum m)
 {
+  MMSType   mms_type  = MMS_NONE;
+  PetscReal mms_speed = 0.1;
+
   PetscFunctionBeginUser;
   PetscCall(MatInitializePackage()); /* the list of matrix types, for -momentum_mat_type */
   PetscOptionsBegin(m->comm, "momentum_",
@@ -198,11 +201,9 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                              m->opt.advection, &m->opt.advection, NULL));
   PetscCall(PetscOptionsEnum(
       "-mms", "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)", NULL,
-      MMSTypes, (PetscEnum)m->mms.type, (PetscEnum *)&m->mms.type, NULL));
-  m->mms.U0 = 0.1;
-  m->mms.h0 = 0.5;
-  PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, m->mms.U0,
-                             &m->mms.U0, NULL));
+      MMSTypes, (PetscEnum)mms_type, (PetscEnum *)&mms_type, NULL));
+  PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, mms_speed,
+                             &mms_speed, NULL));
   PetscCall(PetscOptionsEnum(
       "-jacobian",
       "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
@@ -255,7 +256,13 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   if (m->opt.type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
   if (m->opt.type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->opt.u0, -100, 100, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", m->mms.U0, 0.0, 10.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", mms_speed, 0.0, 10.0, RANGE_LO_OPEN));
+  if (mms_type != MMS_NONE) { /* a manufactured solution only when asked for: a NULL handle otherwise */
+    PetscCall(PetscNew(&m->mms));
+    m->mms->type = mms_type;
+    m->mms->U0   = mms_speed;
+    m->mms->h0   = 0.5;
+  }
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->opt.v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->opt.mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->opt.retry_max, 0, 30));
@@ -448,7 +455,8 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->lcell));
   PetscCall(VecDestroy(&m->lwater));
   PetscCall(VecDestroy(&m->lair));
-  PetscCall(MMSDestroy(&m->mms));
+  if (m->mms) PetscCall(MMSDestroy(m->mms));
+  PetscCall(PetscFree(m->mms));
   PetscCall(PetscFree(m->patch.work));
   PetscCall(PetscFree(m->patch.dzeta));
   PetscCall(PetscFree(m->patch.slot));

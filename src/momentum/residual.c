@@ -76,7 +76,7 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
-  if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
+  if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
@@ -103,7 +103,7 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
       f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, sxx, sxy, 0, i, j);
       f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, syy, sxy, 1, i, j);
     }
-  if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
+  if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));

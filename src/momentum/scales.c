@@ -29,7 +29,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
-  if (m->mms.S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms.S, &S));
+  if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
       for (PetscInt comp = 0; comp < 2; comp++) {
@@ -81,7 +81,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
               vmax[2], ((rCw0 > 0 ? 2.0 * rCw * PetscSqrtReal(PetscSqrtReal(tax * tax + tay * tay) / rCw0) : 0) + visc) / M);
         }
       }
-  if (m->mms.S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms.S, &S));
+  if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
