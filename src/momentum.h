@@ -90,9 +90,8 @@ struct _n_Momentum {
     PetscReal force_terms; /* and of the sum of the magnitudes of the forcing terms, the rounding scale (N/m^2) */
     PetscReal atol;        /* the absolute tolerance derived from them (N/m^2) */
     PetscReal speed_drift; /* the largest free drift of the run so far, plus the fastest water (m/s) */
-    PetscReal speed_start; /* the largest face speed at the start (m/s) */
+    PetscReal speed_start; /* the largest face speed at the start (m/s); -1 before the first step */
     PetscReal speed_bound; /* the bound the last step was held to (m/s); 0: none */
-    PetscReal speed_last;  /* the largest face speed of the last accepted step (m/s); -1 before the first */
     PetscReal decay_rate;  /* the fastest decay rate of a face's velocity, drag and viscosity over mass (1/s) */
   } scale;
   struct {                   /* work arrays over the rank's patch of cells and corners, and the matrix's places */

@@ -4,23 +4,24 @@ const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOME
 const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
-PetscErrorCode    MomentumCreate(MPI_Comm comm, Momentum *momentum)
+
+PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
 {
   Momentum m;
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&m));
-  m->comm             = comm;
-  m->opt.mass_min     = 1.0;
-  m->opt.retry_max    = 4;
-  m->opt.retry_factor = 0.5;
-  m->opt.dt           = 9.0;
-  m->opt.max_time     = 3600.0;
-  m->opt.max_steps    = PETSC_MAX_INT;
-  m->opt.asm_overlap  = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
-  m->scale.speed_last = -1; /* not known before the first step */
-  m->opt.its_max      = -1;
-  m->opt.jacobian     = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
+  m->comm              = comm;
+  m->opt.mass_min      = 1.0;
+  m->opt.retry_max     = 4;
+  m->opt.retry_factor  = 0.5;
+  m->opt.dt            = 9.0;
+  m->opt.max_time      = 3600.0;
+  m->opt.max_steps     = PETSC_MAX_INT;
+  m->opt.asm_overlap   = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
+  m->scale.speed_start = -1; /* not known before the first step */
+  m->opt.its_max       = -1;
+  m->opt.jacobian      = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
   PetscFunctionReturn(0);
@@ -35,13 +36,6 @@ static PetscErrorCode TimeOptionsCheck(Momentum m)
   PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->opt.max_time, 0.0, 1e10, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->opt.max_steps, 1, PETSC_MAX_INT));
   PetscFunctionReturn(0);
-}
-
-/* Stands for -momentum_mat_type auto in the check of the type's name; never called. */
-static PetscErrorCode MatCreate_Auto(Mat A)
-{
-  PetscFunctionBeginUser;
-  SETERRQ(PetscObjectComm((PetscObject)A), PETSC_ERR_PLIB, "-momentum_mat_type auto is resolved at set-up");
 }
 
 /* -momentum_asm_band_edges, -momentum_asm_band_levels and -momentum_asm_band_split, in the momentum_ options block. */
@@ -119,17 +113,15 @@ static PetscErrorCode SolverOptionsCheck(Momentum m)
                "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
                m->opt.pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
   }
-  {
+  if (strcmp(m->opt.mat_type, "auto")) { /* auto is resolved at set-up */
     PetscErrorCode (*create)(Mat);
     char seq[sizeof(m->opt.mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
-    if (!strcmp(m->opt.mat_type, "auto"))
-      create = MatCreate_Auto;
-    else
-      PetscCall(PetscFunctionListFind(MatList, m->opt.mat_type, &create));
+    PetscCall(PetscFunctionListFind(MatList, m->opt.mat_type, &create));
     PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->opt.mat_type));
     if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
     PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
-               "Option -momentum_mat_type: unknown matrix type %s (aij, baij, or another PETSc matrix type)", m->opt.mat_type);
+               "Option -momentum_mat_type: unknown matrix type %s (auto, aij, baij, or another PETSc matrix type)",
+               m->opt.mat_type);
   }
   PetscFunctionReturn(0);
 }

@@ -1,6 +1,13 @@
 /* The force and speed scales of a step: its absolute tolerance, its speed bound and its fastest decay rate. */
 #include "momentum_impl.h"
 
+/* The speed at which water drag rho_w C_w |V| V balances a force f (N/m^2): without water drag nothing bounds it. */
+static inline PetscReal FreeDrift(PetscReal f, PetscReal rCw)
+{
+  if (rCw > 0) return PetscSqrtReal(f / rCw);
+  return f > 0 ? PETSC_INFINITY : 0.0;
+}
+
 /* The force scales of a step (docs/momentum.md, "When a step is solved"), from the cell fields it is solved with:
  *   drive: the 2-norm over the faces of the net force on ice at rest: wind and water stress on V = 0, the tilt, the
  *          divergence of the stress of ice at rest (its pressure) and a manufactured source. A step is solved once its
@@ -69,16 +76,13 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
           PetscReal net = ta + tw + fp + tilt + src;
           PetscReal mag = PetscAbsReal(ta) + PetscAbsReal(tw) + PetscMax(PetscAbsReal(sa) + PetscAbsReal(sb), strength) / d +
                           PetscAbsReal(tilt) + PetscAbsReal(src);
-          PetscReal push  = PetscSqrtReal(tax * tax + tay * tay) + PetscAbsReal(tilt) + PetscAbsReal(src),
-                    water = PetscSqrtReal(uw * uw + vw * vw);
+          PetscReal wind = PetscSqrtReal(tax * tax + tay * tay), water = PetscSqrtReal(uw * uw + vw * vw);
+          PetscReal push = wind + PetscAbsReal(tilt) + PetscAbsReal(src);
           loc[0] += net * net;
           loc[1] += mag * mag;
-          /* without water drag nothing bounds the drift */
-          vmax[0] = PetscMax(vmax[0], rCw0 > 0 ? PetscSqrtReal(push / rCw0) + water : (push > 0 ? PETSC_INFINITY : water));
-          vmax[1] = PetscMax(vmax[1], rCw0 > 0 ? PetscSqrtReal((push + PetscAbsReal(fp)) / rCw0) + water
-                                               : (push + PetscAbsReal(fp) > 0 ? PETSC_INFINITY : water));
-          vmax[2] = PetscMax(
-              vmax[2], ((rCw0 > 0 ? 2.0 * rCw * PetscSqrtReal(PetscSqrtReal(tax * tax + tay * tay) / rCw0) : 0) + visc) / M);
+          vmax[0] = PetscMax(vmax[0], FreeDrift(push, rCw0) + water);
+          vmax[1] = PetscMax(vmax[1], FreeDrift(push + PetscAbsReal(fp), rCw0) + water);
+          vmax[2] = PetscMax(vmax[2], ((rCw0 > 0 ? 2.0 * rCw * FreeDrift(wind, rCw0) : 0.0) + visc) / M);
         }
       }
   if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));

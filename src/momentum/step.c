@@ -119,9 +119,8 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
      * reference is the largest free drift of the run so far: of the wind, current and tilt at every step, and of the
      * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
      * forcing and balances it, and a ringing step would pile up a false ridge whose pressure widened its own bound. */
-    if (m->scale.speed_last < 0) {
+    if (m->scale.speed_start < 0) {
       PetscCall(MomentumFaceSpeedMax(m, m->U, &m->scale.speed_start));
-      m->scale.speed_last  = m->scale.speed_start;
       m->scale.speed_drift = drift[1];
     }
     m->scale.speed_drift = PetscMax(m->scale.speed_drift, drift[0]);
@@ -143,9 +142,8 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
                  (double)t0);
       if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
       if (speed <= bound * (1 + 1e-12)) {
-        *dt_taken           = t1 - t0;
-        *ok                 = PETSC_TRUE;
-        m->scale.speed_last = speed;
+        *dt_taken = t1 - t0;
+        *ok       = PETSC_TRUE;
         PetscCall(StepStatistics(m, snes, t0));
         PetscFunctionReturn(0);
       }
