@@ -1,61 +1,26 @@
 /* The Picard, Newton and primal-dual matrices (the TS IJacobian), a node's u and v rows at a time. */
 #include "momentum_impl.h"
 
-/* Coefficients of the corner shear rate exy(i, j) = sum cf[k] x[col[k]], with the wall rules of CornerShear(). */
+/* Coefficients of the corner shear rate exy(i, j) = sum cf[k] x[col[k]], from the rules CornerShear() reads. */
 static PetscInt CornerShearCoeffs(Grid g, PetscInt i, PetscInt j, MatStencil col[], PetscReal cf[])
 {
   PetscInt n = 0;
-#define ADD(ii, jj, cc, v) (col[n].i = (ii), col[n].j = (jj), col[n].k = 0, col[n].c = (cc), cf[n++] = (v))
-  if (j == 0) {
-    if (!g->side[SIDE_SOUTH]) ADD(i, 0, 0, 1.0 / g->dy);
-  } else if (j == g->ny) {
-    if (!g->side[SIDE_NORTH]) ADD(i, g->ny - 1, 0, -1.0 / g->dy);
-  } else if (g->land && GridUFaceInLand(g, i, j - 1)) {
-    if (!GridUFaceInLand(g, i, j)) ADD(i, j, 0, 1.0 / g->dy);
-  } else if (g->land && GridUFaceInLand(g, i, j)) {
-    ADD(i, j - 1, 0, -1.0 / g->dy);
-  } else {
-    ADD(i, j, 0, 0.5 / g->dy);
-    ADD(i, j - 1, 0, -0.5 / g->dy);
+  for (PetscInt comp = 0; comp < 2; comp++) {
+    CornerJump      J  = CornerJumpOf(g, i, j, comp);
+    const PetscReal ds = comp ? g->dx : g->dy;
+    for (PetscInt k = 0; k < J.n; k++, n++) {
+      col[n].i = J.i[k], col[n].j = J.j[k], col[n].k = 0, col[n].c = comp;
+      cf[n] = 0.5 * J.w[k] / ds;
+    }
   }
-  if (i == 0) {
-    if (!g->side[SIDE_WEST]) ADD(0, j, 1, 1.0 / g->dx);
-  } else if (i == g->nx) {
-    if (!g->side[SIDE_EAST]) ADD(g->nx - 1, j, 1, -1.0 / g->dx);
-  } else if (g->land && GridVFaceInLand(g, i - 1, j)) {
-    if (!GridVFaceInLand(g, i, j)) ADD(i, j, 1, 1.0 / g->dx);
-  } else if (g->land && GridVFaceInLand(g, i, j)) {
-    ADD(i - 1, j, 1, -1.0 / g->dx);
-  } else {
-    ADD(i, j, 1, 0.5 / g->dx);
-    ADD(i - 1, j, 1, -0.5 / g->dx);
-  }
-#undef ADD
   return n;
 }
 
-/* Add v times the column of U(i, jj) (or V(ii, j)) with the ghost rules of UAt() and VAt(). */
-static inline void RowAddUAt(RowBuilder *rb, Grid g, PetscInt i, PetscInt jj, PetscInt j, PetscReal v)
+/* Add v times the face one step s along the tangent of component comp from node (i, j), ghosts included. */
+static inline void RowAddTangent(RowBuilder *rb, Grid g, PetscInt i, PetscInt j, PetscInt comp, PetscInt s, PetscReal v)
 {
-  if (jj < 0)
-    RowAdd(rb, i, 0, 0, g->side[SIDE_SOUTH] ? v : -v);
-  else if (jj >= g->ny)
-    RowAdd(rb, i, g->ny - 1, 0, g->side[SIDE_NORTH] ? v : -v);
-  else if (g->land && GridUFaceInLand(g, i, jj))
-    RowAdd(rb, i, j, 0, -v);
-  else
-    RowAdd(rb, i, jj, 0, v);
-}
-static inline void RowAddVAt(RowBuilder *rb, Grid g, PetscInt ii, PetscInt j, PetscInt i, PetscReal v)
-{
-  if (ii < 0)
-    RowAdd(rb, 0, j, 1, g->side[SIDE_WEST] ? v : -v);
-  else if (ii >= g->nx)
-    RowAdd(rb, g->nx - 1, j, 1, g->side[SIDE_EAST] ? v : -v);
-  else if (g->land && GridVFaceInLand(g, ii, j))
-    RowAdd(rb, i, j, 1, -v);
-  else
-    RowAdd(rb, ii, j, 1, v);
+  FaceRef r = TangentFace(g, i, j, comp, s);
+  RowAdd(rb, r.i, r.j, comp, r.sign * v);
 }
 
 /* The Picard linearisation of the residual: viscosities and drag magnitudes frozen at the iterate.
@@ -219,8 +184,7 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
   if (m->opt.advection) {
     PetscReal up = comp ? x[j + 1][i].v : x[j][i + 1].u, um = comp ? x[j - 1][i].v : x[j][i - 1].u;
     RowAdd(rb, i, j, comp, M * (up - um) / (2 * dn));
-    cross +=
-        M * (comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j)) / (2 * ds);
+    cross += M * TangentJump(x, g, i, j, comp) / (2 * ds);
   }
   if (cross != 0.0 || m->patch.pattern)
     for (PetscInt q = 0; q < 4; q++) RowAdd(rb, i + OtherNodes[comp][q][0], j + OtherNodes[comp][q][1], oc, 0.25 * cross);
@@ -237,25 +201,26 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
 {
   Grid            g  = m->grid;
   Forcing         fo = m->forcing;
-  const PetscInt  k = comp ? j : i, kn = comp ? g->ny : g->nx;
   const PetscInt  ni = 1 - comp, nj = comp, ti = comp, tj = 1 - comp, oc = 1 - comp;
   const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy, dxdy = g->dx * g->dy;
   MatStencil      ccol[4];
   PetscReal       ccf[4];
 
   RowBegin(rb, i, j);
-  if ((comp ? i >= g->nx : j >= g->ny) || FaceLand(g, i, j, comp) ||
-      ((k == 0 || k == kn) && !g->side[comp ? (k == 0 ? SIDE_SOUTH : SIDE_NORTH) : (k == 0 ? SIDE_WEST : SIDE_EAST)])) {
+  switch (FaceKindOf(g, i, j, comp)) { /* the rows of FaceResidual()'s boundary rules */
+  case FACE_SHUT:
     RowAdd(rb, i, j, comp, 1.0);
     return;
-  }
-  if (k == 0 || k == kn) { /* an open side: zero gradient across it */
+  case FACE_OPEN_LOW:
     RowAdd(rb, i, j, comp, 1.0);
-    if (k == 0)
-      RowAdd(rb, i + ni, j + nj, comp, -1.0);
-    else
-      RowAdd(rb, i - ni, j - nj, comp, -1.0);
+    RowAdd(rb, i + ni, j + nj, comp, -1.0);
     return;
+  case FACE_OPEN_HIGH:
+    RowAdd(rb, i, j, comp, 1.0);
+    RowAdd(rb, i - ni, j - nj, comp, -1.0);
+    return;
+  case FACE_SEA:
+    break;
   }
   {
     PetscInt  ai = i - ni, aj = j - nj, nc;
@@ -273,13 +238,8 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
     if (m->opt.advection) { /* Picard: the advecting velocity frozen */
       RowAdd(rb, i + ni, j + nj, comp, M * xc / (2 * dn));
       RowAdd(rb, i - ni, j - nj, comp, -M * xc / (2 * dn));
-      if (comp) {
-        RowAddVAt(rb, g, i + 1, j, i, M * ob / (2 * dt));
-        RowAddVAt(rb, g, i - 1, j, i, -M * ob / (2 * dt));
-      } else {
-        RowAddUAt(rb, g, i, j + 1, j, M * ob / (2 * dt));
-        RowAddUAt(rb, g, i, j - 1, j, -M * ob / (2 * dt));
-      }
+      RowAddTangent(rb, g, i, j, comp, 1, M * ob / (2 * dt));
+      RowAddTangent(rb, g, i, j, comp, -1, -M * ob / (2 * dt));
     }
     if (fo->coriolis) { /* at the four faces of the other component about this one */
       RowAdd(rb, ai, aj, oc, fc);

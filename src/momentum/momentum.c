@@ -262,7 +262,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscFunctionReturn(0);
 }
 
-/* -momentum_u0, -momentum_v0: a uniform start, with no flow through the closed walls. */
+/* -momentum_u0, -momentum_v0: a uniform start, with no flow through the shut faces (walls, coasts). */
 static PetscErrorCode InitialVelocity(Momentum m)
 {
   Grid g = m->grid;
@@ -274,8 +274,8 @@ static PetscErrorCode InitialVelocity(Momentum m)
   PetscCall(DMDAVecGetArray(g->dau, m->U, &u));
   for (PetscInt j = vi.ys; j < vi.ys + vi.ym; j++)
     for (PetscInt i = vi.xs; i < vi.xs + vi.xm; i++) {
-      u[j][i].u = (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) ? 0.0 : m->opt.u0;
-      u[j][i].v = (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) ? 0.0 : m->opt.v0;
+      u[j][i].u = FaceKindOf(g, i, j, 0) == FACE_SHUT ? 0.0 : m->opt.u0;
+      u[j][i].v = FaceKindOf(g, i, j, 1) == FACE_SHUT ? 0.0 : m->opt.v0;
     }
   PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
   PetscFunctionReturn(0);

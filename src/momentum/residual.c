@@ -11,15 +11,20 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
 {
   Grid            g  = m->grid;
   Forcing         fo = m->forcing;
-  const PetscInt  k = comp ? j : i, kn = comp ? g->ny : g->nx;        /* the face's index along its normal, and the last */
   const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
   const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
   const PetscReal xc = FaceComp(x, i, j, comp);
 
-  if ((comp ? i >= g->nx : j >= g->ny) || FaceLand(g, i, j, comp)) return xc; /* unused slot, or a coast: no flow through it */
-  if (k == 0)                                                                 /* open: zero gradient; wall: no flow */
-    return g->side[comp ? SIDE_SOUTH : SIDE_WEST] ? xc - FaceComp(x, i + ni, j + nj, comp) : xc;
-  if (k == kn) return g->side[comp ? SIDE_NORTH : SIDE_EAST] ? xc - FaceComp(x, i - ni, j - nj, comp) : xc;
+  switch (FaceKindOf(g, i, j, comp)) { /* shut: no flow; open: zero gradient across the side */
+  case FACE_SHUT:
+    return xc;
+  case FACE_OPEN_LOW:
+    return xc - FaceComp(x, i + ni, j + nj, comp);
+  case FACE_OPEN_HIGH:
+    return xc - FaceComp(x, i - ni, j - nj, comp);
+  case FACE_SEA:
+    break;
+  }
   {
     PetscReal M  = FaceMass(m, &c[aj][ai], &c[j][i]);
     PetscReal ob = FaceOther(x, i, j, comp);
@@ -36,8 +41,8 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     rhs = ta[comp] + tw[comp] + F;
     if (m->opt.advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
       PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
-      PetscReal ddx = comp ? VAt(x, g, i + 1, j, i) - VAt(x, g, i - 1, j, i) : x[j][i + 1].u - x[j][i - 1].u;
-      PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : UAt(x, g, i, j + 1, j) - UAt(x, g, i, j - 1, j);
+      PetscReal ddx = comp ? TangentJump(x, g, i, j, comp) : x[j][i + 1].u - x[j][i - 1].u;
+      PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : TangentJump(x, g, i, j, comp);
       rhs -= M * (u * ddx / (2 * g->dx) + v * ddy / (2 * g->dy));
     }
     if (fo->coriolis) { /* M f k x V */

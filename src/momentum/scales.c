@@ -24,7 +24,6 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
 {
   Grid              g  = m->grid;
   Forcing           fo = m->forcing;
-  const PetscInt    nx = g->nx, ny = g->ny;
   const CellField **c;
   const FaceField **W = NULL, **Aw = NULL, **S = NULL;
   DMDALocalInfo     info;
@@ -40,10 +39,9 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
       for (PetscInt comp = 0; comp < 2; comp++) {
-        /* the face between cells a (west or south) and b; wall, coast and unused rows carry no force */
+        /* the face between cells a (west or south) and b; shut and open-side rows carry no force */
         PetscInt ia = comp ? i : i - 1, ja = comp ? j - 1 : j;
-        if (comp == 0 && (j >= ny || i == 0 || i == nx || GridUFaceLand(g, i, j))) continue;
-        if (comp == 1 && (i >= nx || j == 0 || j == ny || GridVFaceLand(g, i, j))) continue;
+        if (FaceKindOf(g, i, j, comp) != FACE_SEA) continue;
         const CellField *a = &c[ja][ia], *b = &c[j][i];
         PetscReal        M = FaceMass(m, a, b), rCa, rCw, ua, va, uw, vw, tax, tay, twx, twy, sa = 0, sb = 0;
         PetscReal        d = comp ? g->dy : g->dx, tilt = 0, src = 0, strength = 0, visc = 0;

@@ -20,34 +20,64 @@ static inline PatchRange PatchCells(const DMDALocalInfo *info, Grid g)
   return r;
 }
 
-/* Shear strain rate at corner (i, j), with no slip at the walls (a mirrored ghost velocity). */
+/* The boundary rules, written once: the value forms below (CornerShear(), TangentValue()) and the matrix coefficients
+ * (jacobian.c) both read them. At an open side the ghost face beyond it copies the inside one (free slip, zero
+ * gradient); at a wall, or at a coast (a face inside the land), it is the mirror image of the sea side's (no slip). */
+
+/* What the rules make of the face of component comp (0: U, 1: V) at node (i, j): a sea face; shut (an unused slot of the
+ * staggered array, a coast, or a closed wall: no flow through it); or on an open side, low or high along its normal. */
+typedef enum { FACE_SEA, FACE_SHUT, FACE_OPEN_LOW, FACE_OPEN_HIGH } FaceKind;
+static inline FaceKind FaceKindOf(Grid g, PetscInt i, PetscInt j, PetscInt comp)
+{
+  const PetscInt k = comp ? j : i, kn = comp ? g->ny : g->nx;
+  if ((comp ? i >= g->nx : j >= g->ny) || (comp ? GridVFaceLand(g, i, j) : GridUFaceLand(g, i, j))) return FACE_SHUT;
+  if (k == 0) return g->side[comp ? SIDE_SOUTH : SIDE_WEST] ? FACE_OPEN_LOW : FACE_SHUT;
+  if (k == kn) return g->side[comp ? SIDE_NORTH : SIDE_EAST] ? FACE_OPEN_HIGH : FACE_SHUT;
+  return FACE_SEA;
+}
+
+/* The jump of component comp across corner (i, j) along its faces' tangent (U in y, V in x), as terms w[k] x[face k]
+ * of the faces (i[k], j[k]): none at an open side, twice the sea face at a wall or a coast, the difference inside. */
+typedef struct {
+  PetscInt  n, i[2], j[2];
+  PetscReal w[2];
+} CornerJump;
+static inline CornerJump CornerJumpOf(Grid g, PetscInt i, PetscInt j, PetscInt comp)
+{
+  const PetscInt k = comp ? i : j, kn = comp ? g->nx : g->ny;
+  CornerJump     J = {0, {0, 0}, {0, 0}, {0, 0}};
+#define INLAND(a) (comp ? GridVFaceInLand(g, (a), j) : GridUFaceInLand(g, i, (a)))
+#define TERM(a, v) (J.i[J.n] = comp ? (a) : i, J.j[J.n] = comp ? j : (a), J.w[J.n++] = (v))
+  if (k == 0) {
+    if (!g->side[comp ? SIDE_WEST : SIDE_SOUTH]) TERM(0, 2.0);
+  } else if (k == kn) {
+    if (!g->side[comp ? SIDE_EAST : SIDE_NORTH]) TERM(kn - 1, -2.0);
+  } else if (g->land && INLAND(k - 1)) {
+    if (!INLAND(k)) TERM(k, 2.0);
+  } else if (g->land && INLAND(k)) {
+    TERM(k - 1, -2.0);
+  } else {
+    TERM(k, 1.0);
+    TERM(k - 1, -1.0);
+  }
+#undef TERM
+#undef INLAND
+  return J;
+}
+static inline PetscReal CornerJumpValue(FaceField **x, const CornerJump *J, PetscInt comp)
+{
+#define X(k) (comp ? x[J->j[k]][J->i[k]].v : x[J->j[k]][J->i[k]].u)
+  if (J->n == 0) return 0.0;
+  if (J->n == 1) return J->w[0] * X(0);
+  return J->w[0] * X(0) + J->w[1] * X(1);
+#undef X
+}
+
+/* Shear strain rate at corner (i, j). */
 static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid g)
 {
-  const PetscInt nx = g->nx, ny = g->ny;
-  PetscReal      dudy, dvdx;
-  /* at an open side the ghost velocity equals the inside one (free slip, zero gradient); at a wall
-   * or a coast (a face inside the land) it is the mirror image of the sea side's (no slip) */
-  if (j == 0)
-    dudy = g->side[SIDE_SOUTH] ? 0.0 : 2.0 * x[0][i].u;
-  else if (j == ny)
-    dudy = g->side[SIDE_NORTH] ? 0.0 : -2.0 * x[ny - 1][i].u;
-  else if (g->land && GridUFaceInLand(g, i, j - 1))
-    dudy = GridUFaceInLand(g, i, j) ? 0.0 : 2.0 * x[j][i].u;
-  else if (g->land && GridUFaceInLand(g, i, j))
-    dudy = -2.0 * x[j - 1][i].u;
-  else
-    dudy = x[j][i].u - x[j - 1][i].u;
-  if (i == 0)
-    dvdx = g->side[SIDE_WEST] ? 0.0 : 2.0 * x[j][0].v;
-  else if (i == nx)
-    dvdx = g->side[SIDE_EAST] ? 0.0 : -2.0 * x[j][nx - 1].v;
-  else if (g->land && GridVFaceInLand(g, i - 1, j))
-    dvdx = GridVFaceInLand(g, i, j) ? 0.0 : 2.0 * x[j][i].v;
-  else if (g->land && GridVFaceInLand(g, i, j))
-    dvdx = -2.0 * x[j][i - 1].v;
-  else
-    dvdx = x[j][i].v - x[j][i - 1].v;
-  return 0.5 * (dudy / g->dy + dvdx / g->dx);
+  CornerJump Ju = CornerJumpOf(g, i, j, 0), Jv = CornerJumpOf(g, i, j, 1);
+  return 0.5 * (CornerJumpValue(x, &Ju, 0) / g->dy + CornerJumpValue(x, &Jv, 1) / g->dx);
 }
 
 /* The shear rate at the corners of the cells [cxs, cxe) x [cys, cye), into the patch array exy: each corner once,
@@ -87,21 +117,33 @@ static inline void CornerMean(Momentum m, const DMDALocalInfo *info, const Petsc
     }
 }
 
-/* U at face (i, jj) and V at face (ii, j), with the ghosts of the boundary rules beyond the
- * domain or inside land: mirrored at walls and coasts, copied at open sides. */
-static inline PetscReal UAt(FaceField **x, Grid g, PetscInt i, PetscInt jj, PetscInt j)
+/* The face of component comp one step (s = +1 or -1) along its tangent from node (i, j), by the boundary rules: beyond
+ * the domain or inside land, the ghost, read as sign times the face (i, j) it copies or mirrors. */
+typedef struct {
+  PetscInt  i, j;
+  PetscReal sign;
+} FaceRef;
+static inline FaceRef TangentFace(Grid g, PetscInt i, PetscInt j, PetscInt comp, PetscInt s)
 {
-  if (jj < 0) return g->side[SIDE_SOUTH] ? x[0][i].u : -x[0][i].u;
-  if (jj >= g->ny) return g->side[SIDE_NORTH] ? x[g->ny - 1][i].u : -x[g->ny - 1][i].u;
-  if (g->land && GridUFaceInLand(g, i, jj)) return -x[j][i].u;
-  return x[jj][i].u;
+  const PetscInt a = (comp ? i : j) + s, an = comp ? g->nx : g->ny;
+  FaceRef        r = {comp ? a : i, comp ? j : a, 1.0};
+  if (a < 0) {
+    r.i = comp ? 0 : i, r.j = comp ? j : 0;
+    r.sign = g->side[comp ? SIDE_WEST : SIDE_SOUTH] ? 1.0 : -1.0;
+  } else if (a >= an) {
+    r.i = comp ? an - 1 : i, r.j = comp ? j : an - 1;
+    r.sign = g->side[comp ? SIDE_EAST : SIDE_NORTH] ? 1.0 : -1.0;
+  } else if (g->land && (comp ? GridVFaceInLand(g, a, j) : GridUFaceInLand(g, i, a))) {
+    r.i = i, r.j = j, r.sign = -1.0;
+  }
+  return r;
 }
-static inline PetscReal VAt(FaceField **x, Grid g, PetscInt ii, PetscInt j, PetscInt i)
+
+/* The difference of component comp across node (i, j) along its tangent, ghosts included: x(+1) - x(-1). */
+static inline PetscReal TangentJump(FaceField **x, Grid g, PetscInt i, PetscInt j, PetscInt comp)
 {
-  if (ii < 0) return g->side[SIDE_WEST] ? x[j][0].v : -x[j][0].v;
-  if (ii >= g->nx) return g->side[SIDE_EAST] ? x[j][g->nx - 1].v : -x[j][g->nx - 1].v;
-  if (g->land && GridVFaceInLand(g, ii, j)) return -x[j][i].v;
-  return x[j][ii].v;
+  FaceRef p = TangentFace(g, i, j, comp, 1), q = TangentFace(g, i, j, comp, -1);
+  return p.sign * (comp ? x[p.j][p.i].v : x[p.j][p.i].u) - q.sign * (comp ? x[q.j][q.i].v : x[q.j][q.i].u);
 }
 
 /* A face field (the water velocity of the tide model or a prescribed field, or a wind field) at the
@@ -138,12 +180,6 @@ static inline PetscReal FaceOther(FaceField **x, PetscInt i, PetscInt j, PetscIn
 {
   if (comp) return 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
   return 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
-}
-
-/* A face with land on either side carries no flow. */
-static inline PetscBool FaceLand(Grid g, PetscInt i, PetscInt j, PetscInt comp)
-{
-  return comp ? GridVFaceLand(g, i, j) : GridUFaceLand(g, i, j);
 }
 
 /* A face field at the face of component comp of node (i, j) (FieldAtU, FieldAtV). */

@@ -1,7 +1,7 @@
 /* One step of the momentum solve: the tolerance and bounds from its forces, the TS step, its retries and its figures. */
 #include "momentum_impl.h"
 
-/* The prescribed field at the faces; walls keep zero normal velocity unless open. */
+/* The prescribed field at the faces; shut faces (walls, coasts) carry none. */
 static PetscErrorCode PrescribedVelocity(Momentum m)
 {
   Grid          g = m->grid;
@@ -21,10 +21,8 @@ static PetscErrorCode PrescribedVelocity(Momentum m)
         u[j][i].u = -m->opt.omega * (yu - m->opt.pc[1]);
         u[j][i].v = m->opt.omega * (xv - m->opt.pc[0]);
       }
-      if (j >= g->ny || (i == 0 && !g->side[SIDE_WEST]) || (i == g->nx && !g->side[SIDE_EAST])) u[j][i].u = 0.0;
-      if (i >= g->nx || (j == 0 && !g->side[SIDE_SOUTH]) || (j == g->ny && !g->side[SIDE_NORTH])) u[j][i].v = 0.0;
-      if (GridUFaceLand(g, i, j)) u[j][i].u = 0.0;
-      if (GridVFaceLand(g, i, j)) u[j][i].v = 0.0;
+      if (FaceKindOf(g, i, j, 0) == FACE_SHUT) u[j][i].u = 0.0;
+      if (FaceKindOf(g, i, j, 1) == FACE_SHUT) u[j][i].v = 0.0;
     }
   PetscCall(DMDAVecRestoreArray(g->dau, m->U, &u));
   PetscFunctionReturn(0);
