@@ -1,12 +1,16 @@
 #include "bandilu.h"
 #include "log.h"
+#include <petsc/private/pcimpl.h> /* a PC type of IcePIC's own fills in pc->ops, as PETSc's own types do */
+
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX)
 
 /* The factors L U of the matrix with L unit lower triangular, in 2 x 2 blocks stored row-major (a00, a01, a10,
  * a11). Row r of L holds the blocks lj[li[r]..li[r+1]) left of the diagonal, row r of U those uj[ui[r]..ui[r+1])
  * right of it, and dv[r] is the inverse of U's diagonal block, so that the triangular solves only multiply. */
 typedef struct {
-  PetscInt   n;       /* block rows */
+  PetscInt   n;       /* block rows; 0 until the levels are given or the set-up takes -pc_bandilu_level */
   PetscInt  *level;   /* fill level of each block row */
+  PetscInt   uniform; /* the level of every row when none were given (-pc_bandilu_level) */
   PetscInt  *ai, *aj; /* the block pattern of the matrix the symbolic factorisation saw */
   PetscInt  *li, *lj, *ui, *uj;
   MatScalar *lv, *uv, *dv;
@@ -190,7 +194,7 @@ static PetscErrorCode PCSetUp_BandILU(PC pc)
   MatScalar      *aa;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &f));
+  f = (BandILU *)pc->data;
   PetscCall(PCSetFailedReason(pc, PC_NOERROR));
   PetscCall(PCGetOperators(pc, NULL, &P));
   PetscCall(PetscObjectTypeCompare((PetscObject)P, MATSEQBAIJ, &seqbaij));
@@ -202,6 +206,11 @@ static PetscErrorCode PCSetUp_BandILU(PC pc)
       type, bs);
   PetscCall(MatGetRowIJ(P, 0, PETSC_FALSE, PETSC_TRUE, &nb, &ai, &aj, &done));
   PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "The matrix gave no block row structure");
+  if (!f->level) { /* no levels given: one level, -pc_bandilu_level, on every row */
+    PetscCall(PetscMalloc1(nb, &f->level));
+    for (PetscInt r = 0; r < nb; r++) f->level[r] = f->uniform;
+    f->n = nb;
+  }
   PetscCheck(nb == f->n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
              "The matrix has %" PetscInt_FMT " block rows, the levels %" PetscInt_FMT, nb, f->n);
   same = (PetscBool)(f->symbolic && f->ai[nb] == ai[nb]);
@@ -229,7 +238,7 @@ static PetscErrorCode PCApply_BandILU(PC pc, Vec x, Vec y)
   PetscInt           n;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &f));
+  f = (BandILU *)pc->data;
   n = f->n;
   PetscCall(PetscLogEventBegin(EV_BANDILU_SOLVE, pc, x, y, 0));
   PetscCall(VecGetArrayRead(x, &b));
@@ -267,9 +276,13 @@ static PetscErrorCode PCView_BandILU(PC pc, PetscViewer viewer)
   PetscInt  lo = BANDILU_LEVEL_MAX, hi = 0;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &f));
+  f = (BandILU *)pc->data;
   PetscCall(PetscObjectTypeCompare((PetscObject)viewer, PETSCVIEWERASCII, &ascii));
   if (!ascii) PetscFunctionReturn(0);
+  if (!f->level) {
+    PetscCall(PetscViewerASCIIPrintf(viewer, "  fill level %" PetscInt_FMT " on every row (not yet set up)\n", f->uniform));
+    PetscFunctionReturn(0);
+  }
   for (PetscInt i = 0; i < f->n; i++) lo = PetscMin(lo, f->level[i]), hi = PetscMax(hi, f->level[i]);
   PetscCall(PetscViewerASCIIPrintf(
       viewer, "  %" PetscInt_FMT " block rows of 2 x 2, fill levels %" PetscInt_FMT " to %" PetscInt_FMT "\n", f->n, lo, hi));
@@ -282,39 +295,119 @@ static PetscErrorCode PCView_BandILU(PC pc, PetscViewer viewer)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode PCDestroy_BandILU(PC pc)
+/* The levels are the factorisation's parameters, not its state: a reset keeps them and drops the factors. */
+static PetscErrorCode PCReset_BandILU(PC pc)
 {
-  BandILU *f;
+  BandILU *f = (BandILU *)pc->data;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &f));
   PetscCall(PetscFree4(f->li, f->ui, f->ai, f->aj));
   PetscCall(PetscFree4(f->lj, f->uj, f->lv, f->uv));
   PetscCall(PetscFree(f->dv));
   PetscCall(PetscFree(f->w));
-  PetscCall(PetscFree(f->level));
-  PetscCall(PetscFree(f));
+  f->symbolic = PETSC_FALSE;
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PCSetBandILU(PC pc, PetscInt nrows, const PetscInt level[])
+static PetscErrorCode PCDestroy_BandILU(PC pc)
 {
-  BandILU *f;
+  BandILU *f = (BandILU *)pc->data;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCReset_BandILU(pc));
+  PetscCall(PetscFree(f->level));
+  PetscCall(PetscFree(pc->data));
+  PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetLevels_C", NULL));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCSetFromOptions_BandILU(PC pc, PetscOptionItems *PetscOptionsObject)
+{
+  BandILU *f = (BandILU *)pc->data;
+
+  PetscFunctionBeginUser;
+  PetscOptionsHeadBegin(PetscOptionsObject, "IcePIC's ILU in 2 x 2 blocks with a fill level a row");
+  PetscCall(PetscOptionsBoundedInt("-pc_bandilu_level",
+                                   "Fill level of every block row where the program gives no level a row, in [0, 20]",
+                                   "PCBandILUSetLevels", f->uniform, &f->uniform, NULL, 0));
+  PetscCheck(f->uniform <= BANDILU_LEVEL_MAX, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
+             "-pc_bandilu_level %" PetscInt_FMT " is not in [0, %d]", f->uniform, BANDILU_LEVEL_MAX);
+  PetscOptionsHeadEnd();
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCBandILUSetLevels_BandILU(PC pc, PetscInt nrows, const PetscInt level[])
+{
+  BandILU *f = (BandILU *)pc->data;
 
   PetscFunctionBeginUser;
   for (PetscInt i = 0; i < nrows; i++)
     PetscCheck(level[i] >= 0 && level[i] <= BANDILU_LEVEL_MAX, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "Fill level %" PetscInt_FMT " of block row %" PetscInt_FMT " is not in [0, %d]", level[i], i, BANDILU_LEVEL_MAX);
-  PetscCall(PetscNew(&f));
+  PetscCall(PCReset_BandILU(pc));
+  PetscCall(PetscFree(f->level));
   f->n = nrows;
   PetscCall(PetscMalloc1(nrows, &f->level));
   PetscCall(PetscArraycpy(f->level, level, nrows));
-  PetscCall(PCSetType(pc, PCSHELL));
-  PetscCall(PCShellSetContext(pc, f));
-  PetscCall(PCShellSetName(pc, "IcePIC's ILU with a fill level a row"));
-  PetscCall(PCShellSetSetUp(pc, PCSetUp_BandILU));
-  PetscCall(PCShellSetApply(pc, PCApply_BandILU));
-  PetscCall(PCShellSetView(pc, PCView_BandILU));
-  PetscCall(PCShellSetDestroy(pc, PCDestroy_BandILU));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCCreate_BandILU(PC pc)
+{
+  BandILU *f;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&f));
+  pc->data                = f;
+  pc->ops->setup          = PCSetUp_BandILU;
+  pc->ops->apply          = PCApply_BandILU;
+  pc->ops->view           = PCView_BandILU;
+  pc->ops->reset          = PCReset_BandILU;
+  pc->ops->destroy        = PCDestroy_BandILU;
+  pc->ops->setfromoptions = PCSetFromOptions_BandILU;
+  PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetLevels_C", PCBandILUSetLevels_BandILU));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PCBandILURegister(void)
+{
+  static PetscBool registered = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  if (registered) PetscFunctionReturn(0);
+  PetscCall(PCRegister(PCBANDILU, PCCreate_BandILU));
+  registered = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+#else /* the factorisation computes in SSE pairs of doubles: other builds have no PCBANDILU */
+
+PetscErrorCode PCBandILURegister(void)
+{
+  PetscFunctionBeginUser;
+  PetscFunctionReturn(0);
+}
+
+#endif
+
+PetscErrorCode PCBandILUSetLevels(PC pc, PetscInt nrows, const PetscInt level[])
+{
+  PetscFunctionBeginUser;
+  PetscValidHeaderSpecific(pc, PC_CLASSID, 1);
+  PetscUseMethod(pc, "PCBandILUSetLevels_C", (PC, PetscInt, const PetscInt[]), (pc, nrows, level));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PCSetBandILU(PC pc, PetscInt nrows, const PetscInt level[])
+{
+  PetscFunctionBeginUser;
+#if !defined(PETSC_USE_REAL_DOUBLE) || defined(PETSC_USE_COMPLEX)
+  SETERRQ(PetscObjectComm((PetscObject)pc), PETSC_ERR_SUP,
+          "IcePIC's banded ILU (-momentum_asm_band_split rows) needs a PETSc built with real double precision; use "
+          "-momentum_asm_band_split blocks");
+#endif
+  PetscCall(PCBandILURegister());
+  PetscCall(PCSetType(pc, PCBANDILU));
+  PetscCall(PCBandILUSetLevels(pc, nrows, level));
   PetscFunctionReturn(0);
 }

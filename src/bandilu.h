@@ -9,8 +9,17 @@
 
 #define BANDILU_LEVEL_MAX 20
 
-/* Makes pc (not yet set up) this factorisation of its preconditioning matrix, with level[r] the fill level of
- * block row r, 0 <= level[r] <= BANDILU_LEVEL_MAX, for the nrows block rows of the matrix. */
+/* The PC type, registered by PCBandILURegister() (IcePICInitialize() calls it) in real double-precision builds. Set
+ * by name (-pc_type bandilu, -sub_pc_type bandilu) it puts -pc_bandilu_level on every row. */
+#define PCBANDILU "bandilu"
+PETSC_INTERN PetscErrorCode PCBandILURegister(void);
+
+/* The levels of a PCBANDILU: level[r] the fill level of block row r, 0 <= level[r] <= BANDILU_LEVEL_MAX, for the
+ * nrows block rows of the matrix. A later set-up factorises anew. */
+PETSC_INTERN PetscErrorCode PCBandILUSetLevels(PC pc, PetscInt nrows, const PetscInt level[]);
+
+/* Makes pc (not yet set up) this factorisation of its preconditioning matrix with the given levels: PCSetType() to
+ * PCBANDILU and PCBandILUSetLevels(). */
 PETSC_INTERN PetscErrorCode PCSetBandILU(PC pc, PetscInt nrows, const PetscInt level[]);
 
 #endif

@@ -4,11 +4,13 @@
 #include "icepic_impl.h"
 #include "options.h"
 #include "log.h"
+#include "bandilu.h"
 
 PetscErrorCode IcePICInitialize(void)
 {
   PetscFunctionBeginUser;
   PetscCall(LogRegister());
+  PetscCall(PCBandILURegister());
   PetscFunctionReturn(0);
 }
 

@@ -27,6 +27,14 @@
     args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
     args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse
 
+  # IcePIC's block ILU chosen by name as PETSc's own types are (PCRegister): one level on every row of each rank's block
+  test:
+    suffix: ridging_coarse_bandilu
+    nsize: 2
+    args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
+    args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -momentum_mat_type baij -pc_type bjacobi -sub_pc_type bandilu
+    args: -sub_pc_bandilu_level 1 -output_prefix ridging_coarse_bandilu
+
   test:
     suffix: liaodong_short
     nsize: {{1 2}separate output}
