@@ -77,3 +77,16 @@ PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscB
   PetscCall(PetscLogEventEnd(EV_DUAL, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
+
+/* A stage's nonlinear solve starts from its first iterate: the dual restarts from it at the first Jacobian
+ * (TSSetPreStage, so that the Jacobian need not ask the SNES which iteration it is in). */
+PetscErrorCode MomentumDualPreStage(TS ts, PetscReal t)
+{
+  Momentum m;
+
+  PetscFunctionBeginUser;
+  (void)t;
+  PetscCall(TSGetApplicationContext(ts, &m));
+  m->patch.dual_updated = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}

@@ -284,12 +284,8 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
 
   PetscFunctionBeginUser;
   if (!m->patch.pattern) {
-    SNES     snes;
-    PetscInt its;
-    PetscCall(TSGetSNES(m->ts, &snes));
-    PetscCall(SNESGetIterationNumber(snes, &its));
-    if (m->opt.jacobian == JACOBIAN_PRIMALDUAL) {
-      if (its == 0 || !m->patch.dual_updated) MomentumDualReset(m, info, x);
+    if (m->opt.jacobian == JACOBIAN_PRIMALDUAL) { /* a stage's first Jacobian, or a step the line search did not take */
+      if (!m->patch.dual_updated) MomentumDualReset(m, info, x);
       m->patch.dual_updated = PETSC_FALSE;
     }
     if (m->pcs.use_mf) { /* the kept factors stay, the matrix is not assembled: the differences take its place */

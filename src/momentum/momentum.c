@@ -393,6 +393,8 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(PetscCalloc1(6 * m->patch.wxm * m->patch.wym, &m->patch.dual));
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetPostCheck(ls, MomentumDualUpdate, m));
+    PetscCall(TSSetApplicationContext(m->ts, m));
+    PetscCall(TSSetPreStage(m->ts, MomentumDualPreStage));
   }
   PetscCall(TSGetTimeStep(m->ts, &m->opt.dt));
   PetscCall(TSGetMaxTime(m->ts, &m->opt.max_time));

@@ -56,6 +56,7 @@ PETSC_INTERN PetscErrorCode MomentumNodeInsert(Momentum, const RowBuilder *, con
 /* dual.c */
 PETSC_INTERN void           MomentumDualReset(Momentum, DMDALocalInfo *, FaceField **);
 PETSC_INTERN PetscErrorCode MomentumDualUpdate(SNESLineSearch, Vec, Vec, Vec, PetscBool *, PetscBool *, void *);
+PETSC_INTERN PetscErrorCode MomentumDualPreStage(TS, PetscReal);
 /* pc.c */
 PETSC_INTERN PetscErrorCode MomentumASMSubdomains(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumDefaultSubLevels(KSP, Vec, Vec, void *);
