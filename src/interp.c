@@ -215,37 +215,21 @@ typedef struct {
   PetscReal x, y, m, h;
 } SPHPoint;
 
-/* Eq. 16 as the particle-particle sum M_k = sum_j m_j W(r_k - r_j, h_kj), circular support
- * |r| <= support h_kj, with the usual symmetric smoothing length h_kj = (h0_k + h0_j)/2 (exactly
- * Eq. 16 while all h0 are equal), so that each pair costs one exponential for both particles. Particles of other ranks within reach come as ghosts (one all-to-all), and
- * every particle near a closed wall gets a mirror image beyond it, so that the sum does not fall
- * to half at a wall (the same choice as the grid kernel's fold). Neighbours are found through a
- * cell list over the rank's patch and its halo. */
-static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
+/* The points the local particles' sums read: the local particles, then the particles of other ranks within reach
+ * of this rank's patch (ghosts, one all-to-all: each particle goes to every rank whose patch lies within H cells of
+ * its cell), then a mirror image beyond each closed wall of every point within reach of it. */
+static PetscErrorCode SPHGatherPoints(Interp in, Grid g, PetscInt nloc, const PetscReal *x, const PetscReal *m,
+                                      const PetscReal *h0, PetscInt H, PetscReal reach, SPHPoint **points, PetscInt *npoints)
 {
-  DMDALocalInfo info;
-  PetscMPIInt   size, rank, *scount, *rcount, *sdisp, *rdisp;
-  PetscInt      nloc, H, nghost, npts, nbx, nby, *start, *idx;
-  PetscReal    *x, *m, *h0, *dens, h0max = 0, gh0max, reach;
-  SPHPoint     *send, *pts;
+  PetscMPIInt size, rank, *scount, *rcount, *sdisp, *rdisp;
+  PetscInt    nghost, npts;
+  SPHPoint   *send, *pts;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(in->comm, &size));
   PetscCallMPI(MPI_Comm_rank(in->comm, &rank));
-  PetscCall(DMDAGetLocalInfo(g->dac, &info));
-  PetscCall(ParticlesGetLocalSize(p, &nloc));
-  PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
-  PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
-  PetscCall(ParticlesGetField(p, PARTICLE_H0, NULL, &h0));
-  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
-  for (PetscInt k = 0; k < nloc; k++) h0max = PetscMax(h0max, h0[k]);
-  PetscCall(MPIU_Allreduce(&h0max, &gh0max, 1, MPIU_REAL, MPIU_MAX, in->comm));
-  reach = in->support * gh0max;
-  H     = (PetscInt)PetscCeilReal(reach / PetscMin(g->dx, g->dy));
-
-  /* ghosts: each particle goes to every other rank whose patch lies within H cells of its cell */
   PetscCall(PetscCalloc4(size, &scount, size, &rcount, size + 1, &sdisp, size + 1, &rdisp));
-  for (PetscInt pass = 0; pass < 2; pass++) {
+  for (PetscInt pass = 0; pass < 2; pass++) { /* count, then fill */
     if (pass == 1) {
       sdisp[0] = 0;
       for (PetscMPIInt r = 0; r < size; r++) sdisp[r + 1] = sdisp[r] + scount[r];
@@ -261,13 +245,7 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
         for (PetscMPIInt qx = qx0; qx <= qx1; qx++) {
           PetscMPIInt r = qx + g->px * qy;
           if (r == rank) continue;
-          if (pass == 1) {
-            SPHPoint *s = &send[sdisp[r] + scount[r]];
-            s->x        = x[2 * k];
-            s->y        = x[2 * k + 1];
-            s->m        = m[k];
-            s->h        = h0[k];
-          }
+          if (pass == 1) send[sdisp[r] + scount[r]] = (SPHPoint){x[2 * k], x[2 * k + 1], m[k], h0[k]};
           scount[r]++;
         }
     }
@@ -278,12 +256,7 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
   nghost = rdisp[size];
   /* room for the local points, the ghosts and up to three mirror images of each */
   PetscCall(PetscMalloc1(4 * (nloc + nghost), &pts));
-  for (PetscInt k = 0; k < nloc; k++) {
-    pts[k].x = x[2 * k];
-    pts[k].y = x[2 * k + 1];
-    pts[k].m = m[k];
-    pts[k].h = h0[k];
-  }
+  for (PetscInt k = 0; k < nloc; k++) pts[k] = (SPHPoint){x[2 * k], x[2 * k + 1], m[k], h0[k]};
   {
     MPI_Datatype pt;
     PetscCallMPI(MPI_Type_contiguous(4, MPIU_REAL, &pt));
@@ -302,70 +275,126 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
     if (my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){pts[k].x, my, pts[k].m, pts[k].h};
     if (mx != PETSC_MAX_REAL && my != PETSC_MAX_REAL) pts[npts++] = (SPHPoint){mx, my, pts[k].m, pts[k].h};
   }
-
-  /* cell list over the patch and H cells around it */
-  nbx = info.xm + 2 * H;
-  nby = info.ym + 2 * H;
-  PetscCall(PetscCalloc1(nbx * nby + 1, &start));
-  PetscCall(PetscMalloc1(npts, &idx));
-#define SPH_BIN(P, bx, by)                                                                                                       \
-  ((bx) = (PetscInt)PetscFloorReal((P).x / g->dx) - info.xs + H, (by) = (PetscInt)PetscFloorReal((P).y / g->dy) - info.ys + H,   \
-   ((bx) >= 0 && (bx) < nbx && (by) >= 0 && (by) < nby) ? (by)*nbx + (bx) : -1)
-  for (PetscInt k = 0; k < npts; k++) {
-    PetscInt bx, by, b = SPH_BIN(pts[k], bx, by);
-    if (b >= 0) start[b + 1]++;
-  }
-  for (PetscInt b = 0; b < nbx * nby; b++) start[b + 1] += start[b];
-  {
-    PetscInt *fill;
-    PetscCall(PetscMalloc1(nbx * nby, &fill));
-    PetscCall(PetscArraycpy(fill, start, nbx * nby));
-    for (PetscInt k = 0; k < npts; k++) {
-      PetscInt bx, by, b = SPH_BIN(pts[k], bx, by);
-      if (b >= 0) idx[fill[b]++] = k;
-    }
-    PetscCall(PetscFree(fill));
-  }
-  /* each pair of local particles is evaluated once and added to both */
-  for (PetscInt k = 0; k < nloc; k++) dens[k] = m[k] / (PETSC_PI * h0[k] * h0[k]);
-  {
-    const PetscReal cutmax2 = reach * reach, s2 = in->support * in->support;
-    const PetscInt  rx = (PetscInt)PetscCeilReal(reach / g->dx), ry = (PetscInt)PetscCeilReal(reach / g->dy);
-    for (PetscInt k = 0; k < nloc; k++) {
-      PetscInt  bx, by, b = SPH_BIN(pts[k], bx, by);
-      PetscReal ox = pts[k].x - (bx - H + info.xs) * g->dx, oy = pts[k].y - (by - H + info.ys) * g->dy; /* offset in its bin */
-      PetscReal sk = 0;
-      (void)b;
-      for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++) {
-        PetscReal ey = jy < by ? oy + (by - jy - 1) * g->dy : (jy > by ? (jy - by) * g->dy - oy : 0.0); /* gap to the bin row */
-        if (ey * ey > cutmax2) continue;
-        for (PetscInt jx = PetscMax(bx - rx, 0); jx <= PetscMin(bx + rx, nbx - 1); jx++) {
-          PetscInt  c  = jy * nbx + jx;
-          PetscReal ex = jx < bx ? ox + (bx - jx - 1) * g->dx : (jx > bx ? (jx - bx) * g->dx - ox : 0.0);
-          if (ex * ex + ey * ey > cutmax2) continue; /* the whole bin lies outside the support */
-          for (PetscInt q = start[c]; q < start[c + 1]; q++) {
-            const PetscInt  iq  = idx[q];
-            const SPHPoint *pq  = &pts[iq];
-            PetscReal       ddx = pq->x - pts[k].x, ddy = pq->y - pts[k].y, r2 = ddx * ddx + ddy * ddy, h, inv, w;
-            if (iq < nloc && iq <= k) continue; /* a local pair is done from its lower index */
-            h   = 0.5 * (pts[k].h + pq->h);
-            inv = 1.0 / (h * h);
-            if (r2 > s2 * h * h) continue;
-            w = PetscExpReal(-r2 * inv) * inv / PETSC_PI;
-            sk += pq->m * w;
-            if (iq < nloc) dens[iq] += m[k] * w;
-          }
-        }
-      }
-      dens[k] += sk;
-    }
-  }
-#undef SPH_BIN
-  PetscCall(PetscFree(start));
-  PetscCall(PetscFree(idx));
-  PetscCall(PetscFree(pts));
   PetscCall(PetscFree(send));
   PetscCall(PetscFree4(scount, rcount, sdisp, rdisp));
+  *points  = pts;
+  *npoints = npts;
+  PetscFunctionReturn(0);
+}
+
+/* A cell list of the points over the rank's patch and H cells around it: bin b holds idx[start[b]..start[b+1]). */
+typedef struct {
+  PetscInt  nbx, nby, H, xs, ys;
+  PetscInt *start, *idx;
+} SPHBins;
+
+/* The bin (bx, by) of point P, and its index, -1 outside the list. */
+static inline PetscInt SPHBinOf(const SPHBins *bins, Grid g, const SPHPoint *P, PetscInt *bx, PetscInt *by)
+{
+  *bx = (PetscInt)PetscFloorReal(P->x / g->dx) - bins->xs + bins->H;
+  *by = (PetscInt)PetscFloorReal(P->y / g->dy) - bins->ys + bins->H;
+  return (*bx >= 0 && *bx < bins->nbx && *by >= 0 && *by < bins->nby) ? *by * bins->nbx + *bx : -1;
+}
+
+static PetscErrorCode SPHBinsCreate(Grid g, const DMDALocalInfo *info, PetscInt H, const SPHPoint *pts, PetscInt npts,
+                                    SPHBins *bins)
+{
+  PetscInt *fill, nb, bx, by;
+
+  PetscFunctionBeginUser;
+  bins->H   = H;
+  bins->xs  = info->xs;
+  bins->ys  = info->ys;
+  bins->nbx = info->xm + 2 * H;
+  bins->nby = info->ym + 2 * H;
+  nb        = bins->nbx * bins->nby;
+  PetscCall(PetscCalloc1(nb + 1, &bins->start));
+  PetscCall(PetscMalloc1(npts, &bins->idx));
+  for (PetscInt k = 0; k < npts; k++) {
+    PetscInt b = SPHBinOf(bins, g, &pts[k], &bx, &by);
+    if (b >= 0) bins->start[b + 1]++;
+  }
+  for (PetscInt b = 0; b < nb; b++) bins->start[b + 1] += bins->start[b];
+  PetscCall(PetscMalloc1(nb, &fill));
+  PetscCall(PetscArraycpy(fill, bins->start, nb));
+  for (PetscInt k = 0; k < npts; k++) {
+    PetscInt b = SPHBinOf(bins, g, &pts[k], &bx, &by);
+    if (b >= 0) bins->idx[fill[b]++] = k;
+  }
+  PetscCall(PetscFree(fill));
+  PetscFunctionReturn(0);
+}
+
+/* The sums of Eq. 16 at the nloc local points (the first of pts), into dens: each pair of local particles is
+ * evaluated once and added to both; a bin wholly beyond the reach is skipped. */
+static void SPHSum(Interp in, Grid g, const SPHBins *bins, const SPHPoint *pts, PetscInt nloc, PetscReal reach, PetscReal *dens)
+{
+  const PetscReal cutmax2 = reach * reach, s2 = in->support * in->support;
+  const PetscInt  rx = (PetscInt)PetscCeilReal(reach / g->dx), ry = (PetscInt)PetscCeilReal(reach / g->dy);
+  const PetscInt  nbx = bins->nbx, nby = bins->nby, H = bins->H, *start = bins->start, *idx = bins->idx;
+
+  for (PetscInt k = 0; k < nloc; k++) dens[k] = pts[k].m / (PETSC_PI * pts[k].h * pts[k].h);
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscInt  bx, by;
+    PetscReal ox, oy, sk = 0;
+    (void)SPHBinOf(bins, g, &pts[k], &bx, &by);
+    ox = pts[k].x - (bx - H + bins->xs) * g->dx, oy = pts[k].y - (by - H + bins->ys) * g->dy; /* offset in its bin */
+    for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++) {
+      PetscReal ey = jy < by ? oy + (by - jy - 1) * g->dy : (jy > by ? (jy - by) * g->dy - oy : 0.0); /* gap to the bin row */
+      if (ey * ey > cutmax2) continue;
+      for (PetscInt jx = PetscMax(bx - rx, 0); jx <= PetscMin(bx + rx, nbx - 1); jx++) {
+        PetscInt  c  = jy * nbx + jx;
+        PetscReal ex = jx < bx ? ox + (bx - jx - 1) * g->dx : (jx > bx ? (jx - bx) * g->dx - ox : 0.0);
+        if (ex * ex + ey * ey > cutmax2) continue; /* the whole bin lies outside the support */
+        for (PetscInt q = start[c]; q < start[c + 1]; q++) {
+          const PetscInt  iq  = idx[q];
+          const SPHPoint *pq  = &pts[iq];
+          PetscReal       ddx = pq->x - pts[k].x, ddy = pq->y - pts[k].y, r2 = ddx * ddx + ddy * ddy, h, inv, w;
+          if (iq < nloc && iq <= k) continue; /* a local pair is done from its lower index */
+          h   = 0.5 * (pts[k].h + pq->h);
+          inv = 1.0 / (h * h);
+          if (r2 > s2 * h * h) continue;
+          w = PetscExpReal(-r2 * inv) * inv / PETSC_PI;
+          sk += pq->m * w;
+          if (iq < nloc) dens[iq] += pts[k].m * w;
+        }
+      }
+    }
+    dens[k] += sk;
+  }
+}
+
+/* Eq. 16 as the particle-particle sum M_k = sum_j m_j W(r_k - r_j, h_kj), circular support
+ * |r| <= support h_kj, with the usual symmetric smoothing length h_kj = (h0_k + h0_j)/2 (exactly
+ * Eq. 16 while all h0 are equal), so that each pair costs one exponential for both particles. Particles of other
+ * ranks within reach come as ghosts, and every particle near a closed wall gets a mirror image beyond it, so that the
+ * sum does not fall to half at a wall (the same choice as the grid kernel's fold). Neighbours are found through a
+ * cell list over the rank's patch and its halo. */
+static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
+{
+  DMDALocalInfo info;
+  PetscInt      nloc, H, npts = 0;
+  PetscReal    *x, *m, *h0, *dens, h0max = 0, gh0max, reach;
+  SPHPoint     *pts = NULL;
+  SPHBins       bins;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dac, &info));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
+  PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
+  PetscCall(ParticlesGetField(p, PARTICLE_H0, NULL, &h0));
+  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
+  for (PetscInt k = 0; k < nloc; k++) h0max = PetscMax(h0max, h0[k]);
+  PetscCall(MPIU_Allreduce(&h0max, &gh0max, 1, MPIU_REAL, MPIU_MAX, in->comm));
+  reach = in->support * gh0max;
+  H     = (PetscInt)PetscCeilReal(reach / PetscMin(g->dx, g->dy));
+  PetscCall(SPHGatherPoints(in, g, nloc, x, m, h0, H, reach, &pts, &npts));
+  PetscCall(SPHBinsCreate(g, &info, H, pts, npts, &bins));
+  SPHSum(in, g, &bins, pts, nloc, reach, dens);
+  PetscCall(PetscFree(bins.start));
+  PetscCall(PetscFree(bins.idx));
+  PetscCall(PetscFree(pts));
   PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
   PetscCall(ParticlesRestoreField(p, PARTICLE_H0, &h0));
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
