@@ -209,7 +209,7 @@ PetscErrorCode DiagnosticsDestroy(Diagnostics *diag)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsWriteReturn(Diagnostics d, JSONWriter *w)
+static PetscErrorCode WriteReturn(Diagnostics d, JSONWriter *w)
 {
   PetscFunctionBeginUser;
   if (!d->return_check) PetscFunctionReturn(0);
@@ -222,5 +222,25 @@ PetscErrorCode DiagnosticsWriteReturn(Diagnostics d, JSONWriter *w)
   PetscCall(OutputJSONReal(w, "return_mass_ratio", d->ret_mass_ratio));
   PetscCall(OutputJSONReal(w, "return_N_min", d->ret_nmin));
   PetscCall(OutputJSONReal(w, "return_N_max", d->ret_nmax));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsWriteSummary(Diagnostics d, JSONWriter *w)
+{
+  PetscFunctionBeginUser;
+  PetscCall(OutputJSONReal(w, "mass_initial_kg", d->mass_initial));
+  PetscCall(OutputJSONReal(w, "mass_grid_kg", d->mass_grid));
+  PetscCall(OutputJSONReal(w, "mass_grid_rel_error_max", d->mass_err_max));
+  PetscCall(WriteReturn(d, w));
+  PetscCall(OutputJSONReal(w, "max_mean_thickness_m", d->max_h));
+  PetscCall(OutputJSONReal(w, "max_speed_m_s", d->max_speed));
+  PetscCall(OutputJSONReal(w, "max_ice_speed_m_s", d->max_ice_speed));
+  PetscCall(OutputJSONReal(w, "grid_N_min", d->min_N));
+  PetscCall(OutputJSONReal(w, "grid_N_max", d->max_N));
+  PetscCall(OutputJSONReal(w, "grid_M_min_kg_m2", d->min_M));
+  PetscCall(OutputJSONReal(w, "rms_ice_speed_m_s", d->rms_ice_speed));
+  PetscCall(OutputJSONReal(w, "kinetic_energy_J", d->kinetic_energy));
+  PetscCall(OutputJSONReal(w, "mean_u_m_s", d->mean_u));
+  PetscCall(OutputJSONReal(w, "mean_v_m_s", d->mean_v));
   PetscFunctionReturn(0);
 }

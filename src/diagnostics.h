@@ -47,6 +47,6 @@ PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell
 /* Kinetic energy (with the snow load rho_s h_s per unit concentration), mean, max and rms speeds. */
 PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load);
 /* With -check_return_to_start: its figures in the run's JSON summary. */
-PETSC_INTERN PetscErrorCode DiagnosticsWriteReturn(Diagnostics, JSONWriter *);
+PETSC_INTERN PetscErrorCode DiagnosticsWriteSummary(Diagnostics, JSONWriter *);
 
 #endif

@@ -232,38 +232,16 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "grid_nx", ip->grid->nx));
   PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
   PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
-  PetscCall(OutputJSONReal(&w, "mass_initial_kg", ip->diag->mass_initial));
   PetscCall(OutputJSONString(&w, "transport", TransportTypes[ip->transport]));
   PetscCall(OutputJSONReal(&w, "mass_final_kg", ExpectedMass(ip)));
-  PetscCall(OutputJSONReal(&w, "mass_grid_kg", ip->diag->mass_grid));
-  PetscCall(OutputJSONReal(&w, "mass_grid_rel_error_max", ip->diag->mass_err_max));
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", MassLost(ip)));
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
-  PetscCall(RidgingWriteSummary(ip->ridging, &w));
-  PetscCall(DiagnosticsWriteReturn(ip->diag, &w));
-  PetscCall(OutputJSONReal(&w, "max_mean_thickness_m", ip->diag->max_h));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
-  PetscCall(OutputJSONReal(&w, "max_speed_m_s", ip->diag->max_speed));
-  PetscCall(OutputJSONReal(&w, "max_ice_speed_m_s", ip->diag->max_ice_speed));
-  PetscCall(OutputJSONReal(&w, "grid_N_min", ip->diag->min_N));
-  PetscCall(OutputJSONReal(&w, "grid_N_max", ip->diag->max_N));
-  PetscCall(OutputJSONReal(&w, "grid_M_min_kg_m2", ip->diag->min_M));
-  PetscCall(OutputJSONReal(&w, "rms_ice_speed_m_s", ip->diag->rms_ice_speed));
-  PetscCall(OutputJSONReal(&w, "kinetic_energy_J", ip->diag->kinetic_energy));
-  PetscCall(OutputJSONReal(&w, "snow_load_kg_m2", m->opt.snow_load));
-  PetscCall(OutputJSONReal(&w, "mean_u_m_s", ip->diag->mean_u));
-  PetscCall(OutputJSONReal(&w, "mean_v_m_s", ip->diag->mean_v));
-  PetscCall(MomentumWriteSummary(m, &w));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
-  if (m->mms) {
-    PetscReal err;
-    PetscCall(MMSError(m->mms, ip->grid, m->U, &err));
-    PetscCall(OutputJSONReal(&w, "mms_error_L2", err));
-    PetscCall(OutputJSONReal(&w, "mms_plastic_fraction", m->mms->plastic_fraction));
-    PetscCall(PetscPrintf(ip->comm,
-                          "  manufactured solution (%s): relative L2 velocity error %.6e; plastic in %.1f %% of the cells\n",
-                          MMSTypes[m->mms->type], (double)err, (double)(100 * m->mms->plastic_fraction)));
-  }
+  /* each module's own figures */
+  PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
+  PetscCall(RidgingWriteSummary(ip->ridging, &w));
+  PetscCall(MomentumWriteSummary(m, &w));
   PetscCall(OutputJSONClose(&w));
 
   PetscCall(PetscPrintf(ip->comm, "IcePIC run summary\n"));

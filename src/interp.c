@@ -75,6 +75,24 @@ static inline PetscInt Fold(PetscInt i, PetscInt n)
   return i;
 }
 
+/* The first cell (i0, j0) of the kernel stencil of the particle at (px, py): its cell less the half-widths. */
+static inline void StencilOrigin(Interp in, Grid g, PetscReal px, PetscReal py, PetscInt *i0, PetscInt *j0)
+{
+  PetscInt ci, cj;
+  GridCellOf(g, px, py, &ci, &cj);
+  *i0 = ci - in->rx;
+  *j0 = cj - in->ry;
+}
+
+/* The kernel weights of the cell centres of that stencil, wx by column and wy by row, and their sums. */
+static inline void CellStencilWeights(Interp in, Grid g, PetscReal px, PetscReal py, PetscInt *i0, PetscInt *j0, PetscReal wx[],
+                                      PetscReal wy[], PetscReal *sx, PetscReal *sy)
+{
+  StencilOrigin(in, g, px, py, i0, j0);
+  *sx = KernelWeights1D((*i0 + 0.5) * g->dx, g->dx, 2 * in->rx + 1, px, in->h0, in->support, wx);
+  *sy = KernelWeights1D((*j0 + 0.5) * g->dy, g->dy, 2 * in->ry + 1, py, in->h0, in->support, wy);
+}
+
 PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Vec cell)
 {
   CellField **c;
@@ -93,12 +111,10 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
   PetscCall(ParticlesGetField(p, PARTICLE_CONC, NULL, &conc));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
-    PetscInt  ci, cj;
-    GridCellOf(g, px, py, &ci, &cj);
-    PetscInt  i0 = ci - in->rx, j0 = cj - in->ry;
-    PetscReal sx = KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
-    PetscReal sy = KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
-    PetscReal s, fm, area, fh, fn;
+    PetscInt  i0, j0;
+    PetscReal sx, sy, s, fm, area, fh, fn;
+
+    CellStencilWeights(in, g, px, py, &i0, &j0, wx, wy, &sx, &sy);
 
     if (g->land) {
       /* near a coast the land cells take nothing: renormalise over the sea cells of the stencil */
@@ -189,9 +205,8 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   PetscCall(ParticlesGetField(p, PARTICLE_VEL, NULL, &v));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
-    PetscInt  ci, cj;
-    GridCellOf(g, px, py, &ci, &cj);
-    PetscInt i0 = ci - in->rx, j0 = cj - in->ry;
+    PetscInt  i0, j0;
+    StencilOrigin(in, g, px, py, &i0, &j0);
     /* U lives at (i dx, (j+1/2) dy), V at ((i+1/2) dx, j dy) */
     /* faces and centres interleave at half spacing: one recurrence gives both sets */
     KernelWeights1D(i0 * g->dx, 0.5 * g->dx, nf + nc, px, in->h0, in->support, wh);
@@ -421,12 +436,9 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
   PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
   PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
   for (PetscInt k = 0; k < nloc; k++) {
-    PetscReal px = x[2 * k], py = x[2 * k + 1], s = 0, ws = 0;
-    PetscInt  ci, cj;
-    GridCellOf(g, px, py, &ci, &cj);
-    PetscInt i0 = ci - in->rx, j0 = cj - in->ry;
-    KernelWeights1D((i0 + 0.5) * g->dx, g->dx, nwx, px, in->h0, in->support, wx);
-    KernelWeights1D((j0 + 0.5) * g->dy, g->dy, nwy, py, in->h0, in->support, wy);
+    PetscReal px = x[2 * k], py = x[2 * k + 1], s = 0, ws = 0, sx, sy;
+    PetscInt  i0, j0;
+    CellStencilWeights(in, g, px, py, &i0, &j0, wx, wy, &sx, &sy);
     for (PetscInt b = 0; b < nwy; b++) {
       PetscInt jj = j0 + b;
       if (jj < 0 || jj >= g->ny || wy[b] == 0.0) continue;

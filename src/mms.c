@@ -160,6 +160,20 @@ PetscErrorCode MMSError(MMS *s, Grid g, Vec U, PetscReal *err)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode MMSWriteSummary(MMS *s, Grid g, Vec U, JSONWriter *w)
+{
+  PetscReal err;
+
+  PetscFunctionBeginUser;
+  PetscCall(MMSError(s, g, U, &err));
+  PetscCall(OutputJSONReal(w, "mms_error_L2", err));
+  PetscCall(OutputJSONReal(w, "mms_plastic_fraction", s->plastic_fraction));
+  PetscCall(PetscPrintf(g->comm,
+                        "  manufactured solution (%s): relative L2 velocity error %.6e; plastic in %.1f %% of the cells\n",
+                        MMSTypes[s->type], (double)err, (double)(100 * s->plastic_fraction)));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MMSDestroy(MMS *s)
 {
   PetscFunctionBeginUser;

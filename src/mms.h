@@ -7,6 +7,7 @@
 #include "grid.h"
 #include "rheology.h"
 #include "forcing.h"
+#include "output.h"
 
 typedef enum { MMS_NONE, MMS_VISCOUS, MMS_PLASTIC } MMSType;
 PETSC_INTERN const char *const MMSTypes[];
@@ -26,6 +27,8 @@ PETSC_INTERN void MMSExact(const MMS *, Grid, PetscReal x, PetscReal y, PetscRea
 PETSC_INTERN PetscErrorCode MMSSetUp(MMS *, Grid, const Rheology *, Forcing, PetscBool advection, Vec cell);
 /* Relative L2 error of U against the exact face velocities (faces inside the domain). */
 PETSC_INTERN PetscErrorCode MMSError(MMS *, Grid, Vec U, PetscReal *err);
+/* The error of U and the plastic fraction: into the JSON summary and printed. */
+PETSC_INTERN PetscErrorCode MMSWriteSummary(MMS *, Grid, Vec U, JSONWriter *);
 PETSC_INTERN PetscErrorCode MMSDestroy(MMS *);
 
 #endif

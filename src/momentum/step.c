@@ -189,5 +189,7 @@ PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
   PetscCall(OutputJSONReal(w, "snes_atol_last", m->scale.atol));
   PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));
   PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->stats.speed_cuts));
+  PetscCall(OutputJSONReal(w, "snow_load_kg_m2", m->opt.snow_load));
+  if (m->mms) PetscCall(MMSWriteSummary(m->mms, m->grid, m->U, w));
   PetscFunctionReturn(0);
 }
