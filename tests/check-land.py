@@ -15,8 +15,9 @@ import sys
 import h5py
 import numpy as np
 
-import icepic_check
-from icepic_check import check_that
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
 
 icepic, work = sys.argv[1:3]
 os.makedirs(work, exist_ok=True)
@@ -33,7 +34,7 @@ def write_mask(name, land):
 
 def run(n, name, *args, expect_fail=False):
     prefix = os.path.join(work, name)
-    return prefix, icepic_check.run(icepic, n, prefix, args, expect_fail=expect_fail)[1]
+    return prefix, icepicrun.run(icepic, n, prefix, args, expect_fail=expect_fail)[1]
 
 
 common = ["-wind_speed", "15", "-ts_dt", "60", "-ts_max_time", "3600", "-output_particles", "1"]
@@ -91,5 +92,5 @@ for n in (1, 2, 3):
     _, out = run(n, f"bad_n{n}", "-grid_nx", "30", "-grid_ny", "30", "-grid_mask_file", bad, *common, expect_fail=True)
     check_that("Option -grid_mask_file" in out and "-grid_nx is 30" in out, f"{n} rank(s): a mask of the wrong size is refused by name")
 
-icepic_check.finish()
+icepicrun.finish()
 print("all land checks passed")

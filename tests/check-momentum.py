@@ -41,8 +41,9 @@ import math
 import os
 import sys
 
-import icepic_check
-from icepic_check import check_that
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
 
 icepic, work, check = sys.argv[1:4]
 os.makedirs(work, exist_ok=True)
@@ -52,7 +53,7 @@ UNIFORM = ["-grid_nx", "8", "-grid_ny", "8", "-grid_lx", "8000", "-grid_ly", "80
 
 
 def run(n, name, *args, expect_fail=False, base=UNIFORM):
-    return icepic_check.run(icepic, n, os.path.join(work, name), [*base, *args], expect_fail=expect_fail)
+    return icepicrun.run(icepic, n, os.path.join(work, name), [*base, *args], expect_fail=expect_fail)
 
 
 if check == "freedrift":
@@ -394,5 +395,5 @@ elif check == "storage":
 else:
     sys.exit(f"unknown check {check}")
 
-icepic_check.finish()
+icepicrun.finish()
 print(f"all {check} checks passed")

@@ -5,22 +5,18 @@ usage: check-output.py PREFIX
 Reads PREFIX.h5, PREFIX.xmf and PREFIX.json. Exits non-zero, saying why, on the first mismatch.
 """
 import json
+import os
 import sys
 import xml.etree.ElementTree as ET
 
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that as check  # noqa: E402
+
 prefix = sys.argv[1]
-fails = []
-
-
-def check(ok, what):
-    print(("pass: " if ok else "FAIL: ") + what)
-    if not ok:
-        fails.append(what)
-
-
 summary = json.load(open(prefix + ".json"))
 for key in ["steps", "simulated_time_s", "wall_time_s", "ranks", "particles", "mass_initial_kg", "mass_final_kg",
             "max_mean_thickness_m", "snes_iterations", "ksp_iterations", "snes_failures"]:
@@ -62,7 +58,5 @@ root = ET.parse(prefix + ".xmf").getroot()
 grids = root.findall(".//Grid[@CollectionType='Temporal']/Grid")
 check(len(grids) == nt, "the XDMF index lists every output step")
 
-if fails:
-    print(f"{len(fails)} check(s) failed")
-    sys.exit(1)
+icepicrun.finish()
 print("all output checks passed")

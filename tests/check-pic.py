@@ -19,8 +19,9 @@ import sys
 import h5py
 import numpy as np
 
-import icepic_check
-from icepic_check import check_that
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
 
 icepic, optdir, work, check = sys.argv[1:5]
 os.makedirs(work, exist_ok=True)
@@ -29,7 +30,7 @@ os.makedirs(work, exist_ok=True)
 def run(n, name, *args):
     prefix = os.path.join(work, name)
     # from the repository root, where the scenes' data paths start
-    return prefix, icepic_check.run(icepic, n, prefix, args, cwd=os.path.dirname(os.path.abspath(optdir)))[0]
+    return prefix, icepicrun.run(icepic, n, prefix, args, cwd=os.path.dirname(os.path.abspath(optdir)))[0]
 
 
 
@@ -124,5 +125,5 @@ elif check == "open":
 else:
     sys.exit(f"unknown check {check}")
 
-icepic_check.finish()
+icepicrun.finish()
 print(f"all {check} checks passed")

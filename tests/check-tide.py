@@ -12,27 +12,25 @@ On 1 and 2 ranks the fitted M2 amplitude at three points must lie within 1 % of 
 import csv
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
+
 icepic = sys.argv[1]
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 work = tempfile.mkdtemp(prefix="tide-")
 L, H, A, x0, M2 = 70000.0, 10.0, 0.5, 500.0, 44714.16
-fails = 0
 for n in (1, 2):
     prefix = os.path.join(work, f"channel{n}")
-    cmd = ["mpiexec", "-n", str(n), icepic, "-grid_nx", "70", "-grid_ny", "7", "-grid_lx", str(L), "-grid_ly", "7000", "-grid_west", "open",
+    args = ["-grid_nx", "70", "-grid_ny", "7", "-grid_lx", str(L), "-grid_ly", "7000", "-grid_west", "open",
            "-tide_constituents", "M2", "-tide_amplitudes", str(A), "-tide_depth", str(H), "-tide_bottom_drag", "0", "-wind_speed", "0",
            "-ice_init_box", "60000,70000,0,7000", "-ice_init_thickness", "0.01", "-ts_dt", "600", "-ts_max_time", str(6 * M2),
-           "-probe_xy", "69500,3500,35500,3500,10500,3500", "-probe_names", "end,middle,near", "-icepic_quiet", "-output_fields", "0",
-           "-output_prefix", prefix]
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
-    if r.returncode != 0:
-        sys.exit(f"the channel run failed:\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+           "-probe_xy", "69500,3500,35500,3500,10500,3500", "-probe_names", "end,middle,near", "-output_fields", "0"]
+    icepicrun.run(icepic, n, prefix, args)
     rows = list(csv.DictReader(l for l in open(prefix + "_probes.csv") if not l.startswith("#")))
     w, c = 2 * math.pi / M2, math.sqrt(9.81 * H)
     ws = 2 * math.pi * c / (4 * (L - x0))
@@ -43,8 +41,6 @@ for n in (1, 2):
         x = float(pr[0]["x_m"])
         co = np.linalg.lstsq(np.c_[np.cos(w * t), np.sin(w * t), np.cos(ws * t), np.sin(ws * t), np.ones_like(t)], e, rcond=None)[0]
         amp, exact = math.hypot(co[0], co[1]), A * math.cos(w / c * (L - x)) / math.cos(w / c * (L - x0))
-        ok = abs(amp / exact - 1) <= 0.01
-        fails += not ok
-        print(f"{'pass' if ok else 'FAIL'}: {n} rank(s), x = {x / 1000:.1f} km: M2 amplitude {amp:.4f} m against the standing wave's "
+        check_that(abs(amp / exact - 1) <= 0.01, f"{n} rank(s), x = {x / 1000:.1f} km: M2 amplitude {amp:.4f} m against the standing wave's "
               f"{exact:.4f} m ({100 * (amp / exact - 1):+.3f} %, within 1 %); free seiche {math.hypot(co[2], co[3]):.3f} m")
-sys.exit(1 if fails else 0)
+icepicrun.finish()

@@ -11,11 +11,12 @@ import subprocess
 import sys
 import tempfile
 
+import icepicrun
+
 here = os.path.dirname(os.path.abspath(__file__))
 icepic = next((a for a in sys.argv[1:] if not a.startswith("--")), os.path.join(here, "..", "build", "icepic"))
 quick = "--quick" in sys.argv
 opts = os.path.join(here, "..", "options", "ridging.opts")
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 work = tempfile.mkdtemp(prefix="bench-momentum-")
 limit = 60 if quick else 240  # seconds a run may take
 
@@ -36,10 +37,10 @@ for scene, dt, steps, extra in cases:
         if "512" in scene and ("coloured" in name or ("Picard" in name and dt > 9)):
             continue  # coloured: 50 residuals of 525,000 unknowns per Jacobian; Picard at dt 300: 100 iterations a step, minutes
         prefix = os.path.join(work, "run")
-        cmd = ["mpiexec", "-n", "1", icepic, "-options_file", opts, *extra, *sargs, "-ts_dt", str(dt), "-ts_max_time", str(dt * steps),
+        cmd = [*icepicrun.MPIEXEC, "-n", "1", icepic, "-options_file", opts, *extra, *sargs, "-ts_dt", str(dt), "-ts_max_time", str(dt * steps),
                "-snes_rtol", "1e-8", "-output_fields", "0", "-icepic_quiet", "-output_prefix", prefix, "-momentum_retry_max", "0"]
         try:
-            subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=limit)
+            subprocess.run(cmd, capture_output=True, text=True, env=icepicrun.ENV, timeout=limit)
         except subprocess.TimeoutExpired:
             print(f"| {scene} | {dt} | {name} | - | - | - | > {limit / steps:.0f} | stopped after {limit} s |", flush=True)
             continue

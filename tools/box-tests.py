@@ -17,24 +17,21 @@ Times are the program's run-loop wall times on this machine; they vary by about 
 import json
 import os
 import re
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 
+import icepicrun
+from icepicrun import arg
+
 here = os.path.dirname(os.path.abspath(__file__))
 top = os.path.normpath(os.path.join(here, ".."))
-
-
-def arg(name, default):
-    return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
 
 
 icepic = os.path.abspath(arg("--icepic", os.path.join(top, "build", "icepic")))
 out = os.path.abspath(arg("--out", tempfile.mkdtemp(prefix="box-tests-")))
 os.makedirs(out, exist_ok=True)
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 docs = os.path.join(top, "docs")
 # CICE 6.6.3 on this kind of 2-core machine (the figures the box tests were filed with)
 CICE = {"box2001_vp_s": (48, 51), "box2001_evp_s": 54, "box2001_ke_J": 1.06e13, "box2001_its": 11,
@@ -43,11 +40,11 @@ CICE = {"box2001_vp_s": (48, 51), "box2001_evp_s": 54, "box2001_ke_J": 1.06e13, 
 
 def run(name, n, scene, *extra):
     prefix = os.path.join(out, name)
-    cmd = ["mpiexec", "-n", str(n), icepic, "-options_file", scene, *extra, "-output_prefix", prefix]
-    r = subprocess.run(cmd, cwd=top, capture_output=True, text=True, env=env, timeout=3600)
-    open(prefix + ".log", "w").write(r.stdout + r.stderr)
-    if r.returncode != 0:
-        sys.exit(f"run failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+    r = icepicrun.launch(icepic, n, ["-options_file", scene, *extra], prefix, cwd=top, timeout=3600)
+    with open(prefix + ".log", "w") as f:
+        f.write(r.out)
+    if r.rc != 0:
+        icepicrun.failed(r)
     return prefix
 
 

@@ -13,50 +13,40 @@ base settings reach at most 3 % profile error and a steady ridge, and PIC's conc
 the rotation is below upwind's at every resolution. Exits non-zero if a check fails or a run fails.
 """
 import csv
-import json
 import os
 import re
 import statistics
-import subprocess
 import sys
 import tempfile
+
+import icepicrun
+from icepicrun import arg
 
 here = os.path.dirname(os.path.abspath(__file__))
 top = os.path.normpath(os.path.join(here, ".."))
 quick = "--quick" in sys.argv
 
 
-def arg(name, default):
-    return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
-
-
 icepic = arg("--icepic", os.path.join(top, "build", "icepic"))
 out_dir = arg("--out", tempfile.mkdtemp(prefix="evr-") if quick else os.path.join(top, "docs"))
 work = tempfile.mkdtemp(prefix="evr-runs-")
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 REPEATS = 1 if quick else 3  # the two runs the time target compares are repeated; medians are quoted
 
 
 def run(args, n=1, log_view=False, allow_fail=False):
     """One icepic run; its summary JSON, plus the time of each -log_view stage when asked. A run
     that fails stops the study, unless allow_fail: then its summary says how it ended."""
-    prefix = os.path.join(work, "run")
-    cmd = ["mpiexec", "-n", str(n), icepic, *args, "-output_fields", "0", "-icepic_quiet", "-output_prefix", prefix]
-    if log_view:
-        cmd.append("-log_view")
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=1800)
-    if allow_fail and r.returncode != 0 and os.path.exists(prefix + ".json"):
-        s = json.load(open(prefix + ".json"))
-        os.remove(prefix + ".json")
-        s["exit"] = r.returncode
+    r = icepicrun.launch(icepic, n, [*args, "-output_fields", "0", "-icepic_quiet", *(["-log_view"] if log_view else [])],
+                         os.path.join(work, "run"), timeout=1800, keep_summary=False)
+    s = r.summary
+    if allow_fail and r.rc != 0 and s is not None:
+        s["exit"] = r.rc
         return s
-    if r.returncode != 0 or not os.path.exists(prefix + ".json"):
-        sys.exit(f"run failed (exit {r.returncode}): {' '.join(cmd)}\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
-    s = json.load(open(prefix + ".json"))
-    os.remove(prefix + ".json")
+    if r.rc != 0 or s is None:
+        icepicrun.failed(r)
     if log_view:
         s["stages"] = {m.group(1).strip(): float(m.group(2)) for m in
-                       re.finditer(r"^\s*\d+:\s+([A-Za-z0-9+ -]+?):\s+([0-9.e+-]+)\s+[0-9.]+%", r.stdout, re.M)}
+                       re.finditer(r"^\s*\d+:\s+([A-Za-z0-9+ -]+?):\s+([0-9.e+-]+)\s+[0-9.]+%", r.out, re.M)}
     return s
 
 

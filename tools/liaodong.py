@@ -17,21 +17,17 @@ liaodong_jz20-2.png (thickness and speed, Fig. 8) and liaodong_tide.png (elevati
 Exits non-zero if a check fails.
 """
 import csv
-import json
 import math
 import os
-import subprocess
-import sys
 import tempfile
 
 import numpy as np
 
+import icepicrun
+from icepicrun import arg, check_that as check
+
 here = os.path.dirname(os.path.abspath(__file__))
 top = os.path.normpath(os.path.join(here, ".."))
-
-
-def arg(name, default):
-    return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
 
 
 icepic = os.path.abspath(arg("--icepic", os.path.join(top, "build", "icepic")))
@@ -39,28 +35,18 @@ ranks = [int(r) for r in arg("--ranks", "2").split(",")]
 deg = arg("--deg", "0.1")
 plots = arg("--plots", None)
 out = arg("--out", tempfile.mkdtemp(prefix="liaodong-"))
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 M2 = 44714.16
 LON_W, LAT_S, LAT_N = 119.5, 38.5, 41.2
-fails = []
-
-
-def check(ok, what):
-    print(("pass: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        fails.append(what)
-
-
 data = os.path.join("options", "data", "liaodong")
 extra = [] if deg == "0.1" else ["-grid_deg", deg, "-grid_mask_file", os.path.join(data, f"mask_{deg}deg.txt"), "-ice_init_file",
                                  os.path.join(data, f"ice_{deg}deg.txt"), "-tide_depth_file", os.path.join(data, f"depth_{deg}deg.txt")]
 prefix = os.path.join(out, "liaodong")
 for n in ranks:
-    cmd = ["mpiexec", "-n", str(n), icepic, "-options_file", "options/liaodong.opts", *extra, "-output_prefix", prefix, "-icepic_quiet"]
-    r = subprocess.run(cmd, cwd=top, capture_output=True, text=True, env=env, timeout=1800)
-    if r.returncode != 0:
-        sys.exit(f"the run failed (exit {r.returncode}):\n{r.stdout[-3000:]}{r.stderr[-3000:]}")
-    s = json.load(open(prefix + ".json"))
+    r = icepicrun.launch(icepic, n, ["-options_file", "options/liaodong.opts", *extra, "-icepic_quiet"], prefix, cwd=top,
+                         timeout=1800)
+    if r.rc != 0 or r.summary is None:
+        icepicrun.failed(r)
+    s = r.summary
     print(f"info: {deg} deg, {n} rank(s): {s['steps']} steps in {s['wall_time_s']:.2f} s (run loop), {s['particles']} particles, "
           f"{s['snes_iterations']} Newton iterations, {s['snes_failures']} failed solves", flush=True)
 
@@ -188,6 +174,5 @@ if plots:
     save(fig, "liaodong_tide.png", "JZ20-2: tidal elevation and current of the shallow-water model (M2)")
     print("wrote the pictures in", plots)
 
-if fails:
-    sys.exit(f"{len(fails)} check(s) failed")
+icepicrun.finish()
 print("all Liaodong Bay checks passed")

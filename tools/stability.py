@@ -11,14 +11,14 @@ fails. Stiff cases are also run on 1, 2 and 3 ranks and must agree.
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
+
+import icepicrun
 
 here = os.path.dirname(os.path.abspath(__file__))
 icepic = next((a for a in sys.argv[1:] if not a.startswith("--") and not a.endswith(".md")), os.path.join(here, "..", "build", "icepic"))
 out_md = sys.argv[sys.argv.index("--write") + 1] if "--write" in sys.argv else None
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 work = tempfile.mkdtemp(prefix="stability-")
 
 BASE = ["-grid_nx", "20", "-grid_ny", "20", "-grid_lx", "8000", "-grid_ly", "8000", "-ice_init_box", "0,4000,0,8000", "-wind_speed", "15",
@@ -149,13 +149,8 @@ def case_args(args, bound, maskdir):
 
 
 def run(args, bound, n=1):
-    prefix = os.path.join(work, "case")
-    cmd = ["mpiexec", "-n", str(n), icepic, *case_args(args, bound, MASKS), "-output_prefix", prefix]
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
-    s = json.load(open(prefix + ".json")) if os.path.exists(prefix + ".json") else None
-    if os.path.exists(prefix + ".json"):
-        os.remove(prefix + ".json")
-    return r.returncode, r.stdout + r.stderr, s
+    r = icepicrun.launch(icepic, n, case_args(args, bound, MASKS), os.path.join(work, "case"), keep_summary=False)
+    return r.rc, r.out, r.summary
 
 
 def wrap(prefix, words, indent):

@@ -1,0 +1,60 @@
+"""What IcePIC's check scripts (tests/) and studies (tools/) share: mpiexec with the environment it needs, one run of
+icepic with its summary, command-line values, and named checks that fail the script."""
+import json
+import os
+import subprocess
+import sys
+from collections import namedtuple
+
+TOP = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+# root in a container, and more ranks than cores on a small machine
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+MPIEXEC = os.environ.get("MPIEXEC", "mpiexec").split()
+Run = namedtuple("Run", "rc out summary cmd")
+fails = []
+
+
+def arg(name, default):
+    """The value after name on the command line, or default."""
+    return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
+
+
+def check_that(ok, what):
+    """Records a named check; the script fails at finish() if any did."""
+    print(("pass: " if ok else "FAIL: ") + what, flush=True)
+    if not ok:
+        fails.append(what)
+
+
+def finish():
+    """Exits non-zero, with the count, if a check failed."""
+    if fails:
+        sys.exit(f"{len(fails)} check(s) failed")
+
+
+def launch(icepic, n, args, prefix, cwd=None, timeout=600, keep_summary=True):
+    """Runs icepic on n ranks with args, its files named by prefix. Returns its exit status, its output, its JSON
+    summary (None without one; removed after reading unless keep_summary) and the command."""
+    cmd = MPIEXEC + ["-n", str(n), icepic, *args, "-output_prefix", prefix]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=timeout, cwd=cwd)
+    summary = None
+    if os.path.exists(prefix + ".json"):
+        with open(prefix + ".json") as f:
+            summary = json.load(f)
+        if not keep_summary:
+            os.remove(prefix + ".json")
+    return Run(r.returncode, r.stdout + r.stderr, summary, cmd)
+
+
+def failed(r, why="run failed"):
+    """Ends the script with the command and the tail of its output."""
+    sys.exit(f"{why} (exit {r.rc}): {' '.join(r.cmd)}\n{r.out[-4000:]}")
+
+
+def run(icepic, n, prefix, args, expect_fail=False, cwd=None, timeout=600):
+    """The check scripts' run, quiet: expect_fail says whether it must fail (None: either), and an unexpected outcome
+    ends the script. Returns the summary (None without one) and the output."""
+    r = launch(icepic, n, [*args, "-icepic_quiet"], prefix, cwd=cwd, timeout=timeout)
+    if expect_fail is not None and (r.rc != 0) != expect_fail:
+        failed(r, "run succeeded unexpectedly" if expect_fail else "run failed unexpectedly")
+    return r.summary, r.out
