@@ -127,6 +127,20 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscOptionsBegin(g->comm, "grid_", "Grid: uniform Arakawa C-grid over [0, lx] x [0, ly]", NULL);
   PetscCall(PetscOptionsInt("-nx", "Number of cells in x (cells), in [1, 1e6]", NULL, g->nx, &g->nx, NULL));
   PetscCall(PetscOptionsInt("-ny", "Number of cells in y (cells), in [1, 1e6]", NULL, g->ny, &g->ny, NULL));
+  {
+    PetscInt  n = 0;
+    PetscBool set, setx, sety;
+    PetscCall(PetscOptionsInt("-n", "Cells a side of a square grid (cells), in [1, 1e6]: sets -grid_nx and -grid_ny", NULL, n, &n,
+                              &set));
+    if (set) {
+      PetscCall(PetscOptionsHasName(NULL, NULL, "-grid_nx", &setx));
+      PetscCall(PetscOptionsHasName(NULL, NULL, "-grid_ny", &sety));
+      PetscCheck(!setx && !sety, g->comm, PETSC_ERR_ARG_INCOMP,
+                 "Options -grid_n and -grid_nx/-grid_ny are incompatible: -grid_n sets both cell counts");
+      PetscCall(OptionsCheckInt(g->comm, "grid_n", n, 1, 1000000));
+      g->nx = g->ny = n;
+    }
+  }
   PetscCall(PetscOptionsReal("-lx", "Domain length in x (m), in (0, 1e8]", NULL, g->lx, &g->lx, NULL));
   PetscCall(PetscOptionsReal("-ly", "Domain length in y (m), in (0, 1e8]", NULL, g->ly, &g->ly, NULL));
   {
@@ -180,6 +194,10 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(PetscOptionsString(
       "-mask_file", "Land mask (path): '#' comment lines, then ny rows of nx values 0 (sea) or 1 (land), north row first", NULL,
       g->mask_file, g->mask_file, sizeof(g->mask_file), NULL));
+  PetscCall(PetscOptionsInt("-land_rim",
+                            "Land on the outer rows and columns of cells (cells), in [0, min(nx, ny)/2); with a mask file, "
+                            "land where either says so (CICE's box tests: 2)",
+                            NULL, g->land_rim, &g->land_rim, NULL));
   {
     const char *name[4] = {"-west", "-east", "-south", "-north"};
     for (PetscInt k = 0; k < 4; k++)
@@ -196,6 +214,13 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(OptionsCheckReal(g->comm, "grid_lx", "m", g->lx, 0.0, 1e8, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(g->comm, "grid_ly", "m", g->ly, 0.0, 1e8, RANGE_LO_OPEN));
   if (g->mask_file[0]) PetscCall(ReadMask(g));
+  PetscCall(OptionsCheckInt(g->comm, "grid_land_rim", g->land_rim, 0, (PetscMin(g->nx, g->ny) - 1) / 2));
+  if (g->land_rim > 0) {
+    if (!g->land) PetscCall(PetscCalloc1(g->nx * g->ny, &g->land));
+    for (PetscInt j = 0; j < g->ny; j++)
+      for (PetscInt i = 0; i < g->nx; i++)
+        if (PetscMin(PetscMin(i, j), PetscMin(g->nx - 1 - i, g->ny - 1 - j)) < g->land_rim) g->land[j * g->nx + i] = PETSC_TRUE;
+  }
   g->any_open = (PetscBool)(g->side[0] || g->side[1] || g->side[2] || g->side[3]);
   g->dx       = g->lx / g->nx;
   g->dy       = g->ly / g->ny;

@@ -43,6 +43,7 @@ struct _n_Grid {
   PetscReal     lon_w, lon_e, lat_s, lat_n;    /* degrees, cell edges */
   PetscReal     phi0;                          /* degrees */
   char          mask_file[PETSC_MAX_PATH_LEN]; /* -grid_mask_file: 0 sea, 1 land per cell, north row first */
+  PetscInt      land_rim;                      /* -grid_land_rim: the outer rows and columns of cells that are land */
   PetscBool    *land;                          /* nx*ny flags, the same on every rank; NULL without a mask */
   DM            dac, dau, dak;
   GridPartition partition;   /* -grid_partition: how the ranks share the cells */

@@ -72,18 +72,30 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                                   p->box, &nbox, &set));
   PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
   PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
+  PetscCall(PetscOptionsBool("-concentration_ramp",
+                             "Initial concentration rising linearly from west to east, N = (i + 1/2)/nx in cell column i "
+                             "(Hunke 2001's box test); replaces -ice_init_concentration",
+                             NULL, p->ramp, &p->ramp, NULL));
   PetscCall(PetscOptionsString("-file",
                                "Initial ice from a file (path) instead of the box: '#' comment lines, ny rows of nx ice "
                                "thicknesses h_i (m), then ny rows of nx concentrations N (1), north row first; cells with "
                                "h_i or N of 0 start ice-free",
                                NULL, p->init_file, p->init_file, sizeof(p->init_file), NULL));
   PetscOptionsEnd();
+  if (p->ramp) {
+    PetscBool conc;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_concentration", &conc));
+    PetscCheck(
+        !conc, p->comm, PETSC_ERR_ARG_INCOMP,
+        "Options -ice_init_concentration and -ice_init_concentration_ramp are incompatible: the ramp sets the concentration");
+  }
   if (p->init_file[0]) {
     PetscBool other;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_thickness", &other));
     if (!other) PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_concentration", &other));
-    PetscCheck(!other && !set, p->comm, PETSC_ERR_ARG_INCOMP,
-               "Option -ice_init_file is incompatible with -ice_init_box, -ice_init_thickness and -ice_init_concentration");
+    PetscCheck(!other && !set && !p->ramp, p->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -ice_init_file is incompatible with -ice_init_box, -ice_init_thickness, -ice_init_concentration and "
+               "-ice_init_concentration_ramp");
     PetscCall(PetscMalloc1(2 * g->nx * g->ny, &p->init_field));
     PetscCall(GridReadCellValues(g, "ice_init_file", p->init_file, 2, 0.0, 100.0, p->init_field));
     for (PetscInt k = 0; k < g->nx * g->ny; k++)
@@ -178,6 +190,7 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
             y = (j + (b + oy) / n) * g->dy;
             if (x < p->box[0] || x >= p->box[1] || y < p->box[2] || y >= p->box[3]) continue;
             if (GridLand(g, i, j)) continue; /* no ice starts on land */
+            if (p->ramp) cell_N = (i + 0.5) / g->nx;
             if (p->init_field) {
               cell_hi = p->init_field[j * g->nx + i];
               cell_N  = p->init_field[(g->ny + j) * g->nx + i];

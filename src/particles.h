@@ -22,6 +22,7 @@ struct _n_Particles {
   PetscInt        seed;                          /* seed of the jitter (the same on any rank count) */
   PetscReal       box[4];                        /* xmin, xmax, ymin, ymax of the initial ice (m) */
   PetscReal       hi0, N0;                       /* initial ice thickness (m) and concentration */
+  PetscBool       ramp;                          /* -ice_init_concentration_ramp: N = (i + 1/2)/nx by cell column */
   char            init_file[PETSC_MAX_PATH_LEN]; /* -ice_init_file: gridded h_i and N instead of the box */
   PetscReal      *init_field;                    /* 2 nx ny values read from it: h_i, then N (NULL without) */
   PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */

@@ -230,9 +230,7 @@ elif check == "primaldual":
                    f"{r['snes_residual_reduction_max']:.1e} (<= 1e-11)")
     # the CICE box test, 3 hours: the scene's own settings against Newton's matrix with backtracking
     scene = [os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")]
-    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data", "box2001")
-    box = ["-options_file", *scene, "-grid_mask_file", os.path.join(data, "mask.txt"), "-ice_init_file",
-           os.path.join(data, "ice.txt"), "-ts_max_time", "10800", "-output_fields", "0"]
+    box = ["-options_file", *scene, "-ts_max_time", "10800", "-output_fields", "0"]
     rn, _ = run(1, "pd_box_newton", "-momentum_jacobian", "newton", "-snes_linesearch_type", "bt", base=box)
     rp, _ = run(1, "pd_box_primaldual", base=box)
     d = abs(rp["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
@@ -246,9 +244,7 @@ elif check == "primaldual":
                f"stopped on -snes_rtol ({rp['snes_steps_stopped_other_test']} and {rn['snes_steps_stopped_other_test']} on another test)")
 elif check == "storage":
     scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")
-    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "data", "box2001")
-    box = ["-options_file", scene, "-grid_mask_file", os.path.join(data, "mask.txt"), "-ice_init_file",
-           os.path.join(data, "ice.txt"), "-ts_max_time", "10800", "-output_fields", "0"]
+    box = ["-options_file", scene, "-ts_max_time", "10800", "-output_fields", "0"]
     # the scene without its bands of ILU fill: one ILU(4) block a rank
     one = os.path.join(work, "box2001-one-block.opts")
     with open(scene) as f, open(one, "w") as g:

@@ -1,9 +1,8 @@
 #!/usr/bin/env python3
-"""Writes the inputs of the two CICE box tests into options/data/:
+"""Writes the input of the CICE slotted-cylinder box test into options/data/:
 
-box2001/ (options/box2001.opts, Hunke 2001): mask.txt, 80 x 80 cells with the outer 2 rows and
-columns land; ice.txt, h_i = 2 m everywhere and the concentration A = (i - 1/2)/80 of the global
-cell column i = 1..80.
+box2001 (options/box2001.opts, Hunke 2001) needs no data: its land rim (-grid_land_rim), its ramp of
+concentration (-ice_init_concentration_ramp) and its forcing fields are analytic, at any -grid_n.
 
 boxslotcyl/ (options/boxslotcyl.opts, Zalesak's slotted cylinder): ice.txt, 80 x 80 cells, A = 1
 and h_i = 1 m inside the slotted cylinder, no ice elsewhere. The geometry is CICE's, in its cell
@@ -24,19 +23,6 @@ def write_blocks(path, title, blocks):
         for rows in blocks:
             for row in rows[::-1]:
                 f.write(" ".join(row) + "\n")
-
-
-def box2001():
-    dst = os.path.join(root, "box2001")
-    os.makedirs(dst, exist_ok=True)
-    rim = 2
-    land = [[str(int(min(i, j, n - 1 - i, n - 1 - j) < rim)) for i in range(n)] for j in range(n)]
-    write_blocks(os.path.join(dst, "mask.txt"), "box2001 land mask: the outer 2 rows and columns land; 0 sea, 1 land", [land])
-    hi = [["2"] * n for _ in range(n)]
-    conc = [[f"{(i + 0.5) / n:.6f}" for i in range(n)] for _ in range(n)]
-    write_blocks(os.path.join(dst, "ice.txt"), "box2001 initial ice: h_i = 2 m (first block), A = (i - 1/2)/80 (second)",
-                 [hi, conc])
-    return dst
 
 
 def slotted_cylinder(i, j):
@@ -60,5 +46,5 @@ def boxslotcyl():
 
 
 if __name__ == "__main__":
-    for d in (box2001(), boxslotcyl()):
+    for d in (boxslotcyl(),):
         print("wrote", os.path.normpath(d))
