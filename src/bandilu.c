@@ -8,14 +8,16 @@
  * a11). Row r of L holds the blocks lj[li[r]..li[r+1]) left of the diagonal, row r of U those uj[ui[r]..ui[r+1])
  * right of it, and dv[r] is the inverse of U's diagonal block, so that the triangular solves only multiply. */
 typedef struct {
-  PetscInt   n;       /* block rows; 0 until the levels are given or the set-up takes -pc_bandilu_level */
-  PetscInt  *level;   /* fill level of each block row */
-  PetscInt   uniform; /* the level of every row when none were given (-pc_bandilu_level) */
-  PetscInt  *ai, *aj; /* the block pattern of the matrix the symbolic factorisation saw */
+  PetscInt   n;        /* block rows; 0 until the levels are given or the set-up takes -pc_bandilu_level */
+  PetscInt  *level;    /* fill level of each block row */
+  PetscInt   uniform;  /* the level of every row when none were given (-pc_bandilu_level), or the cap of auto_tol's */
+  PetscReal  auto_tol; /* -pc_bandilu_auto_tol: each row's level from its coupling (LevelsFromCoupling()); 0 off */
+  PetscInt  *ai, *aj;  /* the block pattern of the matrix the symbolic factorisation saw */
   PetscInt  *li, *lj, *ui, *uj;
   MatScalar *lv, *uv, *dv;
   MatScalar *w; /* one dense block row of work */
   PetscBool  symbolic;
+  PetscInt   level_changes; /* set-ups at which auto_tol's levels changed */
 } BandILU;
 
 /* Two doubles that the compiler keeps in one SSE register: a row of a 2 x 2 block. */
@@ -183,6 +185,37 @@ static PetscErrorCode BandILUNumeric(PC pc, BandILU *f, const MatScalar *aa)
   PetscFunctionReturn(0);
 }
 
+/* Each block row's level from the matrix: with D the row's diagonal block and q = |D^-1| sum |A_rc| over its other
+ * blocks (infinity norms), the entries of the factors decay like q^k at k nodes from the diagonal, so the first
+ * entries that level k drops are about q^(k+1) of the kept ones. The level is the least k that makes that at most
+ * tol, capped at cap: 0 where the row is strongly diagonal (weak ice, open water: drag and inertia outweigh the
+ * viscous coupling), the cap where it is barely or not diagonally dominant (strong ice). */
+static void LevelsFromCoupling(PetscInt nb, const PetscInt *ai, const PetscInt *aj, const MatScalar *aa, PetscReal tol,
+                               PetscInt cap, PetscInt *level)
+{
+  for (PetscInt r = 0; r < nb; r++) {
+    PetscReal off = 0, dinv = PETSC_MAX_REAL, q;
+    for (PetscInt p = ai[r]; p < ai[r + 1]; p++) { /* SeqBAIJ's blocks are column-major: v0 = a00, v1 = a10, ... */
+      const MatScalar *v    = &aa[4 * p];
+      PetscReal        norm = PetscMax(PetscAbsScalar(v[0]) + PetscAbsScalar(v[2]), PetscAbsScalar(v[1]) + PetscAbsScalar(v[3]));
+      if (aj[p] != r)
+        off += norm;
+      else {
+        PetscReal det = PetscAbsScalar(v[0] * v[3] - v[1] * v[2]);
+        if (det > 0)
+          dinv = PetscMax(PetscAbsScalar(v[3]) + PetscAbsScalar(v[2]), PetscAbsScalar(v[1]) + PetscAbsScalar(v[0])) / det;
+      }
+    }
+    q = dinv * off;
+    if (q <= tol)
+      level[r] = 0;
+    else if (q >= 1 || dinv == PETSC_MAX_REAL)
+      level[r] = cap;
+    else
+      level[r] = PetscMin(cap, (PetscInt)PetscCeilReal(PetscLogReal(tol) / PetscLogReal(q)) - 1);
+  }
+}
+
 static PetscErrorCode PCSetUp_BandILU(PC pc)
 {
   BandILU        *f;
@@ -216,6 +249,21 @@ static PetscErrorCode PCSetUp_BandILU(PC pc)
   same = (PetscBool)(f->symbolic && f->ai[nb] == ai[nb]);
   if (same) PetscCall(PetscArraycmp(f->ai, ai, nb + 1, &same));
   if (same) PetscCall(PetscArraycmp(f->aj, aj, ai[nb], &same));
+  if (f->auto_tol > 0) { /* the levels follow the matrix: a changed level means a new symbolic factorisation */
+    PetscInt *lev;
+    PetscBool unchanged;
+    PetscCall(PetscMalloc1(nb, &lev));
+    PetscCall(MatSeqBAIJGetArray(P, &aa));
+    LevelsFromCoupling(nb, ai, aj, aa, f->auto_tol, f->uniform, lev);
+    PetscCall(MatSeqBAIJRestoreArray(P, &aa));
+    PetscCall(PetscArraycmp(f->level, lev, nb, &unchanged));
+    if (!unchanged) {
+      PetscCall(PetscArraycpy(f->level, lev, nb));
+      same = PETSC_FALSE;
+      f->level_changes++;
+    }
+    PetscCall(PetscFree(lev));
+  }
   if (!same) {
     PetscCall(PetscLogEventBegin(EV_BANDILU_SYMBOLIC, pc, P, 0, 0));
     PetscCall(BandILUSymbolic(f, ai, aj));
@@ -286,6 +334,17 @@ static PetscErrorCode PCView_BandILU(PC pc, PetscViewer viewer)
   for (PetscInt i = 0; i < f->n; i++) lo = PetscMin(lo, f->level[i]), hi = PetscMax(hi, f->level[i]);
   PetscCall(PetscViewerASCIIPrintf(
       viewer, "  %" PetscInt_FMT " block rows of 2 x 2, fill levels %" PetscInt_FMT " to %" PetscInt_FMT "\n", f->n, lo, hi));
+  if (f->auto_tol > 0) {
+    PetscInt count[BANDILU_LEVEL_MAX + 1] = {0};
+    for (PetscInt i = 0; i < f->n; i++) count[f->level[i]]++;
+    PetscCall(PetscViewerASCIIPrintf(viewer,
+                                     "  levels from the coupling (-pc_bandilu_auto_tol %g), changed at %" PetscInt_FMT
+                                     " set-ups; block rows by level:",
+                                     (double)f->auto_tol, f->level_changes));
+    for (PetscInt l = lo; l <= hi; l++)
+      PetscCall(PetscViewerASCIIPrintf(viewer, " %" PetscInt_FMT ": %" PetscInt_FMT, l, count[l]));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "\n"));
+  }
   if (f->symbolic)
     PetscCall(PetscViewerASCIIPrintf(viewer,
                                      "  factor blocks %" PetscInt_FMT " (L) + %" PetscInt_FMT " (U) + %" PetscInt_FMT
@@ -328,8 +387,15 @@ static PetscErrorCode PCSetFromOptions_BandILU(PC pc, PetscOptionItems *PetscOpt
   PetscFunctionBeginUser;
   PetscOptionsHeadBegin(PetscOptionsObject, "IcePIC's ILU in 2 x 2 blocks with a fill level a row");
   PetscCall(PetscOptionsBoundedInt("-pc_bandilu_level",
-                                   "Fill level of every block row where the program gives no level a row, in [0, 20]",
+                                   "Fill level of every block row where the program gives no level a row, or the largest "
+                                   "with -pc_bandilu_auto_tol, in [0, 20]",
                                    "PCBandILUSetLevels", f->uniform, &f->uniform, NULL, 0));
+  PetscCall(PetscOptionsReal("-pc_bandilu_auto_tol",
+                             "Each row's level from its coupling: the least that drops fill of at most this size relative "
+                             "to what it keeps (1), in [0, 1); 0: -pc_bandilu_level on every row",
+                             "PCBandILUSetLevels", f->auto_tol, &f->auto_tol, NULL));
+  PetscCheck(f->auto_tol >= 0 && f->auto_tol < 1, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
+             "-pc_bandilu_auto_tol %g is not in [0, 1)", (double)f->auto_tol);
   PetscCheck(f->uniform <= BANDILU_LEVEL_MAX, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
              "-pc_bandilu_level %" PetscInt_FMT " is not in [0, %d]", f->uniform, BANDILU_LEVEL_MAX);
   PetscOptionsHeadEnd();

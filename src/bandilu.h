@@ -10,7 +10,10 @@
 #define BANDILU_LEVEL_MAX 20
 
 /* The PC type, registered by PCBandILURegister() (IcePICInitialize() calls it) in real double-precision builds. Set
- * by name (-pc_type bandilu, -sub_pc_type bandilu) it puts -pc_bandilu_level on every row. */
+ * by name (-pc_type bandilu, -sub_pc_type bandilu) it puts -pc_bandilu_level on every row, or with
+ * -pc_bandilu_auto_tol tol gives each block row the level its coupling asks for, at most -pc_bandilu_level: with
+ * q = |D^-1| sum |A_rc| over the row's blocks, the least level whose first dropped fill, about q^(level+1), is at
+ * most tol. */
 #define PCBANDILU "bandilu"
 PETSC_INTERN PetscErrorCode PCBandILURegister(void);
 

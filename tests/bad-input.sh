@@ -27,6 +27,7 @@ cases=(
   "-grid_land_rim 20|Option -grid_land_rim: value 20 is out of range"
   "-ice_init_concentration_ramp|Options -ice_init_concentration and -ice_init_concentration_ramp are incompatible"
   "-sub_pc_type bandilu -pc_type bjacobi -momentum_mat_type baij -sub_pc_bandilu_level 21|-pc_bandilu_level 21 is not in [0, 20]"
+  "-sub_pc_type bandilu -pc_type bjacobi -momentum_mat_type baij -sub_pc_bandilu_auto_tol 1|-pc_bandilu_auto_tol 1. is not in [0, 1)"
   "-snow_thickness -0.2|Option -snow_thickness: value -0.2 m is out of range"
   "-ice_delta_floor smoth|-ice_delta_floor"
   "-momentum_jacobian primaldul|Unknown option primaldul for -momentum_jacobian"

@@ -35,6 +35,14 @@
     args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -momentum_mat_type baij -pc_type bjacobi -sub_pc_type bandilu
     args: -sub_pc_bandilu_level 1 -output_prefix ridging_coarse_bandilu
 
+  # the same with each row's level from its coupling (-pc_bandilu_auto_tol), at most 3
+  test:
+    suffix: ridging_coarse_bandilu_auto
+    nsize: 2
+    args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
+    args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -momentum_mat_type baij -pc_type bjacobi -sub_pc_type bandilu
+    args: -sub_pc_bandilu_level 3 -sub_pc_bandilu_auto_tol 0.3 -output_prefix ridging_coarse_bandilu_auto
+
   test:
     suffix: liaodong_short
     nsize: {{1 2}separate output}
