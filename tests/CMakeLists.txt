@@ -117,5 +117,8 @@ set_tests_properties(leave_out PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # Error against run time, quick mode: its error checks (no timings are asserted).
 add_test(NAME error_vs_runtime_quick COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/error-vs-runtime.py --quick --icepic $<TARGET_FILE:icepic>)
 set_tests_properties(error_vs_runtime_quick PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
+# The scaling study, quick mode: the two smallest sizes of box2001 and the basin complete (no timings are asserted).
+add_test(NAME scaling_quick COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/scaling.py --quick --icepic $<TARGET_FILE:icepic>)
+set_tests_properties(scaling_quick PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # tests/stability.c and its masks are what tools/stability.py --harness writes from the suite's cases.
 add_test(NAME stability_harness_current COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/stability.py --harness-check)
