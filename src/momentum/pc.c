@@ -88,14 +88,16 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
 
 /* The default fill of the momentum's ILU (MOMENTUM_ILU_LEVELS, where PETSc's is 0) for the blocks of block Jacobi or
  * additive Schwarz, whose solvers exist only after the outer set-up and are factorised at the first solve: given in
- * between, like the bands' levels. A block whose solver is not ILU, or a -sub_pc_factor_levels, is left alone. */
+ * between, like the bands' levels. A block in 2 x 2 blocks (SeqBAIJ) whose solver nobody chose is factored by IcePIC's
+ * ILU at that level on every row, PETSc's ILU(k) to rounding in less than half its time (docs/momentum.md, "The
+ * default solver"). A -sub_pc_type, or a -sub_pc_factor_levels, is left alone. */
 PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
 {
   Momentum    m = (Momentum)ctx;
   PC          pc;
   KSP        *sub;
   PetscInt    n = 0;
-  PetscBool   bjacobi, isasm, set;
+  PetscBool   bjacobi, isasm, set, chosen;
   const char *prefix;
 
   PetscFunctionBeginUser;
@@ -115,8 +117,29 @@ PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(KSPGetPC(sub[k], &sub_pc));
     PetscCall(PCGetOptionsPrefix(sub_pc, &prefix));
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_type", &chosen));
     PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
-    if (ilu && !set) PetscCall(PCFactorSetLevels(sub_pc, MOMENTUM_ILU_LEVELS));
+    if (!ilu || set) continue;
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX)
+    if (!chosen) {
+      Mat       Pk;
+      PetscBool seqbaij;
+      PetscInt  bs, nr, *level;
+      PetscCall(KSPGetOperators(sub[k], NULL, &Pk));
+      PetscCall(PetscObjectTypeCompare((PetscObject)Pk, MATSEQBAIJ, &seqbaij));
+      PetscCall(MatGetBlockSize(Pk, &bs));
+      if (seqbaij && bs == 2) {
+        PetscCall(MatGetLocalSize(Pk, &nr, NULL));
+        nr /= 2;
+        PetscCall(PetscMalloc1(nr, &level));
+        for (PetscInt r = 0; r < nr; r++) level[r] = MOMENTUM_ILU_LEVELS;
+        PetscCall(PCSetBandILU(sub_pc, nr, level));
+        PetscCall(PetscFree(level));
+        continue;
+      }
+    }
+#endif
+    PetscCall(PCFactorSetLevels(sub_pc, MOMENTUM_ILU_LEVELS));
   }
   PetscFunctionReturn(0);
 }
