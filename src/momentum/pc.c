@@ -97,7 +97,7 @@ PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
   PC          pc;
   KSP        *sub;
   PetscInt    n = 0;
-  PetscBool   bjacobi, isasm, set, chosen;
+  PetscBool   bjacobi, isasm, set;
   const char *prefix;
 
   PetscFunctionBeginUser;
@@ -117,10 +117,11 @@ PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(KSPGetPC(sub[k], &sub_pc));
     PetscCall(PCGetOptionsPrefix(sub_pc, &prefix));
     PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
-    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_type", &chosen));
     PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
     if (!ilu || set) continue;
-#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX)
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX) /* PCBANDILU exists */
+    PetscBool chosen;
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_type", &chosen));
     if (!chosen) {
       Mat       Pk;
       PetscBool seqbaij;
