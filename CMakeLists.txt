@@ -35,6 +35,7 @@ add_library(icepic_core STATIC
   src/momentum/matrix.c
   src/momentum/dual.c
   src/momentum/pc.c
+  src/momentum/mg.c
   src/momentum/step.c
   src/output.c
   src/diagnostics.c

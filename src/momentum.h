@@ -17,6 +17,8 @@ typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
 typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED, JACOBIAN_PRIMALDUAL } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];
 typedef enum { BAND_SPLIT_BLOCKS, BAND_SPLIT_ROWS } BandSplit;
+typedef enum { MG_TRANSFER_CGRID, MG_TRANSFER_DMDA } MGTransfer;
+PETSC_INTERN const char *const MGTransfers[];
 PETSC_INTERN const char *const BandSplits[];
 PETSC_INTERN const char *const PrescribedTypes[];
 
@@ -43,14 +45,16 @@ struct _n_Momentum {
     MomentumType type;
     char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
     PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
-    PetscReal pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
-    PetscBool mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
-    PetscInt  asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
-    PetscBool asm_overlap_set; /* given by the user (else the default's, dropped for another preconditioner) */
-    PetscInt  asm_nbands;      /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
-    PetscInt  asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
-    BandSplit asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
-    JacobianType   jacobian;  /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
+    PetscReal  pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
+    PetscBool  mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
+    PetscInt   asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
+    PetscBool  asm_overlap_set; /* given by the user (else the default's, dropped for another preconditioner) */
+    MGTransfer mg_transfer;     /* -momentum_mg_transfer: the transfers between multigrid levels (mg.c) */
+    PetscBool  mg_transfer_set;
+    PetscInt   asm_nbands; /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
+    PetscInt   asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
+    BandSplit  asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
+    JacobianType   jacobian; /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
     PrescribedType prescribed;   /* with MOMENTUM_PRESCRIBED: the velocity field */
     PetscReal      pu, pv;       /* uniform velocity (m/s) */
     PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */

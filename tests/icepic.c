@@ -43,6 +43,15 @@
     args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -momentum_mat_type baij -pc_type bjacobi -sub_pc_type bandilu
     args: -sub_pc_bandilu_level 3 -sub_pc_bandilu_auto_tol 0.3 -output_prefix ridging_coarse_bandilu_auto
 
+  # geometric multigrid on the staggered grid (IcePIC's transfers, Galerkin coarse operators): a coast with an island,
+  # a headland and open east and south sides, 4 levels
+  test:
+    suffix: mg_coast
+    nsize: {{1 2}separate output}
+    args: -options_file ${srcdir}/../options/basin.opts -grid_nx 32 -grid_ny 32 -grid_mask_file ${srcdir}/data/coast_open.txt
+    args: -grid_east open -grid_south open -ice_init_box 0,16000,0,16000 -wind_direction 315 -ts_max_time 1800 -icepic_quiet
+    args: -output_fields 0 -pc_type mg -output_prefix mg_coast
+
   test:
     suffix: liaodong_short
     nsize: {{1 2}separate output}

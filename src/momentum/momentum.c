@@ -2,6 +2,7 @@
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
 const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
+const char *const MGTransfers[]     = {"cgrid", "dmda", "MGTransfer", "MG_TRANSFER_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
@@ -238,6 +239,12 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "is the whole matrix, factored in place as block Jacobi's",
       NULL, m->opt.asm_overlap, &m->opt.asm_overlap, &m->opt.asm_overlap_set));
   PetscCall(BandOptions(PetscOptionsObject, m));
+  PetscCall(PetscOptionsEnum("-mg_transfer",
+                             "With -pc_type mg: the transfers between levels, cgrid (IcePIC's, of the staggered faces, "
+                             "with the land mask and open sides on every level) or dmda (PETSc's DMDA interpolation, the "
+                             "nodes' Q1, blind to the staggering and the mask)",
+                             NULL, MGTransfers, (PetscEnum)m->opt.mg_transfer, (PetscEnum *)&m->opt.mg_transfer,
+                             &m->opt.mg_transfer_set));
   PetscCall(PetscOptionsFList("-mat_type",
                               "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
                               "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
@@ -406,6 +413,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(SNESGetKSP(snes, &ksp));
     PetscCall(MomentumASMSubdomains(m, ksp));
     PetscCall(MomentumILUDefaults(m, ksp));
+    PetscCall(MomentumMGSetUp(m, ksp));
   }
   PetscCall(MomentumKeepFactorsSetUp(m, snes)); /* a step's first iteration and those near convergence keep factors */
   PetscCall(TSSetSolution(m->ts, m->U));

@@ -64,5 +64,7 @@ PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumKeepFactors(SNES, PetscInt);
 PETSC_INTERN PetscErrorCode MomentumKeepFactorsSetUp(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
+/* mg.c */
+PETSC_INTERN PetscErrorCode MomentumMGSetUp(Momentum, KSP);
 
 #endif
