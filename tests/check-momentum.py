@@ -15,7 +15,9 @@ CHECK is one of:
   primaldual the primal-dual Newton method (-momentum_jacobian primaldual) reaches the solution Newton's
              method reaches, on 1 and 2 ranks alike, and on the first hours of box2001 in fewer iterations
              with full steps than Newton with backtracking
-  storage    the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
+  storage    (the bands of ILU fill by column that the scene's rule replaced stand in for the scene below; the rule
+             itself gives their Newton iterations and solution)
+             the momentum matrix stored in 2 x 2 blocks (-momentum_mat_type baij, box2001's scene) and
              in points (aij) gives the same Newton iterations and solution on the first hours of box2001
              on 1 and 2 ranks,
              and the scene's solver (additive Schwarz, ILU blocks) gives it on 2 ranks too, in fewer GMRES
@@ -33,6 +35,10 @@ CHECK is one of:
   bounds     the speed bound and the ringing check: backward Euler stays under the bound, Crank-Nicolson is refused
              where its step cannot damp the stiffest mode, and without that check the bound cuts its steps; an
              unstable theta stops with status speed_bound_exceeded
+  multigrid  geometric multigrid on the staggered grid (-pc_type mg, IcePIC's C-grid transfers with the land mask) on
+             a 32 x 32 coast with an island, a headland and two open sides: on 1 and 2 ranks the solution of the
+             default solver (velocities within 1e-7 of the largest, the ice that leaves within 1e-6), in at most
+             1.5 GMRES iterations a Newton iteration on 1 rank and fewer than the default's and PETSc's DMDA transfers
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -119,6 +125,49 @@ elif check == "inertial":
             dt = period / 256
             pnum = 2 * math.pi * dt / (2 * math.atan(f * dt / 2))
             check_that(abs(pnum / period - 1) < 1e-4, f"Crank-Nicolson period at 256 steps {pnum:.1f} s against 2 pi/f = {period:.1f} s")
+
+elif check == "multigrid":
+    import h5py
+    opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    mask = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "coast_open.txt")
+    coast = ["-options_file", os.path.join(opts, "basin.opts"), "-grid_nx", "32", "-grid_ny", "32", "-grid_mask_file", mask,
+             "-grid_east", "open", "-grid_south", "open", "-ice_init_box", "0,16000,0,16000", "-wind_direction", "315",
+             "-ts_max_time", "1800", "-output_interval", "1800"]
+
+    def fields(name):
+        with h5py.File(os.path.join(work, name) + ".h5") as f:
+            return f["/fields/U"][-1], f["/fields/V"][-1]
+
+    ref, _ = run(1, "mg_default", base=coast)
+    Ur, Vr = fields("mg_default")
+    scale = max(abs(Ur).max(), abs(Vr).max())
+    check_that(ref["mass_lost_open_boundary_kg"] > 0, f"the ice leaves through the open sides "
+               f"({ref['mass_lost_open_boundary_kg']:.4e} kg with the default solver)")
+    runs = {}
+    for n, name, extra in [(1, "mg_1", []), (2, "mg_2", []), (1, "mg_dmda", ["-momentum_mg_transfer", "dmda"])]:
+        s, out = run(n, name, "-pc_type", "mg", "-ksp_view", *extra, base=coast)
+        runs[name] = s
+        U, V = fields(name)
+        d = max(abs(U - Ur).max(), abs(V - Vr).max()) / scale
+        dm = abs(s["mass_lost_open_boundary_kg"] / ref["mass_lost_open_boundary_kg"] - 1)
+        check_that(d <= 1e-7 and dm <= 1e-6, f"{name} ({n} rank(s)): velocities within {d:.1e} of the largest (<= 1e-7) and "
+                   f"the ice that leaves within {dm:.1e} (<= 1e-6) of the default solver's")
+        check_that(abs(s["mass_final_kg"] + s["mass_lost_open_boundary_kg"] - s["mass_initial_kg"]) <= 1e-12 * s["mass_initial_kg"],
+                   f"{name}: the ice mass is kept, less what leaves")
+        if name == "mg_1":
+            check_that("type: mg" in out and "levels=4" in out and "galerkin" in out.lower() and "type: richardson" in out,
+                       "mg_1: 4 levels (32, 16, 8, 4 cells a side), Galerkin coarse operators, Richardson smoothers (-ksp_view)")
+    its = {k: v["ksp_iterations"] / v["snes_iterations"] for k, v in runs.items()}
+    its["default"] = ref["ksp_iterations"] / ref["snes_iterations"]
+    check_that(its["mg_1"] <= 1.5, f"1 rank: {its['mg_1']:.2f} GMRES iterations a Newton iteration with multigrid (<= 1.5)")
+    check_that(its["mg_1"] < its["default"] and its["mg_2"] < its["default"],
+               f"multigrid's GMRES iterations a Newton iteration, {its['mg_1']:.2f} (1 rank) and {its['mg_2']:.2f} (2 ranks), "
+               f"below the default's {its['default']:.2f}")
+    check_that(its["mg_1"] <= its["mg_dmda"], f"the C-grid transfers need at most the GMRES iterations of PETSc's DMDA "
+               f"interpolation: {its['mg_1']:.2f} against {its['mg_dmda']:.2f}")
+    # a level count the grid cannot coarsen to is refused, naming the option
+    _, out = run(1, "mg_levels_bad", "-pc_type", "mg", "-pc_mg_levels", "5", expect_fail=True, base=coast)
+    check_that("-pc_mg_levels 5" in out and "at most 4 levels" in out, "-pc_mg_levels 5 on 32 x 32 cells is refused, naming it")
 
 elif check == "retry":
     # an absurdly small iteration limit makes the solve fail: the step is cut, then the run stops
@@ -244,12 +293,19 @@ elif check == "primaldual":
                f"stopped on -snes_rtol ({rp['snes_steps_stopped_other_test']} and {rn['snes_steps_stopped_other_test']} on another test)")
 elif check == "storage":
     scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")
-    box = ["-options_file", scene, "-ts_max_time", "10800", "-output_fields", "0"]
-    # the scene without its bands of ILU fill: one ILU(4) block a rank
+    # the scene's fill levels come from each row's coupling (-sub_pc_bandilu_auto_tol); the checks of the bands of
+    # fill placed by column (-momentum_asm_band_*) run on the scene with the bands that rule replaced
+    banded = os.path.join(work, "box2001-bands.opts")
+    with open(scene) as f, open(banded, "w") as g:
+        g.writelines(l for l in f if not l.startswith("-sub_pc_"))
+        g.write("-sub_pc_type ilu\n-momentum_asm_band_edges 48,66\n-momentum_asm_band_levels 0,2,5\n-momentum_asm_band_split rows\n")
+    box = ["-options_file", banded, "-ts_max_time", "10800", "-output_fields", "0"]
+    # without the bands of ILU fill: one ILU(4) block a rank
     one = os.path.join(work, "box2001-one-block.opts")
-    with open(scene) as f, open(one, "w") as g:
+    with open(banded) as f, open(one, "w") as g:
         g.writelines(l for l in f if not l.startswith("-momentum_asm_band_"))
     box1 = ["-options_file", one] + box[2:] + ["-sub_pc_factor_levels", "4"]
+    rr, logr = run(1, "st_rule", "-log_view", "-options_file", scene, *box[2:], base=[])
     rb, logb = run(1, "st_baij", "-log_view", base=box)
     # IcePIC's ILU with a level a row takes 2 x 2 blocks only: storage compares with a block a band (PETSc's ILU)
     blocks = ["-momentum_asm_band_split", "blocks"]
@@ -325,6 +381,14 @@ elif check == "storage":
                f"{rk['ksp_iterations']} GMRES iterations (at most 1.2 times)")
     check_that(copies(logb) == 0 and copies(logk) == 1, f"box2001, 3 h, 1 rank: a level a row copies no block out of the matrix "
                f"(MatCreateSubMats events: {copies(logb)}; a block a band: {copies(logk)})")
+    # the scene's rule: each row's level from its coupling, with no column named
+    fr = factor_flops(logr)
+    d = abs(rr["kinetic_energy_J"] / rb["kinetic_energy_J"] - 1)
+    check_that(rr["snes_iterations"] == rb["snes_iterations"] and d <= 1e-7 and rr["ksp_iterations"] <= 1.2 * rb["ksp_iterations"]
+               and fr <= 0.7 * f1, f"box2001, 3 h, 1 rank: the scene's levels from the coupling against the bands placed by column: "
+               f"{rr['snes_iterations']} and {rb['snes_iterations']} Newton iterations, kinetic energies within {d:.1e} (<= 1e-7), "
+               f"{rr['ksp_iterations']} against {rb['ksp_iterations']} GMRES iterations (at most 1.2 times), {fr:.3e} flops of "
+               f"factorisation against {fb:.3e} (bands) and one ILU(4) block's {f1:.3e} (at most 0.7 times that)")
     check_that(r2["snes_iterations"] == rb["snes_iterations"] and r2["ksp_iterations"] <= 1.2 * rb["ksp_iterations"],
                f"box2001, 3 h, 2 ranks with the bands: {r2['snes_iterations']} Newton iterations ({rb['snes_iterations']} on 1 rank) "
                f"and {r2['ksp_iterations']} GMRES iterations (at most 1.2 times 1 rank's {rb['ksp_iterations']})")
