@@ -118,35 +118,51 @@ if "--solvers" in sys.argv:
             g.writelines(l for l in f if not re.match(pattern, l))
         return path
 
-    nopc = scene_without("box2001-nopc.opts", r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|momentum_asm_band_edges|momentum_asm_band_levels|sub_pc_type|sub_pc_factor_levels|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b")
+    nopc = scene_without("box2001-nopc.opts", r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|momentum_asm_band_edges|momentum_asm_band_levels|sub_pc_\w+|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b")
     # and the scene without its bands of ILU fill, for one fill level everywhere (-sub_pc_factor_levels)
-    onefill = scene_without("box2001-onefill.opts", r"-momentum_asm_band_")
+    onefill = scene_without("box2001-onefill.opts", r"-sub_pc_")
+    with open(onefill, "a") as g:
+        g.write("-sub_pc_type ilu\n")
+    # and with the bands of fill placed by column that the scene's rule (each row's level from its coupling) replaced
+    banded = scene_without("box2001-bands.opts", r"-sub_pc_")
+    with open(banded, "a") as g:
+        g.write("-sub_pc_type ilu\n-momentum_asm_band_edges 48,66\n-momentum_asm_band_levels 0,2,5\n-momentum_asm_band_split rows\n")
+    def shown(opts, extra):
+        """the options a case adds to the scene, and the scene files' own changes"""
+        base = {banded: "-sub_pc_type ilu -momentum_asm_band_edges 48,66 -momentum_asm_band_levels 0,2,5 -momentum_asm_band_split rows "
+                        "in place of -sub_pc_bandilu_*", onefill: "-sub_pc_type ilu in place of -sub_pc_bandilu_*",
+                nopc: "without the scene's matrix and preconditioner options"}.get(opts, "")
+        return " ".join(x for x in (base, *extra) if x)
+
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
     scene, other = "options/box2001.opts", nopc
     blocks = ["-momentum_asm_band_split", "blocks", "-momentum_asm_band_edges", "48,62", "-momentum_asm_band_levels", "0,2,4"]
-    cases = [("primal-dual Newton, full steps, a level a row: ILU(0), (2), (5) by band (the scene)", scene, []),
-             ("primal-dual Newton, a level a row, ILU(0), (2), (4) by band", scene, ["-momentum_asm_band_levels", "0,2,4"]),
-             ("primal-dual Newton, a block a band, ILU(0), (2), (4) (the scene before)", scene, blocks),
-             ("primal-dual Newton, ILU(4) everywhere (two scenes before)", onefill, ["-sub_pc_factor_levels", "4"]),
+    cases = [("primal-dual Newton, full steps, a level a row from its coupling, ILU(0) to (5) (the scene)", scene, []),
+             ("primal-dual Newton, a level a row from its coupling, tolerance 0.7 and at most ILU(4)", scene,
+              ["-sub_pc_bandilu_auto_tol", "0.7", "-sub_pc_bandilu_level", "4"]),
+             ("primal-dual Newton, a level a row: ILU(0), (2), (5) by band of columns (the scene before)", banded, []),
+             ("primal-dual Newton, a level a row, ILU(0), (2), (4) by band of columns", banded, ["-momentum_asm_band_levels", "0,2,4"]),
+             ("primal-dual Newton, a block a band, ILU(0), (2), (4) (two scenes before)", banded, blocks),
+             ("primal-dual Newton, ILU(4) everywhere (three scenes before)", onefill, ["-sub_pc_factor_levels", "4"]),
              ("primal-dual Newton, ILU(3) everywhere", onefill, ["-sub_pc_factor_levels", "3"]),
              ("primal-dual Newton, ILU(2) everywhere", onefill, ["-sub_pc_factor_levels", "2"]),
-             ("primal-dual Newton, banded ILU, GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
-             ("primal-dual Newton, banded ILU, only the carried factorisation kept", scene, ["-momentum_pc_keep_rtol", "0"]),
-             ("primal-dual Newton, banded ILU, every Newton iteration factorised", scene,
+             ("primal-dual Newton, the scene's ILU, GMRES instead of FGMRES", scene, ["-ksp_type", "gmres", "-ksp_pc_side", "right"]),
+             ("primal-dual Newton, the scene's ILU, only the carried factorisation kept", scene, ["-momentum_pc_keep_rtol", "0"]),
+             ("primal-dual Newton, the scene's ILU, every Newton iteration factorised", scene,
               ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false"]),
-             ("primal-dual Newton, banded ILU kept for 2 Newton iterations", scene,
+             ("primal-dual Newton, the scene's ILU kept for 2 Newton iterations", scene,
               ["-momentum_pc_carry", "false", "-momentum_pc_keep_rtol", "0", "-momentum_mf_kept", "false", "-snes_lag_preconditioner", "2"]),
              ("primal-dual Newton, point (AIJ) matrix, ILU(4)", other, ["-pc_type", "ilu", "-pc_factor_levels", "4", "-ksp_type", "fgmres"]),
-             ("primal-dual Newton, BoomerAMG (the scene before)", other, amg),
-             ("Newton, backtracking, BoomerAMG (the scene two versions before)", other, [*newton_bt, *amg]),
-             ("Newton, backtracking, banded ILU", scene, newton_bt),
+             ("primal-dual Newton, BoomerAMG (an earlier scene)", other, amg),
+             ("Newton, backtracking, BoomerAMG (an earlier scene)", other, [*newton_bt, *amg]),
+             ("Newton, backtracking, the scene's ILU", scene, newton_bt),
              ("primal-dual Newton, LU (MUMPS)", other, ["-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, GAMG", other, ["-pc_type", "gamg", "-ksp_type", "fgmres"]),
              ("primal-dual Newton, smooth Delta floor", scene, ["-ice_delta_floor", "smooth"]),
-             ("JFNK, banded ILU of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt", "-momentum_mf_kept", "false"])]
+             ("JFNK, the scene's ILU of the Picard matrix", scene, ["-momentum_jacobian", "jfnk", "-snes_linesearch_type", "bt", "-momentum_mf_kept", "false"])]
     for i, (name, opts, extra) in enumerate(cases):
         s = summary(run(f"solver_{i}", 1, opts, "-ts_max_time", "21600", "-output_interval", "0", *extra))
-        solvers.append((name, " ".join(extra), s))
+        solvers.append((name, shown(opts, extra), s))
     results["solvers_6h"] = [{"name": n, "options": o, **{k: s.get(k) for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
     # where a Newton iteration's time goes: the first day with the scene's solver
     p = run("profile", 1, "options/box2001.opts", "-ts_max_time", "86400", "-output_interval", "0", "-log_view")
@@ -162,13 +178,15 @@ if "--solvers" in sys.argv:
     # 10 days of two variants: CICE's max floor against a smooth one (what the kink costs Newton), and the
     # scene's additive Schwarz blocks in grid order against PETSc's own
     variants = []
-    for name, n, opts, extra in (("a block a band, ILU(0), (2), (4), PETSc's ILU (the scene before)", 1, scene, blocks),
-                                 ("ILU(4) everywhere, without the bands (two scenes before)", 1, onefill, ["-sub_pc_factor_levels", "4"]),
-                                 ("ILU(4) everywhere, without the bands (two scenes before)", 2, onefill, ["-sub_pc_factor_levels", "4"]),
+    for name, n, opts, extra in (("a level a row by band of columns, ILU(0), (2), (5) (the scene before)", 1, banded, []),
+                                 ("a level a row by band of columns, ILU(0), (2), (5) (the scene before)", 2, banded, []),
+                                 ("a block a band, ILU(0), (2), (4), PETSc's ILU (two scenes before)", 1, banded, blocks),
+                                 ("ILU(4) everywhere, without the bands (three scenes before)", 1, onefill, ["-sub_pc_factor_levels", "4"]),
+                                 ("ILU(4) everywhere, without the bands (three scenes before)", 2, onefill, ["-sub_pc_factor_levels", "4"]),
                                  ("smooth Delta floor sqrt(Delta^2 + Delta_min^2), not CICE's", 1, scene, ["-ice_delta_floor", "smooth"]),
-                                 ("PETSc's blocks, 8 graph layers of overlap, ILU(4) (three scenes before)", 2, onefill,
+                                 ("PETSc's blocks, 8 graph layers of overlap, ILU(4) (four scenes before)", 2, onefill,
                                   ["-sub_pc_factor_levels", "4", "-momentum_asm_overlap", "-1", "-pc_asm_overlap", "8"])):
-        variants.append((name, n, " ".join(extra), summary(run(f"variant_{len(variants)}", n, opts, "-log_view", *extra))))
+        variants.append((name, n, shown(opts, extra), summary(run(f"variant_{len(variants)}", n, opts, "-log_view", *extra))))
     results["box2001_variants"] = [{"name": v, "options": o, **{k: s.get(k) for k in bkeys}} for v, n, o, s in variants]
 
 json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
@@ -299,29 +317,40 @@ w("and v of a node, `-momentum_mat_type baij`), one block a rank (`-pc_type asm`
 w("place as block Jacobi's). The ranks own bands of columns (`-grid_partition x`: their interface then crosses the ramp of A")
 w("where the ice is weak; in PETSc's own layout, bands of rows, the 2 ranks' blocks need 3 times the GMRES iterations over")
 w("the first 3 hours), and each rank's block holds its nodes and 4 more on every side, listed row by row across the grid")
-w("(`-momentum_asm_overlap 4`). The fill level of each node follows the ice (`-momentum_asm_band_edges 48,66")
-w("-momentum_asm_band_levels 0,2,5 -momentum_asm_band_split rows`): Hibler's strength falls by e^-20 across the ramp of A,")
-w("and where the ice is weak (cell columns 0-47, P < 17 N/m) the rows are nearly diagonal (drag, inertia and Coriolis")
-w("outweigh the viscous coupling) and ILU(0) does; columns 48-65 (P < 1.5 kN/m) take ILU(2) and the strong ice ILU(5).")
+w("(`-momentum_asm_overlap 4`). The fill level of each node follows the ice, read from the matrix at each factorisation")
+w("(`-sub_pc_type bandilu -sub_pc_bandilu_auto_tol 0.3 -sub_pc_bandilu_level 5`): with q = |D^-1| sum |A_rc| over the node's")
+w("block row, the node takes the least level whose first dropped fill, about q^(level + 1), is at most 0.3, and at most 5.")
+w("Hibler's strength falls by e^-20 across the ramp of A, and where the ice is weak the rows are nearly diagonal (drag,")
+w("inertia and Coriolis outweigh the viscous coupling) and take ILU(0); the strong ice takes up to ILU(5). No column is")
+w("named, so the rule holds at any `-grid_n` and for any other ice.")
 w("PETSc's ILU spends one level on every row, so this is IcePIC's own factorisation (src/bandilu.c): the level-of-fill rule")
 w("of ILU(k) with each row's own cap, which gives PETSc's ILU(k) to rounding where every row has level k (tests/test_bandilu.c),")
 w("and an elimination that writes each 2 x 2 block in registers (PETSc's BAIJ ILU copies each block with a call to memcpy).")
-w("Over 2 days, ILU(2) at columns 68-69 (the edge at 70) takes 3 times the GMRES iterations, so the edge at 66 keeps two")
-w("columns of margin.")
 vs = {(v["name"], v["ranks"]): v for v in results.get("box2001_variants", [])}
-blk1 = vs.get(("a block a band, ILU(0), (2), (4), PETSc's ILU (the scene before)", 1))
-one1 = vs.get(("ILU(4) everywhere, without the bands (two scenes before)", 1))
+bands1 = vs.get(("a level a row by band of columns, ILU(0), (2), (5) (the scene before)", 1))
+bands2 = vs.get(("a level a row by band of columns, ILU(0), (2), (5) (the scene before)", 2))
+if bands1 and bands2:
+    w("The scene before placed the levels by hand, in bands of cell columns (`-momentum_asm_band_edges 48,66")
+    w("-momentum_asm_band_levels 0,2,5 -momentum_asm_band_split rows`: ILU(0) in columns 0-47, where P < 17 N/m, ILU(2) in")
+    w(f"48-65 and ILU(5) in 66-79), fitted to this scene's ramp at 80 x 80 cells. Against it the rule takes {b1['snes_iterations']}")
+    w(f"Newton and {b1['ksp_iterations']} GMRES iterations ({bands1['snes_iterations']} and {bands1['ksp_iterations']}) but")
+    w(f"{b1['factor_flops_rank_max']:.3g} flops of factorisation against {bands1['factor_flops_rank_max']:.3g}: its levels are higher than the bands'")
+    w(f"in the middle of the ramp, and the 10 days took {t1:.1f} s against {bands1['wall_time_s']:.1f} s on 1 rank and"
+      + (f" {b[1]['wall_time_s']:.1f} s against {bands2['wall_time_s']:.1f} s on 2 ranks" if len(b) > 1 else "")
+      + " (one run of the bands, after the medians): generality costs that much here.")
+blk1 = vs.get(("a block a band, ILU(0), (2), (4), PETSc's ILU (two scenes before)", 1))
+one1 = vs.get(("ILU(4) everywhere, without the bands (three scenes before)", 1))
 if blk1 and one1:
-    w(f"The scene before gave each band its own additive Schwarz block with PETSc's ILU (`-momentum_asm_band_split blocks`,")
-    w(f"edges 48,62 and levels 0,2,4): on 1 rank ASM copied the 3 blocks out of the matrix before each factorisation"
+    w("Two scenes before, each band had its own additive Schwarz block with PETSc's ILU (`-momentum_asm_band_split blocks`,")
+    w("edges 48,62 and levels 0,2,4): on 1 rank ASM copied the 3 blocks out of the matrix before each factorisation"
       + (f" ({blk1['copies_s']:.1f} s of the 10 days)" if blk1.get("copies_s") else "") + ", and each block carried 4 nodes of")
     w(f"overlap into its neighbours. Against it the scene takes {b1['snes_iterations']} Newton and {b1['ksp_iterations']} GMRES iterations")
     w(f"({blk1['snes_iterations']} and {blk1['ksp_iterations']}) and {b1['factor_flops_rank_max']:.3g} flops of factorisation ({blk1['factor_flops_rank_max']:.3g}),"
-      f" and ran in {t1:.1f} s against {blk1['wall_time_s']:.1f} s (one run, after the medians); ILU(4) everywhere (two scenes before)")
+      f" and ran in {t1:.1f} s against {blk1['wall_time_s']:.1f} s (one run, after the medians); ILU(4) everywhere (three scenes before)")
     w(f"took {one1['factor_flops_rank_max']:.3g} flops and {one1['wall_time_s']:.1f} s.")
-petsc2, one2 = vs.get(("PETSc's blocks, 8 graph layers of overlap, ILU(4) (three scenes before)", 2)), vs.get(("ILU(4) everywhere, without the bands (two scenes before)", 2))
+petsc2, one2 = vs.get(("PETSc's blocks, 8 graph layers of overlap, ILU(4) (four scenes before)", 2)), vs.get(("ILU(4) everywhere, without the bands (three scenes before)", 2))
 w("PETSc's own blocks (`-pc_asm_overlap`) list the overlap's rows after all the rank's own, far from the nodes they couple to,")
-w("and ILU fills in between" + (f": with ILU(4) and 8 graph layers of overlap (three scenes before) a rank's factorisations took"
+w("and ILU fills in between" + (f": with ILU(4) and 8 graph layers of overlap (four scenes before) a rank's factorisations took"
                                f" {petsc2['factor_flops_rank_max'] / one2['factor_flops_rank_max']:.1f} times the work of the blocks in grid order."
                                if petsc2 and one2 else "."))
 w("On this 80 x 80 grid the factorisation is close to exact where the ice is strong: about 1.5 GMRES iterations a Newton")

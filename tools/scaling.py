@@ -2,13 +2,14 @@
 """How the cost of a step grows with the grid: box2001 (options/box2001.opts at -grid_n 80 to 1280) and the basin
 (options/basin.opts at 128^2 to 1024^2), on 1 and 2 ranks, into docs/scaling.md and docs/scaling.png.
 
-usage: /usr/bin/python3 tools/scaling.py [--icepic BUILD/icepic] [--quick] [--out DIR] [--limit SECONDS] [--from-log LOG]
+usage: /usr/bin/python3 tools/scaling.py [--icepic BUILD/icepic] [--quick] [--out DIR] [--limit SECONDS] [--from-log LOG] [--scenes box2001,basin,basin-mg]
 --quick runs the two smallest sizes of each scene for a few steps (a minute), into a temporary folder unless --out
 says where. Each run's figures are its JSON summary's and its -memory_view's: Newton iterations a step and the most
 in one step, linear iterations a Newton iteration, wall time a step (the run loop, set-up excluded), the largest
 resident size of a rank and the most PetscMalloc()ed on a rank. A run that passes --limit seconds is stopped and
-reported as such. --from-log writes the report again from the rows a run printed, without running. box2001's ILU bands (-momentum_asm_band_edges 48,66 of 80 columns) are scaled with the grid, so
-that every size runs the scene's own solver; its other settings are the scene's."""
+reported as such. --from-log LOG writes the report again from the rows a run printed; with --scenes it measures those
+scenes again and keeps LOG's rows of the others. Scenes: box2001 and basin (each with its own options at every size),
+and basin-mg (the basin with -pc_type mg: geometric multigrid on the staggered grid)."""
 import math
 import os
 import re
@@ -43,11 +44,12 @@ def memory(text):
 def measure(scene, n, steps, nranks):
     if scene == "box2001":
         dt = 3600
-        args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-grid_n", str(n),
-                "-momentum_asm_band_edges", f"{48 * n // 80},{66 * n // 80}"]
+        args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-grid_n", str(n)]
     else:
         dt = 60
         args = ["-options_file", os.path.join(top, "options", "basin.opts"), "-grid_nx", str(n), "-grid_ny", str(n)]
+        if scene == "basin-mg":
+            args += ["-pc_type", "mg"]
     args += ["-ts_max_time", str(dt * steps), "-output_fields", "0", "-icepic_quiet", "-memory_view", "-malloc"]
     row = {"scene": scene, "n": n, "cells": n * n, "unknowns": 2 * (n + 1) * (n + 1), "ranks": nranks}
     try:
@@ -67,14 +69,25 @@ def measure(scene, n, steps, nranks):
     return row
 
 
+SCENES = ("box2001", "basin", "basin-mg")
 rows = []
+again = SCENES
 if arg("--from-log", None):
     import ast
     with open(arg("--from-log", None)) as f:
         rows = [ast.literal_eval(line) for line in f if line.startswith("{")]
     ranks = sorted({r["ranks"] for r in rows})
-else:
-    for scene, sizes in (("box2001", BOX), ("basin", BASIN)):
+    again = ()
+if arg("--scenes", None):
+    again = arg("--scenes", None).split(",")
+    bad = [a for a in again if a not in SCENES]
+    if bad:
+        sys.exit(f"--scenes: unknown scene(s) {bad}, not among {SCENES}")
+    rows = [r for r in rows if r["scene"] not in again]
+    for r in rows:
+        print(r, flush=True)
+for scene, sizes in (("box2001", BOX), ("basin", BASIN), ("basin-mg", BASIN)):
+    if scene in again:
         for n, steps in sizes:
             for nr in ranks:
                 row = measure(scene, n, steps, nr)
@@ -94,10 +107,12 @@ def growth(scene, key, nr):
 
 lines = ["# The solver at scale", "",
          "Made by `tools/scaling.py` on the development machine (2 cores, PETSc 3.18.5, one run a row, other work not",
-         "running). Each scene runs its own options at each size; box2001's two ILU band edges (48 and 66 of 80",
-         "columns) are scaled with the grid, the only change. Time a step is the run loop's (set-up excluded), memory the",
+         "running). Each scene runs its own options at each size; basin-mg is the basin with `-pc_type mg` (geometric",
+         "multigrid on the staggered grid, docs/momentum.md). Time a step is the run loop's (set-up excluded), memory the",
          "largest of a rank: its resident size and what PETSc's malloc holds at most (-memory_view).", ""]
-for scene in ("box2001", "basin"):
+for scene in SCENES:
+    if not any(r["scene"] == scene for r in rows):
+        continue
     lines += [f"## {scene}", "", "| cells | unknowns | ranks | steps | Newton its a step (most) | linear its a Newton it | s a step | "
               "max resident MB | PetscMalloc max MB | status |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -149,7 +164,7 @@ if not quick:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for scene, mk in (("box2001", "o-"), ("basin", "s-")):
+    for scene, mk in (("box2001", "o-"), ("basin", "s-"), ("basin-mg", "^-")):
         rs = [r for r in rows if r["scene"] == scene and r["ranks"] == 1 and "time" in r]
         ax[0].loglog([r["cells"] for r in rs], [r["time"] for r in rs], mk, label=scene)
         ax[1].semilogx([r["cells"] for r in rs], [r["linear"] for r in rs], mk, label=f"{scene}: linear its a Newton it")
