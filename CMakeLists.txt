@@ -36,6 +36,7 @@ add_library(icepic_core STATIC
   src/momentum/dual.c
   src/momentum/pc.c
   src/momentum/mg.c
+  src/checkpoint.c
   src/momentum/step.c
   src/output.c
   src/diagnostics.c

@@ -74,6 +74,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   if (!ip->ridging->enabled) PetscCall(RidgingDestroy(&ip->ridging)); /* a scene without the test holds none */
   PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
   PetscCall(ProbesCreate(ip->comm, ip->grid, ip->output->prefix, (PetscBool) !!ip->tide, &ip->probes));
+  PetscCall(CheckpointCreate(ip->comm, ip->output->prefix, &ip->checkpoint));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -192,6 +193,14 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, 0.0, ip->air, ip->water));
     PetscCall(MomentumSetWater(ip->momentum, ip->water));
     PetscCall(MomentumSetAir(ip->momentum, ip->air));
+  }
+  if (ip->checkpoint && ip->checkpoint->restart[0]) { /* the state of the checkpoint replaces the initial one */
+    PetscCall(CheckpointRead(ip));
+    if (ip->transport == TRANSPORT_PIC) PetscCall(ParticlesToGrid(ip));
+    if (ip->tide) {
+      PetscCall(TideAdvance(ip->tide, ip->time, ip->water));
+      PetscCall(MomentumSetWater(ip->momentum, ip->water));
+    }
   }
   /* every option has been read by now: anything left is a mistake */
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_FALSE));
@@ -323,7 +332,8 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                          ip->tide ? ip->tide->X : NULL));
   PetscCall(WriteOutput(ip));
-  next_out = ip->output->interval > 0 ? ip->output->interval : PETSC_MAX_REAL;
+  next_out = ip->output->interval > 0 ? ip->output->interval * (PetscFloorReal(ip->time / ip->output->interval + 1e-9) + 1)
+                                      : PETSC_MAX_REAL; /* the first output time after the start (or the restart) */
   if (!ip->quiet)
     PetscCall(PetscPrintf(
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
@@ -381,6 +391,10 @@ PetscErrorCode IcePICRun(IcePIC ip)
       written = PETSC_TRUE;
       while (next_out <= ip->time + eps) next_out += ip->output->interval;
     }
+    if (ip->checkpoint && ip->time >= ip->checkpoint->next - eps) {
+      PetscCall(CheckpointWrite(ip));
+      while (ip->checkpoint->next <= ip->time + eps) ip->checkpoint->next += ip->checkpoint->interval;
+    }
     if (!ip->quiet && ip->steps % every == 0)
       PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s\n",
                             ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed));
@@ -390,6 +404,11 @@ PetscErrorCode IcePICRun(IcePIC ip)
   if (m->ts) {
     PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
     PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
+  }
+  ip->snes_its += m->stats.snes_its0; /* the counters continue those of the run restarted from */
+  ip->ksp_its += m->stats.ksp_its0;
+  if (ip->checkpoint) { /* a completed run ends on a checkpoint */
+    if (ok && ip->checkpoint->interval > 0 && ip->checkpoint->time_last < ip->time) PetscCall(CheckpointWrite(ip));
   }
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
@@ -422,6 +441,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   PetscCall(DiagnosticsDestroy(&ip->diag));
   PetscCall(ProbesDestroy(&ip->probes));
   PetscCall(TideDestroy(&ip->tide));
+  PetscCall(CheckpointDestroy(&ip->checkpoint));
   PetscCall(VecDestroy(&ip->water));
   PetscCall(VecDestroy(&ip->air));
   PetscCall(RidgingDestroy(&ip->ridging));

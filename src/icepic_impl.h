@@ -15,6 +15,7 @@
 #include "ridging.h"
 #include "probes.h"
 #include "tide.h"
+#include "checkpoint.h"
 
 struct _p_IcePIC {
   MPI_Comm      comm;
@@ -29,6 +30,7 @@ struct _p_IcePIC {
   Ridging       ridging;     /* scene figures of the ridging test, only with -ridging_check */
   Probes        probes;      /* time series at named points; NULL unless the scene names some */
   Tide          tide;        /* the tide model; NULL unless the scene names constituents */
+  Checkpoint    checkpoint;  /* NULL unless the run writes (-checkpoint_interval) or reads (-restart_file) one */
   Vec           water;       /* the water velocity at the faces (tide model or field), which drives the water drag */
   Vec           air;         /* the wind at the faces, with a prescribed field */
   Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
@@ -41,5 +43,9 @@ struct _p_IcePIC {
   PetscReal   time, wall;
   const char *status;
 };
+
+/* checkpoint.c: the state of the run at the current step, and back */
+PETSC_INTERN PetscErrorCode CheckpointWrite(IcePIC);
+PETSC_INTERN PetscErrorCode CheckpointRead(IcePIC);
 
 #endif

@@ -82,12 +82,13 @@ struct _n_Momentum {
   } pcs;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
-    PetscReal rel_res_max;       /* the largest final/initial residual norm of an accepted step */
-    PetscInt  snes_its_step_max; /* the most nonlinear iterations of an accepted step */
-    PetscInt  snes_other_stops;  /* accepted steps that converged on another test than -snes_rtol or the force scale */
-    PetscInt  snes_abs_stops;    /* accepted steps that converged on the absolute test (the force scale, or -snes_atol) */
-    PetscInt  speed_cuts;        /* steps cut because their speed passed the bound */
-    PetscBool speed_failed;      /* the last step could not be brought under the bound by its retries */
+    PetscReal rel_res_max;         /* the largest final/initial residual norm of an accepted step */
+    PetscInt  snes_its_step_max;   /* the most nonlinear iterations of an accepted step */
+    PetscInt  snes_other_stops;    /* accepted steps that converged on another test than -snes_rtol or the force scale */
+    PetscInt  snes_abs_stops;      /* accepted steps that converged on the absolute test (the force scale, or -snes_atol) */
+    PetscInt  speed_cuts;          /* steps cut because their speed passed the bound */
+    PetscBool speed_failed;        /* the last step could not be brought under the bound by its retries */
+    PetscInt  snes_its0, ksp_its0; /* the iterations of the run restarted from (its checkpoint); the TS counts from 0 */
   } stats;
   struct { /* the step being solved: its force scales, absolute tolerance and speed bound (MomentumForceScales()) */
     PetscReal force_drive; /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */

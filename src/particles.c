@@ -14,6 +14,9 @@
 #define PF_CONC "conc"
 #define PF_X0 "coor0" /* start-of-step position, registered only for RK2 advection */
 static const char *const FieldNames[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_H0, PF_HI, PF_CONC}; /* by ParticleField */
+/* Every field that outlives a step: what a checkpoint holds */
+const char *const ParticleStateFields[PARTICLE_STATE_FIELDS] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0,
+                                                                PF_H0,   PF_H00, PF_HI,   PF_CONC};
 
 const char *const AdvectionSchemes[] = {"euler", "rk2", "AdvectionScheme", "ADVECTION_", NULL};
 
@@ -402,9 +405,9 @@ PetscErrorCode ParticlesDestroy(Particles *particles)
 
 PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
 {
-  const char *names[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0, PF_H0, PF_H00, PF_HI, PF_CONC};
-  PetscInt    nloc, *perm, *count, ncell = g->nx * g->ny;
-  PetscReal  *x, *tmp;
+  const char *const *names = ParticleStateFields;
+  PetscInt           nloc, *perm, *count, ncell = g->nx * g->ny;
+  PetscReal         *x, *tmp;
 
   PetscFunctionBeginUser;
   PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
@@ -429,7 +432,7 @@ PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
     PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
     PetscCall(PetscFree(count));
   }
-  for (size_t f = 0; f < sizeof(names) / sizeof(names[0]); f++) {
+  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
     PetscInt   bs;
     PetscReal *a;
     PetscCall(DMSwarmGetField(p->sw, names[f], &bs, NULL, (void **)&a));

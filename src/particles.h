@@ -10,6 +10,11 @@
 /* The per-particle fields other modules read or write (their storage lives in particles.c). */
 typedef enum { PARTICLE_COOR, PARTICLE_VEL, PARTICLE_MASS, PARTICLE_DENS, PARTICLE_H0, PARTICLE_HI, PARTICLE_CONC } ParticleField;
 
+/* The DMSwarm names of every field that outlives a step (position, velocity, mass, density and its initial value,
+ * smoothing length and its initial value, thickness, concentration): what a checkpoint holds. */
+#define PARTICLE_STATE_FIELDS 9
+PETSC_INTERN const char *const ParticleStateFields[PARTICLE_STATE_FIELDS];
+
 typedef enum { ADVECTION_EULER, ADVECTION_RK2 } AdvectionScheme;
 PETSC_INTERN const char *const AdvectionSchemes[];
 

@@ -99,6 +99,11 @@ foreach(c freedrift inertial retry bounds mms jacobian primaldual storage multig
 endforeach()
 
 # Land masks: coasts hold the ice and its momentum like walls.
+# Checkpoint and restart: bitwise on 2 ranks, within 1e-10 from 2 ranks to 1, refusals.
+add_test(NAME restart COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-restart.py $<TARGET_FILE:icepic>
+                              ${CMAKE_CURRENT_BINARY_DIR}/restart)
+set_tests_properties(restart PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
+
 add_test(NAME land_mask COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-land.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/land)
 set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 

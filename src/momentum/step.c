@@ -179,8 +179,8 @@ PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
     PetscCall(TSGetSNESIterations(m->ts, &snes_its));
     PetscCall(TSGetKSPIterations(m->ts, &ksp_its));
   }
-  PetscCall(OutputJSONInt(w, "snes_iterations", snes_its));
-  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its));
+  PetscCall(OutputJSONInt(w, "snes_iterations", snes_its + m->stats.snes_its0));
+  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its + m->stats.ksp_its0));
   PetscCall(OutputJSONInt(w, "snes_failures", m->stats.snes_failures));
   PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->stats.snes_its_step_max));
   PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->stats.rel_res_max));

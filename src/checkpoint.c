@@ -1,0 +1,474 @@
+/* Checkpoint and restart (checkpoint.h). A checkpoint holds what the next step reads: every particle field in each
+ * rank's order (so that a restart on the same ranks sums the kernels in the same order, bitwise), the face
+ * velocities, the tide model's state, the step count, time and the counters of the summary, and the options, so that
+ * a restart can refuse a change of physics. Everything else (the cell fields, the force scales) is computed from
+ * these exactly as the continuous run computes it. */
+#include "icepic_impl.h"
+#include "checkpoint.h"
+#include "log.h"
+#include <petscviewerhdf5.h>
+#include <errno.h>
+#include "options.h"
+
+#define CHECKPOINT_FORMAT 1
+
+PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
+{
+  PetscReal interval                    = 0;
+  char      restart[PETSC_MAX_PATH_LEN] = "";
+  PetscBool set_i, set_r;
+
+  PetscFunctionBeginUser;
+  *ckpt = NULL;
+  PetscOptionsBegin(comm, NULL, "Checkpoint and restart", NULL);
+  PetscCall(PetscOptionsReal("-checkpoint_interval",
+                             "Simulated time between checkpoints (s), in [0, 1e10]; 0: none. The latest is kept in "
+                             "<output_prefix>_checkpoint.h5, written through a temporary name, and one more at the end",
+                             NULL, interval, &interval, &set_i));
+  PetscCall(PetscOptionsString("-restart_file", "Continue from this checkpoint (a <output_prefix>_checkpoint.h5)", NULL, restart,
+                               restart, sizeof(restart), &set_r));
+  PetscOptionsEnd();
+  PetscCall(OptionsCheckReal(comm, "checkpoint_interval", "s", interval, 0.0, 1e10, RANGE_CLOSED));
+  if (interval == 0 && !(set_r && restart[0])) PetscFunctionReturn(0);
+  if (set_r && restart[0]) PetscCall(OptionsCheckFileReadable(comm, "restart_file", restart));
+  PetscCall(PetscNew(ckpt));
+  (*ckpt)->comm     = comm;
+  (*ckpt)->interval = interval;
+  PetscCall(PetscStrncpy((*ckpt)->restart, restart, sizeof((*ckpt)->restart)));
+  PetscCall(PetscSNPrintf((*ckpt)->path, sizeof((*ckpt)->path), "%s_checkpoint.h5", prefix));
+  (*ckpt)->next      = interval > 0 ? interval : PETSC_MAX_REAL;
+  (*ckpt)->time_last = -1;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckpointDestroy(Checkpoint *ckpt)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(*ckpt));
+  PetscFunctionReturn(0);
+}
+
+/* Options that may differ between a run and its restart: solvers, the end, the output, checks and logging. */
+static PetscBool OptionMayChange(const char *name)
+{
+  static const char *const free_prefixes[] = {"ts_max_time",
+                                              "ts_max_steps",
+                                              "ts_monitor",
+                                              "ts_view",
+                                              "snes_",
+                                              "ksp_",
+                                              "pc_",
+                                              "sub_",
+                                              "mg_",
+                                              "mat_",
+                                              "momentum_mat_type",
+                                              "momentum_pc_",
+                                              "momentum_asm_",
+                                              "momentum_mf_kept",
+                                              "momentum_mg_",
+                                              "momentum_retry_",
+                                              "output_",
+                                              "log",
+                                              "checkpoint_",
+                                              "restart_file",
+                                              "icepic_",
+                                              "help",
+                                              "options_",
+                                              "malloc",
+                                              "memory_view",
+                                              "check_",
+                                              "probe_",
+                                              "ridging_",
+                                              "info",
+                                              "history",
+                                              "viewer",
+                                              "on_error",
+                                              "fp_trap",
+                                              "objects_dump",
+                                              "grid_partition",
+                                              "vecscatter",
+                                              "use_gpu_aware_mpi",
+                                              "no_signal_handler",
+                                              "ts_adapt_monitor",
+                                              "ts_theta_initial_guess"};
+  for (size_t k = 0; k < sizeof(free_prefixes) / sizeof(free_prefixes[0]); k++)
+    if (!strncmp(name, free_prefixes[k], strlen(free_prefixes[k]))) return PETSC_TRUE;
+  return PETSC_FALSE;
+}
+
+/* The options as name/value pairs from PetscOptionsGetAll()'s "-a 1 -b -c x" (a token after a name that does not look
+ * like another option is its value; a negative number is a value). */
+typedef struct {
+  PetscInt n;
+  char   **name, **value;
+  char    *buf;
+} OptionList;
+
+static PetscBool LooksLikeOption(const char *t)
+{
+  return (PetscBool)(t[0] == '-' && t[1] && !(t[1] >= '0' && t[1] <= '9') && t[1] != '.');
+}
+
+static PetscErrorCode OptionListParse(const char *all, OptionList *L)
+{
+  size_t len;
+  char  *s, *tok[4096];
+  int    nt = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrlen(all, &len));
+  PetscCall(PetscMalloc1(len + 1, &L->buf));
+  PetscCall(PetscArraycpy(L->buf, all, len + 1));
+  for (s = strtok(L->buf, " \t\n"); s && nt < 4096; s = strtok(NULL, " \t\n")) tok[nt++] = s;
+  PetscCall(PetscMalloc2(nt, &L->name, nt, &L->value));
+  L->n = 0;
+  for (int k = 0; k < nt; k++) {
+    if (!LooksLikeOption(tok[k])) continue;
+    L->name[L->n]  = tok[k] + 1;
+    L->value[L->n] = (k + 1 < nt && !LooksLikeOption(tok[k + 1])) ? tok[k + 1] : (char *)"";
+    L->n++;
+  }
+  PetscFunctionReturn(0);
+}
+
+static void OptionListFree(OptionList *L)
+{
+  (void)PetscFree2(L->name, L->value);
+  (void)PetscFree(L->buf);
+}
+
+static const char *OptionListFind(const OptionList *L, const char *name)
+{
+  const char *v = NULL;
+  for (PetscInt k = 0; k < L->n; k++)
+    if (!strcmp(L->name[k], name)) v = L->value[k]; /* the last one given wins, as in PETSc */
+  return v;
+}
+
+/* Refuses a restart whose options change the physics: the first option, in either run, whose value differs. */
+static PetscErrorCode OptionsCompare(MPI_Comm comm, const char file[], const char *saved)
+{
+  char      *now;
+  OptionList a, b;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsGetAll(NULL, &now));
+  PetscCall(OptionListParse(saved, &a));
+  PetscCall(OptionListParse(now, &b));
+  for (int pass = 0; pass < 2; pass++) {
+    const OptionList *L = pass ? &b : &a;
+    for (PetscInt k = 0; k < L->n; k++) {
+      const char *n = L->name[k], *va = OptionListFind(&a, n), *vb = OptionListFind(&b, n);
+      PetscBool   same;
+      if (OptionMayChange(n)) continue;
+      PetscCall(PetscStrcmp(va ? va : "(not given)", vb ? vb : "(not given)", &same));
+      PetscCheck(same, comm, PETSC_ERR_ARG_INCOMP,
+                 "Option -%s changes the physics of the run in -restart_file %s: it was %s%s%s there and is %s%s%s now. "
+                 "A restart may change only the solvers, the end time, the output and the checks (README)",
+                 n, file, va ? "\"" : "", va ? va : "not given", va ? "\"" : "", vb ? "\"" : "", vb ? vb : "not given",
+                 vb ? "\"" : "");
+    }
+  }
+  OptionListFree(&a);
+  OptionListFree(&b);
+  PetscCall(PetscFree(now));
+  PetscFunctionReturn(0);
+}
+
+/* A particle field as a plain vector over the swarm's own storage (a swarm's vectors would be written as a time
+ * series), given back with FieldVecRestore(). */
+static PetscErrorCode FieldVecGet(Particles p, const char name[], Vec *v)
+{
+  PetscInt   nloc, bs;
+  PetscReal *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, name, &bs, NULL, (void **)&a));
+  PetscCall(VecCreateMPIWithArray(p->comm, bs, bs * nloc, PETSC_DECIDE, a, v));
+  PetscCall(PetscObjectSetName((PetscObject)*v, name));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode FieldVecRestore(Particles p, const char name[], Vec *v)
+{
+  PetscReal *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArray(*v, &a));
+  PetscCall(VecRestoreArray(*v, &a));
+  PetscCall(VecDestroy(v));
+  PetscCall(DMSwarmRestoreField(p->sw, name, NULL, NULL, (void **)&a));
+  PetscFunctionReturn(0);
+}
+
+#define ATTR_INT(name, v) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_INT, &(v)))
+#define ATTR_REAL(name, v) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_REAL, &(v)))
+
+/* Writes the checkpoint at the current step: to <path>.tmp, renamed once every rank has closed it. */
+PetscErrorCode CheckpointWrite(IcePIC ip)
+{
+  Checkpoint  c = ip->checkpoint;
+  Momentum    m = ip->momentum;
+  PetscViewer h5;
+  char        tmp[PETSC_MAX_PATH_LEN + 8], *opts;
+  PetscMPIInt size, rank;
+  PetscInt    format = CHECKPOINT_FORMAT, nloc, ranks, snes_its = 0, ksp_its = 0;
+  Vec         counts;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
+  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
+  PetscCallMPI(MPI_Comm_rank(ip->comm, &rank));
+  PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", c->path));
+  PetscCall(PetscViewerHDF5Open(ip->comm, tmp, FILE_MODE_WRITE, &h5));
+  ranks = size;
+  if (m->ts) {
+    PetscCall(TSGetSNESIterations(m->ts, &snes_its));
+    PetscCall(TSGetKSPIterations(m->ts, &ksp_its));
+  }
+  snes_its += m->stats.snes_its0, ksp_its += m->stats.ksp_its0;
+  ATTR_INT("format", format);
+  ATTR_INT("ranks", ranks);
+  ATTR_INT("steps", ip->steps);
+  ATTR_REAL("time", ip->time);
+  {
+    PetscReal ts_time = ip->time; /* the integrator's own sum of its steps, which may differ from the run's in the last bit */
+    if (m->ts) PetscCall(TSGetTime(m->ts, &ts_time));
+    ATTR_REAL("ts_time", ts_time);
+  }
+  ATTR_INT("snes_iterations", snes_its);
+  ATTR_INT("ksp_iterations", ksp_its);
+  ATTR_INT("snes_failures", m->stats.snes_failures);
+  ATTR_REAL("snes_residual_reduction_max", m->stats.rel_res_max);
+  ATTR_INT("snes_iterations_step_max", m->stats.snes_its_step_max);
+  ATTR_INT("snes_steps_stopped_other_test", m->stats.snes_other_stops);
+  ATTR_INT("snes_steps_converged_absolute", m->stats.snes_abs_stops);
+  ATTR_INT("speed_bound_cuts", m->stats.speed_cuts);
+  ATTR_REAL("speed_start", m->scale.speed_start);
+  ATTR_REAL("speed_drift", m->scale.speed_drift);
+  ATTR_REAL("mass_initial", ip->diag->mass_initial);
+  ATTR_REAL("mass_err_max", ip->diag->mass_err_max);
+  ATTR_REAL("mass_lost", ip->particles->mass_lost);
+  ATTR_INT("particles_lost", ip->particles->n_lost);
+  ATTR_REAL("upwind_lost", ip->upwind_lost);
+  if (ip->ridging) {
+    ATTR_REAL("ridging_ke_peak", ip->ridging->ke_peak);
+    ATTR_REAL("ridging_t_steady", ip->ridging->t_steady);
+  }
+  if (ip->tide) ATTR_REAL("tide_time", ip->tide->t);
+  PetscCall(PetscOptionsGetAll(NULL, &opts));
+  PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", "options", PETSC_STRING, opts));
+  PetscCall(PetscFree(opts));
+  PetscCall(PetscObjectSetName((PetscObject)m->U, "U"));
+  PetscCall(VecView(m->U, h5));
+  if (ip->tide) {
+    PetscCall(PetscObjectSetName((PetscObject)ip->tide->X, "tide_X"));
+    PetscCall(VecView(ip->tide->X, h5));
+  }
+  if (ip->diag->cell0) {
+    PetscCall(PetscObjectSetName((PetscObject)ip->diag->cell0, "cell0"));
+    PetscCall(VecView(ip->diag->cell0, h5));
+  }
+  if (ip->transport == TRANSPORT_UPWIND) { /* the Eulerian baseline's state is its cell fields */
+    PetscCall(PetscObjectSetName((PetscObject)ip->cell, "cell"));
+    PetscCall(VecView(ip->cell, h5));
+  }
+  /* each rank's particle count, then every field in each rank's order */
+  PetscCall(ParticlesGetLocalSize(ip->particles, &nloc));
+  PetscCall(VecCreateMPI(ip->comm, 1, PETSC_DETERMINE, &counts));
+  PetscCall(VecSetValue(counts, rank, (PetscScalar)nloc, INSERT_VALUES));
+  PetscCall(VecAssemblyBegin(counts));
+  PetscCall(VecAssemblyEnd(counts));
+  PetscCall(PetscObjectSetName((PetscObject)counts, "counts"));
+  PetscCall(PetscViewerHDF5PushGroup(h5, "/particles"));
+  PetscCall(VecView(counts, h5));
+  PetscCall(VecDestroy(&counts));
+  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
+    Vec v;
+    PetscCall(FieldVecGet(ip->particles, ParticleStateFields[f], &v));
+    PetscCall(VecView(v, h5));
+    PetscCall(FieldVecRestore(ip->particles, ParticleStateFields[f], &v));
+  }
+  PetscCall(PetscViewerHDF5PopGroup(h5));
+  PetscCall(PetscViewerDestroy(&h5)); /* closes the file on every rank */
+  PetscCallMPI(MPI_Barrier(ip->comm));
+  if (rank == 0)
+    PetscCheck(!rename(tmp, c->path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Checkpoint: cannot rename %s to %s: %s", tmp,
+               c->path, strerror(errno));
+  PetscCallMPI(MPI_Barrier(ip->comm));
+  c->written++;
+  c->time_last = ip->time;
+  /* The factors kept from this step are not in the file: drop them, so that the step after a checkpoint is solved as
+   * the restarted run solves it */
+  m->pcs.pc_dt = 0.0;
+  /* and so is the tide model's: a first-same-as-last Runge-Kutta step would reuse the last stage's derivative, which
+   * the file does not hold */
+  if (ip->tide) PetscCall(TSRestartStep(ip->tide->ts));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+#define READ_INT(name, v) PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", name, PETSC_INT, NULL, &(v)))
+#define READ_REAL(name, v) PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", name, PETSC_REAL, NULL, &(v)))
+
+static PetscErrorCode OpenForReading(MPI_Comm comm, const char file[], PetscViewer *h5)
+{
+  PetscErrorCode ierr;
+  PetscBool      has = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = PetscViewerHDF5Open(comm, file, FILE_MODE_READ, h5);
+  if (!ierr) ierr = PetscViewerHDF5HasAttribute(*h5, "/", "format", &has);
+  PetscCall(PetscPopErrorHandler());
+  PetscCheck(!ierr && has, comm, PETSC_ERR_FILE_READ,
+             "Option -restart_file %s: not an IcePIC checkpoint, or a truncated or corrupt one (HDF5 cannot read its header)",
+             file);
+  PetscFunctionReturn(0);
+}
+
+/* Loads a dataset, naming the file when it is missing or cut short. */
+static PetscErrorCode LoadVec(PetscViewer h5, const char file[], const char group[], const char name[], Vec v)
+{
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectSetName((PetscObject)v, name));
+  if (group) PetscCall(PetscViewerHDF5PushGroup(h5, group));
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = VecLoad(v, h5);
+  PetscCall(PetscPopErrorHandler());
+  if (group) PetscCall(PetscViewerHDF5PopGroup(h5));
+  PetscCheck(!ierr, PetscObjectComm((PetscObject)v), PETSC_ERR_FILE_READ,
+             "Option -restart_file %s: its dataset %s%s%s is missing, of another size or unreadable (a checkpoint of another "
+             "grid, or a truncated file)",
+             file, group ? group : "", group ? "/" : "", name);
+  PetscFunctionReturn(0);
+}
+
+/* The particles of the checkpoint: on the same rank count each rank's own, in their order; on another, shared out
+ * evenly and migrated to the ranks that own them. */
+static PetscErrorCode ReadParticles(IcePIC ip, PetscViewer h5, PetscInt ranks_file)
+{
+  Particles   p    = ip->particles;
+  const char *file = ip->checkpoint->restart;
+  PetscMPIInt size, rank;
+  PetscInt    nloc, nglobal;
+  Vec         counts;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
+  PetscCallMPI(MPI_Comm_rank(ip->comm, &rank));
+  PetscCall(VecCreateMPI(ip->comm, rank == 0 ? ranks_file : 0, ranks_file, &counts));
+  PetscCall(LoadVec(h5, file, "/particles", "counts", counts));
+  {
+    PetscReal sum;
+    PetscCall(VecSum(counts, &sum));
+    nglobal = (PetscInt)sum;
+    if (size == ranks_file) {
+      VecScatter sc;
+      Vec        mine;
+      PetscCall(VecScatterCreateToAll(counts, &sc, &mine));
+      PetscCall(VecScatterBegin(sc, counts, mine, INSERT_VALUES, SCATTER_FORWARD));
+      PetscCall(VecScatterEnd(sc, counts, mine, INSERT_VALUES, SCATTER_FORWARD));
+      {
+        const PetscScalar *a;
+        PetscCall(VecGetArrayRead(mine, &a));
+        nloc = (PetscInt)PetscRealPart(a[rank]);
+        PetscCall(VecRestoreArrayRead(mine, &a));
+      }
+      PetscCall(VecScatterDestroy(&sc));
+      PetscCall(VecDestroy(&mine));
+    } else
+      nloc = nglobal / size + (rank < nglobal % size);
+  }
+  PetscCall(VecDestroy(&counts));
+  PetscCall(DMSwarmSetLocalSizes(p->sw, nloc, 4));
+  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
+    Vec                v;
+    PetscInt           bs;
+    PetscReal         *a;
+    const PetscScalar *x;
+    PetscCall(DMSwarmGetField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+    PetscCall(VecCreate(ip->comm, &v)); /* VecLoad replaces a vector's array: load, then copy into the swarm's */
+    PetscCall(VecSetSizes(v, bs * nloc, PETSC_DETERMINE));
+    PetscCall(VecSetBlockSize(v, bs));
+    PetscCall(VecSetType(v, VECMPI));
+    PetscCall(LoadVec(h5, file, "/particles", ParticleStateFields[f], v));
+    PetscCall(VecGetArrayRead(v, &x));
+    PetscCall(PetscArraycpy(a, x, bs * nloc));
+    PetscCall(VecRestoreArrayRead(v, &x));
+    PetscCall(VecDestroy(&v));
+    PetscCall(DMSwarmRestoreField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+  }
+  PetscCall(ParticlesTotals(p, &p->n_global, &p->mass));
+  if (size != ranks_file) PetscCall(ParticlesMigrate(p, ip->grid));
+  PetscFunctionReturn(0);
+}
+
+/* Replaces the set-up's initial state with the checkpoint's (after IcePICSetUp() has built every object). */
+PetscErrorCode CheckpointRead(IcePIC ip)
+{
+  Checkpoint  c = ip->checkpoint;
+  Momentum    m = ip->momentum;
+  PetscViewer h5;
+  PetscInt    format, ranks;
+  char       *saved = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(OpenForReading(ip->comm, c->restart, &h5));
+  READ_INT("format", format);
+  PetscCheck(format == CHECKPOINT_FORMAT, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -restart_file %s: checkpoint format %" PetscInt_FMT ", this program reads format %d", c->restart, format,
+             CHECKPOINT_FORMAT);
+  PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", "options", PETSC_STRING, NULL, &saved));
+  PetscCall(OptionsCompare(ip->comm, c->restart, saved));
+  PetscCall(PetscFree(saved));
+  READ_INT("ranks", ranks);
+  READ_INT("steps", ip->steps);
+  READ_REAL("time", ip->time);
+  READ_INT("snes_iterations", m->stats.snes_its0);
+  READ_INT("ksp_iterations", m->stats.ksp_its0);
+  READ_INT("snes_failures", m->stats.snes_failures);
+  READ_REAL("snes_residual_reduction_max", m->stats.rel_res_max);
+  READ_INT("snes_iterations_step_max", m->stats.snes_its_step_max);
+  READ_INT("snes_steps_stopped_other_test", m->stats.snes_other_stops);
+  READ_INT("snes_steps_converged_absolute", m->stats.snes_abs_stops);
+  READ_INT("speed_bound_cuts", m->stats.speed_cuts);
+  READ_REAL("speed_start", m->scale.speed_start);
+  READ_REAL("speed_drift", m->scale.speed_drift);
+  READ_REAL("mass_initial", ip->diag->mass_initial);
+  READ_REAL("mass_err_max", ip->diag->mass_err_max);
+  READ_REAL("mass_lost", ip->particles->mass_lost);
+  READ_INT("particles_lost", ip->particles->n_lost);
+  READ_REAL("upwind_lost", ip->upwind_lost);
+  if (ip->ridging) {
+    READ_REAL("ridging_ke_peak", ip->ridging->ke_peak);
+    READ_REAL("ridging_t_steady", ip->ridging->t_steady);
+  }
+  PetscCheck(ip->time < m->opt.max_time, ip->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -restart_file %s: the checkpoint is at t = %g s, not before -ts_max_time %g s", c->restart, (double)ip->time,
+             (double)m->opt.max_time);
+  PetscCall(LoadVec(h5, c->restart, NULL, "U", m->U));
+  if (m->ts) {
+    PetscReal ts_time;
+    READ_REAL("ts_time", ts_time);
+    PetscCall(TSSetTime(m->ts, ts_time));
+    PetscCall(TSSetStepNumber(m->ts, ip->steps));
+  }
+  if (ip->tide) {
+    READ_REAL("tide_time", ip->tide->t);
+    PetscCall(LoadVec(h5, c->restart, NULL, "tide_X", ip->tide->X));
+    PetscCall(TSSetTime(ip->tide->ts, ip->tide->t));
+    PetscCall(TSRestartStep(ip->tide->ts));
+  }
+  if (ip->diag->cell0) PetscCall(LoadVec(h5, c->restart, NULL, "cell0", ip->diag->cell0));
+  if (ip->transport == TRANSPORT_UPWIND)
+    PetscCall(LoadVec(h5, c->restart, NULL, "cell", ip->cell));
+  else
+    PetscCall(ReadParticles(ip, h5, ranks));
+  PetscCall(PetscViewerDestroy(&h5));
+  if (c->interval > 0) c->next = c->interval * (PetscFloorReal(ip->time / c->interval + 1e-9) + 1);
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,24 @@
+/* Checkpoint and restart: the state the next step reads, written every -checkpoint_interval seconds of simulated
+ * time and at the end to <output_prefix>_checkpoint.h5 (through a temporary name and a rename, so that a kill during
+ * a write keeps the previous checkpoint), and read back with -restart_file. */
+#ifndef ICEPIC_CHECKPOINT_H
+#define ICEPIC_CHECKPOINT_H
+
+#include <petscsys.h>
+
+typedef struct _n_Checkpoint *Checkpoint;
+struct _n_Checkpoint {
+  MPI_Comm  comm;
+  PetscReal interval;                    /* -checkpoint_interval: s of simulated time between checkpoints; 0: none */
+  char      restart[PETSC_MAX_PATH_LEN]; /* -restart_file: continue from this checkpoint; empty: start afresh */
+  char      path[PETSC_MAX_PATH_LEN];    /* the checkpoint this run writes */
+  PetscReal next;                        /* simulated time of the next checkpoint (s) */
+  PetscInt  written;
+  PetscReal time_last; /* simulated time of the last checkpoint written (s); -1: none */
+};
+
+/* Reads the options; *ckpt stays NULL when the run neither writes nor reads a checkpoint. */
+PETSC_INTERN PetscErrorCode CheckpointCreate(MPI_Comm, const char prefix[], Checkpoint *);
+PETSC_INTERN PetscErrorCode CheckpointDestroy(Checkpoint *);
+
+#endif

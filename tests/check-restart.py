@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""Checkpoint and restart: a run continued from a checkpoint ends where the continuous run ends.
+
+usage: check-restart.py ICEPIC WORKDIR [SCENE ...]   (ridging, box2001, liaodong; all by default)
+
+For the coarse ridging scene, box2001 and Liaodong Bay (with its tide), each shortened: the continuous run (2 ranks,
+a checkpoint half way), a run to half way, and its restart to the end on 2 ranks and on 1 rank. The restart on 2 ranks
+ends on a checkpoint bitwise identical to the continuous run's (every dataset and every figure but the options it was
+run with); the restart on 1 rank ends within 1e-10 (the velocities, relative to the largest; the kinetic energy and the
+ice mass) with the same iterations to within a few. A restart that changes the physics is refused naming the option,
+and a truncated or foreign file is refused naming it.
+"""
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
+
+icepic, work = sys.argv[1:3]
+os.makedirs(work, exist_ok=True)
+top = icepicrun.TOP
+opts = os.path.join(top, "options")
+data = os.path.join(opts, "data", "liaodong")
+SCENES = {
+    "ridging": (["-options_file", os.path.join(opts, "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500",
+                 "-ts_dt", "60"], 7200),
+    "box2001": (["-options_file", os.path.join(opts, "box2001.opts")], 4 * 3600),
+    "liaodong": (["-options_file", os.path.join(opts, "liaodong.opts"), "-tide_spinup", "43200",
+                  "-grid_mask_file", os.path.join(data, "mask_0.1deg.txt"), "-ice_init_file", os.path.join(data, "ice_0.1deg.txt"),
+                  "-wind_file", os.path.join(data, "wind_north_event.csv"), "-tide_depth_file", os.path.join(data, "depth_0.1deg.txt")],
+                 4 * 3600),
+}
+
+
+def run(n, name, args, expect_fail=False):
+    return icepicrun.run(icepic, n, os.path.join(work, name), [*args, "-output_fields", "0"], expect_fail=expect_fail, cwd=top)
+
+
+def datasets(path):
+    """every dataset of a checkpoint, and its attributes but the options"""
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(lambda k, o: out.__setitem__(k, o[()]) if isinstance(o, h5py.Dataset) else None)
+        out.update({"@" + k: v for k, v in f.attrs.items() if k != "options"})
+    return out
+
+
+for scene, (args, end) in [s for s in SCENES.items() if len(sys.argv) < 4 or s[0] in sys.argv[3:]]:
+    half = end // 2
+    base = [*args, "-ts_max_time", str(end), "-checkpoint_interval", str(half)]
+    c, _ = run(2, f"{scene}_C", base)
+    run(2, f"{scene}_H", [*base, "-ts_max_time", str(half)])
+    ckpt = os.path.join(work, f"{scene}_H_checkpoint.h5")
+    check_that(os.path.exists(ckpt) and not os.path.exists(ckpt + ".tmp"), f"{scene}: the run to t = {half} s leaves its checkpoint "
+               "and no temporary file")
+    r, _ = run(2, f"{scene}_R", [*base, "-restart_file", ckpt])
+    a, b = datasets(os.path.join(work, f"{scene}_C_checkpoint.h5")), datasets(os.path.join(work, f"{scene}_R_checkpoint.h5"))
+    differ = [k for k in a if k not in b or np.shape(a[k]) != np.shape(b[k]) or not np.array_equal(a[k], b[k])]
+    check_that(not differ and a.keys() == b.keys(), f"{scene}, 2 ranks: continuous and restarted at t = {half} s end on the same "
+               f"checkpoint at t = {end} s, bitwise ({len(a)} datasets and figures; differing: {differ[:5]})")
+    check_that(r["snes_iterations"] == c["snes_iterations"] and r["ksp_iterations"] == c["ksp_iterations"] and
+               r["kinetic_energy_J"] == c["kinetic_energy_J"], f"{scene}, 2 ranks: the summaries agree: {r['snes_iterations']} and "
+               f"{c['snes_iterations']} Newton, {r['ksp_iterations']} and {c['ksp_iterations']} GMRES iterations, kinetic energy "
+               f"{r['kinetic_energy_J']:.12e} and {c['kinetic_energy_J']:.12e} J")
+    r1, _ = run(1, f"{scene}_R1", [*base, "-restart_file", ckpt])
+    b1 = datasets(os.path.join(work, f"{scene}_R1_checkpoint.h5"))
+    du = np.abs(b1["U"] - a["U"]).max() / np.abs(a["U"]).max()
+    dk = abs(r1["kinetic_energy_J"] / c["kinetic_energy_J"] - 1)
+    dm = abs(r1["mass_final_kg"] / c["mass_final_kg"] - 1)
+    check_that(du <= 1e-10 and dk <= 1e-10 and dm <= 1e-12 and abs(r1["snes_iterations"] - c["snes_iterations"]) <= 3,
+               f"{scene}: restarted on 1 rank from the 2 ranks' checkpoint: velocities within {du:.1e} of the largest, kinetic "
+               f"energy within {dk:.1e} (<= 1e-10), mass within {dm:.1e} (<= 1e-12), {r1['snes_iterations']} Newton iterations "
+               f"against {c['snes_iterations']}")
+
+# a restart that changes the physics, and files that are no checkpoint
+args, end = SCENES["ridging"]
+base = [*args, "-ts_max_time", str(end), "-checkpoint_interval", str(end // 2)]
+ckpt = os.path.join(work, "ridging_H_checkpoint.h5")
+_, out = run(2, "ridging_changed", [*base, "-restart_file", ckpt, "-ice_density", "900"], expect_fail=True)
+check_that("-ice_density" in out and "changes the physics" in out, "a restart with -ice_density 900 is refused, naming the option")
+_, out = run(2, "ridging_grid", [*base, "-restart_file", ckpt, "-grid_nx", "20"], expect_fail=True)
+check_that("-grid_nx" in out, "a restart on another grid (-grid_nx 20) is refused, naming the option")
+cut = os.path.join(work, "truncated_checkpoint.h5")
+with open(ckpt, "rb") as f, open(cut, "wb") as g:
+    g.write(f.read()[: os.path.getsize(ckpt) // 2])
+_, out = run(2, "ridging_truncated", [*base, "-restart_file", cut], expect_fail=True)
+check_that(cut in out, f"a checkpoint cut to half its size is refused, naming the file ({out.strip().splitlines()[-1][:120] if out.strip() else ''})")
+other = os.path.join(work, "not_a_checkpoint.h5")
+shutil.copy(os.path.join(opts, "ridging.opts"), other)
+_, out = run(2, "ridging_foreign", [*base, "-restart_file", other], expect_fail=True)
+check_that(other in out and "not an IcePIC checkpoint" in out, "a file that is no checkpoint is refused, naming it")
+_, out = run(1, "ridging_missing", [*base, "-restart_file", os.path.join(work, "none.h5")], expect_fail=True)
+check_that("-restart_file" in out, "a missing checkpoint is refused, naming -restart_file")
+icepicrun.finish()
+print("all restart checks passed")
