@@ -41,6 +41,18 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
   PetscFunctionReturn(0);
 }
 
+/* A checkpoint object for a run that was given none, to write one when it is interrupted. */
+PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(ckpt));
+  (*ckpt)->comm      = comm;
+  (*ckpt)->next      = PETSC_MAX_REAL;
+  (*ckpt)->time_last = -1;
+  PetscCall(PetscSNPrintf((*ckpt)->path, sizeof((*ckpt)->path), "%s_checkpoint.h5", prefix));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CheckpointDestroy(Checkpoint *ckpt)
 {
   PetscFunctionBeginUser;

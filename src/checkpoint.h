@@ -19,6 +19,7 @@ struct _n_Checkpoint {
 
 /* Reads the options; *ckpt stays NULL when the run neither writes nor reads a checkpoint. */
 PETSC_INTERN PetscErrorCode CheckpointCreate(MPI_Comm, const char prefix[], Checkpoint *);
+PETSC_INTERN PetscErrorCode CheckpointCreateForced(MPI_Comm, const char prefix[], Checkpoint *);
 PETSC_INTERN PetscErrorCode CheckpointDestroy(Checkpoint *);
 
 #endif

@@ -1,7 +1,11 @@
 /* The PIC cycle (Sec. 3 of the paper), one time step as data flows:
  *   momentum solve on the grid -> G2P -> advect and migrate -> density (Eq. 16)
  *   -> smoothing length, concentration, thickness (Eqs. 17-18) -> P2G (Eqs. 8-9) -> pressure (Eq. 5) */
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* sigaction */
+#endif
 #include "icepic_impl.h"
+#include <signal.h>
 #include "options.h"
 #include "log.h"
 #include "bandilu.h"
@@ -224,7 +228,15 @@ static PetscErrorCode WriteOutput(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode WriteSummary(IcePIC ip)
+/* SIGTERM or SIGINT (a batch queue's time limit, a user's Ctrl-C): the run finishes its step, writes a checkpoint and
+ * its summary with status "interrupted", and exits with PETSC_ERR_SIG. */
+static volatile sig_atomic_t stop_signal = 0;
+static void                  StopHandler(int sig)
+{
+  stop_signal = sig;
+}
+
+static PetscErrorCode WriteSummaryJSON(IcePIC ip)
 {
   JSONWriter  w;
   PetscMPIInt size;
@@ -252,7 +264,17 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscCall(RidgingWriteSummary(ip->ridging, &w));
   PetscCall(MomentumWriteSummary(m, &w));
   PetscCall(OutputJSONClose(&w));
+  PetscFunctionReturn(0);
+}
 
+static PetscErrorCode WriteSummary(IcePIC ip)
+{
+  PetscMPIInt size;
+  Momentum    m = ip->momentum;
+
+  PetscFunctionBeginUser;
+  PetscCall(WriteSummaryJSON(ip));
+  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
   PetscCall(PetscPrintf(ip->comm, "IcePIC run summary\n"));
   PetscCall(PetscPrintf(ip->comm, "  status: %s\n", ip->status));
   PetscCall(PetscPrintf(ip->comm, "  ranks: %d\n", size));
@@ -320,10 +342,20 @@ PetscErrorCode IcePICRun(IcePIC ip)
   Momentum  m = ip->momentum;
   PetscReal wall0, next_out, eps;
   PetscInt  every, nsteps_est;
-  PetscBool ok = PETSC_TRUE, written = PETSC_FALSE;
+  PetscBool ok = PETSC_TRUE, written = PETSC_FALSE, interrupted = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  wall0      = MPI_Wtime();
+  wall0 = MPI_Wtime();
+  {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = StopHandler;
+    sigemptyset(&sa.sa_mask);
+    PetscCheck(!sigaction(SIGTERM, &sa, NULL) && !sigaction(SIGINT, &sa, NULL), ip->comm, PETSC_ERR_SYS,
+               "Cannot install the SIGTERM/SIGINT handler");
+  }
+  ip->status = "running"; /* until the end: a killed run's summary never reads as a completed one */
+  PetscCall(WriteSummaryJSON(ip));
   eps        = 1e-9 * m->opt.dt;
   nsteps_est = (PetscInt)PetscCeilReal(m->opt.max_time / m->opt.dt - 1e-9);
   nsteps_est = PetscMin(nsteps_est, m->opt.max_steps);
@@ -395,6 +427,15 @@ PetscErrorCode IcePICRun(IcePIC ip)
       PetscCall(CheckpointWrite(ip));
       while (ip->checkpoint->next <= ip->time + eps) ip->checkpoint->next += ip->checkpoint->interval;
     }
+    {
+      int local = (int)stop_signal, any;
+      PetscCallMPI(MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, ip->comm));
+      if (any) {
+        interrupted = PETSC_TRUE;
+        PetscCall(PetscPrintf(ip->comm, "  signal %d at t = %g s: writing a checkpoint and stopping\n", any, (double)ip->time));
+        break;
+      }
+    }
     if (!ip->quiet && ip->steps % every == 0)
       PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s\n",
                             ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed));
@@ -407,15 +448,22 @@ PetscErrorCode IcePICRun(IcePIC ip)
   }
   ip->snes_its += m->stats.snes_its0; /* the counters continue those of the run restarted from */
   ip->ksp_its += m->stats.ksp_its0;
-  if (ip->checkpoint) { /* a completed run ends on a checkpoint */
-    if (ok && ip->checkpoint->interval > 0 && ip->checkpoint->time_last < ip->time) PetscCall(CheckpointWrite(ip));
+  if (interrupted && !ip->checkpoint) PetscCall(CheckpointCreateForced(ip->comm, ip->output->prefix, &ip->checkpoint));
+  if (ip->checkpoint) { /* a completed or interrupted run ends on a checkpoint */
+    if (ok && (interrupted || ip->checkpoint->interval > 0) && ip->checkpoint->time_last < ip->time)
+      PetscCall(CheckpointWrite(ip));
   }
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
   ip->wall   = MPI_Wtime() - wall0;
-  ip->status = ok ? "completed" : m->stats.speed_failed ? "speed_bound_exceeded" : "solver_failure";
+  ip->status = !ok           ? (m->stats.speed_failed ? "speed_bound_exceeded" : "solver_failure")
+               : interrupted ? "interrupted"
+                             : "completed";
   PetscCall(WriteSummary(ip));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
+  PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
+             "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", (int)stop_signal,
+             (double)ip->time, ip->checkpoint->path);
   PetscCall(RidgingCheck(ip->ridging));
   PetscCheck(ok || !m->stats.speed_failed, ip->comm, PETSC_ERR_PLIB,
              "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT

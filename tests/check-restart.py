@@ -8,7 +8,9 @@ a checkpoint half way), a run to half way, and its restart to the end on 2 ranks
 ends on a checkpoint bitwise identical to the continuous run's (every dataset and every figure but the options it was
 run with); the restart on 1 rank ends within 1e-10 (the velocities, relative to the largest; the kinetic energy and the
 ice mass) with the same iterations to within a few. A restart that changes the physics is refused naming the option,
-and a truncated or foreign file is refused naming it.
+and a truncated or foreign file is refused naming it. SIGTERM mid-run (box2001, 2 ranks) ends the run with a
+checkpoint, a summary marked "interrupted" (it read "running" until then) and a non-zero exit, and the checkpoint
+continues the run.
 """
 import os
 import shutil
@@ -96,5 +98,38 @@ _, out = run(2, "ridging_foreign", [*base, "-restart_file", other], expect_fail=
 check_that(other in out and "not an IcePIC checkpoint" in out, "a file that is no checkpoint is refused, naming it")
 _, out = run(1, "ridging_missing", [*base, "-restart_file", os.path.join(work, "none.h5")], expect_fail=True)
 check_that("-restart_file" in out, "a missing checkpoint is refused, naming -restart_file")
+# SIGTERM mid-run: the step finishes, a checkpoint and a summary marked "interrupted" are written, the exit is non-zero,
+# and the checkpoint continues the run
+import json  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import time  # noqa: E402
+prefix = os.path.join(work, "box2001_term")
+for f in (prefix + ".json", prefix + "_checkpoint.h5"):
+    if os.path.exists(f):
+        os.remove(f)
+cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, "-options_file", os.path.join(opts, "box2001.opts"), "-output_fields", "0",
+                           "-icepic_quiet", "-output_prefix", prefix]
+proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=icepicrun.ENV, cwd=top)
+status = None
+for _ in range(300):  # the summary says "running" once the run loop has started
+    time.sleep(0.1)
+    try:
+        status = json.load(open(prefix + ".json"))["status"]
+        break
+    except (OSError, ValueError, KeyError):
+        pass
+check_that(status == "running", f"box2001 on 2 ranks: the summary says \"running\" while the run is under way ({status})")
+time.sleep(2)
+proc.send_signal(signal.SIGTERM)
+out, _ = proc.communicate(timeout=300)
+s = json.load(open(prefix + ".json"))
+check_that(proc.returncode != 0 and s["status"] == "interrupted" and 0 < s["simulated_time_s"] < 864000,
+           f"SIGTERM: exit {proc.returncode} (non-zero), status {s['status']} at t = {s['simulated_time_s']:.0f} s")
+end = s["simulated_time_s"] + 7200
+r, _ = run(2, "box2001_term_R", ["-options_file", os.path.join(opts, "box2001.opts"), "-ts_max_time", str(end),
+                                 "-restart_file", prefix + "_checkpoint.h5"])
+check_that(r["status"] == "completed" and r["simulated_time_s"] == end and r["steps"] == s["steps"] + 2,
+           f"the interrupted run's checkpoint continues it: {r['steps']} steps to t = {r['simulated_time_s']:.0f} s")
 icepicrun.finish()
 print("all restart checks passed")
