@@ -12,6 +12,18 @@
 
 #define CHECKPOINT_FORMAT 1
 
+/* A checkpoint that writes only when asked: for a run given none that is interrupted, and the base of the others. */
+PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(ckpt));
+  (*ckpt)->comm      = comm;
+  (*ckpt)->next      = PETSC_MAX_REAL;
+  (*ckpt)->time_last = -1;
+  PetscCall(PetscSNPrintf((*ckpt)->path, sizeof((*ckpt)->path), "%s_checkpoint.h5", prefix));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
 {
   PetscReal interval                    = 0;
@@ -31,25 +43,10 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
   PetscCall(OptionsCheckReal(comm, "checkpoint_interval", "s", interval, 0.0, 1e10, RANGE_CLOSED));
   if (interval == 0 && !(set_r && restart[0])) PetscFunctionReturn(0);
   if (set_r && restart[0]) PetscCall(OptionsCheckFileReadable(comm, "restart_file", restart));
-  PetscCall(PetscNew(ckpt));
-  (*ckpt)->comm     = comm;
+  PetscCall(CheckpointCreateForced(comm, prefix, ckpt));
   (*ckpt)->interval = interval;
+  if (interval > 0) (*ckpt)->next = interval;
   PetscCall(PetscStrncpy((*ckpt)->restart, restart, sizeof((*ckpt)->restart)));
-  PetscCall(PetscSNPrintf((*ckpt)->path, sizeof((*ckpt)->path), "%s_checkpoint.h5", prefix));
-  (*ckpt)->next      = interval > 0 ? interval : PETSC_MAX_REAL;
-  (*ckpt)->time_last = -1;
-  PetscFunctionReturn(0);
-}
-
-/* A checkpoint object for a run that was given none, to write one when it is interrupted. */
-PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
-{
-  PetscFunctionBeginUser;
-  PetscCall(PetscNew(ckpt));
-  (*ckpt)->comm      = comm;
-  (*ckpt)->next      = PETSC_MAX_REAL;
-  (*ckpt)->time_last = -1;
-  PetscCall(PetscSNPrintf((*ckpt)->path, sizeof((*ckpt)->path), "%s_checkpoint.h5", prefix));
   PetscFunctionReturn(0);
 }
 
@@ -187,31 +184,60 @@ static PetscErrorCode OptionsCompare(MPI_Comm comm, const char file[], const cha
   PetscFunctionReturn(0);
 }
 
-/* A particle field as a plain vector over the swarm's own storage (a swarm's vectors would be written as a time
- * series), given back with FieldVecRestore(). */
-static PetscErrorCode FieldVecGet(Particles p, const char name[], Vec *v)
+/* Writes a particle field through a plain vector over the swarm's own storage (a swarm's vectors would be written
+ * as a time series). */
+static PetscErrorCode WriteParticleField(Particles p, const char name[], PetscViewer h5)
 {
   PetscInt   nloc, bs;
   PetscReal *a;
+  Vec        v;
 
   PetscFunctionBeginUser;
   PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
   PetscCall(DMSwarmGetField(p->sw, name, &bs, NULL, (void **)&a));
-  PetscCall(VecCreateMPIWithArray(p->comm, bs, bs * nloc, PETSC_DECIDE, a, v));
-  PetscCall(PetscObjectSetName((PetscObject)*v, name));
+  PetscCall(VecCreateMPIWithArray(p->comm, bs, bs * nloc, PETSC_DECIDE, a, &v));
+  PetscCall(PetscObjectSetName((PetscObject)v, name));
+  PetscCall(VecView(v, h5));
+  PetscCall(VecDestroy(&v));
+  PetscCall(DMSwarmRestoreField(p->sw, name, NULL, NULL, (void **)&a));
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode FieldVecRestore(Particles p, const char name[], Vec *v)
-{
-  PetscReal *a;
+/* The run's scalar state that a checkpoint carries: one list, for writing and for reading. */
+typedef struct {
+  const char   *name;
+  PetscDataType type;
+  void         *v;
+} StateScalar;
+#define STATE_SCALARS_MAX 32
 
-  PetscFunctionBeginUser;
-  PetscCall(VecGetArray(*v, &a));
-  PetscCall(VecRestoreArray(*v, &a));
-  PetscCall(VecDestroy(v));
-  PetscCall(DMSwarmRestoreField(p->sw, name, NULL, NULL, (void **)&a));
-  PetscFunctionReturn(0);
+static PetscInt StateScalars(IcePIC ip, StateScalar s[STATE_SCALARS_MAX])
+{
+  Momentum m = ip->momentum;
+  PetscInt n = 0;
+#define ITEM(nm, t, p) (s[n].name = (nm), s[n].type = (t), s[n].v = (void *)(p), n++)
+  ITEM("steps", PETSC_INT, &ip->steps);
+  ITEM("time", PETSC_REAL, &ip->time);
+  ITEM("snes_failures", PETSC_INT, &m->stats.snes_failures);
+  ITEM("snes_residual_reduction_max", PETSC_REAL, &m->stats.rel_res_max);
+  ITEM("snes_iterations_step_max", PETSC_INT, &m->stats.snes_its_step_max);
+  ITEM("snes_steps_stopped_other_test", PETSC_INT, &m->stats.snes_other_stops);
+  ITEM("snes_steps_converged_absolute", PETSC_INT, &m->stats.snes_abs_stops);
+  ITEM("speed_bound_cuts", PETSC_INT, &m->stats.speed_cuts);
+  ITEM("speed_start", PETSC_REAL, &m->scale.speed_start);
+  ITEM("speed_drift", PETSC_REAL, &m->scale.speed_drift);
+  ITEM("mass_initial", PETSC_REAL, &ip->diag->mass_initial);
+  ITEM("mass_err_max", PETSC_REAL, &ip->diag->mass_err_max);
+  ITEM("mass_lost", PETSC_REAL, &ip->particles->mass_lost);
+  ITEM("particles_lost", PETSC_INT, &ip->particles->n_lost);
+  ITEM("upwind_lost", PETSC_REAL, &ip->upwind_lost);
+  if (ip->ridging) {
+    ITEM("ridging_ke_peak", PETSC_REAL, &ip->ridging->ke_peak);
+    ITEM("ridging_t_steady", PETSC_REAL, &ip->ridging->t_steady);
+  }
+  if (ip->tide) ITEM("tide_time", PETSC_REAL, &ip->tide->t);
+#undef ITEM
+  return n;
 }
 
 #define ATTR_INT(name, v) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_INT, &(v)))
@@ -242,33 +268,16 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   snes_its += m->stats.snes_its0, ksp_its += m->stats.ksp_its0;
   ATTR_INT("format", format);
   ATTR_INT("ranks", ranks);
-  ATTR_INT("steps", ip->steps);
-  ATTR_REAL("time", ip->time);
   {
-    PetscReal ts_time = ip->time; /* the integrator's own sum of its steps, which may differ from the run's in the last bit */
+    StateScalar st[STATE_SCALARS_MAX];
+    PetscInt    n       = StateScalars(ip, st);
+    PetscReal   ts_time = ip->time; /* the integrator's own sum of its steps, which may differ from the run's in the last bit */
+    for (PetscInt k = 0; k < n; k++) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", st[k].name, st[k].type, st[k].v));
     if (m->ts) PetscCall(TSGetTime(m->ts, &ts_time));
     ATTR_REAL("ts_time", ts_time);
   }
   ATTR_INT("snes_iterations", snes_its);
   ATTR_INT("ksp_iterations", ksp_its);
-  ATTR_INT("snes_failures", m->stats.snes_failures);
-  ATTR_REAL("snes_residual_reduction_max", m->stats.rel_res_max);
-  ATTR_INT("snes_iterations_step_max", m->stats.snes_its_step_max);
-  ATTR_INT("snes_steps_stopped_other_test", m->stats.snes_other_stops);
-  ATTR_INT("snes_steps_converged_absolute", m->stats.snes_abs_stops);
-  ATTR_INT("speed_bound_cuts", m->stats.speed_cuts);
-  ATTR_REAL("speed_start", m->scale.speed_start);
-  ATTR_REAL("speed_drift", m->scale.speed_drift);
-  ATTR_REAL("mass_initial", ip->diag->mass_initial);
-  ATTR_REAL("mass_err_max", ip->diag->mass_err_max);
-  ATTR_REAL("mass_lost", ip->particles->mass_lost);
-  ATTR_INT("particles_lost", ip->particles->n_lost);
-  ATTR_REAL("upwind_lost", ip->upwind_lost);
-  if (ip->ridging) {
-    ATTR_REAL("ridging_ke_peak", ip->ridging->ke_peak);
-    ATTR_REAL("ridging_t_steady", ip->ridging->t_steady);
-  }
-  if (ip->tide) ATTR_REAL("tide_time", ip->tide->t);
   PetscCall(PetscOptionsGetAll(NULL, &opts));
   PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", "options", PETSC_STRING, opts));
   PetscCall(PetscFree(opts));
@@ -296,12 +305,7 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   PetscCall(PetscViewerHDF5PushGroup(h5, "/particles"));
   PetscCall(VecView(counts, h5));
   PetscCall(VecDestroy(&counts));
-  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
-    Vec v;
-    PetscCall(FieldVecGet(ip->particles, ParticleStateFields[f], &v));
-    PetscCall(VecView(v, h5));
-    PetscCall(FieldVecRestore(ip->particles, ParticleStateFields[f], &v));
-  }
+  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) PetscCall(WriteParticleField(ip->particles, ParticleStateFields[f], h5));
   PetscCall(PetscViewerHDF5PopGroup(h5));
   PetscCall(PetscViewerDestroy(&h5)); /* closes the file on every rank */
   PetscCallMPI(MPI_Barrier(ip->comm));
@@ -438,27 +442,13 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscCall(OptionsCompare(ip->comm, c->restart, saved));
   PetscCall(PetscFree(saved));
   READ_INT("ranks", ranks);
-  READ_INT("steps", ip->steps);
-  READ_REAL("time", ip->time);
+  {
+    StateScalar st[STATE_SCALARS_MAX];
+    PetscInt    n = StateScalars(ip, st);
+    for (PetscInt k = 0; k < n; k++) PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", st[k].name, st[k].type, NULL, st[k].v));
+  }
   READ_INT("snes_iterations", m->stats.snes_its0);
   READ_INT("ksp_iterations", m->stats.ksp_its0);
-  READ_INT("snes_failures", m->stats.snes_failures);
-  READ_REAL("snes_residual_reduction_max", m->stats.rel_res_max);
-  READ_INT("snes_iterations_step_max", m->stats.snes_its_step_max);
-  READ_INT("snes_steps_stopped_other_test", m->stats.snes_other_stops);
-  READ_INT("snes_steps_converged_absolute", m->stats.snes_abs_stops);
-  READ_INT("speed_bound_cuts", m->stats.speed_cuts);
-  READ_REAL("speed_start", m->scale.speed_start);
-  READ_REAL("speed_drift", m->scale.speed_drift);
-  READ_REAL("mass_initial", ip->diag->mass_initial);
-  READ_REAL("mass_err_max", ip->diag->mass_err_max);
-  READ_REAL("mass_lost", ip->particles->mass_lost);
-  READ_INT("particles_lost", ip->particles->n_lost);
-  READ_REAL("upwind_lost", ip->upwind_lost);
-  if (ip->ridging) {
-    READ_REAL("ridging_ke_peak", ip->ridging->ke_peak);
-    READ_REAL("ridging_t_steady", ip->ridging->t_steady);
-  }
   PetscCheck(ip->time < m->opt.max_time, ip->comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Option -restart_file %s: the checkpoint is at t = %g s, not before -ts_max_time %g s", c->restart, (double)ip->time,
              (double)m->opt.max_time);
@@ -470,7 +460,6 @@ PetscErrorCode CheckpointRead(IcePIC ip)
     PetscCall(TSSetStepNumber(m->ts, ip->steps));
   }
   if (ip->tide) {
-    READ_REAL("tide_time", ip->tide->t);
     PetscCall(LoadVec(h5, c->restart, NULL, "tide_X", ip->tide->X));
     PetscCall(TSSetTime(ip->tide->ts, ip->tide->t));
     PetscCall(TSRestartStep(ip->tide->ts));
@@ -481,6 +470,6 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   else
     PetscCall(ReadParticles(ip, h5, ranks));
   PetscCall(PetscViewerDestroy(&h5));
-  if (c->interval > 0) c->next = c->interval * (PetscFloorReal(ip->time / c->interval + 1e-9) + 1);
+  if (c->interval > 0) c->next = NextMultiple(ip->time, c->interval);
   PetscFunctionReturn(0);
 }

@@ -343,6 +343,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscReal wall0, next_out, eps;
   PetscInt  every, nsteps_est;
   PetscBool ok = PETSC_TRUE, written = PETSC_FALSE, interrupted = PETSC_FALSE;
+  int       signal_got = 0; /* the largest signal number any rank received */
 
   PetscFunctionBeginUser;
   wall0 = MPI_Wtime();
@@ -364,8 +365,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                          ip->tide ? ip->tide->X : NULL));
   PetscCall(WriteOutput(ip));
-  next_out = ip->output->interval > 0 ? ip->output->interval * (PetscFloorReal(ip->time / ip->output->interval + 1e-9) + 1)
-                                      : PETSC_MAX_REAL; /* the first output time after the start (or the restart) */
+  next_out = ip->output->interval > 0 ? NextMultiple(ip->time, ip->output->interval) : PETSC_MAX_REAL;
   if (!ip->quiet)
     PetscCall(PetscPrintf(
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
@@ -428,11 +428,12 @@ PetscErrorCode IcePICRun(IcePIC ip)
       while (ip->checkpoint->next <= ip->time + eps) ip->checkpoint->next += ip->checkpoint->interval;
     }
     {
-      int local = (int)stop_signal, any;
-      PetscCallMPI(MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, ip->comm));
-      if (any) {
+      int local = (int)stop_signal;
+      PetscCallMPI(MPI_Allreduce(&local, &signal_got, 1, MPI_INT, MPI_MAX, ip->comm));
+      if (signal_got) {
         interrupted = PETSC_TRUE;
-        PetscCall(PetscPrintf(ip->comm, "  signal %d at t = %g s: writing a checkpoint and stopping\n", any, (double)ip->time));
+        PetscCall(
+            PetscPrintf(ip->comm, "  signal %d at t = %g s: writing a checkpoint and stopping\n", signal_got, (double)ip->time));
         break;
       }
     }
@@ -462,8 +463,8 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(WriteSummary(ip));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
-             "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", (int)stop_signal,
-             (double)ip->time, ip->checkpoint->path);
+             "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", signal_got, (double)ip->time,
+             ip->checkpoint->path);
   PetscCall(RidgingCheck(ip->ridging));
   PetscCheck(ok || !m->stats.speed_failed, ip->comm, PETSC_ERR_PLIB,
              "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT

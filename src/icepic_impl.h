@@ -44,6 +44,12 @@ struct _p_IcePIC {
   const char *status;
 };
 
+/* The first of interval, 2 interval, ... after t: the next output or checkpoint of a run (re)started at t. */
+static inline PetscReal NextMultiple(PetscReal t, PetscReal interval)
+{
+  return interval * (PetscFloorReal(t / interval + 1e-9) + 1);
+}
+
 /* checkpoint.c: the state of the run at the current step, and back */
 PETSC_INTERN PetscErrorCode CheckpointWrite(IcePIC);
 PETSC_INTERN PetscErrorCode CheckpointRead(IcePIC);
