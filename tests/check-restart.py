@@ -1,20 +1,27 @@
 #!/usr/bin/env python3
 """Checkpoint and restart: a run continued from a checkpoint ends where the continuous run ends.
 
-usage: check-restart.py ICEPIC WORKDIR [SCENE ...]   (ridging, box2001, liaodong; all by default)
+usage: check-restart.py ICEPIC WORKDIR [SCENE ...]   (ridging, box2001, liaodong, cn; all by default)
 
-For the coarse ridging scene, box2001 and Liaodong Bay (with its tide), each shortened: the continuous run (2 ranks,
+For the coarse ridging scene, box2001, Liaodong Bay (with its tide) and an inertial oscillation under
+Crank-Nicolson, each shortened: the continuous run (2 ranks,
 a checkpoint half way), a run to half way, and its restart to the end on 2 ranks and on 1 rank. The restart on 2 ranks
 ends on a checkpoint bitwise identical to the continuous run's (every dataset and every figure but the options it was
 run with); the restart on 1 rank ends within 1e-10 (the velocities, relative to the largest; the kinetic energy and the
 ice mass) with the same iterations to within a few. A restart that changes the physics is refused naming the option,
 and a truncated or foreign file is refused naming it. SIGTERM mid-run (box2001, 2 ranks) ends the run with a
 checkpoint, a summary marked "interrupted" (it read "running" until then) and a non-zero exit, and the checkpoint
-continues the run.
+continues the run. SIGKILL mid-run (ridging, 2 ranks, an output every 10 steps) leaves an HDF5 file that h5py opens,
+holding every output step the XDMF index listed before the kill, and a summary that says "running".
 """
+import json
 import os
+import re
 import shutil
+import signal
+import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -36,6 +43,12 @@ SCENES = {
                   "-grid_mask_file", os.path.join(data, "mask_0.1deg.txt"), "-ice_init_file", os.path.join(data, "ice_0.1deg.txt"),
                   "-wind_file", os.path.join(data, "wind_north_event.csv"), "-tide_depth_file", os.path.join(data, "depth_0.1deg.txt")],
                  4 * 3600),
+    # Crank-Nicolson on an inertial oscillation (uniform ice, open sides, no rheology to speak of): the theta method's
+    # step reads only the velocities, so its restart is bitwise too
+    "cn": (["-grid_nx", "8", "-grid_ny", "8", "-grid_lx", "8000", "-grid_ly", "8000", "-grid_west", "open", "-grid_east", "open",
+            "-grid_south", "open", "-grid_north", "open", "-transport", "none", "-ice_init_thickness", "1.0", "-wind_speed", "0",
+            "-air_drag", "0", "-water_drag", "0", "-coriolis_f", "1.4e-4", "-momentum_u0", "0.1", "-ice_zeta_max", "1e-20",
+            "-ts_type", "cn", "-ts_dt", "350", "-snes_rtol", "1e-14", "-snes_atol", "1e-14", "-ksp_rtol", "1e-14"], 44800),
 }
 
 
@@ -100,10 +113,6 @@ _, out = run(1, "ridging_missing", [*base, "-restart_file", os.path.join(work, "
 check_that("-restart_file" in out, "a missing checkpoint is refused, naming -restart_file")
 # SIGTERM mid-run: the step finishes, a checkpoint and a summary marked "interrupted" are written, the exit is non-zero,
 # and the checkpoint continues the run
-import json  # noqa: E402
-import signal  # noqa: E402
-import subprocess  # noqa: E402
-import time  # noqa: E402
 prefix = os.path.join(work, "box2001_term")
 for f in (prefix + ".json", prefix + "_checkpoint.h5"):
     if os.path.exists(f):
@@ -131,5 +140,40 @@ r, _ = run(2, "box2001_term_R", ["-options_file", os.path.join(opts, "box2001.op
                                  "-restart_file", prefix + "_checkpoint.h5"])
 check_that(r["status"] == "completed" and r["simulated_time_s"] == end and r["steps"] == s["steps"] + 2,
            f"the interrupted run's checkpoint continues it: {r['steps']} steps to t = {r['simulated_time_s']:.0f} s")
+# SIGKILL mid-run, at two moments: the output flushed at each step survives it
+for k, wait in enumerate((1.5, 4.0)):
+    prefix = os.path.join(work, f"ridging_kill{k}")
+    for f in (prefix + ".json", prefix + ".h5", prefix + ".xmf"):
+        if os.path.exists(f):
+            os.remove(f)
+    cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, "-options_file", os.path.join(opts, "ridging.opts"), "-grid_nx", "50", "-grid_ny",
+                               "50", "-ts_dt", "60", "-ts_max_time", "86400", "-output_interval", "600", "-icepic_quiet",
+                               "-output_prefix", prefix]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=icepicrun.ENV, cwd=top,
+                            start_new_session=True)
+    time.sleep(wait)
+    listed = 0
+    for _ in range(50):  # the index is rewritten after each step's flush; a read during the rewrite sees it short
+        try:
+            listed = max(listed, len(re.findall("<Time ", open(prefix + ".xmf").read())))
+        except OSError:
+            pass
+        if listed:
+            break
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    with h5py.File(prefix + ".h5", "r") as f:
+        fields = {n: f["fields"][n].shape[0] for n in f["fields"]}
+        whole = min(fields.values())
+        for n in fields:
+            f["fields"][n][:whole]
+        groups = [g for g in f["particles"] if all(n in f["particles"][g] for n in ("position", "mass", "h0", "N"))]
+        for g in groups:
+            f["particles"][g]["mass"][()]
+    s = json.load(open(prefix + ".json"))
+    check_that(listed >= 1 and whole >= listed and len(groups) >= listed and s["status"] == "running",
+               f"SIGKILL after {wait} s: the HDF5 file opens and holds {whole} whole field steps and {len(groups)} particle steps, "
+               f"at least the {listed} the index listed before the kill; the summary says {s['status']}")
 icepicrun.finish()
 print("all restart checks passed")
