@@ -38,6 +38,7 @@ add_library(icepic_core STATIC
   src/momentum/mg.c
   src/checkpoint.c
   src/momentum/step.c
+  src/files.c
   src/output.c
   src/diagnostics.c
   src/probes.c

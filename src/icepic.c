@@ -6,6 +6,7 @@
 #endif
 #include "icepic_impl.h"
 #include <signal.h>
+#include <time.h>
 #include "options.h"
 #include "log.h"
 #include "bandilu.h"
@@ -34,6 +35,7 @@ PetscErrorCode IcePICCreate(MPI_Comm comm, IcePIC *icepic)
   PetscCall(PetscNew(&ip));
   ip->comm   = comm;
   ip->status = "not run";
+  PetscCallMPI(MPI_Comm_dup(comm, &ip->comm_stop));
   PetscCall(GridCreate(comm, &ip->grid));
   PetscCall(ParticlesCreate(comm, &ip->particles));
   PetscCall(InterpCreate(comm, &ip->interp));
@@ -77,7 +79,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(RidgingSetFromOptions(ip->ridging));
   if (!ip->ridging->enabled) PetscCall(RidgingDestroy(&ip->ridging)); /* a scene without the test holds none */
   PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
-  PetscCall(ProbesCreate(ip->comm, ip->grid, ip->output->prefix, (PetscBool) !!ip->tide, &ip->probes));
+  PetscCall(ProbesCreate(ip->comm, ip->grid, (PetscBool) !!ip->tide, &ip->probes));
   PetscCall(CheckpointCreate(ip->comm, ip->output->prefix, &ip->checkpoint));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
@@ -180,7 +182,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   }
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
                                  ip->particles->init_field ? ip->particles->init_field + ip->grid->nx * ip->grid->ny : NULL));
-  PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0, ip->output->prefix));
+  PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0));
   if (ip->tide) {
     PetscCheck(ip->forcing->current_speed == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
                "The tide model drives the water drag: -current_speed must be 0 with -tide_constituents");
@@ -221,9 +223,10 @@ static PetscErrorCode WriteOutput(IcePIC ip)
   if (ip->ridging) {
     /* the cross-wind profile of this step (made above), and once the analytic one */
     PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->grid->nx, ip->ridging->profile, PETSC_FALSE));
-    if (ip->output->count == 1)
+    if (ip->output->count == 0)
       PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile_analytic", ip->grid->nx, ip->ridging->analytic, PETSC_TRUE));
   }
+  PetscCall(OutputEndStep(ip->output, ip->grid, ip->time));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -246,6 +249,10 @@ static PetscErrorCode WriteSummaryJSON(IcePIC ip)
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
   PetscCall(OutputJSONOpen(ip->output, &w));
   PetscCall(OutputJSONString(&w, "status", ip->status));
+  if (ip->error_code) {
+    PetscCall(OutputJSONInt(&w, "error_code", ip->error_code));
+    PetscCall(OutputJSONString(&w, "error", ip->error));
+  }
   PetscCall(OutputJSONInt(&w, "steps", ip->steps));
   PetscCall(OutputJSONReal(&w, "simulated_time_s", ip->time));
   PetscCall(OutputJSONReal(&w, "wall_time_s", ip->wall));
@@ -337,26 +344,17 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode IcePICRun(IcePIC ip)
+/* The steps from the start (or the restart) to the end time, a stop signal or a failed step; then the last output, the
+ * checkpoint and the final figures. */
+static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrupted_out, int *signal_out)
 {
   Momentum  m = ip->momentum;
-  PetscReal wall0, next_out, eps;
+  PetscReal next_out, eps;
   PetscInt  every, nsteps_est;
   PetscBool ok = PETSC_TRUE, written = PETSC_FALSE, interrupted = PETSC_FALSE;
   int       signal_got = 0; /* the largest signal number any rank received */
 
   PetscFunctionBeginUser;
-  wall0 = MPI_Wtime();
-  {
-    struct sigaction sa;
-    memset(&sa, 0, sizeof(sa));
-    sa.sa_handler = StopHandler;
-    sigemptyset(&sa.sa_mask);
-    PetscCheck(!sigaction(SIGTERM, &sa, NULL) && !sigaction(SIGINT, &sa, NULL), ip->comm, PETSC_ERR_SYS,
-               "Cannot install the SIGTERM/SIGINT handler");
-  }
-  ip->status = "running"; /* until the end: a killed run's summary never reads as a completed one */
-  PetscCall(WriteSummaryJSON(ip));
   eps        = 1e-9 * m->opt.dt;
   nsteps_est = (PetscInt)PetscCeilReal(m->opt.max_time / m->opt.dt - 1e-9);
   nsteps_est = PetscMin(nsteps_est, m->opt.max_steps);
@@ -456,10 +454,116 @@ PetscErrorCode IcePICRun(IcePIC ip)
   }
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
+  *ok_out          = ok;
+  *interrupted_out = interrupted;
+  *signal_out      = signal_got;
+  PetscFunctionReturn(0);
+}
+
+/* Creates the run's files. They are created here, when the run starts, and not at set-up: a mistyped option, a refused
+ * restart or -help leaves an earlier run's files as they were. The summary comes first and says "running" until the
+ * end, and the HDF5 file says so too, so that a killed run is never taken for a completed one. */
+static PetscErrorCode OpenOutputs(IcePIC ip)
+{
+  PetscFunctionBeginUser;
+  ip->status = "running";
+  PetscCall(WriteSummaryJSON(ip));
+  PetscCall(OutputOpen(ip->output, ip->grid));
+  PetscCall(ProbesOpen(ip->probes, ip->output->prefix));
+  PetscCall(RidgingOpen(ip->ridging, ip->output->prefix));
+  PetscFunctionReturn(0);
+}
+
+/* A run stopped by an error (a non-finite or vanished mass, a full disk, a solver library's failure) records it in its
+ * summary and its HDF5 file before it exits. That takes every rank: they first agree, within a grace period, that all
+ * of them stopped. An error seen by one rank only leaves the others inside a collective call; the files then keep
+ * "running", and main's MPI_Abort ends the job, so nothing waits for ever. */
+static PetscErrorCode RecordFailure(IcePIC ip, PetscErrorCode code, PetscReal wall0)
+{
+  MPI_Request    req;
+  int            done     = 0;
+  double         t0       = MPI_Wtime();
+  const char    *text     = NULL;
+  char          *specific = NULL;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Ibarrier(ip->comm_stop, &req));
+  while (!done && MPI_Wtime() - t0 < 10.0) {
+    PetscCallMPI(MPI_Test(&req, &done, MPI_STATUS_IGNORE));
+    if (!done) {
+      struct timespec ms = {0, 1000000};
+      nanosleep(&ms, NULL);
+    }
+  }
+  if (!done) {
+    PetscCall(PetscFPrintf(PETSC_COMM_SELF, stderr,
+                           "IcePIC: the other ranks did not stop within 10 s; the summary and the HDF5 file still say "
+                           "\"running\"\n"));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(PetscErrorMessage(code, &text, &specific));
+  ip->status     = "failed";
+  ip->error_code = code;
+  PetscCall(PetscSNPrintf(ip->error, sizeof(ip->error), "%s%s%s", text ? text : "", specific && specific[0] ? ": " : "",
+                          specific ? specific : ""));
+  ip->wall = MPI_Wtime() - wall0;
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = OutputSetStatus(ip->output, ip->status);
+  if (!ierr) ierr = WriteSummaryJSON(ip);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr)
+    PetscCall(PetscPrintf(ip->comm, "IcePIC: could not record the failure in the output files either (error %d)\n", (int)ierr));
+  PetscFunctionReturn(0);
+}
+
+/* PETSc's traceback handler, except on the ranks other than the first of a communicator that fails together: they
+ * return the error (instead of sleeping and exiting, the default), so that every rank reaches RecordFailure(). */
+static PetscErrorCode RunErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
+                                      PetscErrorType p, const char *mess, void *ctx)
+{
+  static PetscBool quiet = PETSC_FALSE; /* this rank's error is printed by the first rank */
+  PetscMPIInt      rank  = 0;
+
+  if (comm != PETSC_COMM_SELF && comm != MPI_COMM_NULL) MPI_Comm_rank(comm, &rank);
+  if (p == PETSC_ERROR_INITIAL) quiet = (PetscBool)(rank != 0);
+  if (rank == 0 && !quiet) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  return n;
+}
+
+PetscErrorCode IcePICRun(IcePIC ip)
+{
+  Momentum       m = ip->momentum;
+  PetscReal      wall0;
+  PetscBool      ok = PETSC_TRUE, interrupted = PETSC_FALSE;
+  int            signal_got = 0;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  wall0 = MPI_Wtime();
+  {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = StopHandler;
+    sigemptyset(&sa.sa_mask);
+    PetscCheck(!sigaction(SIGTERM, &sa, NULL) && !sigaction(SIGINT, &sa, NULL), ip->comm, PETSC_ERR_SYS,
+               "Cannot install the SIGTERM/SIGINT handler");
+  }
+  PetscCall(PetscPushErrorHandler(RunErrorHandler, NULL));
+  ierr = OpenOutputs(ip);
+  if (!ierr) ierr = RunSteps(ip, &ok, &interrupted, &signal_got);
+  if (ierr) { /* the handler stays pushed: a rank whose error the first rank prints stays quiet in main as well */
+    PetscCall(RecordFailure(ip, ierr, wall0));
+    PetscCall(ierr);
+  }
+  PetscCall(PetscPopErrorHandler());
   ip->wall   = MPI_Wtime() - wall0;
   ip->status = !ok           ? (m->stats.speed_failed ? "speed_bound_exceeded" : "solver_failure")
                : interrupted ? "interrupted"
                              : "completed";
+  PetscCall(OutputSetStatus(ip->output, ip->status));
+  PetscCall(ProbesClose(ip->probes));
+  PetscCall(RidgingClose(ip->ridging));
   PetscCall(WriteSummary(ip));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
@@ -500,6 +604,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   PetscCall(InterpDestroy(&ip->interp));
   PetscCall(ParticlesDestroy(&ip->particles));
   PetscCall(GridDestroy(&ip->grid));
+  PetscCallMPI(MPI_Comm_free(&ip->comm_stop));
   PetscCall(PetscFree(ip));
   *icepic = NULL;
   PetscFunctionReturn(0);

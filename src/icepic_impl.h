@@ -19,6 +19,7 @@
 
 struct _p_IcePIC {
   MPI_Comm      comm;
+  MPI_Comm      comm_stop; /* a duplicate, where the ranks agree on a stop without meeting the run's own messages */
   Grid          grid;
   Particles     particles;
   Interp        interp;
@@ -39,9 +40,11 @@ struct _p_IcePIC {
   PetscBool     quiet;       /* no progress lines */
   PetscInt      progress_every;
   /* run figures */
-  PetscInt    steps, snes_its, ksp_its;
-  PetscReal   time, wall;
-  const char *status;
+  PetscInt       steps, snes_its, ksp_its;
+  PetscReal      time, wall;
+  const char    *status;
+  PetscErrorCode error_code; /* of the error a failed run stopped on, 0 otherwise */
+  char           error[512]; /* its message */
 };
 
 /* The first of interval, 2 interval, ... after t: the next output or checkpoint of a run (re)started at t. */

@@ -1,7 +1,15 @@
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* pwrite, statvfs */
+#endif
 #include "output.h"
 #include "options.h"
 #include "log.h"
 #include <petscviewerhdf5.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <string.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
 
 PetscErrorCode OutputCreate(MPI_Comm comm, Output *output)
 {
@@ -13,6 +21,7 @@ PetscErrorCode OutputCreate(MPI_Comm comm, Output *output)
   o->interval  = 0.0;
   o->particles = PETSC_TRUE;
   o->enabled   = PETSC_TRUE;
+  o->xmf_fd    = -1;
   PetscCall(PetscStrcpy(o->prefix, "icepic"));
   *output = o;
   PetscFunctionReturn(0);
@@ -68,8 +77,6 @@ static PetscErrorCode CreateFaceDA(Grid g, PetscBool xface, DM *da)
 
 PetscErrorCode OutputSetUp(Output o, Grid g)
 {
-  char name[PETSC_MAX_PATH_LEN + 8];
-
   PetscFunctionBeginUser;
   o->next_time = 0.0;
   if (!o->enabled) PetscFunctionReturn(0);
@@ -85,59 +92,168 @@ PetscErrorCode OutputSetUp(Output o, Grid g)
   PetscCall(PetscObjectSetName((PetscObject)o->sv, "V"));
   PetscCall(PetscObjectSetName((PetscObject)o->uc, "uc"));
   PetscCall(PetscObjectSetName((PetscObject)o->vc, "vc"));
-  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
-  PetscCall(PetscViewerHDF5Open(o->comm, name, FILE_MODE_WRITE, &o->h5));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, "/", "nx", PETSC_INT, &g->nx));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, "/", "ny", PETSC_INT, &g->ny));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, "/", "dx", PETSC_REAL, &g->dx));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, "/", "dy", PETSC_REAL, &g->dy));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, "/", "lx", PETSC_REAL, &g->lx));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, "/", "ly", PETSC_REAL, &g->ly));
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode WriteXDMF(Output o, Grid g)
+/* A failed HDF5 call as an error that names the file and the system's reason. HDF5 keeps no errno of its own, so
+ * the free space of the file system is given too: 0 bytes is a full disk. The error is this rank's: a write may fail
+ * on one rank only, and the run stops through MPI_Abort from main. */
+static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const char what[])
 {
-  char        name[PETSC_MAX_PATH_LEN + 8], h5name[PETSC_MAX_PATH_LEN + 8];
-  FILE       *fp;
-  const char *base, *cell[] = {"h", "hi", "N", "M", "uc", "vc"};
-  char       *slash;
+  char           name[PETSC_MAX_PATH_LEN + 8], dir[PETSC_MAX_PATH_LEN], *slash, *specific = NULL;
+  const char    *text = NULL;
+  struct statvfs fs;
+  double         free_bytes = -1;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
+  PetscCall(PetscStrcpy(dir, name));
+  PetscCall(PetscStrrchr(dir, '/', &slash));
+  if (slash != dir)
+    slash[-1] = 0;
+  else
+    PetscCall(PetscStrcpy(dir, "."));
+  if (!statvfs(dir, &fs)) free_bytes = (double)fs.f_bavail * (double)fs.f_frsize;
+  PetscCall(PetscErrorMessage(ierr, &text, &specific));
+  if (free_bytes == 0) err = ENOSPC;
+  SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s (%.0f bytes free on its file system; %s%s%s)", what, name,
+          err ? strerror(err) : "the HDF5 library failed", free_bytes, text ? text : "", specific ? ": " : "",
+          specific ? specific : "");
+}
+
+static PetscErrorCode XDMFCreate(Output, Grid);
+
+PetscErrorCode OutputOpen(Output o, Grid g)
+{
+  char           name[PETSC_MAX_PATH_LEN + 8];
+  PetscErrorCode ierr;
+  PetscMPIInt    rank;
+
+  PetscFunctionBeginUser;
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  ierr  = PetscViewerHDF5Open(o->comm, name, FILE_MODE_WRITE, &o->h5);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "nx", PETSC_INT, &g->nx);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "ny", PETSC_INT, &g->ny);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "dx", PETSC_REAL, &g->dx);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "dy", PETSC_REAL, &g->dy);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "lx", PETSC_REAL, &g->lx);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "ly", PETSC_REAL, &g->ly);
+  if (!ierr) ierr = PetscViewerHDF5PushGroup(o->h5, "/fields");
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &o->count);
+  if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
+  if (!ierr) ierr = PetscViewerFlush(o->h5);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) {
+    int err = errno;
+    PetscCall(PetscViewerDestroy(&o->h5));
+    if (rank == 0) remove(name); /* no empty or broken file is left for a reader to take for output */
+    PetscCall(HDF5Failed(o, ierr, err, "create"));
+  }
+  PetscCall(OutputSetStatus(o, "running"));
+  PetscCall(XDMFCreate(o, g));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputSetStatus(Output o, const char status[])
+{
+  PetscErrorCode ierr;
+  PetscInt       complete;
+  hid_t          fid;
+
+  PetscFunctionBeginUser;
+  if (!o->h5) PetscFunctionReturn(0);
+  PetscCall(PetscStrcmp(status, "completed", (PetscBool *)&complete));
+  complete = !!complete;
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  /* a string attribute keeps the length it was created with: replace it */
+  ierr = PetscViewerHDF5GetFileId(o->h5, &fid);
+  if (!ierr && H5Aexists_by_name(fid, "/", "status", H5P_DEFAULT) > 0 && H5Adelete_by_name(fid, "/", "status", H5P_DEFAULT) < 0)
+    ierr = PETSC_ERR_LIB;
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "status", PETSC_STRING, status);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "complete", PETSC_INT, &complete);
+  if (!ierr) ierr = PetscViewerFlush(o->h5);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "mark the status of"));
+  PetscFunctionReturn(0);
+}
+
+/* The XDMF index for ParaView. It is created whole (through a temporary name) with no step, and each step is then
+ * appended in place: its record and the closing tags overwrite the old closing tags in one write(), so that the file
+ * is valid XML before and after, and an output costs the same at the 10^4th step as at the first. The dataset
+ * dimensions a record gives are those of the file when the step was written; the datasets only grow. */
+static const char XDMF_CLOSE[] = "</Grid>\n</Domain>\n</Xdmf>\n";
+
+static PetscErrorCode XDMFCreate(Output o, Grid g)
+{
+  char        name[PETSC_MAX_PATH_LEN + 8];
+  TextFile    f;
+  PetscMPIInt rank;
+  int         err = 0;
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.xmf", o->prefix));
-  PetscCall(PetscSNPrintf(h5name, sizeof(h5name), "%s.h5", o->prefix));
-  PetscCall(PetscStrrchr(h5name, '/', &slash));
-  base = slash; /* the XDMF file sits beside the HDF5 file */
-  PetscCall(PetscFOpen(o->comm, name, "w", &fp));
-  PetscCall(PetscFPrintf(o->comm, fp, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"));
-  PetscCall(PetscFPrintf(
-      o->comm, fp, "<Topology Name=\"T\" TopologyType=\"2DCoRectMesh\" Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT "\"/>\n",
-      g->ny + 1, g->nx + 1));
-  PetscCall(PetscFPrintf(
-      o->comm, fp,
-      "<Geometry Name=\"G\" GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
-      "<DataItem Dimensions=\"2\" Format=\"XML\">%.17g %.17g</DataItem>\n</Geometry>\n",
-      (double)g->dy, (double)g->dx));
-  PetscCall(PetscFPrintf(o->comm, fp, "<Grid Name=\"ice\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"));
-  for (PetscInt k = 0; k < o->count; k++) {
-    PetscCall(
-        PetscFPrintf(o->comm, fp, "<Grid Name=\"step%" PetscInt_FMT "\"><Time Value=\"%.17g\"/>\n", k, (double)o->times[k]));
-    PetscCall(PetscFPrintf(
-        o->comm, fp, "<Topology Reference=\"/Xdmf/Domain/Topology[1]\"/><Geometry Reference=\"/Xdmf/Domain/Geometry[1]\"/>\n"));
-    for (PetscInt a = 0; a < 6; a++)
-      PetscCall(PetscFPrintf(o->comm, fp,
-                             "<Attribute Name=\"%s\" Center=\"Cell\"><DataItem ItemType=\"HyperSlab\" Dimensions=\"%" PetscInt_FMT
-                             " %" PetscInt_FMT "\">"
-                             "<DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT
-                             " %" PetscInt_FMT "</DataItem>"
-                             "<DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT
-                             "\" NumberType=\"Float\" Precision=\"8\" "
-                             "Format=\"HDF\">%s:/fields/%s</DataItem></DataItem></Attribute>\n",
-                             cell[a], g->ny, g->nx, k, g->ny, g->nx, o->count, g->ny, g->nx, base, cell[a]));
-    PetscCall(PetscFPrintf(o->comm, fp, "</Grid>\n"));
+  PetscCall(TextFileOpen(o->comm, name, PETSC_TRUE, &f));
+  TextFilePrintf(&f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n");
+  TextFilePrintf(&f, "<Topology Name=\"T\" TopologyType=\"2DCoRectMesh\" Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT "\"/>\n",
+                 g->ny + 1, g->nx + 1);
+  TextFilePrintf(&f,
+                 "<Geometry Name=\"G\" GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
+                 "<DataItem Dimensions=\"2\" Format=\"XML\">%.17g %.17g</DataItem>\n</Geometry>\n",
+                 (double)g->dy, (double)g->dx);
+  TextFilePrintf(&f, "<Grid Name=\"ice\" GridType=\"Collection\" CollectionType=\"Temporal\">\n%s", XDMF_CLOSE);
+  PetscCall(TextFileClose(&f));
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  if (rank == 0) {
+    errno      = 0;
+    o->xmf_fd  = open(name, O_WRONLY);
+    o->xmf_end = o->xmf_fd < 0 ? 0 : (long)lseek(o->xmf_fd, 0, SEEK_END) - (long)strlen(XDMF_CLOSE);
+    if (o->xmf_fd < 0 || o->xmf_end < 0) err = errno ? errno : EIO;
   }
-  PetscCall(PetscFPrintf(o->comm, fp, "</Grid>\n</Domain>\n</Xdmf>\n"));
-  PetscCall(PetscFClose(o->comm, fp));
+  PetscCall(FilesCheckErrno(o->comm, err, name, "open"));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode XDMFAppend(Output o, Grid g, PetscInt k, PetscReal t)
+{
+  const char *cell[] = {"h", "hi", "N", "M", "uc", "vc"};
+  char        name[PETSC_MAX_PATH_LEN + 8], h5name[PETSC_MAX_PATH_LEN + 8], *base, rec[8192];
+  size_t      len = 0;
+  PetscMPIInt rank;
+  int         err = 0;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.xmf", o->prefix));
+  if (rank == 0) {
+    PetscCall(PetscSNPrintf(h5name, sizeof(h5name), "%s.h5", o->prefix));
+    PetscCall(PetscStrrchr(h5name, '/', &base)); /* the index sits beside the HDF5 file */
+    len += snprintf(rec + len, sizeof(rec) - len,
+                    "<Grid Name=\"step%" PetscInt_FMT "\"><Time Value=\"%.17g\"/>\n"
+                    "<Topology Reference=\"/Xdmf/Domain/Topology[1]\"/><Geometry Reference=\"/Xdmf/Domain/Geometry[1]\"/>\n",
+                    k, (double)t);
+    for (PetscInt a = 0; a < 6 && len < sizeof(rec); a++)
+      len +=
+          snprintf(rec + len, sizeof(rec) - len,
+                   "<Attribute Name=\"%s\" Center=\"Cell\"><DataItem ItemType=\"HyperSlab\" Dimensions=\"%" PetscInt_FMT
+                   " %" PetscInt_FMT "\"><DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT
+                   " %" PetscInt_FMT "</DataItem><DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT
+                   "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/fields/%s</DataItem></DataItem></Attribute>\n",
+                   cell[a], g->ny, g->nx, k, g->ny, g->nx, k + 1, g->ny, g->nx, base, cell[a]);
+    if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "</Grid>\n");
+    PetscCheck(len + sizeof(XDMF_CLOSE) < sizeof(rec), PETSC_COMM_SELF, PETSC_ERR_PLIB, "XDMF record of %zu bytes too long", len);
+    memcpy(rec + len, XDMF_CLOSE, sizeof(XDMF_CLOSE) - 1);
+    errno = 0;
+    if (pwrite(o->xmf_fd, rec, len + sizeof(XDMF_CLOSE) - 1, (off_t)o->xmf_end) != (ssize_t)(len + sizeof(XDMF_CLOSE) - 1))
+      err = errno ? errno : ENOSPC; /* a short write to a regular file means the disk is full */
+    else
+      o->xmf_end += (long)len;
+  }
+  PetscCall(FilesCheckErrno(o->comm, err, name, "append a step to"));
   PetscFunctionReturn(0);
 }
 
@@ -159,7 +275,7 @@ static PetscErrorCode WriteParticleField(Output o, Particles p, ParticleField fi
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
+static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
 {
   const char   *names[] = {"M", "hi", "N"};
   FaceField   **u;
@@ -169,17 +285,6 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
   char          group[64];
 
   PetscFunctionBeginUser;
-  if (!o->enabled) PetscFunctionReturn(0);
-  PetscCall(PetscLogEventBegin(EV_OUTPUT, 0, 0, 0, 0));
-  if (o->count == o->ntimes_alloc) {
-    PetscReal *nt;
-    o->ntimes_alloc = 2 * o->ntimes_alloc + 16;
-    PetscCall(PetscMalloc1(o->ntimes_alloc, &nt));
-    if (o->count) PetscCall(PetscArraycpy(nt, o->times, o->count));
-    PetscCall(PetscFree(o->times));
-    o->times = nt;
-  }
-  o->times[o->count] = t;
 
   PetscCall(PetscViewerHDF5PushGroup(o->h5, "/fields"));
   PetscCall(PetscViewerHDF5PushTimestepping(o->h5));
@@ -227,7 +332,6 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
   PetscCall(VecView(o->uc, o->h5));
   PetscCall(VecView(o->vc, o->h5));
   PetscCall(PetscViewerHDF5PopTimestepping(o->h5));
-  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, NULL, "time_last", PETSC_REAL, &t));
   PetscCall(PetscViewerHDF5PopGroup(o->h5));
 
   if (o->particles) {
@@ -243,9 +347,44 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
     PetscCall(PetscViewerHDF5WriteAttribute(o->h5, NULL, "time", PETSC_REAL, &t));
     PetscCall(PetscViewerHDF5PopGroup(o->h5));
   }
-  o->count++;
-  PetscCall(PetscViewerFlush(o->h5));
-  PetscCall(WriteXDMF(o, g));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
+{
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(EV_OUTPUT, 0, 0, 0, 0));
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  ierr  = WriteStep(o, g, p, cell, U, rho_i, t);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a step to"));
+  PetscCall(PetscLogEventEnd(EV_OUTPUT, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputEndStep(Output o, Grid g, PetscReal t)
+{
+  PetscErrorCode ierr;
+  PetscInt       steps = o->count + 1;
+
+  PetscFunctionBeginUser;
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(EV_OUTPUT, 0, 0, 0, 0));
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  ierr  = PetscViewerHDF5PushGroup(o->h5, "/fields");
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "time_last", PETSC_REAL, &t);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &steps);
+  if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
+  if (!ierr) ierr = PetscViewerFlush(o->h5);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a step to"));
+  PetscCall(XDMFAppend(o, g, o->count, t));
+  o->count = steps;
   PetscCall(PetscLogEventEnd(EV_OUTPUT, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -271,7 +410,7 @@ static PetscErrorCode WriteRank0(Output o, const char group[], const char name[]
   PetscCall(PetscViewerHDF5PushGroup(o->h5, group));
   if (!steady) {
     PetscCall(PetscViewerHDF5PushTimestepping(o->h5));
-    PetscCall(PetscViewerHDF5SetTimestep(o->h5, o->count - 1));
+    PetscCall(PetscViewerHDF5SetTimestep(o->h5, o->count)); /* the step OutputWrite() began */
   }
   PetscCall(VecView(p, o->h5));
   if (!steady) PetscCall(PetscViewerHDF5PopTimestepping(o->h5));
@@ -283,16 +422,30 @@ static PetscErrorCode WriteRank0(Output o, const char group[], const char name[]
 PetscErrorCode OutputWriteProfile(Output o, const char group[], const char name[], PetscInt n, const PetscReal v[],
                                   PetscBool steady)
 {
+  PetscErrorCode ierr;
+
   PetscFunctionBeginUser;
-  if (o->enabled) PetscCall(WriteRank0(o, group, name, n, 1, v, steady));
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  ierr  = WriteRank0(o, group, name, n, 1, v, steady);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a profile to"));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode OutputWriteTable(Output o, const char group[], const char name[], PetscInt nrows, PetscInt ncols,
                                 const PetscReal v[])
 {
+  PetscErrorCode ierr;
+
   PetscFunctionBeginUser;
-  if (o->enabled) PetscCall(WriteRank0(o, group, name, nrows * ncols, ncols, v, PETSC_TRUE));
+  if (!o->enabled) PetscFunctionReturn(0);
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  ierr  = WriteRank0(o, group, name, nrows * ncols, ncols, v, PETSC_TRUE);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a table to"));
   PetscFunctionReturn(0);
 }
 
@@ -303,6 +456,7 @@ PetscErrorCode OutputDestroy(Output *output)
   PetscFunctionBeginUser;
   if (!o) PetscFunctionReturn(0);
   PetscCall(PetscViewerDestroy(&o->h5));
+  if (o->xmf_fd >= 0) close(o->xmf_fd);
   PetscCall(VecDestroy(&o->s));
   PetscCall(VecDestroy(&o->su));
   PetscCall(VecDestroy(&o->sv));
@@ -311,7 +465,6 @@ PetscErrorCode OutputDestroy(Output *output)
   PetscCall(DMDestroy(&o->dascalar));
   PetscCall(DMDestroy(&o->daU));
   PetscCall(DMDestroy(&o->daV));
-  PetscCall(PetscFree(o->times));
   PetscCall(PetscFree(o));
   *output = NULL;
   PetscFunctionReturn(0);
@@ -319,68 +472,62 @@ PetscErrorCode OutputDestroy(Output *output)
 
 PetscErrorCode OutputJSONOpen(Output o, JSONWriter *w)
 {
-  char        name[PETSC_MAX_PATH_LEN + 8];
-  PetscMPIInt rank;
+  char name[PETSC_MAX_PATH_LEN + 8];
 
   PetscFunctionBeginUser;
-  w->fp    = NULL;
   w->first = PETSC_TRUE;
-  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.json", o->prefix));
-  if (rank == 0) {
-    w->fp = fopen(name, "w");
-    PetscCheck(w->fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write the run summary %s", name);
-    fprintf(w->fp, "{");
-  }
+  PetscCall(TextFileOpen(o->comm, name, PETSC_TRUE, &w->f)); /* renamed into place whole by OutputJSONClose() */
+  TextFilePrintf(&w->f, "{");
   PetscFunctionReturn(0);
 }
 
 static void JSONKey(JSONWriter *w, const char key[])
 {
-  fprintf(w->fp, "%s\n  \"%s\": ", w->first ? "" : ",", key);
+  TextFilePrintf(&w->f, "%s\n  \"%s\": ", w->first ? "" : ",", key);
   w->first = PETSC_FALSE;
 }
 
 PetscErrorCode OutputJSONInt(JSONWriter *w, const char key[], PetscInt v)
 {
   PetscFunctionBeginUser;
-  if (w->fp) {
-    JSONKey(w, key);
-    fprintf(w->fp, "%" PetscInt_FMT, v);
-  }
+  JSONKey(w, key);
+  TextFilePrintf(&w->f, "%" PetscInt_FMT, v);
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode OutputJSONReal(JSONWriter *w, const char key[], PetscReal v)
 {
   PetscFunctionBeginUser;
-  if (w->fp) {
-    JSONKey(w, key);
-    if (PetscIsInfOrNanReal(v))
-      fprintf(w->fp, "null");
-    else
-      fprintf(w->fp, "%.17g", (double)v);
-  }
+  JSONKey(w, key);
+  if (PetscIsInfOrNanReal(v))
+    TextFilePrintf(&w->f, "null");
+  else
+    TextFilePrintf(&w->f, "%.17g", (double)v);
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode OutputJSONString(JSONWriter *w, const char key[], const char v[])
 {
   PetscFunctionBeginUser;
-  if (w->fp) {
-    JSONKey(w, key);
-    fprintf(w->fp, "\"%s\"", v);
+  JSONKey(w, key);
+  TextFilePrintf(&w->f, "\"");
+  for (const char *c = v; *c; c++) { /* a message may hold quotes, backslashes or line breaks */
+    if (*c == '"' || *c == '\\')
+      TextFilePrintf(&w->f, "\\%c", *c);
+    else if (*c == '\n')
+      TextFilePrintf(&w->f, "\\n");
+    else if ((unsigned char)*c >= 0x20)
+      TextFilePrintf(&w->f, "%c", *c);
   }
+  TextFilePrintf(&w->f, "\"");
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode OutputJSONClose(JSONWriter *w)
 {
   PetscFunctionBeginUser;
-  if (w->fp) {
-    fprintf(w->fp, "\n}\n");
-    fclose(w->fp);
-  }
-  w->fp = NULL;
+  TextFilePrintf(&w->f, "\n}\n");
+  PetscCall(TextFileClose(&w->f));
   PetscFunctionReturn(0);
 }

@@ -5,6 +5,7 @@
 
 #include "grid.h"
 #include "particles.h"
+#include "files.h"
 
 typedef struct _n_Output *Output;
 struct _n_Output {
@@ -16,18 +17,26 @@ struct _n_Output {
   PetscViewer h5;
   DM          dascalar, daU, daV; /* one-dof views of the cell and face layouts */
   Vec         s, su, sv, uc, vc;
-  PetscInt    count;
-  PetscReal  *times;
-  PetscInt    ntimes_alloc;
+  PetscInt    count; /* whole output steps in the file */
   PetscReal   next_time;
+  int         xmf_fd;  /* rank 0: the XDMF index, appended in place */
+  long        xmf_end; /* rank 0: where the closing tags begin, overwritten by the next step */
 };
 
 PETSC_INTERN PetscErrorCode OutputCreate(MPI_Comm, Output *);
 PETSC_INTERN PetscErrorCode OutputSetFromOptions(Output);
 PETSC_INTERN PetscErrorCode OutputSetUp(Output, Grid);
+/* Creates the HDF5 file, marked status "running", and an empty XDMF index. Called once the options are known to be
+ * valid and the run starts, so that a mistyped option or -help never truncates an earlier run's files. */
+PETSC_INTERN PetscErrorCode OutputOpen(Output, Grid);
+/* Marks the HDF5 file with the run's final status; "completed" also sets the attribute complete = 1. */
+PETSC_INTERN PetscErrorCode OutputSetStatus(Output, const char status[]);
 PETSC_INTERN PetscErrorCode OutputDestroy(Output *);
-/* Writes one output step at time t. */
+/* Writes the fields of one output step at time t; the step counts once OutputEndStep() has run. */
 PETSC_INTERN PetscErrorCode OutputWrite(Output, Grid, Particles, Vec cell, Vec U, PetscReal rho_i, PetscReal t);
+/* Ends the step OutputWrite() began: /fields@steps and time_last say it is whole, the file is flushed, and only then
+ * the XDMF index lists it. A kill at any moment leaves the file with every step the index lists. */
+PETSC_INTERN PetscErrorCode OutputEndStep(Output, Grid, PetscReal t);
 
 /* A 1D profile of n values (held on every rank) into group/name of the HDF5 file, at the latest
  * output step; with steady, once and without a time dimension. */
@@ -40,7 +49,7 @@ PETSC_INTERN PetscErrorCode OutputWriteTable(Output, const char group[], const c
 
 /* A JSON object written by rank 0, one "key": value per call. */
 typedef struct {
-  FILE     *fp;
+  TextFile  f;
   PetscBool first;
 } JSONWriter;
 PETSC_INTERN PetscErrorCode OutputJSONOpen(Output, JSONWriter *);

@@ -1,14 +1,13 @@
 #include "probes.h"
 #include "options.h"
 
-PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, const char *prefix, PetscBool tide, Probes *probes)
+PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, PetscBool tide, Probes *probes)
 {
-  Probes      p;
-  PetscReal   ll[2 * PROBE_MAX], xy[2 * PROBE_MAX];
-  PetscInt    nll = 2 * PROBE_MAX, nxy = 2 * PROBE_MAX, nnames = PROBE_MAX;
-  char       *names[PROBE_MAX];
-  PetscBool   setll, setxy, setn;
-  PetscMPIInt rank;
+  Probes    p;
+  PetscReal ll[2 * PROBE_MAX], xy[2 * PROBE_MAX];
+  PetscInt  nll = 2 * PROBE_MAX, nxy = 2 * PROBE_MAX, nnames = PROBE_MAX;
+  char     *names[PROBE_MAX];
+  PetscBool setll, setxy, setn;
 
   PetscFunctionBeginUser;
   *probes = NULL;
@@ -55,24 +54,30 @@ PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, const char *prefix, PetscBool
       PetscCall(PetscStrallocpy(buf, &p->names[k]));
     }
   }
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank == 0) {
-    char path[PETSC_MAX_PATH_LEN];
-    PetscCall(PetscSNPrintf(path, sizeof(path), "%s_probes.csv", prefix));
-    p->csv = fopen(path, "w");
-  }
-  {
-    PetscBool ok = (PetscBool)(rank != 0 || p->csv);
-    PetscCallMPI(MPI_Bcast(&ok, 1, MPIU_BOOL, 0, comm));
-    PetscCheck(ok, comm, PETSC_ERR_FILE_OPEN, "Cannot write %s_probes.csv (from -output_prefix)", prefix);
-  }
-  if (p->csv) {
-    fprintf(p->csv,
-            "# IcePIC probes: mean thickness h = M/rho_i, concentration N, floe thickness h_i, velocity; bilinear over the "
-            "sea cells around each point\n");
-    fprintf(p->csv, "time_s,probe,x_m,y_m,h_m,N,hi_m,u_m_s,v_m_s,speed_m_s%s\n", p->tide ? ",eta_m,uw_m_s,vw_m_s" : "");
-  }
   *probes = p;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ProbesOpen(Probes p, const char prefix[])
+{
+  char path[PETSC_MAX_PATH_LEN + 16];
+
+  PetscFunctionBeginUser;
+  if (!p) PetscFunctionReturn(0);
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s_probes.csv", prefix));
+  PetscCall(TextFileOpen(p->comm, path, PETSC_FALSE, &p->csv));
+  TextFilePrintf(&p->csv,
+                 "# IcePIC probes: mean thickness h = M/rho_i, concentration N, floe thickness h_i, velocity; bilinear over the "
+                 "sea cells around each point\n");
+  TextFilePrintf(&p->csv, "time_s,probe,x_m,y_m,h_m,N,hi_m,u_m_s,v_m_s,speed_m_s%s\n", p->tide ? ",eta_m,uw_m_s,vw_m_s" : "");
+  PetscCall(TextFileSync(&p->csv));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ProbesClose(Probes p)
+{
+  PetscFunctionBeginUser;
+  if (p) PetscCall(TextFileClose(&p->csv));
   PetscFunctionReturn(0);
 }
 
@@ -144,15 +149,15 @@ PetscErrorCode ProbesRecord(Probes p, Grid g, PetscReal t, Vec cell, Vec U, Pets
   PetscCall(DMRestoreLocalVector(g->dac, &lc));
   /* exactly one rank holds each probe */
   PetscCall(MPIU_Allreduce(loc, p->last, PROBE_MAX * PROBE_FIELDS, MPIU_REAL, MPIU_SUM, p->comm));
-  if (p->csv) {
-    for (PetscInt k = 0; k < p->n; k++) {
-      fprintf(p->csv, "%.1f,%s,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", (double)t, p->names[k], (double)p->x[k], (double)p->y[k],
-              (double)p->last[k][0], (double)p->last[k][1], (double)p->last[k][2], (double)p->last[k][3], (double)p->last[k][4],
-              (double)p->last[k][5]);
-      if (p->tide) fprintf(p->csv, ",%.6g,%.6g,%.6g", (double)p->last[k][6], (double)p->last[k][7], (double)p->last[k][8]);
-      fprintf(p->csv, "\n");
-    }
-    fflush(p->csv);
+  for (PetscInt k = 0; k < p->n; k++) {
+    TextFilePrintf(&p->csv, "%.1f,%s,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", (double)t, p->names[k], (double)p->x[k],
+                   (double)p->y[k], (double)p->last[k][0], (double)p->last[k][1], (double)p->last[k][2], (double)p->last[k][3],
+                   (double)p->last[k][4], (double)p->last[k][5]);
+    if (p->tide) TextFilePrintf(&p->csv, ",%.6g,%.6g,%.6g", (double)p->last[k][6], (double)p->last[k][7], (double)p->last[k][8]);
+    TextFilePrintf(&p->csv, "\n");
+  }
+  PetscCall(TextFileSync(&p->csv));
+  if (rank == 0) {
     if (p->nrec == p->cap) {
       p->cap = p->cap ? 2 * p->cap : 256;
       PetscCall(PetscRealloc(p->cap * (1 + p->n * PROBE_FIELDS) * sizeof(PetscReal), &p->hist));
@@ -198,7 +203,7 @@ PetscErrorCode ProbesDestroy(Probes *probes)
   PetscFunctionBeginUser;
   if (!*probes) PetscFunctionReturn(0);
   for (PetscInt k = 0; k < (*probes)->n; k++) PetscCall(PetscFree((*probes)->names[k]));
-  if ((*probes)->csv) fclose((*probes)->csv);
+  TextFileAbandon(&(*probes)->csv); /* closed and checked by ProbesClose() in a run that ends normally */
   PetscCall(PetscFree((*probes)->hist));
   PetscCall(PetscFree(*probes));
   PetscFunctionReturn(0);

@@ -17,7 +17,7 @@ struct _n_Probes {
   PetscInt   n;
   char      *names[PROBE_MAX];
   PetscReal  x[PROBE_MAX], y[PROBE_MAX]; /* m */
-  FILE      *csv;                        /* rank 0 */
+  TextFile   csv;                        /* P_probes.csv, opened when the run starts */
   PetscBool  tide;                       /* the columns of the tide model too */
   PetscReal  last[PROBE_MAX][PROBE_FIELDS];
   PetscReal *hist; /* rank 0: per record, t and each probe's fields, for the HDF5 file */
@@ -25,7 +25,10 @@ struct _n_Probes {
 };
 
 /* Reads the probe options; *probes stays NULL when the scene names none. */
-PETSC_INTERN PetscErrorCode ProbesCreate(MPI_Comm, Grid, const char *prefix, PetscBool tide, Probes *);
+PETSC_INTERN PetscErrorCode ProbesCreate(MPI_Comm, Grid, PetscBool tide, Probes *);
+/* Creates <prefix>_probes.csv (at the start of the run, once the options are known to be valid); closes it, checked. */
+PETSC_INTERN PetscErrorCode ProbesOpen(Probes, const char prefix[]);
+PETSC_INTERN PetscErrorCode ProbesClose(Probes);
 /* Appends one row per probe to <prefix>_probes.csv at time t (s); tide_da and tide_X are the tide
  * model's (eta, u, v at the nodes), or NULL. */
 PETSC_INTERN PetscErrorCode ProbesRecord(Probes, Grid, PetscReal t, Vec cell, Vec U, PetscReal rho_i, DM tide_da, Vec tide_X);

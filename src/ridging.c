@@ -51,11 +51,9 @@ static PetscReal RidgeVolume(const Ridging r, PetscReal l)
   return r->kp / (6 * r->tau_a) * (PetscPowReal(r->t0 * r->t0 + 4 * r->tau_a * l / r->kp, 1.5) - PetscPowReal(r->t0, 3.0));
 }
 
-PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, PetscReal t0, const char prefix[])
+PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, PetscReal t0)
 {
-  PetscReal   a = 0, b = g->lx, vol;
-  char        name[PETSC_MAX_PATH_LEN + 32];
-  PetscMPIInt rank;
+  PetscReal a = 0, b = g->lx, vol;
 
   PetscFunctionBeginUser;
   if (!r) PetscFunctionReturn(0);
@@ -88,17 +86,6 @@ PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, P
     }
     r->analytic[i] = s / 64;
   }
-  PetscCallMPI(MPI_Comm_rank(r->comm, &rank));
-  if (rank == 0) {
-    PetscCall(PetscSNPrintf(name, sizeof(name), "%s_profile.csv", prefix));
-    r->csv = fopen(name, "w");
-    PetscCheck(r->csv, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s", name);
-    fprintf(r->csv, "time_s,x_m,h_mean_m,h_analytic_m\n");
-    PetscCall(PetscSNPrintf(name, sizeof(name), "%s_history.csv", prefix));
-    r->hist = fopen(name, "w");
-    PetscCheck(r->hist, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s", name);
-    fprintf(r->hist, "time_s,kinetic_energy_J,ridge_height_m\n");
-  }
   PetscCall(PetscPrintf(r->comm,
                         "Ridging: tau_a %.4f N/m^2, K_p %.1f N/m^3, analytic ridge %.1f m long, %.4f m high at the wall\n",
                         (double)r->tau_a, (double)r->kp, (double)r->length_an, (double)r->height_an));
@@ -123,11 +110,11 @@ PetscErrorCode RidgingProfile(Ridging r, Grid g, Vec cell, PetscReal rho_i, Pets
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
   PetscCall(MPIU_Allreduce(loc, r->profile, g->nx, MPIU_REAL, MPIU_SUM, r->comm));
   PetscCall(PetscFree(loc));
-  if (write && r->csv) {
+  if (write) {
     for (PetscInt i = 0; i < g->nx; i++)
-      fprintf(r->csv, "%.6g,%.6g,%.10g,%.10g\n", (double)t, (double)((i + 0.5) * g->dx), (double)r->profile[i],
-              (double)r->analytic[i]);
-    fflush(r->csv);
+      TextFilePrintf(&r->csv, "%.6g,%.6g,%.10g,%.10g\n", (double)t, (double)((i + 0.5) * g->dx), (double)r->profile[i],
+                     (double)r->analytic[i]);
+    PetscCall(TextFileSync(&r->csv));
   }
   PetscFunctionReturn(0);
 }
@@ -139,10 +126,11 @@ PetscErrorCode RidgingHistory(Ridging r, PetscReal t, PetscReal ke)
   r->ke_peak = PetscMax(r->ke_peak, ke);
   if (r->t_steady < 0 && t > 0 && ke < r->steady_ratio * r->ke_peak) r->t_steady = t;
   if (r->t_steady >= 0 && ke >= r->steady_ratio * r->ke_peak) r->t_steady = -1; /* it moved again: not steady yet */
-  if (r->hist) {
+  {
     PetscReal hmax = 0;
     for (PetscInt i = 0; r->profile && i < r->nx; i++) hmax = PetscMax(hmax, r->profile[i]); /* the latest RidgingProfile() */
-    fprintf(r->hist, "%.6g,%.10g,%.10g\n", (double)t, (double)ke, (double)hmax);
+    TextFilePrintf(&r->hist, "%.6g,%.10g,%.10g\n", (double)t, (double)ke, (double)hmax);
+    PetscCall(TextFileSync(&r->hist));
   }
   PetscFunctionReturn(0);
 }
@@ -225,14 +213,40 @@ PetscErrorCode RidgingCheck(Ridging r)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode RidgingOpen(Ridging r, const char prefix[])
+{
+  char name[PETSC_MAX_PATH_LEN + 16];
+
+  PetscFunctionBeginUser;
+  if (!r) PetscFunctionReturn(0);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_profile.csv", prefix));
+  PetscCall(TextFileOpen(r->comm, name, PETSC_FALSE, &r->csv));
+  TextFilePrintf(&r->csv, "time_s,x_m,h_mean_m,h_analytic_m\n");
+  PetscCall(TextFileSync(&r->csv));
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_history.csv", prefix));
+  PetscCall(TextFileOpen(r->comm, name, PETSC_FALSE, &r->hist));
+  TextFilePrintf(&r->hist, "time_s,kinetic_energy_J,ridge_height_m\n");
+  PetscCall(TextFileSync(&r->hist));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingClose(Ridging r)
+{
+  PetscFunctionBeginUser;
+  if (!r) PetscFunctionReturn(0);
+  PetscCall(TextFileClose(&r->csv));
+  PetscCall(TextFileClose(&r->hist));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode RidgingDestroy(Ridging *ridging)
 {
   Ridging r = *ridging;
 
   PetscFunctionBeginUser;
   if (!r) PetscFunctionReturn(0);
-  if (r->csv) fclose(r->csv);
-  if (r->hist) fclose(r->hist);
+  TextFileAbandon(&r->csv); /* closed and checked by RidgingClose() in a run that ends normally */
+  TextFileAbandon(&r->hist);
   PetscCall(PetscFree2(r->profile, r->analytic));
   PetscCall(PetscFree(r));
   *ridging = NULL;

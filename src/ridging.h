@@ -24,14 +24,18 @@ struct _n_Ridging {
   PetscReal  height_tol, l2_tol; /* the run fails when the final figures are worse (0: not checked) */
   PetscInt   nx;
   PetscReal *profile, *analytic; /* nx values, on every rank */
-  FILE      *csv, *hist;
+  TextFile   csv, hist;          /* P_profile.csv and P_history.csv, opened when the run starts */
   /* final figures */
   PetscReal l2_err, max_err, height, length, cross_var;
 };
 
 PETSC_INTERN PetscErrorCode RidgingCreate(MPI_Comm, Ridging *);
 PETSC_INTERN PetscErrorCode RidgingSetFromOptions(Ridging);
-PETSC_INTERN PetscErrorCode RidgingSetUp(Ridging, Grid, const Rheology *, Forcing, PetscReal t0, const char prefix[]);
+PETSC_INTERN PetscErrorCode RidgingSetUp(Ridging, Grid, const Rheology *, Forcing, PetscReal t0);
+/* Creates P_profile.csv and P_history.csv (at the start of the run, once the options are known to be valid). */
+PETSC_INTERN PetscErrorCode RidgingOpen(Ridging, const char prefix[]);
+/* Closes them, checked. */
+PETSC_INTERN PetscErrorCode RidgingClose(Ridging);
 /* At every output: the profile into P_profile.csv; every step: kinetic energy and ridge height history. */
 PETSC_INTERN PetscErrorCode RidgingProfile(Ridging, Grid, Vec cell, PetscReal rho_i, PetscReal t, PetscBool write);
 PETSC_INTERN PetscErrorCode RidgingHistory(Ridging, PetscReal t, PetscReal ke);

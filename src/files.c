@@ -1,0 +1,89 @@
+#include "files.h"
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+PetscErrorCode FilesCheckErrno(MPI_Comm comm, int err, const char path[], const char what[])
+{
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s", what, path, strerror(err));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TextFileOpen(MPI_Comm comm, const char path[], PetscBool atomic, TextFile *f)
+{
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(f, sizeof(*f)));
+  f->comm   = comm;
+  f->atomic = atomic;
+  PetscCall(PetscStrncpy(f->path, path, sizeof(f->path)));
+  PetscCall(PetscSNPrintf(f->tmp, sizeof(f->tmp), "%s.tmp", path));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) {
+    errno = 0;
+    f->fp = fopen(atomic ? f->tmp : f->path, "w");
+    if (!f->fp) f->err = errno ? errno : EIO;
+  }
+  PetscCall(FilesCheckErrno(comm, f->err, f->path, "create"));
+  PetscFunctionReturn(0);
+}
+
+void TextFilePrintf(TextFile *f, const char fmt[], ...)
+{
+  va_list ap;
+
+  if (!f->fp || f->err) return;
+  errno = 0;
+  va_start(ap, fmt);
+  if (vfprintf(f->fp, fmt, ap) < 0) f->err = errno ? errno : EIO;
+  va_end(ap);
+}
+
+PetscErrorCode TextFileSync(TextFile *f)
+{
+  PetscFunctionBeginUser;
+  if (f->fp && !f->err) {
+    errno = 0;
+    if (fflush(f->fp) || ferror(f->fp)) f->err = errno ? errno : EIO;
+  }
+  PetscCall(FilesCheckErrno(f->comm, f->err, f->path, "write"));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TextFileClose(TextFile *f)
+{
+  int open = f->fp != NULL;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Bcast(&open, 1, MPI_INT, 0, f->comm));
+  if (!open) PetscFunctionReturn(0);
+  if (f->fp) {
+    errno = 0;
+    if (!f->err && (fflush(f->fp) || ferror(f->fp))) f->err = errno ? errno : EIO;
+    errno = 0;
+    if (fclose(f->fp) && !f->err) f->err = errno ? errno : EIO;
+    f->fp = NULL;
+    if (f->err && f->atomic) remove(f->tmp); /* a partial file is never left in place of the last good one */
+  }
+  PetscCall(FilesCheckErrno(f->comm, f->err, f->path, "write"));
+  if (f->atomic) {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(f->comm, &rank));
+    if (rank == 0) {
+      errno = 0;
+      if (rename(f->tmp, f->path)) f->err = errno ? errno : EIO;
+    }
+    PetscCall(FilesCheckErrno(f->comm, f->err, f->path, "rename the temporary file onto"));
+  }
+  PetscFunctionReturn(0);
+}
+
+void TextFileAbandon(TextFile *f)
+{
+  if (f->fp) fclose(f->fp);
+  f->fp = NULL;
+}

@@ -1,0 +1,34 @@
+/* Text files written by rank 0 (the JSON summary, the XDMF index, the CSV series) whose every write is checked:
+ * a failed write stops the run on every rank with a non-zero exit naming the file and the system's reason. A file
+ * opened atomic is written under <path>.tmp and renamed over <path> on close, so that a reader, or a kill, never
+ * sees it half written. */
+#ifndef ICEPIC_FILES_H
+#define ICEPIC_FILES_H
+
+#include <petscsys.h>
+
+typedef struct {
+  MPI_Comm  comm;
+  FILE     *fp; /* rank 0 */
+  char      path[PETSC_MAX_PATH_LEN + 16];
+  char      tmp[PETSC_MAX_PATH_LEN + 24];
+  int       err; /* rank 0: errno of the first failed write, 0 while none */
+  PetscBool atomic;
+} TextFile;
+
+/* Collective: opens (truncates) path on rank 0, or with atomic its temporary. */
+PETSC_INTERN PetscErrorCode TextFileOpen(MPI_Comm, const char path[], PetscBool atomic, TextFile *);
+/* Rank 0 writes; other ranks do nothing. A failure is kept and reported by the next TextFileSync or TextFileClose. */
+PETSC_INTERN void TextFilePrintf(TextFile *, const char fmt[], ...) PETSC_ATTRIBUTE_FORMAT(2, 3);
+/* Collective: flushes what was written to the system, and stops the run if any write failed. */
+PETSC_INTERN PetscErrorCode TextFileSync(TextFile *);
+/* Collective: flushes, closes and, for an atomic file, renames it into place; stops the run if anything failed. A
+ * file never opened (fp NULL on every rank) is left alone. */
+PETSC_INTERN PetscErrorCode TextFileClose(TextFile *);
+/* Closes without checking, for a run already stopping on an error: nothing is renamed. */
+PETSC_INTERN void TextFileAbandon(TextFile *);
+
+/* Collective: stops the run if rank 0's err is set, naming path and strerror(err). */
+PETSC_INTERN PetscErrorCode FilesCheckErrno(MPI_Comm, int err, const char path[], const char what[]);
+
+#endif
