@@ -99,6 +99,10 @@ foreach(c freedrift inertial retry bounds mms jacobian primaldual storage multig
 endforeach()
 
 # Land masks: coasts hold the ice and its momentum like walls.
+# Output that never claims a success it did not have: typos and -help, a full disk, SIGKILL, a failed check.
+add_test(NAME output_honest COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-output-honest.py $<TARGET_FILE:icepic>
+                                    ${CMAKE_CURRENT_BINARY_DIR}/output_honest)
+set_tests_properties(output_honest PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # Checkpoint and restart: bitwise on 2 ranks, within 1e-10 from 2 ranks to 1, refusals.
 add_test(NAME restart COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-restart.py $<TARGET_FILE:icepic>
                               ${CMAKE_CURRENT_BINARY_DIR}/restart)

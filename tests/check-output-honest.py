@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Output that never claims a success it did not have.
+
+usage: check-output-honest.py ICEPIC WORKDIR
+
+- A mistyped option, or -help, over an earlier run's files leaves every one of them as it was; -help alone creates none.
+- On a full file system (a small tmpfs, where this machine lets one be mounted) the run exits non-zero, naming the
+  file and "No space left on device", for the JSON summary alone and for the HDF5 fields.
+- A run killed with SIGKILL, at several moments, leaves an HDF5 file with whole steps (every field holds at least the
+  /fields@steps records), marked status "running" and complete 0, a valid XDMF index listing no step the HDF5 file
+  does not hold whole, and a summary that does not say "completed", even over an earlier completed run's summary.
+- A run stopped mid-way by a failed check (exit 77) marks its summary and its HDF5 file "failed", with the code and
+  the message.
+- A completed run's HDF5 file is marked "completed" and complete 1.
+"""
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import h5py
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
+
+icepic, work = sys.argv[1:3]
+icepic = os.path.abspath(icepic)
+work = os.path.abspath(work)
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+opts = os.path.join(icepicrun.TOP, "options")
+RIDGING = ["-options_file", os.path.join(opts, "ridging.opts"), "-options_file", os.path.join(opts, "ridging-fast.opts")]
+BASIN = ["-options_file", os.path.join(opts, "basin.opts")]
+
+
+def digests(prefix):
+    """every file of a run, by name, with its contents' digest"""
+    d = os.path.dirname(prefix)
+    return {f: hashlib.sha256(open(os.path.join(d, f), "rb").read()).hexdigest() for f in sorted(os.listdir(d))
+            if f.startswith(os.path.basename(prefix))}
+
+
+def xmf_steps(path):
+    root = ET.parse(path).getroot()  # raises on invalid XML
+    return len(root.findall(".//Grid[@CollectionType='Temporal']/Grid"))
+
+
+# 1. a typo or -help never touches an earlier run's files
+os.makedirs(os.path.join(work, "keep"))
+prefix = os.path.join(work, "keep", "y")
+s, _ = icepicrun.run(icepic, 2, prefix, RIDGING)
+before = digests(prefix)
+check_that(s["status"] == "completed" and {"y.h5", "y.xmf", "y.json", "y_profile.csv", "y_history.csv"} <= set(before),
+           f"a completed ridging run leaves {', '.join(before)}")
+with h5py.File(prefix + ".h5") as f:
+    st, co, ws = f.attrs.get("status", b"(none)").decode(), f.attrs.get("complete"), f["fields"].attrs.get("steps")
+    check_that(st == "completed" and co == 1 and ws == s["output_steps"],
+               f"its HDF5 file says status {st}, complete {co}, {ws} whole steps ({s['output_steps']} in the summary)")
+r = icepicrun.launch(icepic, 2, [*RIDGING, "-wind_sped", "10"], prefix)
+check_that(r.rc != 0 and "-wind_sped" in r.out and digests(prefix) == before,
+           f"a mistyped option over it: exit {r.rc}, named, and the {len(before)} files unchanged")
+r = icepicrun.launch(icepic, 1, [*RIDGING, "-help"], prefix)
+check_that(r.rc == 0 and digests(prefix) == before, "-help over it: the files unchanged")
+empty = os.path.join(work, "help")
+os.makedirs(empty)
+r = subprocess.run(icepicrun.MPIEXEC + ["-n", "1", icepic, "-help"], capture_output=True, text=True, env=icepicrun.ENV,
+                   cwd=empty)
+check_that(r.returncode == 0 and os.listdir(empty) == [], f"-help alone creates no file ({os.listdir(empty)})")
+
+# 2. a full file system is an error, naming the file and the reason
+full = os.path.join(work, "full")
+os.makedirs(full)
+mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=300k", "tmpfs", full], capture_output=True).returncode == 0
+if not mounted:
+    print("note: cannot mount a tmpfs here (not root, or no permission): the full-disk checks are skipped")
+else:
+    try:
+        fill = os.path.join(full, "fill")
+        for free_kb, args, want in ((0, ["-output_fields", "false"], "j.json"), (48, [], "j.h5")):
+            with open(fill, "wb") as f:
+                f.write(b"\0" * ((300 - free_kb) * 1024))
+            r = icepicrun.launch(icepic, 2, [*BASIN, "-ts_max_time", "600", *args, "-icepic_quiet"], os.path.join(full, "j"))
+            named = "Cannot write" in r.out and want in r.out and "No space left on device" in r.out
+            left = sorted(os.listdir(full))
+            xmf_ok = True
+            if "j.xmf" in left:
+                try:
+                    xmf_steps(os.path.join(full, "j.xmf"))
+                except ET.ParseError:
+                    xmf_ok = False
+            check_that(r.rc != 0 and named and xmf_ok and (r.summary is None or r.summary["status"] != "completed"),
+                       f"{free_kb} KB free, {' '.join(args) or 'fields on'}: exit {r.rc}, the message names {want} and says "
+                       f"'No space left on device' ({named}); left {left}, any XDMF valid")
+            for f in os.listdir(full):
+                os.remove(os.path.join(full, f))
+    finally:
+        subprocess.run(["umount", full])
+
+# 3. SIGKILL at several moments: whole steps, a valid index, a summary that is not "completed" (over a completed one)
+prefix = os.path.join(work, "keep", "y")  # the completed run's prefix: its summary says "completed" until the rerun starts
+for k, wait in enumerate((1.0, 2.0, 3.5)):
+    cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, *RIDGING, "-ts_max_time", "86400", "-output_interval", "60", "-icepic_quiet",
+                               "-output_prefix", prefix]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=icepicrun.ENV, start_new_session=True)
+    time.sleep(wait)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    s = json.load(open(prefix + ".json"))
+    with h5py.File(prefix + ".h5", "r") as f:
+        steps = int(f["fields"].attrs.get("steps", -1))
+        lengths = {n: f["fields"][n].shape[0] for n in f["fields"]}
+        for n in lengths:
+            f["fields"][n][:steps]
+        status, complete = f.attrs.get("status", b"(none)").decode(), f.attrs.get("complete")
+    try:
+        listed = xmf_steps(prefix + ".xmf")
+    except ET.ParseError:
+        listed = -1
+    check_that(s["status"] == "running" and status == "running" and complete == 0 and steps >= 1 and
+               min(lengths.values()) >= steps and steps - 1 <= listed <= steps,
+               f"SIGKILL after {wait} s: summary {s['status']}, HDF5 status {status}, complete {complete}; {steps} whole steps "
+               f"(fields hold {min(lengths.values())} to {max(lengths.values())} records); the valid index lists {listed}")
+
+# 4. a run stopped by a failed check mid-way records it
+prefix = os.path.join(work, "mass")
+r = icepicrun.launch(icepic, 2, [*BASIN, "-check_mass_tol", "1e-15", "-icepic_quiet"], prefix)
+s = r.summary
+with h5py.File(prefix + ".h5", "r") as f:
+    status = f.attrs.get("status", b"(none)").decode()
+check_that(r.rc != 0 and s is not None and s["status"] == "failed" and s.get("error_code") == 77 and "-check_mass_tol" in s["error"]
+           and s["steps"] > 0 and status == "failed",
+           f"-check_mass_tol 1e-15, failing at step {s['steps'] if s else None}: exit {r.rc}, summary {s['status'] if s else None} "
+           f"with code {s.get('error_code') if s else None}, HDF5 status {status}")
+icepicrun.finish()
+print("all output honesty checks passed")
