@@ -11,6 +11,7 @@ PetscErrorCode DiagnosticsCreate(MPI_Comm comm, Diagnostics *diag)
   d->comm         = comm;
   d->mass_tol     = 1e-12;
   d->speed_factor = 2.0;
+  d->courant_max  = 1.0;
   d->ringing      = PETSC_TRUE;
   d->its_max      = -1;
   *diag           = d;
@@ -41,6 +42,12 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
                       "Stop if an accepted step's momentum solve took more nonlinear iterations than this (iterations), in [-1, "
                       "1e6]; -1: any (a regression check: ice at rest must converge at once)",
                       NULL, d->its_max, &d->its_max, NULL));
+  PetscCall(
+      PetscOptionsReal("-courant_max",
+                       "Stop if the ice crosses more than this many cells in one step (max ice speed x dt / cell side) (1), "
+                       "in [0, 1e3]; 0: unchecked. The pressure of a step is that of its start, so ice crossing more than a "
+                       "cell in one step piles up unopposed",
+                       NULL, d->courant_max, &d->courant_max, NULL));
   PetscCall(PetscOptionsBool("-ringing",
                              "Refuse a theta method (-ts_type theta or cn, theta < 1) whose step does not resolve the fastest "
                              "decay of the velocity (rate dt > 1/(1 - theta)): that mode would change sign every step",
@@ -51,6 +58,7 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
   PetscCall(OptionsCheckInt(d->comm, "check_snes_its_max", d->its_max, -1, 1000000));
   PetscCall(OptionsCheckReal(d->comm, "check_mass_tol", "(relative)", d->mass_tol, 0.0, 1.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(d->comm, "check_speed_max", "m/s", d->speed_max, 0.0, 1e3, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(d->comm, "check_courant_max", "(cells per step)", d->courant_max, 0.0, 1e3, RANGE_CLOSED));
   PetscFunctionReturn(0);
 }
 
@@ -225,9 +233,28 @@ static PetscErrorCode WriteReturn(Diagnostics d, JSONWriter *w)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DiagnosticsCheckCourant(Diagnostics d, Grid g, PetscReal dt, PetscReal t)
+{
+  PetscReal cell = PetscMin(g->dx, g->dy), c = d->max_ice_speed * dt / cell;
+
+  PetscFunctionBeginUser;
+  d->courant_peak = PetscMax(d->courant_peak, c);
+  /* The momentum step is implicit in the velocity but takes the pressure (Eq. 5) of the ice at the start of the step:
+   * ice that crosses more than a cell in one step builds a ridge the grid never pushed back against. The particles'
+   * sub-steps (-particles_courant_max) make their paths accurate, not the momentum step. */
+  PetscCheck(d->courant_max <= 0 || c <= d->courant_max, d->comm, PETSC_ERR_PLIB,
+             "At t = %g s the ice crossed %.3g cells in one step (ice speed %g m/s x -ts_dt %g s / cell %g m), more than "
+             "-check_courant_max %g: the step's pressure is that of its start, so the ice piled up unopposed and the thickness "
+             "would be nonsense. Shorten -ts_dt to at most %.3g s, or give -check_courant_max 0 to go on regardless",
+             (double)t, (double)c, (double)d->max_ice_speed, (double)dt, (double)cell, (double)d->courant_max,
+             (double)(d->courant_max * cell / d->max_ice_speed));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DiagnosticsWriteSummary(Diagnostics d, JSONWriter *w)
 {
   PetscFunctionBeginUser;
+  PetscCall(OutputJSONReal(w, "ice_courant_max", d->courant_peak));
   PetscCall(OutputJSONReal(w, "mass_initial_kg", d->mass_initial));
   PetscCall(OutputJSONReal(w, "mass_grid_kg", d->mass_grid));
   PetscCall(OutputJSONReal(w, "mass_grid_rel_error_max", d->mass_err_max));

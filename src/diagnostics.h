@@ -11,6 +11,8 @@ struct _n_Diagnostics {
   MPI_Comm  comm;
   PetscReal mass_tol;            /* allowed relative difference between grid and particle mass */
   PetscReal speed_max;           /* -check_speed_max: largest ice speed allowed (m/s); 0: unchecked */
+  PetscReal courant_max;         /* -check_courant_max: most cells the ice may cross in one step; 0: unchecked */
+  PetscReal courant_peak;        /* the largest ice Courant number of the run's steps */
   PetscInt  its_max;             /* -check_snes_its_max: most nonlinear iterations an accepted step may take; -1: any */
   PetscBool ringing;             /* -check_ringing: refuse a theta method that would ring on the stiffest mode */
   PetscReal speed_factor;        /* -check_speed_factor: a step's face speed stays below this many free drifts; 0: off */
@@ -48,5 +50,8 @@ PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell
 PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load);
 /* With -check_return_to_start: its figures in the run's JSON summary. */
 PETSC_INTERN PetscErrorCode DiagnosticsWriteSummary(Diagnostics, JSONWriter *);
+
+/* After a step of dt at time t: the ice Courant number max |u_ice| dt / min(dx, dy) against -check_courant_max. */
+PETSC_INTERN PetscErrorCode DiagnosticsCheckCourant(Diagnostics, Grid, PetscReal dt, PetscReal t);
 
 #endif

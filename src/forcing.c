@@ -1,4 +1,10 @@
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* getline, strtok_r */
+#endif
 #include "forcing.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 #include "options.h"
 
 const char *const TiltTypes[]         = {"none", "uniform", "geostrophic", "TiltType", "TILT_", NULL};
@@ -39,16 +45,35 @@ static PetscErrorCode ReadWindFile(Forcing fo)
   PetscCall(OptionsCheckFileReadable(fo->comm, "wind_file", fo->wind_file));
   PetscCallMPI(MPI_Comm_rank(fo->comm, &rank));
   if (rank == 0) {
-    FILE *fp = fopen(fo->wind_file, "r");
-    char  line[4096];
-    while (fp && fgets(line, sizeof(line), fp) && !status[0]) {
-      double t, sp, dir;
+    FILE  *fp   = fopen(fo->wind_file, "r");
+    char  *line = NULL;
+    size_t lcap = 0;
+    while (fp && getline(&line, &lcap, fp) > 0 && !status[0]) {
+      double v[3];
+      int    nv   = 0;
+      char  *save = NULL, *tok;
       status[1]++;
       if (line[0] == '#' || line[0] == '\n') continue;
-      if (sscanf(line, "%lf , %lf , %lf", &t, &sp, &dir) != 3) {
+      /* exactly three numbers, each a whole field: "0,5,0junk" or a fourth column is no wind row */
+      for (tok = strtok_r(line, ",\n", &save); tok; tok = strtok_r(NULL, ",\n", &save)) {
+        char *end;
+        if (nv == 3) {
+          nv = 4;
+          break;
+        }
+        v[nv] = strtod(tok, &end);
+        while (*end == ' ' || *end == '\t' || *end == '\r') end++;
+        if (end == tok || *end) {
+          nv = -1;
+          break;
+        }
+        nv++;
+      }
+      if (nv != 3) {
         status[0] = 1;
         break;
       }
+      double t = v[0], sp = v[1], dir = v[2];
       if (!(sp >= 0 && sp <= 200) || !(dir >= 0 && dir <= 360) || PetscIsInfOrNanReal(t) ||
           (fo->wind_n > 0 && !(t > fo->wind_t[fo->wind_n - 1]))) {
         status[0] = 2, bad[0] = t, bad[1] = sp, bad[2] = dir;
@@ -66,6 +91,7 @@ static PetscErrorCode ReadWindFile(Forcing fo)
       fo->wind_v[fo->wind_n] = -sp * PetscCosReal(dir * PETSC_PI / 180.0);
       fo->wind_n++;
     }
+    free(line);
     if (fp) fclose(fp);
     if (!status[0] && fo->wind_n == 0) status[0] = 3;
   }

@@ -1,5 +1,11 @@
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* getline, strtok_r */
+#endif
 #include "grid.h"
 #include "options.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 const char *const BoundaryTypes[]  = {"closed", "open", "BoundaryType", "BOUNDARY_", NULL};
 const char *const GridPartitions[] = {"auto", "x", "y", "GridPartition", "PARTITION_", NULL};
@@ -19,12 +25,22 @@ PetscErrorCode GridCreate(MPI_Comm comm, Grid *grid)
   PetscFunctionReturn(0);
 }
 
+/* The files of cell values (masks, depths, ice) are rows of numbers separated by blanks or commas, north row first;
+ * '#' starts a comment line. Lines may be of any length (getline). Every token must be a whole number: "0.9", "1e"
+ * or "5junk" is an error, never a value read in part. */
+static PetscBool IsBlankOrComment(const char *line)
+{
+  const char *c = line;
+  while (*c == ' ' || *c == '\t' || *c == '\r' || *c == '\n') c++;
+  return (PetscBool)(*c == 0 || *c == '#');
+}
+
 /* Rank 0 reads the mask and broadcasts it, with its verdict, so every rank fails together. */
 static PetscErrorCode ReadMask(Grid g)
 {
   PetscMPIInt rank;
-  PetscInt    status[3] = {0, 0, 0}; /* error code, rows found, columns found */
-  char       *buf;
+  PetscInt    status[4] = {0, 0, 0, 0}; /* error code, rows found, values in the bad row (or its column), bad row */
+  char       *buf, bad[64] = "";
 
   PetscFunctionBeginUser;
   PetscCall(OptionsCheckFileReadable(g->comm, "grid_mask_file", g->mask_file));
@@ -32,40 +48,38 @@ static PetscErrorCode ReadMask(Grid g)
   PetscCall(PetscCalloc1(g->nx * g->ny, &g->land));
   PetscCall(PetscMalloc1(g->nx * g->ny, &buf));
   if (rank == 0) {
-    FILE *fp = fopen(g->mask_file, "r");
-    char  line[1 << 16];
-    while (fp && fgets(line, sizeof(line), fp)) {
-      char *p = line, *end;
-      if (line[0] == '#' || line[0] == '\n') continue;
-      if (status[1] >= g->ny) {
-        status[0] = 2;
-        status[1]++;
-        continue;
+    FILE  *fp   = fopen(g->mask_file, "r");
+    char  *line = NULL;
+    size_t cap  = 0;
+    while (fp && getline(&line, &cap, fp) > 0) {
+      char    *save = NULL, *t;
+      PetscInt n    = 0;
+      if (IsBlankOrComment(line)) continue;
+      for (t = strtok_r(line, " \t\r\n,", &save); t; t = strtok_r(NULL, " \t\r\n,", &save), n++) {
+        if (strcmp(t, "0") && strcmp(t, "1")) {
+          if (!status[0]) status[0] = 3, status[2] = n + 1, status[3] = status[1] + 1, snprintf(bad, sizeof(bad), "%s", t);
+          continue;
+        }
+        if (n < g->nx && status[1] < g->ny) buf[(g->ny - 1 - status[1]) * g->nx + n] = (char)(t[0] == '1');
       }
-      PetscInt n = 0;
-      for (long v = strtol(p, &end, 10); end != p; v = strtol(p, &end, 10)) {
-        if (n < g->nx) buf[(g->ny - 1 - status[1]) * g->nx + n] = (char)(v != 0);
-        if (v != 0 && v != 1) status[0] = 3;
-        n++;
-        p = end;
-      }
-      if (n != g->nx && !status[0]) {
-        status[0] = 1;
-        status[2] = n;
-      }
+      if (n != g->nx && !status[0]) status[0] = 1, status[2] = n, status[3] = status[1] + 1;
       status[1]++;
     }
+    free(line);
     if (fp) fclose(fp);
     if (!status[0] && status[1] != g->ny) status[0] = 2;
   }
-  PetscCallMPI(MPI_Bcast(status, 3, MPIU_INT, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(status, 4, MPIU_INT, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(bad, sizeof(bad), MPI_CHAR, 0, g->comm));
   PetscCheck(status[0] != 1, g->comm, PETSC_ERR_FILE_UNEXPECTED,
-             "Option -grid_mask_file %s: a row has %" PetscInt_FMT " values, but -grid_nx is %" PetscInt_FMT, g->mask_file,
-             status[2], g->nx);
+             "Option -grid_mask_file %s: row %" PetscInt_FMT " has %" PetscInt_FMT " values, but -grid_nx is %" PetscInt_FMT,
+             g->mask_file, status[3], status[2], g->nx);
   PetscCheck(status[0] != 2, g->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -grid_mask_file %s: %" PetscInt_FMT " rows, but -grid_ny is %" PetscInt_FMT, g->mask_file, status[1], g->ny);
-  PetscCheck(status[0] != 3, g->comm, PETSC_ERR_FILE_UNEXPECTED, "Option -grid_mask_file %s: values must be 0 (sea) or 1 (land)",
-             g->mask_file);
+  PetscCheck(status[0] != 3, g->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -grid_mask_file %s: row %" PetscInt_FMT ", column %" PetscInt_FMT
+             ": '%s'; values must be 0 (sea) or 1 (land)",
+             g->mask_file, status[3], status[2], bad);
   PetscCallMPI(MPI_Bcast(buf, (PetscMPIInt)(g->nx * g->ny), MPI_CHAR, 0, g->comm));
   for (PetscInt k = 0; k < g->nx * g->ny; k++) g->land[k] = (PetscBool)buf[k];
   PetscCall(PetscFree(buf));
@@ -76,47 +90,53 @@ PetscErrorCode GridReadCellValues(Grid g, const char *option, const char *path, 
                                   PetscReal *vals)
 {
   PetscMPIInt    rank;
-  PetscInt       status[3] = {0, 0, 0}; /* error code, rows found, values in the bad row */
-  PetscReal      bad       = 0;
+  PetscInt       status[4] = {0, 0, 0, 0}; /* error code, rows found, values in the bad row (or its column), bad row */
+  PetscReal      badv      = 0;
+  char           bad[64]   = "";
   const PetscInt nrows     = nblocks * g->ny;
 
   PetscFunctionBeginUser;
   PetscCall(OptionsCheckFileReadable(g->comm, option, path));
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
   if (rank == 0) {
-    FILE *fp = fopen(path, "r");
-    char  line[1 << 16];
-    while (fp && fgets(line, sizeof(line), fp) && !status[0]) {
-      char    *p = line, *end;
+    FILE  *fp   = fopen(path, "r");
+    char  *line = NULL;
+    size_t cap  = 0;
+    while (fp && getline(&line, &cap, fp) > 0) {
+      char    *save = NULL, *t, *end;
       PetscInt n = 0, b = status[1] / g->ny, r = status[1] % g->ny;
-      if (line[0] == '#' || line[0] == '\n') continue;
-      if (status[1] >= nrows) {
-        status[0] = 2;
-        break;
+      if (IsBlankOrComment(line)) continue;
+      for (t = strtok_r(line, " \t\r\n,", &save); t; t = strtok_r(NULL, " \t\r\n,", &save), n++) {
+        double v = strtod(t, &end);
+        if (end == t || *end) { /* not a number, or one followed by anything */
+          if (!status[0]) status[0] = 4, status[2] = n + 1, status[3] = status[1] + 1, snprintf(bad, sizeof(bad), "%s", t);
+          continue;
+        }
+        if (n < g->nx && status[1] < nrows) vals[(b * g->ny + g->ny - 1 - r) * g->nx + n] = v;
+        if (!(v >= lo && v <= hi) && !status[0]) status[0] = 3, badv = v; /* NaN fails too */
       }
-      for (double v = strtod(p, &end); end != p; v = strtod(p, &end)) {
-        if (n < g->nx) vals[(b * g->ny + g->ny - 1 - r) * g->nx + n] = v;
-        if (!(v >= lo && v <= hi) && !status[0]) status[0] = 3, bad = v; /* NaN fails too */
-        n++;
-        p = end;
-      }
-      if (n != g->nx && !status[0]) status[0] = 1, status[2] = n;
-      status[1]++;
+      if (n != g->nx && !status[0]) status[0] = 1, status[2] = n, status[3] = status[1] + 1;
+      status[1]++; /* every row is counted, so that a file with too many says how many */
     }
+    free(line);
     if (fp) fclose(fp);
     if (!status[0] && status[1] != nrows) status[0] = 2;
   }
-  PetscCallMPI(MPI_Bcast(status, 3, MPIU_INT, 0, g->comm));
-  PetscCallMPI(MPI_Bcast(&bad, 1, MPIU_REAL, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(status, 4, MPIU_INT, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(&badv, 1, MPIU_REAL, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(bad, sizeof(bad), MPI_CHAR, 0, g->comm));
   PetscCheck(status[0] != 1, g->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -%s %s: row %" PetscInt_FMT " has %" PetscInt_FMT " values, but -grid_nx is %" PetscInt_FMT, option, path,
-             status[1], status[2], g->nx);
+             status[3], status[2], g->nx);
   PetscCheck(status[0] != 2, g->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -%s %s: %" PetscInt_FMT " rows of values, but it needs %" PetscInt_FMT " (%" PetscInt_FMT
              " blocks of -grid_ny %" PetscInt_FMT ")",
              option, path, status[1], nrows, nblocks, g->ny);
   PetscCheck(status[0] != 3, g->comm, PETSC_ERR_FILE_UNEXPECTED, "Option -%s %s: value %g is outside [%g, %g]", option, path,
-             (double)bad, (double)lo, (double)hi);
+             (double)badv, (double)lo, (double)hi);
+  PetscCheck(status[0] != 4, g->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -%s %s: row %" PetscInt_FMT ", column %" PetscInt_FMT ": '%s' is not a number", option, path, status[3],
+             status[2], bad);
   PetscCallMPI(MPI_Bcast(vals, (PetscMPIInt)(nrows * g->nx), MPIU_REAL, 0, g->comm));
   PetscFunctionReturn(0);
 }

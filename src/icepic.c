@@ -53,6 +53,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
+  PetscCall(PetscPushErrorHandler(OptionsErrorHandler, NULL));
   PetscOptionsBegin(ip->comm, "icepic_", "IcePIC run control", NULL);
   PetscCall(PetscOptionsInt("-progress", "Steps between progress lines (steps), in [0, 1e9]; 0 chooses about 10 lines a run",
                             NULL, ip->progress_every, &ip->progress_every, NULL));
@@ -81,6 +82,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
   PetscCall(ProbesCreate(ip->comm, ip->grid, (PetscBool) !!ip->tide, &ip->probes));
   PetscCall(CheckpointCreate(ip->comm, ip->output->prefix, &ip->checkpoint));
+  PetscCall(PetscPopErrorHandler());
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -163,6 +165,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
+  PetscCall(PetscPushErrorHandler(OptionsErrorHandler, NULL)); /* the solvers read their options here */
   PetscCall(RheologySetUp(ip->comm, &ip->rheo, ip->forcing->rho_w));
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
@@ -210,6 +213,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   }
   /* every option has been read by now: anything left is a mistake */
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_FALSE));
+  PetscCall(PetscPopErrorHandler());
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -409,6 +413,8 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
     if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
     PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->opt.snow_load));
+    if (m->ts && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
+      PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_taken, ip->time));
     PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                            ip->tide ? ip->tide->X : NULL));
     if (ip->ridging) {

@@ -33,6 +33,17 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(in->comm, "kernel_h0", "m", in->h0, 0.0, 10.0 * PetscMax(g->dx, g->dy), RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(in->comm, "kernel_support", "(units of h0)", in->support, 1.0, 6.0, RANGE_CLOSED));
+  /* A particle midway between two cell centres (or two faces) is d/2 from the nearest: a support shorter than that
+   * leaves it no node to deposit on or gather from, and its weights would sum to 0. */
+  {
+    PetscReal reach = in->support * in->h0, half = 0.5 * PetscMax(g->dx, g->dy);
+    PetscCheck(reach > half, in->comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Options -kernel_h0 %g m and -kernel_support %g reach %g m, which must exceed half the larger cell side, %g m: "
+               "a particle between two cell centres would find no grid node within the kernel. Raise -kernel_h0 above %g m "
+               "or -kernel_support above %g (a scene's fixed -kernel_h0 may not suit a coarser grid)",
+               (double)in->h0, (double)in->support, (double)reach, (double)half, (double)(half / in->support),
+               (double)(half / in->h0));
+  }
   /* Nodes within support h0 of any point of a cell lie at most floor(support h0 / d + 1/2) cells away. */
   in->rx = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dx + 0.5);
   in->ry = (PetscInt)PetscFloorReal(in->support * in->h0 / g->dy + 0.5);

@@ -1,4 +1,8 @@
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* strtok_r */
+#endif
 #include "options.h"
+#include <string.h>
 
 PetscErrorCode OptionsCheckReal(MPI_Comm comm, const char opt[], const char unit[], PetscReal v, PetscReal lo, PetscReal hi,
                                 RangeKind kind)
@@ -125,4 +129,34 @@ PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscCall(CheckUsed(comm, PETSC_FALSE, PETSC_TRUE, PETSC_FALSE));
   PetscFunctionReturn(0);
+}
+
+/* PETSc refuses an integer option given "nan", "2.5" or "1e308" with "Input string X has no integer value", which
+ * does not say which option. This handler, pushed while the options are read, names each given option whose value is
+ * X, then hands the message to PETSc's traceback handler. */
+PetscErrorCode OptionsErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p,
+                                   const char *mess, void *ctx)
+{
+  const char *key = "Input string ", *tail = " has no integer value";
+  char        msg[1024], value[256], *all = NULL, *save = NULL, *tok, *prev = NULL;
+  size_t      klen = strlen(key);
+  const char *end;
+
+  if (p != PETSC_ERROR_INITIAL || !mess || strncmp(mess, key, klen) || !(end = strstr(mess, tail)) ||
+      (size_t)(end - mess - klen) >= sizeof(value))
+    return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  memcpy(value, mess + klen, (size_t)(end - mess - klen));
+  value[end - mess - klen] = 0;
+  snprintf(msg, sizeof(msg), "Option");
+  if (!PetscOptionsGetAll(NULL, &all) && all) {
+    int found = 0;
+    for (tok = strtok_r(all, " ", &save); tok; prev = tok, tok = strtok_r(NULL, " ", &save))
+      if (prev && prev[0] == '-' && !strcmp(tok, value) && strlen(msg) + strlen(prev) + 8 < sizeof(msg)) {
+        strcat(msg, found++ ? " or " : " ");
+        strcat(msg, prev);
+      }
+    PetscFree(all);
+  }
+  snprintf(msg + strlen(msg), sizeof(msg) - strlen(msg), ": value %s is not an integer (%s)", value, mess);
+  return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, msg, ctx);
 }

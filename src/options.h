@@ -17,4 +17,8 @@ PETSC_INTERN PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm);
 /* Errors out on a file that cannot be opened for reading. */
 PETSC_INTERN PetscErrorCode OptionsCheckFileReadable(MPI_Comm, const char opt[], const char path[]);
 
+/* An error handler for the reading of the options: it names the option of an integer value PETSc cannot read. */
+PETSC_INTERN PetscErrorCode OptionsErrorHandler(MPI_Comm, int, const char *, const char *, PetscErrorCode, PetscErrorType,
+                                                const char *, void *);
+
 #endif

@@ -3,10 +3,11 @@
 
 PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, PetscBool tide, Probes *probes)
 {
-  Probes    p;
-  PetscReal ll[2 * PROBE_MAX], xy[2 * PROBE_MAX];
-  PetscInt  nll = 2 * PROBE_MAX, nxy = 2 * PROBE_MAX, nnames = PROBE_MAX;
-  char     *names[PROBE_MAX];
+  Probes p;
+  /* one more slot than the most probes allowed: a list that fills it was too long, not cut short in silence */
+  PetscReal ll[2 * PROBE_MAX + 2] = {0}, xy[2 * PROBE_MAX + 2] = {0};
+  PetscInt  nll = 2 * PROBE_MAX + 2, nxy = 2 * PROBE_MAX + 2, nnames = PROBE_MAX + 1;
+  char     *names[PROBE_MAX + 1] = {NULL};
   PetscBool setll, setxy, setn;
 
   PetscFunctionBeginUser;
@@ -23,6 +24,8 @@ PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, PetscBool tide, Probes *probe
     PetscFunctionReturn(0);
   }
   PetscCheck(!(setll && setxy), comm, PETSC_ERR_ARG_INCOMP, "Options -probe_lonlat and -probe_xy are incompatible: give one");
+  PetscCheck((setll ? nll : nxy) <= 2 * PROBE_MAX && (!setn || nnames <= PROBE_MAX), comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -probe_%s: at most %d probes (and -probe_names), but more were given", setll ? "lonlat" : "xy", PROBE_MAX);
   PetscCheck(!setll || g->geographic, comm, PETSC_ERR_ARG_INCOMP,
              "Option -probe_lonlat needs a geographic grid (-grid_lonlat_box)");
   PetscCheck((setll ? nll : nxy) % 2 == 0, comm, PETSC_ERR_ARG_SIZ, "Option -probe_%s needs pairs of values, got %" PetscInt_FMT,

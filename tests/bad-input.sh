@@ -59,6 +59,10 @@ cases=(
   "-momentum_jacobian jfnk -mat_mffd_typo ds|option -mat_mffd_typo ds was given but never used"
   "-check_speed_factor 0.5|Option -check_speed_factor: value 0.5 (dimensionless) is out of range"
   "-check_speed_factor nan|Option -check_speed_factor"
+  "-kernel_h0 100 -kernel_support 1|Options -kernel_h0 100. m and -kernel_support 1. reach 100. m, which must exceed half the larger cell side, 200. m"
+  "-check_courant_max -1|Option -check_courant_max: value -1. (cells per step) is out of range"
+  "-ts_dt 3600 -ts_max_time 7200|more than -check_courant_max 1.: the step's pressure is that of its start"
+  "-kernel_h0 50|Raise -kernel_h0 above 66.6667 m or -kernel_support above 4."
   "-check_snes_its_max -2|Option -check_snes_its_max: value -2 is out of range; valid range is [-1, 1000000]"
   "-ts_type cn|The theta method with theta = 0.5 does not damp this scene's stiffest mode"
   "-ts_type theta -ts_theta_theta 0.75|The theta method with theta = 0.75 does not damp this scene's stiffest mode"
@@ -72,6 +76,30 @@ accepted=(
   "-momentum_jacobian jfnk -mat_mffd_type ds"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 10,30 -momentum_asm_band_levels 0,2,1"
   "-pc_type asm -momentum_asm_overlap 2 -momentum_asm_band_edges 10,30 -momentum_asm_band_levels 0,2,1 -momentum_asm_band_split rows -momentum_mat_type baij"
+)
+# Bad input files and lists, on a plain scene of its own (the one above sets the wind and the ice by options).
+printf -- "-grid_nx 40\n-grid_ny 40\n-grid_lx 16000\n-grid_ly 16000\n-ts_dt 60\n-output_fields 0\n" > "$work/plain.opts"
+row0=$(printf '0 %.0s' $(seq 40))
+{ for j in $(seq 40); do if [ "$j" -eq 6 ]; then echo "0 0 0 0 0 0 0 0.9 ${row0:16}"; else echo "$row0"; fi; done; } > "$work/mask_09.txt"
+sed 's/0\.9/1.5/' "$work/mask_09.txt" > "$work/mask_15.txt"
+long=$(printf '0 %.0s' $(seq 33999))
+{ echo "${long}2"; echo "${long}0"; } > "$work/mask_long.txt" # 68 KB rows, longer than any fixed line buffer
+row5=$(printf '0.5 %.0s' $(seq 40))
+for j in $(seq 81); do echo "$row5"; done > "$work/ice_81.txt"
+printf '0,5,0\n3600,5,0junk\n' > "$work/wind_junk.csv"
+printf '0,5,0\n3600,5,0,1\n' > "$work/wind_4.csv"
+probes17=$(printf '100,100,%.0s' $(seq 17))
+file_cases=(
+  "-grid_mask_file $work/mask_09.txt|row 6, column 8: '0.9'; values must be 0 (sea) or 1 (land)"
+  "-grid_mask_file $work/mask_15.txt|row 6, column 8: '1.5'; values must be 0 (sea) or 1 (land)"
+  "-grid_nx 34000 -grid_ny 2 -grid_lx 13600000 -grid_ly 800 -grid_mask_file $work/mask_long.txt|row 1, column 34000: '2'; values must be 0"
+  "-ice_init_file $work/ice_81.txt|81 rows of values, but it needs 80"
+  "-wind_file $work/wind_junk.csv|line 2 is not 'time (s), speed (m/s), direction (degrees)'"
+  "-wind_file $work/wind_4.csv|line 2 is not 'time (s), speed (m/s), direction (degrees)'"
+  "-probe_xy ${probes17%,}|Option -probe_xy: at most 16 probes"
+  "-grid_nx nan|Option -grid_nx: value nan is not an integer"
+  "-particles_per_cell 1e308|Option -particles_per_cell: value 1e308 is not an integer"
+  "-ksp_max_it 2.5|Option -ksp_max_it: value 2.5 is not an integer"
 )
 fail=0
 # run RANKS "ARGS": the scene with the extra arguments, its output in $work/log; returns its exit status
@@ -96,6 +124,27 @@ for n in 1 2 3; do
     fi
   done
 done
+for n in 1 2 3; do
+  for c in "${file_cases[@]}"; do
+    args=${c%%|*}
+    want=${c#*|}
+    # shellcheck disable=SC2086
+    (cd "$work" && timeout 120 $mpiexec -n "$n" "$exe" -options_file "$work/plain.opts" -ts_max_time 60 -output_prefix "$work/out" $args) > "$work/log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] || [ $rc -eq 124 ] || ! grep -qF -- "$want" "$work/log"; then
+      echo "FAIL n=$n [${args:0:80}]: exit $rc, message lacks '$want'"; sed 's/^/    /' "$work/log" | head -n 12; fail=1
+    else
+      echo "pass n=$n [${args:0:80}]: exit $rc, $(grep -m1 -F -- "$want" "$work/log" | sed 's/^\[[0-9]*\]PETSC ERROR: //' | cut -c1-110)"
+    fi
+  done
+done
+# -help prints every default, the probe lists' included, from initialised values
+"$exe" -help -options_file "$work/plain.opts" > "$work/help" 2>&1
+if grep -qF -- "-probe_xy <0.>" "$work/help" && grep -qF -- "-probe_lonlat <0.>" "$work/help"; then
+  echo "pass: -help prints -probe_xy <0.> and -probe_lonlat <0.>"
+else
+  echo "FAIL: -help prints $(grep -F -- '-probe_xy' "$work/help")"; fail=1
+fi
 for n in 1 2; do
   for args in "${accepted[@]}"; do
     run "$n" "$args"

@@ -6,7 +6,8 @@ usage: check-output-honest.py ICEPIC WORKDIR
 - A mistyped option, or -help, over an earlier run's files leaves every one of them as it was; -help alone creates none.
 - On a full file system (a small tmpfs, where this machine lets one be mounted) the run exits non-zero, naming the
   file and "No space left on device", for the JSON summary alone and for the HDF5 fields.
-- A run killed with SIGKILL, at several moments, leaves an HDF5 file with whole steps (every field holds at least the
+- A run killed with SIGKILL, at several moments after it started (a kill during its set-up, before the options are
+  checked, leaves the earlier run's files as they were), leaves an HDF5 file with whole steps (every field holds at least the
   /fields@steps records), marked status "running" and complete 0, a valid XDMF index listing no step the HDF5 file
   does not hold whole, and a summary that does not say "completed", even over an earlier completed run's summary.
 - A run stopped mid-way by a failed check (exit 77) marks its summary and its HDF5 file "failed", with the code and
@@ -104,13 +105,24 @@ else:
 
 # 3. SIGKILL at several moments: whole steps, a valid index, a summary that is not "completed" (over a completed one)
 prefix = os.path.join(work, "keep", "y")  # the completed run's prefix: its summary says "completed" until the rerun starts
-for k, wait in enumerate((1.0, 2.0, 3.5)):
+for k, wait in enumerate((0.2, 1.0, 2.5)):
     cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, *RIDGING, "-ts_max_time", "86400", "-output_interval", "60", "-icepic_quiet",
                                "-output_prefix", prefix]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=icepicrun.ENV, start_new_session=True)
+    # the rerun's own files exist once its set-up has checked the options (until then the earlier run's stay): its
+    # summary is a new file, renamed into place
+    old_inode, started = os.stat(prefix + ".json").st_ino, None
+    for _ in range(600):
+        try:
+            if os.stat(prefix + ".json").st_ino != old_inode:
+                started = json.load(open(prefix + ".json"))["status"]
+                break
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.05)
+    check_that(started == "running", f"the rerun over the completed run's prefix says \"running\" once started ({started})")
     time.sleep(wait)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    icepicrun.kill_session(proc, signal.SIGKILL)
     s = json.load(open(prefix + ".json"))
     with h5py.File(prefix + ".h5", "r") as f:
         steps = int(f["fields"].attrs.get("steps", -1))

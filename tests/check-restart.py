@@ -161,8 +161,7 @@ for k, wait in enumerate((1.5, 4.0)):
         if listed:
             break
         time.sleep(0.1)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    icepicrun.kill_session(proc, signal.SIGKILL)
     with h5py.File(prefix + ".h5", "r") as f:
         fields = {n: f["fields"][n].shape[0] for n in f["fields"]}
         whole = min(fields.values())

@@ -58,3 +58,22 @@ def run(icepic, n, prefix, args, expect_fail=False, cwd=None, timeout=600):
     if expect_fail is not None and (r.rc != 0) != expect_fail:
         failed(r, "run succeeded unexpectedly" if expect_fail else "run failed unexpectedly")
     return r.summary, r.out
+
+
+def kill_session(proc, sig=9):
+    """Sends sig to every process of the session proc leads (started with start_new_session=True): the ranks that
+    mpiexec starts have process groups of their own, so killing mpiexec's group would leave them running."""
+    pids = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                if os.getsid(int(d)) == proc.pid:
+                    pids.append(int(d))
+            except OSError:
+                pass
+    for pid in sorted(pids, key=lambda p: p == proc.pid):  # the ranks first, mpiexec last
+        try:
+            os.kill(pid, sig)
+        except OSError:
+            pass
+    proc.wait()

@@ -100,7 +100,9 @@ CASES = [
     ("tilt_1e-4", "strong tilt: slope 1e-4", ["-tilt_type", "uniform", "-tilt_slope_x", "-1e-4"], None),
     ("dt_1", "dt 1 s", ["-ts_dt", "1", "-ts_max_time", "600"], None),
     ("dt_600", "dt 600 s", ["-ts_dt", "600", "-ts_max_time", "7200"], None),
-    ("dt_3600", "dt 3600 s", ["-ts_dt", "3600", "-ts_max_time", "14400"], None),
+    # the ice crosses 2.9 cells a step: the solver is tested without the Courant check, which refuses such a step
+    ("dt_3600", "dt 3600 s (Courant check off)", ["-ts_dt", "3600", "-ts_max_time", "14400", "-check_courant_max", "0"], None),
+    ("dt_3600_checked", "dt 3600 s, Courant check on", ["-ts_dt", "3600", "-ts_max_time", "14400"], None),
     ("channel", "channel two cells wide (land mask)", ["-grid_mask_file", "MASK:channel", "-ice_init_box", "0,2000,0,8000"], None),
     ("bay", "bay one cell wide (land mask)", ["-grid_mask_file", "MASK:bay", "-ice_init_box", "2000,6400,0,8000", "-wind_direction", "270"],
      None),
@@ -115,7 +117,7 @@ CASES = [
 MPI_CASES = ("zeta_1e9", "zeta_1e12", "zeta_1e12_replacement", "nmax_wall", "jexp_30", "calm")
 # these stop by design (exit 91 after their retries): the suite requires a clean stop, the harness,
 # whose scripts fail on any non-zero exit, leaves them out
-STOPS = ("zeta_1e12_jfnk",)
+STOPS = ("zeta_1e12_jfnk", "dt_3600_checked")
 # the wind file's cases replace the reference's wind, which the harness's test set gives every case: tests/icepic.c
 # runs them (calm_then_wind)
 NO_HARNESS = ("calm_then_wind_calm", "calm_then_wind")
@@ -266,8 +268,13 @@ for slug, name, args, explicit in CASES:
             if rc != 0:
                 problems.append("non-zero exit after completing")
         else:
-            outcome = "stopped cleanly" if rc == 91 and "retries" in out else f"stopped without a clear message (exit {rc})"
-            if outcome != "stopped cleanly":
+            if rc == 91 and "retries" in out:
+                outcome = "stopped cleanly"
+            elif rc == 77 and "-check_courant_max" in out and "Shorten -ts_dt" in out:
+                outcome = "stopped cleanly: the ice Courant number exceeds -check_courant_max"
+            else:
+                outcome = f"stopped without a clear message (exit {rc})"
+            if not outcome.startswith("stopped cleanly"):
                 problems.append(outcome)
     if problems:
         fails += 1
