@@ -83,11 +83,13 @@ if not mounted:
 else:
     try:
         fill = os.path.join(full, "fill")
-        for free_kb, args, want in ((0, ["-output_fields", "false"], "j.json"), (48, [], "j.h5")):
+        # whichever file first finds the disk full is named: the summary, the HDF5 file or the index
+        for free_kb, args, want in ((0, ["-output_fields", "false"], ("j.json",)), (8, [], ("j.h5", "j.xmf")),
+                                    (48, [], ("j.h5", "j.xmf"))):
             with open(fill, "wb") as f:
                 f.write(b"\0" * ((300 - free_kb) * 1024))
             r = icepicrun.launch(icepic, 2, [*BASIN, "-ts_max_time", "600", *args, "-icepic_quiet"], os.path.join(full, "j"))
-            named = "Cannot write" in r.out and want in r.out and "No space left on device" in r.out
+            named = "Cannot " in r.out and any(w in r.out for w in want) and "No space left on device" in r.out
             left = sorted(os.listdir(full))
             xmf_ok = True
             if "j.xmf" in left:
@@ -95,9 +97,10 @@ else:
                     xmf_steps(os.path.join(full, "j.xmf"))
                 except ET.ParseError:
                     xmf_ok = False
-            check_that(r.rc != 0 and named and xmf_ok and (r.summary is None or r.summary["status"] != "completed"),
-                       f"{free_kb} KB free, {' '.join(args) or 'fields on'}: exit {r.rc}, the message names {want} and says "
-                       f"'No space left on device' ({named}); left {left}, any XDMF valid")
+            empty_h5 = "j.h5" in left and os.path.getsize(os.path.join(full, "j.h5")) == 0
+            check_that(r.rc != 0 and named and xmf_ok and not empty_h5 and (r.summary is None or r.summary["status"] != "completed"),
+                       f"{free_kb} KB free, {' '.join(args) or 'fields on'}: exit {r.rc}, the message names {' or '.join(want)} and says "
+                       f"'No space left on device' ({named}); left {left}, any XDMF valid, no empty HDF5 file")
             for f in os.listdir(full):
                 os.remove(os.path.join(full, f))
     finally:
