@@ -226,7 +226,10 @@ FINDINGS = """
   before) and the calm hour of a wind file; when the wind then blows 20 m/s the solve follows it.
 - A time step at which particles would cross more than a cell is sub-stepped
   (-particles_courant_max, default one cell): at dt = 3600 s the ice drifts at up to 0.31 m/s, 2.8 cells
-  of 400 m a step, and the case holds.
+  of 400 m a step, and with the Courant check off the case holds. By default such a step is refused
+  (-check_courant_max 1): the momentum step uses the pressure of the step's start, so ice crossing
+  more than a cell in one step piles up unopposed; the refusal names the step that would meet the
+  bound (1260 s here).
 - Replacement pressure (-ice_replacement_pressure, P_r = 2 zeta Delta in the stress; Kreyscher et
   al. 2000): with no wind the ice edge creeps outwards at 0.059 m/s under P and stays at rest under
   P_r. With the primal-dual method it costs little more than P (zeta_0 = 1e12: 6.55 against 5.97
