@@ -8,6 +8,8 @@
 #include "log.h"
 #include <petscviewerhdf5.h>
 #include <errno.h>
+#include <unistd.h>
+#include "files.h"
 #include "options.h"
 
 #define CHECKPOINT_FORMAT 1
@@ -243,22 +245,19 @@ static PetscInt StateScalars(IcePIC ip, StateScalar s[STATE_SCALARS_MAX])
 #define ATTR_INT(name, v) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_INT, &(v)))
 #define ATTR_REAL(name, v) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_REAL, &(v)))
 
-/* Writes the checkpoint at the current step: to <path>.tmp, renamed once every rank has closed it. */
-PetscErrorCode CheckpointWrite(IcePIC ip)
+/* The checkpoint's contents, into the file tmp. */
+static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
 {
-  Checkpoint  c = ip->checkpoint;
   Momentum    m = ip->momentum;
   PetscViewer h5;
-  char        tmp[PETSC_MAX_PATH_LEN + 8], *opts;
+  char       *opts;
   PetscMPIInt size, rank;
   PetscInt    format = CHECKPOINT_FORMAT, nloc, ranks, snes_its = 0, ksp_its = 0;
   Vec         counts;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
   PetscCallMPI(MPI_Comm_rank(ip->comm, &rank));
-  PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", c->path));
   PetscCall(PetscViewerHDF5Open(ip->comm, tmp, FILE_MODE_WRITE, &h5));
   ranks = size;
   if (m->ts) {
@@ -308,6 +307,32 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) PetscCall(WriteParticleField(ip->particles, ParticleStateFields[f], h5));
   PetscCall(PetscViewerHDF5PopGroup(h5));
   PetscCall(PetscViewerDestroy(&h5)); /* closes the file on every rank */
+  PetscFunctionReturn(0);
+}
+
+/* Writes the checkpoint at the current step: to <path>.tmp, renamed once every rank has closed it. A failed write
+ * removes the temporary file and stops the run naming the reason; the previous checkpoint stays. */
+PetscErrorCode CheckpointWrite(IcePIC ip)
+{
+  Checkpoint     c = ip->checkpoint;
+  Momentum       m = ip->momentum;
+  char           tmp[PETSC_MAX_PATH_LEN + 8];
+  PetscMPIInt    rank;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
+  PetscCallMPI(MPI_Comm_rank(ip->comm, &rank));
+  PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", c->path));
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  errno = 0;
+  ierr  = WriteFile(ip, tmp);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) {
+    int err = errno;
+    if (rank == 0) unlink(tmp);
+    PetscCall(FilesFailed(c->path, ierr, err, "write the checkpoint"));
+  }
   PetscCallMPI(MPI_Barrier(ip->comm));
   if (rank == 0)
     PetscCheck(!rename(tmp, c->path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Checkpoint: cannot rename %s to %s: %s", tmp,

@@ -1,8 +1,12 @@
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* statvfs */
+#endif
 #include "files.h"
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/statvfs.h>
 
 PetscErrorCode FilesCheckErrno(MPI_Comm comm, int err, const char path[], const char what[])
 {
@@ -86,4 +90,26 @@ void TextFileAbandon(TextFile *f)
 {
   if (f->fp) fclose(f->fp);
   f->fp = NULL;
+}
+
+PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, const char what[])
+{
+  char           dir[PETSC_MAX_PATH_LEN], *slash, *specific = NULL;
+  const char    *text = NULL;
+  struct statvfs fs;
+  double         free_bytes = -1;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(dir, path, sizeof(dir)));
+  PetscCall(PetscStrrchr(dir, '/', &slash));
+  if (slash != dir)
+    slash[-1] = 0;
+  else
+    PetscCall(PetscStrcpy(dir, "."));
+  if (!statvfs(dir, &fs)) free_bytes = (double)fs.f_bavail * (double)fs.f_frsize;
+  PetscCall(PetscErrorMessage(ierr, &text, &specific));
+  if (free_bytes == 0) err = ENOSPC;
+  SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s (%.0f bytes free on its file system; %s%s%s)", what, path,
+          err ? strerror(err) : "the HDF5 library failed", free_bytes, text ? text : "", specific ? ": " : "",
+          specific ? specific : "");
 }

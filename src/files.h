@@ -31,4 +31,9 @@ PETSC_INTERN void TextFileAbandon(TextFile *);
 /* Collective: stops the run if rank 0's err is set, naming path and strerror(err). */
 PETSC_INTERN PetscErrorCode FilesCheckErrno(MPI_Comm, int err, const char path[], const char what[]);
 
+/* Stops the run on this rank after a failed library write (HDF5), naming path, the system's reason and the free space
+ * of its file system (HDF5 keeps no errno of its own: 0 bytes free is a full disk), and the library's message. This
+ * rank's error: a write may fail on one rank only, and the run then ends through MPI_Abort from main. */
+PETSC_INTERN PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, const char what[]);
+
 #endif

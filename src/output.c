@@ -8,7 +8,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <string.h>
-#include <sys/statvfs.h>
 #include <unistd.h>
 
 PetscErrorCode OutputCreate(MPI_Comm comm, Output *output)
@@ -95,30 +94,15 @@ PetscErrorCode OutputSetUp(Output o, Grid g)
   PetscFunctionReturn(0);
 }
 
-/* A failed HDF5 call as an error that names the file and the system's reason. HDF5 keeps no errno of its own, so
- * the free space of the file system is given too: 0 bytes is a full disk. The error is this rank's: a write may fail
- * on one rank only, and the run stops through MPI_Abort from main. */
+/* A failed HDF5 call on the run's HDF5 file (FilesFailed). */
 static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const char what[])
 {
-  char           name[PETSC_MAX_PATH_LEN + 8], dir[PETSC_MAX_PATH_LEN], *slash, *specific = NULL;
-  const char    *text = NULL;
-  struct statvfs fs;
-  double         free_bytes = -1;
+  char name[PETSC_MAX_PATH_LEN + 8];
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
-  PetscCall(PetscStrcpy(dir, name));
-  PetscCall(PetscStrrchr(dir, '/', &slash));
-  if (slash != dir)
-    slash[-1] = 0;
-  else
-    PetscCall(PetscStrcpy(dir, "."));
-  if (!statvfs(dir, &fs)) free_bytes = (double)fs.f_bavail * (double)fs.f_frsize;
-  PetscCall(PetscErrorMessage(ierr, &text, &specific));
-  if (free_bytes == 0) err = ENOSPC;
-  SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s (%.0f bytes free on its file system; %s%s%s)", what, name,
-          err ? strerror(err) : "the HDF5 library failed", free_bytes, text ? text : "", specific ? ": " : "",
-          specific ? specific : "");
+  PetscCall(FilesFailed(name, ierr, err, what));
+  PetscFunctionReturn(0);
 }
 
 static PetscErrorCode XDMFCreate(Output, Grid);
@@ -150,7 +134,7 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   if (ierr) {
     int err = errno;
     PetscCall(PetscViewerDestroy(&o->h5));
-    if (rank == 0) remove(name); /* no empty or broken file is left for a reader to take for output */
+    if (rank == 0) unlink(name); /* no empty or broken file is left for a reader to take for output */
     PetscCall(HDF5Failed(o, ierr, err, "create"));
   }
   PetscCall(OutputSetStatus(o, "running"));
