@@ -105,6 +105,20 @@ static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const c
   PetscFunctionReturn(0);
 }
 
+/* The HDF5 file is opened for each output step and closed after its flush, so that between outputs it is whole on
+ * disk: HDF5 without SWMR keeps no order among the metadata it writes, and a kill while it is open can leave the
+ * file unreadable. Kept open between OutputWrite() and OutputEndStep(). */
+static PetscErrorCode H5Reopen(Output o)
+{
+  char name[PETSC_MAX_PATH_LEN + 8];
+
+  PetscFunctionBeginUser;
+  if (o->h5) PetscFunctionReturn(0);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
+  PetscCall(PetscViewerHDF5Open(o->comm, name, FILE_MODE_APPEND, &o->h5));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode XDMFCreate(Output, Grid);
 
 PetscErrorCode OutputOpen(Output o, Grid g)
@@ -129,7 +143,7 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   if (!ierr) ierr = PetscViewerHDF5PushGroup(o->h5, "/fields");
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &o->count);
   if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
-  if (!ierr) ierr = PetscViewerFlush(o->h5);
+  if (!ierr) ierr = PetscViewerDestroy(&o->h5); /* closes the file */
   PetscCall(PetscPopErrorHandler());
   if (ierr) {
     int err = errno;
@@ -137,6 +151,7 @@ PetscErrorCode OutputOpen(Output o, Grid g)
     if (rank == 0) unlink(name); /* no empty or broken file is left for a reader to take for output */
     PetscCall(HDF5Failed(o, ierr, err, "create"));
   }
+  o->created = PETSC_TRUE;
   PetscCall(OutputSetStatus(o, "running"));
   PetscCall(XDMFCreate(o, g));
   PetscFunctionReturn(0);
@@ -149,18 +164,19 @@ PetscErrorCode OutputSetStatus(Output o, const char status[])
   hid_t          fid;
 
   PetscFunctionBeginUser;
-  if (!o->h5) PetscFunctionReturn(0);
+  if (!o->created) PetscFunctionReturn(0);
   PetscCall(PetscStrcmp(status, "completed", (PetscBool *)&complete));
   complete = !!complete;
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
   /* a string attribute keeps the length it was created with: replace it */
-  ierr = PetscViewerHDF5GetFileId(o->h5, &fid);
+  ierr = H5Reopen(o);
+  if (!ierr) ierr = PetscViewerHDF5GetFileId(o->h5, &fid);
   if (!ierr && H5Aexists_by_name(fid, "/", "status", H5P_DEFAULT) > 0 && H5Adelete_by_name(fid, "/", "status", H5P_DEFAULT) < 0)
     ierr = PETSC_ERR_LIB;
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "status", PETSC_STRING, status);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "complete", PETSC_INT, &complete);
-  if (!ierr) ierr = PetscViewerFlush(o->h5);
+  if (!ierr) ierr = PetscViewerDestroy(&o->h5);
   PetscCall(PetscPopErrorHandler());
   if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "mark the status of"));
   PetscFunctionReturn(0);
@@ -270,6 +286,7 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
 
   PetscFunctionBeginUser;
 
+  PetscCall(H5Reopen(o));
   PetscCall(PetscViewerHDF5PushGroup(o->h5, "/fields"));
   PetscCall(PetscViewerHDF5PushTimestepping(o->h5));
   PetscCall(PetscViewerHDF5SetTimestep(o->h5, o->count));
@@ -360,11 +377,12 @@ PetscErrorCode OutputEndStep(Output o, Grid g, PetscReal t)
   PetscCall(PetscLogEventBegin(EV_OUTPUT, 0, 0, 0, 0));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
-  ierr  = PetscViewerHDF5PushGroup(o->h5, "/fields");
+  ierr  = H5Reopen(o);
+  if (!ierr) ierr = PetscViewerHDF5PushGroup(o->h5, "/fields");
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "time_last", PETSC_REAL, &t);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &steps);
   if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
-  if (!ierr) ierr = PetscViewerFlush(o->h5);
+  if (!ierr) ierr = PetscViewerDestroy(&o->h5); /* flushes and closes: whole on disk until the next output */
   PetscCall(PetscPopErrorHandler());
   if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a step to"));
   PetscCall(XDMFAppend(o, g, o->count, t));
@@ -391,6 +409,7 @@ static PetscErrorCode WriteRank0(Output o, const char group[], const char name[]
   PetscCall(VecGetArray(p, &a));
   if (!rank) PetscCall(PetscArraycpy(a, v, n));
   PetscCall(VecRestoreArray(p, &a));
+  PetscCall(H5Reopen(o));
   PetscCall(PetscViewerHDF5PushGroup(o->h5, group));
   if (!steady) {
     PetscCall(PetscViewerHDF5PushTimestepping(o->h5));
@@ -428,6 +447,7 @@ PetscErrorCode OutputWriteTable(Output o, const char group[], const char name[],
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
   ierr  = WriteRank0(o, group, name, nrows * ncols, ncols, v, PETSC_TRUE);
+  if (!ierr) ierr = PetscViewerDestroy(&o->h5);
   PetscCall(PetscPopErrorHandler());
   if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a table to"));
   PetscFunctionReturn(0);

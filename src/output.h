@@ -11,10 +11,11 @@ typedef struct _n_Output *Output;
 struct _n_Output {
   MPI_Comm    comm;
   char        prefix[PETSC_MAX_PATH_LEN];
-  PetscReal   interval;  /* simulated seconds between outputs; 0: start and end only */
-  PetscBool   particles; /* write particle fields too */
-  PetscBool   enabled;   /* -output_fields false: summary only */
-  PetscViewer h5;
+  PetscReal   interval;           /* simulated seconds between outputs; 0: start and end only */
+  PetscBool   particles;          /* write particle fields too */
+  PetscBool   enabled;            /* -output_fields false: summary only */
+  PetscViewer h5;                 /* open only while an output step is written: a kill between outputs finds the file closed */
+  PetscBool   created;            /* the HDF5 file exists */
   DM          dascalar, daU, daV; /* one-dof views of the cell and face layouts */
   Vec         s, su, sv, uc, vc;
   PetscInt    count; /* whole output steps in the file */

@@ -35,6 +35,7 @@ PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
   p->scheme        = ADVECTION_EULER;
   p->courant_max   = 1.0;
   p->h0_max_factor = 2.0;
+  p->h0_floor      = 0.0;
   p->sort_interval = 20;
   p->box[0] = p->box[2] = 0.0;
   p->box[1] = p->box[3] = PETSC_MAX_REAL;
@@ -61,6 +62,12 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                              "Cap of the smoothing length of Eq. 17, as a multiple of its initial value (1), in [1, 10]; "
                              "an isolated particle's h0 would otherwise grow without bound",
                              NULL, p->h0_max_factor, &p->h0_max_factor, NULL));
+  PetscCall(PetscOptionsReal("-h0_floor",
+                             "Floor of the smoothing length of Eq. 17, in units of the initial particle spacing (1), in [0, 10]; "
+                             "0: Eq. 17 as the paper gives it. A one-dimensional compression leaves the spacing across it as it "
+                             "was, while Eq. 17 shrinks h0 below it, and the SPH sum (-kernel_density sph) then overestimates "
+                             "the density (docs/ridging.md)",
+                             NULL, p->h0_floor, &p->h0_floor, NULL));
   PetscCall(PetscOptionsInt(
       "-sort_interval", "Steps between reorderings of the particles by cell, for memory locality (steps), in [0, 1e9]; 0 never",
       NULL, p->sort_interval, &p->sort_interval, NULL));
@@ -120,6 +127,7 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
   PetscCall(OptionsCheckInt(p->comm, "particles_sort_interval", p->sort_interval, 0, 1000000000));
   PetscCall(OptionsCheckReal(p->comm, "particles_courant_max", "cells", p->courant_max, 0.0, 1.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "particles_h0_max_factor", "(dimensionless)", p->h0_max_factor, 1.0, 10.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(p->comm, "particles_h0_floor", "(particle spacings)", p->h0_floor, 0.0, 10.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_thickness", "m", p->hi0, 0.0, 100.0, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(p->comm, "ice_init_concentration", "(dimensionless)", p->N0, 0.0, 1.0, RANGE_LO_OPEN));
   PetscFunctionReturn(0);
@@ -142,8 +150,9 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
   PetscReal     area = g->dx * g->dy / (n * n), *coor, *vel, *mass, *dens, *den0, *h0k, *h00, *hi, *conc;
 
   PetscFunctionBeginUser;
-  p->rho_i   = rho_i;
-  p->h0_init = h0;
+  p->rho_i    = rho_i;
+  p->h0_init  = h0;
+  p->spacing0 = PetscSqrtReal(area); /* the n x n particles of a cell start this far apart */
   PetscCall(DMCreate(p->comm, &p->sw));
   PetscCall(DMSetType(p->sw, DMSWARM));
   PetscCall(DMSetDimension(p->sw, 2));
@@ -377,6 +386,7 @@ PetscErrorCode ParticlesUpdateThickness(Particles p, PetscReal nmax)
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal M = PetscMax(dens[k], PETSC_SMALL * den0[k]);
     h0[k]       = PetscMin(h00[k] * PetscSqrtReal(den0[k] / M), p->h0_max_factor * h00[k]); /* Eq. 17, capped */
+    h0[k]       = PetscMax(h0[k], p->h0_floor * p->spacing0);
     conc[k]     = M / (p->rho_i * hi[k]); /* Eq. 18: divergence opens water, h_i stays */
     if (conc[k] > nmax) {                 /* convergence beyond N_max ridges: h_i grows */
       conc[k] = nmax;
