@@ -27,14 +27,14 @@
     args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
     args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse
 
-  # the paper's SPH density (Eq. 16) with Eq. 17's smoothing length floored at one initial particle spacing
-  # (docs/ridging.md), on the coarse run and its tolerances (measured: -6.2 % and 4.4 %; Eq. 17 literal: +258 %)
+  # the paper's SPH density (Eq. 16) with Eq. 17's smoothing length floored at 1.25 initial particle spacings
+  # (docs/ridging.md), on the coarse run and its tolerances (measured: -6.0 % and 3.6 %; Eq. 17 literal: +258 %)
   test:
     suffix: ridging_coarse_sph
     nsize: {{1 2}separate output}
     timeoutfactor: 5
     args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
-    args: -kernel_density sph -particles_h0_floor 1 -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse_sph
+    args: -kernel_density sph -particles_h0_floor 1.25 -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse_sph
 
   # IcePIC's block ILU chosen by name as PETSc's own types are (PCRegister): one level on every row of each rank's block
   test:
