@@ -5,7 +5,8 @@ usage: tools/stability.py [ICEPIC] [--write docs/stability.md] [--quick]
 Checks for every case: no NaN or Inf in the summary; mass conserved (initial = final + lost within
 1e-12, grid against particles within 1e-12); 0 <= N <= N_max and M >= 0 on the grid; the ice's
 speed below 1.5 times a free-drift bound; and either the run completed, or it stopped cleanly (a
-exit status 91 (PETSC_ERR_NOT_CONVERGED), status solver_failure, a message naming the retries). Exits non-zero if a check
+exit status 91 (PETSC_ERR_NOT_CONVERGED), status solver_failure, a message naming the retries; or exit 77 naming
+-check_courant_max and the step that would meet it). Exits non-zero if a check
 fails. Stiff cases are also run on 1, 2 and 3 ranks and must agree.
 """
 import json
@@ -315,7 +316,7 @@ if out_md:
                 "Checks: no NaN or Inf; mass conserved within 1e-12; 0 <= N <= N_max and M >= 0; the ice's speed (cells with\n"
                 "N > 0.01) and every face's speed below the case's bound, 1.5 times the free drift sqrt((|tau_a| + M g |slope|) / (rho_w C_w)) + |current|\n"
                 "+ |u0| unless the case names its own; and the run either completed or stopped with a clear message and exit\n"
-                "status 91. The program enforces these itself (mass and bounds every step, -check_speed_max, and for the calm\n"
+                "status 91 (or 77 for a step refused by -check_courant_max). The program enforces these itself (mass and bounds every step, -check_speed_max, and for the calm\n"
                 "cases at most 1 or 2 nonlinear iterations a step, -check_snes_its_max), so each case that completes is also a\n"
                 "harness test (tests/stability.c, written by `tools/stability.py --harness`; the wind file's cases are\n"
                 "tests/icepic.c's calm_then_wind); the case that stops by design, the default before on zeta_0 = 1e12, is\n"
