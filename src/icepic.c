@@ -348,6 +348,49 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
+/* One implicit momentum step of at most dt from t0 with the forcing at its end (backward Euler), and the ice carried by
+ * the velocity it gives: the particles moved, their density, thickness and concentration (Eqs. 15-18), and the grid
+ * fields they deposit (Eqs. 8-9). The coupled scheme takes one a step, the split scheme two. */
+static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
+{
+  Momentum m = ip->momentum;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
+  PetscCall(ForcingSetTime(ip->forcing, t0 + dt)); /* backward Euler: the wind at the end of the step */
+  if (ip->air) {                                   /* and the wind field */
+    PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, t0 + dt, ip->air, NULL));
+    PetscCall(MomentumSetAir(m, ip->air));
+  }
+  if (ip->tide) { /* and the tidal current at the end of the step */
+    PetscCall(TideAdvance(ip->tide, t0 + dt, ip->water));
+    PetscCall(MomentumSetWater(m, ip->water));
+  }
+  PetscCall(MomentumSetCellFields(m, ip->cell));
+  PetscCall(MomentumStep(m, dt, dt_taken, ok));
+  PetscCall(PetscLogStagePop());
+  if (!*ok) PetscFunctionReturn(0);
+
+  if (ip->transport == TRANSPORT_PIC) {
+    PetscCall(AdvanceParticles(ip, *dt_taken));
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
+    if (ip->interp->density == DENSITY_GRID) PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
+    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
+    PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
+    PetscCall(PetscLogStagePop());
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
+    PetscCall(ParticlesToGrid(ip));
+    PetscCall(PetscLogStagePop());
+  } else if (ip->transport == TRANSPORT_UPWIND) {
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
+    PetscCall(EulerianAdvect(ip->grid, ip->cell, m->U, *dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
+    PetscCall(ComputePressure(ip));
+    PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+    PetscCall(PetscLogStagePop());
+  }
+  PetscFunctionReturn(0);
+}
+
 /* The steps from the start (or the restart) to the end time, a stop signal or a failed step; then the last output, the
  * checkpoint and the final figures. */
 static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrupted_out, int *signal_out)
@@ -373,39 +416,26 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
         ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->opt.dt, (double)m->opt.max_time));
   while (ip->time < m->opt.max_time - eps && ip->steps < m->opt.max_steps) {
-    PetscReal dt = PetscMin(m->opt.dt, m->opt.max_time - ip->time), dt_taken;
+    PetscReal dt = PetscMin(m->opt.dt, m->opt.max_time - ip->time), dt_taken, dt_courant;
 
-    PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
-    PetscCall(ForcingSetTime(ip->forcing, ip->time + dt)); /* backward Euler: the wind at the end of the step */
-    if (ip->air) {                                         /* and the wind field */
-      PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, ip->time + dt, ip->air, NULL));
-      PetscCall(MomentumSetAir(m, ip->air));
-    }
-    if (ip->tide) { /* and the tidal current at the end of the step */
-      PetscCall(TideAdvance(ip->tide, ip->time + dt, ip->water));
-      PetscCall(MomentumSetWater(m, ip->water));
-    }
-    PetscCall(MomentumSetCellFields(m, ip->cell));
-    PetscCall(MomentumStep(m, dt, &dt_taken, &ok));
-    PetscCall(PetscLogStagePop());
-    if (!ok) break;
-
-    if (ip->transport == TRANSPORT_PIC) {
-      PetscCall(AdvanceParticles(ip, dt_taken));
-      PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
-      if (ip->interp->density == DENSITY_GRID) PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
-      PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
-      PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
-      PetscCall(PetscLogStagePop());
-      PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
-      PetscCall(ParticlesToGrid(ip));
-      PetscCall(PetscLogStagePop());
-    } else if (ip->transport == TRANSPORT_UPWIND) {
-      PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
-      PetscCall(EulerianAdvect(ip->grid, ip->cell, m->U, dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
-      PetscCall(ComputePressure(ip));
-      PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ExpectedMass(ip), ip->cell, ip->rheo.rho_i));
-      PetscCall(PetscLogStagePop());
+    if (m->opt.scheme == SCHEME_SPLIT) { /* the paper's half steps (Sec. 3.2): U implicit, then V implicit */
+      PetscReal first = 0, second = 0;
+      PetscCall(MomentumSetExplicit(m, 1));
+      PetscCall(AdvanceStep(ip, ip->time, 0.5 * dt, &first, &ok));
+      if (ok) {
+        PetscCall(MomentumSetExplicit(m, 0));
+        PetscCall(AdvanceStep(ip, ip->time + first, first, &second, &ok)); /* as long as the first: the pair stays even */
+      }
+      if (!ok) {
+        ip->time += first; /* the first half's state is the run's last */
+        break;
+      }
+      dt_taken   = first + second;
+      dt_courant = PetscMax(first, second); /* each half starts from the pressure of its own particles */
+    } else {
+      PetscCall(AdvanceStep(ip, ip->time, dt, &dt_taken, &ok));
+      if (!ok) break;
+      dt_courant = dt_taken;
     }
 
     ip->time += dt_taken;
@@ -414,7 +444,7 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
     if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
     PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->opt.snow_load));
     if (m->ts && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
-      PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_taken, ip->time));
+      PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_courant, ip->time));
     PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                            ip->tide ? ip->tide->X : NULL));
     if (ip->ridging) {

@@ -13,6 +13,10 @@
 
 typedef enum { MOMENTUM_VP, MOMENTUM_PRESCRIBED } MomentumType;
 PETSC_INTERN const char *const MomentumTypes[];
+/* coupled: (U, V) solved together each step; split: the two half steps of the paper (Sec. 3.2), each solving one
+ * component implicitly and the other explicitly */
+typedef enum { SCHEME_COUPLED, SCHEME_SPLIT } MomentumScheme;
+PETSC_INTERN const char *const MomentumSchemes[];
 typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
 typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED, JACOBIAN_PRIMALDUAL } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];
@@ -42,9 +46,10 @@ struct _n_Momentum {
   Vec       lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
   MMS      *mms;      /* manufactured solution: source and exact velocity; NULL without -momentum_mms */
   struct {            /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
-    MomentumType type;
-    char         mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
-    PetscBool    pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
+    MomentumType   type;
+    MomentumScheme scheme;       /* -momentum_scheme */
+    char           mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
+    PetscBool      pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
     PetscReal  pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
     PetscBool  mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
     PetscInt   asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
@@ -80,6 +85,11 @@ struct _n_Momentum {
     PetscBool asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
     PetscReal pc_dt; /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
   } pcs;
+  struct { /* -momentum_scheme split: the component a half step takes explicitly (0 U, 1 V; -1 none), and its forces */
+    PetscInt comp;
+    Vec      F0;   /* the residual at the step's start with no rate, -(forces): the explicit rows' right-hand side */
+    Vec      zero; /* the zero rate it is evaluated with */
+  } expl;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
     PetscReal rel_res_max;         /* the largest final/initial residual norm of an accepted step */
@@ -122,6 +132,9 @@ PETSC_INTERN PetscErrorCode MomentumSetCellFields(Momentum, Vec cell);
 PETSC_INTERN PetscErrorCode MomentumSetWater(Momentum, Vec W);
 /* The wind at the faces (a global vector of grid->dau) replaces the uniform wind. */
 PETSC_INTERN PetscErrorCode MomentumSetAir(Momentum, Vec A);
+/* The component the next steps take explicitly, with the forces of the step's start (forward Euler), while they solve
+ * the other implicitly (0 U, 1 V; -1: none, the coupled solve): a half step of -momentum_scheme split. */
+PETSC_INTERN PetscErrorCode MomentumSetExplicit(Momentum, PetscInt comp);
 /* One step of at most dt from the TS's current time; on a failed solve the step is retried with
  * dt * retry_factor up to retry_max times. Returns the step taken, or *ok = false after that. */
 PETSC_INTERN PetscErrorCode MomentumStep(Momentum, PetscReal dt, PetscReal *dt_taken, PetscBool *ok);

@@ -97,11 +97,17 @@ PetscErrorCode OutputSetUp(Output o, Grid g)
 /* A failed HDF5 call on the run's HDF5 file (FilesFailed). */
 static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const char what[])
 {
-  char name[PETSC_MAX_PATH_LEN + 8];
+  char        name[PETSC_MAX_PATH_LEN + 8];
+  PetscMPIInt rank;
+  PetscBool   part;
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
-  PetscCall(FilesFailed(name, ierr, err, what));
+  PetscCall(PetscStrcmp(name, o->h5path, &part));
+  part = (PetscBool)!part;
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  if (part && rank == 0) unlink(o->h5path); /* a new file not yet whole is no output */
+  PetscCall(FilesFailed(part ? o->h5path : name, ierr, err, what));
   PetscFunctionReturn(0);
 }
 
@@ -110,12 +116,9 @@ static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const c
  * file unreadable. Kept open between OutputWrite() and OutputEndStep(). */
 static PetscErrorCode H5Reopen(Output o)
 {
-  char name[PETSC_MAX_PATH_LEN + 8];
-
   PetscFunctionBeginUser;
   if (o->h5) PetscFunctionReturn(0);
-  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
-  PetscCall(PetscViewerHDF5Open(o->comm, name, FILE_MODE_APPEND, &o->h5));
+  PetscCall(PetscViewerHDF5Open(o->comm, o->h5path, FILE_MODE_APPEND, &o->h5));
   PetscFunctionReturn(0);
 }
 
@@ -126,14 +129,24 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   char           name[PETSC_MAX_PATH_LEN + 8];
   PetscErrorCode ierr;
   PetscMPIInt    rank;
+  int            err = 0;
 
   PetscFunctionBeginUser;
   if (!o->enabled) PetscFunctionReturn(0);
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
+  PetscCall(PetscSNPrintf(o->h5path, sizeof(o->h5path), "%s.h5.part", o->prefix));
   PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  if (rank == 0) { /* the earlier run's files: this run's summary already says "running" */
+    char xmf[PETSC_MAX_PATH_LEN + 8];
+    PetscCall(PetscSNPrintf(xmf, sizeof(xmf), "%s.xmf", o->prefix));
+    if (unlink(xmf) && errno != ENOENT) err = errno; /* the index first: none ever lists a file that is gone */
+    if (!err && unlink(name) && errno != ENOENT) err = errno;
+  }
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, o->comm));
+  PetscCall(FilesCheckErrno(o->comm, err, name, "remove the earlier run's output"));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
-  ierr  = PetscViewerHDF5Open(o->comm, name, FILE_MODE_WRITE, &o->h5);
+  ierr  = PetscViewerHDF5Open(o->comm, o->h5path, FILE_MODE_WRITE, &o->h5);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "nx", PETSC_INT, &g->nx);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "ny", PETSC_INT, &g->ny);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "dx", PETSC_REAL, &g->dx);
@@ -146,13 +159,16 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   if (!ierr) ierr = PetscViewerDestroy(&o->h5); /* closes the file */
   PetscCall(PetscPopErrorHandler());
   if (ierr) {
-    int err = errno;
+    err = errno;
     PetscCall(PetscViewerDestroy(&o->h5));
-    if (rank == 0) unlink(name); /* no empty or broken file is left for a reader to take for output */
-    PetscCall(HDF5Failed(o, ierr, err, "create"));
+    PetscCall(HDF5Failed(o, ierr, err, "create")); /* which removes it: no empty or broken file is left */
   }
   o->created = PETSC_TRUE;
   PetscCall(OutputSetStatus(o, "running"));
+  if (rank == 0 && rename(o->h5path, name)) err = errno;
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, o->comm)); /* and no rank reopens it before it has its name */
+  PetscCall(FilesCheckErrno(o->comm, err, name, "rename the new HDF5 file to"));
+  PetscCall(PetscStrncpy(o->h5path, name, sizeof(o->h5path)));
   PetscCall(XDMFCreate(o, g));
   PetscFunctionReturn(0);
 }

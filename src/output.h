@@ -11,12 +11,13 @@ typedef struct _n_Output *Output;
 struct _n_Output {
   MPI_Comm    comm;
   char        prefix[PETSC_MAX_PATH_LEN];
-  PetscReal   interval;           /* simulated seconds between outputs; 0: start and end only */
-  PetscBool   particles;          /* write particle fields too */
-  PetscBool   enabled;            /* -output_fields false: summary only */
-  PetscViewer h5;                 /* open only while an output step is written: a kill between outputs finds the file closed */
-  PetscBool   created;            /* the HDF5 file exists */
-  DM          dascalar, daU, daV; /* one-dof views of the cell and face layouts */
+  PetscReal   interval;  /* simulated seconds between outputs; 0: start and end only */
+  PetscBool   particles; /* write particle fields too */
+  PetscBool   enabled;   /* -output_fields false: summary only */
+  PetscViewer h5;        /* open only while an output step is written: a kill between outputs finds the file closed */
+  PetscBool   created;   /* the HDF5 file exists */
+  char        h5path[PETSC_MAX_PATH_LEN + 16]; /* its name: a temporary one until it is whole and marked, then P.h5 */
+  DM          dascalar, daU, daV;              /* one-dof views of the cell and face layouts */
   Vec         s, su, sv, uc, vc;
   PetscInt    count; /* whole output steps in the file */
   PetscReal   next_time;
@@ -28,7 +29,10 @@ PETSC_INTERN PetscErrorCode OutputCreate(MPI_Comm, Output *);
 PETSC_INTERN PetscErrorCode OutputSetFromOptions(Output);
 PETSC_INTERN PetscErrorCode OutputSetUp(Output, Grid);
 /* Creates the HDF5 file, marked status "running", and an empty XDMF index. Called once the options are known to be
- * valid and the run starts, so that a mistyped option or -help never truncates an earlier run's files. */
+ * valid and the run starts, so that a mistyped option or -help never truncates an earlier run's files. The earlier
+ * run's P.xmf and P.h5 go first, and the new file takes its name only once it is marked: a kill leaves either no HDF5
+ * file or one that says "running", but for the moment between the two removals, when it leaves the earlier run's
+ * whole file and no index. */
 PETSC_INTERN PetscErrorCode OutputOpen(Output, Grid);
 /* Marks the HDF5 file with the run's final status; "completed" also sets the attribute complete = 1. */
 PETSC_INTERN PetscErrorCode OutputSetStatus(Output, const char status[]);

@@ -35,11 +35,16 @@ PetscErrorCode RidgingSetFromOptions(Ridging r)
   PetscCall(PetscOptionsReal("-l2_tol",
                              "Fail the run if the profile's relative L2 error exceeds this (1), in [0, 10]; 0: no check", NULL,
                              r->l2_tol, &r->l2_tol, NULL));
+  PetscCall(PetscOptionsReal("-cross_tol",
+                             "Fail the run if the profile's cross-wind variation (the largest standard deviation across the "
+                             "wind over the analytic height) exceeds this (1), in [0, 10]; 0: no check",
+                             NULL, r->cross_tol, &r->cross_tol, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(r->comm, "ridging_side_cells", r->side_cells, 0, 100));
   PetscCall(OptionsCheckReal(r->comm, "ridging_steady_ratio", "(dimensionless)", r->steady_ratio, 0.0, 1.0, RANGE_OPEN));
   PetscCall(OptionsCheckReal(r->comm, "ridging_height_tol", "(dimensionless)", r->height_tol, 0.0, 1.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(r->comm, "ridging_l2_tol", "(dimensionless)", r->l2_tol, 0.0, 10.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(r->comm, "ridging_cross_tol", "(dimensionless)", r->cross_tol, 0.0, 10.0, RANGE_CLOSED));
   PetscFunctionReturn(0);
 }
 
@@ -210,6 +215,9 @@ PetscErrorCode RidgingCheck(Ridging r)
              (double)r->height_an, (double)r->height_tol);
   PetscCheck(r->l2_tol == 0 || r->l2_err <= r->l2_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
              "Profile L2 error %.4f exceeds -ridging_l2_tol %g", (double)r->l2_err, (double)r->l2_tol);
+  PetscCheck(r->cross_tol == 0 || r->cross_var <= r->cross_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
+             "Cross-wind variation %.4f of the profile exceeds -ridging_cross_tol %g", (double)r->cross_var,
+             (double)r->cross_tol);
   PetscFunctionReturn(0);
 }
 

@@ -21,7 +21,7 @@ struct _n_Ridging {
   PetscReal  height_an;    /* analytic ridge height at the wall (m) */
   PetscReal  steady_ratio; /* steady when the kinetic energy falls below this fraction of its peak */
   PetscReal  ke_peak, t_steady;
-  PetscReal  height_tol, l2_tol; /* the run fails when the final figures are worse (0: not checked) */
+  PetscReal  height_tol, l2_tol, cross_tol; /* the run fails when the final figures are worse (0: not checked) */
   PetscInt   nx;
   PetscReal *profile, *analytic; /* nx values, on every rank */
   TextFile   csv, hist;          /* P_profile.csv and P_history.csv, opened when the run starts */

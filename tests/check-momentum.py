@@ -8,6 +8,10 @@ CHECK is one of:
   inertial   no drag, no stress: per-step amplitude and phase of backward Euler (1/|1 + i f dt|,
              atan(f dt)) and Crank-Nicolson (1, 2 atan(f dt / 2)), the period 2 pi / f, and the
              temporal order of each (1 and 2)
+  split      the paper's two half steps (-momentum_scheme split, Sec. 3.2) on the inertial oscillation: each step is
+             v' = v - (dt/2) f u, u' = u + (dt/2) f v' (U implicit, V explicit), then u'' = u' + (dt/2) f v',
+             v'' = v' - (dt/2) f u'' (V implicit, U explicit); after one period u + iv matches that recurrence within
+             1e-9 on 1 and 2 ranks, its temporal order is 2, and its amplitude stays within 1e-8 of u0
   jacobian   -snes_test_jacobian: the hand-written Picard matrix is the exact Jacobian of a linear problem
              and the Newton matrix agrees with finite differences for plastic ice (caps, advection,
              replacement pressure, concentration-scaled drag, the smooth Delta floor, Hibler's strength
@@ -125,6 +129,32 @@ elif check == "inertial":
             dt = period / 256
             pnum = 2 * math.pi * dt / (2 * math.atan(f * dt / 2))
             check_that(abs(pnum / period - 1) < 1e-4, f"Crank-Nicolson period at 256 steps {pnum:.1f} s against 2 pi/f = {period:.1f} s")
+
+elif check == "split":
+    f, u0 = 1.4e-4, 0.1
+    period = 2 * math.pi / f
+    common = ["-wind_speed", "0", "-air_drag", "0", "-water_drag", "0", "-coriolis_f", str(f), "-momentum_u0", str(u0),
+              "-ice_zeta_max", "1e-20", "-momentum_scheme", "split"]
+    errs = []
+    for k, nsteps in enumerate((64, 128, 256)):
+        dt = period / nsteps
+        r, _ = run(1 + (k % 2), f"split_{nsteps}", *common, "-ts_dt", repr(dt), "-ts_max_time", repr(period),
+                   "-ts_max_steps", str(nsteps))
+        w = complex(r["mean_u_m_s"], r["mean_v_m_s"]) / u0
+        h, u, v = dt / 2, 1.0, 0.0
+        for _ in range(nsteps):
+            v -= h * f * u
+            u += h * f * v
+            u += h * f * v
+            v -= h * f * u
+        exact_discrete = complex(u, v)
+        check_that(abs(w - exact_discrete) <= 1e-9, f"split, {nsteps} steps a period ({1 + k % 2} rank(s)): after one period "
+                   f"u + iv = {w:.12f} against the scheme's exact {exact_discrete:.12f}")
+        check_that(abs(abs(w) - 1) <= 1e-8, f"split, {nsteps} steps a period: amplitude {abs(w):.12f} (the scheme keeps it)")
+        check_that(r["steps"] == nsteps, f"split, {nsteps} steps a period: {r['steps']} steps of two halves each")
+        errs.append(abs(w - 1.0))
+    order = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    check_that(all(abs(o - 2) < 0.1 for o in order), f"split: temporal order {order[0]:.3f}, {order[1]:.3f} (expected 2)")
 
 elif check == "multigrid":
     import h5py

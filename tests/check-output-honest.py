@@ -108,10 +108,14 @@ else:
 
 # 3. SIGKILL at several moments: whole steps, a valid index, a summary that is not "completed" (over a completed one)
 prefix = os.path.join(work, "keep", "y")  # the completed run's prefix: its summary says "completed" until the rerun starts
-for k, wait in enumerate((0.2, 1.0, 2.5)):
-    cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, *RIDGING, "-ts_max_time", "86400", "-output_interval", "60", "-icepic_quiet",
-                               "-output_prefix", prefix]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=icepicrun.ENV, start_new_session=True)
+# Each kill but the first waits for the run's progress line of a given step (each step is an output step here, written
+# before its progress line), then a little longer, to land inside a write; so the moment does not depend on how fast the
+# machine is. The first kill comes as soon as the summary says "running": it may find no whole step yet.
+for listed_before, extra in ((0, 0.0), (1, 0.15), (8, 0.3)):
+    cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, *RIDGING, "-ts_max_time", "86400", "-output_interval", "60", "-icepic_progress",
+                               "1", "-output_prefix", prefix]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE if listed_before else subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env=icepicrun.ENV, start_new_session=True, text=True)
     # the rerun's own files exist once its set-up has checked the options (until then the earlier run's stay): its
     # summary is a new file, renamed into place
     old_inode, started = os.stat(prefix + ".json").st_ino, None
@@ -124,9 +128,30 @@ for k, wait in enumerate((0.2, 1.0, 2.5)):
             pass
         time.sleep(0.05)
     check_that(started == "running", f"the rerun over the completed run's prefix says \"running\" once started ({started})")
-    time.sleep(wait)
+    seen = 0
+    while listed_before and seen < listed_before:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        if line.split()[:1] == ["step"]:
+            seen = int(line.split()[1])
+    time.sleep(extra)
     icepicrun.kill_session(proc, signal.SIGKILL)
     s = json.load(open(prefix + ".json"))
+    if listed_before == 0 and not os.path.exists(prefix + ".h5"):
+        # killed between the summary and the new HDF5 file taking its name: the earlier run's file and index are gone
+        # (they would say "completed"), the new ones not there yet, and no partial file is taken for output
+        check_that(s["status"] == "running" and not os.path.exists(prefix + ".xmf"),
+                   f"SIGKILL at once: summary {s['status']}, no HDF5 file yet and no index "
+                   f"(the earlier run's removed): {sorted(os.listdir(os.path.dirname(prefix)))}")
+        continue
+    if listed_before == 0 and not os.path.exists(prefix + ".xmf"):
+        # killed between removing the earlier run's index and its HDF5 file: that file is whole and says what it is
+        with h5py.File(prefix + ".h5", "r") as f:
+            steps, status = int(f["fields"].attrs.get("steps", -1)), f.attrs.get("status", b"(none)").decode()
+        check_that(s["status"] == "running" and status in ("running", "completed") and steps >= 0,
+                   f"SIGKILL at once: summary {s['status']}, no index, and an HDF5 file of {steps} whole steps marked {status}")
+        continue
     with h5py.File(prefix + ".h5", "r") as f:
         steps = int(f["fields"].attrs.get("steps", -1))
         lengths = {n: f["fields"][n].shape[0] for n in f["fields"]}
@@ -135,12 +160,13 @@ for k, wait in enumerate((0.2, 1.0, 2.5)):
         status, complete = f.attrs.get("status", b"(none)").decode(), f.attrs.get("complete")
     try:
         listed = xmf_steps(prefix + ".xmf")
-    except ET.ParseError:
+    except (OSError, ET.ParseError):
         listed = -1
-    check_that(s["status"] == "running" and status == "running" and complete == 0 and steps >= 1 and
-               min(lengths.values()) >= steps and steps - 1 <= listed <= steps,
-               f"SIGKILL after {wait} s: summary {s['status']}, HDF5 status {status}, complete {complete}; {steps} whole steps "
-               f"(fields hold {min(lengths.values())} to {max(lengths.values())} records); the valid index lists {listed}")
+    check_that(s["status"] == "running" and status == "running" and complete == 0 and steps >= listed_before and
+               min(lengths.values(), default=0) >= steps and max(0, steps - 1) <= listed <= steps,
+               f"SIGKILL after step {seen} (waited for {listed_before}) and {extra} s more: summary "
+               f"{s['status']}, HDF5 status {status}, complete {complete}; {steps} whole steps (fields hold "
+               f"{min(lengths.values(), default=0)} to {max(lengths.values(), default=0)} records); the valid index lists {listed}")
 
 # 4. a run stopped by a failed check mid-way records it
 prefix = os.path.join(work, "mass")

@@ -34,7 +34,18 @@
     nsize: {{1 2}separate output}
     timeoutfactor: 5
     args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
-    args: -kernel_density sph -particles_h0_floor 1.25 -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse_sph
+    args: -kernel_density sph -particles_h0_floor 1.25 -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -ridging_cross_tol 0.02
+    args: -output_prefix ridging_coarse_sph
+
+  # the paper's scheme end to end: the SPH density as above and the two half steps of Sec. 3.2 (U implicit and V
+  # explicit, then V implicit and U explicit); measured -6.0 %, 3.5 % and 0.39 % across the wind
+  test:
+    suffix: ridging_coarse_paper
+    nsize: {{1 2}separate output}
+    timeoutfactor: 5
+    args: -options_file ${srcdir}/../options/ridging.opts -grid_nx 25 -grid_ny 25 -kernel_h0 500 -ts_dt 60 -icepic_quiet -output_fields 0
+    args: -kernel_density sph -particles_h0_floor 1.25 -momentum_scheme split -ridging_height_tol 0.08 -ridging_l2_tol 0.06
+    args: -ridging_cross_tol 0.02 -output_prefix ridging_coarse_paper
 
   # IcePIC's block ILU chosen by name as PETSc's own types are (PCRegister): one level on every row of each rank's block
   test:

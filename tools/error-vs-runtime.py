@@ -62,13 +62,14 @@ def pareto(rows, err_key):
 
 # ---- ridging: the analytic steady profile of Sec. 4 of the paper (docs/ridging.md) ----
 RIDGING = ["-options_file", os.path.join(top, "options", "ridging.opts")]
-BASE = dict(dx=400, ppc=2, dt=300, h0=250, density="grid", solver="jfnk", rtol=1e-8)  # the sweeps vary one at a time
+BASE = dict(dx=400, ppc=2, dt=300, h0=250, density="grid", floor=0, scheme="coupled", solver="jfnk", rtol=1e-8)  # one at a time
 
 
 def ridging_args(p):
     n = int(20000 / p["dx"])
     a = ["-grid_nx", str(n), "-grid_ny", str(n), "-kernel_h0", f"{p['h0']:g}", "-particles_per_cell", str(p["ppc"]),
-         "-ts_dt", f"{p['dt']:g}", "-kernel_density", p["density"], "-momentum_jacobian", p["solver"], "-snes_rtol", f"{p['rtol']:g}"]
+         "-ts_dt", f"{p['dt']:g}", "-kernel_density", p["density"], "-momentum_jacobian", p["solver"], "-snes_rtol", f"{p['rtol']:g}",
+         "-particles_h0_floor", f"{p['floor']:g}", "-momentum_scheme", p["scheme"]]
     return RIDGING + a
 
 
@@ -86,7 +87,12 @@ def ridging_cases():
     for ppc in ((1,) if quick else (1, 3, 4)):
         cases.append((f"{ppc} x {ppc} particles", dict(BASE, ppc=ppc)))
     if not quick:
-        cases.append(("SPH density", dict(BASE, density="sph")))
+        cases.append(("SPH density, Eq. 17 literal", dict(BASE, density="sph")))
+        cases.append(("SPH density, h0 floor 1.25 spacings", dict(BASE, density="sph", floor=1.25)))
+        cases.append(("SPH density, h0 floor 1.25 spacings, dt 30 s", dict(BASE, density="sph", floor=1.25, dt=30)))
+        # the split half steps take V (then U) explicitly: stable at 30 s, not at 300 s (docs/ridging.md)
+        cases.append(("split half steps, dt 30 s", dict(BASE, scheme="split", dt=30)))
+        cases.append(("split half steps, SPH floor 1.25, dt 30 s", dict(BASE, scheme="split", density="sph", floor=1.25, dt=30)))
         # plain Picard at dt 300 s ran for more than 8 minutes (failed solves retried at smaller steps)
         # without finishing, so it is in --fine only
         for solver in ("newton", "colored") + (("picard",) if "--fine" in sys.argv else ()):
@@ -99,10 +105,12 @@ def ridging_cases():
 def ridging_row(label, p, s):
     if "exit" in s:  # stopped early: no profile to compare
         return dict(study="ridging", label=label, **p, ranks=s["ranks"], wall_s=s["wall_time_s"], steps=s["steps"],
-                    newton_per_step=s["snes_iterations"] / max(s["steps"], 1), L2=float("inf"), height_err=float("inf"), steady_h=-1)
+                    newton_per_step=s["snes_iterations"] / max(s["steps"], 1), L2=float("inf"), height_err=float("inf"), steady_h=-1,
+                    cross=float("inf"))
     return dict(study="ridging", label=label, **p, ranks=s["ranks"], wall_s=s["wall_time_s"], steps=s["steps"],
                 newton_per_step=s["snes_iterations"] / max(s["steps"], 1), L2=s["profile_error_L2_rel"],
-                height_err=s["ridge_height_m"] / s["ridge_height_analytic_m"] - 1, steady_h=s["steady_time_s"] / 3600)
+                height_err=s["ridge_height_m"] / s["ridge_height_analytic_m"] - 1, steady_h=s["steady_time_s"] / 3600,
+                cross=s["cross_wind_variation_rel"])
 
 
 # ---- ice edge: a full turn of the solid-body rotation (options/rotation.opts), PIC against upwind ----
@@ -212,9 +220,9 @@ def plots(ridge, edge, mms):
 
     def group(r):
         lab = r["label"]
-        for key in ("time step", "grid", "particles", "Jacobian", "rtol", "SPH", "paper", "scene", "base"):
+        for key in ("split", "SPH", "time step", "grid", "particles", "Jacobian", "rtol", "paper", "scene", "base"):
             if key in lab:
-                return {"particles": "particles per cell", "Jacobian": "solver", "rtol": "SNES tolerance", "SPH": "density",
+                return {"particles": "particles per cell", "Jacobian": "solver", "rtol": "SNES tolerance", "SPH": "density", "split": "split half steps",
                         "base": "sweep base"}.get(key, key)
         return lab
 
@@ -290,17 +298,21 @@ def report(ridge, rec, rec_times, paper_times, stages, edge, mms, checks):
     L.append("")
     L.append("## Ridging\n")
     L.append("The error is measured against the analytic steady profile (docs/ridging.md) after 16 h. Each sweep changes one\n"
-             f"setting of the sweep base (400 m cells, 2 x 2 particles, dt 300 s, h0 = 250 m, grid-mediated density, JFNK, SNES\n"
-             "rtol 1e-8); a grid sweep keeps h0 = 0.625 dx. A steady time of - means the kinetic energy had not yet fallen below\n"
-             "1 % of its peak at 16 h.\n")
+             f"setting of the sweep base (400 m cells, 2 x 2 particles, dt 300 s, h0 = 250 m, grid-mediated density, the coupled\n"
+             "(U, V) solve, JFNK, SNES rtol 1e-8); a grid sweep keeps h0 = 0.625 dx. A steady time of - means the kinetic energy\n"
+             "had not yet fallen below 1 % of its peak at 16 h. Cross-wind: the largest standard deviation of the thickness\n"
+             "across the wind over the analytic height. The SPH and split rows are the paper's own density (Eqs. 16-17) and\n"
+             "time stepping (Sec. 3.2); docs/ridging.md explains them.\n")
     L.append("![ridging](evr-ridging.png)\n")
-    L.append("| run | cells (m) | particles | dt (s) | h0 (m) | density | Jacobian | SNES rtol | Newton its/step | wall (s) | profile L2 | ridge height | steady from (h) | Pareto |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    L.append("| run | cells (m) | particles | dt (s) | h0 (m) | density | scheme | Jacobian | SNES rtol | Newton its/step | wall (s) | profile L2 | ridge height | cross-wind | steady from (h) | Pareto |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     front = {id(r) for r in pareto([r for r in ridge if "log_view" not in r["label"]], "L2")}
     for r in ridge:
-        L.append(f"| {r['label']} | {r['dx']:g} | {r['ppc']} x {r['ppc']} | {r['dt']:g} | {r['h0']:g} | {r['density']} | {r['solver']} | "
-                 f"{r['rtol']:g} | {r['newton_per_step']:.2f} | {r['wall_s']:.2f} | {100 * r['L2']:.2f} % | {100 * r['height_err']:+.2f} % | "
-                 f"{r['steady_h']:.1f} | {'yes' if id(r) in front else ''} |".replace("| -0.0 |", "| - |"))
+        density = r["density"] + (f" (floor {r['floor']:g})" if r["floor"] else "")
+        L.append(f"| {r['label']} | {r['dx']:g} | {r['ppc']} x {r['ppc']} | {r['dt']:g} | {r['h0']:g} | {density} | {r['scheme']} | "
+                 f"{r['solver']} | {r['rtol']:g} | {r['newton_per_step']:.2f} | {r['wall_s']:.2f} | {100 * r['L2']:.2f} % | "
+                 f"{100 * r['height_err']:+.2f} % | {100 * r['cross']:.2f} % | {r['steady_h']:.1f} | {'yes' if id(r) in front else ''} |"
+                 .replace("| -0.0 |", "| - |"))
     L.append("")
     L.append("### Time per stage at the sweep base (-log_view)\n")
     names = [k for k in stages[1]["stages"]]

@@ -227,6 +227,10 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
     PetscReal M  = FaceMass(m, &c[aj][ai], &c[j][i]), rCaf, rCwf, ua, va, uw, vw;
     PetscReal xc = FaceComp(x, i, j, comp), ob = FaceOther(x, i, j, comp), ux = comp ? ob : xc, vy = comp ? xc : ob;
     PetscReal d, a, b, a1, b1, fc = (comp ? 0.25 : -0.25) * M * fo->f;
+    if (comp == m->expl.comp && !m->patch.pattern) { /* a split half step's explicit row: M xdot + its start's -forces */
+      RowAdd(rb, i, j, comp, M * shift);
+      return;
+    }
     FaceDrag(m, c[aj][ai].N, c[j][i].N, &rCaf, &rCwf);
     FieldAt(comp, Aw, fo->ua, fo->va, i, j, &ua, &va);
     FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);

@@ -1,6 +1,7 @@
 #include "momentum_impl.h"
 
 const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOMENTUM_", NULL};
+const char *const MomentumSchemes[] = {"coupled", "split", "MomentumScheme", "SCHEME_", NULL};
 const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
 const char *const MGTransfers[]     = {"cgrid", "dmda", "MGTransfer", "MG_TRANSFER_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
@@ -22,6 +23,7 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->opt.asm_overlap   = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
   m->scale.speed_start = -1; /* not known before the first step */
   m->opt.its_max       = -1;
+  m->expl.comp         = -1;
   m->opt.jacobian      = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
@@ -206,6 +208,14 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "of Shih et al. 2023; full steps unless -snes_linesearch_type says otherwise)",
       NULL, JacobianTypes, (PetscEnum)m->opt.jacobian, (PetscEnum *)&m->opt.jacobian, NULL));
   PetscCall(PetscOptionsEnum(
+      "-scheme",
+      "coupled: solve (U, V) together in one implicit step; split: the paper's two half steps of dt/2 (Wang et al. 2005, "
+      "Sec. 3.2), U implicit with V explicit (forward Euler), a particle update, then V implicit with U explicit and a "
+      "particle update. Both halves use the one residual: the explicit component's rows take its forces at the half's "
+      "start. The explicit half is stable only for steps under the viscous limit (about M dx^2 / (zeta h)); the speed "
+      "check cuts longer ones",
+      NULL, MomentumSchemes, (PetscEnum)m->opt.scheme, (PetscEnum *)&m->opt.scheme, NULL));
+  PetscCall(PetscOptionsEnum(
       "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
       MomentumTypes, (PetscEnum)m->opt.type, (PetscEnum *)&m->opt.type, NULL));
   PetscCall(PetscOptionsReal(
@@ -262,6 +272,8 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
     m->mms->U0   = mms_speed;
     m->mms->h0   = 0.5;
   }
+  PetscCheck(m->opt.scheme == SCHEME_COUPLED || (m->opt.type == MOMENTUM_VP && !m->mms), m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_scheme split needs -momentum_type vp and no -momentum_mms: it splits the momentum solve");
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->opt.v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->opt.mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->opt.retry_max, 0, 30));
@@ -356,6 +368,10 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   PetscCall(TSSetDM(m->ts, g->dau));
   PetscCall(TSSetProblemType(m->ts, TS_NONLINEAR));
   PetscCall(TSSetType(m->ts, TSBEULER));
+  if (m->opt.scheme == SCHEME_SPLIT) { /* only a split run keeps the explicit forces */
+    PetscCall(VecDuplicate(m->U, &m->expl.F0));
+    PetscCall(VecDuplicate(m->U, &m->expl.zero));
+  }
   PetscCall(DMDATSSetIFunctionLocal(g->dau, INSERT_VALUES, (DMDATSIFunctionLocal)MomentumFormIFunctionLocal, m));
   /* without a hand-written Jacobian, PETSc colours the DMDA stencil and differences the residual:
    * the exact (Newton) Jacobian, at one residual per colour */
@@ -454,6 +470,8 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(TSDestroy(&m->ts));
   PetscCall(VecDestroy(&m->U));
   PetscCall(VecDestroy(&m->Uprev));
+  PetscCall(VecDestroy(&m->expl.F0));
+  PetscCall(VecDestroy(&m->expl.zero));
   PetscCall(VecDestroy(&m->lcell));
   PetscCall(VecDestroy(&m->lwater));
   PetscCall(VecDestroy(&m->lair));

@@ -81,6 +81,17 @@ static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode MomentumSetExplicit(Momentum m, PetscInt comp)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(comp >= -1 && comp <= 1, m->comm, PETSC_ERR_ARG_OUTOFRANGE, "Explicit component %" PetscInt_FMT " is not -1, 0 or 1",
+             comp);
+  PetscCheck(comp < 0 || m->expl.F0, m->comm, PETSC_ERR_ORDER, "An explicit component needs -momentum_scheme split");
+  if (comp != m->expl.comp) m->pcs.pc_dt = 0.0; /* the other half's matrix: its preconditioner is not this one's */
+  m->expl.comp = comp;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
 {
   PetscReal           t0, bound = 0, drift[2];
@@ -100,6 +111,13 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   PetscCall(TSGetTime(m->ts, &t0));
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(VecCopy(m->U, m->Uprev));
+  if (m->expl.comp >= 0) { /* the explicit component's forces at the start: the residual with no rate, all implicit */
+    PetscInt comp = m->expl.comp;
+    m->expl.comp  = -1;
+    PetscCall(VecZeroEntries(m->expl.zero));
+    PetscCall(TSComputeIFunction(m->ts, t0, m->U, m->expl.zero, m->expl.F0, PETSC_FALSE));
+    m->expl.comp = comp;
+  }
   PetscCall(MomentumForceScales(m, &m->scale.force_drive, &m->scale.force_terms, drift, &m->scale.decay_rate));
   if (m->opt.ringing_check) PetscCall(RingingCheck(m, dt, t0));
   {
