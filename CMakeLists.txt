@@ -48,6 +48,10 @@ add_library(icepic_core STATIC
   src/ridging.c
   src/icepic.c)
 target_include_directories(icepic_core PUBLIC include PRIVATE src)
+# The SPH sums of Eq. 16 (src/interp.c) select each term after computing it, branch-free so that they vectorise; the
+# compiler does so only where a floating-point comparison may not trap. No term can raise an exception the select drops:
+# the exponent is clamped and the smoothing lengths are positive.
+set_source_files_properties(src/interp.c PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_link_libraries(icepic_core PUBLIC PkgConfig::PETSc PkgConfig::HDF5 MPI::MPI_C ${MATH_LIB})
 
 add_executable(icepic src/main.c)

@@ -240,6 +240,8 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
 typedef struct {
   PetscReal x, y, m, h;
 } SPHPoint;
+/* Bins of a cell side: finer ones (half a side) measured slower in bench_pic, their rows too short to vectorise */
+#define SPH_BIN_SUB 1
 
 /* The points the local particles' sums read: the local particles, then the particles of other ranks within reach
  * of this rank's patch (ghosts, one all-to-all: each particle goes to every rank whose patch lies within H cells of
@@ -308,86 +310,186 @@ static PetscErrorCode SPHGatherPoints(Interp in, Grid g, PetscInt nloc, const Pe
   PetscFunctionReturn(0);
 }
 
-/* A cell list of the points over the rank's patch and H cells around it: bin b holds idx[start[b]..start[b+1]). */
-typedef struct {
-  PetscInt  nbx, nby, H, xs, ys;
-  PetscInt *start, *idx;
-} SPHBins;
-
-/* The bin (bx, by) of point P, and its index, -1 outside the list. */
-static inline PetscInt SPHBinOf(const SPHBins *bins, Grid g, const SPHPoint *P, PetscInt *bx, PetscInt *by)
+/* exp(-t) for t in [0, 40] to about an ulp, in arithmetic the compiler can vectorise (libm's exp is a call it cannot):
+ * t = n ln 2 - r with |r| <= ln(2)/2, e^-r by its Taylor series to r^13 (remainder below 1e-17), and 2^n put into the
+ * exponent bits. The sums of Eq. 16 take one a pair, most of their cost. */
+static inline PetscReal ExpNeg(PetscReal t)
 {
-  *bx = (PetscInt)PetscFloorReal(P->x / g->dx) - bins->xs + bins->H;
-  *by = (PetscInt)PetscFloorReal(P->y / g->dy) - bins->ys + bins->H;
-  return (*bx >= 0 && *bx < bins->nbx && *by >= 0 && *by < bins->nby) ? *by * bins->nbx + *bx : -1;
+  const PetscReal shift = 6755399441055744.0; /* 1.5 2^52: adding it rounds to an integer held in the low bits */
+  const PetscReal ln2hi = 6.93147180369123816490e-01, ln2lo = 1.90821492927058770002e-10;
+  PetscReal       kd = -t * 1.4426950408889634 + shift, n, r, p, scale;
+  int64_t         bits;
+
+  memcpy(&bits, &kd, sizeof(bits));
+  n    = kd - shift;
+  r    = (-t - n * ln2hi) - n * ln2lo;
+  p    = 1.0 / 6227020800.0;
+  p    = p * r + 1.0 / 479001600.0;
+  p    = p * r + 1.0 / 39916800.0;
+  p    = p * r + 1.0 / 3628800.0;
+  p    = p * r + 1.0 / 362880.0;
+  p    = p * r + 1.0 / 40320.0;
+  p    = p * r + 1.0 / 5040.0;
+  p    = p * r + 1.0 / 720.0;
+  p    = p * r + 1.0 / 120.0;
+  p    = p * r + 1.0 / 24.0;
+  p    = p * r + 1.0 / 6.0;
+  p    = p * r + 0.5;
+  p    = p * r + 1.0;
+  p    = p * r + 1.0;
+  bits = (bits - INT64_C(0x4338000000000000) + 1023) << 52; /* the integer n, as the exponent of 2^n */
+  memcpy(&scale, &bits, sizeof(scale));
+  return p * scale;
 }
 
-static PetscErrorCode SPHBinsCreate(Grid g, const DMDALocalInfo *info, PetscInt H, const SPHPoint *pts, PetscInt npts,
-                                    SPHBins *bins)
+/* The points of Eq. 16's sums in a cell list over the rank's patch and H cells around it, sorted by cell (bin), in
+ * columns of coordinates, masses and smoothing lengths, so that the points of a row of bins lie side by side: two
+ * lists, the local particles (perm: each one's index among them) and the others (ghosts and mirror images). */
+typedef struct {
+  PetscInt   nbx, nby;
+  PetscReal  x0, y0, bdx, bdy; /* the list's corner and its bins' sides (m) */
+  PetscInt  *start[2];         /* bin b of list l holds its points [start[l][b], start[l][b + 1]) */
+  PetscReal *x[2], *y[2], *m[2], *h[2];
+  PetscInt  *perm; /* sorted local point k is local particle perm[k] */
+} SPHBins;
+
+static inline PetscInt SPHBinX(const SPHBins *bins, Grid g, PetscReal x)
 {
-  PetscInt *fill, nb, bx, by;
+  return (PetscInt)PetscFloorReal((x - bins->x0) / bins->bdx);
+}
+
+static inline PetscInt SPHBinY(const SPHBins *bins, Grid g, PetscReal y)
+{
+  return (PetscInt)PetscFloorReal((y - bins->y0) / bins->bdy);
+}
+
+static PetscErrorCode SPHBinsCreate(Grid g, const DMDALocalInfo *info, PetscInt H, PetscInt sub, const SPHPoint *pts,
+                                    PetscInt nloc, PetscInt npts, SPHBins *bins)
+{
+  PetscInt nb, *binof, *fill;
 
   PetscFunctionBeginUser;
-  bins->H   = H;
-  bins->xs  = info->xs;
-  bins->ys  = info->ys;
-  bins->nbx = info->xm + 2 * H;
-  bins->nby = info->ym + 2 * H;
+  bins->x0  = (info->xs - H) * g->dx;
+  bins->y0  = (info->ys - H) * g->dy;
+  bins->bdx = g->dx / sub;
+  bins->bdy = g->dy / sub;
+  bins->nbx = (info->xm + 2 * H) * sub;
+  bins->nby = (info->ym + 2 * H) * sub;
   nb        = bins->nbx * bins->nby;
-  PetscCall(PetscCalloc1(nb + 1, &bins->start));
-  PetscCall(PetscMalloc1(npts, &bins->idx));
-  for (PetscInt k = 0; k < npts; k++) {
-    PetscInt b = SPHBinOf(bins, g, &pts[k], &bx, &by);
-    if (b >= 0) bins->start[b + 1]++;
+  PetscCall(PetscMalloc2(npts, &binof, nb, &fill));
+  for (PetscInt l = 0; l < 2; l++) {
+    PetscInt k0 = l ? nloc : 0, k1 = l ? npts : nloc, n = 0;
+    PetscCall(PetscCalloc1(nb + 1, &bins->start[l]));
+    for (PetscInt k = k0; k < k1; k++) {
+      PetscInt bx = SPHBinX(bins, g, pts[k].x), by = SPHBinY(bins, g, pts[k].y);
+      binof[k] = (bx >= 0 && bx < bins->nbx && by >= 0 && by < bins->nby) ? by * bins->nbx + bx : -1;
+      if (binof[k] >= 0) {
+        bins->start[l][binof[k] + 1]++;
+        n++;
+      }
+    }
+    for (PetscInt b = 0; b < nb; b++) bins->start[l][b + 1] += bins->start[l][b];
+    PetscCall(PetscMalloc4(n, &bins->x[l], n, &bins->y[l], n, &bins->m[l], n, &bins->h[l]));
+    if (!l) PetscCall(PetscMalloc1(n, &bins->perm));
+    PetscCall(PetscArraycpy(fill, bins->start[l], nb));
+    for (PetscInt k = k0; k < k1; k++) {
+      PetscInt q;
+      if (binof[k] < 0) continue;
+      q             = fill[binof[k]]++;
+      bins->x[l][q] = pts[k].x, bins->y[l][q] = pts[k].y, bins->m[l][q] = pts[k].m, bins->h[l][q] = pts[k].h;
+      if (!l) bins->perm[q] = k;
+    }
   }
-  for (PetscInt b = 0; b < nb; b++) bins->start[b + 1] += bins->start[b];
-  PetscCall(PetscMalloc1(nb, &fill));
-  PetscCall(PetscArraycpy(fill, bins->start, nb));
-  for (PetscInt k = 0; k < npts; k++) {
-    PetscInt b = SPHBinOf(bins, g, &pts[k], &bx, &by);
-    if (b >= 0) bins->idx[fill[b]++] = k;
-  }
-  PetscCall(PetscFree(fill));
+  PetscCall(PetscFree2(binof, fill));
   PetscFunctionReturn(0);
 }
 
-/* The sums of Eq. 16 at the nloc local points (the first of pts), into dens: each pair of local particles is
- * evaluated once and added to both; a bin wholly beyond the reach is skipped. */
-static void SPHSum(Interp in, Grid g, const SPHBins *bins, const SPHPoint *pts, PetscInt nloc, PetscReal reach, PetscReal *dens)
+static PetscErrorCode SPHBinsDestroy(SPHBins *bins)
 {
-  const PetscReal cutmax2 = reach * reach, s2 = in->support * in->support;
-  const PetscInt  rx = (PetscInt)PetscCeilReal(reach / g->dx), ry = (PetscInt)PetscCeilReal(reach / g->dy);
-  const PetscInt  nbx = bins->nbx, nby = bins->nby, H = bins->H, *start = bins->start, *idx = bins->idx;
-
-  for (PetscInt k = 0; k < nloc; k++) dens[k] = pts[k].m / (PETSC_PI * pts[k].h * pts[k].h);
-  for (PetscInt k = 0; k < nloc; k++) {
-    PetscInt  bx, by;
-    PetscReal ox, oy, sk = 0;
-    (void)SPHBinOf(bins, g, &pts[k], &bx, &by);
-    ox = pts[k].x - (bx - H + bins->xs) * g->dx, oy = pts[k].y - (by - H + bins->ys) * g->dy; /* offset in its bin */
-    for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++) {
-      PetscReal ey = jy < by ? oy + (by - jy - 1) * g->dy : (jy > by ? (jy - by) * g->dy - oy : 0.0); /* gap to the bin row */
-      if (ey * ey > cutmax2) continue;
-      for (PetscInt jx = PetscMax(bx - rx, 0); jx <= PetscMin(bx + rx, nbx - 1); jx++) {
-        PetscInt  c  = jy * nbx + jx;
-        PetscReal ex = jx < bx ? ox + (bx - jx - 1) * g->dx : (jx > bx ? (jx - bx) * g->dx - ox : 0.0);
-        if (ex * ex + ey * ey > cutmax2) continue; /* the whole bin lies outside the support */
-        for (PetscInt q = start[c]; q < start[c + 1]; q++) {
-          const PetscInt  iq  = idx[q];
-          const SPHPoint *pq  = &pts[iq];
-          PetscReal       ddx = pq->x - pts[k].x, ddy = pq->y - pts[k].y, r2 = ddx * ddx + ddy * ddy, h, inv, w;
-          if (iq < nloc && iq <= k) continue; /* a local pair is done from its lower index */
-          h   = 0.5 * (pts[k].h + pq->h);
-          inv = 1.0 / (h * h);
-          if (r2 > s2 * h * h) continue;
-          w = PetscExpReal(-r2 * inv) * inv / PETSC_PI;
-          sk += pq->m * w;
-          if (iq < nloc) dens[iq] += pts[k].m * w;
-        }
-      }
-    }
-    dens[k] += sk;
+  PetscFunctionBeginUser;
+  for (PetscInt l = 0; l < 2; l++) {
+    PetscCall(PetscFree(bins->start[l]));
+    PetscCall(PetscFree4(bins->x[l], bins->y[l], bins->m[l], bins->h[l]));
   }
+  PetscCall(PetscFree(bins->perm));
+  PetscFunctionReturn(0);
+}
+
+/* Eq. 16's terms of point (px, py) of mass pm and smoothing length ph against the points [q0, q1) of list l: their
+ * sum, and with add (sym) each term's share pm W added to the other point's sum too. Branch-free, so that it vectorises:
+ * a term beyond the support is computed and then dropped. */
+#define SPH_TERM                                                                                                                 \
+  PetscReal ddx = x[q] - px, ddy = y[q] - py, r2 = ddx * ddx + ddy * ddy, hq = 0.5 * (ph + h[q]), hh = hq * hq;                  \
+  PetscReal inv = 1.0 / hh, t = r2 * inv, e = ExpNeg(t < 40.0 ? t : 40.0) * inv * (1.0 / PETSC_PI);                              \
+  PetscReal w = r2 <= s2 * hh ? e : 0.0
+
+static inline PetscReal SPHRange(const SPHBins *bins, PetscInt l, PetscInt q0, PetscInt q1, PetscReal px, PetscReal py,
+                                 PetscReal ph, PetscReal s2)
+{
+  const PetscReal *restrict x = bins->x[l], *restrict y = bins->y[l], *restrict m = bins->m[l], *restrict h = bins->h[l];
+  PetscReal s = 0;
+
+  for (PetscInt q = q0; q < q1; q++) {
+    SPH_TERM;
+    s += m[q] * w;
+  }
+  return s;
+}
+
+static inline PetscReal SPHRangeSym(const SPHBins *bins, PetscInt q0, PetscInt q1, PetscReal px, PetscReal py, PetscReal pm,
+                                    PetscReal ph, PetscReal s2, PetscReal *restrict add)
+{
+  const PetscReal *restrict x = bins->x[0], *restrict y = bins->y[0], *restrict m = bins->m[0], *restrict h = bins->h[0];
+  PetscReal s = 0;
+
+  for (PetscInt q = q0; q < q1; q++) {
+    SPH_TERM;
+    s += m[q] * w;
+    add[q] += pm * w;
+  }
+  return s;
+}
+
+/* The sums of Eq. 16 at the local points, into dens (the local particles' order). Each pair of local particles is
+ * evaluated once, from the one earlier in the cell list, and added to both: the later points of its own row of bins
+ * and the rows above; the other points, from every row. A row's bins are those the disc of the reach meets. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static PetscErrorCode
+SPHSum(Interp in, Grid g, const SPHBins *bins, PetscReal reach, PetscReal *dens)
+{
+  const PetscReal s2  = in->support * in->support;
+  const PetscInt  nbx = bins->nbx, nby = bins->nby, ry = (PetscInt)PetscCeilReal(reach / bins->bdy);
+  const PetscInt  nl = bins->start[0][nbx * nby];
+  PetscReal      *sum;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(nl, &sum));
+  for (PetscInt a = 0; a < nl; a++) sum[a] = bins->m[0][a] / (PETSC_PI * bins->h[0][a] * bins->h[0][a]);
+  for (PetscInt a = 0; a < nl; a++) {
+    const PetscReal px = bins->x[0][a], py = bins->y[0][a], pm = bins->m[0][a], ph = bins->h[0][a];
+    const PetscInt  by = SPHBinY(bins, g, py);
+    const PetscReal oy = py - (bins->y0 + by * bins->bdy); /* the point's place in its bin row */
+    PetscReal       s  = 0;
+    for (PetscInt jy = PetscMax(by - ry, 0); jy <= PetscMin(by + ry, nby - 1); jy++) {
+      PetscReal ey = jy < by ? oy + (by - jy - 1) * bins->bdy : (jy > by ? (jy - by) * bins->bdy - oy : 0.0), ext;
+      PetscInt  lo, hi;
+      if (ey > reach) continue;
+      ext = PetscSqrtReal(reach * reach - ey * ey);
+      lo  = jy * nbx + PetscMax(SPHBinX(bins, g, px - ext), 0);
+      hi  = jy * nbx + PetscMin(SPHBinX(bins, g, px + ext), nbx - 1) + 1;
+      s += SPHRange(bins, 1, bins->start[1][lo], bins->start[1][hi], px, py, ph, s2);
+      if (jy == by)
+        s += SPHRangeSym(bins, a + 1, bins->start[0][hi], px, py, pm, ph, s2, sum);
+      else if (jy > by)
+        s += SPHRangeSym(bins, bins->start[0][lo], bins->start[0][hi], px, py, pm, ph, s2, sum);
+    }
+    sum[a] += s;
+  }
+  for (PetscInt a = 0; a < nl; a++) dens[bins->perm[a]] = sum[a];
+  PetscCall(PetscFree(sum));
+  PetscFunctionReturn(0);
 }
 
 /* Eq. 16 as the particle-particle sum M_k = sum_j m_j W(r_k - r_j, h_kj), circular support
@@ -395,7 +497,7 @@ static void SPHSum(Interp in, Grid g, const SPHBins *bins, const SPHPoint *pts, 
  * Eq. 16 while all h0 are equal), so that each pair costs one exponential for both particles. Particles of other
  * ranks within reach come as ghosts, and every particle near a closed wall gets a mirror image beyond it, so that the
  * sum does not fall to half at a wall (the same choice as the grid kernel's fold). Neighbours are found through a
- * cell list over the rank's patch and its halo. */
+ * cell list over the rank's patch and its halo, sorted by cell. */
 static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
 {
   DMDALocalInfo info;
@@ -416,11 +518,13 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
   reach = in->support * gh0max;
   H     = (PetscInt)PetscCeilReal(reach / PetscMin(g->dx, g->dy));
   PetscCall(SPHGatherPoints(in, g, nloc, x, m, h0, H, reach, &pts, &npts));
-  PetscCall(SPHBinsCreate(g, &info, H, pts, npts, &bins));
-  SPHSum(in, g, &bins, pts, nloc, reach, dens);
-  PetscCall(PetscFree(bins.start));
-  PetscCall(PetscFree(bins.idx));
+  PetscCall(SPHBinsCreate(g, &info, H, SPH_BIN_SUB, pts, nloc, npts, &bins));
+  PetscCheck(bins.start[0][bins.nbx * bins.nby] == nloc, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "%" PetscInt_FMT " of this rank's %" PetscInt_FMT " particles lie outside its patch",
+             nloc - bins.start[0][bins.nbx * bins.nby], nloc);
   PetscCall(PetscFree(pts));
+  PetscCall(SPHSum(in, g, &bins, reach, dens));
+  PetscCall(SPHBinsDestroy(&bins));
   PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
   PetscCall(ParticlesRestoreField(p, PARTICLE_H0, &h0));
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
