@@ -298,7 +298,7 @@ def report(ridge, rec, rec_times, paper_times, stages, edge, mms, checks):
     L.append("")
     L.append("## Ridging\n")
     L.append("The error is measured against the analytic steady profile (docs/ridging.md) after 16 h. Each sweep changes one\n"
-             f"setting of the sweep base (400 m cells, 2 x 2 particles, dt 300 s, h0 = 250 m, grid-mediated density, the coupled\n"
+             "setting of the sweep base (400 m cells, 2 x 2 particles, dt 300 s, h0 = 250 m, grid-mediated density, the coupled\n"
              "(U, V) solve, JFNK, SNES rtol 1e-8); a grid sweep keeps h0 = 0.625 dx. A steady time of - means the kinetic energy\n"
              "had not yet fallen below 1 % of its peak at 16 h. Cross-wind: the largest standard deviation of the thickness\n"
              "across the wind over the analytic height. The SPH and split rows are the paper's own density (Eqs. 16-17) and\n"
@@ -354,28 +354,41 @@ def report(ridge, rec, rec_times, paper_times, stages, edge, mms, checks):
 FINDINGS = """## What the sweeps say
 
 Read from the tables above (figures from the run of the tool that wrote this file; the timings of
-one run vary by about 15 % on this machine, as the repeated runs of the paper configuration show):
+one run vary by about 15 % on this machine, as the repeated runs of the paper configuration show,
+and more where other work shared the machine, as it did for a few minutes of this run, around the
+coloured Jacobian's 17 s):
 
 - The time step is the lever. The ridge is a slow, steady feature: from dt = 9 s to 150 s the
   error does not change (2.49-2.52 %), at 300 s it is 2.06 %, and the cost falls with the number of
-  steps (124 s at 9 s, 9 s at 300 s). At 450 s and 600 s the ridge overshoots (14 % and 17 %,
+  steps (98 s at 9 s, 4 s at 300 s). At 450 s and 600 s the ridge overshoots (14 % and 17 %,
   +22 % and +28 % in height) and is not steady at 16 h.
 - The kernel width h0 matters more than the time step: the paper's h0 = 400 m gives 3.33 % at
   dt = 9 s, h0 = 250 m gives 2.52 % at the same step.
-- The grid: 800 m cells give 5.2 % in 1 s, 200 m cells (h0 = 125 m, dt = 150 s) 1.51 % in 94 s, the
-  lowest error of the study; 1 % is not reached. With --fine, 100 m cells (dt = 150 s) gave 1.75 %
-  in 881 s in an earlier run of the tool (with other work on the second core): no better than
-  200 m, so the error there is no longer the grid's.
+- The grid: 800 m cells give 5.2 % in 1 s, 200 m cells (h0 = 125 m, dt = 150 s) 1.51 % in 50 s;
+  1 % is not reached. With --fine, 100 m cells (dt = 150 s) gave 1.75 % in 881 s in an earlier run
+  of the tool (with other work on the second core): no better than 200 m, so the error there is no
+  longer the grid's.
 - Particles per cell change the error little (1 x 1: 2.21 %, 3 x 3: 2.25 %, 4 x 4: 2.49 %) and 1 x 1
-  is the cheapest; the SPH density fails this test (a 251 % profile error: the ridge piles up to
-  several metres), as docs/ridging.md found.
+  is the cheapest.
+- The paper's SPH density (Eqs. 16-17): as printed it fails (a 251 % profile error, +585 % in
+  height, 224 % across the wind: the ridge piles up to several metres; docs/ridging.md measures
+  why). With Eq. 17's h0 floored at 1.25 particle spacings it passes: at dt = 300 s 2.61 %, +2.01 %
+  and 1.97 % across the wind (not steady at 16 h), at dt = 30 s 1.40 %, -2.36 % and 0.63 %, the
+  lowest profile error of the study, in 56 s against the grid-mediated density's 31 s at that step
+  (1.8 times, whole runs).
+- The paper's split half steps (Sec. 3.2, `-momentum_scheme split`) give the coupled solve's ridge at
+  dt = 30 s (2.53 % against 2.52 % with the grid density, 1.41 % against 1.40 % with SPH) at 1.6 and
+  1.5 times its cost (50 s against 31 s, 85 s against 56 s): two solves a step, 3.9 Newton iterations
+  against 2.1. Their explicit halves cannot take dt = 300 s, the step that makes the coupled solve
+  24 times cheaper than the paper's configuration.
 - The Jacobian does not change the answer (2.06 % with JFNK, the Newton matrix and the coloured
-  Jacobian), only the time (7-9 s). Plain Picard at dt = 300 s did not finish in 8 minutes (its
-  failed solves are retried at smaller steps) and is left to --fine.
-- The SNES tolerance: 1e-2 halves the Newton iterations (1.70 a step against 3.43) and the time
-  with the same profile error (2.06 %, ridge height -2.57 % against -2.54 %): on this steady
-  problem the nonlinear error of each step does not accumulate. That makes it the recommended
-  setting here; a transient scene (the tides of Liaodong Bay) should keep a tight tolerance.
+  Jacobian), only the time. Plain Picard at dt = 300 s did not finish in 8 minutes (its failed solves
+  are retried at smaller steps) and is left to --fine.
+- The SNES tolerance: 1e-2 cuts the Newton iterations to 0.98 a step against 3.07, and the time to
+  2.8 s against 4.2 s, with the same profile error (2.07 % against 2.06 %, ridge height -2.57 %
+  against -2.54 %): on this steady problem the nonlinear error of each step does not accumulate.
+  That makes it the recommended setting here; a transient scene (the tides of Liaodong Bay) should
+  keep a tight tolerance.
 - options/ridging.opts keeps the paper's dt = 9 s, since it is the paper's Table 1 scene (and
   docs/ridging.md reports it); options/ridging-fast.opts overlays the recommended dt = 300 s and
   SNES rtol 1e-2 (`-options_file options/ridging.opts -options_file options/ridging-fast.opts`).
