@@ -98,7 +98,7 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
   PetscReal         loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax = 0;
 
   PetscFunctionBeginUser;
-  PetscCall(VecNorm(U, NORM_INFINITY, &d->max_speed));
+  PetscCall(GridFaceSpeedMax(g, U, &d->max_speed)); /* open water included */
   PetscCall(DMGetLocalVector(g->dau, &lu));
   PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
   PetscCall(DMDAVecGetArrayRead(g->dau, lu, &u));

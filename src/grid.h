@@ -58,6 +58,9 @@ PETSC_INTERN PetscErrorCode GridDestroy(Grid *);
 /* A DMDA on the (nx+1) x (ny+1) nodes with the cell DMDA's layout (the last rank in each direction
  * owns the extra node), so node (i, j) and cell (i, j) live on the same rank. */
 PETSC_INTERN PetscErrorCode GridCreateNodeDA(Grid, PetscInt dof, PetscInt width, DM *);
+/* Collective: the largest speed at a face of U (a global vector of dau), each component with the other averaged from
+ * the four faces about it; wall faces and unused slots hold zero. */
+PETSC_INTERN PetscErrorCode GridFaceSpeedMax(Grid, Vec U, PetscReal *smax);
 /* Reads nblocks fields of ny rows of nx values (north row first, '#' comment lines) into
  * vals[(b ny + j) nx + i] (j from the south), on rank 0, and broadcasts them; any value outside
  * [lo, hi], a NaN, or a wrong count is an error that names the option. */

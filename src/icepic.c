@@ -60,6 +60,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(PetscOptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(ip->comm, "icepic_progress", ip->progress_every, 0, 1000000000));
+  PetscCall(OptionsUnusedFromOptions(ip->comm));
   PetscOptionsBegin(ip->comm, NULL, "Transport of the ice", NULL);
   PetscCall(PetscOptionsEnum("-transport",
                              "How ice moves: pic (particles, the paper's method), upwind (first-order Eulerian baseline) or none "
@@ -400,6 +401,7 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
   PetscInt  every, nsteps_est;
   PetscBool ok = PETSC_TRUE, written = PETSC_FALSE, interrupted = PETSC_FALSE;
   int       signal_got = 0; /* the largest signal number any rank received */
+  PetscReal wall_start = MPI_Wtime(), time_start = ip->time;
 
   PetscFunctionBeginUser;
   eps        = 1e-9 * m->opt.dt;
@@ -471,9 +473,15 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
         break;
       }
     }
-    if (!ip->quiet && ip->steps % every == 0)
-      PetscCall(PetscPrintf(ip->comm, "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s\n",
-                            ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed));
+    if (!ip->quiet && ip->steps % every == 0) { /* the time left at the pace of the run so far */
+      PetscReal wall = MPI_Wtime() - wall_start, done = ip->time - time_start;
+      PetscReal left = done > 0 ? wall * (m->opt.max_time - ip->time) / done : 0;
+      PetscCall(PetscPrintf(ip->comm,
+                            "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s  wall %.1f s, "
+                            "about %.1f s left\n",
+                            ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)wall,
+                            (double)left));
+    }
   }
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
   PetscCall(ProbesWriteHDF5(ip->probes, ip->output));
@@ -493,6 +501,37 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
   *ok_out          = ok;
   *interrupted_out = interrupted;
   *signal_out      = signal_got;
+  PetscFunctionReturn(0);
+}
+
+/* What TSSolve() shows at its end, for the options that ask: IcePIC steps the TS itself (TSStep, between the PIC
+ * phases), so -ts_view, -ts_view_solution and -ts_converged_reason are honoured here, with the reason the run ended. */
+static PetscErrorCode TSEndViewers(IcePIC ip, PetscBool ok, PetscBool interrupted)
+{
+  Momentum          m = ip->momentum;
+  PetscViewer       viewer;
+  PetscViewerFormat format;
+  PetscBool         flg;
+  TSConvergedReason reason;
+
+  PetscFunctionBeginUser;
+  if (!m->ts) PetscFunctionReturn(0);
+  reason = !ok                                              ? TS_DIVERGED_NONLINEAR_SOLVE
+           : interrupted                                    ? TS_CONVERGED_USER
+           : ip->time >= m->opt.max_time - 1e-9 * m->opt.dt ? TS_CONVERGED_TIME
+                                                            : TS_CONVERGED_ITS;
+  PetscCall(TSSetConvergedReason(m->ts, reason));
+  PetscCall(PetscOptionsGetViewer(ip->comm, NULL, NULL, "-ts_converged_reason", &viewer, &format, &flg));
+  if (flg) {
+    PetscCall(PetscViewerPushFormat(viewer, format));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "TS %s due to %s at step %" PetscInt_FMT ", t = %g s\n",
+                                     reason > 0 ? "converged" : "diverged", TSConvergedReasons[reason], ip->steps,
+                                     (double)ip->time));
+    PetscCall(PetscViewerPopFormat(viewer));
+    PetscCall(PetscViewerDestroy(&viewer));
+  }
+  PetscCall(TSViewFromOptions(m->ts, NULL, "-ts_view"));
+  PetscCall(VecViewFromOptions(m->U, (PetscObject)m->ts, "-ts_view_solution"));
   PetscFunctionReturn(0);
 }
 
@@ -601,6 +640,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(ProbesClose(ip->probes));
   PetscCall(RidgingClose(ip->ridging));
   PetscCall(WriteSummary(ip));
+  PetscCall(TSEndViewers(ip, ok, interrupted));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
              "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", signal_got, (double)ip->time,

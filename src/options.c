@@ -95,7 +95,23 @@ static OptionTime OptionReadAt(const char name[])
   return OPTION_AT_SETUP;
 }
 
-/* Errors out on the options of the given read times that are still unused. */
+static const char *const UnusedModes[] = {"error", "warn", "UnusedMode", "UNUSED_", NULL};
+static PetscInt          unused_warn   = 0; /* -options_unused: 0 error, 1 warn */
+
+PetscErrorCode OptionsUnusedFromOptions(MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, NULL, "Options given but never read", NULL);
+  PetscCall(PetscOptionsEList("-options_unused",
+                              "What an option given but never read (misspelt, or not valid for the scene) does: error (exit 62, "
+                              "before anything is written; after the run for the viewers read at its end) or warn (listed, and "
+                              "the run goes on)",
+                              NULL, UnusedModes, 2, UnusedModes[unused_warn], &unused_warn, NULL));
+  PetscOptionsEnd();
+  PetscFunctionReturn(0);
+}
+
+/* Errors out (or with -options_unused warn, warns) on the options of the given read times that are still unused. */
 static PetscErrorCode CheckUsed(MPI_Comm comm, PetscBool setup, PetscBool first_step, PetscBool solve_end)
 {
   PetscInt n, bad = 0;
@@ -107,12 +123,17 @@ static PetscErrorCode CheckUsed(MPI_Comm comm, PetscBool setup, PetscBool first_
     OptionTime at = OptionReadAt(names[i]);
     if (OptionReadAtFinalize(names[i])) continue;
     if (!(at == OPTION_AT_SETUP ? setup : at == OPTION_AT_FIRST_STEP ? first_step : solve_end)) continue;
-    PetscCall(PetscPrintf(comm, "Error: option -%s%s%s was given but never used (misspelt, or not valid for this scene)\n",
-                          names[i], values[i] ? " " : "", values[i] ? values[i] : ""));
+    PetscCall(PetscPrintf(comm, "%s: option -%s%s%s was given but never used (misspelt, or not valid for this scene)\n",
+                          unused_warn ? "Warning" : "Error", names[i], values[i] ? " " : "", values[i] ? values[i] : ""));
+    if (unused_warn) { /* warned once */
+      char dashed[256];
+      PetscCall(PetscSNPrintf(dashed, sizeof(dashed), "-%s", names[i]));
+      PetscCall(PetscOptionsClearValue(NULL, dashed));
+    }
     bad++;
   }
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
-  PetscCheck(!bad, comm, PETSC_ERR_ARG_WRONG,
+  PetscCheck(!bad || unused_warn, comm, PETSC_ERR_ARG_WRONG,
              "%" PetscInt_FMT " option(s) given but never used; see the list above, or run with -help", bad);
   PetscFunctionReturn(0);
 }

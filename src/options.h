@@ -11,6 +11,8 @@ PETSC_INTERN PetscErrorCode OptionsCheckReal(MPI_Comm, const char opt[], const c
                                              PetscReal hi, RangeKind);
 PETSC_INTERN PetscErrorCode OptionsCheckInt(MPI_Comm, const char opt[], PetscInt v, PetscInt lo, PetscInt hi);
 /* Errors out, naming each option that was given but never read (a misspelling, say); after_run: at the end of a run. */
+/* -options_unused error|warn: what OptionsCheckUsed() does with an option never read. */
+PETSC_INTERN PetscErrorCode OptionsUnusedFromOptions(MPI_Comm);
 PETSC_INTERN PetscErrorCode OptionsCheckUsed(MPI_Comm, PetscBool after_run);
 /* After the first solved step: errors out on unused options of inner solvers (-sub_, -mg_levels_...). */
 PETSC_INTERN PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm);

@@ -215,12 +215,16 @@ static PetscErrorCode XDMFCreate(Output o, Grid g)
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.xmf", o->prefix));
   PetscCall(TextFileOpen(o->comm, name, PETSC_TRUE, &f));
   TextFilePrintf(&f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n");
-  TextFilePrintf(&f, "<Topology Name=\"T\" TopologyType=\"2DCoRectMesh\" Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT "\"/>\n",
-                 g->ny + 1, g->nx + 1);
+  /* one layer of cells, 1 m thick, in a 3D mesh (z, y, x): VTK's XDMF reader (ParaView's) puts a 2D mesh in its y-z
+   * plane, this one in the x-y plane with x east */
   TextFilePrintf(&f,
-                 "<Geometry Name=\"G\" GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
-                 "<DataItem Dimensions=\"2\" Format=\"XML\">%.17g %.17g</DataItem>\n</Geometry>\n",
-                 (double)g->dy, (double)g->dx);
+                 "<Topology Name=\"T\" TopologyType=\"3DCoRectMesh\" Dimensions=\"2 %" PetscInt_FMT " %" PetscInt_FMT "\"/>\n",
+                 g->ny + 1, g->nx + 1);
+  TextFilePrintf(
+      &f,
+      "<Geometry Name=\"G\" GeometryType=\"ORIGIN_DXDYDZ\">\n<DataItem Dimensions=\"3\" Format=\"XML\">0 0 0</DataItem>\n"
+      "<DataItem Dimensions=\"3\" Format=\"XML\">1 %.17g %.17g</DataItem>\n</Geometry>\n",
+      (double)g->dy, (double)g->dx);
   TextFilePrintf(&f, "<Grid Name=\"ice\" GridType=\"Collection\" CollectionType=\"Temporal\">\n%s", XDMF_CLOSE);
   PetscCall(TextFileClose(&f));
   PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
@@ -252,14 +256,24 @@ static PetscErrorCode XDMFAppend(Output o, Grid g, PetscInt k, PetscReal t)
                     "<Grid Name=\"step%" PetscInt_FMT "\"><Time Value=\"%.17g\"/>\n"
                     "<Topology Reference=\"/Xdmf/Domain/Topology[1]\"/><Geometry Reference=\"/Xdmf/Domain/Geometry[1]\"/>\n",
                     k, (double)t);
-    for (PetscInt a = 0; a < 6 && len < sizeof(rec); a++)
-      len +=
-          snprintf(rec + len, sizeof(rec) - len,
-                   "<Attribute Name=\"%s\" Center=\"Cell\"><DataItem ItemType=\"HyperSlab\" Dimensions=\"%" PetscInt_FMT
-                   " %" PetscInt_FMT "\"><DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT
-                   " %" PetscInt_FMT "</DataItem><DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT
-                   "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/fields/%s</DataItem></DataItem></Attribute>\n",
-                   cell[a], g->ny, g->nx, k, g->ny, g->nx, k + 1, g->ny, g->nx, base, cell[a]);
+    for (PetscInt a = 0; a < 7 && len < sizeof(rec); a++) { /* the six cell fields, then (uc, vc) as one vector */
+      PetscBool vec = (PetscBool)(a == 6);
+      if (vec)
+        len += snprintf(rec + len, sizeof(rec) - len,
+                        "<Attribute Name=\"velocity\" Center=\"Cell\" AttributeType=\"Vector\"><DataItem ItemType=\"Function\" "
+                        "Function=\"JOIN($0, $1)\" Dimensions=\"1 %" PetscInt_FMT " %" PetscInt_FMT " 2\">",
+                        g->ny, g->nx);
+      else
+        len += snprintf(rec + len, sizeof(rec) - len, "<Attribute Name=\"%s\" Center=\"Cell\">", cell[a]);
+      for (PetscInt c = 0; c < (vec ? 2 : 1) && len < sizeof(rec); c++)
+        len += snprintf(rec + len, sizeof(rec) - len,
+                        "<DataItem ItemType=\"HyperSlab\" Dimensions=\"1 %" PetscInt_FMT " %" PetscInt_FMT
+                        "\"><DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT
+                        " %" PetscInt_FMT "</DataItem><DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT
+                        "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/fields/%s</DataItem></DataItem>",
+                        g->ny, g->nx, k, g->ny, g->nx, k + 1, g->ny, g->nx, base, vec ? cell[4 + c] : cell[a]);
+      if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "%s</Attribute>\n", vec ? "</DataItem>" : "");
+    }
     if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "</Grid>\n");
     PetscCheck(len + sizeof(XDMF_CLOSE) < sizeof(rec), PETSC_COMM_SELF, PETSC_ERR_PLIB, "XDMF record of %zu bytes too long", len);
     memcpy(rec + len, XDMF_CLOSE, sizeof(XDMF_CLOSE) - 1);
@@ -290,6 +304,8 @@ static PetscErrorCode WriteParticleField(Output o, Particles p, ParticleField fi
   PetscCall(ParticlesRestoreField(p, field, &a));
   PetscFunctionReturn(0);
 }
+
+static PetscErrorCode WriteRank0(Output, const char[], const char[], PetscInt, PetscInt, const PetscReal[], PetscBool);
 
 static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
 {
@@ -350,6 +366,7 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
   PetscCall(VecView(o->vc, o->h5));
   PetscCall(PetscViewerHDF5PopTimestepping(o->h5));
   PetscCall(PetscViewerHDF5PopGroup(o->h5));
+  PetscCall(WriteRank0(o, "/fields", "time", 1, 1, &t, PETSC_FALSE)); /* each record's own time (s) */
 
   if (o->particles) {
     PetscCall(PetscSNPrintf(group, sizeof(group), "/particles/step%04" PetscInt_FMT, o->count));

@@ -181,13 +181,17 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   for (PetscInt i = 0; i < g->nx; i++)
     r->cross_var = PetscMax(r->cross_var, PetscSqrtReal(gl[i] / (g->ny - 2 * r->side_cells)) / r->height_an);
   PetscCall(PetscFree2(var, gl));
-  PetscCall(PetscPrintf(r->comm,
-                        "Ridging: ridge height %.4f m (analytic %.4f, %+.2f %%), length %.0f m (analytic %.0f); profile error L2 "
-                        "%.2f %%, max %.4f m; "
-                        "cross-wind variation %.2f %%; steady (kinetic energy below %g of its peak) from t = %.0f s\n",
-                        (double)r->height, (double)r->height_an, (double)(100 * (r->height / r->height_an - 1)),
-                        (double)r->length, (double)r->length_an, (double)(100 * r->l2_err), (double)r->max_err,
-                        (double)(100 * r->cross_var), (double)r->steady_ratio, (double)r->t_steady));
+  {
+    char steady[64] = "not reached"; /* the summary's steady_time_s is then -1 */
+    if (r->t_steady >= 0) PetscCall(PetscSNPrintf(steady, sizeof(steady), "from t = %.0f s", (double)r->t_steady));
+    PetscCall(PetscPrintf(r->comm,
+                          "Ridging: ridge height %.4f m (analytic %.4f, %+.2f %%), length %.0f m (analytic %.0f); profile error "
+                          "L2 %.2f %%, max %.4f m; cross-wind variation %.2f %%; steady (kinetic energy below %g of its peak) "
+                          "%s\n",
+                          (double)r->height, (double)r->height_an, (double)(100 * (r->height / r->height_an - 1)),
+                          (double)r->length, (double)r->length_an, (double)(100 * r->l2_err), (double)r->max_err,
+                          (double)(100 * r->cross_var), (double)r->steady_ratio, steady));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -11,51 +11,61 @@ static const struct {
 PetscErrorCode TideCreate(MPI_Comm comm, Grid g, PetscReal f, PetscReal grav, Tide *tide)
 {
   Tide      td;
-  char     *names[TIDE_MAX];
+  char     *names[TIDE_MAX], depth_file[PETSC_MAX_PATH_LEN] = "";
   PetscInt  nn = TIDE_MAX, na = TIDE_MAX, np = TIDE_MAX;
-  PetscReal amp[TIDE_MAX], ph[TIDE_MAX];
-  PetscBool set, seta, setp;
+  PetscReal amp[TIDE_MAX] = {0}, ph[TIDE_MAX] = {0}, depth = 0, h_min = 3.0, cd = 2.5e-3, spinup = 2 * 86400.0,
+            ramp = 12 * 3600.0, dt = 0;
+  PetscBool set, seta, setp, other[8] = {PETSC_FALSE};
 
   PetscFunctionBeginUser;
   *tide = NULL;
+  /* one block, read whole, so that -help lists every option of the tide whether or not the scene has one */
   PetscOptionsBegin(comm, "tide_", "Tide: 2D shallow-water model forced at the open sides", NULL);
-  PetscCall(PetscOptionsStringArray(
-      "-constituents", "Tidal constituents of the boundary elevation (names): any of M2, S2, K1, O1", NULL, names, &nn, &set));
-  PetscOptionsEnd();
-  if (!set) PetscFunctionReturn(0); /* no tide: nothing is allocated, and its other options stay unread */
-  PetscCall(PetscNew(&td));
-  td->comm   = comm;
-  td->grid   = g;
-  td->f      = f;
-  td->g      = grav;
-  td->h_min  = 3.0;
-  td->cd     = 2.5e-3;
-  td->spinup = 2 * 86400.0;
-  td->ramp   = 12 * 3600.0;
-  td->ncons  = nn;
-  PetscOptionsBegin(comm, "tide_", "Tide: 2D shallow-water model forced at the open sides", NULL);
+  PetscCall(PetscOptionsStringArray("-constituents",
+                                    "Tidal constituents of the boundary elevation (names): any of M2, S2, K1, O1; none: no tide "
+                                    "(nothing of it is computed or allocated)",
+                                    NULL, names, &nn, &set));
   PetscCall(
       PetscOptionsRealArray("-amplitudes", "Boundary amplitude of each constituent (m), in [0, 10]", NULL, amp, &na, &seta));
   PetscCall(
       PetscOptionsRealArray("-phases", "Boundary phase lag of each constituent (degrees), in [0, 360]", NULL, ph, &np, &setp));
+  PetscCall(PetscOptionsString("-depth_file",
+                               "Water depth at the cell centres (path, m, positive down): '#' comment lines, ny rows of nx "
+                               "values, north row first",
+                               NULL, depth_file, depth_file, sizeof(depth_file), &other[0]));
   PetscCall(
-      PetscOptionsString("-depth_file",
-                         "Water depth at the cell centres (path, m, positive down): '#' comment lines, ny rows of nx values, "
-                         "north row first",
-                         NULL, td->depth_file, td->depth_file, sizeof(td->depth_file), NULL));
-  PetscCall(PetscOptionsReal("-depth", "Uniform water depth without a depth file (m), in (0, 1e4]", NULL, td->depth_const,
-                             &td->depth_const, NULL));
-  PetscCall(PetscOptionsReal("-depth_min", "Smallest depth of a sea cell (m), in (0, 1e3]", NULL, td->h_min, &td->h_min, NULL));
+      PetscOptionsReal("-depth", "Uniform water depth without a depth file (m), in (0, 1e4]", NULL, depth, &depth, &other[1]));
+  PetscCall(PetscOptionsReal("-depth_min", "Smallest depth of a sea cell (m), in (0, 1e3]", NULL, h_min, &h_min, &other[2]));
+  PetscCall(PetscOptionsReal("-bottom_drag", "Quadratic bottom drag coefficient C_d (1), in [0, 1]", NULL, cd, &cd, &other[3]));
   PetscCall(
-      PetscOptionsReal("-bottom_drag", "Quadratic bottom drag coefficient C_d (1), in [0, 1]", NULL, td->cd, &td->cd, NULL));
-  PetscCall(PetscOptionsReal("-spinup", "Time the tide runs before the ice starts (s), in [0, 1e7]", NULL, td->spinup,
-                             &td->spinup, NULL));
+      PetscOptionsReal("-spinup", "Time the tide runs before the ice starts (s), in [0, 1e7]", NULL, spinup, &spinup, &other[4]));
   PetscCall(PetscOptionsReal("-ramp",
                              "Time over which the boundary forcing ramps up from 0 at the start of the spin-up (s), in [0, 1e7]",
-                             NULL, td->ramp, &td->ramp, NULL));
+                             NULL, ramp, &ramp, &other[5]));
   PetscCall(PetscOptionsReal("-dt", "Time step of the tide model (s), in [0, 1e5]; 0 chooses half the gravity-wave limit", NULL,
-                             td->dt, &td->dt, NULL));
+                             dt, &dt, &other[6]));
   PetscOptionsEnd();
+  other[7] = (PetscBool)(seta || setp);
+  if (!set) { /* no tide: nothing is allocated; an option of it given alone is a mistake */
+    for (PetscInt k = 0; k < 8; k++)
+      PetscCheck(!other[k], comm, PETSC_ERR_ARG_INCOMP,
+                 "Options -tide_amplitudes, -tide_phases, -tide_depth_file, -tide_depth, -tide_depth_min, -tide_bottom_drag, "
+                 "-tide_spinup, -tide_ramp and -tide_dt need -tide_constituents (M2, S2, K1, O1): one was given without it");
+    PetscFunctionReturn(0);
+  }
+  PetscCall(PetscNew(&td));
+  td->comm        = comm;
+  td->grid        = g;
+  td->f           = f;
+  td->g           = grav;
+  td->h_min       = h_min;
+  td->cd          = cd;
+  td->spinup      = spinup;
+  td->ramp        = ramp;
+  td->dt          = dt;
+  td->depth_const = depth;
+  td->ncons       = nn;
+  PetscCall(PetscStrncpy(td->depth_file, depth_file, sizeof(td->depth_file)));
   PetscCheck(seta && na == nn, comm, PETSC_ERR_ARG_SIZ,
              "Option -tide_amplitudes needs one amplitude (m) per constituent of -tide_constituents (%" PetscInt_FMT
              "), got %" PetscInt_FMT,

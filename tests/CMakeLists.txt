@@ -103,6 +103,14 @@ endforeach()
 add_test(NAME output_honest COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-output-honest.py $<TARGET_FILE:icepic>
                                     ${CMAKE_CURRENT_BINARY_DIR}/output_honest)
 set_tests_properties(output_honest PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# tools/icepic_read.py, the Python reader of the output, against the file it reads
+add_test(NAME reader COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-reader.py $<TARGET_FILE:icepic>
+                             ${CMAKE_CURRENT_BINARY_DIR}/reader)
+set_tests_properties(reader PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
+# The XDMF index through VTK's XDMF reader (ParaView's), with VTK from PyPI in a venv; skipped (77) where it cannot be installed
+add_test(NAME xdmf_vtk COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-xdmf-vtk.py $<TARGET_FILE:icepic>
+                               ${CMAKE_CURRENT_BINARY_DIR}/xdmf_vtk)
+set_tests_properties(xdmf_vtk PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600 SKIP_RETURN_CODE 77)
 # Checkpoint and restart: bitwise on 2 ranks, within 1e-10 from 2 ranks to 1, refusals.
 add_test(NAME restart COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-restart.py $<TARGET_FILE:icepic>
                               ${CMAKE_CURRENT_BINARY_DIR}/restart)

@@ -31,6 +31,10 @@ with h5py.File(prefix + ".h5", "r") as f:
         check(f["/fields/" + name].shape == (nt, ny, nx), f"/fields/{name} has shape (steps, ny, nx)")
     check(f["/fields/U"].shape == (nt, ny, nx + 1), "/fields/U has shape (steps, ny, nx+1)")
     check(f["/fields/V"].shape == (nt, ny + 1, nx), "/fields/V has shape (steps, ny+1, nx)")
+    times = f["/fields/time"][:].reshape(-1)
+    check(times.shape == (nt,) and times[0] == 0 and np.all(np.diff(times) > 0), "/fields/time holds each record's time, rising")
+    check(abs(times[-1] - summary["simulated_time_s"]) <= 1e-9 * summary["simulated_time_s"], "the last record is at the end time")
+    check(float(f["fields"].attrs["time_last"]) == times[-1], "/fields@time_last is the last record's time")
     M = f["/fields/M"][-1]
     mass = M.sum() * dx * dy
     rel = abs(mass - summary["mass_final_kg"]) / summary["mass_final_kg"]

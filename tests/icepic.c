@@ -37,6 +37,27 @@
     args: -kernel_density sph -particles_h0_floor 1.25 -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -ridging_cross_tol 0.02
     args: -output_prefix ridging_coarse_sph
 
+  # the viewers TSSolve() would honour, read at the end of a run IcePIC steps itself: no unused-option stop (exit 62)
+  test:
+    suffix: ts_viewers
+    args: -options_file ${srcdir}/../options/basin.opts -ts_max_time 600 -icepic_quiet -output_fields 0
+    args: -ts_converged_reason -ts_view -output_prefix ts_viewers
+
+  # -options_unused warn: a misspelt option is listed as a warning and the run goes on
+  test:
+    suffix: options_unused_warn
+    args: -options_file ${srcdir}/../options/basin.opts -ts_max_time 600 -icepic_quiet -output_fields 0 -wind_sped 3
+    args: -options_unused warn -output_prefix options_unused_warn
+
+  # the SPH density on the paper's grid (400 m, h0 250 m) at dt = 30 s, held to the targets of docs/ridging.md: ridge
+  # height and profile within 5 %, cross-wind variation within 2 % (measured -2.36 %, 1.40 %, 0.63 %)
+  test:
+    suffix: ridging_sph
+    nsize: 2
+    timeoutfactor: 6
+    args: -options_file ${srcdir}/../options/ridging.opts -ts_dt 30 -icepic_quiet -output_fields 0 -kernel_density sph
+    args: -particles_h0_floor 1.25 -ridging_height_tol 0.05 -ridging_l2_tol 0.05 -ridging_cross_tol 0.02 -output_prefix ridging_sph
+
   # the paper's scheme end to end: the SPH density as above and the two half steps of Sec. 3.2 (U implicit and V
   # explicit, then V implicit and U explicit); measured -6.0 %, 3.5 % and 0.39 % across the wind
   test:

@@ -11,34 +11,30 @@ import csv
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import icepic_read  # noqa: E402
+
 prefix = sys.argv[1]
 outdir = sys.argv[2] if len(sys.argv) > 2 else os.path.dirname(prefix) or "."
 base = os.path.join(outdir, os.path.basename(prefix))
 
-with h5py.File(prefix + ".h5", "r") as f:
-    nx, ny = int(f.attrs["nx"]), int(f.attrs["ny"])
-    dx, dy = float(f.attrs["dx"]), float(f.attrs["dy"])
-    h = f["/fields/h"][:]
-    uc, vc = f["/fields/uc"][:], f["/fields/vc"][:]
-    times = [float(f["/particles/" + k].attrs["time"]) for k in sorted(f["/particles"].keys())] if "particles" in f else None
+run = icepic_read.open_run(prefix)
+h, uc, vc = run.field("h"), run.field("uc"), run.field("vc")
 nt = h.shape[0]
-if times is None or len(times) != nt:
-    times = list(np.linspace(0, 1, nt))
+times = run.times if run.times is not None else np.full(nt, np.nan)  # each record's own time (s)
 pick = sorted(set(np.linspace(0, nt - 1, 4).round().astype(int)))
 fig, axes = plt.subplots(1, len(pick), figsize=(4.2 * len(pick), 4), constrained_layout=True)
-x = (np.arange(nx) + 0.5) * dx / 1000
-y = (np.arange(ny) + 0.5) * dy / 1000
+x, y = (c / 1000 for c in run.coords("h"))
 vmax = h.max()
 for ax, k in zip(np.atleast_1d(axes), pick):
     im = ax.pcolormesh(x, y, h[k], vmin=0, vmax=vmax, cmap="viridis", shading="auto")
-    s = max(1, nx // 12)
+    s = max(1, run.nx // 12)
     ax.quiver(x[::s], y[::s], uc[k][::s, ::s], vc[k][::s, ::s], color="w", scale=4)
     ax.set_title(f"t = {times[k] / 3600:.1f} h")
     ax.set_xlabel("x (km)")

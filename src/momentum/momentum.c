@@ -34,7 +34,15 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
  * MomentumSetFromOptions() under the TS's names. */
 static PetscErrorCode TimeOptionsCheck(Momentum m)
 {
+  PetscBool init;
+
   PetscFunctionBeginUser;
+  /* the run's clock, its forcing series, tide and outputs start at 0 (or at a checkpoint's time): a TS start time
+   * would shift the TS alone */
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-ts_init_time", &init));
+  PetscCheck(!init, m->comm, PETSC_ERR_ARG_WRONG,
+             "Option -ts_init_time is not supported: a run starts at t = 0 s, or at its -restart_file's time; give the end "
+             "time with -ts_max_time (s)");
   PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->opt.dt, 0.0, 1e7, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->opt.max_time, 0.0, 1e10, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->opt.max_steps, 1, PETSC_MAX_INT));
@@ -116,14 +124,14 @@ static PetscErrorCode SolverOptionsCheck(Momentum m)
                "Options %s and -snes_lag_preconditioner both set when the preconditioner is rebuilt: give one",
                m->opt.pc_carry ? "-momentum_pc_carry" : "-momentum_pc_keep_rtol");
   }
-  if (strcmp(m->opt.mat_type, "auto")) { /* auto is resolved at set-up */
-    PetscErrorCode (*create)(Mat);
-    char seq[sizeof(m->opt.mat_type) + 3]; /* aij, baij...: root names of the seq and mpi types */
-    PetscCall(PetscFunctionListFind(MatList, m->opt.mat_type, &create));
-    PetscCall(PetscSNPrintf(seq, sizeof(seq), "seq%s", m->opt.mat_type));
-    if (!create) PetscCall(PetscFunctionListFind(MatList, seq, &create));
-    PetscCheck(create, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
-               "Option -momentum_mat_type: unknown matrix type %s (auto, aij, baij, or another PETSc matrix type)",
+  {
+    static const char *const types[] = {"auto", MATAIJ, MATSEQAIJ, MATMPIAIJ, MATBAIJ, MATSEQBAIJ, MATMPIBAIJ};
+    PetscBool                known   = PETSC_FALSE;
+    for (size_t k = 0; k < sizeof(types) / sizeof(types[0]); k++)
+      known = (PetscBool)(known || !strcmp(m->opt.mat_type, types[k]));
+    PetscCheck(known, m->comm, PETSC_ERR_ARG_UNKNOWN_TYPE,
+               "Option -momentum_mat_type: %s is not a storage the momentum assembly writes (auto, aij, seqaij, mpiaij, "
+               "baij, seqbaij, mpibaij)",
                m->opt.mat_type);
   }
   PetscFunctionReturn(0);
@@ -168,12 +176,23 @@ static PetscErrorCode PrescribedFromOptions(Momentum m)
   PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->opt.omega, -1, 1, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.pc[0], -1e8, 1e8, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.pc[1], -1e8, 1e8, RANGE_CLOSED));
-  /* no TS is created: the time step and end time keep their TS names */
-  PetscOptionsBegin(m->comm, "ts_", "Time stepping of a prescribed-velocity run", NULL);
-  PetscCall(PetscOptionsReal("-dt", "Time step (s), in (0, 1e7]", NULL, m->opt.dt, &m->opt.dt, NULL));
-  PetscCall(PetscOptionsReal("-max_time", "End time (s), in (0, 1e10]", NULL, m->opt.max_time, &m->opt.max_time, NULL));
-  PetscCall(
-      PetscOptionsInt("-max_steps", "Maximum number of steps, in [1, 2^31)", NULL, m->opt.max_steps, &m->opt.max_steps, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* The time step and end time under the TS's names, with IcePIC's units and ranges in -help (PETSc's text has neither);
+ * the TS reads them too. With a prescribed velocity there is no TS, and these are the only reading. */
+static PetscErrorCode TimeOptions(Momentum m)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(m->comm, "ts_", "Time stepping of the PIC cycle (IcePIC's units and ranges)", NULL);
+  PetscCall(PetscOptionsReal("-dt",
+                             "Time step of the PIC cycle (s), in (0, 1e7]; -momentum_scheme split takes it in two halves. A "
+                             "step the solver fails is retried shorter (-momentum_retry_max)",
+                             NULL, m->opt.dt, &m->opt.dt, NULL));
+  PetscCall(PetscOptionsReal("-max_time", "End time of the run (s), in (0, 1e10]; a restarted run ends there too", NULL,
+                             m->opt.max_time, &m->opt.max_time, NULL));
+  PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps (steps), in [1, 2^31)", NULL, m->opt.max_steps,
+                            &m->opt.max_steps, NULL));
   PetscOptionsEnd();
   PetscCall(TimeOptionsCheck(m));
   PetscFunctionReturn(0);
@@ -185,7 +204,6 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscReal mms_speed = 0.1;
 
   PetscFunctionBeginUser;
-  PetscCall(MatInitializePackage()); /* the list of matrix types, for -momentum_mat_type */
   PetscOptionsBegin(m->comm, "momentum_",
                     "Momentum: the implicit VP solve (TS, SNES and KSP take their own -ts_, -snes_, -ksp_, -pc_ options)", NULL);
   PetscCall(
@@ -255,15 +273,17 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                              "nodes' Q1, blind to the staggering and the mask)",
                              NULL, MGTransfers, (PetscEnum)m->opt.mg_transfer, (PetscEnum *)&m->opt.mg_transfer,
                              &m->opt.mg_transfer_set));
-  PetscCall(PetscOptionsFList("-mat_type",
-                              "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
-                              "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
-                              "(points), baij (2 x 2 blocks, the u and v of a node), or another PETSc matrix type",
-                              "MatSetType", MatList, m->opt.mat_type, m->opt.mat_type, sizeof(m->opt.mat_type), NULL));
+  PetscCall(PetscOptionsString("-mat_type",
+                               "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
+                               "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
+                               "(points; seqaij, mpiaij), or baij (2 x 2 blocks, the u and v of a node; seqbaij, mpibaij): the "
+                               "types the assembly writes",
+                               "MatSetType", m->opt.mat_type, m->opt.mat_type, sizeof(m->opt.mat_type), NULL));
   PetscOptionsEnd();
   PetscCall(SolverOptionsCheck(m));
   if (m->opt.type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
   if (m->opt.type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
+  PetscCall(TimeOptions(m));
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->opt.u0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", mms_speed, 0.0, 10.0, RANGE_LO_OPEN));
   if (mms_type != MMS_NONE) { /* a manufactured solution only when asked for: a NULL handle otherwise */

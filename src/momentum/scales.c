@@ -97,38 +97,10 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
   PetscFunctionReturn(0);
 }
 
-/* The largest speed at a face of U, each component with the other averaged from the four faces about it (the
- * residual's own average); unused slots and coasts hold zero. */
+/* The largest speed at a face of U (GridFaceSpeedMax()): the speed bound's measure. */
 PetscErrorCode MomentumFaceSpeedMax(Momentum m, Vec U, PetscReal *smax)
 {
-  Grid              g  = m->grid;
-  const PetscInt    nx = g->nx, ny = g->ny;
-  const FaceField **x;
-  DMDALocalInfo     info;
-  Vec               lu;
-  PetscReal         s2 = 0;
-
   PetscFunctionBeginUser;
-  PetscCall(DMDAGetLocalInfo(g->dau, &info));
-  PetscCall(DMGetLocalVector(g->dau, &lu));
-  PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
-  PetscCall(DMDAVecGetArrayRead(g->dau, lu, &x));
-  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
-    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
-      if (j < ny) {
-        PetscReal u = x[j][i].u, v = 0;
-        if (i > 0 && i < nx) v = 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
-        s2 = PetscMax(s2, u * u + v * v);
-      }
-      if (i < nx) {
-        PetscReal v = x[j][i].v, u = 0;
-        if (j > 0 && j < ny) u = 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
-        s2 = PetscMax(s2, u * u + v * v);
-      }
-    }
-  PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &x));
-  PetscCall(DMRestoreLocalVector(g->dau, &lu));
-  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &s2, 1, MPIU_REAL, MPIU_MAX, m->comm));
-  *smax = PetscSqrtReal(s2);
+  PetscCall(GridFaceSpeedMax(m->grid, U, smax));
   PetscFunctionReturn(0);
 }

@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""tools/icepic_read.py against the file it reads: a basin run killed at no point, then the same file with a ragged
+last step (records beyond /fields@steps, as a killed run leaves them), which the reader must leave out.
+
+usage: check-reader.py ICEPIC WORKDIR
+"""
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "tools"))
+import icepic_read  # noqa: E402
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
+
+icepic, work = sys.argv[1], sys.argv[2]
+os.makedirs(work, exist_ok=True)
+prefix = os.path.join(work, "basin")
+s, _ = icepicrun.run(icepic, 2, prefix, ["-options_file", os.path.join(here, "..", "options", "basin.opts"), "-ts_max_time",
+                                         "1800", "-output_interval", "600"])
+run = icepic_read.open_run(prefix)
+check_that(run.steps == 4 and run.status == "completed" and run.complete, f"{run.steps} whole steps, status {run.status}")
+check_that(np.allclose(run.times, [0, 600, 1200, 1800]), f"the records' times {list(run.times)} s")
+h = run.field("h")
+with h5py.File(prefix + ".h5", "r") as f:
+    check_that(np.array_equal(h, f["/fields/h"][:]) and h.shape == (4, run.ny, run.nx), f"h as stored, shape {h.shape}")
+    check_that(np.array_equal(run.field("U", -1), f["/fields/U"][-1]), "the last step's U as stored")
+x, y = run.coords("U")
+check_that(len(x) == run.nx + 1 and x[0] == 0 and x[-1] == run.lx and np.isclose(y[0], run.dy / 2),
+           "U's points: x-faces from 0 to lx, rows at the cell centres")
+x, y = run.coords("h")
+check_that(len(x) == run.nx and np.isclose(x[0], run.dx / 2) and np.isclose(y[-1], run.ly - run.dy / 2), "cell centres")
+p = run.particles(-1)
+check_that(p["position"].shape == (s["particles"], 2) and p["time"] == 1800.0,
+           f"the last step's {p['position'].shape[0]} particles at t = {p['time']} s")
+check_that(abs(p["mass"].sum() - s["mass_final_kg"]) <= 1e-12 * s["mass_final_kg"], "their mass is the summary's")
+check_that(run.summary is not None and run.summary["status"] == "completed", "the summary comes with it")
+
+# a ragged last step: one more record of every field than /fields@steps says is whole
+ragged = os.path.join(work, "ragged")
+shutil.copy(prefix + ".h5", ragged + ".h5")
+with h5py.File(ragged + ".h5", "r+") as f:
+    f["fields"].attrs["steps"] = 3
+r2 = icepic_read.open_run(ragged)
+check_that(r2.steps == 3 and r2.field("h").shape[0] == 3 and len(r2.times) == 3 and len(r2.particle_steps) == 3,
+           "records beyond /fields@steps are left out (3 whole of 4 written)")
+try:
+    r2.field("h", 3)
+    check_that(False, "step 3 of 3 whole steps is refused")
+except IndexError as e:
+    check_that("3 whole steps" in str(e), f"step 3 of 3 whole steps is refused: {e}")
+print("all reader checks passed")
