@@ -36,6 +36,7 @@ cases=(
   "-pc_type bjacobi -sub_pc_typ ilu|option -sub_pc_typ ilu was given but never used"
   "-momentum_mat_type baijj|Option -momentum_mat_type: baijj is not a storage the momentum assembly writes"
   "-momentum_mat_type mffd|Option -momentum_mat_type: mffd is not a storage"
+  "-pc_type gamg -momentum_mat_type baij|Option -pc_type gamg needs the momentum matrix in points: give -momentum_mat_type aij"
   "-momentum_pc_carry -snes_lag_preconditioner 2|Options -momentum_pc_carry and -snes_lag_preconditioner both set"
   "-grid_partition diagonal|Unknown option diagonal for -grid_partition"
   "-momentum_pc_keep_rtol 1|Option -momentum_pc_keep_rtol: value 1. (dimensionless) is out of range; valid range is [0., 1.)"

@@ -334,6 +334,20 @@ static PetscErrorCode SolverMatrices(Momentum m, SNES snes)
     PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCILU, PCBJACOBI, PCASM, ""));
     PetscCall(PetscStrncpy(m->opt.mat_type, blocks ? MATBAIJ : MATAIJ, sizeof(m->opt.mat_type)));
   }
+  {
+    KSP       ksp;
+    PC        pc;
+    PetscBool gamg, baij;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCGAMG, &gamg));
+    baij = (PetscBool)(!strcmp(m->opt.mat_type, MATBAIJ) || !strcmp(m->opt.mat_type, MATSEQBAIJ) ||
+                       !strcmp(m->opt.mat_type, MATMPIBAIJ));
+    /* PETSc 3.18's GAMG builds its graph from AIJ only ("No method creategraph for mpibaij") */
+    PetscCheck(!gamg || !baij, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -pc_type gamg needs the momentum matrix in points: give -momentum_mat_type aij (or auto), not %s",
+               m->opt.mat_type);
+  }
   if (m->opt.jacobian != JACOBIAN_COLORED) { /* colouring needs the DMDA's own matrix */
     Mat J;
     PetscCall(MomentumCreateMatrix(m, &J));
