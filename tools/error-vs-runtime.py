@@ -206,7 +206,9 @@ def plots(ridge, edge, mms):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    def panel(ax, rows, key, group, title, ylabel, scale=1.0):
+    def panel(ax, rows, key, group, title, ylabel, scale=1.0, target=None):
+        if target:
+            ax.axhline(target, color="grey", ls=":", lw=1, label=f"{target:g} % target")
         for g in sorted({group(r) for r in rows}):
             pts = [r for r in rows if group(r) == g]
             ax.loglog([r["wall_s"] for r in pts], [max(scale * r[key], 1e-12) for r in pts], "o", label=g, alpha=0.8)
@@ -228,11 +230,10 @@ def plots(ridge, edge, mms):
 
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     rr = [r for r in ridge if "log_view" not in r["label"]]
-    panel(ax[0], rr, "L2", group, "Ridging: profile error", "profile L2 error (%)", 100)
+    panel(ax[0], rr, "L2", group, "Ridging: profile error", "profile L2 error (%)", 100, target=3)
     for r in rr:
         r["abs_height"] = abs(r["height_err"])
-    panel(ax[1], rr, "abs_height", group, "Ridging: ridge height error", "|ridge height error| (%)", 100)
-    ax[0].axhline(3, color="grey", ls=":", lw=1)
+    panel(ax[1], rr, "abs_height", group, "Ridging: ridge height error", "|ridge height error| (%)", 100, target=3)
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "evr-ridging.png"), dpi=110)
     plt.close(fig)
