@@ -95,10 +95,9 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
   const FaceField **u;
   const CellField **c;
   DMDALocalInfo     info;
-  PetscReal         loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax = 0;
+  PetscReal         loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax[2] = {0, 0}, gmax[2];
 
   PetscFunctionBeginUser;
-  PetscCall(GridFaceSpeedMax(g, U, &d->max_speed)); /* open water included */
   PetscCall(DMGetLocalVector(g->dau, &lu));
   PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
   PetscCall(DMDAVecGetArrayRead(g->dau, lu, &u));
@@ -114,16 +113,19 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
       loc[2] += vc;
       /* the ice's own speed, at cells with at least 1 % ice: open water drifts as a massless skin */
       if (c[j][i].N > 0.01) {
-        vmax = PetscMax(vmax, PetscSqrtReal(uc * uc + vc * vc));
+        vmax[0] = PetscMax(vmax[0], PetscSqrtReal(uc * uc + vc * vc));
         loc[3] += uc * uc + vc * vc;
         loc[4] += 1;
       }
     }
+  PetscCall(GridFaceSpeed2MaxLocal(g, u, &vmax[1])); /* every face, open water included */
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dau, &lu));
   PetscCall(MPIU_Allreduce(loc, glob, 5, MPIU_REAL, MPIU_SUM, d->comm));
-  PetscCall(MPIU_Allreduce(&vmax, &d->max_ice_speed, 1, MPIU_REAL, MPIU_MAX, d->comm));
+  PetscCall(MPIU_Allreduce(vmax, gmax, 2, MPIU_REAL, MPIU_MAX, d->comm));
+  d->max_ice_speed = gmax[0];
+  d->max_speed     = PetscSqrtReal(gmax[1]);
   PetscCheck(!PetscIsInfOrNanReal(glob[0]), d->comm, PETSC_ERR_FP, "The ice's kinetic energy is not finite");
   /* the bound holds for open water too, which drifts as a thin skin of -momentum_mass_min */
   PetscCheck(d->speed_max <= 0 || d->max_speed <= d->speed_max, d->comm, PETSC_ERR_PLIB,

@@ -344,21 +344,14 @@ PetscErrorCode GridDestroy(Grid *grid)
   PetscFunctionReturn(0);
 }
 
-/* The largest speed at a face of U, each component with the other averaged from the four faces about it (the
- * residual's own average); unused slots and coasts hold zero. */
-PetscErrorCode GridFaceSpeedMax(Grid g, Vec U, PetscReal *smax)
+PetscErrorCode GridFaceSpeed2MaxLocal(Grid g, const FaceField **x, PetscReal *smax2)
 {
-  const PetscInt    nx = g->nx, ny = g->ny;
-  const FaceField **x;
-  DMDALocalInfo     info;
-  Vec               lu;
-  PetscReal         s2 = 0;
+  const PetscInt nx = g->nx, ny = g->ny;
+  DMDALocalInfo  info;
+  PetscReal      s2 = 0;
 
   PetscFunctionBeginUser;
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
-  PetscCall(DMGetLocalVector(g->dau, &lu));
-  PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
-  PetscCall(DMDAVecGetArrayRead(g->dau, lu, &x));
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
       if (j < ny) {
@@ -372,6 +365,21 @@ PetscErrorCode GridFaceSpeedMax(Grid g, Vec U, PetscReal *smax)
         s2 = PetscMax(s2, u * u + v * v);
       }
     }
+  *smax2 = s2;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GridFaceSpeedMax(Grid g, Vec U, PetscReal *smax)
+{
+  const FaceField **x;
+  Vec               lu;
+  PetscReal         s2;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(g->dau, &lu));
+  PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
+  PetscCall(DMDAVecGetArrayRead(g->dau, lu, &x));
+  PetscCall(GridFaceSpeed2MaxLocal(g, x, &s2));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &x));
   PetscCall(DMRestoreLocalVector(g->dau, &lu));
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &s2, 1, MPIU_REAL, MPIU_MAX, g->comm));

@@ -61,6 +61,8 @@ PETSC_INTERN PetscErrorCode GridCreateNodeDA(Grid, PetscInt dof, PetscInt width,
 /* Collective: the largest speed at a face of U (a global vector of dau), each component with the other averaged from
  * the four faces about it; wall faces and unused slots hold zero. */
 PETSC_INTERN PetscErrorCode GridFaceSpeedMax(Grid, Vec U, PetscReal *smax);
+/* Not collective: the largest squared face speed over this rank's faces, from the ghosted local array of U. */
+PETSC_INTERN PetscErrorCode GridFaceSpeed2MaxLocal(Grid, const FaceField **, PetscReal *smax2);
 /* Reads nblocks fields of ny rows of nx values (north row first, '#' comment lines) into
  * vals[(b ny + j) nx + i] (j from the south), on rank 0, and broadcasts them; any value outside
  * [lo, hi], a NaN, or a wrong count is an error that names the option. */

@@ -103,7 +103,7 @@ static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const c
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
-  PetscCall(PetscStrcmp(name, o->h5path, &part));
+  PetscCall(PetscStrcmp(name, o->h5path, &part)); /* the final name, or the temporary one of a file not yet whole */
   part = (PetscBool)!part;
   PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
   if (part && rank == 0) unlink(o->h5path); /* a new file not yet whole is no output */

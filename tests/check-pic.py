@@ -69,13 +69,19 @@ if check == "unity":
                            f"h_i {e_hi:.1e}, N {e_n:.1e} (<= 1e-3, walls included)")
 
 elif check == "ranks":
-  for density in ("grid", "sph"):
-    args = ["-options_file", os.path.join(optdir, "rotation.opts"), "-ts_max_time", "21600", "-particles_jitter", "0.6",
-            "-output_interval", "0", "-kernel_density", density]
+  # the rotation with each density, and the paper's SPH density on the coarse ridge (with Eq. 17's h0 floor, the coupled
+  # solve and the split half steps), where the momentum solve and the SPH sum's ghosts meet at the ranks' boundaries
+  ridge = ["-options_file", os.path.join(optdir, "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500",
+           "-ts_dt", "60", "-ts_max_time", "21600", "-output_interval", "0", "-kernel_density", "sph", "-particles_h0_floor", "1.25"]
+  cases = {density: ["-options_file", os.path.join(optdir, "rotation.opts"), "-ts_max_time", "21600", "-particles_jitter", "0.6",
+                     "-output_interval", "0", "-kernel_density", density] for density in ("grid", "sph")}
+  cases["sph ridge, coupled"] = ridge
+  cases["sph ridge, split"] = ridge + ["-momentum_scheme", "split"]
+  for density, args in cases.items():
     ref = None
     print(f"{density} density:")
     for n in (1, 2, 3):
-        prefix, s = run(n, f"ranks_{density}_n{n}", *args)
+        prefix, s = run(n, f"ranks_{density.replace(' ', '_').replace(',', '')}_n{n}", *args)
         with h5py.File(prefix + ".h5") as f:
             fields = {k: f["/fields/" + k][-1] for k in ("M", "hi", "N", "U", "V")}
         check_that(s["mass_grid_rel_error_max"] <= 1e-12, f"{n} rank(s): grid mass equals particle mass within 1e-12 at every step "
@@ -83,10 +89,14 @@ elif check == "ranks":
         if ref is None:
             ref = fields
             continue
+        # the velocity components against the velocity's scale: on the ridge V is 60 times smaller than U, and a
+        # component compared with its own maximum would measure rounding in the cross-wind drift as rank dependence
+        speed = max(np.abs(ref["U"]).max(), np.abs(ref["V"]).max())
         for k, v in fields.items():
-            scale = np.abs(ref[k]).max()
+            scale = speed if k in ("U", "V") else np.abs(ref[k]).max()
             d = np.abs(v - ref[k]).max() / scale if scale > 0 else np.abs(v).max()
-            check_that(d <= 1e-10, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= 1e-10 relative)")
+            check_that(d <= 1e-10, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= 1e-10 relative"
+                       f"{' to the largest velocity component' if k in ('U', 'V') else ''})")
 
 elif check == "rotation":
     res = full_turns("rotation")

@@ -405,6 +405,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   if (m->opt.scheme == SCHEME_SPLIT) { /* only a split run keeps the explicit forces */
     PetscCall(VecDuplicate(m->U, &m->expl.F0));
     PetscCall(VecDuplicate(m->U, &m->expl.zero));
+    PetscCall(VecZeroEntries(m->expl.zero)); /* read only, as the rate of TSComputeIFunction() */
   }
   PetscCall(DMDATSSetIFunctionLocal(g->dau, INSERT_VALUES, (DMDATSIFunctionLocal)MomentumFormIFunctionLocal, m));
   /* without a hand-written Jacobian, PETSc colours the DMDA stencil and differences the residual:

@@ -48,7 +48,6 @@ PETSC_INTERN PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *, PetscRea
                                                        Mat, void *);
 /* scales.c */
 PETSC_INTERN PetscErrorCode MomentumForceScales(Momentum, PetscReal *, PetscReal *, PetscReal[2], PetscReal *);
-PETSC_INTERN PetscErrorCode MomentumFaceSpeedMax(Momentum, Vec, PetscReal *);
 /* matrix.c */
 PETSC_INTERN PetscErrorCode MomentumCreateMatrix(Momentum, Mat *);
 PETSC_INTERN PetscErrorCode MomentumBAIJParts(Mat, Mat[2], const PetscInt **);

@@ -96,11 +96,3 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
   *terms   = PetscSqrtReal(glob[1]);
   PetscFunctionReturn(0);
 }
-
-/* The largest speed at a face of U (GridFaceSpeedMax()): the speed bound's measure. */
-PetscErrorCode MomentumFaceSpeedMax(Momentum m, Vec U, PetscReal *smax)
-{
-  PetscFunctionBeginUser;
-  PetscCall(GridFaceSpeedMax(m->grid, U, smax));
-  PetscFunctionReturn(0);
-}

@@ -114,7 +114,6 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   if (m->expl.comp >= 0) { /* the explicit component's forces at the start: the residual with no rate, all implicit */
     PetscInt comp = m->expl.comp;
     m->expl.comp  = -1;
-    PetscCall(VecZeroEntries(m->expl.zero));
     PetscCall(TSComputeIFunction(m->ts, t0, m->U, m->expl.zero, m->expl.F0, PETSC_FALSE));
     m->expl.comp = comp;
   }
@@ -136,7 +135,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
      * pressure of the initial ice, whose edges spread under it. Later pressure is not a reference: it is built by the
      * forcing and balances it, and a ringing step would pile up a false ridge whose pressure widened its own bound. */
     if (m->scale.speed_start < 0) {
-      PetscCall(MomentumFaceSpeedMax(m, m->U, &m->scale.speed_start));
+      PetscCall(GridFaceSpeedMax(m->grid, m->U, &m->scale.speed_start));
       m->scale.speed_drift = drift[1];
     }
     m->scale.speed_drift = PetscMax(m->scale.speed_drift, drift[0]);
@@ -156,7 +155,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       PetscCall(VecNorm(m->U, NORM_INFINITY, &nrm));
       PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity",
                  (double)t0);
-      if (bound > 0) PetscCall(MomentumFaceSpeedMax(m, m->U, &speed));
+      if (bound > 0) PetscCall(GridFaceSpeedMax(m->grid, m->U, &speed));
       if (speed <= bound * (1 + 1e-12)) {
         *dt_taken = t1 - t0;
         *ok       = PETSC_TRUE;
