@@ -123,6 +123,7 @@ static PetscErrorCode H5Reopen(Output o)
 }
 
 static PetscErrorCode XDMFCreate(Output, Grid);
+static PetscErrorCode WriteRank0(Output, const char[], const char[], PetscInt, PetscInt, const PetscReal[], PetscBool);
 
 PetscErrorCode OutputOpen(Output o, Grid g)
 {
@@ -156,6 +157,13 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   if (!ierr) ierr = PetscViewerHDF5PushGroup(o->h5, "/fields");
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &o->count);
   if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
+  if (!ierr && g->land) { /* a scene without land writes no mask */
+    PetscReal *land;
+    ierr = PetscMalloc1(g->nx * g->ny, &land);
+    for (PetscInt c = 0; !ierr && c < g->nx * g->ny; c++) land[c] = g->land[c] ? 1.0 : 0.0;
+    if (!ierr) ierr = WriteRank0(o, "/grid", "land", g->nx * g->ny, g->nx, land, PETSC_TRUE);
+    if (!ierr) ierr = PetscFree(land);
+  }
   if (!ierr) ierr = PetscViewerDestroy(&o->h5); /* closes the file */
   PetscCall(PetscPopErrorHandler());
   if (ierr) {
@@ -274,6 +282,11 @@ static PetscErrorCode XDMFAppend(Output o, Grid g, PetscInt k, PetscReal t)
                         g->ny, g->nx, k, g->ny, g->nx, k + 1, g->ny, g->nx, base, vec ? cell[4 + c] : cell[a]);
       if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "%s</Attribute>\n", vec ? "</DataItem>" : "");
     }
+    if (g->land && len < sizeof(rec)) /* the mask of the file's /grid, written once: every step names it */
+      len += snprintf(rec + len, sizeof(rec) - len,
+                      "<Attribute Name=\"land\" Center=\"Cell\"><DataItem Dimensions=\"1 %" PetscInt_FMT " %" PetscInt_FMT
+                      "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/grid/land</DataItem></Attribute>\n",
+                      g->ny, g->nx, base);
     if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "</Grid>\n");
     PetscCheck(len + sizeof(XDMF_CLOSE) < sizeof(rec), PETSC_COMM_SELF, PETSC_ERR_PLIB, "XDMF record of %zu bytes too long", len);
     memcpy(rec + len, XDMF_CLOSE, sizeof(XDMF_CLOSE) - 1);
@@ -304,8 +317,6 @@ static PetscErrorCode WriteParticleField(Output o, Particles p, ParticleField fi
   PetscCall(ParticlesRestoreField(p, field, &a));
   PetscFunctionReturn(0);
 }
-
-static PetscErrorCode WriteRank0(Output, const char[], const char[], PetscInt, PetscInt, const PetscReal[], PetscBool);
 
 static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
 {

@@ -33,6 +33,8 @@ from icepicrun import check_that  # noqa: E402
 icepic, work = sys.argv[1:3]
 icepic = os.path.abspath(icepic)
 work = os.path.abspath(work)
+# a run of this test killed before its end may have left its tmpfs mounted
+subprocess.run(["umount", os.path.join(work, "full")], capture_output=True)
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 opts = os.path.join(icepicrun.TOP, "options")

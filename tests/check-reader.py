@@ -39,6 +39,7 @@ check_that(p["position"].shape == (s["particles"], 2) and p["time"] == 1800.0,
            f"the last step's {p['position'].shape[0]} particles at t = {p['time']} s")
 check_that(abs(p["mass"].sum() - s["mass_final_kg"]) <= 1e-12 * s["mass_final_kg"], "their mass is the summary's")
 check_that(run.summary is not None and run.summary["status"] == "completed", "the summary comes with it")
+check_that(run.land is None, "the basin has no land, and no mask")
 
 # a ragged last step: one more record of every field than /fields@steps says is whole
 ragged = os.path.join(work, "ragged")
@@ -53,4 +54,14 @@ try:
     check_that(False, "step 3 of 3 whole steps is refused")
 except IndexError as e:
     check_that("3 whole steps" in str(e), f"step 3 of 3 whole steps is refused: {e}")
+
+# a land rim 2 cells wide: the mask, True on land, row j = 0 in the south
+rim = os.path.join(work, "basin_rim")
+icepicrun.run(icepic, 1, rim, ["-options_file", os.path.join(here, "..", "options", "basin.opts"), "-ts_max_time", "600",
+                               "-grid_land_rim", "2"])
+r3 = icepic_read.open_run(rim)
+want = np.ones((r3.ny, r3.nx), bool)
+want[2:-2, 2:-2] = False
+check_that(r3.land is not None and np.array_equal(r3.land, want), "the land rim is the mask, True on land")
+icepicrun.finish()
 print("all reader checks passed")

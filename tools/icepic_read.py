@@ -9,6 +9,7 @@ particles of each step, and the summary P.json.
     x, y = run.coords("h")                        # cell centres (m): x (nx,), y (ny,)
     t = run.times                                 # (steps,) seconds
     p = run.particles(-1)                         # dict of arrays of the last step's particles, and its "time"
+    land = run.land                               # (ny, nx) booleans, True on land; None for a scene without land
 
 Only whole output steps are returned: a run killed while writing leaves records beyond /fields@steps, which
 belong to a step it did not finish. The layout is the README's ("Output (HDF5 layout)").
@@ -44,6 +45,7 @@ class Run:
                 groups = sorted(f["particles"].keys())[: self.steps] if "particles" in f else []
                 self.times = np.array([float(f["particles"][g].attrs["time"]) for g in groups]) if groups else None
             self.particle_steps = sorted(f["particles"].keys())[: self.steps] if "particles" in f else []
+            self.land = f["grid"]["land"][:] > 0.5 if "grid" in f and "land" in f["grid"] else None
         self.summary = None
         if os.path.exists(prefix + ".json"):
             with open(prefix + ".json") as s:
