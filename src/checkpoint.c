@@ -12,7 +12,7 @@
 #include "files.h"
 #include "options.h"
 
-#define CHECKPOINT_FORMAT 1
+#define CHECKPOINT_FORMAT 2 /* 2: the inner solvers' iterations */
 
 /* A checkpoint that writes only when asked: for a run given none that is interrupted, and the base of the others. */
 PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
@@ -223,6 +223,8 @@ static PetscInt StateScalars(IcePIC ip, StateScalar s[STATE_SCALARS_MAX])
   ITEM("snes_failures", PETSC_INT, &m->stats.snes_failures);
   ITEM("snes_residual_reduction_max", PETSC_REAL, &m->stats.rel_res_max);
   ITEM("snes_iterations_step_max", PETSC_INT, &m->stats.snes_its_step_max);
+  ITEM("snes_inner_iterations", PETSC_INT, &m->stats.inner_snes_its);
+  ITEM("ksp_inner_iterations", PETSC_INT, &m->stats.inner_ksp_its);
   ITEM("snes_steps_stopped_other_test", PETSC_INT, &m->stats.snes_other_stops);
   ITEM("snes_steps_converged_absolute", PETSC_INT, &m->stats.snes_abs_stops);
   ITEM("speed_bound_cuts", PETSC_INT, &m->stats.speed_cuts);

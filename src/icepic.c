@@ -298,6 +298,11 @@ static PetscErrorCode WriteSummary(IcePIC ip)
                         "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT
                         ", solver failures: %" PetscInt_FMT "\n",
                         ip->snes_its, ip->ksp_its, m->stats.snes_failures));
+  if (m->stats.ninner)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  of which in the %" PetscInt_FMT " solver(s) inside the momentum SNES: %" PetscInt_FMT
+                          " nonlinear (besides the outer ones) and %" PetscInt_FMT " linear iterations\n",
+                          m->stats.ninner, m->stats.inner_snes_its, m->stats.inner_ksp_its));
   if (m->ts) {
     char reduced[64] = "no step converged on -snes_rtol"; /* every step was below its absolute tolerance */
     if (m->stats.snes_abs_stops < ip->steps)
@@ -489,8 +494,8 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
     PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
     PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
   }
-  ip->snes_its += m->stats.snes_its0; /* the counters continue those of the run restarted from */
-  ip->ksp_its += m->stats.ksp_its0;
+  ip->snes_its += m->stats.snes_its0;                        /* the counters continue those of the run restarted from */
+  ip->ksp_its += m->stats.ksp_its0 + m->stats.inner_ksp_its; /* every linear iteration, the inner solvers' too */
   if (interrupted && !ip->checkpoint) PetscCall(CheckpointCreateForced(ip->comm, ip->output->prefix, &ip->checkpoint));
   if (ip->checkpoint) { /* a completed or interrupted run ends on a checkpoint */
     if (ok && (interrupted || ip->checkpoint->interval > 0) && ip->checkpoint->time_last < ip->time)

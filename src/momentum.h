@@ -99,6 +99,10 @@ struct _n_Momentum {
     PetscInt  speed_cuts;          /* steps cut because their speed passed the bound */
     PetscBool speed_failed;        /* the last step could not be brought under the bound by its retries */
     PetscInt  snes_its0, ksp_its0; /* the iterations of the run restarted from (its checkpoint); the TS counts from 0 */
+    PetscInt  inner_snes_its;      /* iterations of the solvers inside the momentum SNES (-npc_snes_type, FAS's smoothers) */
+    PetscInt  inner_ksp_its;       /* and their linear iterations, which the TS's counts leave out */
+    SNES      inner[16];           /* the inner solvers counted (not references) */
+    PetscInt  ninner;
   } stats;
   struct { /* the step being solved: its force scales, absolute tolerance and speed bound (MomentumForceScales()) */
     PetscReal force_drive; /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */
@@ -112,6 +116,7 @@ struct _n_Momentum {
   struct {                   /* work arrays over the rank's patch of cells and corners, and the matrix's places */
     PetscReal *work;         /* per-patch stress products, sized at set-up */
     PetscInt  *slot;         /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */
+    Mat        slot_mat;     /* the matrix the places are of (not a reference): a solver's own matrix has none */
     void      *dzeta;        /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
     PetscReal *dual;         /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
                                        shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */

@@ -43,6 +43,9 @@ CHECK is one of:
              a 32 x 32 coast with an island, a headland and two open sides: on 1 and 2 ranks the solution of the
              default solver (velocities within 1e-7 of the largest, the ice that leaves within 1e-6), in at most
              1.5 GMRES iterations a Newton iteration on 1 rank and fewer than the default's and PETSc's DMDA transfers
+  inner      FAS and nonlinear preconditioners (-npc_snes_type newtonls under anderson, ngs under Newton) complete
+             the basin on 1 and 2 ranks within 1e-6 of the default's kinetic energy, with their inner iterations
+             counted in the summary's totals
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -199,6 +202,27 @@ elif check == "multigrid":
     _, out = run(1, "mg_levels_bad", "-pc_type", "mg", "-pc_mg_levels", "5", expect_fail=True, base=coast)
     check_that("-pc_mg_levels 5" in out and "at most 4 levels" in out, "-pc_mg_levels 5 on 32 x 32 cells is refused, naming it")
 
+elif check == "inner":
+    # solvers inside the momentum SNES: FAS (its smoother and coarse solve are SNESes of their own, and its smoother
+    # assembles a matrix of its own from the DM) and a Newton nonlinear preconditioner under Anderson mixing. Their
+    # iterations are counted into the totals, and they reach the default solver's state
+    basin = ["-options_file", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "basin.opts"),
+             "-ts_max_time", "600", "-output_fields", "0"]
+    for n in (1, 2):
+        ref, _ = run(n, f"inner_ref_{n}", base=basin)
+        check_that(ref["snes_inner_iterations"] == 0 and ref["ksp_inner_iterations"] == 0,
+                   f"{n} rank(s), the default Newton: no inner solver, no inner iterations")
+        for name, extra, lin in (("fas", ["-snes_type", "fas"], True),
+                                 ("anderson_npc", ["-snes_type", "anderson", "-npc_snes_type", "newtonls"], True),
+                                 ("ngs_npc", ["-npc_snes_type", "ngs"], False)):
+            r, out = run(n, f"inner_{name}_{n}", *extra, base=basin)
+            ke = abs(r["kinetic_energy_J"] / ref["kinetic_energy_J"] - 1)
+            check_that(r["status"] == "completed" and ke < 1e-6, f"{n} rank(s), {' '.join(extra)}: completed, kinetic energy "
+                       f"within {ke:.1e} of the default's")
+            check_that(r["snes_inner_iterations"] > 0 and (r["ksp_inner_iterations"] > 0) == lin and
+                       r["ksp_iterations"] >= r["ksp_inner_iterations"] and "inside the momentum SNES" in out,
+                       f"{n} rank(s), {' '.join(extra)}: {r['snes_iterations']} outer and {r['snes_inner_iterations']} inner "
+                       f"nonlinear iterations, {r['ksp_iterations']} linear of which {r['ksp_inner_iterations']} inner")
 elif check == "retry":
     # an absurdly small iteration limit makes the solve fail: the step is cut, then the run stops
     r, out = run(2, "retry", "-wind_speed", "15", "-ts_dt", "600", "-ts_max_time", "1200", "-snes_max_it", "1", "-snes_rtol", "1e-14",

@@ -320,7 +320,9 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
     nts.z = z, nts.x = x, nts.c = c, nts.W = W, nts.Aw = Aw;
     nt = &nts;
   }
-  if (m->patch.slot) { /* every entry is written below */
+  /* the matrix the operator was built with is written in place; another, such as one that an inner solver (FAS's
+   * smoother) made itself from the DM, through MatSetValuesBlockedLocal() */
+  if (m->patch.slot && P == m->patch.slot_mat) { /* every entry is written below */
     PetscCall(MomentumBAIJParts(P, Pb, NULL));
     for (PetscInt k = 0; k < 2; k++)
       if (Pb[k]) PetscCall(MatSeqBAIJGetArray(Pb[k], &a[k]));

@@ -98,6 +98,7 @@ static PetscErrorCode MomentumSlotsCreate(Momentum m, const DMDALocalInfo *info,
   }
   PetscCall(PetscMalloc1(m->patch.gxm * gym * (ROW_BOX / 2),
                          &m->patch.slot)); /* by local block row, as MomentumNodeInsert() reads it */
+  m->patch.slot_mat = J;
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
       PetscInt lrow = LIDX(m, i, j, 0) / 2, row, *slot = &m->patch.slot[lrow * (ROW_BOX / 2)];

@@ -466,7 +466,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MomentumILUDefaults(m, ksp));
     PetscCall(MomentumMGSetUp(m, ksp));
   }
-  PetscCall(MomentumKeepFactorsSetUp(m, snes)); /* a step's first iteration and those near convergence keep factors */
+  PetscCall(MomentumIterationStartSetUp(m, snes)); /* inner solvers counted; factors kept at a step's first iteration */
   PetscCall(TSSetSolution(m->ts, m->U));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);

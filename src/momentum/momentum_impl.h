@@ -61,7 +61,8 @@ PETSC_INTERN PetscErrorCode MomentumASMSubdomains(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumDefaultSubLevels(KSP, Vec, Vec, void *);
 PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumKeepFactors(SNES, PetscInt);
-PETSC_INTERN PetscErrorCode MomentumKeepFactorsSetUp(Momentum, SNES);
+PETSC_INTERN PetscErrorCode MomentumIterationStartSetUp(Momentum, SNES);
+PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
 /* mg.c */
 PETSC_INTERN PetscErrorCode MomentumMGSetUp(Momentum, KSP);

@@ -305,17 +305,115 @@ PetscErrorCode MomentumKeepFactors(SNES snes, PetscInt its)
   PetscFunctionReturn(0);
 }
 
-/* Installs MomentumKeepFactors() as the SNES's update, with the solver it reads composed on the SNES. */
-PetscErrorCode MomentumKeepFactorsSetUp(Momentum m, SNES snes)
+/* The iterations of the solvers inside the momentum SNES (a nonlinear preconditioner, FAS's smoothers and coarse
+ * solve): the TS counts only the outer SNES's, so each inner one gets a monitor that adds its iterations and their
+ * linear iterations to the run's figures. They are looked for before each step and at the start of each outer
+ * iteration: FAS makes its smoothers when it is set up, inside the step's first solve. */
+typedef struct {
+  Momentum m;
+  PetscInt lin; /* the solve's linear iterations so far */
+} InnerCount;
+
+static PetscErrorCode InnerMonitor(SNES s, PetscInt it, PetscReal fnorm, void *ctx)
+{
+  InnerCount *c = (InnerCount *)ctx;
+  PetscInt    lin;
+
+  PetscFunctionBeginUser;
+  (void)fnorm;
+  PetscCall(SNESGetLinearSolveIterations(s, &lin));
+  if (it == 0)
+    c->lin = 0; /* a new solve: SNESSolve resets the count */
+  else
+    c->m->stats.inner_snes_its++;
+  c->m->stats.inner_ksp_its += lin - c->lin;
+  c->lin = lin;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode InnerCountDestroy(void **ctx)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(*ctx));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode InnerSolversCount(Momentum m, SNES s, PetscBool outer)
+{
+  PetscBool fas, has;
+  PetscInt  levels;
+  SNES      inner;
+
+  PetscFunctionBeginUser;
+  if (!s) PetscFunctionReturn(0);
+  if (!outer) {
+    PetscBool seen = PETSC_FALSE;
+    for (PetscInt k = 0; k < m->stats.ninner; k++) seen = (PetscBool)(seen || m->stats.inner[k] == s);
+    if (!seen) {
+      InnerCount *c;
+      PetscCheck(m->stats.ninner < (PetscInt)PETSC_STATIC_ARRAY_LENGTH(m->stats.inner), m->comm, PETSC_ERR_SUP,
+                 "More than %d solvers inside the momentum SNES", (int)PETSC_STATIC_ARRAY_LENGTH(m->stats.inner));
+      PetscCall(PetscNew(&c));
+      c->m = m;
+      PetscCall(SNESMonitorSet(s, InnerMonitor, c, InnerCountDestroy));
+      m->stats.inner[m->stats.ninner++] = s;
+    }
+  }
+  PetscCall(SNESHasNPC(s, &has));
+  if (has) {
+    PetscCall(SNESGetNPC(s, &inner));
+    PetscCall(InnerSolversCount(m, inner, PETSC_FALSE));
+  }
+  PetscCall(PetscObjectTypeCompare((PetscObject)s, SNESFAS, &fas));
+  if (!fas) PetscFunctionReturn(0);
+  PetscCall(SNESFASGetLevels(s, &levels));
+  for (PetscInt l = 0; l < levels; l++) {
+    SNES cycle, sm;
+    PetscCall(SNESFASGetCycleSNES(s, l, &cycle));
+    if (l == 0) {
+      PetscCall(SNESFASCycleGetCorrection(cycle, &sm)); /* the coarse solve */
+      PetscCall(InnerSolversCount(m, sm, PETSC_FALSE));
+    }
+    PetscCall(SNESFASCycleGetSmootherDown(cycle, &sm));
+    PetscCall(InnerSolversCount(m, sm, PETSC_FALSE));
+    PetscCall(SNESFASCycleGetSmootherUp(cycle, &sm));
+    PetscCall(InnerSolversCount(m, sm, PETSC_FALSE));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumInnerSolversCount(Momentum m, SNES snes)
+{
+  PetscFunctionBeginUser;
+  PetscCall(InnerSolversCount(m, snes, PETSC_TRUE));
+  PetscFunctionReturn(0);
+}
+
+/* The SNES's update: the inner solvers counted (FAS makes its smoothers in its set-up), and the factors kept or not. */
+static PetscErrorCode MomentumIterationStart(SNES snes, PetscInt its)
+{
+  Momentum       m;
+  PetscContainer c;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)snes, "IcePIC_Momentum", (PetscObject *)&c));
+  PetscCheck(c, PetscObjectComm((PetscObject)snes), PETSC_ERR_PLIB, "The momentum SNES has lost its solver");
+  PetscCall(PetscContainerGetPointer(c, (void **)&m));
+  PetscCall(InnerSolversCount(m, snes, PETSC_TRUE));
+  if (m->opt.pc_carry || m->opt.pc_keep_rtol > 0) PetscCall(MomentumKeepFactors(snes, its));
+  PetscFunctionReturn(0);
+}
+
+/* Installs MomentumIterationStart() as the SNES's update, with the solver it reads composed on the SNES. */
+PetscErrorCode MomentumIterationStartSetUp(Momentum m, SNES snes)
 {
   PetscContainer c;
 
   PetscFunctionBeginUser;
-  if (!m->opt.pc_carry && !(m->opt.pc_keep_rtol > 0)) PetscFunctionReturn(0);
   PetscCall(PetscContainerCreate(m->comm, &c));
   PetscCall(PetscContainerSetPointer(c, m));
   PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));
   PetscCall(PetscContainerDestroy(&c));
-  PetscCall(SNESSetUpdate(snes, MomentumKeepFactors));
+  PetscCall(SNESSetUpdate(snes, MomentumIterationStart));
   PetscFunctionReturn(0);
 }

@@ -146,6 +146,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   for (PetscInt attempt = 0; attempt <= m->opt.retry_max; attempt++) {
     PetscBool more = (PetscBool)(attempt < m->opt.retry_max);
     PetscCall(TSSetTimeStep(m->ts, dt));
+    PetscCall(MomentumInnerSolversCount(m, snes)); /* a nonlinear preconditioner exists from set-up */
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
     m->pcs.pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
@@ -197,7 +198,9 @@ PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
     PetscCall(TSGetKSPIterations(m->ts, &ksp_its));
   }
   PetscCall(OutputJSONInt(w, "snes_iterations", snes_its + m->stats.snes_its0));
-  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its + m->stats.ksp_its0));
+  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its + m->stats.ksp_its0 + m->stats.inner_ksp_its));
+  PetscCall(OutputJSONInt(w, "snes_inner_iterations", m->stats.inner_snes_its));
+  PetscCall(OutputJSONInt(w, "ksp_inner_iterations", m->stats.inner_ksp_its));
   PetscCall(OutputJSONInt(w, "snes_failures", m->stats.snes_failures));
   PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->stats.snes_its_step_max));
   PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->stats.rel_res_max));
