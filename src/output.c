@@ -208,7 +208,8 @@ PetscErrorCode OutputSetStatus(Output o, const char status[])
 
 /* The XDMF index for ParaView. It is created whole (through a temporary name) with no step, and each step is then
  * appended in place: its record and the closing tags overwrite the old closing tags in one write(), so that the file
- * is valid XML before and after, and an output costs the same at the 10^4th step as at the first. The dataset
+ * is valid XML before and after, and the append costs the same at the 10^4th step as at the first (tools/bench-output.py:
+ * 0.016 ms, where a whole rewrite costs 51 ms at 10^4 records). The dataset
  * dimensions a record gives are those of the file when the step was written; the datasets only grow. */
 static const char XDMF_CLOSE[] = "</Grid>\n</Domain>\n</Xdmf>\n";
 
