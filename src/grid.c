@@ -168,10 +168,12 @@ PetscErrorCode GridSetFromOptions(Grid g)
     PetscInt  nb     = 4;
     PetscBool set, setx, sety, setd;
     PetscReal deg = 0;
-    PetscCall(PetscOptionsRealArray("-lonlat_box",
-                                    "Geographic grid: lon_w,lon_e,lat_s,lat_n of the cell edges (degrees), in a local "
-                                    "equirectangular projection about the middle latitude; sets -grid_lx and -grid_ly",
-                                    NULL, box, &nb, &set));
+    PetscCall(PetscOptionsRealArray(
+        "-lonlat_box",
+        "Geographic grid: lon_w,lon_e,lat_s,lat_n of the cell edges (degrees), in a local "
+        "equirectangular projection about the middle latitude; sets -grid_lx and -grid_ly; default: none, a "
+        "Cartesian grid",
+        NULL, box, &nb, &set));
     PetscCall(PetscOptionsReal("-deg", "Cell size of a geographic grid (degrees), in (0, 10]; sets -grid_nx and -grid_ny", NULL,
                                deg, &deg, &setd));
     if (set) {

@@ -78,8 +78,11 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                              p->courant_max, &p->courant_max, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(p->comm, "ice_init_", "Initial ice", NULL);
-  PetscCall(PetscOptionsRealArray("-box", "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]", NULL,
-                                  p->box, &nbox, &set));
+  PetscCall(PetscOptionsRealArray(
+      "-box",
+      "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]; default: the whole domain "
+      "(-help shows only its first value)",
+      NULL, p->box, &nbox, &set));
   PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
   PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
   PetscCall(PetscOptionsBool("-concentration_ramp",

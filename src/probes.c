@@ -13,9 +13,9 @@ PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, PetscBool tide, Probes *probe
   PetscFunctionBeginUser;
   *probes = NULL;
   PetscOptionsBegin(comm, "probe_", "Probes: time series of the ice at named points", NULL);
-  PetscCall(PetscOptionsRealArray("-lonlat", "Probe points lon,lat,lon,lat,... (degrees), on a geographic grid", NULL, ll, &nll,
-                                  &setll));
-  PetscCall(PetscOptionsRealArray("-xy", "Probe points x,y,x,y,... (m)", NULL, xy, &nxy, &setxy));
+  PetscCall(PetscOptionsRealArray("-lonlat", "Probe points lon,lat,lon,lat,... (degrees), on a geographic grid; default: none",
+                                  NULL, ll, &nll, &setll));
+  PetscCall(PetscOptionsRealArray("-xy", "Probe points x,y,x,y,... (m); default: none", NULL, xy, &nxy, &setxy));
   PetscCall(PetscOptionsStringArray("-names", "Names of the probe points (text), one per point, no commas", NULL, names, &nnames,
                                     &setn));
   PetscOptionsEnd();

@@ -25,10 +25,12 @@ PetscErrorCode TideCreate(MPI_Comm comm, Grid g, PetscReal f, PetscReal grav, Ti
                                     "Tidal constituents of the boundary elevation (names): any of M2, S2, K1, O1; none: no tide "
                                     "(nothing of it is computed or allocated)",
                                     NULL, names, &nn, &set));
-  PetscCall(
-      PetscOptionsRealArray("-amplitudes", "Boundary amplitude of each constituent (m), in [0, 10]", NULL, amp, &na, &seta));
-  PetscCall(
-      PetscOptionsRealArray("-phases", "Boundary phase lag of each constituent (degrees), in [0, 360]", NULL, ph, &np, &setp));
+  PetscCall(PetscOptionsRealArray("-amplitudes",
+                                  "Boundary amplitude of each constituent (m), in [0, 10]; no default: one a constituent", NULL,
+                                  amp, &na, &seta));
+  PetscCall(PetscOptionsRealArray("-phases",
+                                  "Boundary phase lag of each constituent (degrees), in [0, 360]; no default: one a constituent",
+                                  NULL, ph, &np, &setp));
   PetscCall(PetscOptionsString("-depth_file",
                                "Water depth at the cell centres (path, m, positive down): '#' comment lines, ny rows of nx "
                                "values, north row first",

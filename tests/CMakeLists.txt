@@ -103,6 +103,10 @@ endforeach()
 add_test(NAME output_honest COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-output-honest.py $<TARGET_FILE:icepic>
                                     ${CMAKE_CURRENT_BINARY_DIR}/output_honest)
 set_tests_properties(output_honest PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# Solver files of options/solvers/ laid over the physics-only scenes.
+add_test(NAME solver_files COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-solvers.py $<TARGET_FILE:icepic>
+                                   ${CMAKE_CURRENT_BINARY_DIR}/solver_files)
+set_tests_properties(solver_files PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
 # tools/icepic_read.py, the Python reader of the output, against the file it reads
 add_test(NAME reader COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-reader.py $<TARGET_FILE:icepic>
                              ${CMAKE_CURRENT_BINARY_DIR}/reader)

@@ -69,6 +69,17 @@ def run(n, name, *args, expect_fail=False, base=UNIFORM):
     return icepicrun.run(icepic, n, os.path.join(work, name), [*base, *args], expect_fail=expect_fail)
 
 
+def box2001_tuned():
+    """box2001's physics and the solver tuned for it (options/solvers/asm-bandilu.opts) as one file, whose solver
+    lines the checks below edit"""
+    top = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    path = os.path.join(work, "box2001-tuned.opts")
+    with open(path, "w") as g:
+        for f in ("box2001.opts", os.path.join("solvers", "asm-bandilu.opts")):
+            g.write(open(os.path.join(top, f)).read())
+    return path
+
+
 if check == "freedrift":
     rho_a, Ca, rho_w, Cw, rho_i, h, f, wind = 1.29, 0.0015, 1010.0, 0.0045, 910.0, 1.0, 1.4e-4, 10.0
     tau = rho_a * Ca * wind * wind
@@ -332,8 +343,7 @@ elif check == "primaldual":
         check_that(r["snes_residual_reduction_max"] <= 1e-11, f"{n} rank(s): every step's residual reduced by "
                    f"{r['snes_residual_reduction_max']:.1e} (<= 1e-11)")
     # the CICE box test, 3 hours: the scene's own settings against Newton's matrix with backtracking
-    scene = [os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")]
-    box = ["-options_file", *scene, "-ts_max_time", "10800", "-output_fields", "0"]
+    box = ["-options_file", box2001_tuned(), "-ts_max_time", "10800", "-output_fields", "0"]
     rn, _ = run(1, "pd_box_newton", "-momentum_jacobian", "newton", "-snes_linesearch_type", "bt", base=box)
     rp, _ = run(1, "pd_box_primaldual", base=box)
     d = abs(rp["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
@@ -346,7 +356,7 @@ elif check == "primaldual":
     check_that(rp["snes_steps_stopped_other_test"] == 0 and rn["snes_steps_stopped_other_test"] == 0, "box2001, 3 h: every step "
                f"stopped on -snes_rtol ({rp['snes_steps_stopped_other_test']} and {rn['snes_steps_stopped_other_test']} on another test)")
 elif check == "storage":
-    scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "box2001.opts")
+    scene = box2001_tuned()
     # the scene's fill levels come from each row's coupling (-sub_pc_bandilu_auto_tol); the checks of the bands of
     # fill placed by column (-momentum_asm_band_*) run on the scene with the bands that rule replaced
     banded = os.path.join(work, "box2001-bands.opts")

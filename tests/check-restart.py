@@ -35,10 +35,12 @@ os.makedirs(work, exist_ok=True)
 top = icepicrun.TOP
 opts = os.path.join(top, "options")
 data = os.path.join(opts, "data", "liaodong")
+# box2001 with the solver tuned for it
+BOX2001 = ["-options_file", os.path.join(opts, "box2001.opts"), "-options_file", os.path.join(opts, "solvers", "asm-bandilu.opts")]
 SCENES = {
     "ridging": (["-options_file", os.path.join(opts, "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500",
                  "-ts_dt", "60"], 7200),
-    "box2001": (["-options_file", os.path.join(opts, "box2001.opts")], 4 * 3600),
+    "box2001": (BOX2001, 4 * 3600),
     "liaodong": (["-options_file", os.path.join(opts, "liaodong.opts"), "-tide_spinup", "43200",
                   "-grid_mask_file", os.path.join(data, "mask_0.1deg.txt"), "-ice_init_file", os.path.join(data, "ice_0.1deg.txt"),
                   "-wind_file", os.path.join(data, "wind_north_event.csv"), "-tide_depth_file", os.path.join(data, "depth_0.1deg.txt")],
@@ -117,7 +119,7 @@ prefix = os.path.join(work, "box2001_term")
 for f in (prefix + ".json", prefix + "_checkpoint.h5"):
     if os.path.exists(f):
         os.remove(f)
-cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, "-options_file", os.path.join(opts, "box2001.opts"), "-output_fields", "0",
+cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, *BOX2001, "-output_fields", "0",
                            "-icepic_quiet", "-output_prefix", prefix]
 proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=icepicrun.ENV, cwd=top)
 status = None
@@ -136,7 +138,7 @@ s = json.load(open(prefix + ".json"))
 check_that(proc.returncode != 0 and s["status"] == "interrupted" and 0 < s["simulated_time_s"] < 864000,
            f"SIGTERM: exit {proc.returncode} (non-zero), status {s['status']} at t = {s['simulated_time_s']:.0f} s")
 end = s["simulated_time_s"] + 7200
-r, _ = run(2, "box2001_term_R", ["-options_file", os.path.join(opts, "box2001.opts"), "-ts_max_time", str(end),
+r, _ = run(2, "box2001_term_R", [*BOX2001, "-ts_max_time", str(end),
                                  "-restart_file", prefix + "_checkpoint.h5"])
 check_that(r["status"] == "completed" and r["simulated_time_s"] == end and r["steps"] == s["steps"] + 2,
            f"the interrupted run's checkpoint continues it: {r['steps']} steps to t = {r['simulated_time_s']:.0f} s")

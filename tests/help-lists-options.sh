@@ -16,4 +16,9 @@ for o in grid_nx grid_ny grid_lx grid_ly ice_init_box ice_init_thickness ice_ini
     echo "FAIL: -$o has no unit: $line"; fail=1
   fi
 done
-[ $fail -eq 0 ] && echo "all stable options listed with units" || exit 1
+# a list option's default in words: PETSc 3.18's -help prints only the first value of a list
+for o in ice_init_box grid_lonlat_box probe_xy probe_lonlat tide_amplitudes tide_phases; do
+  line=$(printf '%s\n' "$help" | grep -m1 -- "^ *-$o ")
+  if ! printf '%s\n' "$line" | grep -qE 'default'; then echo "FAIL: -$o does not say its default: $line"; fail=1; fi
+done
+[ $fail -eq 0 ] && echo "all stable options listed with units, and the lists with their defaults" || exit 1

@@ -104,7 +104,8 @@
   test:
     suffix: box2001_short
     timeoutfactor: 4
-    args: -options_file ${srcdir}/../options/box2001.opts -ts_max_time 7200 -icepic_quiet -output_fields 0
+    args: -options_file ${srcdir}/../options/box2001.opts -options_file ${srcdir}/../options/solvers/asm-bandilu.opts
+    args: -ts_max_time 7200 -icepic_quiet -output_fields 0
     args: -output_prefix box2001_short
 
   # The same box at twice the resolution, from the one option: the land rim, the ramp of concentration and the
@@ -113,7 +114,8 @@
     suffix: box2001_160
     nsize: 2
     timeoutfactor: 4
-    args: -options_file ${srcdir}/../options/box2001.opts -grid_n 160 -ts_max_time 7200 -icepic_quiet -output_fields 0
+    args: -options_file ${srcdir}/../options/box2001.opts -options_file ${srcdir}/../options/solvers/asm-bandilu.opts
+    args: -grid_n 160 -ts_max_time 7200 -icepic_quiet -output_fields 0
     args: -output_prefix box2001_160
 
   # Ice at rest (no wind, no current, no Coriolis) is the exact solution: each step converges at once (0 or 1

@@ -2,7 +2,7 @@
 """The CICE box tests side by side with CICE's reference figures: writes docs/box-tests.md,
 docs/box-tests.json and docs/box-tests.png.
 
-usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2] [--repeat N] [--solvers]
+usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2] [--repeat N] [--solvers] [--picture]
 
   boxslotcyl (options/boxslotcyl.opts): PIC and upwind through one turn, on 1 rank, and a sweep of
     the particles per cell and the kernel's smoothing length; errors against the initial data.
@@ -12,6 +12,8 @@ usage: tools/box-tests.py [--icepic PATH] [--out DIR] [--box2001 PREFIX1,PREFIX2
     taken). --repeat N: N runs of each, alternating, and the median.
   --solvers: the first 6 h of box2001 with each nonlinear and linear solver, one after another, and
     a profile of the first day (-log_view) of the scene's solver.
+  --picture: only the runs docs/box-tests.png needs, and the picture; the report and its figures stay as they are.
+box2001 runs with the solver tuned for it, options/solvers/asm-bandilu.opts laid over options/box2001.opts.
 Times are the program's run-loop wall times on this machine; they vary by about 15 % between runs.
 """
 import json
@@ -69,13 +71,21 @@ def summary(prefix):
 
 
 results = {"cice_reference": CICE}
+# box2001's physics (options/box2001.opts) with the solver tuned for it (options/solvers/asm-bandilu.opts), as one
+# file whose solver lines the variants below edit
+TUNED = os.path.join(out, "box2001-tuned.opts")
+with open(TUNED, "w") as g:
+    for f in ("box2001.opts", os.path.join("solvers", "asm-bandilu.opts")):
+        g.write(open(os.path.join(top, "options", f)).read())
 
 # ---- boxslotcyl
 slot = {}
 for t in ("pic", "upwind"):
     slot[t] = summary(run(f"slotcyl_{t}", 1, "options/boxslotcyl.opts", "-transport", t, "-icepic_quiet"))
+# --picture: only the runs docs/box-tests.png shows (the two turns and box2001 on 1 rank), the report left as it is
+picture_only = "--picture" in sys.argv
 sweep = []
-for ppc in (2, 3, 4, 6):
+for ppc in () if picture_only else (2, 3, 4, 6):
     for h0 in (4000, 5000, 6000, 10000):
         s = summary(run(f"slotcyl_{ppc}_{h0}", 1, "options/boxslotcyl.opts", "-particles_per_cell", str(ppc), "-kernel_h0", str(h0),
                         "-icepic_quiet", "-output_interval", "0"))
@@ -90,10 +100,10 @@ if arg("--box2001", None):  # PREFIX1,PREFIX2, each prefix possibly several runs
 else:
     # --repeat N: each rank count N times, alternating; the run of median wall time stands for it, all times are kept
     reps = int(arg("--repeat", "1"))
-    runs = {1: [], 2: []}
+    runs = {1: []} if picture_only else {1: [], 2: []}
     for k in range(reps):
-        for n in (1, 2):
-            p = run(f"box2001_n{n}" + (f"_{k}" if reps > 1 else ""), n, "options/box2001.opts", "-log_view")
+        for n in (1,) if picture_only else (1, 2):
+            p = run(f"box2001_n{n}" + (f"_{k}" if reps > 1 else ""), n, TUNED, "-log_view")
             runs[n].append(dict(summary(p), prefix=p))
 b = []
 for n in runs:
@@ -109,16 +119,16 @@ results["box2001"] = [{k: s.get(k) for k in bkeys + ("wall_times_s", "repeats_id
 solvers = []
 if "--solvers" in sys.argv:
     newton_bt = ["-momentum_jacobian", "newton", "-snes_linesearch_type", "bt"]
-    # the scene without its matrix and preconditioner choices, for the cases that choose others (the scene's own
-    # -pc_asm_overlap and -sub_pc_* would be unused options there, which the program refuses)
+    # copies of the tuned scene without some of its solver lines, for the variants of its ILU; the cases that choose
+    # another preconditioner take the physics alone (nopc), on which the tuned file's -sub_pc_* would go unused
     def scene_without(name, pattern):
         """a copy of the scene without the option lines that match pattern"""
         path = os.path.join(out, name)
-        with open(os.path.join(top, "options", "box2001.opts")) as f, open(path, "w") as g:
+        with open(TUNED) as f, open(path, "w") as g:
             g.writelines(l for l in f if not re.match(pattern, l))
         return path
 
-    nopc = scene_without("box2001-nopc.opts", r"-(pc_type|pc_asm_overlap|momentum_asm_overlap|momentum_asm_band_edges|momentum_asm_band_levels|sub_pc_\w+|momentum_mat_type|momentum_pc_carry|momentum_pc_keep_rtol|momentum_mf_kept|ksp_type)\b")
+    nopc = os.path.join(top, "options", "box2001.opts")  # the physics alone: IcePIC's default solver
     # and the scene without its bands of ILU fill, for one fill level everywhere (-sub_pc_factor_levels)
     onefill = scene_without("box2001-onefill.opts", r"-sub_pc_")
     with open(onefill, "a") as g:
@@ -131,11 +141,11 @@ if "--solvers" in sys.argv:
         """the options a case adds to the scene, and the scene files' own changes"""
         base = {banded: "-sub_pc_type ilu -momentum_asm_band_edges 48,66 -momentum_asm_band_levels 0,2,5 -momentum_asm_band_split rows "
                         "in place of -sub_pc_bandilu_*", onefill: "-sub_pc_type ilu in place of -sub_pc_bandilu_*",
-                nopc: "without the scene's matrix and preconditioner options"}.get(opts, "")
+                nopc: "options/box2001.opts alone, without the solver file"}.get(opts, "")
         return " ".join(x for x in (base, *extra) if x)
 
     amg = ["-pc_type", "hypre", "-ksp_type", "gmres", "-ksp_pc_side", "left", "-ksp_gmres_restart", "60"]
-    scene, other = "options/box2001.opts", nopc
+    scene, other = TUNED, nopc
     blocks = ["-momentum_asm_band_split", "blocks", "-momentum_asm_band_edges", "48,62", "-momentum_asm_band_levels", "0,2,4"]
     cases = [("primal-dual Newton, full steps, a level a row from its coupling, ILU(0) to (5) (the scene)", scene, []),
              ("primal-dual Newton, a level a row from its coupling, tolerance 0.7 and at most ILU(4)", scene,
@@ -165,7 +175,7 @@ if "--solvers" in sys.argv:
         solvers.append((name, shown(opts, extra), s))
     results["solvers_6h"] = [{"name": n, "options": o, **{k: s.get(k) for k in bkeys}, "retries": s["retries"]} for n, o, s in solvers]
     # where a Newton iteration's time goes: the first day with the scene's solver
-    p = run("profile", 1, "options/box2001.opts", "-ts_max_time", "86400", "-output_interval", "0", "-log_view")
+    p = run("profile", 1, TUNED, "-ts_max_time", "86400", "-output_interval", "0", "-log_view")
     prof = {"wall_time_s": summary(p)["wall_time_s"], "snes_iterations": summary(p)["snes_iterations"],
             "ksp_iterations": summary(p)["ksp_iterations"]}
     for line in open(p + ".log"):
@@ -189,7 +199,8 @@ if "--solvers" in sys.argv:
         variants.append((name, n, shown(opts, extra), summary(run(f"variant_{len(variants)}", n, opts, "-log_view", *extra))))
     results["box2001_variants"] = [{"name": v, "options": o, **{k: s.get(k) for k in bkeys}} for v, n, o, s in variants]
 
-json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
+if not picture_only:
+    json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
 
 # ---- picture: the cylinder before and after, and box2001's speed at day 10
 import h5py  # noqa: E402
@@ -199,27 +210,33 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 exact = np.loadtxt(os.path.join(top, "options", "data", "boxslotcyl", "ice.txt"), comments="#")[80:][::-1]
-fig, ax = plt.subplots(1, 4, figsize=(16, 4))
-panels = [("initial data", exact)]
+fig, ax = plt.subplots(1, 4, figsize=(19, 5), constrained_layout=True)
+panels = [("boxslotcyl: initial concentration", exact)]
 for t in ("pic", "upwind"):
     with h5py.File(os.path.join(out, f"slotcyl_{t}.h5")) as f:
-        panels.append((f"{t.upper() if t == 'pic' else t} after one turn (L1 {slot[t]['return_N_error_L1']:.3f})", f["fields/N"][-1]))
+        panels.append((f"boxslotcyl: {t.upper() if t == 'pic' else t} after one turn\n(L1 error {slot[t]['return_N_error_L1']:.3f})",
+                       f["fields/N"][-1]))
 for a, (title, f) in zip(ax, panels):
     im = a.imshow(f, origin="lower", vmin=0, vmax=1, cmap="Blues", extent=(0, 800, 0, 800))
-    a.set_title(title)
-    a.set_xlabel("x (km)")
-fig.colorbar(im, ax=ax[:3], label="concentration A")
+    a.set_title(title, fontsize=11)
+fig.colorbar(im, ax=ax[:3], label="concentration A", shrink=0.85)
 bh5 = b[0]["prefix"]  # the median 1-rank run
 with h5py.File(bh5 + ".h5") as f:
     uc, vc = f["fields/uc"][-1], f["fields/vc"][-1]
 sp = ax[3].imshow(np.hypot(uc, vc), origin="lower", cmap="viridis", extent=(0, 1280, 0, 1280))
 k = slice(2, 78, 4)
 xx = (np.arange(80) + 0.5) * 16
-ax[3].quiver(xx[k], xx[k], uc[k, k], vc[k, k], color="w")
-ax[3].set_title("box2001: ice velocity at day 10")
-ax[3].set_xlabel("x (km)")
-fig.colorbar(sp, ax=ax[3], label="speed (m/s)")
+q = ax[3].quiver(xx[k], xx[k], uc[k, k], vc[k, k], color="w")
+ax[3].quiverkey(q, 0.72, 1.03, 0.1, "0.1 m/s", labelpos="E", coordinates="axes", color="k")
+ax[3].set_title("box2001: ice velocity at day 10\n", fontsize=11)
+for a in ax:
+    a.set_xlabel("x (km)")
+    a.set_ylabel("y (km)")
+fig.colorbar(sp, ax=ax[3], label="ice speed (m/s)", shrink=0.85)
 fig.savefig(os.path.join(docs, "box-tests.png"), dpi=80, bbox_inches="tight")
+if picture_only:
+    print("wrote docs/box-tests.png; runs in", out)
+    sys.exit(0)
 
 # ---- report
 b1 = b[0]

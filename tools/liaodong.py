@@ -144,13 +144,17 @@ if plots:
             a.plot(121.35, 40.5, "r^", ms=6)
             a.set_title(f"{lab}, {6 * k} h")
             a.set_aspect(1 / math.cos(math.radians(39.85)))
+            if r == 1:
+                a.set_xlabel("longitude (deg E)")
+            if c == 0:
+                a.set_ylabel("latitude (deg N)")
         fig.colorbar(im, ax=ax[r, :].tolist(), shrink=0.8, label=lab)
     fig.suptitle("Liaodong Bay, idealised north-wind event and ice (see options/liaodong.opts); JZ20-2 marked")
     fig.savefig(os.path.join(plots, "liaodong_maps.png"), dpi=90)
     plt.close(fig)
     def series(top, top_label, bottom, bottom_label):
         """Two stacked time series at JZ20-2: top and bottom are lists of (values, legend label or None)."""
-        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        fig, ax = plt.subplots(2, 1, figsize=(11, 6), sharex=True, constrained_layout=True)
         for a, curves, label in ((ax[0], top, top_label), (ax[1], bottom, bottom_label)):
             for y, lab in curves:
                 a.plot(t / 3600, y, label=lab)
@@ -165,12 +169,12 @@ if plots:
 
     fig, ax = series([(100 * h, "mean thickness h"), (100 * hi, "floe thickness h_i")], "cm", [(col["speed_m_s"], "ice speed")], "m/s")
     ax[0].axhspan(9, 13, color="grey", alpha=0.2, label="observed 9-13 cm")
-    ax[0].legend()
-    ax[1].legend()
+    for a in ax:  # beside the curves, not over them
+        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     save(fig, "liaodong_jz20-2.png", "JZ20-2 (121.35 E, 40.5 N): ice thickness and speed (cf. Fig. 8 of the paper)")
     fig, ax = series([(col["eta_m"], None)], "elevation (m)", [(col["uw_m_s"], "u (east)"), (col["vw_m_s"], "v (north)")],
                      "tidal current (m/s)")
-    ax[1].legend()
+    ax[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     save(fig, "liaodong_tide.png", "JZ20-2: tidal elevation and current of the shallow-water model (M2)")
     print("wrote the pictures in", plots)
 

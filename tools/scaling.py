@@ -44,7 +44,8 @@ def memory(text):
 def measure(scene, n, steps, nranks):
     if scene == "box2001":
         dt = 3600
-        args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-grid_n", str(n)]
+        args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-options_file",
+                os.path.join(top, "options", "solvers", "asm-bandilu.opts"), "-grid_n", str(n)]
     else:
         dt = 60
         args = ["-options_file", os.path.join(top, "options", "basin.opts"), "-grid_nx", str(n), "-grid_ny", str(n)]
