@@ -286,7 +286,9 @@ w("`options/box2001.opts`: 80 x 80 cells of 16 km with a land rim 2 cells wide, 
 w("1 across x, ice held in place, the time-varying wind and the steady current of Hunke (2001) with its geostrophic tilt,")
 w("Hibler's strength (P* = 2.75e4 N/m^2, C* = 20), e = 2, Delta_min = 2e-9 1/s, 240 steps of 3600 s. Every step is solved to a")
 w("relative nonlinear residual of 1e-8 (`-snes_rtol 1e-8` of each step's initial residual); *worst reduction* is the largest")
-w("final/initial residual ratio over all accepted steps, read from the solver's history, so it shows that every step met it.\n")
+w("final/initial residual ratio over all accepted steps, read from the solver's history, so it shows that every step met it.")
+w("The solver is `options/solvers/asm-bandilu.opts` laid over the scene (`-options_file options/box2001.opts")
+w("-options_file options/solvers/asm-bandilu.opts`); the scene file holds the physics alone.\n")
 w("| run | time (s) | steps | nonlinear its/step | most in a step | linear its/nonlinear it | factorisations | failed solves (retried) | "
   "worst reduction | KE at day 10 (J) | max speed (m/s) | rms speed (m/s) |")
 w("|---|---|---|---|---|---|---|---|---|---|---|---|")
