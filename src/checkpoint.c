@@ -254,7 +254,7 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscViewer h5;
   char       *opts;
   PetscMPIInt size, rank;
-  PetscInt    format = CHECKPOINT_FORMAT, nloc, ranks, snes_its = 0, ksp_its = 0;
+  PetscInt    format = CHECKPOINT_FORMAT, nloc, ranks, snes_its, ksp_its;
   Vec         counts;
 
   PetscFunctionBeginUser;
@@ -262,11 +262,7 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCallMPI(MPI_Comm_rank(ip->comm, &rank));
   PetscCall(PetscViewerHDF5Open(ip->comm, tmp, FILE_MODE_WRITE, &h5));
   ranks = size;
-  if (m->ts) {
-    PetscCall(TSGetSNESIterations(m->ts, &snes_its));
-    PetscCall(TSGetKSPIterations(m->ts, &ksp_its));
-  }
-  snes_its += m->stats.snes_its0, ksp_its += m->stats.ksp_its0;
+  PetscCall(MomentumIterations(m, PETSC_FALSE, &snes_its, &ksp_its)); /* the inner solvers' are a state scalar */
   ATTR_INT("format", format);
   ATTR_INT("ranks", ranks);
   {

@@ -490,12 +490,7 @@ static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrup
   }
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
   PetscCall(ProbesWriteHDF5(ip->probes, ip->output));
-  if (m->ts) {
-    PetscCall(TSGetSNESIterations(m->ts, &ip->snes_its));
-    PetscCall(TSGetKSPIterations(m->ts, &ip->ksp_its));
-  }
-  ip->snes_its += m->stats.snes_its0;                        /* the counters continue those of the run restarted from */
-  ip->ksp_its += m->stats.ksp_its0 + m->stats.inner_ksp_its; /* every linear iteration, the inner solvers' too */
+  PetscCall(MomentumIterations(m, PETSC_TRUE, &ip->snes_its, &ip->ksp_its));
   if (interrupted && !ip->checkpoint) PetscCall(CheckpointCreateForced(ip->comm, ip->output->prefix, &ip->checkpoint));
   if (ip->checkpoint) { /* a completed or interrupted run ends on a checkpoint */
     if (ok && (interrupted || ip->checkpoint->interval > 0) && ip->checkpoint->time_last < ip->time)

@@ -144,6 +144,9 @@ PETSC_INTERN PetscErrorCode MomentumSetExplicit(Momentum, PetscInt comp);
  * dt * retry_factor up to retry_max times. Returns the step taken, or *ok = false after that. */
 PETSC_INTERN PetscErrorCode MomentumStep(Momentum, PetscReal dt, PetscReal *dt_taken, PetscBool *ok);
 /* The solver's figures in the run's JSON summary: iterations, failures, the tolerances and the speed bound. */
+/* The run's nonlinear and linear iterations, those of the run restarted from included; with inner, the linear ones
+ * also count the inner solvers' (which a checkpoint keeps apart). */
+PETSC_INTERN PetscErrorCode MomentumIterations(Momentum, PetscBool inner, PetscInt *snes_its, PetscInt *ksp_its);
 PETSC_INTERN PetscErrorCode MomentumWriteSummary(Momentum, JSONWriter *);
 
 #endif

@@ -158,11 +158,14 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &o->count);
   if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
   if (!ierr && g->land) { /* a scene without land writes no mask */
-    PetscReal *land;
-    ierr = PetscMalloc1(g->nx * g->ny, &land);
+    PetscReal *land = NULL;
+    ierr            = PetscMalloc1(g->nx * g->ny, &land);
     for (PetscInt c = 0; !ierr && c < g->nx * g->ny; c++) land[c] = g->land[c] ? 1.0 : 0.0;
     if (!ierr) ierr = WriteRank0(o, "/grid", "land", g->nx * g->ny, g->nx, land, PETSC_TRUE);
-    if (!ierr) ierr = PetscFree(land);
+    {
+      PetscErrorCode freed = PetscFree(land); /* on the failure path too; the error handler pushed above stays */
+      if (!ierr) ierr = freed;
+    }
   }
   if (!ierr) ierr = PetscViewerDestroy(&o->h5); /* closes the file */
   PetscCall(PetscPopErrorHandler());

@@ -202,7 +202,7 @@ PetscErrorCode MomentumMGSetUp(Momentum m, KSP ksp)
   }
   PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_mg_galerkin", &given));
   if (!given) PetscCall(PCMGSetGalerkin(pc, PC_MG_GALERKIN_PMAT));
-  PetscCheck(!strstr(m->opt.mat_type, "baij"), m->comm, PETSC_ERR_ARG_INCOMP,
+  PetscCheck(!MomentumStorageBlocked(m), m->comm, PETSC_ERR_ARG_INCOMP,
              "Option -pc_type mg: the Galerkin coarse operators need -momentum_mat_type aij (or auto), not %s", m->opt.mat_type);
   { /* smoothers by measurement (docs/momentum.md): Richardson with block Jacobi/ILU(0), unless given; PETSc's
      * Chebyshev/SOR needs twice the iterations on the basin and its eigenvalue estimates at every set-up */

@@ -98,14 +98,10 @@ static PetscErrorCode SolverOptionsCheck(Momentum m)
   PetscFunctionBeginUser;
   PetscCall(OptionsCheckReal(m->comm, "momentum_pc_keep_rtol", "(dimensionless)", m->opt.pc_keep_rtol, 0.0, 1.0, RANGE_HI_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_asm_overlap", m->opt.asm_overlap, -1, 1000));
-  {
-    PetscBool baij;
-    baij = (PetscBool)(!strcmp(m->opt.mat_type, MATBAIJ) || !strcmp(m->opt.mat_type, MATSEQBAIJ) ||
-                       !strcmp(m->opt.mat_type, MATMPIBAIJ) ||
-                       !strcmp(m->opt.mat_type, "auto")); /* the bands' additive Schwarz takes baij */
-    PetscCheck(!m->opt.asm_nbands || m->opt.asm_band_split == BAND_SPLIT_BLOCKS || baij, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->opt.mat_type);
-  }
+  PetscCheck(!m->opt.asm_nbands || m->opt.asm_band_split == BAND_SPLIT_BLOCKS || MomentumStorageBlocked(m) ||
+                 !strcmp(m->opt.mat_type, "auto"), /* the bands' additive Schwarz takes baij */
+             m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_asm_band_split rows needs -momentum_mat_type baij (2 x 2 blocks), not %s", m->opt.mat_type);
   PetscCheck(!m->opt.asm_nbands || m->opt.asm_overlap >= 0, m->comm, PETSC_ERR_ARG_INCOMP,
              "Option -momentum_asm_band_levels needs -momentum_asm_overlap >= 0 (the bands are its blocks), not %" PetscInt_FMT,
              m->opt.asm_overlap);
@@ -337,14 +333,12 @@ static PetscErrorCode SolverMatrices(Momentum m, SNES snes)
   {
     KSP       ksp;
     PC        pc;
-    PetscBool gamg, baij;
+    PetscBool gamg;
     PetscCall(SNESGetKSP(snes, &ksp));
     PetscCall(KSPGetPC(ksp, &pc));
     PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCGAMG, &gamg));
-    baij = (PetscBool)(!strcmp(m->opt.mat_type, MATBAIJ) || !strcmp(m->opt.mat_type, MATSEQBAIJ) ||
-                       !strcmp(m->opt.mat_type, MATMPIBAIJ));
     /* PETSc 3.18's GAMG builds its graph from AIJ only ("No method creategraph for mpibaij") */
-    PetscCheck(!gamg || !baij, m->comm, PETSC_ERR_ARG_INCOMP,
+    PetscCheck(!gamg || !MomentumStorageBlocked(m), m->comm, PETSC_ERR_ARG_INCOMP,
                "Option -pc_type gamg needs the momentum matrix in points: give -momentum_mat_type aij (or auto), not %s",
                m->opt.mat_type);
   }

@@ -8,6 +8,12 @@
 #include "../bandilu.h"
 #include <stdint.h>
 
+/* Whether -momentum_mat_type is a storage in 2 x 2 blocks: baij, seqbaij or mpibaij (the only such the check admits). */
+static inline PetscBool MomentumStorageBlocked(Momentum m)
+{
+  return (PetscBool)(strstr(m->opt.mat_type, "baij") != NULL);
+}
+
 /* One matrix row gathered over its stencil box (5 x 5 nodes, 2 components, about the row's node),
  * so that each entry goes into the matrix once, in the order of the local indices. */
 #define ROW_BOX 50
@@ -60,7 +66,6 @@ PETSC_INTERN PetscErrorCode MomentumDualPreStage(TS, PetscReal);
 PETSC_INTERN PetscErrorCode MomentumASMSubdomains(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumDefaultSubLevels(KSP, Vec, Vec, void *);
 PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);
-PETSC_INTERN PetscErrorCode MomentumKeepFactors(SNES, PetscInt);
 PETSC_INTERN PetscErrorCode MomentumIterationStartSetUp(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);

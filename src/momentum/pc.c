@@ -279,17 +279,12 @@ PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
  * if the step is the same and it was solved; a later one keeps it once its residual is below -momentum_pc_keep_rtol
  * times the step's initial residual. The SNES lag then keeps it (-1) or rebuilds it (1), and with -momentum_mf_kept
  * the kept iterations take the matrix's action from differences of the residual. */
-PetscErrorCode MomentumKeepFactors(SNES snes, PetscInt its)
+static PetscErrorCode KeepFactors(Momentum m, SNES snes, PetscInt its)
 {
-  Momentum       m;
-  PetscBool      keep = PETSC_FALSE;
-  PetscReal      dt;
-  PetscContainer c;
+  PetscBool keep = PETSC_FALSE;
+  PetscReal dt;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscObjectQuery((PetscObject)snes, "IcePIC_Momentum", (PetscObject *)&c));
-  PetscCheck(c, PetscObjectComm((PetscObject)snes), PETSC_ERR_PLIB, "The momentum SNES has lost its solver");
-  PetscCall(PetscContainerGetPointer(c, (void **)&m));
   PetscCall(TSGetTimeStep(m->ts, &dt));
   if (its == 0)
     keep = m->opt.pc_carry && m->pcs.pc_dt == dt;
@@ -400,7 +395,7 @@ static PetscErrorCode MomentumIterationStart(SNES snes, PetscInt its)
   PetscCheck(c, PetscObjectComm((PetscObject)snes), PETSC_ERR_PLIB, "The momentum SNES has lost its solver");
   PetscCall(PetscContainerGetPointer(c, (void **)&m));
   PetscCall(InnerSolversCount(m, snes, PETSC_TRUE));
-  if (m->opt.pc_carry || m->opt.pc_keep_rtol > 0) PetscCall(MomentumKeepFactors(snes, its));
+  if (m->opt.pc_carry || m->opt.pc_keep_rtol > 0) PetscCall(KeepFactors(m, snes, its));
   PetscFunctionReturn(0);
 }
 

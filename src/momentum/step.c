@@ -188,17 +188,27 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode MomentumIterations(Momentum m, PetscBool inner, PetscInt *snes_its, PetscInt *ksp_its)
+{
+  PetscFunctionBeginUser;
+  *snes_its = *ksp_its = 0;
+  if (m->ts) { /* the TS counts its own steps' iterations, from 0 */
+    PetscCall(TSGetSNESIterations(m->ts, snes_its));
+    PetscCall(TSGetKSPIterations(m->ts, ksp_its));
+  }
+  *snes_its += m->stats.snes_its0;
+  *ksp_its += m->stats.ksp_its0 + (inner ? m->stats.inner_ksp_its : 0);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
 {
-  PetscInt snes_its = 0, ksp_its = 0;
+  PetscInt snes_its, ksp_its;
 
   PetscFunctionBeginUser;
-  if (m->ts) {
-    PetscCall(TSGetSNESIterations(m->ts, &snes_its));
-    PetscCall(TSGetKSPIterations(m->ts, &ksp_its));
-  }
-  PetscCall(OutputJSONInt(w, "snes_iterations", snes_its + m->stats.snes_its0));
-  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its + m->stats.ksp_its0 + m->stats.inner_ksp_its));
+  PetscCall(MomentumIterations(m, PETSC_TRUE, &snes_its, &ksp_its));
+  PetscCall(OutputJSONInt(w, "snes_iterations", snes_its));
+  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its));
   PetscCall(OutputJSONInt(w, "snes_inner_iterations", m->stats.inner_snes_its));
   PetscCall(OutputJSONInt(w, "ksp_inner_iterations", m->stats.inner_ksp_its));
   PetscCall(OutputJSONInt(w, "snes_failures", m->stats.snes_failures));
