@@ -9,10 +9,12 @@
 #include <petscviewerhdf5.h>
 #include <errno.h>
 #include <unistd.h>
+#include <stdint.h>
+#include <string.h>
 #include "files.h"
 #include "options.h"
 
-#define CHECKPOINT_FORMAT 2 /* 2: the inner solvers' iterations */
+#define CHECKPOINT_FORMAT 3 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH */
 
 /* A checkpoint that writes only when asked: for a run given none that is interrupted, and the base of the others. */
 PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
@@ -171,7 +173,7 @@ static PetscErrorCode OptionsCompare(MPI_Comm comm, const char file[], const cha
     for (PetscInt k = 0; k < L->n; k++) {
       const char *n = L->name[k], *va = OptionListFind(&a, n), *vb = OptionListFind(&b, n);
       PetscBool   same;
-      if (OptionMayChange(n)) continue;
+      if (OptionMayChange(n) || OptionsRecorded(n)) continue; /* a recorded value is compared by value, below */
       PetscCall(PetscStrcmp(va ? va : "(not given)", vb ? vb : "(not given)", &same));
       PetscCheck(same, comm, PETSC_ERR_ARG_INCOMP,
                  "Option -%s changes the physics of the run in -restart_file %s: it was %s%s%s there and is %s%s%s now. "
@@ -226,6 +228,7 @@ static PetscInt StateScalars(IcePIC ip, StateScalar s[STATE_SCALARS_MAX])
   ITEM("snes_inner_iterations", PETSC_INT, &m->stats.inner_snes_its);
   ITEM("ksp_inner_iterations", PETSC_INT, &m->stats.inner_ksp_its);
   ITEM("snes_steps_stopped_other_test", PETSC_INT, &m->stats.snes_other_stops);
+  ITEM("snes_steps_accepted_unsolved", PETSC_INT, &m->stats.snes_unsolved);
   ITEM("snes_steps_converged_absolute", PETSC_INT, &m->stats.snes_abs_stops);
   ITEM("speed_bound_cuts", PETSC_INT, &m->stats.speed_cuts);
   ITEM("speed_start", PETSC_REAL, &m->scale.speed_start);
@@ -242,6 +245,110 @@ static PetscInt StateScalars(IcePIC ip, StateScalar s[STATE_SCALARS_MAX])
   if (ip->tide) ITEM("tide_time", PETSC_REAL, &ip->tide->t);
 #undef ITEM
   return n;
+}
+
+/* A checksum of a dataset that does not depend on the order of its values or the ranks that hold them: the sum, modulo
+ * 2^64, of a hash of each value's bits with its place in its block (x or y of a position). */
+static uint64_t ValueHash(const PetscReal *a, PetscInt n, PetscInt bs)
+{
+  uint64_t s = 0;
+  for (PetscInt k = 0; k < n; k++) {
+    uint64_t z;
+    memcpy(&z, &a[k], sizeof(z));
+    z += 0x9E3779B97F4A7C15ull * (uint64_t)(k % bs + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    s += z ^ (z >> 31);
+  }
+  return s;
+}
+
+/* The checksums of the particle fields (in ParticleStateFields' order) and of the face velocities, as hex text. */
+static PetscErrorCode StateChecksums(IcePIC ip, char sums[][24])
+{
+  Particles          p = ip->particles;
+  unsigned long long loc[PARTICLE_STATE_FIELDS + 1], glob[PARTICLE_STATE_FIELDS + 1];
+  PetscInt           nloc, nu;
+  const PetscScalar *u;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
+    PetscInt   bs;
+    PetscReal *a;
+    PetscCall(DMSwarmGetField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+    loc[f] = ip->transport == TRANSPORT_UPWIND ? 0 : (unsigned long long)ValueHash(a, bs * nloc, bs);
+    PetscCall(DMSwarmRestoreField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+  }
+  PetscCall(VecGetLocalSize(ip->momentum->U, &nu));
+  PetscCall(VecGetArrayRead(ip->momentum->U, &u));
+  loc[PARTICLE_STATE_FIELDS] = (unsigned long long)ValueHash(u, nu, 1);
+  PetscCall(VecRestoreArrayRead(ip->momentum->U, &u));
+  PetscCallMPI(MPI_Allreduce(loc, glob, PARTICLE_STATE_FIELDS + 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, ip->comm));
+  for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) PetscCall(PetscSNPrintf(sums[f], 24, "%016llx", glob[f]));
+  PetscFunctionReturn(0);
+}
+
+/* A checkpoint read back must be the one written: its datasets' checksums, and the state in its physical ranges. */
+static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
+{
+  const char *file = ip->checkpoint->restart;
+  char        sums[PARTICLE_STATE_FIELDS + 1][24];
+  Particles   p = ip->particles;
+
+  PetscFunctionBeginUser;
+  PetscCheck(ip->time >= 0 && ip->steps >= 0 && ip->diag->mass_initial > 0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
+             "Option -restart_file %s: time %g s, %" PetscInt_FMT " steps and initial mass %g kg are not a run's state", file,
+             (double)ip->time, ip->steps, (double)ip->diag->mass_initial);
+  PetscCall(StateChecksums(ip, sums));
+  for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) {
+    char      name[64], *saved = NULL;
+    PetscBool same;
+    PetscCall(PetscSNPrintf(name, sizeof(name), "checksum_%s", f < PARTICLE_STATE_FIELDS ? ParticleStateFields[f] : "U"));
+    PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", name, PETSC_STRING, NULL, &saved));
+    PetscCall(PetscStrcmp(saved, sums[f], &same));
+    PetscCheck(same, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
+               "Option -restart_file %s: its dataset %s does not match the checksum written with it (%s, read back %s): the "
+               "file was changed or damaged after it was written",
+               file, f < PARTICLE_STATE_FIELDS ? ParticleStateFields[f] : "U", saved, sums[f]);
+    PetscCall(PetscFree(saved));
+  }
+  if (ip->transport != TRANSPORT_UPWIND) {
+    PetscInt   nloc, bad = 0, gbad;
+    PetscReal *x, *m, *d, *h, *hi, *N, mass = 0, gmass;
+    PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+    PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
+    PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
+    PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &d));
+    PetscCall(ParticlesGetField(p, PARTICLE_H0, NULL, &h));
+    PetscCall(ParticlesGetField(p, PARTICLE_HI, NULL, &hi));
+    PetscCall(ParticlesGetField(p, PARTICLE_CONC, NULL, &N));
+    for (PetscInt k = 0; k < nloc; k++) {
+      bad += !(m[k] > 0 && d[k] > 0 && h[k] > 0 && hi[k] > 0 && N[k] >= 0 && N[k] <= 1 + 1e-12 && x[2 * k] >= 0 &&
+               x[2 * k] <= ip->grid->lx && x[2 * k + 1] >= 0 && x[2 * k + 1] <= ip->grid->ly && !PetscIsInfOrNanReal(m[k]));
+      mass += m[k];
+    }
+    PetscCall(ParticlesRestoreField(p, PARTICLE_CONC, &N));
+    PetscCall(ParticlesRestoreField(p, PARTICLE_HI, &hi));
+    PetscCall(ParticlesRestoreField(p, PARTICLE_H0, &h));
+    PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &d));
+    PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
+    PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
+    PetscCall(MPIU_Allreduce(&bad, &gbad, 1, MPIU_INT, MPI_SUM, ip->comm));
+    PetscCall(MPIU_Allreduce(&mass, &gmass, 1, MPIU_REAL, MPIU_SUM, ip->comm));
+    PetscCheck(!gbad, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
+               "Option -restart_file %s: %" PetscInt_FMT " particles have a mass, density, smoothing length or thickness not "
+               "above 0, a concentration outside [0, 1] or a place outside the domain",
+               file, gbad);
+    /* the ice the checkpoint's run held: its initial mass less what left through open sides */
+    PetscCheck(PetscAbsReal(gmass - (ip->diag->mass_initial - p->mass_lost)) <= 1e-10 * ip->diag->mass_initial, ip->comm,
+               PETSC_ERR_FILE_UNEXPECTED,
+               "Option -restart_file %s: its particles hold %.10g kg where its run held %.10g kg (initial %.10g kg less %.10g "
+               "kg through open sides)",
+               file, (double)gmass, (double)(ip->diag->mass_initial - p->mass_lost), (double)ip->diag->mass_initial,
+               (double)p->mass_lost);
+  }
+  PetscFunctionReturn(0);
 }
 
 #define ATTR_INT(name, v) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_INT, &(v)))
@@ -278,6 +385,18 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscOptionsGetAll(NULL, &opts));
   PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", "options", PETSC_STRING, opts));
   PetscCall(PetscFree(opts));
+  PetscCall(OptionsRecordString(&opts, OptionMayChange)); /* what a restart may change is not kept */
+  PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", "option_values", PETSC_STRING, opts));
+  PetscCall(PetscFree(opts));
+  {
+    char sums[PARTICLE_STATE_FIELDS + 1][24];
+    PetscCall(StateChecksums(ip, sums));
+    for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) {
+      char name[64];
+      PetscCall(PetscSNPrintf(name, sizeof(name), "checksum_%s", f < PARTICLE_STATE_FIELDS ? ParticleStateFields[f] : "U"));
+      PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_STRING, sums[f]));
+    }
+  }
   PetscCall(PetscObjectSetName((PetscObject)m->U, "U"));
   PetscCall(VecView(m->U, h5));
   if (ip->tide) {
@@ -464,6 +583,9 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", "options", PETSC_STRING, NULL, &saved));
   PetscCall(OptionsCompare(ip->comm, c->restart, saved));
   PetscCall(PetscFree(saved));
+  PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", "option_values", PETSC_STRING, NULL, &saved));
+  PetscCall(OptionsRecordCompare(ip->comm, c->restart, saved, OptionMayChange));
+  PetscCall(PetscFree(saved));
   READ_INT("ranks", ranks);
   {
     StateScalar st[STATE_SCALARS_MAX];
@@ -492,6 +614,7 @@ PetscErrorCode CheckpointRead(IcePIC ip)
     PetscCall(LoadVec(h5, c->restart, NULL, "cell", ip->cell));
   else
     PetscCall(ReadParticles(ip, h5, ranks));
+  PetscCall(CheckConsistent(ip, h5));
   PetscCall(PetscViewerDestroy(&h5));
   if (c->interval > 0) c->next = NextMultiple(ip->time, c->interval);
   PetscFunctionReturn(0);

@@ -7,6 +7,9 @@
 #include <stdio.h>
 #include <string.h>
 #include <sys/statvfs.h>
+#include <sys/stat.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 PetscErrorCode FilesCheckErrno(MPI_Comm comm, int err, const char path[], const char what[])
 {
@@ -112,4 +115,58 @@ PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, cons
   SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s (%.0f bytes free on its file system; %s%s%s)", what, path,
           err ? strerror(err) : "the HDF5 library failed", free_bytes, text ? text : "", specific ? ": " : "",
           specific ? specific : "");
+}
+
+PetscErrorCode FilesLock(MPI_Comm comm, const char path[], int *fd)
+{
+  PetscMPIInt rank;
+  int         state[2] = {0, 0}; /* 0 taken; 1 held by the process state[1]; 2 the system's errno state[1] */
+
+  PetscFunctionBeginUser;
+  *fd = -1;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) {
+    /* The file may be removed by the run that holds it as it ends; a lock on a file no longer at path guards nothing,
+     * so the lock is taken again on the file that is. */
+    for (int attempt = 0; attempt < 5; attempt++) {
+      struct flock fl = {0};
+      struct stat  a, b;
+      int          f = open(path, O_RDWR | O_CREAT, 0644);
+      if (f < 0) {
+        state[0] = 2, state[1] = errno;
+        break;
+      }
+      fl.l_type   = F_WRLCK;
+      fl.l_whence = SEEK_SET;
+      if (fcntl(f, F_SETLK, &fl) < 0) {
+        state[0] = 1;
+        state[1] = -1;
+        if (fcntl(f, F_GETLK, &fl) == 0 && fl.l_type != F_UNLCK) state[1] = (int)fl.l_pid;
+        close(f);
+        break;
+      }
+      if (fstat(f, &a) == 0 && stat(path, &b) == 0 && a.st_ino == b.st_ino && a.st_dev == b.st_dev) {
+        *fd = f; /* the file stays empty: it takes no space on a full disk, and F_GETLK names the holder */
+        break;
+      }
+      close(f);
+      state[0] = 2, state[1] = EAGAIN;
+    }
+  }
+  PetscCallMPI(MPI_Bcast(state, 2, MPI_INT, 0, comm));
+  PetscCheck(state[0] != 1, comm, PETSC_ERR_FILE_OPEN,
+             "Option -output_prefix: another run (process %d) is writing to this prefix now (it holds %s); give this run "
+             "another -output_prefix, or wait for that one to end",
+             state[1], path);
+  PetscCheck(state[0] != 2, comm, PETSC_ERR_FILE_OPEN, "Option -output_prefix: cannot take the lock %s: %s", path,
+             strerror(state[1]));
+  PetscFunctionReturn(0);
+}
+
+void FilesUnlock(const char path[], int *fd)
+{
+  if (*fd < 0) return;
+  unlink(path); /* before the lock goes, so that a run that waits finds no file to share */
+  close(*fd);
+  *fd = -1;
 }

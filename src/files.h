@@ -36,4 +36,10 @@ PETSC_INTERN PetscErrorCode FilesCheckErrno(MPI_Comm, int err, const char path[]
  * rank's error: a write may fail on one rank only, and the run then ends through MPI_Abort from main. */
 PETSC_INTERN PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, const char what[]);
 
+/* Collective: takes the lock path for this run (rank 0 holds it, an fcntl lock, so a killed run leaves none) or stops the
+ * run naming the process that holds it. Two runs never write the same files at once. */
+PETSC_INTERN PetscErrorCode FilesLock(MPI_Comm, const char path[], int *fd);
+/* Rank 0: removes the lock file and lets the lock go (fd -1 on other ranks, and after it). */
+PETSC_INTERN void FilesUnlock(const char path[], int *fd);
+
 #endif

@@ -33,8 +33,9 @@ PetscErrorCode IcePICCreate(MPI_Comm comm, IcePIC *icepic)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&ip));
-  ip->comm   = comm;
-  ip->status = "not run";
+  ip->comm    = comm;
+  ip->status  = "not run";
+  ip->lock_fd = -1;
   PetscCallMPI(MPI_Comm_dup(comm, &ip->comm_stop));
   PetscCall(GridCreate(comm, &ip->grid));
   PetscCall(ParticlesCreate(comm, &ip->particles));
@@ -171,6 +172,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
   PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, ip->interp->h0));
+  PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
   ip->momentum->opt.speed_factor  = ip->diag->speed_factor;
   ip->momentum->opt.ringing_check = ip->diag->ringing;
   ip->momentum->opt.its_max       = ip->diag->its_max;
@@ -204,6 +206,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(MomentumSetWater(ip->momentum, ip->water));
     PetscCall(MomentumSetAir(ip->momentum, ip->air));
   }
+  OptionsRecordFreeze(); /* the values a checkpoint keeps, and a restart compares, are those of the set-up */
   if (ip->checkpoint && ip->checkpoint->restart[0]) { /* the state of the checkpoint replaces the initial one */
     PetscCall(CheckpointRead(ip));
     if (ip->transport == TRANSPORT_PIC) PetscCall(ParticlesToGrid(ip));
@@ -227,9 +230,10 @@ static PetscErrorCode WriteOutput(IcePIC ip)
   PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, ip->momentum->U, ip->rheo.rho_i, ip->time));
   if (ip->ridging) {
     /* the cross-wind profile of this step (made above), and once the analytic one */
-    PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->grid->nx, ip->ridging->profile, PETSC_FALSE));
+    PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->ridging->n, ip->ridging->profile, PETSC_FALSE));
     if (ip->output->count == 0)
-      PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile_analytic", ip->grid->nx, ip->ridging->analytic, PETSC_TRUE));
+      PetscCall(
+          OutputWriteProfile(ip->output, "/ridging", "profile_analytic", ip->ridging->n, ip->ridging->analytic, PETSC_TRUE));
   }
   PetscCall(OutputEndStep(ip->output, ip->grid, ip->time));
   PetscCall(PetscLogStagePop());
@@ -271,6 +275,8 @@ static PetscErrorCode WriteSummaryJSON(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
+  if (ip->interp->density == DENSITY_SPH && ip->interp->sph_check_factor > 0)
+    PetscCall(OutputJSONReal(&w, "sph_grid_density_factor_max", ip->interp->sph_factor_peak));
   /* each module's own figures */
   PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
   PetscCall(RidgingWriteSummary(ip->ridging, &w));
@@ -316,9 +322,10 @@ static PetscErrorCode WriteSummary(IcePIC ip)
   if (m->ts && m->stats.snes_other_stops)
     PetscCall(PetscPrintf(ip->comm,
                           "  %" PetscInt_FMT
-                          " accepted steps stopped on another test than -snes_rtol (the step length, -snes_stol), "
-                          "so their residual reduction is what that test left\n",
-                          m->stats.snes_other_stops));
+                          " accepted steps ended on another test than the residual's (the step length -snes_stol, a trust "
+                          "region, a fixed count); their residuals were measured, and %" PetscInt_FMT
+                          " of them are above the residual test, kept by -momentum_accept_other_tests\n",
+                          m->stats.snes_other_stops, m->stats.snes_unsolved));
   if (m->ts && m->stats.snes_abs_stops)
     PetscCall(
         PetscPrintf(ip->comm,
@@ -381,7 +388,7 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
     PetscCall(AdvanceParticles(ip, *dt_taken));
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
     if (ip->interp->density == DENSITY_GRID) PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
-    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
+    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell, t0 + *dt_taken));
     PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
     PetscCall(PetscLogStagePop());
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
@@ -541,7 +548,11 @@ static PetscErrorCode TSEndViewers(IcePIC ip, PetscBool ok, PetscBool interrupte
 static PetscErrorCode OpenOutputs(IcePIC ip)
 {
   PetscFunctionBeginUser;
-  ip->status = "running";
+  /* before anything of an earlier run is removed or written: a prefix another run writes now is refused */
+  PetscCall(PetscSNPrintf(ip->lock, sizeof(ip->lock), "%s.lock", ip->output->prefix));
+  PetscCall(FilesLock(ip->comm, ip->lock, &ip->lock_fd));
+  ip->files_open = PETSC_TRUE;
+  ip->status     = "running";
   PetscCall(WriteSummaryJSON(ip));
   PetscCall(OutputOpen(ip->output, ip->grid));
   PetscCall(ProbesOpen(ip->probes, ip->output->prefix));
@@ -563,6 +574,7 @@ static PetscErrorCode RecordFailure(IcePIC ip, PetscErrorCode code, PetscReal wa
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
+  if (!ip->files_open) PetscFunctionReturn(0); /* refused before its files were its own: they are another run's */
   PetscCallMPI(MPI_Ibarrier(ip->comm_stop, &req));
   while (!done && MPI_Wtime() - t0 < 10.0) {
     PetscCallMPI(MPI_Test(&req, &done, MPI_STATUS_IGNORE));
@@ -589,6 +601,7 @@ static PetscErrorCode RecordFailure(IcePIC ip, PetscErrorCode code, PetscReal wa
   PetscCall(PetscPopErrorHandler());
   if (ierr)
     PetscCall(PetscPrintf(ip->comm, "IcePIC: could not record the failure in the output files either (error %d)\n", (int)ierr));
+  FilesUnlock(ip->lock, &ip->lock_fd);
   PetscFunctionReturn(0);
 }
 
@@ -636,16 +649,24 @@ PetscErrorCode IcePICRun(IcePIC ip)
   ip->status = !ok           ? (m->stats.speed_failed ? "speed_bound_exceeded" : "solver_failure")
                : interrupted ? "interrupted"
                              : "completed";
+  if (ok && !interrupted) { /* a completed run whose ridge misses its tolerances has failed its check */
+    PetscCall(RidgingVerdict(ip->ridging, ip->error, sizeof(ip->error)));
+    if (ip->error[0]) {
+      ip->status     = "failed";
+      ip->error_code = PETSC_ERR_PLIB;
+    }
+  }
   PetscCall(OutputSetStatus(ip->output, ip->status));
   PetscCall(ProbesClose(ip->probes));
   PetscCall(RidgingClose(ip->ridging));
   PetscCall(WriteSummary(ip));
+  FilesUnlock(ip->lock, &ip->lock_fd);
   PetscCall(TSEndViewers(ip, ok, interrupted));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
              "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", signal_got, (double)ip->time,
              ip->checkpoint->path);
-  PetscCall(RidgingCheck(ip->ridging));
+  PetscCheck(!ip->error[0], ip->comm, PETSC_ERR_PLIB, "%s", ip->error);
   PetscCheck(ok || !m->stats.speed_failed, ip->comm, PETSC_ERR_PLIB,
              "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT
              " retries (-momentum_retry_max), moved the ice faster than %g m/s, -check_speed_factor %g times the free drift "
@@ -666,6 +687,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
 
   PetscFunctionBeginUser;
   if (!ip) PetscFunctionReturn(0);
+  FilesUnlock(ip->lock, &ip->lock_fd); /* a run that stopped on an error */
   PetscCall(VecDestroy(&ip->cell));
   PetscCall(DiagnosticsDestroy(&ip->diag));
   PetscCall(ProbesDestroy(&ip->probes));

@@ -43,8 +43,11 @@ struct _p_IcePIC {
   PetscInt       steps, snes_its, ksp_its;
   PetscReal      time, wall;
   const char    *status;
-  PetscErrorCode error_code; /* of the error a failed run stopped on, 0 otherwise */
-  char           error[512]; /* its message */
+  PetscErrorCode error_code;                   /* of the error a failed run stopped on, 0 otherwise */
+  char           error[512];                   /* its message */
+  char           lock[PETSC_MAX_PATH_LEN + 8]; /* <prefix>.lock, held (rank 0: lock_fd) while the run writes its files */
+  int            lock_fd;
+  PetscBool      files_open; /* the lock is taken and the run's files are its own: a failure is recorded in them */
 };
 
 /* The first of interval, 2 interval, ... after t: the next output or checkpoint of a run (re)started at t. */

@@ -12,10 +12,12 @@ PetscErrorCode InterpCreate(MPI_Comm comm, Interp *interp)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&in));
-  in->comm    = comm;
-  in->support = 3.0;
-  in->density = DENSITY_GRID;
-  *interp     = in;
+  in->comm             = comm;
+  in->support          = 3.0;
+  in->density          = DENSITY_GRID;
+  in->sph_check_factor = 2.0;
+  in->sph_factor_peak  = 1.0;
+  *interp              = in;
   PetscFunctionReturn(0);
 }
 
@@ -30,9 +32,16 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
                              &in->support, NULL));
   PetscCall(PetscOptionsEnum("-density", "Particle mass density (Eq. 16): grid (deposit then gather) or sph (particle sum)", NULL,
                              DensityMethods, (PetscEnum)in->density, (PetscEnum *)&in->density, NULL));
+  PetscCall(PetscOptionsReal("-sph_check_factor",
+                             "With -kernel_density sph: stop the run when the SPH and the grid-mediated densities of a particle "
+                             "part by more than this factor (1), in {0} or (1, 1e6]; 0: unchecked",
+                             NULL, in->sph_check_factor, &in->sph_check_factor, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(in->comm, "kernel_h0", "m", in->h0, 0.0, 10.0 * PetscMax(g->dx, g->dy), RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(in->comm, "kernel_support", "(units of h0)", in->support, 1.0, 6.0, RANGE_CLOSED));
+  if (in->sph_check_factor != 0)
+    PetscCall(OptionsCheckReal(in->comm, "kernel_sph_check_factor", "(dimensionless; or 0)", in->sph_check_factor, 1.0, 1e6,
+                               RANGE_LO_OPEN));
   /* A particle midway between two cell centres (or two faces) is d/2 from the nearest: a support shorter than that
    * leaves it no node to deposit on or gather from, and its weights would sum to 0. */
   {
@@ -62,11 +71,66 @@ PetscInt InterpStencilWidth(Interp in)
   return PetscMax(in->rx, in->ry);
 }
 
+/* Mirror a cell index beyond a closed wall back inside: -1 -> 0, -2 -> 1, n -> n-1, ... */
+static inline PetscInt Fold(PetscInt i, PetscInt n)
+{
+  if (i < 0) return -1 - i;
+  if (i >= n) return 2 * n - 1 - i;
+  return i;
+}
+
+/* Land of the grid seen through the walls' mirrors: the stencil beyond a closed wall is the mirror image inside it. */
+static inline PetscBool LandFolded(Grid g, PetscInt i, PetscInt j)
+{
+  return GridLand(g, Fold(i, g->nx), Fold(j, g->ny));
+}
+
 PetscErrorCode InterpSetUp(Interp in, Grid g)
 {
   PetscFunctionBeginUser;
   PetscCall(DMCreateLocalVector(g->dac, &in->lcell));
+  if (g->land) {
+    /* A cell is coastal when land lies within its stencil or one cell beyond (the faces of G2P): a separable dilation
+     * of the mask, rows then columns. Only the particles of coastal cells pay for the reachable set. */
+    PetscInt nx = g->nx, ny = g->ny, wx = in->rx + 1, wy = in->ry + 1;
+    char    *row;
+    PetscCall(PetscMalloc1(nx * ny, &row));
+    PetscCall(PetscCalloc1(nx * ny, &in->coastal));
+    for (PetscInt j = 0; j < ny; j++)
+      for (PetscInt i = 0; i < nx; i++) {
+        row[j * nx + i] = 0;
+        for (PetscInt a = -wx; a <= wx && !row[j * nx + i]; a++) row[j * nx + i] = (char)LandFolded(g, i + a, j);
+      }
+    for (PetscInt j = 0; j < ny; j++)
+      for (PetscInt i = 0; i < nx; i++)
+        for (PetscInt b = -wy; b <= wy && !in->coastal[j * nx + i]; b++) in->coastal[j * nx + i] = row[Fold(j + b, ny) * nx + i];
+    PetscCall(PetscFree(row));
+  }
   PetscFunctionReturn(0);
+}
+
+/* The cells of the stencil of cell (ci, cj) that its particles reach: reach[b * nwx + a] for cell (ci - rx + a,
+ * cj - ry + b), 1 where a monotone path of sea cells, edge to edge, joins it to (ci, cj). A path that only steps away
+ * from the centre is the same path read backwards from the other end, so the relation is symmetric, which the
+ * uniformity of the deposit at coasts rests on. The centre always counts, so that a particle's mass is never lost. */
+static void StencilReach(Interp in, Grid g, PetscInt ci, PetscInt cj, unsigned char reach[])
+{
+  const PetscInt nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1, rx = in->rx, ry = in->ry;
+  for (PetscInt d = 0; d <= PetscMax(rx, ry) * 2; d++) /* by distance from the centre, so both predecessors are known */
+    for (PetscInt b = 0; b < nwy; b++) {
+      PetscInt db = PetscAbsInt(b - ry), da = d - db, sb = b > ry ? -1 : 1;
+      if (da < 0 || da > rx) continue;
+      for (PetscInt s = -1; s <= 1; s += 2) {
+        PetscInt a = rx + s * da;
+        if (s > 0 && da == 0) continue; /* the column of the centre once */
+        if (!d)
+          reach[b * nwx + a] = 1;
+        else {
+          PetscBool from     = (PetscBool)((da && reach[b * nwx + a - s]) || (db && reach[(b + sb) * nwx + a]));
+          reach[b * nwx + a] = (unsigned char)(from && !LandFolded(g, ci - rx + a, cj - ry + b));
+        }
+      }
+    }
 }
 
 PetscErrorCode InterpDestroy(Interp *interp)
@@ -74,16 +138,9 @@ PetscErrorCode InterpDestroy(Interp *interp)
   PetscFunctionBeginUser;
   if (!*interp) PetscFunctionReturn(0);
   PetscCall(VecDestroy(&(*interp)->lcell));
+  PetscCall(PetscFree((*interp)->coastal));
   PetscCall(PetscFree(*interp));
   PetscFunctionReturn(0);
-}
-
-/* Mirror a cell index beyond a closed wall back inside: -1 -> 0, -2 -> 1, n -> n-1, ... */
-static inline PetscInt Fold(PetscInt i, PetscInt n)
-{
-  if (i < 0) return -1 - i;
-  if (i >= n) return 2 * n - 1 - i;
-  return i;
 }
 
 /* The first cell (i0, j0) of the kernel stencil of the particle at (px, py): its cell less the half-widths. */
@@ -106,9 +163,10 @@ static inline void CellStencilWeights(Interp in, Grid g, PetscReal px, PetscReal
 
 PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Vec cell)
 {
-  CellField **c;
-  PetscInt    nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
-  PetscReal  *x, *m, *dens, *hi, *conc, wx[MAXW], wy[MAXW], inv_area = 1.0 / (g->dx * g->dy);
+  CellField   **c;
+  PetscInt      nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
+  PetscReal    *x, *m, *dens, *hi, *conc, wx[MAXW], wy[MAXW], inv_area = 1.0 / (g->dx * g->dy);
+  unsigned char reach[MAXW * MAXW];
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_P2G, 0, 0, 0, 0));
@@ -126,27 +184,43 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
     PetscReal sx, sy, s, fm, area, fh, fn;
 
     CellStencilWeights(in, g, px, py, &i0, &j0, wx, wy, &sx, &sy);
-
-    if (g->land) {
-      /* near a coast the land cells take nothing: renormalise over the sea cells of the stencil */
-      PetscReal ssea = 0;
-      for (PetscInt b = 0; b < nwy; b++)
-        for (PetscInt a = 0; a < nwx; a++)
-          if (!GridLand(g, Fold(i0 + a, g->nx), Fold(j0 + b, g->ny))) ssea += wx[a] * wy[b];
-      sx = 1.0;
-      sy = ssea;
-    }
     s    = inv_area / (sx * sy);
     fm   = m[k] * s;
     area = m[k] / dens[k];
     fh   = area * s * hi[k];
     fn   = area * s * conc[k];
+    if (in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]) {
+      /* only the cells the particle reaches take weight; the rest stays in its own cell */
+      PetscReal kept = sx * sy;
+      PetscInt  ci = i0 + in->rx, cj = j0 + in->ry;
+      StencilReach(in, g, ci, cj, reach);
+      for (PetscInt b = 0; b < nwy; b++) {
+        PetscInt jj = Fold(j0 + b, g->ny);
+        for (PetscInt a = 0; a < nwx; a++) {
+          PetscInt  ii = Fold(i0 + a, g->nx);
+          PetscReal w  = reach[b * nwx + a] ? wx[a] * wy[b] : 0.0;
+          if (a == in->rx && b == in->ry) continue;
+          kept -= w;
+          c[jj][ii].M += fm * w;
+          if (!mass_only) {
+            c[jj][ii].hi += fh * w;
+            c[jj][ii].N += fn * w;
+          }
+        }
+      }
+      c[cj][ci].M += fm * kept;
+      if (!mass_only) {
+        c[cj][ci].hi += fh * kept;
+        c[cj][ci].N += fn * kept;
+      }
+      continue;
+    }
     for (PetscInt b = 0; b < nwy; b++) {
       PetscInt jj = Fold(j0 + b, g->ny);
       if (wy[b] == 0.0) continue;
       for (PetscInt a = 0; a < nwx; a++) {
         PetscInt  ii = Fold(i0 + a, g->nx);
-        PetscReal w  = GridLand(g, ii, jj) ? 0.0 : wx[a] * wy[b];
+        PetscReal w  = wx[a] * wy[b];
         c[jj][ii].M += fm * w;
         if (!mass_only) {
           c[jj][ii].hi += fh * w;
@@ -199,12 +273,38 @@ static inline PetscReal Gather(FaceField **u, PetscInt comp, PetscInt i0, PetscI
   return sx * sy > 0 ? s / (sx * sy) : 0.0;
 }
 
+/* Gather as above near a coast: only the faces beside a cell the particle reaches (reach, of nwx x nwy cells) are
+ * used; along comp's own direction face a lies between stencil cells a - 1 and a. */
+static inline PetscReal GatherReached(FaceField **u, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni, PetscInt nj,
+                                      PetscInt imax, PetscInt jmax, const PetscReal wx[], const PetscReal wy[],
+                                      const unsigned char reach[], PetscInt nwx, PetscInt nwy)
+{
+  PetscReal s = 0, sw = 0;
+  for (PetscInt b = PetscMax(0, -j0); b < PetscMin(nj, jmax - j0 + 1); b++) {
+    if (wy[b] == 0.0) continue;
+    for (PetscInt a = PetscMax(0, -i0); a < PetscMin(ni, imax - i0 + 1); a++) {
+      PetscBool used;
+      PetscReal w = wx[a] * wy[b];
+      if (w == 0.0) continue;
+      if (comp)
+        used = (PetscBool)((b < nwy && reach[b * nwx + a]) || (b > 0 && reach[(b - 1) * nwx + a]));
+      else
+        used = (PetscBool)((a < nwx && reach[b * nwx + a]) || (a > 0 && reach[b * nwx + a - 1]));
+      if (!used) continue;
+      s += w * (comp ? u[j0 + b][i0 + a].v : u[j0 + b][i0 + a].u);
+      sw += w;
+    }
+  }
+  return sw > 0 ? s / sw : 0.0;
+}
+
 PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
 {
-  Vec         lu;
-  FaceField **u;
-  PetscInt    nloc, nc = 2 * in->rx + 1, nf = 2 * in->rx + 2, mc = 2 * in->ry + 1, mf = 2 * in->ry + 2;
-  PetscReal  *x, *v, wxc[MAXW], wxf[MAXW], wyc[MAXW], wyf[MAXW], wh[2 * MAXW];
+  Vec           lu;
+  FaceField   **u;
+  PetscInt      nloc, nc = 2 * in->rx + 1, nf = 2 * in->rx + 2, mc = 2 * in->ry + 1, mf = 2 * in->ry + 2;
+  PetscReal    *x, *v, wxc[MAXW], wxf[MAXW], wyc[MAXW], wyf[MAXW], wh[2 * MAXW];
+  unsigned char reach[MAXW * MAXW];
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_G2P, 0, 0, 0, 0));
@@ -226,8 +326,14 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
     KernelWeights1D(j0 * g->dy, 0.5 * g->dy, mf + mc, py, in->h0, in->support, wh);
     for (PetscInt b = 0; b < mf; b++) wyf[b] = wh[2 * b];
     for (PetscInt b = 0; b < mc; b++) wyc[b] = wh[2 * b + 1];
-    v[2 * k]     = Gather(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc);
-    v[2 * k + 1] = Gather(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf);
+    if (in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]) {
+      StencilReach(in, g, i0 + in->rx, j0 + in->ry, reach);
+      v[2 * k]     = GatherReached(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc, reach, nc, mc);
+      v[2 * k + 1] = GatherReached(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf, reach, nc, mc);
+    } else {
+      v[2 * k]     = Gather(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc);
+      v[2 * k + 1] = Gather(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf);
+    }
   }
   PetscCall(ParticlesRestoreField(p, PARTICLE_VEL, &v));
   PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
@@ -498,11 +604,11 @@ SPHSum(Interp in, Grid g, const SPHBins *bins, PetscReal reach, PetscReal *dens)
  * ranks within reach come as ghosts, and every particle near a closed wall gets a mirror image beyond it, so that the
  * sum does not fall to half at a wall (the same choice as the grid kernel's fold). Neighbours are found through a
  * cell list over the rank's patch and its halo, sorted by cell. */
-static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
+static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p, PetscBool start)
 {
   DMDALocalInfo info;
   PetscInt      nloc, H, npts = 0;
-  PetscReal    *x, *m, *h0, *dens, h0max = 0, gh0max, reach;
+  PetscReal    *x, *m, *h0, *dens, *den0, *sum, h0max = 0, gh0max, reach, inv_area0 = 1.0 / (p->spacing0 * p->spacing0);
   SPHPoint     *pts = NULL;
   SPHBins       bins;
 
@@ -523,8 +629,16 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
              "%" PetscInt_FMT " of this rank's %" PetscInt_FMT " particles lie outside its patch",
              nloc - bins.start[0][bins.nbx * bins.nby], nloc);
   PetscCall(PetscFree(pts));
-  PetscCall(SPHSum(in, g, &bins, reach, dens));
+  PetscCall(ParticlesGetField(p, PARTICLE_DEN0, NULL, &den0));
+  sum = start ? den0 : dens;
+  PetscCall(SPHSum(in, g, &bins, reach, sum));
   PetscCall(SPHBinsDestroy(&bins));
+  /* The sum measures the density relative to its value at the start, when the particle's density was its mass over its
+   * area: on a regular lattice the sum differs from that by a factor of the lattice and of h0 (1.37 for h0 half the
+   * spacing, 2e-4 for h0 the spacing), which Eq. 18 would otherwise read as a compression at rest. */
+  if (!start)
+    for (PetscInt k = 0; k < nloc; k++) dens[k] = m[k] * inv_area0 * (sum[k] / den0[k]);
+  PetscCall(ParticlesRestoreField(p, PARTICLE_DEN0, &den0));
   PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
   PetscCall(ParticlesRestoreField(p, PARTICLE_H0, &h0));
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
@@ -532,45 +646,111 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
+/* The grid-mediated density: the deposited M (the M slot of cell, current) gathered back to each particle with the same
+ * kernel, over the cells it reaches, into out (the local particles' order). */
+static PetscErrorCode GatherDensity(Interp in, Grid g, Particles p, Vec cell, PetscReal *out)
 {
-  CellField **c;
-  PetscInt    nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
-  PetscReal  *x, *dens, wx[MAXW], wy[MAXW];
+  CellField   **c;
+  PetscInt      nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
+  PetscReal    *x, wx[MAXW], wy[MAXW];
+  unsigned char reach[MAXW * MAXW];
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
-  if (in->density == DENSITY_SPH) {
-    PetscCall(DensitySPH(in, g, p));
-    PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
-    PetscFunctionReturn(0);
-  }
   PetscCall(DMGlobalToLocal(g->dac, cell, INSERT_VALUES, in->lcell));
   PetscCall(DMDAVecGetArrayRead(g->dac, in->lcell, &c));
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
-  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1], s = 0, ws = 0, sx, sy;
     PetscInt  i0, j0;
+    PetscBool coast;
     CellStencilWeights(in, g, px, py, &i0, &j0, wx, wy, &sx, &sy);
+    coast = (PetscBool)(in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]);
+    if (coast) StencilReach(in, g, i0 + in->rx, j0 + in->ry, reach);
     for (PetscInt b = 0; b < nwy; b++) {
       PetscInt jj = j0 + b;
       if (jj < 0 || jj >= g->ny || wy[b] == 0.0) continue;
       for (PetscInt a = 0; a < nwx; a++) {
         PetscInt  ii = i0 + a;
         PetscReal w;
-        if (ii < 0 || ii >= g->nx || GridLand(g, ii, jj)) continue;
+        if (ii < 0 || ii >= g->nx || (coast && !reach[b * nwx + a])) continue;
         w = wx[a] * wy[b];
         s += w * c[jj][ii].M;
         ws += w;
       }
     }
-    dens[k] = s / ws;
+    out[k] = s / ws;
   }
-  PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
   PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, in->lcell, &c));
+  PetscFunctionReturn(0);
+}
+
+/* The SPH density against the grid-mediated one, particle by particle: the largest factor between them, over the
+ * particles whose grid density is at least SPH_CHECK_FLOOR of the density they started with. That leaves out ice edges
+ * and opening water, where each kernel sees the empty side its own way (a rotating square patch, jittered: a factor 3.0
+ * at its corners with a floor of 0.1, 1.11 with 0.9), and keeps the compressed ice where the SPH sum runs away (Eq. 17
+ * as printed on the coarse ridge: past 2 at 2.1 h, growing without bound; with the h0 floor 1.35 at most). Past
+ * -kernel_sph_check_factor the run stops. */
+#define SPH_CHECK_FLOOR 0.9
+static PetscErrorCode CheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
+{
+  PetscInt   nloc;
+  PetscReal *dens, *m, *grid, inv_area0 = 1.0 / (p->spacing0 * p->spacing0), worst = 1.0;
+
+  PetscFunctionBeginUser;
+  PetscCall(InterpP2G(in, g, p, PETSC_TRUE, cell));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(PetscMalloc1(nloc, &grid));
+  PetscCall(GatherDensity(in, g, p, cell, grid));
+  PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
+  PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscReal r;
+    if (grid[k] < SPH_CHECK_FLOOR * m[k] * inv_area0) continue;
+    r = dens[k] > grid[k] ? dens[k] / grid[k] : grid[k] / dens[k];
+    if (!(r <= worst)) worst = r; /* a NaN counts as the worst */
+  }
+  PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
+  PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
+  PetscCall(PetscFree(grid));
+  if (PetscIsNanReal(worst)) worst = PETSC_MAX_REAL;
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &worst, 1, MPIU_REAL, MPIU_MAX, in->comm));
+  in->sph_factor_peak = PetscMax(in->sph_factor_peak, worst);
+  PetscCheck(!(worst > in->sph_check_factor), in->comm, PETSC_ERR_PLIB,
+             "The SPH density (-kernel_density sph) and the grid-mediated density part by a factor of %g at t = %g s, "
+             "past -kernel_sph_check_factor %g: the particle sum of Eq. 16 no longer measures the ice's density (a "
+             "smoothing length far below the particle spacing, or Eq. 17 shrinking it under a one-sided compression: "
+             "-particles_h0_floor); -kernel_density grid holds",
+             (double)worst, (double)t, (double)in->sph_check_factor);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
+{
+  PetscReal *dens;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
+  if (in->density == DENSITY_SPH) {
+    PetscCall(DensitySPH(in, g, p, PETSC_FALSE));
+    if (in->sph_check_factor > 0) PetscCall(CheckSPH(in, g, p, cell, t));
+  } else {
+    PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
+    PetscCall(GatherDensity(in, g, p, cell, dens));
+    PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
+  }
   PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpDensityStart(Interp in, Grid g, Particles p)
+{
+  PetscFunctionBeginUser;
+  if (in->density == DENSITY_SPH) {
+    PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
+    PetscCall(DensitySPH(in, g, p, PETSC_TRUE));
+    PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
+  }
   PetscFunctionReturn(0);
 }

@@ -7,7 +7,15 @@
  * differs from the continuous normalisation 1/(pi h0^2) by about 2e-4.
  * At a closed wall the kernel's tail beyond the wall is folded back onto the mirror-image cell
  * inside (cell -1-i for cell i beyond the wall), so nothing is lost and a uniform cover stays
- * uniform up to the wall. G2P normalises by the sum of the weights of the faces actually used. */
+ * uniform up to the wall. G2P normalises by the sum of the weights of the faces actually used.
+ *
+ * At a coast (land cells of the mask) a particle's kernel reaches only the sea cells it can reach: those joined to its
+ * own cell by a monotone (staircase) path of sea cells, edge to edge, inside the stencil. The relation is symmetric,
+ * so no weight crosses a wall of land or a diagonal gap. The weight the kernel would have put on land or on sea it
+ * cannot reach stays in the particle's own cell: the deposit still sums to the particle's mass, and, since the
+ * particles of a uniform cover sit symmetrically in their cells, what a cell keeps of its own particles equals what it
+ * misses of the particles it cannot reach, so a uniform cover deposits a uniform field up to every coast
+ * (docs/pic-core.md). G2P and the grid-mediated density read only the faces and cells the particle reaches. */
 #ifndef ICEPIC_INTERP_H
 #define ICEPIC_INTERP_H
 
@@ -24,7 +32,11 @@ struct _n_Interp {
   PetscReal     support; /* truncation radius, in units of h0 */
   PetscInt      rx, ry;  /* stencil half-widths (cells) */
   DensityMethod density;
-  Vec           lcell; /* ghosted work vector of the cell DMDA */
+  PetscReal     sph_check_factor; /* -kernel_sph_check_factor: largest factor between the SPH and grid densities; 0 off */
+  PetscReal     sph_factor_peak;  /* the largest factor between them seen in the run (1 without the check) */
+  Vec           lcell;            /* ghosted work vector of the cell DMDA */
+  char         *coastal;          /* nx*ny flags, the same on every rank: the cell's stencil (and its faces) meets land; NULL
+                            without land */
 };
 
 PETSC_INTERN PetscErrorCode InterpCreate(MPI_Comm, Interp *);
@@ -60,6 +72,10 @@ PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_on
 PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
 /* Particle mass density M_k (Eq. 16). The grid-mediated estimate gathers the deposited M back with
  * the same kernel (it needs the M slot of cell to be current); the SPH sum needs only the particles. */
-PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell);
+PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell, PetscReal t);
+/* The particles' density0 as the density method measures it at the start: for the SPH sum, the sum itself with the
+ * initial smoothing lengths (the SPH density is m_k / A_k(0) times the sum over its value then); for the grid-mediated
+ * density, m_k / A_k(0) as set by the particles. Call once, on the initial particles (a restart reads it back). */
+PETSC_INTERN PetscErrorCode InterpDensityStart(Interp, Grid, Particles);
 
 #endif

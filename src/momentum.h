@@ -67,6 +67,8 @@ struct _n_Momentum {
     PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
     PetscBool      advection;    /* the advection terms of Eq. 10 */
     PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
+    PetscBool      accept_other; /* -momentum_accept_other_tests: keep a step the SNES ended on another test than the
+                                    residual's, whatever its residual */
     PetscReal      retry_factor;
     PetscReal      dt, max_time;
     PetscInt       max_steps;
@@ -95,6 +97,7 @@ struct _n_Momentum {
     PetscReal rel_res_max;         /* the largest final/initial residual norm of an accepted step */
     PetscInt  snes_its_step_max;   /* the most nonlinear iterations of an accepted step */
     PetscInt  snes_other_stops;    /* accepted steps that converged on another test than -snes_rtol or the force scale */
+    PetscInt  snes_unsolved;       /* of those, steps kept by -momentum_accept_other_tests above the residual test */
     PetscInt  snes_abs_stops;      /* accepted steps that converged on the absolute test (the force scale, or -snes_atol) */
     PetscInt  speed_cuts;          /* steps cut because their speed passed the bound */
     PetscBool speed_failed;        /* the last step could not be brought under the bound by its retries */

@@ -3,6 +3,127 @@
 #endif
 #include "options.h"
 #include <string.h>
+#include <stdio.h>
+#include <stdint.h>
+#include <stdlib.h>
+
+/* The value of every option the checks above see, by name, defaults included: what a restart compares. Recorded until
+ * set-up ends (OptionsRecordFreeze), the last value of a name kept. */
+typedef enum { RECORD_REAL, RECORD_INT, RECORD_FILE } RecordKind;
+#define RECORD_MAX 512
+static struct {
+  char       name[64];
+  RecordKind kind;
+  double     v;
+  uint64_t   hash; /* a file's contents */
+} Records[RECORD_MAX];
+static int       NRecords;
+static PetscBool RecordsFrozen;
+
+/* Whether record k is of option name: its name, or its name and "#n" for the n-th value of a list (-ice_init_box). */
+static PetscBool RecordOf(int k, const char name[])
+{
+  size_t n = strlen(name);
+  return (PetscBool)(!strncmp(Records[k].name, name, n) && (!Records[k].name[n] || Records[k].name[n] == '#'));
+}
+
+static void Record(const char name[], RecordKind kind, double v, uint64_t hash)
+{
+  int seen = 0;
+  if (RecordsFrozen || NRecords == RECORD_MAX) return;
+  for (int k = 0; k < NRecords; k++) seen += RecordOf(k, name);
+  if (seen)
+    (void)PetscSNPrintf(Records[NRecords].name, sizeof(Records[NRecords].name), "%s#%d", name, seen);
+  else
+    (void)PetscStrncpy(Records[NRecords].name, name, sizeof(Records[NRecords].name));
+  Records[NRecords].kind = kind, Records[NRecords].v = v, Records[NRecords].hash = hash;
+  NRecords++;
+}
+
+void OptionsRecordFreeze(void)
+{
+  RecordsFrozen = PETSC_TRUE;
+}
+
+PetscBool OptionsRecorded(const char name[])
+{
+  for (int k = 0; k < NRecords; k++)
+    if (RecordOf(k, name)) return PETSC_TRUE;
+  return PETSC_FALSE;
+}
+
+PetscErrorCode OptionsRecordString(char **out, PetscBool (*skip)(const char[]))
+{
+  size_t len = 1, at = 0;
+  char  *s;
+
+  PetscFunctionBeginUser;
+  for (int k = 0; k < NRecords; k++) len += strlen(Records[k].name) + 48;
+  PetscCall(PetscMalloc1(len, &s));
+  s[0] = 0;
+  for (int k = 0; k < NRecords; k++) {
+    if (skip && skip(Records[k].name)) continue;
+    if (Records[k].kind == RECORD_FILE)
+      at += (size_t)snprintf(s + at, len - at, "%s f %016llx\n", Records[k].name, (unsigned long long)Records[k].hash);
+    else
+      at += (size_t)snprintf(s + at, len - at, "%s %c %.17g\n", Records[k].name, Records[k].kind == RECORD_INT ? 'i' : 'r',
+                             Records[k].v);
+  }
+  *out = s;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OptionsRecordCompare(MPI_Comm comm, const char file[], const char saved[], PetscBool (*may_change)(const char[]))
+{
+  char *buf, *line, *save = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrallocpy(saved, &buf));
+  for (line = strtok_r(buf, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+    char name[64], kind;
+    char value[64];
+    int  k;
+    if (sscanf(line, "%63s %c %63s", name, &kind, value) != 3 || may_change(name)) continue;
+    for (k = 0; k < NRecords && strcmp(Records[k].name, name); k++) {}
+    if (k == NRecords) continue; /* a value this run does not use */
+    if (kind == 'f') {
+      unsigned long long h = strtoull(value, NULL, 16);
+      PetscCheck(h == Records[k].hash, comm, PETSC_ERR_ARG_INCOMP,
+                 "Option -%s: the contents of its file differ from those the run in -restart_file %s read (content hash "
+                 "%016llx there, %016llx now): a restart may not change the physics' input files",
+                 name, file, h, (unsigned long long)Records[k].hash);
+    } else {
+      double v = strtod(value, NULL);
+      PetscCheck(v == Records[k].v, comm, PETSC_ERR_ARG_INCOMP,
+                 "Option -%s changes the physics of the run in -restart_file %s: it was %.17g there and is %.17g now. A "
+                 "restart may change only the solvers, the end time, the output and the checks (README)",
+                 name, file, v, Records[k].v);
+    }
+  }
+  PetscCall(PetscFree(buf));
+  PetscFunctionReturn(0);
+}
+
+/* FNV-1a over a file's bytes (64 bits): rank 0 reads it, every rank gets the hash. */
+static PetscErrorCode FileHash(MPI_Comm comm, const char path[], uint64_t *hash)
+{
+  PetscMPIInt        rank;
+  unsigned long long h = 0xcbf29ce484222325ull;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) {
+    FILE         *fp = fopen(path, "rb");
+    unsigned char b[65536];
+    size_t        n;
+    while (fp && (n = fread(b, 1, sizeof(b), fp)) > 0)
+      for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 0x100000001b3ull;
+    if (fp) fclose(fp);
+  }
+  PetscCallMPI(MPI_Bcast(&h, 1, MPI_UNSIGNED_LONG_LONG, 0, comm));
+  *hash = h;
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode OptionsCheckReal(MPI_Comm comm, const char opt[], const char unit[], PetscReal v, PetscReal lo, PetscReal hi,
                                 RangeKind kind)
@@ -16,6 +137,7 @@ PetscErrorCode OptionsCheckReal(MPI_Comm comm, const char opt[], const char unit
   PetscCheck(lo_ok && hi_ok, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Option -%s: value %g %s is out of range; valid range is %s%g, %g%s %s", opt, (double)v, unit,
              (kind & RANGE_LO_OPEN) ? "(" : "[", (double)lo, (double)hi, (kind & RANGE_HI_OPEN) ? ")" : "]", unit);
+  Record(opt, RECORD_REAL, (double)v, 0);
   PetscFunctionReturn(0);
 }
 
@@ -25,6 +147,7 @@ PetscErrorCode OptionsCheckInt(MPI_Comm comm, const char opt[], PetscInt v, Pets
   PetscCheck(v >= lo && v <= hi, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Option -%s: value %" PetscInt_FMT " is out of range; valid range is [%" PetscInt_FMT ", %" PetscInt_FMT "]", opt, v,
              lo, hi);
+  Record(opt, RECORD_INT, (double)v, 0);
   PetscFunctionReturn(0);
 }
 
@@ -35,6 +158,11 @@ PetscErrorCode OptionsCheckFileReadable(MPI_Comm comm, const char opt[], const c
   PetscFunctionBeginUser;
   PetscCall(PetscTestFile(path, 'r', &exists));
   PetscCheck(exists, comm, PETSC_ERR_FILE_OPEN, "Option -%s: cannot read file '%s'", opt, path);
+  if (!RecordsFrozen) {
+    uint64_t h;
+    PetscCall(FileHash(comm, path, &h));
+    Record(opt, RECORD_FILE, 0, h);
+  }
   PetscFunctionReturn(0);
 }
 

@@ -19,6 +19,17 @@ PETSC_INTERN PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm);
 /* Errors out on a file that cannot be opened for reading. */
 PETSC_INTERN PetscErrorCode OptionsCheckFileReadable(MPI_Comm, const char opt[], const char path[]);
 
+/* The checks above record each value they see (a file: the hash of its contents), so that a restart can compare the
+ * physics by value: 15 and 15.0 are one wind, an explicit default is the default. Recorded until OptionsRecordFreeze(). */
+PETSC_INTERN void      OptionsRecordFreeze(void);
+PETSC_INTERN PetscBool OptionsRecorded(const char name[]);
+/* The record as text (name, kind, value a line) but the names skip() gives, to keep in a checkpoint; free with PetscFree(). */
+PETSC_INTERN PetscErrorCode OptionsRecordString(char **, PetscBool (*skip)(const char[]));
+/* Errors out on the first value of saved (an OptionsRecordString() of an earlier run) that differs from this run's,
+ * except those may_change() allows. */
+PETSC_INTERN PetscErrorCode OptionsRecordCompare(MPI_Comm, const char file[], const char saved[],
+                                                 PetscBool (*may_change)(const char[]));
+
 /* An error handler for the reading of the options: it names the option of an integer value PETSc cannot read. */
 PETSC_INTERN PetscErrorCode OptionsErrorHandler(MPI_Comm, int, const char *, const char *, PetscErrorCode, PetscErrorType,
                                                 const char *, void *);

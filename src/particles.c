@@ -13,7 +13,8 @@
 #define PF_HI "hi"
 #define PF_CONC "conc"
 #define PF_X0 "coor0" /* start-of-step position, registered only for RK2 advection */
-static const char *const FieldNames[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_H0, PF_HI, PF_CONC}; /* by ParticleField */
+static const char *const FieldNames[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS,
+                                         PF_DEN0, PF_H0,  PF_HI,   PF_CONC}; /* by ParticleField */
 /* Every field that outlives a step: what a checkpoint holds */
 const char *const ParticleStateFields[PARTICLE_STATE_FIELDS] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0,
                                                                 PF_H0,   PF_H00, PF_HI,   PF_CONC};
@@ -375,23 +376,23 @@ PetscErrorCode ParticlesMigrate(Particles p, Grid g)
 PetscErrorCode ParticlesUpdateThickness(Particles p, PetscReal nmax)
 {
   PetscInt   nloc;
-  PetscReal *dens, *den0, *h0, *h00, *hi, *conc;
+  PetscReal *dens, *m, *h0, *h00, *hi, *conc, inv_area0 = 1.0 / (p->spacing0 * p->spacing0);
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_THICKNESS, 0, 0, 0, 0));
   PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
   PetscCall(DMSwarmGetField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
-  PetscCall(DMSwarmGetField(p->sw, PF_DEN0, NULL, NULL, (void **)&den0));
+  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
   PetscCall(DMSwarmGetField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
   PetscCall(DMSwarmGetField(p->sw, PF_H00, NULL, NULL, (void **)&h00));
   PetscCall(DMSwarmGetField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
   PetscCall(DMSwarmGetField(p->sw, PF_CONC, NULL, NULL, (void **)&conc));
   for (PetscInt k = 0; k < nloc; k++) {
-    PetscReal M = PetscMax(dens[k], PETSC_SMALL * den0[k]);
-    h0[k]       = PetscMin(h00[k] * PetscSqrtReal(den0[k] / M), p->h0_max_factor * h00[k]); /* Eq. 17, capped */
-    h0[k]       = PetscMax(h0[k], p->h0_floor * p->spacing0);
-    conc[k]     = M / (p->rho_i * hi[k]); /* Eq. 18: divergence opens water, h_i stays */
-    if (conc[k] > nmax) {                 /* convergence beyond N_max ridges: h_i grows */
+    PetscReal M0 = m[k] * inv_area0, M = PetscMax(dens[k], PETSC_SMALL * M0);
+    h0[k]   = PetscMin(h00[k] * PetscSqrtReal(M0 / M), p->h0_max_factor * h00[k]); /* Eq. 17, capped */
+    h0[k]   = PetscMax(h0[k], p->h0_floor * p->spacing0);
+    conc[k] = M / (p->rho_i * hi[k]); /* Eq. 18: divergence opens water, h_i stays */
+    if (conc[k] > nmax) {             /* convergence beyond N_max ridges: h_i grows */
       conc[k] = nmax;
       hi[k]   = M / (p->rho_i * nmax);
     }
@@ -400,7 +401,7 @@ PetscErrorCode ParticlesUpdateThickness(Particles p, PetscReal nmax)
   PetscCall(DMSwarmRestoreField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
   PetscCall(DMSwarmRestoreField(p->sw, PF_H00, NULL, NULL, (void **)&h00));
   PetscCall(DMSwarmRestoreField(p->sw, PF_H0, NULL, NULL, (void **)&h0));
-  PetscCall(DMSwarmRestoreField(p->sw, PF_DEN0, NULL, NULL, (void **)&den0));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
   PetscCall(DMSwarmRestoreField(p->sw, PF_DENS, NULL, NULL, (void **)&dens));
   PetscCall(PetscLogEventEnd(EV_THICKNESS, 0, 0, 0, 0));
   PetscFunctionReturn(0);

@@ -8,7 +8,16 @@
 
 /* Field names, registered once; DMSwarmPIC_coor is the name DMSwarm's sort and location use. */
 /* The per-particle fields other modules read or write (their storage lives in particles.c). */
-typedef enum { PARTICLE_COOR, PARTICLE_VEL, PARTICLE_MASS, PARTICLE_DENS, PARTICLE_H0, PARTICLE_HI, PARTICLE_CONC } ParticleField;
+typedef enum {
+  PARTICLE_COOR,
+  PARTICLE_VEL,
+  PARTICLE_MASS,
+  PARTICLE_DENS,
+  PARTICLE_DEN0, /* the density as the density method measured it at the start (see InterpDensityStart()) */
+  PARTICLE_H0,
+  PARTICLE_HI,
+  PARTICLE_CONC
+} ParticleField;
 
 /* The DMSwarm names of every field that outlives a step (position, velocity, mass, density and its initial value,
  * smoothing length and its initial value, thickness, concentration): what a checkpoint holds. */
@@ -59,7 +68,8 @@ PETSC_INTERN PetscErrorCode ParticlesRestoreField(Particles, ParticleField, Pets
 PETSC_INTERN PetscErrorCode ParticlesSaveStart(Particles);
 PETSC_INTERN PetscErrorCode ParticlesMove(Particles, Grid, PetscReal h, PetscBool from_start, PetscBool final);
 PETSC_INTERN PetscErrorCode ParticlesMigrate(Particles, Grid);
-/* Eqs. 17-18 from the current density: smoothing length, concentration and thickness. */
+/* Eqs. 17-18 from the current density: smoothing length, concentration and thickness. Eq. 17's M_k(0) is the particle's
+ * mass over its initial area, the density it started with. */
 PETSC_INTERN PetscErrorCode ParticlesUpdateThickness(Particles, PetscReal nmax);
 /* Reorders the local particles by cell (row-major), or by perm when given (perm[new] = old), for
  * memory locality in the kernel loops. */

@@ -56,46 +56,72 @@ static PetscReal RidgeVolume(const Ridging r, PetscReal l)
   return r->kp / (6 * r->tau_a) * (PetscPowReal(r->t0 * r->t0 + 4 * r->tau_a * l / r->kp, 1.5) - PetscPowReal(r->t0, 3.0));
 }
 
+/* The along-wind coordinate of cell i's centre along the profile, measured downwind from the up-wind wall. */
+static inline PetscReal Downwind(const Ridging r, PetscReal x)
+{
+  return r->sign > 0 ? x : r->L - x;
+}
+
 PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, PetscReal t0)
 {
-  PetscReal a = 0, b = g->lx, vol;
+  PetscReal a = 0, b, vol, tiny = 1e-12 * PetscMax(fo->wind_speed, 1e-300) + 1e-12;
 
   PetscFunctionBeginUser;
   if (!r) PetscFunctionReturn(0);
-  PetscCheck(PetscAbsReal(fo->va) < 1e-12 * PetscMax(fo->wind_speed, 1e-300) + 1e-12 && fo->wind_speed > 0, r->comm,
-             PETSC_ERR_ARG_INCOMP, "-ridging_check needs a wind along x (-wind_direction 270 or 90) and -wind_speed > 0");
-  PetscCheck(2 * r->side_cells < g->ny, r->comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "-ridging_side_cells %" PetscInt_FMT " leaves no row to average", r->side_cells);
+  /* the analytic ridge lies against the down-wind wall: a wind along x (270 or 90 degrees) or along y (180 or 0) */
+  PetscCheck(fo->wind_speed > 0 && (PetscAbsReal(fo->va) < tiny || PetscAbsReal(fo->ua) < tiny), r->comm, PETSC_ERR_ARG_INCOMP,
+             "-ridging_check needs a wind along a grid axis (-wind_direction 270, 90, 180 or 0; got %g) and -wind_speed > 0",
+             (double)fo->wind_dir);
+  r->axis = PetscAbsReal(fo->va) < tiny ? 0 : 1;
+  r->sign = (r->axis ? fo->va : fo->ua) > 0 ? 1 : -1;
+  r->n    = r->axis ? g->ny : g->nx;
+  r->m    = r->axis ? g->nx : g->ny;
+  r->d    = r->axis ? g->dy : g->dx;
+  r->L    = r->axis ? g->ly : g->lx;
+  PetscCheck(!g->side[r->axis ? (r->sign > 0 ? SIDE_NORTH : SIDE_SOUTH) : (r->sign > 0 ? SIDE_EAST : SIDE_WEST)], r->comm,
+             PETSC_ERR_ARG_INCOMP, "-ridging_check needs a closed down-wind wall for the ridge to form against");
+  PetscCheck(2 * r->side_cells < r->m, r->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "-ridging_side_cells %" PetscInt_FMT " leaves no row across the wind to average", r->side_cells);
   r->t0    = t0;
   r->kp    = rh->kp;
   r->tau_a = fo->rho_a * fo->Ca * fo->wind_speed * fo->wind_speed;
-  vol      = t0 * g->lx;
-  PetscCheck(RidgeVolume(r, g->lx) > vol, r->comm, PETSC_ERR_ARG_OUTOFRANGE, "The analytic ridge would be longer than the basin");
+  vol      = t0 * r->L;
+  b        = r->L;
+  PetscCheck(RidgeVolume(r, r->L) > vol, r->comm, PETSC_ERR_ARG_OUTOFRANGE, "The analytic ridge would be longer than the basin");
   for (PetscInt it = 0; it < 200; it++) {
-    PetscReal m = 0.5 * (a + b);
-    if (RidgeVolume(r, m) < vol)
-      a = m;
+    PetscReal mid = 0.5 * (a + b);
+    if (RidgeVolume(r, mid) < vol)
+      a = mid;
     else
-      b = m;
+      b = mid;
   }
   r->length_an = 0.5 * (a + b);
   r->height_an = PetscSqrtReal(t0 * t0 + 4 * r->tau_a * r->length_an / r->kp);
-  r->nx        = g->nx;
-  PetscCall(PetscMalloc2(g->nx, &r->profile, g->nx, &r->analytic));
+  PetscCall(PetscMalloc2(r->n, &r->profile, r->n, &r->analytic));
   /* the analytic mean thickness of each cell: the profile averaged over the cell (a fine midpoint sum) */
-  for (PetscInt i = 0; i < g->nx; i++) {
-    PetscReal s = 0;
+  for (PetscInt i = 0; i < r->n; i++) {
+    PetscReal sum = 0;
     for (PetscInt q = 0; q < 64; q++) {
-      PetscReal x = (i + (q + 0.5) / 64) * g->dx, d = x - (g->lx - r->length_an);
-      s += d >= 0 ? PetscSqrtReal(t0 * t0 + 4 * r->tau_a * d / r->kp) : 0.0;
+      PetscReal dd = Downwind(r, (i + (q + 0.5) / 64) * r->d) - (r->L - r->length_an);
+      sum += dd >= 0 ? PetscSqrtReal(t0 * t0 + 4 * r->tau_a * dd / r->kp) : 0.0;
     }
-    r->analytic[i] = s / 64;
+    r->analytic[i] = sum / 64;
   }
   PetscCall(PetscPrintf(r->comm,
-                        "Ridging: tau_a %.4f N/m^2, K_p %.1f N/m^3, analytic ridge %.1f m long, %.4f m high at the wall\n",
-                        (double)r->tau_a, (double)r->kp, (double)r->length_an, (double)r->height_an));
+                        "Ridging: tau_a %.4f N/m^2, K_p %.1f N/m^3, analytic ridge %.1f m long, %.4f m high at the %s wall\n",
+                        (double)r->tau_a, (double)r->kp, (double)r->length_an, (double)r->height_an,
+                        r->axis ? (r->sign > 0 ? "north" : "south") : (r->sign > 0 ? "east" : "west")));
   PetscFunctionReturn(0);
 }
+
+/* Sums over the cells away from the side walls of f(c, i_along) into the along-wind array out (every rank). */
+#define RIDGING_ACROSS_SUM(r, g, c, info, expr, loc)                                                                             \
+  for (PetscInt j = (info).ys; j < (info).ys + (info).ym; j++)                                                                   \
+    for (PetscInt i = (info).xs; i < (info).xs + (info).xm; i++) {                                                               \
+      PetscInt along = (r)->axis ? j : i, across = (r)->axis ? i : j;                                                            \
+      if (across < (r)->side_cells || across >= (r)->m - (r)->side_cells) continue;                                              \
+      loc[along] += (expr);                                                                                                      \
+    }
 
 PetscErrorCode RidgingProfile(Ridging r, Grid g, Vec cell, PetscReal rho_i, PetscReal t, PetscBool write)
 {
@@ -106,18 +132,17 @@ PetscErrorCode RidgingProfile(Ridging r, Grid g, Vec cell, PetscReal rho_i, Pets
 
   PetscFunctionBeginUser;
   if (!r) PetscFunctionReturn(0);
-  nrow = g->ny - 2 * r->side_cells;
-  PetscCall(PetscCalloc1(g->nx, &loc));
+  nrow = r->m - 2 * r->side_cells;
+  PetscCall(PetscCalloc1(r->n, &loc));
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
   PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
-  for (PetscInt j = PetscMax(info.ys, r->side_cells); j < PetscMin(info.ys + info.ym, g->ny - r->side_cells); j++)
-    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) loc[i] += c[j][i].M / (rho_i * nrow);
+  RIDGING_ACROSS_SUM(r, g, c, info, c[j][i].M / (rho_i * nrow), loc);
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
-  PetscCall(MPIU_Allreduce(loc, r->profile, g->nx, MPIU_REAL, MPIU_SUM, r->comm));
+  PetscCall(MPIU_Allreduce(loc, r->profile, r->n, MPIU_REAL, MPIU_SUM, r->comm));
   PetscCall(PetscFree(loc));
   if (write) {
-    for (PetscInt i = 0; i < g->nx; i++)
-      TextFilePrintf(&r->csv, "%.6g,%.6g,%.10g,%.10g\n", (double)t, (double)((i + 0.5) * g->dx), (double)r->profile[i],
+    for (PetscInt i = 0; i < r->n; i++)
+      TextFilePrintf(&r->csv, "%.6g,%.6g,%.10g,%.10g\n", (double)t, (double)((i + 0.5) * r->d), (double)r->profile[i],
                      (double)r->analytic[i]);
     PetscCall(TextFileSync(&r->csv));
   }
@@ -133,7 +158,7 @@ PetscErrorCode RidgingHistory(Ridging r, PetscReal t, PetscReal ke)
   if (r->t_steady >= 0 && ke >= r->steady_ratio * r->ke_peak) r->t_steady = -1; /* it moved again: not steady yet */
   {
     PetscReal hmax = 0;
-    for (PetscInt i = 0; r->profile && i < r->nx; i++) hmax = PetscMax(hmax, r->profile[i]); /* the latest RidgingProfile() */
+    for (PetscInt i = 0; r->profile && i < r->n; i++) hmax = PetscMax(hmax, r->profile[i]); /* the latest RidgingProfile() */
     TextFilePrintf(&r->hist, "%.6g,%.10g,%.10g\n", (double)t, (double)ke, (double)hmax);
     PetscCall(TextFileSync(&r->hist));
   }
@@ -142,7 +167,7 @@ PetscErrorCode RidgingHistory(Ridging r, PetscReal t, PetscReal ke)
 
 PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
 {
-  PetscReal         se = 0, sa = 0, me = 0, hmax = 0, edge = g->lx;
+  PetscReal         se = 0, sa = 0, me = 0, hmax = 0, edge = r ? r->L : 0;
   const CellField **c;
   DMDALocalInfo     info;
   PetscReal        *var, *gl;
@@ -150,36 +175,37 @@ PetscErrorCode RidgingFinal(Ridging r, Grid g, Vec cell, PetscReal rho_i)
   PetscFunctionBeginUser;
   if (!r) PetscFunctionReturn(0);
   PetscCall(RidgingProfile(r, g, cell, rho_i, 0, PETSC_FALSE));
-  for (PetscInt i = 0; i < g->nx; i++) {
+  for (PetscInt i = 0; i < r->n; i++) {
     PetscReal e = r->profile[i] - r->analytic[i];
     se += e * e;
     sa += r->analytic[i] * r->analytic[i];
     me   = PetscMax(me, PetscAbsReal(e));
     hmax = PetscMax(hmax, r->profile[i]);
   }
-  /* the ridge starts where the profile first reaches half the level-ice thickness */
-  for (PetscInt i = 0; i < g->nx; i++)
+  /* the ridge starts where the profile, read downwind, first reaches half the level-ice thickness */
+  for (PetscInt q = 0; q < r->n; q++) {
+    PetscInt i = r->sign > 0 ? q : r->n - 1 - q, prev = r->sign > 0 ? i - 1 : i + 1;
     if (r->profile[i] >= 0.5 * r->t0) {
-      PetscReal h0 = i ? r->profile[i - 1] : 0, x0 = (i - 0.5) * g->dx;
-      edge = x0 + g->dx * (0.5 * r->t0 - h0) / (r->profile[i] - h0);
+      PetscReal h0 = q ? r->profile[prev] : 0, s0 = (q - 0.5) * r->d;
+      edge = s0 + r->d * (0.5 * r->t0 - h0) / (r->profile[i] - h0);
       break;
     }
+  }
   r->l2_err  = PetscSqrtReal(se / sa);
   r->max_err = me;
   r->height  = hmax;
-  r->length  = g->lx - edge;
+  r->length  = r->L - edge;
   /* how much the profile varies across the wind, away from the side walls: the largest standard
    * deviation over the rows, relative to the ridge height */
-  PetscCall(PetscCalloc2(g->nx, &var, g->nx, &gl));
+  PetscCall(PetscCalloc2(r->n, &var, r->n, &gl));
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
   PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
-  for (PetscInt j = PetscMax(info.ys, r->side_cells); j < PetscMin(info.ys + info.ym, g->ny - r->side_cells); j++)
-    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) var[i] += PetscSqr(c[j][i].M / rho_i - r->profile[i]);
+  RIDGING_ACROSS_SUM(r, g, c, info, PetscSqr(c[j][i].M / rho_i - r->profile[along]), var);
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
-  PetscCall(MPIU_Allreduce(var, gl, g->nx, MPIU_REAL, MPIU_SUM, r->comm));
+  PetscCall(MPIU_Allreduce(var, gl, r->n, MPIU_REAL, MPIU_SUM, r->comm));
   r->cross_var = 0;
-  for (PetscInt i = 0; i < g->nx; i++)
-    r->cross_var = PetscMax(r->cross_var, PetscSqrtReal(gl[i] / (g->ny - 2 * r->side_cells)) / r->height_an);
+  for (PetscInt i = 0; i < r->n; i++)
+    r->cross_var = PetscMax(r->cross_var, PetscSqrtReal(gl[i] / (r->m - 2 * r->side_cells)) / r->height_an);
   PetscCall(PetscFree2(var, gl));
   {
     char steady[64] = "not reached"; /* the summary's steady_time_s is then -1 */
@@ -210,18 +236,20 @@ PetscErrorCode RidgingWriteSummary(Ridging r, JSONWriter *w)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode RidgingCheck(Ridging r)
+PetscErrorCode RidgingVerdict(Ridging r, char why[], size_t len)
 {
   PetscFunctionBeginUser;
+  why[0] = 0;
   if (!r) PetscFunctionReturn(0);
-  PetscCheck(r->height_tol == 0 || PetscAbsReal(r->height / r->height_an - 1) <= r->height_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
-             "Ridge height %.4f m misses the analytic %.4f m by more than -ridging_height_tol %g", (double)r->height,
-             (double)r->height_an, (double)r->height_tol);
-  PetscCheck(r->l2_tol == 0 || r->l2_err <= r->l2_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
-             "Profile L2 error %.4f exceeds -ridging_l2_tol %g", (double)r->l2_err, (double)r->l2_tol);
-  PetscCheck(r->cross_tol == 0 || r->cross_var <= r->cross_tol, r->comm, PETSC_ERR_NOT_CONVERGED,
-             "Cross-wind variation %.4f of the profile exceeds -ridging_cross_tol %g", (double)r->cross_var,
-             (double)r->cross_tol);
+  if (r->height_tol > 0 && PetscAbsReal(r->height / r->height_an - 1) > r->height_tol)
+    PetscCall(PetscSNPrintf(
+        why, len, "Ridge height %.4f m misses the analytic %.4f m by %.2f %%, more than -ridging_height_tol %g",
+        (double)r->height, (double)r->height_an, (double)(100 * (r->height / r->height_an - 1)), (double)r->height_tol));
+  else if (r->l2_tol > 0 && !(r->l2_err <= r->l2_tol))
+    PetscCall(PetscSNPrintf(why, len, "Profile L2 error %.4f exceeds -ridging_l2_tol %g", (double)r->l2_err, (double)r->l2_tol));
+  else if (r->cross_tol > 0 && !(r->cross_var <= r->cross_tol))
+    PetscCall(PetscSNPrintf(why, len, "Cross-wind variation %.4f of the profile exceeds -ridging_cross_tol %g",
+                            (double)r->cross_var, (double)r->cross_tol));
   PetscFunctionReturn(0);
 }
 
@@ -233,7 +261,7 @@ PetscErrorCode RidgingOpen(Ridging r, const char prefix[])
   if (!r) PetscFunctionReturn(0);
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s_profile.csv", prefix));
   PetscCall(TextFileOpen(r->comm, name, PETSC_FALSE, &r->csv));
-  TextFilePrintf(&r->csv, "time_s,x_m,h_mean_m,h_analytic_m\n");
+  TextFilePrintf(&r->csv, r->axis ? "time_s,y_m,h_mean_m,h_analytic_m\n" : "time_s,x_m,h_mean_m,h_analytic_m\n");
   PetscCall(TextFileSync(&r->csv));
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s_history.csv", prefix));
   PetscCall(TextFileOpen(r->comm, name, PETSC_FALSE, &r->hist));

@@ -1,6 +1,7 @@
 /* Diagnostics of the ridging test (Sec. 4 of the paper): the thickness profile averaged across
  * the wind, against the analytic steady profile derived from Eq. 2 (docs/ridging.md). Kept only
- * with -ridging_check, a NULL handle otherwise (every call takes NULL and does nothing); the wind must blow along x. */
+ * with -ridging_check, a NULL handle otherwise (every call takes NULL and does nothing); the wind must blow along a grid
+ * axis, from either side: the profile runs along the wind, averaged across it. */
 #ifndef ICEPIC_RIDGING_H
 #define ICEPIC_RIDGING_H
 
@@ -22,8 +23,10 @@ struct _n_Ridging {
   PetscReal  steady_ratio; /* steady when the kinetic energy falls below this fraction of its peak */
   PetscReal  ke_peak, t_steady;
   PetscReal  height_tol, l2_tol, cross_tol; /* the run fails when the final figures are worse (0: not checked) */
-  PetscInt   nx;
-  PetscReal *profile, *analytic; /* nx values, on every rank */
+  PetscInt   axis, sign;         /* the wind blows along x (0) or y (1), toward +1 or -1: the ridge lies against that wall */
+  PetscInt   n, m;               /* cells along and across the wind */
+  PetscReal  d, L;               /* cell side and basin length along the wind (m) */
+  PetscReal *profile, *analytic; /* n values along the wind, on every rank */
   TextFile   csv, hist;          /* P_profile.csv and P_history.csv, opened when the run starts */
   /* final figures */
   PetscReal l2_err, max_err, height, length, cross_var;
@@ -41,8 +44,8 @@ PETSC_INTERN PetscErrorCode RidgingProfile(Ridging, Grid, Vec cell, PetscReal rh
 PETSC_INTERN PetscErrorCode RidgingHistory(Ridging, PetscReal t, PetscReal ke);
 /* At the end: errors against the analytic profile, ridge height and length, checked against the tolerances. */
 PETSC_INTERN PetscErrorCode RidgingFinal(Ridging, Grid, Vec cell, PetscReal rho_i);
-/* Fails the run if the final figures miss the tolerances given (after the summary is written). */
-PETSC_INTERN PetscErrorCode RidgingCheck(Ridging);
+/* Why the final figures miss the tolerances given, or an empty string when they meet them (or there is no check). */
+PETSC_INTERN PetscErrorCode RidgingVerdict(Ridging, char why[], size_t len);
 /* Its figures in the run's JSON summary. */
 PETSC_INTERN PetscErrorCode RidgingWriteSummary(Ridging, JSONWriter *);
 PETSC_INTERN PetscErrorCode RidgingDestroy(Ridging *);

@@ -85,14 +85,14 @@ if(CLANG_FORMAT)
 endif()
 
 # PIC core: partition of unity, rank independence, a full solid-body turn against upwind, and CICE's slotted cylinder.
-foreach(c unity ranks rotation open boxslotcyl)
+foreach(c unity ranks rotation open boxslotcyl sph_rest sph_guard)
   add_test(NAME pic_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-pic.py $<TARGET_FILE:icepic> ${PROJECT_SOURCE_DIR}/options
                                  ${CMAKE_CURRENT_BINARY_DIR}/pic_${c} ${c})
   set_tests_properties(pic_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 endforeach()
 
 # Momentum solver against analytic solutions, and the failure path.
-foreach(c freedrift inertial split inner retry bounds mms jacobian primaldual storage multigrid)
+foreach(c freedrift inertial split inner retry tests bounds mms jacobian primaldual storage multigrid)
   add_test(NAME momentum_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-momentum.py $<TARGET_FILE:icepic>
                                       ${CMAKE_CURRENT_BINARY_DIR}/momentum_${c} ${c})
   set_tests_properties(momentum_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
@@ -103,6 +103,10 @@ endforeach()
 add_test(NAME output_honest COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-output-honest.py $<TARGET_FILE:icepic>
                                     ${CMAKE_CURRENT_BINARY_DIR}/output_honest)
 set_tests_properties(output_honest PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# Two runs never write one output prefix at once (<prefix>.lock).
+add_test(NAME prefix_lock COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-prefix-lock.py $<TARGET_FILE:icepic>
+                                  ${CMAKE_CURRENT_BINARY_DIR}/prefix_lock)
+set_tests_properties(prefix_lock PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # Solver files of options/solvers/ laid over the physics-only scenes.
 add_test(NAME solver_files COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-solvers.py $<TARGET_FILE:icepic>
                                    ${CMAKE_CURRENT_BINARY_DIR}/solver_files)
@@ -120,6 +124,12 @@ add_test(NAME restart COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-r
                               ${CMAKE_CURRENT_BINARY_DIR}/restart)
 set_tests_properties(restart PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
 
+# The ridging check with the wind from each side of the basin.
+add_test(NAME ridging_directions COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-ridging.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/ridging_directions)
+set_tests_properties(ridging_directions PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# The kernel at coasts: no weight across land, a uniform cover at rest stays so, box2001's initial fields (1 and 2 ranks).
+add_test(NAME coast_kernel COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-coast.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/coast)
+set_tests_properties(coast_kernel PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 add_test(NAME land_mask COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-land.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/land)
 set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 

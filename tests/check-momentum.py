@@ -242,6 +242,29 @@ elif check == "retry":
     check_that("after 2 retries" in out and "last state" in out, "the run stopped with a clear message naming the retries")
     check_that(r["status"] == "solver_failure" and r["snes_failures"] == 3, f"the summary says solver_failure with 3 failed solves "
                f"({r['status']}, {r['snes_failures']})")
+elif check == "tests":
+    # a step the SNES ended on another test than the residual's is a failed solve unless -momentum_accept_other_tests;
+    # a time integrator that picks its own step is refused; the summary's figures are the measured ones
+    ridge = ["-options_file", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options", "ridging.opts"),
+             "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "60", "-ts_max_time", "3600",
+             "-output_fields", "0"]
+    for n in (1, 2):
+        for name, args, reason in (("ksponly", ["-snes_type", "ksponly"], "CONVERGED_ITS"),
+                                   ("stol", ["-snes_stol", "0.5"], "CONVERGED_SNORM_RELATIVE")):
+            r, out = run(n, f"tests_{name}_n{n}", *args, "-momentum_retry_max", "2", base=ridge, expect_fail=True)
+            check_that(r["status"] == "solver_failure" and r["steps"] == 0 and r["snes_failures"] == 3 and
+                       out.count(f"ended on {reason}") == 3, f"{name}, {n} rank(s): each try of the first step ended on "
+                       f"{reason} above the residual test is a failed solve, then the run stops ({r['status']}, "
+                       f"{r['snes_failures']} failed solves)")
+        r, out = run(n, f"tests_ksponly_kept_n{n}", "-snes_type", "ksponly", "-momentum_accept_other_tests", base=ridge)
+        red = r["snes_residual_reduction_max"]
+        check_that(r["status"] == "completed" and r["snes_steps_accepted_unsolved"] == 60 and 0.1 < red < 1,
+                   f"ksponly with -momentum_accept_other_tests, {n} rank(s): completed, 60 steps kept above the residual test "
+                   f"and counted, the worst reduction measured ({red:.3g}, not 0)")
+        r, out = run(n, f"tests_pseudo_n{n}", "-ts_type", "pseudo", base=ridge, expect_fail=True)
+        check_that("-ts_type pseudo" in out and "took a step of" in out and r["status"] == "failed",
+                   f"-ts_type pseudo, {n} rank(s): refused at its first step, which it lengthened itself ({r['status']})")
+        check_that(r["simulated_time_s"] <= 3600, f"-ts_type pseudo, {n} rank(s): no time past the end ({r['simulated_time_s']} s)")
 elif check == "bounds":
     # the defaults' guards against wrong physics with exit 0: the speed bound and the theta method's ringing check
     opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")

@@ -11,6 +11,8 @@ CHECK is one of:
   boxslotcyl  CICE's slotted cylinder through one turn (options/boxslotcyl.opts), against the
             initial data: PIC's concentration L1 error <= 0.1 and at least 5 times below CICE's
             remapping (0.572), mass exact, 0 <= N <= 1, the same on 1 and 2 ranks; upwind printed
+  sph_rest  ice at rest under the SPH density (h0 from 2 to 1/3 particle spacings): h_i and N unchanged to 1e-12
+  sph_guard Eq. 17 as printed on the coarse ridge stops naming -kernel_sph_check_factor; with the h0 floor it completes
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
 import os
@@ -132,6 +134,46 @@ elif check == "open":
             bal = abs(m0 - m1 - lost) / m0
             check_that(lost > 0.4 * m0 and bal <= 1e-12, f"{t}, {n} rank(s): {lost / m0:.3f} of the mass left through the open side, "
                        f"{s['particles_lost_open_boundary']} particles; initial = final + lost within {bal:.1e} (<= 1e-12)")
+elif check == "sph_rest":
+    # ice at rest under the SPH density: no wind, the whole basin covered, smoothing lengths from twice the particle
+    # spacing to a third of it (the sum then runs 1.37 and 10 times the density on the lattice): nothing moves, so
+    # the particles' and the grid's h_i and N must stay as they started
+    basin = os.path.join(optdir, "basin.opts")
+    for n in (1, 2):
+        for ppc, h0 in ((2, 400), (2, 100), (1, 70)):
+            prefix, s = run(n, f"sph_rest_{ppc}_{h0}_n{n}", "-options_file", basin, "-ice_init_box", "0,16000,0,16000",
+                            "-wind_speed", "0", "-particles_per_cell", str(ppc), "-kernel_h0", str(h0), "-kernel_density",
+                            "sph", "-ts_max_time", "1800", "-output_interval", "1800", "-output_particles", "1")
+            with h5py.File(prefix + ".h5") as f:
+                last = f["particles"][sorted(f["particles"].keys())[-1]]
+                phi, pN = last["hi"][:], last["N"][:]
+                ghi, gN = f["/fields/hi"][-1], f["/fields/N"][-1]
+            what = f"SPH at rest, {ppc} x {ppc} particles a cell, h0 {h0} m, {n} rank(s)"
+            dp = max(np.abs(phi - 0.2).max() / 0.2, np.abs(pN - 1).max())
+            dg = max(np.abs(ghi - 0.2).max() / 0.2, np.abs(gN - 1).max())
+            check_that(dp <= 1e-12, f"{what}: the particles' h_i and N as they started within {dp:.2e} (<= 1e-12)")
+            check_that(dg <= 1e-12, f"{what}: the grid's h_i and N as they started within {dg:.2e} (<= 1e-12)")
+            check_that(s["kinetic_energy_J"] == 0 and s["status"] == "completed", f"{what}: completed, kinetic energy "
+                       f"{s['kinetic_energy_J']:.3g} J")
+
+elif check == "sph_guard":
+    # Eq. 17 as printed (no h0 floor) on the coarse ridge: the SPH density runs away from the grid's (+258 % at the
+    # end); the run must stop naming the check, with the failed status, not complete
+    ridging = os.path.join(optdir, "ridging.opts")
+    common = ["-options_file", ridging, "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "60",
+              "-output_fields", "0", "-kernel_density", "sph"]
+    for n in (1, 2):
+        prefix = os.path.join(work, f"sph_guard_n{n}")
+        r = icepicrun.launch(icepic, n, [*common, "-particles_h0_floor", "0", "-icepic_quiet"], prefix)
+        check_that(r.rc == 77 and "-kernel_sph_check_factor" in r.out and r.summary and r.summary["status"] == "failed",
+                   f"Eq. 17 literal, {n} rank(s): stopped with exit {r.rc} naming -kernel_sph_check_factor, status "
+                   f"{r.summary and r.summary['status']}")
+    prefix = os.path.join(work, "sph_guard_floor")
+    r = icepicrun.launch(icepic, 2, [*common, "-particles_h0_floor", "1.25", "-icepic_quiet"], prefix)
+    f = r.summary and r.summary.get("sph_grid_density_factor_max")
+    check_that(r.rc == 0 and f is not None and f < 2, f"h0 floor 1.25: completed, the densities within a factor {f} of "
+               "each other (< 2, the default)")
+
 else:
     sys.exit(f"unknown check {check}")
 

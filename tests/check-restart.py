@@ -100,6 +100,45 @@ base = [*args, "-ts_max_time", str(end), "-checkpoint_interval", str(end // 2)]
 ckpt = os.path.join(work, "ridging_H_checkpoint.h5")
 _, out = run(2, "ridging_changed", [*base, "-restart_file", ckpt, "-ice_density", "900"], expect_fail=True)
 check_that("-ice_density" in out and "changes the physics" in out, "a restart with -ice_density 900 is refused, naming the option")
+# the same physics written otherwise is the same physics: 15.0 for 15, an explicit default
+for name, extra in (("wind 15.0", ["-wind_speed", "15.0"]), ("explicit default", ["-ice_density", "910"])):
+    r, _ = run(2, "ridging_same_" + name.split()[-1], [*base, "-restart_file", ckpt, *extra])
+    check_that(r["status"] == "completed", f"a restart with {' '.join(extra)} ({name}; the run had "
+               f"{'-wind_speed 15' if 'wind' in name else 'no -ice_density'}) is accepted and completes")
+# a checkpoint edited after it was written: every particle's mass doubled; a negative time
+for what, edit in (("every particle's mass doubled", lambda f: f["/particles/mass"].__setitem__(..., 2 * f["/particles/mass"][()])),
+                   ("a negative time", lambda f: f.attrs.__setitem__("time", -100.0)),
+                   ("a negative mass, its checksum rewritten", None)):
+    bad = os.path.join(work, "edited_checkpoint.h5")
+    shutil.copy(ckpt, bad)
+    with h5py.File(bad, "r+") as f:
+        if edit:
+            edit(f)
+        else:  # an editor that also mends the checksum: the physical ranges still refuse it
+            m = f["/particles/mass"][()]
+            m[0] = -m[0]
+            f["/particles/mass"][...] = m
+    if not edit:
+        probe, _ = run(2, "ridging_edited_probe", [*base, "-restart_file", bad], expect_fail=True)
+        import re
+        got = re.search(r"checksum written with it \(([0-9a-f]+), read back ([0-9a-f]+)\)", _)
+        with h5py.File(bad, "r+") as f:
+            f.attrs["checksum_mass"] = np.bytes_(got.group(2)) if got else f.attrs["checksum_mass"]
+    _, out = run(2, "ridging_edited", [*base, "-restart_file", bad], expect_fail=True)
+    check_that(bad in out and ("checksum" in out or "not a run's state" in out or "particles have" in out),
+               f"a checkpoint with {what} is refused, naming the file ({out.strip().splitlines()[-1][:150] if out.strip() else ''})")
+# an input file whose contents changed under the same path
+wind = os.path.join(work, "wind.csv")
+with open(wind, "w") as f:
+    f.write("# time (s), speed (m/s), direction (degrees)\n0,5,0\n7200,10,0\n")
+wbase = ["-grid_nx", "20", "-grid_ny", "20", "-grid_lx", "8000", "-grid_ly", "8000", "-ts_dt", "60", "-wind_file", wind,
+         "-ts_max_time", "1200", "-checkpoint_interval", "600"]
+run(2, "wind_H", [*wbase, "-ts_max_time", "600"])
+with open(wind, "w") as f:
+    f.write("# time (s), speed (m/s), direction (degrees)\n0,30,180\n7200,30,180\n")
+_, out = run(2, "wind_R", [*wbase, "-restart_file", os.path.join(work, "wind_H_checkpoint.h5")], expect_fail=True)
+check_that("-wind_file" in out and "contents" in out, "a restart whose -wind_file was edited under the same path is refused, "
+           "naming the option and its contents")
 _, out = run(2, "ridging_grid", [*base, "-restart_file", ckpt, "-grid_nx", "20"], expect_fail=True)
 check_that("-grid_nx" in out, "a restart on another grid (-grid_nx 20) is refused, naming the option")
 cut = os.path.join(work, "truncated_checkpoint.h5")

@@ -70,6 +70,8 @@ def ridging_args(p):
     a = ["-grid_nx", str(n), "-grid_ny", str(n), "-kernel_h0", f"{p['h0']:g}", "-particles_per_cell", str(p["ppc"]),
          "-ts_dt", f"{p['dt']:g}", "-kernel_density", p["density"], "-momentum_jacobian", p["solver"], "-snes_rtol", f"{p['rtol']:g}",
          "-particles_h0_floor", f"{p['floor']:g}", "-momentum_scheme", p["scheme"]]
+    if p["density"] == "sph" and not p["floor"]:
+        a += ["-kernel_sph_check_factor", "0"]  # Eq. 17 as printed runs away: its figures are the point of the row
     return RIDGING + a
 
 

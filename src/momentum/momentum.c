@@ -238,6 +238,11 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       NULL, m->opt.mass_min, &m->opt.mass_min, NULL));
   PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL,
                             m->opt.retry_max, &m->opt.retry_max, NULL));
+  PetscCall(PetscOptionsBool("-accept_other_tests",
+                             "Keep a step that the SNES ended on another test than the residual's (-snes_stol, newtontr's "
+                             "trust region, ksponly) even when its residual is above -snes_rtol and the absolute tolerance; "
+                             "by default such a step is a failed solve",
+                             NULL, m->opt.accept_other, &m->opt.accept_other, NULL));
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->opt.retry_factor,
                              &m->opt.retry_factor, NULL));
   PetscCall(PetscOptionsBool("-pc_carry",

@@ -51,17 +51,52 @@ static PetscErrorCode RingingCheck(Momentum m, PetscReal dt, PetscReal t0)
   PetscFunctionReturn(0);
 }
 
-/* An accepted step's solver figures for the summary, and the -check_snes_its_max check. */
-static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
+/* Whether the step the SNES ended passes the residual test, and its reduction. A SNES may end a solve on another test:
+ * the step length (-snes_stol), a trust region too small (newtontr), or a fixed count (ksponly's CONVERGED_ITS); its own
+ * norm may then be stale or never computed, so the residual at the solution is evaluated. */
+static PetscErrorCode StepResidualTest(Momentum m, SNES snes, PetscBool *solved, PetscReal *fnorm, PetscReal *reduction)
 {
   SNESConvergedReason sreason;
-  PetscReal          *hist, fnorm;
-  PetscInt            nh, its;
+  PetscReal          *hist, atol, rtol, stol, f0;
+  PetscInt            nh, maxit, maxf;
 
   PetscFunctionBeginUser;
-  /* the history's first entry is the step's initial residual; the last may be cut off, the solver's own norm is not */
+  PetscCall(SNESGetConvergedReason(snes, &sreason));
   PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
-  PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+  PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
+  f0 = nh > 0 ? hist[0] : -1;
+  if (sreason == SNES_CONVERGED_FNORM_ABS || sreason == SNES_CONVERGED_FNORM_RELATIVE)
+    PetscCall(SNESGetFunctionNorm(snes, fnorm));
+  else {
+    Vec X, F;
+    PetscCall(SNESGetSolution(snes, &X));
+    PetscCall(VecDuplicate(X, &F));
+    PetscCall(SNESComputeFunction(snes, X, F));
+    PetscCall(VecNorm(F, NORM_2, fnorm));
+    if (f0 < 0) { /* a solver that records no history (ksponly): the residual at the step's first guess, the last state */
+      Vec Xs;
+      PetscCall(VecDuplicate(X, &Xs));
+      PetscCall(VecCopy(X, Xs));
+      PetscCall(VecCopy(m->Uprev, X));
+      PetscCall(SNESComputeFunction(snes, X, F));
+      PetscCall(VecNorm(F, NORM_2, &f0));
+      PetscCall(VecCopy(Xs, X));
+      PetscCall(VecDestroy(&Xs));
+    }
+    PetscCall(VecDestroy(&F));
+  }
+  *reduction = f0 > 0 ? *fnorm / f0 : -1;
+  *solved    = (PetscBool)(*fnorm <= atol || (f0 > 0 && *fnorm <= rtol * f0));
+  PetscFunctionReturn(0);
+}
+
+/* An accepted step's solver figures for the summary, and the -check_snes_its_max check. */
+static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0, PetscBool solved, PetscReal reduction)
+{
+  SNESConvergedReason sreason;
+  PetscInt            its;
+
+  PetscFunctionBeginUser;
   PetscCall(SNESGetIterationNumber(snes, &its));
   m->stats.snes_its_step_max = PetscMax(m->stats.snes_its_step_max, its);
   PetscCheck(m->opt.its_max < 0 || its <= m->opt.its_max, m->comm, PETSC_ERR_PLIB,
@@ -74,9 +109,10 @@ static PetscErrorCode StepStatistics(Momentum m, SNES snes, PetscReal t0)
   if (sreason == SNES_CONVERGED_FNORM_ABS)
     m->stats.snes_abs_stops++;
   else {
-    if (nh > 0 && hist[0] > 0) m->stats.rel_res_max = PetscMax(m->stats.rel_res_max, fnorm / hist[0]);
-    /* the step-length test (-snes_stol) may end a solve before -snes_rtol can: counted, so the summary says so */
+    if (reduction >= 0) m->stats.rel_res_max = PetscMax(m->stats.rel_res_max, reduction);
+    /* a step ended on another test, accepted by -momentum_accept_other_tests or passing the residual test anyway */
     if (sreason != SNES_CONVERGED_FNORM_RELATIVE) m->stats.snes_other_stops++;
+    if (!solved) m->stats.snes_unsolved++;
   }
   PetscFunctionReturn(0);
 }
@@ -151,8 +187,34 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
     PetscCall(TSGetConvergedReason(m->ts, &reason));
     m->pcs.pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
     if (reason >= 0) {
-      PetscReal t1, nrm, speed = 0;
+      PetscReal t1, nrm, speed = 0, fnorm = 0, reduction = -1;
+      PetscBool solved = PETSC_FALSE;
+      TSType    type;
       PetscCall(TSGetTime(m->ts, &t1));
+      PetscCall(TSGetType(m->ts, &type));
+      /* an adaptive or pseudo-transient TS (-ts_type pseudo) chooses its own step: IcePIC's loop, the particles and the
+       * end time rest on the step it asked for */
+      PetscCheck(PetscAbsReal((t1 - t0) - dt) <= 1e-9 * dt, m->comm, PETSC_ERR_ARG_INCOMP,
+                 "The time integrator (-ts_type %s) took a step of %g s from t = %g s where %g s was asked: IcePIC's time "
+                 "loop needs the step it asks for (use -ts_type beuler, theta or bdf)",
+                 type, (double)(t1 - t0), (double)t0, (double)dt);
+      PetscCall(StepResidualTest(m, snes, &solved, &fnorm, &reduction));
+      if (!solved && !m->opt.accept_other) {
+        SNESConvergedReason sr;
+        PetscCall(SNESGetConvergedReason(snes, &sr));
+        m->stats.snes_failures++;
+        m->pcs.pc_dt = 0.0;
+        PetscCall(PetscPrintf(m->comm,
+                              "  momentum solve at t = %g s with dt = %g s ended on %s with its residual reduced to %.3g only "
+                              "(%.3g N/m^2), not below -snes_rtol or the absolute tolerance: a failed solve%s\n",
+                              (double)t0, (double)dt, SNESConvergedReasons[sr], (double)reduction, (double)fnorm,
+                              more ? "; retrying with a smaller step" : ""));
+        PetscCall(VecCopy(m->Uprev, m->U));
+        PetscCall(TSSetTime(m->ts, t0));
+        PetscCall(TSSetConvergedReason(m->ts, TS_CONVERGED_ITERATING));
+        dt *= m->opt.retry_factor;
+        continue;
+      }
       PetscCall(VecNorm(m->U, NORM_INFINITY, &nrm));
       PetscCheck(!PetscIsInfOrNanReal(nrm), m->comm, PETSC_ERR_FP, "The momentum solve at t = %g s gave a non-finite velocity",
                  (double)t0);
@@ -160,7 +222,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       if (speed <= bound * (1 + 1e-12)) {
         *dt_taken = t1 - t0;
         *ok       = PETSC_TRUE;
-        PetscCall(StepStatistics(m, snes, t0));
+        PetscCall(StepStatistics(m, snes, t0, solved, reduction));
         PetscFunctionReturn(0);
       }
       /* a solved step faster than the forcing can drive the ice: a stiff mode rings (theta < 1 not damping it) or the
@@ -215,6 +277,7 @@ PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
   PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->stats.snes_its_step_max));
   PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->stats.rel_res_max));
   PetscCall(OutputJSONInt(w, "snes_steps_stopped_other_test", m->stats.snes_other_stops));
+  PetscCall(OutputJSONInt(w, "snes_steps_accepted_unsolved", m->stats.snes_unsolved));
   PetscCall(OutputJSONInt(w, "snes_steps_converged_absolute", m->stats.snes_abs_stops));
   PetscCall(OutputJSONReal(w, "snes_atol_last", m->scale.atol));
   PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));

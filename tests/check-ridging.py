@@ -1,0 +1,48 @@
+#!/usr/bin/env python3
+"""The ridging check (-ridging_check) with the wind from each side: the analytic ridge lies against the down-wind wall.
+
+usage: check-ridging.py ICEPIC WORKDIR
+The coarse ridging scene (25 x 25 cells, h0 500 m, dt 60 s, 16 h) with the wind from 270, 90, 0 and 180 degrees on 1 rank,
+and from 90 degrees on 2 ranks: the basin is square and symmetric, so every direction must give the ridge height, length
+and profile errors of 270 degrees, and those within the coarse run's tolerances (8 % and 6 %); a wind off the grid axes
+is refused naming the option; a ridge that misses -ridging_height_tol is a failed check (exit 77, status "failed"). The mirror images along x agree within 4e-10; a wind along y orders the same equations
+another way, and its iterative solves stop elsewhere within their tolerances (measured 5.5e-9): 1e-7 is asked.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import icepicrun  # noqa: E402
+from icepicrun import check_that  # noqa: E402
+
+icepic, work = sys.argv[1:3]
+os.makedirs(work, exist_ok=True)
+scene = ["-options_file", os.path.join(icepicrun.TOP, "options", "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25",
+         "-kernel_h0", "500", "-ts_dt", "60", "-output_fields", "0"]
+keys = ("ridge_height_m", "ridge_length_m", "profile_error_L2_rel", "cross_wind_variation_rel")
+ref, _ = icepicrun.run(icepic, 1, os.path.join(work, "wind270"), [*scene, "-wind_direction", "270"])
+h = ref["ridge_height_m"] / ref["ridge_height_analytic_m"] - 1
+check_that(abs(h) <= 0.08 and ref["profile_error_L2_rel"] <= 0.06, f"270 degrees: ridge {100 * h:+.2f} %, profile L2 "
+           f"{100 * ref['profile_error_L2_rel']:.2f} % (within 8 % and 6 %)")
+for d, n in (("90", 1), ("0", 1), ("180", 1), ("90", 2)):
+    s, _ = icepicrun.run(icepic, n, os.path.join(work, f"wind{d}_n{n}"), [*scene, "-wind_direction", d])
+    diff = max(abs(s[k] - ref[k]) / max(abs(ref[k]), 1e-300) for k in keys)
+    check_that(diff <= 1e-7, f"{d} degrees, {n} rank(s): ridge {s['ridge_height_m']:.6f} m, length {s['ridge_length_m']:.1f} m, "
+               f"L2 {100 * s['profile_error_L2_rel']:.3f} %, across {100 * s['cross_wind_variation_rel']:.3f} %: those of 270 "
+               f"degrees within {diff:.1e} (<= 1e-7)")
+for n in (1, 2):
+    r = icepicrun.launch(icepic, n, [*scene, "-wind_direction", "225", "-icepic_quiet"], os.path.join(work, f"wind225_n{n}"))
+    check_that(r.rc != 0 and "-wind_direction" in r.out and "-ridging_check" in r.out,
+               f"225 degrees, {n} rank(s): refused naming -ridging_check and -wind_direction (exit {r.rc})")
+# a tolerance the ridge misses: a failed check (exit 77), and the summary and the HDF5 file say so, not "completed"
+import h5py  # noqa: E402
+for n in (1, 2):
+    prefix = os.path.join(work, f"tol_n{n}")
+    r = icepicrun.launch(icepic, n, [*scene, "-output_fields", "1", "-ts_max_time", "3600", "-ridging_height_tol", "0.01", "-icepic_quiet"], prefix)
+    with h5py.File(prefix + ".h5") as f:
+        st = f.attrs.get("status", b"(none)").decode()
+    s = r.summary or {}
+    check_that(r.rc == 77 and s.get("status") == "failed" and "-ridging_height_tol" in s.get("error", "") and st == "failed",
+               f"-ridging_height_tol 0.01 missed, {n} rank(s): exit {r.rc}, summary {s.get('status')} naming the option, "
+               f"HDF5 file {st}")
+icepicrun.finish()
