@@ -50,7 +50,8 @@ with h5py.File(p_wall + ".h5") as f:
     hw, uw = f["/fields/h"][-1], f["/fields/U"][-1]
 with h5py.File(p_ring + ".h5") as f:
     hr, ur = f["/fields/h"][-1][2:-2, 2:-2], f["/fields/U"][-1][2:-2, 2:-2]
-# walls fold the kernel's tail back; a coast renormalises the deposit over the sea cells instead,
+# walls fold the kernel's tail back; a coast keeps it in the particle's own cell instead (9.9 % of the maximum
+# next to the coast, 0.31 % three cells away; it was 28 % and 1.8 % when the deposit was renormalised),
 # which differs next to the coast: compare away from it, and report the coast rows
 dh = np.abs(hr - hw)[3:-3, 3:-3].max() / hw.max()
 du = np.abs(ur - uw)[3:-3, 3:-3].max() / np.abs(uw).max()

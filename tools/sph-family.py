@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""A family of ridges for the SPH density (docs/ridging.md, "The SPH ridge family"): compression 3x to 10x, cells of
+100 m to 800 m, 1 to 4 particles a cell, each with the grid-mediated density and the SPH density.
+
+usage: sph-family.py [--icepic build/icepic] [--jobs 2] [--floor 1.25] [--out docs/sph-family.md]
+
+Each ridge is the ridging test of Sec. 4 (wind 15 m/s from 270 degrees, Table 1's ice) on a square basin of side L and
+n x n cells; its compression c = h_wall / t0 follows from the analytic ridge of docs/ridging.md, c^3 = 1 + 6 tau_a L /
+(K_p t0^2), so t0 is chosen for the compression asked. The kernel is h0 = 0.625 dx (the ridging scene's), or 1.25
+particle spacings where that is wider (one particle a cell), the step dt = 0.15 s per metre of cell (60 s at 400 m,
+the harness's), -snes_rtol 1e-2 (ridging-fast.opts), and the run
+lasts until the up-wind edge has crossed L - (ridge length) at the free drift, and 40 % more.
+A row passes when the run completes with the ridge height and the profile L2 within 5 % of the analytic ones, or
+stops with exit 77 naming -kernel_sph_check_factor (it says why it cannot)."""
+import concurrent.futures
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import icepicrun  # noqa: E402
+
+icepic = icepicrun.arg("--icepic", os.path.join(icepicrun.TOP, "build", "icepic"))
+jobs = int(icepicrun.arg("--jobs", "2"))
+floor = icepicrun.arg("--floor", "1.25")
+out = icepicrun.arg("--out", None)
+work = icepicrun.arg("--work", "/tmp/sph-family")
+os.makedirs(work, exist_ok=True)
+TAU = 1.29 * 0.0015 * 15 ** 2
+KP = math.tan(math.pi / 4 + math.radians(46) / 2) ** 2 * (1 - 910 / 1010) * 910 * 9.81
+UFREE = math.sqrt(TAU / (1010 * 0.0045))
+
+# (cell m, cells a side, compression, particles a cell)
+CASES = [(800, 25, 3, 2), (800, 25, 6, 2), (800, 25, 10, 2),
+         (400, 50, 3, 2), (400, 50, 6, 1), (400, 50, 6, 4), (400, 50, 10, 2),
+         (200, 50, 3, 2), (200, 50, 7, 2), (200, 50, 10, 2),
+         (100, 50, 3, 2), (100, 50, 7, 2)]
+
+
+def case_args(dx, n, c, ppc):
+    L = dx * n
+    t0 = math.sqrt(6 * TAU * L / (KP * (c ** 3 - 1)))
+    length = (c ** 2 - 1) * KP * t0 ** 2 / (4 * TAU)
+    T = 1.4 * (L - length) / UFREE + 3600
+    dt = 0.15 * dx
+    T = math.ceil(T / dt) * dt
+    return t0, ["-options_file", os.path.join(icepicrun.TOP, "options", "ridging.opts"), "-grid_nx", str(n), "-grid_ny", str(n),
+                "-grid_lx", f"{L:g}", "-grid_ly", f"{L:g}", "-ice_init_thickness", f"{t0:.6g}", "-kernel_h0", f"{max(0.625 * dx, 1.25 * dx / ppc):g}",
+                "-particles_per_cell", str(ppc), "-ts_dt", f"{dt:g}", "-ts_max_time", f"{T:g}", "-snes_rtol", "1e-2",
+                "-output_fields", "0", "-output_interval", "0", "-icepic_quiet"]
+
+
+def one(case, density):
+    dx, n, c, ppc = case
+    t0, args = case_args(*case)
+    extra = ["-kernel_density", density] + (["-particles_h0_floor", floor] if density == "sph" else [])
+    name = f"{density}_{dx}_{c}_{ppc}"
+    r = icepicrun.launch(icepic, 1, [*args, *extra], os.path.join(work, name), timeout=3000)
+    s = r.summary or {}
+    return case, density, t0, r.rc, s, "-kernel_sph_check_factor" in r.out
+
+
+rows = []
+with concurrent.futures.ThreadPoolExecutor(jobs) as ex:
+    for res in ex.map(lambda a: one(*a), [(c, d) for c in CASES for d in ("grid", "sph")]):
+        rows.append(res)
+        case, density, t0, rc, s, named = res
+        print(case, density, rc, s.get("status"), s.get("ridge_height_m"), s.get("profile_error_L2_rel"), flush=True)
+
+lines = ["| cell (m) | cells | compression | particles a cell | t0 (m) | density | status | ridge | profile L2 | across | "
+         "SPH/grid factor | wall (s) | holds |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+for (dx, n, c, ppc), density, t0, rc, s, named in rows:
+    if s.get("status") == "completed":
+        h = s["ridge_height_m"] / s["ridge_height_analytic_m"] - 1
+        l2 = s["profile_error_L2_rel"]
+        ok = abs(h) <= 0.05 and l2 <= 0.05
+        fig = f"{100 * h:+.2f} % | {100 * l2:.2f} % | {100 * s['cross_wind_variation_rel']:.2f} %"
+    else:
+        ok = rc == 77 and named
+        fig = "- | - | -"
+    fac = s.get("sph_grid_density_factor_max")
+    lines.append(f"| {dx} | {n} | {c} | {ppc} | {t0:.3f} | {density} | {s.get('status', f'exit {rc}')} | {fig} | "
+                 f"{f'{fac:.3f}' if fac else '-'} | {s.get('wall_time_s', 0):.1f} | {'yes' if ok else 'NO'} |")
+print("\n".join(lines))
+if out:
+    with open(out, "w") as f:
+        f.write("\n".join(lines) + "\n")
