@@ -80,6 +80,8 @@ static PetscBool OptionMayChange(const char *name)
                                               "momentum_mf_kept",
                                               "momentum_mg_",
                                               "momentum_retry_",
+                                              "momentum_accept_other_tests",
+                                              "kernel_sph_check_factor",
                                               "output_",
                                               "log",
                                               "checkpoint_",

@@ -24,9 +24,8 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
   PetscOptionsBegin(d->comm, "check_", "Checks: conservation and sanity, enforced every step", NULL);
   PetscCall(PetscOptionsReal("-mass_tol", "Largest relative difference between grid and particle ice mass (1), in (0, 1]", NULL,
                              d->mass_tol, &d->mass_tol, NULL));
-  PetscCall(PetscOptionsBool("-return_to_start",
-                             "At the end, compare the concentration with the initial one (after a full turn, say)", NULL,
-                             d->return_check, &d->return_check, NULL));
+  PetscCall(OptionsBool("-return_to_start", "At the end, compare the concentration with the initial one (after a full turn, say)",
+                        NULL, d->return_check, &d->return_check, NULL));
   PetscCall(PetscOptionsReal("-speed_max",
                              "Stop if any face speed (ice or open water) exceeds this bound, a free-drift speed say (m/s), "
                              "in [0, 1e3]; 0: unchecked",
@@ -48,10 +47,10 @@ PetscErrorCode DiagnosticsSetFromOptions(Diagnostics d)
                        "in [0, 1e3]; 0: unchecked. The pressure of a step is that of its start, so ice crossing more than a "
                        "cell in one step piles up unopposed",
                        NULL, d->courant_max, &d->courant_max, NULL));
-  PetscCall(PetscOptionsBool("-ringing",
-                             "Refuse a theta method (-ts_type theta or cn, theta < 1) whose step does not resolve the fastest "
-                             "decay of the velocity (rate dt > 1/(1 - theta)): that mode would change sign every step",
-                             NULL, d->ringing, &d->ringing, NULL));
+  PetscCall(OptionsBool("-ringing",
+                        "Refuse a theta method (-ts_type theta or cn, theta < 1) whose step does not resolve the fastest "
+                        "decay of the velocity (rate dt > 1/(1 - theta)): that mode would change sign every step",
+                        NULL, d->ringing, &d->ringing, NULL));
   PetscOptionsEnd();
   if (d->speed_factor != 0)
     PetscCall(OptionsCheckReal(d->comm, "check_speed_factor", "(dimensionless)", d->speed_factor, 1.0, 1e6, RANGE_CLOSED));

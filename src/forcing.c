@@ -145,20 +145,19 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscOptionsBegin(fo->comm, "air_", "Air: density and drag", NULL);
   PetscCall(PetscOptionsReal("-density", "Air density rho_a (kg/m^3), in (0, 100]", NULL, fo->rho_a, &fo->rho_a, NULL));
   PetscCall(PetscOptionsReal("-drag", "Air drag coefficient C_a (1), in [0, 1]", NULL, fo->Ca, &fo->Ca, NULL));
-  PetscCall(PetscOptionsBool("-drag_concentration", "Scale the wind stress by the concentration N, as CICE does (Eq. 1 does not)",
-                             NULL, fo->air_scaled, &fo->air_scaled, NULL));
+  PetscCall(OptionsBool("-drag_concentration", "Scale the wind stress by the concentration N, as CICE does (Eq. 1 does not)",
+                        NULL, fo->air_scaled, &fo->air_scaled, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "water_", "Water: density and drag", NULL);
   PetscCall(PetscOptionsReal("-density", "Water density rho_w (kg/m^3), in (0, 1e4]", NULL, fo->rho_w, &fo->rho_w, NULL));
   PetscCall(PetscOptionsReal("-drag", "Water drag coefficient C_w (1), in [0, 1]", NULL, fo->Cw, &fo->Cw, NULL));
-  PetscCall(PetscOptionsBool("-drag_concentration", "Scale the water drag by the concentration N, as CICE does (Eq. 1 does not)",
-                             NULL, fo->water_scaled, &fo->water_scaled, NULL));
+  PetscCall(OptionsBool("-drag_concentration", "Scale the water drag by the concentration N, as CICE does (Eq. 1 does not)", NULL,
+                        fo->water_scaled, &fo->water_scaled, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "wind_", "Wind: uniform and constant", NULL);
   PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->wind_speed, &fo->wind_speed, NULL));
-  PetscCall(PetscOptionsBool("-relative",
-                             "Wind stress on the relative velocity V_a - V (Eq. 1); false: on V_a alone, as CICE does", NULL,
-                             fo->wind_relative, &fo->wind_relative, NULL));
+  PetscCall(OptionsBool("-relative", "Wind stress on the relative velocity V_a - V (Eq. 1); false: on V_a alone, as CICE does",
+                        NULL, fo->wind_relative, &fo->wind_relative, NULL));
   PetscCall(PetscOptionsReal("-direction",
                              "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
                              fo->wind_dir, &fo->wind_dir, NULL));
@@ -174,7 +173,7 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
                              fo->current_dir, &fo->current_dir, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "tilt_", "Sea-surface tilt: the force -M g grad(xi_w) of Eq. 1", NULL);
-  PetscCall(PetscOptionsEnum(
+  PetscCall(OptionsEnum(
       "-type",
       "none; uniform (slopes -tilt_slope_x, -tilt_slope_y); geostrophic (the tilt that balances the current: M f k x V_w)", NULL,
       TiltTypes, (PetscEnum)fo->tilt, (PetscEnum *)&fo->tilt, NULL));
@@ -184,7 +183,7 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
       PetscOptionsReal("-slope_y", "Sea-surface slope d xi_w/dy (1), in [-1e-3, 1e-3]", NULL, fo->tilt_sy, &fo->tilt_sy, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "forcing_", "Prescribed forcing fields", NULL);
-  PetscCall(PetscOptionsEnum(
+  PetscCall(OptionsEnum(
       "-field", "Wind and current fields instead of the uniform ones: none, or box2001 (Hunke 2001, the box test of CICE)", NULL,
       ForcingFieldTypes, (PetscEnum)fo->field, (PetscEnum *)&fo->field, NULL));
   PetscCall(PetscOptionsReal("-field_period", "Period T of the box2001 wind (s), in (0, 1e9]", NULL, fo->field_period,

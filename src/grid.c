@@ -223,13 +223,13 @@ PetscErrorCode GridSetFromOptions(Grid g)
   {
     const char *name[4] = {"-west", "-east", "-south", "-north"};
     for (PetscInt k = 0; k < 4; k++)
-      PetscCall(PetscOptionsEnum(name[k], "Boundary on this side: closed (a wall) or open (ice may leave; it is counted)", NULL,
-                                 BoundaryTypes, (PetscEnum)g->side[k], (PetscEnum *)&g->side[k], NULL));
+      PetscCall(OptionsEnum(name[k], "Boundary on this side: closed (a wall) or open (ice may leave; it is counted)", NULL,
+                            BoundaryTypes, (PetscEnum)g->side[k], (PetscEnum *)&g->side[k], NULL));
   }
-  PetscCall(PetscOptionsEnum("-partition",
-                             "How the ranks share the cells: auto (PETSc's near-square layout), x (all ranks along x, each "
-                             "owning a band of columns) or y (bands of rows)",
-                             NULL, GridPartitions, (PetscEnum)g->partition, (PetscEnum *)&g->partition, NULL));
+  PetscCall(OptionsEnum("-partition",
+                        "How the ranks share the cells: auto (PETSc's near-square layout), x (all ranks along x, each "
+                        "owning a band of columns) or y (bands of rows)",
+                        NULL, GridPartitions, (PetscEnum)g->partition, (PetscEnum *)&g->partition, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(g->comm, "grid_nx", g->nx, 1, 1000000));
   PetscCall(OptionsCheckInt(g->comm, "grid_ny", g->ny, 1, 1000000));

@@ -58,15 +58,15 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscOptionsBegin(ip->comm, "icepic_", "IcePIC run control", NULL);
   PetscCall(PetscOptionsInt("-progress", "Steps between progress lines (steps), in [0, 1e9]; 0 chooses about 10 lines a run",
                             NULL, ip->progress_every, &ip->progress_every, NULL));
-  PetscCall(PetscOptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
+  PetscCall(OptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(ip->comm, "icepic_progress", ip->progress_every, 0, 1000000000));
   PetscCall(OptionsUnusedFromOptions(ip->comm));
   PetscOptionsBegin(ip->comm, NULL, "Transport of the ice", NULL);
-  PetscCall(PetscOptionsEnum("-transport",
-                             "How ice moves: pic (particles, the paper's method), upwind (first-order Eulerian baseline) or none "
-                             "(ice held fixed while the momentum equation is solved)",
-                             NULL, TransportTypes, (PetscEnum)ip->transport, (PetscEnum *)&ip->transport, NULL));
+  PetscCall(OptionsEnum("-transport",
+                        "How ice moves: pic (particles, the paper's method), upwind (first-order Eulerian baseline) or none "
+                        "(ice held fixed while the momentum equation is solved)",
+                        NULL, TransportTypes, (PetscEnum)ip->transport, (PetscEnum *)&ip->transport, NULL));
   PetscOptionsEnd();
   PetscCall(GridSetFromOptions(ip->grid));
   PetscCall(RheologySetFromOptions(ip->comm, &ip->rheo));

@@ -30,8 +30,8 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
                              NULL, in->h0, &in->h0, NULL));
   PetscCall(PetscOptionsReal("-support", "Truncation radius of the kernel, in units of h0 (1), in [1, 6]", NULL, in->support,
                              &in->support, NULL));
-  PetscCall(PetscOptionsEnum("-density", "Particle mass density (Eq. 16): grid (deposit then gather) or sph (particle sum)", NULL,
-                             DensityMethods, (PetscEnum)in->density, (PetscEnum *)&in->density, NULL));
+  PetscCall(OptionsEnum("-density", "Particle mass density (Eq. 16): grid (deposit then gather) or sph (particle sum)", NULL,
+                        DensityMethods, (PetscEnum)in->density, (PetscEnum *)&in->density, NULL));
   PetscCall(PetscOptionsReal("-sph_check_factor",
                              "With -kernel_density sph: stop the run when the SPH and the grid-mediated densities of a particle "
                              "part by more than this factor (1), in {0} or (1, 1e6]; 0: unchecked",

@@ -40,6 +40,41 @@ static void Record(const char name[], RecordKind kind, double v, uint64_t hash)
   NRecords++;
 }
 
+/* An enumerated or true/false option, recorded under its full name (the block's prefix and its own), last value kept:
+ * a block's options are read more than once when -help prints them. */
+static void RecordChoice(const char prefix[], const char opt[], int v)
+{
+  char name[64];
+  int  k;
+  if (RecordsFrozen) return;
+  (void)PetscSNPrintf(name, sizeof(name), "%s%s", prefix ? prefix : "", opt + (opt[0] == '-'));
+  for (k = 0; k < NRecords && strcmp(Records[k].name, name); k++) {}
+  if (k == NRecords) {
+    if (NRecords == RECORD_MAX) return;
+    (void)PetscStrncpy(Records[k].name, name, sizeof(Records[k].name));
+    NRecords++;
+  }
+  Records[k].kind = RECORD_INT, Records[k].v = v, Records[k].hash = 0;
+}
+
+PetscErrorCode OptionsEnumRecorded(PetscOptionItems *obj, const char opt[], const char text[], const char man[],
+                                   const char *const *list, PetscEnum cur, PetscEnum *val, PetscBool *set)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsEnum_Private(obj, opt, text, man, list, cur, val, set));
+  RecordChoice(obj->prefix, opt, (int)*val);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OptionsBoolRecorded(PetscOptionItems *obj, const char opt[], const char text[], const char man[], PetscBool cur,
+                                   PetscBool *val, PetscBool *set)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsBool_Private(obj, opt, text, man, cur, val, set));
+  RecordChoice(obj->prefix, opt, (int)*val);
+  PetscFunctionReturn(0);
+}
+
 void OptionsRecordFreeze(void)
 {
   RecordsFrozen = PETSC_TRUE;

@@ -21,7 +21,14 @@ PETSC_INTERN PetscErrorCode OptionsCheckFileReadable(MPI_Comm, const char opt[],
 
 /* The checks above record each value they see (a file: the hash of its contents), so that a restart can compare the
  * physics by value: 15 and 15.0 are one wind, an explicit default is the default. Recorded until OptionsRecordFreeze(). */
-PETSC_INTERN void      OptionsRecordFreeze(void);
+PETSC_INTERN void OptionsRecordFreeze(void);
+/* PetscOptionsEnum and PetscOptionsBool inside a PetscOptionsBegin/End block, their values recorded as well */
+PETSC_INTERN PetscErrorCode OptionsEnumRecorded(PetscOptionItems *, const char[], const char[], const char[], const char *const *,
+                                                PetscEnum, PetscEnum *, PetscBool *);
+PETSC_INTERN PetscErrorCode OptionsBoolRecorded(PetscOptionItems *, const char[], const char[], const char[], PetscBool,
+                                                PetscBool *, PetscBool *);
+#define OptionsEnum(a, b, c, d, e, f, g) OptionsEnumRecorded(PetscOptionsObject, a, b, c, d, e, f, g)
+#define OptionsBool(a, b, c, d, e, f) OptionsBoolRecorded(PetscOptionsObject, a, b, c, d, e, f)
 PETSC_INTERN PetscBool OptionsRecorded(const char name[]);
 /* The record as text (name, kind, value a line) but the names skip() gives, to keep in a checkpoint; free with PetscFree(). */
 PETSC_INTERN PetscErrorCode OptionsRecordString(char **, PetscBool (*skip)(const char[]));

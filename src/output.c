@@ -36,9 +36,9 @@ PetscErrorCode OutputSetFromOptions(Output o)
                                o->prefix, sizeof(o->prefix), NULL));
   PetscCall(PetscOptionsReal("-interval", "Simulated time between field outputs (s), in [0, 1e10]; 0 writes start and end only",
                              NULL, o->interval, &o->interval, NULL));
-  PetscCall(PetscOptionsBool("-fields", "Write the HDF5 fields and XDMF index (else only the JSON summary)", NULL, o->enabled,
-                             &o->enabled, NULL));
-  PetscCall(PetscOptionsBool("-particles", "Write particle fields at each output step", NULL, o->particles, &o->particles, NULL));
+  PetscCall(OptionsBool("-fields", "Write the HDF5 fields and XDMF index (else only the JSON summary)", NULL, o->enabled,
+                        &o->enabled, NULL));
+  PetscCall(OptionsBool("-particles", "Write particle fields at each output step", NULL, o->particles, &o->particles, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(o->comm, "output_interval", "s", o->interval, 0.0, 1e10, RANGE_CLOSED));
   /* a missing output directory is reported now, not after the run */

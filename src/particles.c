@@ -36,7 +36,7 @@ PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
   p->scheme        = ADVECTION_EULER;
   p->courant_max   = 1.0;
   p->h0_max_factor = 2.0;
-  p->h0_floor      = 0.0;
+  p->h0_floor      = 1.25;
   p->sort_interval = 20;
   p->box[0] = p->box[2] = 0.0;
   p->box[1] = p->box[3] = PETSC_MAX_REAL;
@@ -64,16 +64,16 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                              "an isolated particle's h0 would otherwise grow without bound",
                              NULL, p->h0_max_factor, &p->h0_max_factor, NULL));
   PetscCall(PetscOptionsReal("-h0_floor",
-                             "Floor of the smoothing length of Eq. 17, in units of the initial particle spacing (1), in [0, 10]; "
-                             "0: Eq. 17 as the paper gives it. A one-dimensional compression leaves the spacing across it as it "
-                             "was, while Eq. 17 shrinks h0 below it, and the SPH sum (-kernel_density sph) then overestimates "
-                             "the density (docs/ridging.md)",
+                             "Floor of the smoothing length of Eq. 17, in units of the initial particle spacing (1), in [0, 10], "
+                             "and never above the particle's initial h0; default 1.25, 0: Eq. 17 as the paper gives it. A "
+                             "one-dimensional compression leaves the spacing across it as it was, while Eq. 17 shrinks h0 below "
+                             "it, and the SPH sum (-kernel_density sph) then overestimates the density (docs/ridging.md)",
                              NULL, p->h0_floor, &p->h0_floor, NULL));
   PetscCall(PetscOptionsInt(
       "-sort_interval", "Steps between reorderings of the particles by cell, for memory locality (steps), in [0, 1e9]; 0 never",
       NULL, p->sort_interval, &p->sort_interval, NULL));
-  PetscCall(PetscOptionsEnum("-advection", "Time integration of Eq. 15: euler (as in the paper) or rk2 (midpoint)", NULL,
-                             AdvectionSchemes, (PetscEnum)p->scheme, (PetscEnum *)&p->scheme, NULL));
+  PetscCall(OptionsEnum("-advection", "Time integration of Eq. 15: euler (as in the paper) or rk2 (midpoint)", NULL,
+                        AdvectionSchemes, (PetscEnum)p->scheme, (PetscEnum *)&p->scheme, NULL));
   PetscCall(PetscOptionsReal("-courant_max",
                              "Largest particle displacement per sub-step (cells), in (0, 1]; longer steps are sub-stepped", NULL,
                              p->courant_max, &p->courant_max, NULL));
@@ -86,10 +86,10 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
       NULL, p->box, &nbox, &set));
   PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
   PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
-  PetscCall(PetscOptionsBool("-concentration_ramp",
-                             "Initial concentration rising linearly from west to east, N = (i + 1/2)/nx in cell column i "
-                             "(Hunke 2001's box test); replaces -ice_init_concentration",
-                             NULL, p->ramp, &p->ramp, NULL));
+  PetscCall(OptionsBool("-concentration_ramp",
+                        "Initial concentration rising linearly from west to east, N = (i + 1/2)/nx in cell column i "
+                        "(Hunke 2001's box test); replaces -ice_init_concentration",
+                        NULL, p->ramp, &p->ramp, NULL));
   PetscCall(PetscOptionsString("-file",
                                "Initial ice from a file (path) instead of the box: '#' comment lines, ny rows of nx ice "
                                "thicknesses h_i (m), then ny rows of nx concentrations N (1), north row first; cells with "
@@ -390,9 +390,9 @@ PetscErrorCode ParticlesUpdateThickness(Particles p, PetscReal nmax)
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal M0 = m[k] * inv_area0, M = PetscMax(dens[k], PETSC_SMALL * M0);
     h0[k]   = PetscMin(h00[k] * PetscSqrtReal(M0 / M), p->h0_max_factor * h00[k]); /* Eq. 17, capped */
-    h0[k]   = PetscMax(h0[k], p->h0_floor * p->spacing0);
-    conc[k] = M / (p->rho_i * hi[k]); /* Eq. 18: divergence opens water, h_i stays */
-    if (conc[k] > nmax) {             /* convergence beyond N_max ridges: h_i grows */
+    h0[k]   = PetscMax(h0[k], PetscMin(p->h0_floor * p->spacing0, h00[k]));        /* a floor, not a widening */
+    conc[k] = M / (p->rho_i * hi[k]);                                              /* Eq. 18: divergence opens water, h_i stays */
+    if (conc[k] > nmax) { /* convergence beyond N_max ridges: h_i grows */
       conc[k] = nmax;
       hi[k]   = M / (p->rho_i * nmax);
     }

@@ -42,7 +42,7 @@ struct _n_Particles {
   PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */
   PetscReal       h0_init;                       /* initial smoothing length h0_k(0) (m) */
   PetscReal       h0_max_factor;                 /* cap of Eq. 17: h0_k <= factor h0_k(0) */
-  PetscReal       h0_floor;                      /* floor of Eq. 17: h0_k >= h0_floor spacing0; 0: none */
+  PetscReal       h0_floor;                      /* floor of Eq. 17: h0_k >= min(h0_floor spacing0, h0_k(0)); 0: none */
   PetscReal       spacing0;                      /* the initial particle spacing (m) */
   PetscInt        sort_interval;                 /* steps between reorderings by cell */
   PetscInt        n_global;                      /* current global count */

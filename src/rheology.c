@@ -45,21 +45,21 @@ PetscErrorCode RheologySetFromOptions(MPI_Comm comm, Rheology *r)
   PetscCall(PetscOptionsReal("-nmax", "Maximum concentration N_max (1), in (0, 1]", NULL, r->nmax, &r->nmax, NULL));
   PetscCall(PetscOptionsReal("-delta_min", "Floor on the deformation rate Delta (1/s), in (0, 1]", NULL, r->delta_min,
                              &r->delta_min, NULL));
-  PetscCall(PetscOptionsEnum("-delta_floor",
-                             "How -ice_delta_min floors Delta: max (max(Delta, Delta_min), as CICE) or smooth "
-                             "(sqrt(Delta^2 + Delta_min^2), differentiable for Newton's method)",
-                             NULL, DeltaFloors, (PetscEnum)r->floor, (PetscEnum *)&r->floor, NULL));
+  PetscCall(OptionsEnum("-delta_floor",
+                        "How -ice_delta_min floors Delta: max (max(Delta, Delta_min), as CICE) or smooth "
+                        "(sqrt(Delta^2 + Delta_min^2), differentiable for Newton's method)",
+                        NULL, DeltaFloors, (PetscEnum)r->floor, (PetscEnum *)&r->floor, NULL));
   PetscCall(PetscOptionsReal("-gravity", "Gravitational acceleration g (m/s^2), in (0, 100]", NULL, r->g, &r->g, NULL));
-  PetscCall(PetscOptionsEnum("-pressure_state", "Pressure of Eq. 5: passive (tan^2(pi/4+phi/2)) or active (tan^2(pi/4-phi/2))",
-                             NULL, PressureStates, (PetscEnum)r->state, (PetscEnum *)&r->state, NULL));
-  PetscCall(PetscOptionsEnum("-viscosity_cap", "Viscosity cap of Eq. 3: min (as printed) or tanh (smooth, differentiable)", NULL,
-                             ViscosityCaps, (PetscEnum)r->cap, (PetscEnum *)&r->cap, NULL));
-  PetscCall(PetscOptionsBool("-replacement_pressure",
-                             "Use the replacement pressure 2 zeta Delta in the stress instead of P (Kreyscher et al. 2000): "
-                             "no creep of ice at rest; not in the paper",
-                             NULL, r->replacement, &r->replacement, NULL));
-  PetscCall(PetscOptionsEnum("-strength", "Ice pressure: paper (Eq. 5) or hibler (P* h exp(-C* (1 - N)), Hibler 1979)", NULL,
-                             StrengthTypes, (PetscEnum)r->strength, (PetscEnum *)&r->strength, NULL));
+  PetscCall(OptionsEnum("-pressure_state", "Pressure of Eq. 5: passive (tan^2(pi/4+phi/2)) or active (tan^2(pi/4-phi/2))", NULL,
+                        PressureStates, (PetscEnum)r->state, (PetscEnum *)&r->state, NULL));
+  PetscCall(OptionsEnum("-viscosity_cap", "Viscosity cap of Eq. 3: min (as printed) or tanh (smooth, differentiable)", NULL,
+                        ViscosityCaps, (PetscEnum)r->cap, (PetscEnum *)&r->cap, NULL));
+  PetscCall(OptionsBool("-replacement_pressure",
+                        "Use the replacement pressure 2 zeta Delta in the stress instead of P (Kreyscher et al. 2000): "
+                        "no creep of ice at rest; not in the paper",
+                        NULL, r->replacement, &r->replacement, NULL));
+  PetscCall(OptionsEnum("-strength", "Ice pressure: paper (Eq. 5) or hibler (P* h exp(-C* (1 - N)), Hibler 1979)", NULL,
+                        StrengthTypes, (PetscEnum)r->strength, (PetscEnum *)&r->strength, NULL));
   PetscCall(PetscOptionsReal("-strength_pstar", "P* of Hibler's strength (N/m^2), in [0, 1e7]", NULL, r->pstar, &r->pstar, NULL));
   PetscCall(PetscOptionsReal("-strength_cstar", "C* of Hibler's strength (1), in [0, 100]", NULL, r->cstar, &r->cstar, NULL));
   PetscOptionsEnd();

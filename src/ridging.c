@@ -20,9 +20,8 @@ PetscErrorCode RidgingSetFromOptions(Ridging r)
 {
   PetscFunctionBeginUser;
   PetscOptionsBegin(r->comm, "ridging_", "Ridging test (Sec. 4): profile against the analytic steady ridge", NULL);
-  PetscCall(PetscOptionsBool("-check",
-                             "Compute the cross-wind profile and compare it with the analytic steady ridge (wind along x)", NULL,
-                             r->enabled, &r->enabled, NULL));
+  PetscCall(OptionsBool("-check", "Compute the cross-wind profile and compare it with the analytic steady ridge (wind along x)",
+                        NULL, r->enabled, &r->enabled, NULL));
   PetscCall(PetscOptionsInt("-side_cells", "Cells next to each side wall left out of the cross-wind average (cells), in [0, 100]",
                             NULL, r->side_cells, &r->side_cells, NULL));
   PetscCall(PetscOptionsReal(

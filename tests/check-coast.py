@@ -29,12 +29,7 @@ NX = 40
 
 
 def write_mask(name, land):
-    path = os.path.join(work, name)
-    with open(path, "w") as f:
-        f.write("# test mask: 0 sea, 1 land, north row first\n")
-        for row in land[::-1]:
-            f.write(" ".join(str(int(v)) for v in row) + "\n")
-    return path
+    return icepicrun.write_mask(os.path.join(work, name), land)
 
 
 def run(n, name, *args):

@@ -101,10 +101,14 @@ ckpt = os.path.join(work, "ridging_H_checkpoint.h5")
 _, out = run(2, "ridging_changed", [*base, "-restart_file", ckpt, "-ice_density", "900"], expect_fail=True)
 check_that("-ice_density" in out and "changes the physics" in out, "a restart with -ice_density 900 is refused, naming the option")
 # the same physics written otherwise is the same physics: 15.0 for 15, an explicit default
-for name, extra in (("wind 15.0", ["-wind_speed", "15.0"]), ("explicit default", ["-ice_density", "910"])):
+for name, extra in (("wind 15.0", ["-wind_speed", "15.0"]), ("explicit default", ["-ice_density", "910"]),
+                    ("explicit default", ["-kernel_density", "grid"]), ("explicit default", ["-momentum_scheme", "coupled"])):
     r, _ = run(2, "ridging_same_" + name.split()[-1], [*base, "-restart_file", ckpt, *extra])
     check_that(r["status"] == "completed", f"a restart with {' '.join(extra)} ({name}; the run had "
-               f"{'-wind_speed 15' if 'wind' in name else 'no -ice_density'}) is accepted and completes")
+               f"{'-wind_speed 15' if 'wind' in name else 'no ' + extra[0]}) is accepted and completes")
+_, out = run(2, "ridging_strength", [*base, "-restart_file", ckpt, "-ice_strength", "hibler"], expect_fail=True)
+check_that("-ice_strength" in out and "changes the physics" in out, "a restart with another enumerated value (-ice_strength "
+           "hibler) is refused, naming the option")
 # a checkpoint edited after it was written: every particle's mass doubled; a negative time
 for what, edit in (("every particle's mass doubled", lambda f: f["/particles/mass"].__setitem__(..., 2 * f["/particles/mass"][()])),
                    ("a negative time", lambda f: f.attrs.__setitem__("time", -100.0)),

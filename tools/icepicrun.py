@@ -60,6 +60,16 @@ def run(icepic, n, prefix, args, expect_fail=False, cwd=None, timeout=600):
     return r.summary, r.out
 
 
+def write_mask(path, land):
+    """Writes a land mask (-grid_mask_file) from land[j, i] (1 land, 0 sea; row 0 the south row), north row first;
+    returns path."""
+    with open(path, "w") as f:
+        f.write("# test mask: 0 sea, 1 land, north row first\n")
+        for row in land[::-1]:
+            f.write(" ".join(str(int(v)) for v in row) + "\n")
+    return path
+
+
 def kill_session(proc, sig=9):
     """Sends sig to every process of the session proc leads (started with start_new_session=True): the ranks that
     mpiexec starts have process groups of their own, so killing mpiexec's group would leave them running."""

@@ -83,7 +83,7 @@ static PetscErrorCode BandOptions(PetscOptionItems *PetscOptionsObject, Momentum
                  m->opt.asm_band_edge[k], m->opt.asm_band_edge[k - 1]);
     m->opt.asm_nbands = nl;
   }
-  PetscCall(PetscOptionsEnum(
+  PetscCall(OptionsEnum(
       "-asm_band_split",
       "With -momentum_asm_band_levels: blocks (each rank's part of each band is its own additive Schwarz block, with "
       "PETSc's ILU) or rows (each rank has one block, factored by IcePIC's ILU with each node's fill level from its band: "
@@ -156,7 +156,7 @@ static PetscErrorCode PrescribedFromOptions(Momentum m)
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(m->comm, "prescribed_", "Prescribed velocity (with -momentum_type prescribed; no momentum solve)", NULL);
-  PetscCall(PetscOptionsEnum(
+  PetscCall(OptionsEnum(
       "-velocity", "The field: uniform (-prescribed_u, -prescribed_v) or rotation (-prescribed_omega about -prescribed_center)",
       NULL, PrescribedTypes, (PetscEnum)m->opt.prescribed, (PetscEnum *)&m->opt.prescribed, NULL));
   PetscCall(PetscOptionsReal("-u", "Uniform x-velocity (m/s), in [-100, 100]", NULL, m->opt.pu, &m->opt.pu, NULL));
@@ -206,14 +206,14 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       PetscOptionsReal("-u0", "Initial x-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->opt.u0, &m->opt.u0, NULL));
   PetscCall(
       PetscOptionsReal("-v0", "Initial y-velocity of the ice, uniform (m/s), in [-100, 100]", NULL, m->opt.v0, &m->opt.v0, NULL));
-  PetscCall(PetscOptionsBool("-advection", "Keep the momentum advection terms U dU/dx + V dU/dy of Eq. 10 (centred)", NULL,
-                             m->opt.advection, &m->opt.advection, NULL));
-  PetscCall(PetscOptionsEnum(
-      "-mms", "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)", NULL,
-      MMSTypes, (PetscEnum)mms_type, (PetscEnum *)&mms_type, NULL));
+  PetscCall(OptionsBool("-advection", "Keep the momentum advection terms U dU/dx + V dU/dy of Eq. 10 (centred)", NULL,
+                        m->opt.advection, &m->opt.advection, NULL));
+  PetscCall(OptionsEnum("-mms",
+                        "Manufactured solution for verification: none, viscous or plastic (with -transport none; solved steady)",
+                        NULL, MMSTypes, (PetscEnum)mms_type, (PetscEnum *)&mms_type, NULL));
   PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, mms_speed,
                              &mms_speed, NULL));
-  PetscCall(PetscOptionsEnum(
+  PetscCall(OptionsEnum(
       "-jacobian",
       "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
       "picard (the hand-written Picard matrix: viscosities and drag frozen), newton (the hand-written Newton Jacobian), "
@@ -221,7 +221,7 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "flow direction carried as a dual variable that takes its own linearised step, as in the primal-dual Newton method "
       "of Shih et al. 2023; full steps unless -snes_linesearch_type says otherwise)",
       NULL, JacobianTypes, (PetscEnum)m->opt.jacobian, (PetscEnum *)&m->opt.jacobian, NULL));
-  PetscCall(PetscOptionsEnum(
+  PetscCall(OptionsEnum(
       "-scheme",
       "coupled: solve (U, V) together in one implicit step; split: the paper's two half steps of dt/2 (Wang et al. 2005, "
       "Sec. 3.2), U implicit with V explicit (forward Euler), a particle update, then V implicit with U explicit and a "
@@ -229,37 +229,37 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "start. The explicit half is stable only for steps under the viscous limit (about M dx^2 / (zeta h)); the speed "
       "check cuts longer ones",
       NULL, MomentumSchemes, (PetscEnum)m->opt.scheme, (PetscEnum *)&m->opt.scheme, NULL));
-  PetscCall(PetscOptionsEnum(
-      "-type", "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*", NULL,
-      MomentumTypes, (PetscEnum)m->opt.type, (PetscEnum *)&m->opt.type, NULL));
+  PetscCall(OptionsEnum("-type",
+                        "vp: solve the viscous-plastic momentum equation; prescribed: a velocity field given by -prescribed_*",
+                        NULL, MomentumTypes, (PetscEnum)m->opt.type, (PetscEnum *)&m->opt.type, NULL));
   PetscCall(PetscOptionsReal(
       "-mass_min",
       "Minimum ice mass per area at a face (kg/m^2), in (0, 1e4]; below it the face is free drift of this mass (open water)",
       NULL, m->opt.mass_min, &m->opt.mass_min, NULL));
   PetscCall(PetscOptionsInt("-retry_max", "Retries of a step whose nonlinear solve failed (1), in [0, 30]", NULL,
                             m->opt.retry_max, &m->opt.retry_max, NULL));
-  PetscCall(PetscOptionsBool("-accept_other_tests",
-                             "Keep a step that the SNES ended on another test than the residual's (-snes_stol, newtontr's "
-                             "trust region, ksponly) even when its residual is above -snes_rtol and the absolute tolerance; "
-                             "by default such a step is a failed solve",
-                             NULL, m->opt.accept_other, &m->opt.accept_other, NULL));
+  PetscCall(OptionsBool("-accept_other_tests",
+                        "Keep a step that the SNES ended on another test than the residual's (-snes_stol, newtontr's "
+                        "trust region, ksponly) even when its residual is above -snes_rtol and the absolute tolerance; "
+                        "by default such a step is a failed solve",
+                        NULL, m->opt.accept_other, &m->opt.accept_other, NULL));
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->opt.retry_factor,
                              &m->opt.retry_factor, NULL));
-  PetscCall(PetscOptionsBool("-pc_carry",
-                             "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
-                             "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
-                             NULL, m->opt.pc_carry, &m->opt.pc_carry, NULL));
+  PetscCall(OptionsBool("-pc_carry",
+                        "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
+                        "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
+                        NULL, m->opt.pc_carry, &m->opt.pc_carry, NULL));
   PetscCall(PetscOptionsReal(
       "-pc_keep_rtol",
       "Keep the preconditioner for a Newton iteration whose residual is already below this fraction of the step's initial "
       "residual (1), in [0, 1); 0: rebuild it at every iteration. Near convergence the matrix changes little. Not with "
       "-snes_lag_preconditioner",
       NULL, m->opt.pc_keep_rtol, &m->opt.pc_keep_rtol, NULL));
-  PetscCall(PetscOptionsBool("-mf_kept",
-                             "Newton iterations that keep the preconditioner (-momentum_pc_carry, -momentum_pc_keep_rtol) take "
-                             "the matrix's action from differences of the residual instead of assembling it (with newton or "
-                             "primaldual: the primal-dual matrix is Newton's at a step's first iteration)",
-                             NULL, m->opt.mf_kept, &m->opt.mf_kept, NULL));
+  PetscCall(OptionsBool("-mf_kept",
+                        "Newton iterations that keep the preconditioner (-momentum_pc_carry, -momentum_pc_keep_rtol) take "
+                        "the matrix's action from differences of the residual instead of assembling it (with newton or "
+                        "primaldual: the primal-dual matrix is Newton's at a step's first iteration)",
+                        NULL, m->opt.mf_kept, &m->opt.mf_kept, NULL));
   PetscCall(PetscOptionsInt(
       "-asm_overlap",
       "With -pc_type asm (the default): each rank's block is its own nodes and this many more on every side (nodes), listed "
@@ -268,12 +268,12 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "is the whole matrix, factored in place as block Jacobi's",
       NULL, m->opt.asm_overlap, &m->opt.asm_overlap, &m->opt.asm_overlap_set));
   PetscCall(BandOptions(PetscOptionsObject, m));
-  PetscCall(PetscOptionsEnum("-mg_transfer",
-                             "With -pc_type mg: the transfers between levels, cgrid (IcePIC's, of the staggered faces, "
-                             "with the land mask and open sides on every level) or dmda (PETSc's DMDA interpolation, the "
-                             "nodes' Q1, blind to the staggering and the mask)",
-                             NULL, MGTransfers, (PetscEnum)m->opt.mg_transfer, (PetscEnum *)&m->opt.mg_transfer,
-                             &m->opt.mg_transfer_set));
+  PetscCall(OptionsEnum("-mg_transfer",
+                        "With -pc_type mg: the transfers between levels, cgrid (IcePIC's, of the staggered faces, "
+                        "with the land mask and open sides on every level) or dmda (PETSc's DMDA interpolation, the "
+                        "nodes' Q1, blind to the staggering and the mask)",
+                        NULL, MGTransfers, (PetscEnum)m->opt.mg_transfer, (PetscEnum *)&m->opt.mg_transfer,
+                        &m->opt.mg_transfer_set));
   PetscCall(PetscOptionsString("-mat_type",
                                "Storage of the momentum matrix: auto (baij under ILU, block Jacobi or additive Schwarz, whose "
                                "incomplete factors it makes stronger and faster; aij under any other preconditioner), aij "
