@@ -70,6 +70,10 @@ cases=(
   "-check_snes_its_max -2|Option -check_snes_its_max: value -2 is out of range; valid range is [-1, 1000000]"
   "-ts_type cn|The theta method with theta = 0.5 does not damp this scene's stiffest mode"
   "-ts_type theta -ts_theta_theta 0.75|The theta method with theta = 0.75 does not damp this scene's stiffest mode"
+  "-kernel_density sph -kernel_sph_check_factor 0.5|Option -kernel_sph_check_factor: value 0.5 (dimensionless; or 0) is out of range"
+  "-kernel_density sph -kernel_sph_check_factor nan|Option -kernel_sph_check_factor: value nan. is not a finite number"
+  "-particles_h0_floor 11|Option -particles_h0_floor: value 11."
+  "-ts_type pseudo|The time integrator (-ts_type pseudo) took a step of"
 )
 # Good input that PETSc reads late must not be taken for a misspelling: an external factorisation's
 # options, GAMG's coarsening and eigenvalue estimate, and JFNK's differencing, are read at the first
