@@ -388,11 +388,14 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
     PetscCall(AdvanceParticles(ip, *dt_taken));
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
     if (ip->interp->density == DENSITY_GRID) PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
-    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell, t0 + *dt_taken));
+    PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
     PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
     PetscCall(PetscLogStagePop());
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_P2G]));
     PetscCall(ParticlesToGrid(ip));
+    PetscCall(PetscLogStagePop());
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
+    PetscCall(InterpCheckSPH(ip->interp, ip->grid, ip->particles, ip->cell, t0 + *dt_taken));
     PetscCall(PetscLogStagePop());
   } else if (ip->transport == TRANSPORT_UPWIND) {
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));

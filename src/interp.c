@@ -691,15 +691,17 @@ static PetscErrorCode GatherDensity(Interp in, Grid g, Particles p, Vec cell, Pe
  * and opening water, where each kernel sees the empty side its own way (a rotating square patch, jittered: a factor 3.0
  * at its corners with a floor of 0.1, 1.11 with 0.9), and keeps the compressed ice where the SPH sum runs away (Eq. 17
  * as printed on the coarse ridge: past 2 at 2.1 h, growing without bound; with the h0 floor 1.35 at most). Past
- * -kernel_sph_check_factor the run stops. */
+ * -kernel_sph_check_factor the run stops. The grid density is gathered from the step's own deposit, which holds the
+ * same mass field the particles' density was summed from (the particles have not moved since). */
 #define SPH_CHECK_FLOOR 0.9
-static PetscErrorCode CheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
+PetscErrorCode InterpCheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
 {
   PetscInt   nloc;
   PetscReal *dens, *m, *grid, inv_area0 = 1.0 / (p->spacing0 * p->spacing0), worst = 1.0;
 
   PetscFunctionBeginUser;
-  PetscCall(InterpP2G(in, g, p, PETSC_TRUE, cell));
+  if (in->density != DENSITY_SPH || in->sph_check_factor <= 0) PetscFunctionReturn(0);
+  PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(PetscMalloc1(nloc, &grid));
   PetscCall(GatherDensity(in, g, p, cell, grid));
@@ -714,6 +716,7 @@ static PetscErrorCode CheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscRe
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
   PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
   PetscCall(PetscFree(grid));
+  PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));
   if (PetscIsNanReal(worst)) worst = PETSC_MAX_REAL;
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &worst, 1, MPIU_REAL, MPIU_MAX, in->comm));
   in->sph_factor_peak = PetscMax(in->sph_factor_peak, worst);
@@ -726,7 +729,7 @@ static PetscErrorCode CheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscRe
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
+PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
 {
   PetscReal *dens;
 
@@ -734,7 +737,6 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell, PetscReal
   PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
   if (in->density == DENSITY_SPH) {
     PetscCall(DensitySPH(in, g, p, PETSC_FALSE));
-    if (in->sph_check_factor > 0) PetscCall(CheckSPH(in, g, p, cell, t));
   } else {
     PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &dens));
     PetscCall(GatherDensity(in, g, p, cell, dens));

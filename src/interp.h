@@ -72,7 +72,10 @@ PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_on
 PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
 /* Particle mass density M_k (Eq. 16). The grid-mediated estimate gathers the deposited M back with
  * the same kernel (it needs the M slot of cell to be current); the SPH sum needs only the particles. */
-PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell, PetscReal t);
+PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell);
+/* With the SPH density and -kernel_sph_check_factor: the SPH density of each particle against the grid-mediated one
+ * gathered from cell (a P2G of the same positions); stops the run at time t past the factor. Nothing otherwise. */
+PETSC_INTERN PetscErrorCode InterpCheckSPH(Interp, Grid, Particles, Vec cell, PetscReal t);
 /* The particles' density0 as the density method measures it at the start: for the SPH sum, the sum itself with the
  * initial smoothing lengths (the SPH density is m_k / A_k(0) times the sum over its value then); for the grid-mediated
  * density, m_k / A_k(0) as set by the particles. Call once, on the initial particles (a restart reads it back). */

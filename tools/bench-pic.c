@@ -37,11 +37,11 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
     case K_DENS_GRID:
       ip->interp->density = DENSITY_GRID;
       PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
-      PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell, 0.0));
+      PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
       break;
     case K_DENS_SPH:
       ip->interp->density = DENSITY_SPH;
-      PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell, 0.0));
+      PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
       break;
     default:
       break;
