@@ -82,6 +82,7 @@ static PetscBool OptionMayChange(const char *name)
                                               "momentum_retry_",
                                               "momentum_accept_other_tests",
                                               "kernel_sph_check_factor",
+                                              "kernel_sph_check_mean",
                                               "output_",
                                               "log",
                                               "checkpoint_",

@@ -275,8 +275,10 @@ static PetscErrorCode WriteSummaryJSON(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
-  if (ip->interp->density == DENSITY_SPH && ip->interp->sph_check_factor > 0)
+  if (ip->interp->density == DENSITY_SPH && (ip->interp->sph_check_factor > 0 || ip->interp->sph_check_mean > 0)) {
     PetscCall(OutputJSONReal(&w, "sph_grid_density_factor_max", ip->interp->sph_factor_peak));
+    PetscCall(OutputJSONReal(&w, "sph_grid_density_mean_log_max", ip->interp->sph_mean_peak));
+  }
   /* each module's own figures */
   PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
   PetscCall(RidgingWriteSummary(ip->ridging, &w));

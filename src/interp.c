@@ -16,6 +16,7 @@ PetscErrorCode InterpCreate(MPI_Comm comm, Interp *interp)
   in->support          = 3.0;
   in->density          = DENSITY_GRID;
   in->sph_check_factor = 2.0;
+  in->sph_check_mean   = 0.05;
   in->sph_factor_peak  = 1.0;
   *interp              = in;
   PetscFunctionReturn(0);
@@ -36,11 +37,18 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
                              "With -kernel_density sph: stop the run when the SPH and the grid-mediated densities of a particle "
                              "part by more than this factor (1), in {0} or (1, 1e6]; 0: unchecked",
                              NULL, in->sph_check_factor, &in->sph_check_factor, NULL));
+  PetscCall(PetscOptionsReal("-sph_check_mean",
+                             "With -kernel_density sph: stop the run when the mass-weighted mean of |ln(SPH / grid-mediated "
+                             "density)| over the compact ice passes this (1), in {0} or (0, 1]; 0: unchecked",
+                             NULL, in->sph_check_mean, &in->sph_check_mean, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(in->comm, "kernel_h0", "m", in->h0, 0.0, 10.0 * PetscMax(g->dx, g->dy), RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(in->comm, "kernel_support", "(units of h0)", in->support, 1.0, 6.0, RANGE_CLOSED));
   if (in->sph_check_factor != 0)
     PetscCall(OptionsCheckReal(in->comm, "kernel_sph_check_factor", "(dimensionless; or 0)", in->sph_check_factor, 1.0, 1e6,
+                               RANGE_LO_OPEN));
+  if (in->sph_check_mean != 0)
+    PetscCall(OptionsCheckReal(in->comm, "kernel_sph_check_mean", "(dimensionless; or 0)", in->sph_check_mean, 0.0, 1.0,
                                RANGE_LO_OPEN));
   /* A particle midway between two cell centres (or two faces) is d/2 from the nearest: a support shorter than that
    * leaves it no node to deposit on or gather from, and its weights would sum to 0. */
@@ -691,16 +699,21 @@ static PetscErrorCode GatherDensity(Interp in, Grid g, Particles p, Vec cell, Pe
  * and opening water, where each kernel sees the empty side its own way (a rotating square patch, jittered: a factor 3.0
  * at its corners with a floor of 0.1, 1.11 with 0.9), and keeps the compressed ice where the SPH sum runs away (Eq. 17
  * as printed on the coarse ridge: past 2 at 2.1 h, growing without bound; with the h0 floor 1.35 at most). Past
- * -kernel_sph_check_factor the run stops. The grid density is gathered from the step's own deposit, which holds the
- * same mass field the particles' density was summed from (the particles have not moved since). */
+ * -kernel_sph_check_factor the run stops. The largest factor misses a sum that is off everywhere by a little: on a ridge
+ * only a few smoothing lengths long the SPH density is off by 8-19 % on average (ridges 9 % low to 35 % high), while its
+ * largest factor (1.45-1.68) stays below that of a good run at an ice edge (2.2). So the mass-weighted mean of
+ * |ln(SPH / grid)| over the same particles is checked too, against -kernel_sph_check_mean: 0.014-0.025 where the SPH
+ * ridge holds, 0.078-0.185 where it does not (docs/ridging.md, the SPH ridge family). The grid density is gathered from
+ * the step's own deposit, which holds the same mass field the particles' density was summed from (the particles have
+ * not moved since). */
 #define SPH_CHECK_FLOOR 0.9
 PetscErrorCode InterpCheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
 {
   PetscInt   nloc;
-  PetscReal *dens, *m, *grid, inv_area0 = 1.0 / (p->spacing0 * p->spacing0), worst = 1.0;
+  PetscReal *dens, *m, *grid, inv_area0 = 1.0 / (p->spacing0 * p->spacing0), worst = 1.0, acc[2] = {0, 0}, mean = 0;
 
   PetscFunctionBeginUser;
-  if (in->density != DENSITY_SPH || in->sph_check_factor <= 0) PetscFunctionReturn(0);
+  if (in->density != DENSITY_SPH || (in->sph_check_factor <= 0 && in->sph_check_mean <= 0)) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(PetscMalloc1(nloc, &grid));
@@ -712,6 +725,8 @@ PetscErrorCode InterpCheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscRea
     if (grid[k] < SPH_CHECK_FLOOR * m[k] * inv_area0) continue;
     r = dens[k] > grid[k] ? dens[k] / grid[k] : grid[k] / dens[k];
     if (!(r <= worst)) worst = r; /* a NaN counts as the worst */
+    acc[0] += m[k] * PetscLogReal(r);
+    acc[1] += m[k];
   }
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
   PetscCall(ParticlesRestoreField(p, PARTICLE_DENS, &dens));
@@ -720,12 +735,21 @@ PetscErrorCode InterpCheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscRea
   if (PetscIsNanReal(worst)) worst = PETSC_MAX_REAL;
   PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &worst, 1, MPIU_REAL, MPIU_MAX, in->comm));
   in->sph_factor_peak = PetscMax(in->sph_factor_peak, worst);
-  PetscCheck(!(worst > in->sph_check_factor), in->comm, PETSC_ERR_PLIB,
+  PetscCall(MPIU_Allreduce(MPI_IN_PLACE, acc, 2, MPIU_REAL, MPIU_SUM, in->comm));
+  if (acc[1] > 0) mean = PetscIsNanReal(acc[0]) ? PETSC_MAX_REAL : acc[0] / acc[1];
+  in->sph_mean_peak = PetscMax(in->sph_mean_peak, mean);
+  PetscCheck(!(in->sph_check_factor > 0 && worst > in->sph_check_factor), in->comm, PETSC_ERR_PLIB,
              "The SPH density (-kernel_density sph) and the grid-mediated density part by a factor of %g at t = %g s, "
              "past -kernel_sph_check_factor %g: the particle sum of Eq. 16 no longer measures the ice's density (a "
              "smoothing length far below the particle spacing, or Eq. 17 shrinking it under a one-sided compression: "
              "-particles_h0_floor); -kernel_density grid holds",
              (double)worst, (double)t, (double)in->sph_check_factor);
+  PetscCheck(!(in->sph_check_mean > 0 && mean > in->sph_check_mean), in->comm, PETSC_ERR_PLIB,
+             "The SPH density (-kernel_density sph) and the grid-mediated density differ by %.3g on average over the compact "
+             "ice (the mass-weighted mean of |ln(SPH/grid)|) at t = %g s, past -kernel_sph_check_mean %g: the particle sum "
+             "no longer measures the ice's compression (a ridge only a few smoothing lengths long, or Eq. 17 shrinking "
+             "h0: -particles_h0_floor); a finer grid, or -kernel_density grid",
+             (double)mean, (double)t, (double)in->sph_check_mean);
   PetscFunctionReturn(0);
 }
 

@@ -33,7 +33,9 @@ struct _n_Interp {
   PetscInt      rx, ry;  /* stencil half-widths (cells) */
   DensityMethod density;
   PetscReal     sph_check_factor; /* -kernel_sph_check_factor: largest factor between the SPH and grid densities; 0 off */
+  PetscReal     sph_check_mean;   /* -kernel_sph_check_mean: largest mass-weighted mean |ln(SPH / grid)|; 0 off */
   PetscReal     sph_factor_peak;  /* the largest factor between them seen in the run (1 without the check) */
+  PetscReal     sph_mean_peak;    /* the largest mean |ln(SPH / grid)| seen in the run (0 without the check) */
   Vec           lcell;            /* ghosted work vector of the cell DMDA */
   char         *coastal;          /* nx*ny flags, the same on every rank: the cell's stencil (and its faces) meets land; NULL
                             without land */

@@ -72,6 +72,8 @@ cases=(
   "-ts_type theta -ts_theta_theta 0.75|The theta method with theta = 0.75 does not damp this scene's stiffest mode"
   "-kernel_density sph -kernel_sph_check_factor 0.5|Option -kernel_sph_check_factor: value 0.5 (dimensionless; or 0) is out of range"
   "-kernel_density sph -kernel_sph_check_factor nan|Option -kernel_sph_check_factor: value nan. is not a finite number"
+  "-kernel_density sph -kernel_sph_check_mean 2|Option -kernel_sph_check_mean: value 2. (dimensionless; or 0) is out of range"
+  "-kernel_density sph -kernel_sph_check_mean -0.1|Option -kernel_sph_check_mean: value -0.1 (dimensionless; or 0) is out of range"
   "-particles_h0_floor 11|Option -particles_h0_floor: value 11."
   "-ts_type pseudo|The time integrator (-ts_type pseudo) took a step of"
 )

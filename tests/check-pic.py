@@ -12,7 +12,9 @@ CHECK is one of:
             initial data: PIC's concentration L1 error <= 0.1 and at least 5 times below CICE's
             remapping (0.572), mass exact, 0 <= N <= 1, the same on 1 and 2 ranks; upwind printed
   sph_rest  ice at rest under the SPH density (h0 from 2 to 1/3 particle spacings): h_i and N unchanged to 1e-12
-  sph_guard Eq. 17 as printed on the coarse ridge stops naming -kernel_sph_check_factor; with the h0 floor it completes
+  sph_guard Eq. 17 as printed on the coarse ridge stops naming a check (the mean's, now first); with the h0 floor it completes;
+            a tenfold ridge on 800 m cells stops naming -kernel_sph_check_mean, and is wrong without it; a sixfold
+            ridge on 400 m cells with one particle a cell holds (5 %, 5 %)
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
 import os
@@ -158,21 +160,51 @@ elif check == "sph_rest":
 
 elif check == "sph_guard":
     # Eq. 17 as printed (no h0 floor) on the coarse ridge: the SPH density runs away from the grid's (+258 % at the
-    # end); the run must stop naming the check, with the failed status, not complete
+    # end); the run must stop naming one of the two checks, with the failed status, not complete
     ridging = os.path.join(optdir, "ridging.opts")
     common = ["-options_file", ridging, "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "60",
               "-output_fields", "0", "-kernel_density", "sph"]
     for n in (1, 2):
         prefix = os.path.join(work, f"sph_guard_n{n}")
         r = icepicrun.launch(icepic, n, [*common, "-particles_h0_floor", "0", "-icepic_quiet"], prefix)
-        check_that(r.rc == 77 and "-kernel_sph_check_factor" in r.out and r.summary and r.summary["status"] == "failed",
-                   f"Eq. 17 literal, {n} rank(s): stopped with exit {r.rc} naming -kernel_sph_check_factor, status "
+        named = [o for o in ("-kernel_sph_check_factor", "-kernel_sph_check_mean") if o in r.out]
+        check_that(r.rc == 77 and named and r.summary and r.summary["status"] == "failed",
+                   f"Eq. 17 literal, {n} rank(s): stopped with exit {r.rc} naming {named}, status "
                    f"{r.summary and r.summary['status']}")
     prefix = os.path.join(work, "sph_guard_floor")
     r = icepicrun.launch(icepic, 2, [*common, "-particles_h0_floor", "1.25", "-icepic_quiet"], prefix)
     f = r.summary and r.summary.get("sph_grid_density_factor_max")
-    check_that(r.rc == 0 and f is not None and f < 2, f"h0 floor 1.25: completed, the densities within a factor {f} of "
-               "each other (< 2, the default)")
+    m = r.summary and r.summary.get("sph_grid_density_mean_log_max")
+    check_that(r.rc == 0 and f is not None and f < 2 and m is not None and m < 0.05, f"h0 floor 1.25: completed, the "
+               f"densities within a factor {f} of each other (< 2, the default) and {m} apart on average (< 0.05)")
+    # A ridge ten times its ice thick on 800 m cells (tools/sph-family.py), 3.7 cells long: with the h0 floor the SPH
+    # sum is off by a little everywhere (the ridge 16 % high), and its largest factor (1.68) never reaches 2; the mean
+    # check must stop it, and without that check it must complete wrong, so that the stop is not a false alarm
+    tenfold = ["-options_file", ridging, "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "120",
+               "-ice_init_thickness", "0.0982776", "-ts_max_time", "80640", "-snes_rtol", "1e-2", "-output_fields", "0",
+               "-output_interval", "0", "-kernel_density", "sph", "-particles_h0_floor", "1.25", "-icepic_quiet"]
+    for n in (1, 2):
+        r = icepicrun.launch(icepic, n, tenfold, os.path.join(work, f"sph_guard_tenfold_n{n}"))
+        check_that(r.rc == 77 and "-kernel_sph_check_mean" in r.out and r.summary and r.summary["status"] == "failed",
+                   f"tenfold ridge on 800 m cells, {n} rank(s): stopped with exit {r.rc} naming -kernel_sph_check_mean, "
+                   f"status {r.summary and r.summary['status']}")
+    # and a sixfold ridge on 400 m cells with one particle a cell (the family's), 12 cells long, holds: both checks
+    # let it complete, within 5 % of the analytic ridge in height and profile
+    sixfold = ["-options_file", ridging, "-kernel_h0", "500", "-ts_dt", "60", "-ice_init_thickness", "0.211845",
+               "-particles_per_cell", "1", "-ts_max_time", "72000", "-snes_rtol", "1e-2", "-output_fields", "0",
+               "-output_interval", "0", "-kernel_density", "sph", "-particles_h0_floor", "1.25", "-icepic_quiet"]
+    r = icepicrun.launch(icepic, 2, sixfold, os.path.join(work, "sph_guard_sixfold"))
+    s = r.summary or {}
+    err = s.get("ridge_height_m", 0) / s.get("ridge_height_analytic_m", 1) - 1
+    check_that(r.rc == 0 and abs(err) <= 0.05 and s.get("profile_error_L2_rel", 1) <= 0.05,
+               f"sixfold ridge on 400 m cells, 2 ranks: exit {r.rc}, the ridge {100 * err:+.2f} % and its profile "
+               f"{100 * s.get('profile_error_L2_rel', 1):.2f} % off (<= 5 %), mean {s.get('sph_grid_density_mean_log_max')}")
+    r = icepicrun.launch(icepic, 1, [*tenfold, "-kernel_sph_check_mean", "0"], os.path.join(work, "sph_guard_tenfold_off"))
+    s = r.summary or {}
+    err = s.get("ridge_height_m", 0) / s.get("ridge_height_analytic_m", 1) - 1
+    check_that(r.rc == 0 and abs(err) > 0.05 and s.get("sph_grid_density_factor_max", 9) < 2,
+               f"the same without the mean check: exit {r.rc}, the ridge {100 * err:+.1f} % off (> 5 %), the largest "
+               f"factor {s.get('sph_grid_density_factor_max')} (< 2: the factor check alone misses it)")
 
 else:
     sys.exit(f"unknown check {check}")

@@ -11,7 +11,7 @@ particle spacings where that is wider (one particle a cell), the step dt = 0.15 
 the harness's), -snes_rtol 1e-2 (ridging-fast.opts), and the run
 lasts until the up-wind edge has crossed L - (ridge length) at the free drift, and 40 % more.
 A row passes when the run completes with the ridge height and the profile L2 within 5 % of the analytic ones, or
-stops with exit 77 naming -kernel_sph_check_factor (it says why it cannot)."""
+stops with exit 77 naming -kernel_sph_check_factor or -kernel_sph_check_mean (it says why it cannot)."""
 import concurrent.futures
 import math
 import os
@@ -57,7 +57,8 @@ def one(case, density):
     name = f"{density}_{dx}_{c}_{ppc}"
     r = icepicrun.launch(icepic, 1, [*args, *extra], os.path.join(work, name), timeout=3000)
     s = r.summary or {}
-    return case, density, t0, r.rc, s, "-kernel_sph_check_factor" in r.out
+    named = [o for o in ("-kernel_sph_check_factor", "-kernel_sph_check_mean") if o in r.out]
+    return case, density, t0, r.rc, s, named[0][len("-kernel_sph_check_"):] if named else None
 
 
 rows = []
@@ -68,7 +69,7 @@ with concurrent.futures.ThreadPoolExecutor(jobs) as ex:
         print(case, density, rc, s.get("status"), s.get("ridge_height_m"), s.get("profile_error_L2_rel"), flush=True)
 
 lines = ["| cell (m) | cells | compression | particles a cell | t0 (m) | density | status | ridge | profile L2 | across | "
-         "SPH/grid factor | wall (s) | holds |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "SPH/grid factor | SPH/grid mean | wall (s) | holds |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for (dx, n, c, ppc), density, t0, rc, s, named in rows:
     if s.get("status") == "completed":
         h = s["ridge_height_m"] / s["ridge_height_analytic_m"] - 1
@@ -76,11 +77,13 @@ for (dx, n, c, ppc), density, t0, rc, s, named in rows:
         ok = abs(h) <= 0.05 and l2 <= 0.05
         fig = f"{100 * h:+.2f} % | {100 * l2:.2f} % | {100 * s['cross_wind_variation_rel']:.2f} %"
     else:
-        ok = rc == 77 and named
+        ok = rc == 77 and named is not None
         fig = "- | - | -"
-    fac = s.get("sph_grid_density_factor_max")
-    lines.append(f"| {dx} | {n} | {c} | {ppc} | {t0:.3f} | {density} | {s.get('status', f'exit {rc}')} | {fig} | "
-                 f"{f'{fac:.3f}' if fac else '-'} | {s.get('wall_time_s', 0):.1f} | {'yes' if ok else 'NO'} |")
+    fac, mean = s.get("sph_grid_density_factor_max"), s.get("sph_grid_density_mean_log_max")
+    status = s.get("status", f"exit {rc}") + (f" ({named})" if named else "")
+    lines.append(f"| {dx} | {n} | {c} | {ppc} | {t0:.3f} | {density} | {status} | {fig} | "
+                 f"{f'{fac:.3f}' if fac else '-'} | {f'{mean:.3f}' if mean is not None else '-'} | "
+                 f"{s.get('wall_time_s', 0):.1f} | {'yes' if ok else 'NO'} |")
 print("\n".join(lines))
 if out:
     with open(out, "w") as f:
