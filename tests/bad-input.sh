@@ -76,6 +76,8 @@ cases=(
   "-kernel_density sph -kernel_sph_check_mean -0.1|Option -kernel_sph_check_mean: value -0.1 (dimensionless; or 0) is out of range"
   "-particles_h0_floor 11|Option -particles_h0_floor: value 11."
   "-ts_type pseudo|The time integrator (-ts_type pseudo) took a step of"
+  "-momentum_jacobian jfnk -pc_type mg -ksp_type fgmres|Option -pc_type mg with a matrix-free operator (-momentum_jacobian jfnk)"
+  "-snes_mf_operator -pc_type mg|Option -pc_type mg with a matrix-free operator (-snes_mf_operator)"
 )
 # Good input that PETSc reads late must not be taken for a misspelling: an external factorisation's
 # options, GAMG's coarsening and eigenvalue estimate, and JFNK's differencing, are read at the first

@@ -193,6 +193,17 @@ PetscErrorCode MomentumMGSetUp(Momentum m, KSP ksp)
                "Option -momentum_mg_transfer needs -pc_type mg");
     PetscFunctionReturn(0);
   }
+  { /* PETSc 3.18's PCMG, under a matrix-free operator, restricts the theta method's state to coarse DMs it makes for
+     * that operator, which have no vectors: it stops inside PCSetUp_MG with "Must call DMShellSetGlobalVector()" (cgrid
+     * transfers) or an index out of range (dmda). Refused here, before the run, instead. */
+    PetscBool mfop;
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_mf_operator", &mfop));
+    PetscCheck(m->opt.jacobian != JACOBIAN_JFNK && !mfop, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -pc_type mg with a matrix-free operator (%s): PETSc 3.18's multigrid cannot set up its coarse "
+               "levels under it. Use -pc_type mg with -momentum_jacobian newton or primaldual (options/solvers/mg.opts), "
+               "or the matrix-free operator with -pc_type asm or gamg (options/solvers/jfnk.opts)",
+               mfop ? "-snes_mf_operator" : "-momentum_jacobian jfnk");
+  }
   PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_mg_levels", &given));
   PetscCall(PCMGGetLevels(pc, &levels));
   if (!given) {
