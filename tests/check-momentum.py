@@ -43,7 +43,8 @@ CHECK is one of:
              a 32 x 32 coast with an island, a headland and two open sides: on 1 and 2 ranks the solution of the
              default solver (velocities within 1e-7 of the largest, the ice that leaves within 1e-6), in at most
              1.5 GMRES iterations a Newton iteration on 1 rank and fewer than the default's and PETSc's DMDA transfers
-  inner      FAS and nonlinear preconditioners (-npc_snes_type newtonls under anderson, ngs under Newton) complete
+  inner      FAS and nonlinear preconditioners (-npc_snes_type newtonls under anderson, ngs under Newton) and
+             Eisenstat-Walker forcing (-snes_ksp_ew: fewer linear iterations) complete
              the basin on 1 and 2 ranks within 1e-6 of the default's kinetic energy, with their inner iterations
              counted in the summary's totals
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
@@ -234,6 +235,13 @@ elif check == "inner":
                        r["ksp_iterations"] >= r["ksp_inner_iterations"] and "inside the momentum SNES" in out,
                        f"{n} rank(s), {' '.join(extra)}: {r['snes_iterations']} outer and {r['snes_inner_iterations']} inner "
                        f"nonlinear iterations, {r['ksp_iterations']} linear of which {r['ksp_inner_iterations']} inner")
+        # Eisenstat-Walker is PETSc's pre-solve on the KSP, which IcePIC's own pre-solve (the blocks' ILU levels)
+        # replaced: the option was read and changed nothing. It must loosen the linear solves and reach the same state
+        r, _ = run(n, f"inner_ew_{n}", "-snes_ksp_ew", base=basin)
+        ke = abs(r["kinetic_energy_J"] / ref["kinetic_energy_J"] - 1)
+        check_that(r["status"] == "completed" and ke < 1e-6 and r["ksp_iterations"] < ref["ksp_iterations"],
+                   f"{n} rank(s), -snes_ksp_ew: {r['ksp_iterations']} linear iterations against the default's "
+                   f"{ref['ksp_iterations']} (fewer), kinetic energy within {ke:.1e} of the default's")
 elif check == "retry":
     # an absurdly small iteration limit makes the solve fail: the step is cut, then the run stops
     r, out = run(2, "retry", "-wind_speed", "15", "-ts_dt", "600", "-ts_max_time", "1200", "-snes_max_it", "1", "-snes_rtol", "1e-14",

@@ -6,9 +6,9 @@ usage: check-solvers.py ICEPIC WORKDIR
 The scene files of options/ hold physics only (no Krylov, preconditioner, line-search or matrix option), and every
 solver file laid over a scene with a second -options_file runs under the default -options_unused error: it completes
 with no failed solve and reaches the default solver's state (kinetic energy within 1e-7). The coarse ridging scene
-(30 min) and the basin (10 min) take every file on 1 and 2 ranks; box2001 (3 h) the files that hold on it, on 1 rank,
-and asm-bandilu and lu on 2. Left out of box2001, as measured: mg (its smoothers do not hold the strong ice: the first
-step fails after its retries) and jfnk (completes only with failed solves retried at smaller steps). And -snes_mf
+(30 min) and the basin (10 min) take every file on 1 and 2 ranks; box2001 (3 h) every file on 1 rank, and
+asm-bandilu and lu on 2. (Before the kernel kept the coast, box2001 started from a wrong state in which mg failed
+the first step and jfnk needed retries; both were left out of it then.) And -snes_mf
 is matrix-free with no preconditioning matrix (PC none), unlike -snes_mf_operator.
 """
 import glob
@@ -37,7 +37,7 @@ SCENES = {
     "box2001": ["-options_file", os.path.join(opts, "box2001.opts"), "-ts_max_time", "10800"],
 }
 CASES = [(s, n, solvers) for s in ("ridging", "basin") for n in (1, 2)]
-CASES += [("box2001", 1, [f for f in solvers if f not in ("mg", "jfnk")]), ("box2001", 2, ["asm-bandilu", "lu"])]
+CASES += [("box2001", 1, solvers), ("box2001", 2, ["asm-bandilu", "lu"])]
 for scene, n, files in CASES:
     ref, _ = icepicrun.run(icepic, n, os.path.join(work, f"{scene}_{n}_default"), [*SCENES[scene], "-output_fields", "0"])
     for f in files:

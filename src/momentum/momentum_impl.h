@@ -64,7 +64,6 @@ PETSC_INTERN PetscErrorCode MomentumDualUpdate(SNESLineSearch, Vec, Vec, Vec, Pe
 PETSC_INTERN PetscErrorCode MomentumDualPreStage(TS, PetscReal);
 /* pc.c */
 PETSC_INTERN PetscErrorCode MomentumASMSubdomains(Momentum, KSP);
-PETSC_INTERN PetscErrorCode MomentumDefaultSubLevels(KSP, Vec, Vec, void *);
 PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumIterationStartSetUp(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);

@@ -1,6 +1,7 @@
 /* The preconditioner policy: IcePIC's additive Schwarz blocks, the bands of ILU fill, the default fill, and the
  * operator of the iterations that keep their factors. */
 #include "momentum_impl.h"
+#include <petsc/private/snesimpl.h> /* KSPPreSolve_SNESEW, PETSc 3.18's Eisenstat-Walker pre-solve */
 
 /* -momentum_mf_kept: the operator of the linear solves, the assembled matrix or the residual's differences. */
 PetscErrorCode MomentumOperatorMult(Mat A, Vec x, Vec y)
@@ -40,9 +41,8 @@ static PetscInt BandLevel(Momentum m, PetscInt i)
 /* -momentum_asm_band_levels: ASM (or block Jacobi) makes its blocks' solvers at its set-up, all from the -sub_
  * options, and factorises them only at the first solve; in between, each band's block gets its own fill level, or
  * (-momentum_asm_band_split rows) the rank's one block gets IcePIC's ILU with a level a row. */
-static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
+static PetscErrorCode ASMBandLevels(Momentum m, KSP ksp)
 {
-  Momentum  m = (Momentum)ctx;
   PC        pc, sub_pc;
   KSP      *sub;
   PetscInt  n;
@@ -91,9 +91,8 @@ static PetscErrorCode ASMBandLevels(KSP ksp, Vec b, Vec x, void *ctx)
  * between, like the bands' levels. A block in 2 x 2 blocks (SeqBAIJ) whose solver nobody chose is factored by IcePIC's
  * ILU at that level on every row, PETSc's ILU(k) to rounding in less than half its time (docs/momentum.md, "The
  * default solver"). A -sub_pc_type, or a -sub_pc_factor_levels, is left alone. */
-PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
+static PetscErrorCode DefaultSubLevels(Momentum m, KSP ksp)
 {
-  Momentum    m = (Momentum)ctx;
   PC          pc;
   KSP        *sub;
   PetscInt    n = 0;
@@ -142,6 +141,23 @@ PetscErrorCode MomentumDefaultSubLevels(KSP ksp, Vec b, Vec x, void *ctx)
 #endif
     PetscCall(PCFactorSetLevels(sub_pc, MOMENTUM_ILU_LEVELS));
   }
+  PetscFunctionReturn(0);
+}
+
+/* The pre-solve of the momentum's KSP: the blocks' levels before their first factorisation, then Eisenstat-Walker's
+ * tolerance. -snes_ksp_ew is PETSc's own pre-solve on the SNES's KSP, which KSPSetPreSolve() replaces: without the call
+ * on, the option was read and did nothing (the same iterations to the last one). */
+static PetscErrorCode MomentumPreSolve(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  Momentum  m = (Momentum)ctx;
+  SNES      snes;
+  PetscBool ew;
+
+  PetscFunctionBeginUser;
+  PetscCall(m->opt.asm_nbands ? ASMBandLevels(m, ksp) : DefaultSubLevels(m, ksp));
+  PetscCall(TSGetSNES(m->ts, &snes));
+  PetscCall(SNESKSPGetUseEW(snes, &ew));
+  if (ew) PetscCall(KSPPreSolve_SNESEW(ksp, b, x, snes));
   PetscFunctionReturn(0);
 }
 
@@ -215,9 +231,9 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
   }
   if (m->opt.asm_nbands) {
     PetscCall(BandOptionsCheck(m, prefix));
-    PetscCall(KSPSetPreSolve(ksp, ASMBandLevels, m)); /* gives the blocks their levels before they are factored */
+    PetscCall(KSPSetPreSolve(ksp, MomentumPreSolve, m)); /* gives the blocks their levels before they are factored */
   } else
-    PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
+    PetscCall(KSPSetPreSolve(ksp, MomentumPreSolve, m));
   /* one block on one rank is the whole matrix: block Jacobi factors it in place, where ASM would copy it first */
   if (size == 1 && !split) {
     PetscBool asm_type, local_type;
@@ -257,7 +273,7 @@ PetscErrorCode MomentumASMSubdomains(Momentum m, KSP ksp)
 
 /* ILU's default fill: one level, where PETSc's is none. With the primal-dual matrix of stiff ice (zeta_0 = 1e12)
  * ILU(0) leaves GMRES stalling; one level completes the stability suite (docs/stability.md). A -pc_factor_levels
- * keeps its own; the blocks of block Jacobi or ASM get theirs at the first solve (MomentumDefaultSubLevels). */
+ * keeps its own; the blocks of block Jacobi or ASM get theirs at the first solve (DefaultSubLevels). */
 PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
 {
   PC          pc;
@@ -270,7 +286,7 @@ PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCILU, &ilu));
   PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
   if (ilu && !set) PetscCall(PCFactorSetLevels(pc, MOMENTUM_ILU_LEVELS));
-  if (m->opt.asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, MomentumDefaultSubLevels, m));
+  if (m->opt.asm_overlap < 0) PetscCall(KSPSetPreSolve(ksp, MomentumPreSolve, m));
   PetscFunctionReturn(0);
 }
 
