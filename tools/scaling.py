@@ -44,11 +44,13 @@ def memory(text):
 def measure(scene, n, steps, nranks):
     if scene == "box2001":
         dt = 3600
-        args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-options_file",
-                os.path.join(top, "options", "solvers", "asm-bandilu.opts"), "-grid_n", str(n)]
+        args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-grid_n", str(n)]  # the default solver
     else:
-        dt = 60
-        args = ["-options_file", os.path.join(top, "options", "basin.opts"), "-grid_nx", str(n), "-grid_ny", str(n)]
+        # 30 s, not the scene's 60 s: at 1024^2 (15.6 m cells) 60 s carries the ice 1.09 cells a step, which the
+        # Courant check refuses; one step at every size keeps the rows comparable
+        dt = 30
+        args = ["-options_file", os.path.join(top, "options", "basin.opts"), "-grid_nx", str(n), "-grid_ny", str(n),
+                "-ts_dt", str(dt)]
         if scene == "basin-mg":
             args += ["-pc_type", "mg"]
     args += ["-ts_max_time", str(dt * steps), "-output_fields", "0", "-icepic_quiet", "-memory_view", "-malloc"]
@@ -108,7 +110,8 @@ def growth(scene, key, nr):
 
 lines = ["# The solver at scale", "",
          "Made by `tools/scaling.py` on the development machine (2 cores, PETSc 3.18.5, one run a row, other work not",
-         "running). Each scene runs its own options at each size; basin-mg is the basin with `-pc_type mg` (geometric",
+         "running). Each scene runs its own options at each size, box2001 with the default solver and the basin at dt =",
+         "30 s (60 s carries the ice more than a cell a step at 1024²); basin-mg is the basin with `-pc_type mg` (geometric",
          "multigrid on the staggered grid, docs/momentum.md). Time a step is the run loop's (set-up excluded), memory the",
          "largest of a rank: its resident size and what PETSc's malloc holds at most (-memory_view).", ""]
 for scene in SCENES:
