@@ -172,6 +172,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
   PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, ip->interp->h0));
+  PetscCall(InterpFitInitial(ip->interp, ip->grid, ip->particles));
   PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
   ip->momentum->opt.speed_factor  = ip->diag->speed_factor;
   ip->momentum->opt.ringing_check = ip->diag->ringing;
@@ -279,6 +280,15 @@ static PetscErrorCode WriteSummaryJSON(IcePIC ip)
     PetscCall(OutputJSONReal(&w, "sph_grid_density_factor_max", ip->interp->sph_factor_peak));
     PetscCall(OutputJSONReal(&w, "sph_grid_density_mean_log_max", ip->interp->sph_mean_peak));
   }
+  if (ip->interp->fit_status != INIT_FIT_NONE) {
+    PetscCall(OutputJSONString(&w, "init_fit", ip->interp->fit_status == INIT_FIT_FITTED ? "fitted" : "rejected"));
+    PetscCall(OutputJSONReal(&w, "init_fit_misfit_cell_values", ip->interp->fit_misfit0));
+    PetscCall(OutputJSONReal(&w, "init_fit_misfit", ip->interp->fit_misfit));
+    PetscCall(OutputJSONReal(&w, "init_fit_min", ip->interp->fit_min));
+    PetscCall(OutputJSONReal(&w, "init_fit_max", ip->interp->fit_max));
+    PetscCall(OutputJSONInt(&w, "init_fit_iterations", ip->interp->fit_its));
+    PetscCall(OutputJSONString(&w, "init_fit_solve", ip->interp->fit_converged ? "converged" : "not converged"));
+  }
   /* each module's own figures */
   PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
   PetscCall(RidgingWriteSummary(ip->ridging, &w));
@@ -339,6 +349,21 @@ static PetscErrorCode WriteSummary(IcePIC ip)
     PetscCall(PetscPrintf(ip->comm, "  %" PetscInt_FMT " steps cut for a face speed above the bound (-check_speed_factor)\n",
                           m->stats.speed_cuts));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
+  if (ip->interp->fit_status == INIT_FIT_FITTED)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  initial concentration: fitted (-ice_init_fit), its first deposit within %.1e of the given field "
+                          "(the cell values' %.1e)\n",
+                          (double)ip->interp->fit_misfit, (double)ip->interp->fit_misfit0));
+  else if (ip->interp->fit_status == INIT_FIT_REJECTED && !ip->interp->fit_converged)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
+                          "(-ice_init_fit) did not converge in %" PetscInt_FMT " iterations (-ice_init_fit_ksp_*)\n",
+                          (double)ip->interp->fit_misfit0, ip->interp->fit_its));
+  else if (ip->interp->fit_status == INIT_FIT_REJECTED)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
+                          "(-ice_init_fit) would need values in [%.3f, %.3f], outside (0, 1]\n",
+                          (double)ip->interp->fit_misfit0, (double)ip->interp->fit_min, (double)ip->interp->fit_max));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
                         (double)ip->diag->mass_initial, (double)ExpectedMass(ip), (double)ip->diag->mass_err_max));
   if (ip->grid->any_open)

@@ -25,6 +25,8 @@
 typedef enum { DENSITY_GRID, DENSITY_SPH } DensityMethod;
 PETSC_INTERN const char *const DensityMethods[];
 
+typedef enum { INIT_FIT_NONE, INIT_FIT_FITTED, INIT_FIT_REJECTED } InitFitStatus;
+
 typedef struct _n_Interp *Interp;
 struct _n_Interp {
   MPI_Comm      comm;
@@ -36,6 +38,12 @@ struct _n_Interp {
   PetscReal     sph_check_mean;   /* -kernel_sph_check_mean: largest mass-weighted mean |ln(SPH / grid)|; 0 off */
   PetscReal     sph_factor_peak;  /* the largest factor between them seen in the run (1 without the check) */
   PetscReal     sph_mean_peak;    /* the largest mean |ln(SPH / grid)| seen in the run (0 without the check) */
+  InitFitStatus fit_status;       /* -ice_init_fit: not tried (no cell-wise field), fitted, or rejected */
+  PetscReal     fit_misfit0;      /* largest |deposit - given N| of the particles carrying the cell values */
+  PetscReal     fit_misfit;       /* the same for the particles' concentrations as used */
+  PetscReal     fit_min, fit_max; /* range of the fitted concentrations */
+  PetscInt      fit_its;          /* its linear iterations */
+  PetscBool     fit_converged;    /* whether its linear solve converged */
   Vec           lcell;            /* ghosted work vector of the cell DMDA */
   char         *coastal;          /* nx*ny flags, the same on every rank: the cell's stencil (and its faces) meets land; NULL
                             without land */
@@ -82,5 +90,11 @@ PETSC_INTERN PetscErrorCode InterpCheckSPH(Interp, Grid, Particles, Vec cell, Pe
  * initial smoothing lengths (the SPH density is m_k / A_k(0) times the sum over its value then); for the grid-mediated
  * density, m_k / A_k(0) as set by the particles. Call once, on the initial particles (a restart reads it back). */
 PETSC_INTERN PetscErrorCode InterpDensityStart(Interp, Grid, Particles);
+
+/* With -ice_init_fit and a concentration given cell by cell: the particles' concentrations (and with them their mass
+ * and density) such that the first deposit of N is the given field on every cell that holds particles, to the
+ * solver's rounding; rejected (the cell values kept) where the solution leaves (0, 1]. Call on the initial particles
+ * before InterpDensityStart(). */
+PETSC_INTERN PetscErrorCode InterpFitInitial(Interp, Grid, Particles);
 
 #endif

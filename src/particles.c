@@ -33,6 +33,7 @@ PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
   p->seed          = 1;
   p->hi0           = 0.2;
   p->N0            = 1.0;
+  p->fit           = PETSC_TRUE;
   p->scheme        = ADVECTION_EULER;
   p->courant_max   = 1.0;
   p->h0_max_factor = 2.0;
@@ -95,6 +96,12 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                                "thicknesses h_i (m), then ny rows of nx concentrations N (1), north row first; cells with "
                                "h_i or N of 0 start ice-free",
                                NULL, p->init_file, p->init_file, sizeof(p->init_file), NULL));
+  PetscCall(OptionsBool("-fit",
+                        "With a concentration given cell by cell (the ramp or -ice_init_file): choose the particles' "
+                        "concentrations so that their first deposit is that field on every sea cell, coasts included "
+                        "(a linear solve of the kernel's deposit); where the solution would leave (0, 1], as behind a "
+                        "sharp ice edge, the particles keep the cell values (the summary's init_fit says which)",
+                        NULL, p->fit, &p->fit, NULL));
   PetscOptionsEnd();
   if (p->ramp) {
     PetscBool conc;
@@ -243,6 +250,18 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
              "No particle lies inside -ice_init_box %g,%g,%g,%g (m): the box is smaller than the particle spacing",
              (double)p->box[0], (double)p->box[1], (double)p->box[2], (double)p->box[3]);
   PetscFunctionReturn(0);
+}
+
+PetscBool ParticlesInitCellwise(Particles p)
+{
+  return (PetscBool)(p->ramp || p->init_field);
+}
+
+PetscReal ParticlesInitConcentration(Particles p, Grid g, PetscInt i, PetscInt j)
+{
+  if (GridLand(g, i, j)) return 0.0;
+  if (p->init_field) return p->init_field[j * g->nx + i] > 0 ? p->init_field[(g->ny + j) * g->nx + i] : 0.0;
+  return p->ramp ? (i + 0.5) / g->nx : p->N0;
 }
 
 PetscErrorCode ParticlesTotals(Particles p, PetscInt *n, PetscReal *mass)

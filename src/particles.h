@@ -39,6 +39,7 @@ struct _n_Particles {
   PetscBool       ramp;                          /* -ice_init_concentration_ramp: N = (i + 1/2)/nx by cell column */
   char            init_file[PETSC_MAX_PATH_LEN]; /* -ice_init_file: gridded h_i and N instead of the box */
   PetscReal      *init_field;                    /* 2 nx ny values read from it: h_i, then N (NULL without) */
+  PetscBool       fit;                           /* -ice_init_fit: concentrations fitted so the first deposit is the field */
   PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */
   PetscReal       h0_init;                       /* initial smoothing length h0_k(0) (m) */
   PetscReal       h0_max_factor;                 /* cap of Eq. 17: h0_k <= factor h0_k(0) */
@@ -57,6 +58,10 @@ PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
 PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
 PETSC_INTERN PetscErrorCode ParticlesSetUp(Particles, Grid, PetscReal rho_i, PetscReal h0);
 PETSC_INTERN PetscErrorCode ParticlesDestroy(Particles *);
+/* Whether the initial concentration is given cell by cell (the ramp or -ice_init_file) rather than uniform, and its
+ * value in cell (i, j) (0 where no ice starts). */
+PETSC_INTERN PetscBool ParticlesInitCellwise(Particles);
+PETSC_INTERN PetscReal ParticlesInitConcentration(Particles, Grid, PetscInt i, PetscInt j);
 /* This rank's particles, and one field's values (bs per particle: 2 for the position and velocity, else 1; bs may be
  * NULL); a field is taken once at a time and given back before the particles move. */
 PETSC_INTERN PetscErrorCode ParticlesGetLocalSize(Particles, PetscInt *);

@@ -7,9 +7,12 @@ usage: check-coast.py ICEPIC WORKDIR [case ...]
           a land rim), no wind, 1 and 2 ranks: N and h_i uniform to 1e-12 on every sea cell, speeds at rounding
   wall    ice on the west of a one-cell wall that spans the basin: the grid holds no mass east of it, and the
           velocity gathered by the particles comes from their own side only (1 and 2 ranks)
-  box2001 box2001's first record: h_i = 2 m on every sea cell to 1e-12; A = (i + 1/2)/n to 1e-12 three or more cells
-          from the coast, and its largest error next to the coast reported and bounded (a conservative smoothing
-          deposit cannot reproduce a ramp at a coast exactly: docs/pic-core.md)
+  box2001 box2001's first record, 1 and 2 ranks: h_i = 2 m, A = (i + 1/2)/n and M = rho_i h_i A on every sea cell to
+          1e-12, coasts included, through the fitted initial concentrations (-ice_init_fit); without the fit the
+          deposit misses the ramp next to the coast by more than 1e-3 (a conservative smoothing deposit cannot
+          reproduce a ramp there: docs/pic-core.md)
+  reject  a field the fit cannot reproduce with concentrations in (0, 1] (the slotted cylinder's sharp edge): the
+          summary says so, and the particles and the deposit are those of the cell values, bitwise
 """
 import os
 import sys
@@ -22,7 +25,7 @@ import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 
 icepic, work = sys.argv[1:3]
-cases = sys.argv[3:] or ["calm", "wall", "box2001"]
+cases = sys.argv[3:] or ["calm", "wall", "box2001", "reject"]
 top = icepicrun.TOP
 os.makedirs(work, exist_ok=True)
 NX = 40
@@ -34,7 +37,8 @@ def write_mask(name, land):
 
 def run(n, name, *args):
     prefix = os.path.join(work, name)
-    summary, _ = icepicrun.run(icepic, n, prefix, args)
+    # from the top, where the scenes' data paths (options/data/...) are relative to
+    summary, _ = icepicrun.run(icepic, n, prefix, args, cwd=top)
     return prefix, summary
 
 
@@ -103,26 +107,46 @@ if "wall" in cases:
                    f"cells west of the wall gather u from the west side alone, within {max(err):.2e} m/s (<= 1e-12)")
 
 if "box2001" in cases:
-    for n in (1, 2):
-        prefix, s = run(n, f"box2001_{n}", "-options_file", os.path.join(top, "options", "box2001.opts"), "-options_file",
-                        os.path.join(top, "options", "solvers", "asm-bandilu.opts"), "-ts_max_time", "3600")
+    box = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-options_file",
+           os.path.join(top, "options", "solvers", "asm-bandilu.opts"), "-ts_max_time", "3600"]
+    for n, fit in ((1, "true"), (2, "true"), (1, "false")):
+        prefix, s = run(n, f"box2001_{n}_{fit}", *box, "-ice_init_fit", fit)
         with h5py.File(prefix + ".h5") as f:
-            A, hi = f["/fields/N"][0], f["/fields/hi"][0]
+            A, hi, M = f["/fields/N"][0], f["/fields/hi"][0], f["/fields/M"][0]
         nb = A.shape[1]
         i = np.arange(nb)
         ramp = np.broadcast_to((i + 0.5) / nb, A.shape)
         sea = np.zeros(A.shape, dtype=bool)
         sea[2:-2, 2:-2] = True
-        inner = np.zeros(A.shape, dtype=bool)
-        inner[5:-5, 5:-5] = True
         dh = np.abs(hi[sea] - 2.0).max()
-        dA_in = np.abs(A[inner] - ramp[inner]).max()
         dA = np.abs(A[sea] - ramp[sea]).max()
+        dM = np.abs(M[sea] / (917.0 * 2.0 * ramp[sea]) - 1).max()
         worst = np.unravel_index(np.argmax(np.where(sea, np.abs(A - ramp), 0)), A.shape)
-        check_that(dh <= 1e-12, f"box2001, {n} rank(s): initial h_i = 2 m on every sea cell within {dh:.2e} m (<= 1e-12)")
-        check_that(dA_in <= 1e-12, f"box2001, {n} rank(s): initial A on the ramp 3 or more cells from the coast within "
-                   f"{dA_in:.2e} (<= 1e-12)")
-        check_that(dA <= 5e-3, f"box2001, {n} rank(s): initial A within {dA:.2e} of the ramp on every sea cell, largest at "
-                   f"cell (i, j) = ({worst[1]}, {worst[0]}), A {A[worst]:.4f} against {ramp[worst]:.4f} (<= 5e-3)")
+        where = f"largest at cell (i, j) = ({worst[1]}, {worst[0]}), A {A[worst]:.6f} against {ramp[worst]:.6f}"
+        check_that(dh <= 1e-12, f"box2001, {n} rank(s), fit {fit}: initial h_i = 2 m on every sea cell within {dh:.2e} m "
+                   "(<= 1e-12)")
+        if fit == "true":
+            check_that(s.get("init_fit") == "fitted", f"box2001, {n} rank(s): the summary says the initial concentration "
+                       f"was fitted ({s.get('init_fit')}, {s.get('init_fit_iterations')} iterations)")
+            check_that(dA <= 1e-12, f"box2001, {n} rank(s): initial A on the ramp on every sea cell within {dA:.2e} "
+                       f"(<= 1e-12), {where}")
+            check_that(dM <= 1e-12, f"box2001, {n} rank(s): initial M = rho_i h_i A on every sea cell within {dM:.2e} "
+                       "relative (<= 1e-12)")
+        else:
+            check_that(dA > 1e-3, f"box2001 without the fit: the deposit of the cell values misses the ramp by {dA:.2e} "
+                       f"(> 1e-3), {where}: the fit is what closes it")
+
+if "reject" in cases:
+    cyl = ["-options_file", os.path.join(top, "options", "boxslotcyl.opts"), "-ts_max_time", "3600"]
+    p1, s1 = run(1, "reject_fit", *cyl)
+    p0, s0 = run(1, "reject_nofit", *cyl, "-ice_init_fit", "false")
+    check_that(s1.get("init_fit") == "rejected" and s1.get("init_fit_max", 0) > 1,
+               f"slotted cylinder: the fit is rejected ({s1.get('init_fit')}): it would need concentrations up to "
+               f"{s1.get('init_fit_max', 0):.3f}")
+    with h5py.File(p1 + ".h5") as f1, h5py.File(p0 + ".h5") as f0:
+        same = all(np.array_equal(f1[k][:], f0[k][:]) for k in ("/fields/M", "/fields/N", "/fields/hi",
+                                                                "/particles/step0000/N", "/particles/step0000/mass"))
+    check_that(same, "slotted cylinder: with the fit rejected the fields and particles equal those of -ice_init_fit false, "
+               "bitwise")
 
 icepicrun.finish()
