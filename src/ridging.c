@@ -22,6 +22,12 @@ PetscErrorCode RidgingSetFromOptions(Ridging r)
   PetscOptionsBegin(r->comm, "ridging_", "Ridging test (Sec. 4): profile against the analytic steady ridge", NULL);
   PetscCall(OptionsBool("-check", "Compute the cross-wind profile and compare it with the analytic steady ridge (wind along x)",
                         NULL, r->enabled, &r->enabled, NULL));
+  PetscCall(
+      OptionsBool("-free_edge",
+                  "Compare with the steady state of a free up-wind edge: level ice t_i0 over K_p t_i0^2/(4 tau_a), where the "
+                  "stress rises from 0 to the level ice's yield, then the ridge; false: the paper's profile, the ridge "
+                  "from the edge (docs/ridging.md)",
+                  NULL, r->free_edge, &r->free_edge, NULL));
   PetscCall(PetscOptionsInt("-side_cells", "Cells next to each side wall left out of the cross-wind average (cells), in [0, 100]",
                             NULL, r->side_cells, &r->side_cells, NULL));
   PetscCall(PetscOptionsReal(
@@ -84,9 +90,17 @@ PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, P
   r->t0    = t0;
   r->kp    = rh->kp;
   r->tau_a = fo->rho_a * fo->Ca * fo->wind_speed * fo->wind_speed;
-  vol      = t0 * r->L;
-  b        = r->L;
-  PetscCheck(RidgeVolume(r, r->L) > vol, r->comm, PETSC_ERR_ARG_OUTOFRANGE, "The analytic ridge would be longer than the basin");
+  /* A free edge carries no stress, and level ice yields only where the stress has reached K_p t0^2 / 4 (Eq. 2
+   * with h = t0): over the length that the wind stress takes to build it, the ice stays level, and the ridge
+   * holds the rest of the volume. The paper's profile starts the ridge at the edge, which is the limit of
+   * strong compression: the level ice is 1/(c^2 - 1) of the ridge's length at a compression c = h_wall/t0. */
+  r->apron = r->free_edge ? r->kp * t0 * t0 / (4 * r->tau_a) : 0;
+  PetscCheck(r->apron < r->L, r->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "-ridging_free_edge: the level ice before the ridge (%g m) would be longer than the basin (%g m)", (double)r->apron,
+             (double)r->L);
+  vol = t0 * (r->L - r->apron);
+  b   = r->L - r->apron;
+  PetscCheck(RidgeVolume(r, b) > vol, r->comm, PETSC_ERR_ARG_OUTOFRANGE, "The analytic ridge would be longer than the basin");
   for (PetscInt it = 0; it < 200; it++) {
     PetscReal mid = 0.5 * (a + b);
     if (RidgeVolume(r, mid) < vol)
@@ -94,15 +108,15 @@ PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, P
     else
       b = mid;
   }
-  r->length_an = 0.5 * (a + b);
-  r->height_an = PetscSqrtReal(t0 * t0 + 4 * r->tau_a * r->length_an / r->kp);
+  r->height_an = PetscSqrtReal(t0 * t0 + 4 * r->tau_a * 0.5 * (a + b) / r->kp);
+  r->length_an = 0.5 * (a + b) + r->apron; /* from the up-wind edge, as RidgingFinal() measures it */
   PetscCall(PetscMalloc2(r->n, &r->profile, r->n, &r->analytic));
   /* the analytic mean thickness of each cell: the profile averaged over the cell (a fine midpoint sum) */
   for (PetscInt i = 0; i < r->n; i++) {
     PetscReal sum = 0;
     for (PetscInt q = 0; q < 64; q++) {
       PetscReal dd = Downwind(r, (i + (q + 0.5) / 64) * r->d) - (r->L - r->length_an);
-      sum += dd >= 0 ? PetscSqrtReal(t0 * t0 + 4 * r->tau_a * dd / r->kp) : 0.0;
+      sum += dd < 0 ? 0.0 : dd < r->apron ? t0 : PetscSqrtReal(t0 * t0 + 4 * r->tau_a * (dd - r->apron) / r->kp);
     }
     r->analytic[i] = sum / 64;
   }
@@ -110,6 +124,9 @@ PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, P
                         "Ridging: tau_a %.4f N/m^2, K_p %.1f N/m^3, analytic ridge %.1f m long, %.4f m high at the %s wall\n",
                         (double)r->tau_a, (double)r->kp, (double)r->length_an, (double)r->height_an,
                         r->axis ? (r->sign > 0 ? "north" : "south") : (r->sign > 0 ? "east" : "west")));
+  if (r->free_edge)
+    PetscCall(PetscPrintf(r->comm, "Ridging: free up-wind edge (-ridging_free_edge): level ice %.1f m long before the ridge\n",
+                          (double)r->apron));
   PetscFunctionReturn(0);
 }
 
@@ -228,6 +245,7 @@ PetscErrorCode RidgingWriteSummary(Ridging r, JSONWriter *w)
   PetscCall(OutputJSONReal(w, "ridge_height_analytic_m", r->height_an));
   PetscCall(OutputJSONReal(w, "ridge_length_m", r->length));
   PetscCall(OutputJSONReal(w, "ridge_length_analytic_m", r->length_an));
+  PetscCall(OutputJSONReal(w, "ridge_level_ice_analytic_m", r->apron));
   PetscCall(OutputJSONReal(w, "profile_error_L2_rel", r->l2_err));
   PetscCall(OutputJSONReal(w, "profile_error_max_m", r->max_err));
   PetscCall(OutputJSONReal(w, "cross_wind_variation_rel", r->cross_var));

@@ -20,6 +20,8 @@ struct _n_Ridging {
   PetscReal  kp;           /* K_p of Eq. 5 (N/m^3) */
   PetscReal  length_an;    /* analytic ridge length (m) */
   PetscReal  height_an;    /* analytic ridge height at the wall (m) */
+  PetscBool  free_edge;    /* -ridging_free_edge: the steady state of a free up-wind edge, level ice before the ridge */
+  PetscReal  apron;        /* the length of that level ice, K_p t0^2 / (4 tau_a) (m); 0 for the paper's profile */
   PetscReal  steady_ratio; /* steady when the kinetic energy falls below this fraction of its peak */
   PetscReal  ke_peak, t_steady;
   PetscReal  height_tol, l2_tol, cross_tol; /* the run fails when the final figures are worse (0: not checked) */

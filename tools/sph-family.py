@@ -10,6 +10,8 @@ n x n cells; its compression c = h_wall / t0 follows from the analytic ridge of 
 particle spacings where that is wider (one particle a cell), the step dt = 0.15 s per metre of cell (60 s at 400 m,
 the harness's), -snes_rtol 1e-2 (ridging-fast.opts), and the run
 lasts until the up-wind edge has crossed L - (ridge length) at the free drift, and 40 % more.
+The analytic ridge is that of a free up-wind edge (-ridging_free_edge): level ice of K_p t0^2 / (4 tau_a) before the
+ridge, which the paper's profile leaves out, 1/(c^2 - 1) of the ridge's length (docs/ridging.md).
 A row passes when the run completes with the ridge height and the profile L2 within 5 % of the analytic ones, or
 stops with exit 77 naming -kernel_sph_check_factor or -kernel_sph_check_mean (it says why it cannot)."""
 import concurrent.futures
@@ -47,7 +49,7 @@ def case_args(dx, n, c, ppc):
     return t0, ["-options_file", os.path.join(icepicrun.TOP, "options", "ridging.opts"), "-grid_nx", str(n), "-grid_ny", str(n),
                 "-grid_lx", f"{L:g}", "-grid_ly", f"{L:g}", "-ice_init_thickness", f"{t0:.6g}", "-kernel_h0", f"{max(0.625 * dx, 1.25 * dx / ppc):g}",
                 "-particles_per_cell", str(ppc), "-ts_dt", f"{dt:g}", "-ts_max_time", f"{T:g}", "-snes_rtol", "1e-2",
-                "-output_fields", "0", "-output_interval", "0", "-icepic_quiet"]
+                "-output_fields", "0", "-output_interval", "0", "-icepic_quiet", "-ridging_free_edge"]
 
 
 def one(case, density):
