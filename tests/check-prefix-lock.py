@@ -2,7 +2,7 @@
 """Two runs never write the same output prefix at once.
 
 usage: check-prefix-lock.py ICEPIC WORKDIR
-A run (the basin, 4 h, an output every 30 min) holds <prefix>.lock from the start of its writing. While it runs, a second
+A run (the basin, 4 h in 6 s steps, an output every 30 min) holds <prefix>.lock from the start of its writing. While it runs, a second
 run with the same -output_prefix, on 1 and then 2 ranks, is refused (exit 65, naming -output_prefix and the process that
 holds it) before it removes or writes anything; the first run completes with its own records only and leaves no lock.
 A run killed with SIGKILL leaves its lock file but not its lock: the next run with that prefix goes ahead.
@@ -37,7 +37,8 @@ def start(n, extra=()):
                             start_new_session=True)
 
 
-first = start(1, ["-ts_max_time", "14400"])
+# 2400 steps of 6 s (about 8 s): on a fast machine 480 steps of 30 s ended before the second runs had been checked
+first = start(1, ["-ts_max_time", "14400", "-ts_dt", "6"])
 # wait for its second progress line: its files are open and it is writing
 seen = 0
 for line in first.stdout:
@@ -48,8 +49,9 @@ for n in (1, 2):
     r = icepicrun.launch(icepic, n, [*scene, "-icepic_quiet"], prefix, keep_summary=True)
     check_that(r.rc == 65 and "-output_prefix" in r.out and "another run" in r.out,
                f"a second run on {n} rank(s) with the prefix in use: refused with exit {r.rc} naming -output_prefix")
-    check_that(r.summary is not None and r.summary["status"] == "running", "the first run's summary was left alone "
-               f"({r.summary and r.summary['status']})")
+    alive = first.poll() is None
+    check_that(alive and r.summary is not None and r.summary["status"] == "running", "the first run's summary was left "
+               f"alone ({r.summary and r.summary['status']}; the first run {'still running' if alive else 'had ended'})")
 rest = first.communicate()[0]
 check_that(first.returncode == 0, f"the first run completed (exit {first.returncode})")
 with h5py.File(prefix + ".h5") as f:
