@@ -14,7 +14,9 @@ typedef struct {
   PetscReal  auto_tol; /* -pc_bandilu_auto_tol: each row's level from its coupling (LevelsFromCoupling()); 0 off */
   PetscInt  *ai, *aj;  /* the block pattern of the matrix the symbolic factorisation saw */
   PetscInt  *li, *lj, *ui, *uj;
-  MatScalar *lv, *uv, *dv;
+  void      *lv, *uv; /* the blocks of L and U: float, or double with -pc_bandilu_single false */
+  PetscBool  single;  /* -pc_bandilu_single: L and U in single precision, the pivots' inverses dv in double */
+  MatScalar *dv;
   MatScalar *w; /* one dense block row of work */
   PetscBool  symbolic;
   PetscInt   level_changes; /* set-ups at which auto_tol's levels changed */
@@ -115,7 +117,10 @@ static PetscErrorCode BandILUSymbolic(BandILU *f, const PetscInt *ai, const Pets
   PetscCall(PetscFree3(next, lev, mark));
   PetscCall(PetscFree(L.lev));
   PetscCall(PetscFree(U.lev));
-  PetscCall(PetscMalloc4(L.n, &f->lj, U.n, &f->uj, 4 * L.n, &f->lv, 4 * U.n, &f->uv));
+  {
+    const size_t bytes = f->single ? sizeof(float) : sizeof(double);
+    PetscCall(PetscMalloc4(L.n, &f->lj, U.n, &f->uj, 4 * L.n * bytes, (char **)&f->lv, 4 * U.n * bytes, (char **)&f->uv));
+  }
   PetscCall(PetscArraycpy(f->lj, L.col, L.n));
   PetscCall(PetscArraycpy(f->uj, U.col, U.n));
   PetscCall(PetscFree(L.col));
@@ -129,61 +134,19 @@ static PetscErrorCode BandILUSymbolic(BandILU *f, const PetscInt *ai, const Pets
 /* Row-oriented (IKJ) elimination into a dense block row: the row's pattern is zeroed and loaded, each pivot
  * block becomes L's block and subtracts its multiple of U's row. Updates that land outside the pattern go to
  * places no later step of this row reads, and the next row that holds such a place zeroes it first. */
-static PetscErrorCode BandILUNumeric(PC pc, BandILU *f, const MatScalar *aa)
-{
-  const PetscInt n     = f->n;
-  MatScalar     *w     = f->w;
-  PetscLogDouble flops = 0;
-
-  PetscFunctionBeginUser;
-  for (PetscInt i = 0; i < n; i++) {
-    MatScalar *d = &w[4 * i], det;
-    for (PetscInt p = f->li[i]; p < f->li[i + 1]; p++) PetscArrayzero(&w[4 * f->lj[p]], 4);
-    for (PetscInt p = f->ui[i]; p < f->ui[i + 1]; p++) PetscArrayzero(&w[4 * f->uj[p]], 4);
-    d[0] = d[1] = d[2] = d[3] = 0;
-    for (PetscInt p = f->ai[i]; p < f->ai[i + 1]; p++) { /* SeqBAIJ's blocks are column-major */
-      MatScalar       *t = &w[4 * f->aj[p]];
-      const MatScalar *v = &aa[4 * p];
-      t[0] = v[0], t[1] = v[2], t[2] = v[1], t[3] = v[3];
-    }
-    for (PetscInt p = f->li[i]; p < f->li[i + 1]; p++) {
-      const PetscInt   k = f->lj[p], *uj = f->uj;
-      const MatScalar *a = &w[4 * k], *q = &f->dv[4 * k];
-      MatScalar        l0, l1, l2, l3;
-      if (a[0] == 0 && a[1] == 0 && a[2] == 0 && a[3] == 0) {
-        PetscArrayzero(&f->lv[4 * p], 4);
-        continue;
-      }
-      /* in locals: w, L and U are separate arrays, but the compiler cannot know it */
-      l0 = a[0] * q[0] + a[1] * q[2], l1 = a[0] * q[1] + a[1] * q[3];
-      l2 = a[2] * q[0] + a[3] * q[2], l3 = a[2] * q[1] + a[3] * q[3];
-      f->lv[4 * p] = l0, f->lv[4 * p + 1] = l1, f->lv[4 * p + 2] = l2, f->lv[4 * p + 3] = l3;
-      {
-        const Pair L0 = {l0, l0}, L1 = {l1, l1}, L2 = {l2, l2}, L3 = {l3, l3};
-        for (PetscInt r = f->ui[k]; r < f->ui[k + 1]; r++) {
-          Pair       *t = (Pair *)&w[4 * uj[r]];
-          const Pair *u = (const Pair *)&f->uv[4 * r];
-          t[0] -= L0 * u[0] + L1 * u[1];
-          t[1] -= L2 * u[0] + L3 * u[1];
-        }
-      }
-      flops += 12 + 16.0 * (f->ui[k + 1] - f->ui[k]);
-    }
-    det = d[0] * d[3] - d[1] * d[2];
-    if (det == 0 || PetscIsInfOrNanScalar(det)) { /* a zero or undefined pivot: the solve fails and the step is retried */
-      PetscCall(PetscInfo(pc, "Zero pivot in block row %" PetscInt_FMT " (determinant %g)\n", i, (double)det));
-      PetscCall(PCSetFailedReason(pc, PC_FACTOR_NUMERIC_ZEROPIVOT));
-      PetscFunctionReturn(0);
-    }
-    {
-      MatScalar *v = &f->dv[4 * i];
-      v[0] = d[3] / det, v[1] = -d[1] / det, v[2] = -d[2] / det, v[3] = d[0] / det;
-    }
-    for (PetscInt p = f->ui[i]; p < f->ui[i + 1]; p++) PetscArraycpy(&f->uv[4 * p], &w[4 * f->uj[p]], 4);
-  }
-  PetscCall(PetscLogFlops(flops + 10.0 * n));
-  PetscFunctionReturn(0);
-}
+/* Single-precision factors halve the bytes that every triangular solve reads from memory: on box2001 the solves,
+ * bandwidth-bound from about 10^5 cells, ran 2.2 to 2.3 times faster at 320^2 and 640^2 with the same Krylov
+ * iterations to within 3 % (docs/momentum.md). The elimination's work row, the pivots and every sum stay double. */
+#define FACTOR double
+#define KERNEL(name) BandILU##name##Double
+#include "bandilu_kernels.h"
+#undef FACTOR
+#undef KERNEL
+#define FACTOR float
+#define KERNEL(name) BandILU##name##Single
+#include "bandilu_kernels.h"
+#undef FACTOR
+#undef KERNEL
 
 /* Each block row's level from the matrix: with D the row's diagonal block and q = |D^-1| sum |A_rc| over its other
  * blocks (infinity norms), the entries of the factors decay like q^k at k nodes from the diagonal, so the first
@@ -272,7 +235,7 @@ static PetscErrorCode PCSetUp_BandILU(PC pc)
   PetscCall(MatRestoreRowIJ(P, 0, PETSC_FALSE, PETSC_TRUE, &nb, &ai, &aj, &done));
   PetscCall(PetscLogEventBegin(EV_BANDILU_NUMERIC, pc, P, 0, 0));
   PetscCall(MatSeqBAIJGetArray(P, &aa));
-  PetscCall(BandILUNumeric(pc, f, aa));
+  PetscCall(f->single ? BandILUNumericSingle(pc, f, aa) : BandILUNumericDouble(pc, f, aa));
   PetscCall(MatSeqBAIJRestoreArray(P, &aa));
   PetscCall(PetscLogEventEnd(EV_BANDILU_NUMERIC, pc, P, 0, 0));
   PetscFunctionReturn(0);
@@ -291,25 +254,10 @@ static PetscErrorCode PCApply_BandILU(PC pc, Vec x, Vec y)
   PetscCall(PetscLogEventBegin(EV_BANDILU_SOLVE, pc, x, y, 0));
   PetscCall(VecGetArrayRead(x, &b));
   PetscCall(VecGetArray(y, &t));
-  for (PetscInt i = 0; i < n; i++) { /* L t = b */
-    PetscScalar s0 = b[2 * i], s1 = b[2 * i + 1];
-    for (PetscInt p = f->li[i]; p < f->li[i + 1]; p++) {
-      const MatScalar   *l = &f->lv[4 * p];
-      const PetscScalar *z = &t[2 * f->lj[p]];
-      s0 -= l[0] * z[0] + l[1] * z[1], s1 -= l[2] * z[0] + l[3] * z[1];
-    }
-    t[2 * i] = s0, t[2 * i + 1] = s1;
-  }
-  for (PetscInt i = n - 1; i >= 0; i--) { /* U y = t, in place */
-    PetscScalar      s0 = t[2 * i], s1 = t[2 * i + 1];
-    const MatScalar *d = &f->dv[4 * i];
-    for (PetscInt p = f->ui[i]; p < f->ui[i + 1]; p++) {
-      const MatScalar   *u = &f->uv[4 * p];
-      const PetscScalar *z = &t[2 * f->uj[p]];
-      s0 -= u[0] * z[0] + u[1] * z[1], s1 -= u[2] * z[0] + u[3] * z[1];
-    }
-    t[2 * i] = d[0] * s0 + d[1] * s1, t[2 * i + 1] = d[2] * s0 + d[3] * s1;
-  }
+  if (f->single)
+    BandILUSolveSingle(f, b, t);
+  else
+    BandILUSolveDouble(f, b, t);
   PetscCall(VecRestoreArray(y, &t));
   PetscCall(VecRestoreArrayRead(x, &b));
   PetscCall(PetscLogFlops(8.0 * (f->li[n] + f->ui[n]) + 6.0 * n));
@@ -347,10 +295,11 @@ static PetscErrorCode PCView_BandILU(PC pc, PetscViewer viewer)
   }
   if (f->symbolic)
     PetscCall(PetscViewerASCIIPrintf(viewer,
-                                     "  factor blocks %" PetscInt_FMT " (L) + %" PetscInt_FMT " (U) + %" PetscInt_FMT
+                                     "  factor blocks %" PetscInt_FMT " (L) + %" PetscInt_FMT
+                                     " (U, both in %s precision) + %" PetscInt_FMT
                                      " (diagonal), %.3g times the matrix's %" PetscInt_FMT "\n",
-                                     f->li[f->n], f->ui[f->n], f->n, (double)(f->li[f->n] + f->ui[f->n] + f->n) / f->ai[f->n],
-                                     f->ai[f->n]));
+                                     f->li[f->n], f->ui[f->n], f->single ? "single" : "double", f->n,
+                                     (double)(f->li[f->n] + f->ui[f->n] + f->n) / f->ai[f->n], f->ai[f->n]));
   PetscFunctionReturn(0);
 }
 
@@ -377,8 +326,11 @@ static PetscErrorCode PCDestroy_BandILU(PC pc)
   PetscCall(PetscFree(f->level));
   PetscCall(PetscFree(pc->data));
   PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetLevels_C", NULL));
+  PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetSingle_C", NULL));
   PetscFunctionReturn(0);
 }
+
+static PetscErrorCode PCBandILUSetSingle_BandILU(PC, PetscBool);
 
 static PetscErrorCode PCSetFromOptions_BandILU(PC pc, PetscOptionItems *PetscOptionsObject)
 {
@@ -394,6 +346,14 @@ static PetscErrorCode PCSetFromOptions_BandILU(PC pc, PetscOptionItems *PetscOpt
                              "Each row's level from its coupling: the least that drops fill of at most this size relative "
                              "to what it keeps (1), in [0, 1); 0: -pc_bandilu_level on every row",
                              "PCBandILUSetLevels", f->auto_tol, &f->auto_tol, NULL));
+  {
+    PetscBool single = f->single;
+    PetscCall(PetscOptionsBool("-pc_bandilu_single",
+                               "Keep the factors L and U in single precision (the pivots' inverses and all sums in double), "
+                               "which halves the memory traffic of the triangular solves; false: double",
+                               "PCBandILUSetSingle", single, &single, NULL));
+    PetscCall(PCBandILUSetSingle_BandILU(pc, single));
+  }
   PetscCheck(f->auto_tol >= 0 && f->auto_tol < 1, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
              "-pc_bandilu_auto_tol %g is not in [0, 1)", (double)f->auto_tol);
   PetscCheck(f->uniform <= BANDILU_LEVEL_MAX, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
@@ -418,12 +378,23 @@ static PetscErrorCode PCBandILUSetLevels_BandILU(PC pc, PetscInt nrows, const Pe
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode PCBandILUSetSingle_BandILU(PC pc, PetscBool single)
+{
+  BandILU *f = (BandILU *)pc->data;
+
+  PetscFunctionBeginUser;
+  if (single != f->single) f->symbolic = PETSC_FALSE; /* the next set-up allocates the factors anew */
+  f->single = single;
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode PCCreate_BandILU(PC pc)
 {
   BandILU *f;
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&f));
+  f->single               = PETSC_TRUE;
   pc->data                = f;
   pc->ops->setup          = PCSetUp_BandILU;
   pc->ops->apply          = PCApply_BandILU;
@@ -432,6 +403,7 @@ static PetscErrorCode PCCreate_BandILU(PC pc)
   pc->ops->destroy        = PCDestroy_BandILU;
   pc->ops->setfromoptions = PCSetFromOptions_BandILU;
   PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetLevels_C", PCBandILUSetLevels_BandILU));
+  PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetSingle_C", PCBandILUSetSingle_BandILU));
   PetscFunctionReturn(0);
 }
 
@@ -461,6 +433,14 @@ PetscErrorCode PCBandILUSetLevels(PC pc, PetscInt nrows, const PetscInt level[])
   PetscFunctionBeginUser;
   PetscValidHeaderSpecific(pc, PC_CLASSID, 1);
   PetscUseMethod(pc, "PCBandILUSetLevels_C", (PC, PetscInt, const PetscInt[]), (pc, nrows, level));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PCBandILUSetSingle(PC pc, PetscBool single)
+{
+  PetscFunctionBeginUser;
+  PetscValidHeaderSpecific(pc, PC_CLASSID, 1);
+  PetscUseMethod(pc, "PCBandILUSetSingle_C", (PC, PetscBool), (pc, single));
   PetscFunctionReturn(0);
 }
 

@@ -21,6 +21,10 @@ PETSC_INTERN PetscErrorCode PCBandILURegister(void);
  * nrows block rows of the matrix. A later set-up factorises anew. */
 PETSC_INTERN PetscErrorCode PCBandILUSetLevels(PC pc, PetscInt nrows, const PetscInt level[]);
 
+/* Whether a PCBANDILU keeps its factors L and U in single precision (the default; -pc_bandilu_single), the pivots'
+ * inverses and all arithmetic in double. A later set-up factorises anew. */
+PETSC_INTERN PetscErrorCode PCBandILUSetSingle(PC pc, PetscBool single);
+
 /* Makes pc (not yet set up) this factorisation of its preconditioning matrix with the given levels: PCSetType() to
  * PCBANDILU and PCBandILUSetLevels(). */
 PETSC_INTERN PetscErrorCode PCSetBandILU(PC pc, PetscInt nrows, const PetscInt level[]);

@@ -1,5 +1,7 @@
-static const char help[] = "Unit tests of IcePIC's ILU in 2 x 2 blocks with a fill level a block row: PETSc's ILU(k) where the "
-                           "levels agree, the exact LU where they allow all fill, a zero pivot reported as a failed solve.\n";
+static const char help[] =
+    "Unit tests of IcePIC's ILU in 2 x 2 blocks with a fill level a block row: PETSc's ILU(k) where the "
+    "levels agree, the exact LU where they allow all fill, a zero pivot reported as a failed solve; the factors in\n"
+    "double to 1e-12, in single precision (the default) to 1e-6.\n";
 
 #include <petsc.h>
 #include "unit.h"
@@ -40,8 +42,8 @@ static PetscErrorCode GridMatrix(PetscInt m, PetscInt zero_row, Mat *A)
   PetscFunctionReturn(0);
 }
 
-/* y = M^-1 x for the banded ILU with the given levels. */
-static PetscErrorCode ApplyBandILU(Mat A, const PetscInt *level, Vec x, Vec y, PCFailedReason *reason)
+/* y = M^-1 x for the banded ILU with the given levels, its factors in single or double precision. */
+static PetscErrorCode ApplyBandILU(Mat A, const PetscInt *level, PetscBool single, Vec x, Vec y, PCFailedReason *reason)
 {
   PC       pc;
   PetscInt n;
@@ -51,6 +53,7 @@ static PetscErrorCode ApplyBandILU(Mat A, const PetscInt *level, Vec x, Vec y, P
   PetscCall(PCCreate(PETSC_COMM_SELF, &pc));
   PetscCall(PCSetOperators(pc, A, A));
   PetscCall(PCSetBandILU(pc, n / 2, level));
+  PetscCall(PCBandILUSetSingle(pc, single));
   PetscCall(PCSetUp(pc));
   PetscCall(PCGetFailedReason(pc, reason));
   if (*reason == PC_NOERROR) PetscCall(PCApply(pc, x, y));
@@ -76,39 +79,47 @@ int main(int argc, char **argv)
   PetscCall(VecDuplicate(x, &r));
   PetscCall(VecSetRandom(x, NULL));
   PetscCall(VecNorm(x, NORM_2, &nx));
-  /* the same level in every row: PETSc's own ILU(k) of the same blocks, to rounding */
-  for (PetscInt k = 0; k <= 4; k++) {
-    PC pc;
-    for (PetscInt i = 0; i < n; i++) level[i] = k;
-    PetscCall(ApplyBandILU(A, level, x, y, &reason));
-    PetscCall(PCCreate(PETSC_COMM_SELF, &pc));
-    PetscCall(PCSetOperators(pc, A, A));
-    PetscCall(PCSetType(pc, PCILU));
-    PetscCall(PCFactorSetLevels(pc, k));
-    PetscCall(PCApply(pc, x, z));
-    PetscCall(PCDestroy(&pc));
-    PetscCall(VecAXPY(z, -1.0, y));
-    PetscCall(VecNorm(z, NORM_2, &err));
-    PetscCall(VecNorm(y, NORM_2, &nx));
-    PetscCall(PetscSNPrintf(what, sizeof(what),
-                            "every row at level %" PetscInt_FMT ": PETSc's ILU(%" PetscInt_FMT ") (within 1e-12)", k, k));
-    PetscCall(Report((PetscBool)(reason == PC_NOERROR && err < 1e-12 * nx), what, err / nx, 1e-12, &failures));
+  /* the same level in every row: PETSc's own ILU(k) of the same blocks, to the rounding of the factors' precision
+   * (single's unit roundoff is 6e-8) */
+  for (PetscInt prec = 0; prec < 2; prec++) {
+    const PetscBool single = (PetscBool)(prec == 1);
+    const PetscReal tol    = single ? 1e-6 : 1e-12;
+    const char     *name   = single ? "single" : "double";
+    for (PetscInt k = 0; k <= 4; k++) {
+      PC pc;
+      for (PetscInt i = 0; i < n; i++) level[i] = k;
+      PetscCall(ApplyBandILU(A, level, single, x, y, &reason));
+      PetscCall(PCCreate(PETSC_COMM_SELF, &pc));
+      PetscCall(PCSetOperators(pc, A, A));
+      PetscCall(PCSetType(pc, PCILU));
+      PetscCall(PCFactorSetLevels(pc, k));
+      PetscCall(PCApply(pc, x, z));
+      PetscCall(PCDestroy(&pc));
+      PetscCall(VecAXPY(z, -1.0, y));
+      PetscCall(VecNorm(z, NORM_2, &err));
+      PetscCall(VecNorm(y, NORM_2, &nx));
+      PetscCall(PetscSNPrintf(what, sizeof(what),
+                              "every row at level %" PetscInt_FMT ", factors in %s: PETSc's ILU(%" PetscInt_FMT ") (within %g)",
+                              k, name, k, (double)tol));
+      PetscCall(Report((PetscBool)(reason == PC_NOERROR && err < tol * nx), what, err / nx, tol, &failures));
+    }
+    /* levels that allow all the fill: the exact LU, so A y = x */
+    for (PetscInt i = 0; i < n; i++) level[i] = BANDILU_LEVEL_MAX;
+    PetscCall(ApplyBandILU(A, level, single, x, y, &reason));
+    PetscCall(MatMult(A, y, r));
+    PetscCall(VecAXPY(r, -1.0, x));
+    PetscCall(VecNorm(r, NORM_2, &err));
+    PetscCall(VecNorm(x, NORM_2, &nx));
+    PetscCall(PetscSNPrintf(what, sizeof(what), "level 20 on a 7 x 7 grid, factors in %s: the exact LU (residual within %g)",
+                            name, (double)tol));
+    PetscCall(Report((PetscBool)(reason == PC_NOERROR && err < tol * nx), what, err / nx, tol, &failures));
   }
-  /* levels that allow all the fill: the exact LU, so A y = x */
-  for (PetscInt i = 0; i < n; i++) level[i] = BANDILU_LEVEL_MAX;
-  PetscCall(ApplyBandILU(A, level, x, y, &reason));
-  PetscCall(MatMult(A, y, r));
-  PetscCall(VecAXPY(r, -1.0, x));
-  PetscCall(VecNorm(r, NORM_2, &err));
-  PetscCall(VecNorm(x, NORM_2, &nx));
-  PetscCall(Report((PetscBool)(reason == PC_NOERROR && err < 1e-12 * nx),
-                   "level 20 on a 7 x 7 grid: the exact LU (residual within 1e-12)", err / nx, 1e-12, &failures));
   /* levels by column band, 0 on the west and 4 on the east: between ILU(0) and ILU(4) of the whole matrix */
   {
     PetscReal res[3];
     for (PetscInt q = 0; q < 3; q++) {
       for (PetscInt i = 0; i < n; i++) level[i] = q == 0 ? 0 : q == 2 ? 4 : ((i % m) < m / 2 ? 0 : 4);
-      PetscCall(ApplyBandILU(A, level, x, y, &reason));
+      PetscCall(ApplyBandILU(A, level, PETSC_TRUE, x, y, &reason));
       PetscCall(MatMult(A, y, r));
       PetscCall(VecAXPY(r, -1.0, x));
       PetscCall(VecNorm(r, NORM_2, &res[q]));
@@ -121,7 +132,7 @@ int main(int argc, char **argv)
   /* a zero pivot fails the factorisation, as PETSc's ILU does, instead of dividing by zero */
   PetscCall(GridMatrix(m, 0, &A));
   for (PetscInt i = 0; i < n; i++) level[i] = 0;
-  PetscCall(ApplyBandILU(A, level, x, y, &reason));
+  PetscCall(ApplyBandILU(A, level, PETSC_TRUE, x, y, &reason));
   PetscCall(Report((PetscBool)(reason == PC_FACTOR_NUMERIC_ZEROPIVOT),
                    "a zero diagonal block: the factorisation fails (zero pivot)", (PetscReal)reason, 0, &failures));
   PetscCall(MatDestroy(&A));

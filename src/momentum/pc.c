@@ -134,6 +134,7 @@ static PetscErrorCode DefaultSubLevels(Momentum m, KSP ksp)
         PetscCall(PetscMalloc1(nr, &level));
         for (PetscInt r = 0; r < nr; r++) level[r] = MOMENTUM_ILU_LEVELS;
         PetscCall(PCSetBandILU(sub_pc, nr, level));
+        PetscCall(PCSetFromOptions(sub_pc)); /* its own options, -sub_pc_bandilu_single, apply to the default too */
         PetscCall(PetscFree(level));
         continue;
       }
