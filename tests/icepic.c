@@ -118,6 +118,15 @@
     args: -grid_n 160 -ts_max_time 7200 -icepic_quiet -output_fields 0
     args: -output_prefix box2001_160
 
+  # box2001 with the default solver, whose blocks' ILU keeps its factors in single precision (true) or double: the
+  # same summary at 80^2 and 160^2, 1 and 2 ranks
+  test:
+    suffix: box2001_default
+    nsize: {{1 2}separate output}
+    timeoutfactor: 4
+    args: -options_file ${srcdir}/../options/box2001.opts -grid_n {{80 160}separate output} -ts_max_time 7200
+    args: -sub_pc_bandilu_single {{true false}separate output} -icepic_quiet -output_fields 0 -output_prefix box2001_default
+
   # Ice at rest (no wind, no current, no Coriolis) is the exact solution: each step converges at once (0 or 1
   # nonlinear iterations) on the absolute tolerance from its forces, not on -snes_rtol, which rounding cannot meet.
   test:
