@@ -1,5 +1,6 @@
 #include "bandilu.h"
 #include "log.h"
+#include "options.h"
 #include <petsc/private/pcimpl.h> /* a PC type of IcePIC's own fills in pc->ops, as PETSc's own types do */
 
 #if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX)
@@ -348,6 +349,8 @@ static PetscErrorCode PCSetFromOptions_BandILU(PC pc, PetscOptionItems *PetscOpt
                              "PCBandILUSetLevels", f->auto_tol, &f->auto_tol, NULL));
   {
     PetscBool single = f->single;
+    PetscCall(OptionsCheckBoolValue(PetscObjectComm((PetscObject)pc), PetscOptionsObject->options, PetscOptionsObject->prefix,
+                                    "-pc_bandilu_single"));
     PetscCall(PetscOptionsBool("-pc_bandilu_single",
                                "Keep the factors L and U in single precision (the pivots' inverses and all sums in double), "
                                "which halves the memory traffic of the triangular solves; false: double",

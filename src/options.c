@@ -66,10 +66,28 @@ PetscErrorCode OptionsEnumRecorded(PetscOptionItems *obj, const char opt[], cons
   PetscFunctionReturn(0);
 }
 
+/* PETSc's own parse of a true/false value stops with "Unknown logical value" and no option name: the name first. */
+PetscErrorCode OptionsCheckBoolValue(MPI_Comm comm, PetscOptions options, const char prefix[], const char opt[])
+{
+  static const char *const ok[] = {"true", "false", "yes", "no", "on", "off", "1", "0"};
+  char                     v[64];
+  PetscBool                given, valid = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsGetString(options, prefix, opt, v, sizeof(v), &given));
+  if (!given || !v[0]) PetscFunctionReturn(0); /* the name alone is true */
+  for (size_t k = 0; k < sizeof(ok) / sizeof(ok[0]) && !valid; k++) PetscCall(PetscStrcasecmp(v, ok[k], &valid));
+  PetscCheck(valid, comm, PETSC_ERR_ARG_WRONG,
+             "Option -%s%s: value %s is not true or false (true, false, yes, no, on, off, 1, 0)", prefix ? prefix : "",
+             opt + (opt[0] == '-'), v);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OptionsBoolRecorded(PetscOptionItems *obj, const char opt[], const char text[], const char man[], PetscBool cur,
                                    PetscBool *val, PetscBool *set)
 {
   PetscFunctionBeginUser;
+  PetscCall(OptionsCheckBoolValue(obj->comm, obj->options, obj->prefix, opt));
   PetscCall(PetscOptionsBool_Private(obj, opt, text, man, cur, val, set));
   RecordChoice(obj->prefix, opt, (int)*val);
   PetscFunctionReturn(0);

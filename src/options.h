@@ -27,6 +27,8 @@ PETSC_INTERN PetscErrorCode OptionsEnumRecorded(PetscOptionItems *, const char[]
                                                 PetscEnum, PetscEnum *, PetscBool *);
 PETSC_INTERN PetscErrorCode OptionsBoolRecorded(PetscOptionItems *, const char[], const char[], const char[], PetscBool,
                                                 PetscBool *, PetscBool *);
+/* Errors out, naming the option, when opt (under prefix) has a value that is not a true/false one */
+PETSC_INTERN PetscErrorCode OptionsCheckBoolValue(MPI_Comm, PetscOptions, const char prefix[], const char opt[]);
 #define OptionsEnum(a, b, c, d, e, f, g) OptionsEnumRecorded(PetscOptionsObject, a, b, c, d, e, f, g)
 #define OptionsBool(a, b, c, d, e, f) OptionsBoolRecorded(PetscOptionsObject, a, b, c, d, e, f)
 PETSC_INTERN PetscBool OptionsRecorded(const char name[]);

@@ -30,6 +30,8 @@ cases=(
   "-ice_init_concentration_ramp|Options -ice_init_concentration and -ice_init_concentration_ramp are incompatible"
   "-sub_pc_type bandilu -pc_type bjacobi -momentum_mat_type baij -sub_pc_bandilu_level 21|-pc_bandilu_level 21 is not in [0, 20]"
   "-sub_pc_type bandilu -pc_type bjacobi -momentum_mat_type baij -sub_pc_bandilu_auto_tol 1|-pc_bandilu_auto_tol 1. is not in [0, 1)"
+  "-ridging_free_edge maybe|Option -ridging_free_edge: value maybe is not true or false"
+  "-sub_pc_bandilu_single maybe|Option -sub_pc_bandilu_single: value maybe is not true or false"
   "-snow_thickness -0.2|Option -snow_thickness: value -0.2 m is out of range"
   "-ice_delta_floor smoth|-ice_delta_floor"
   "-momentum_jacobian primaldul|Unknown option primaldul for -momentum_jacobian"
