@@ -98,8 +98,8 @@ PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, P
   PetscCheck(r->apron < r->L, r->comm, PETSC_ERR_ARG_OUTOFRANGE,
              "-ridging_free_edge: the level ice before the ridge (%g m) would be longer than the basin (%g m)", (double)r->apron,
              (double)r->L);
-  vol = t0 * (r->L - r->apron);
   b   = r->L - r->apron;
+  vol = t0 * b;
   PetscCheck(RidgeVolume(r, b) > vol, r->comm, PETSC_ERR_ARG_OUTOFRANGE, "The analytic ridge would be longer than the basin");
   for (PetscInt it = 0; it < 200; it++) {
     PetscReal mid = 0.5 * (a + b);

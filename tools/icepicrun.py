@@ -1,6 +1,7 @@
 """What IcePIC's check scripts (tests/) and studies (tools/) share: mpiexec with the environment it needs, one run of
 icepic with its summary, command-line values, and named checks that fail the script."""
 import json
+import math
 import os
 import subprocess
 import sys
@@ -11,6 +12,10 @@ TOP = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), 
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 MPIEXEC = os.environ.get("MPIEXEC", "mpiexec").split()
 Run = namedtuple("Run", "rc out summary cmd")
+# The ridging scene's (options/ridging.opts: Table 1's ice, a 15 m/s wind) wind stress tau_a (N/m^2) and K_p of Eq. 5
+# (N/m^3), from the paper's figures here rather than from the code under test
+RIDGE_TAU = 1.29 * 0.0015 * 15 ** 2
+RIDGE_KP = math.tan(math.pi / 4 + math.radians(46) / 2) ** 2 * (1 - 910 / 1010) * 910 * 9.81
 fails = []
 
 

@@ -28,8 +28,7 @@ floor = icepicrun.arg("--floor", "1.25")
 out = icepicrun.arg("--out", None)
 work = icepicrun.arg("--work", "/tmp/sph-family")
 os.makedirs(work, exist_ok=True)
-TAU = 1.29 * 0.0015 * 15 ** 2
-KP = math.tan(math.pi / 4 + math.radians(46) / 2) ** 2 * (1 - 910 / 1010) * 910 * 9.81
+TAU, KP = icepicrun.RIDGE_TAU, icepicrun.RIDGE_KP
 UFREE = math.sqrt(TAU / (1010 * 0.0045))
 
 # (cell m, cells a side, compression, particles a cell)
