@@ -328,6 +328,7 @@ static PetscErrorCode PCDestroy_BandILU(PC pc)
   PetscCall(PetscFree(pc->data));
   PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetLevels_C", NULL));
   PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetSingle_C", NULL));
+  PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetUniformLevel_C", NULL));
   PetscFunctionReturn(0);
 }
 
@@ -358,9 +359,11 @@ static PetscErrorCode PCSetFromOptions_BandILU(PC pc, PetscOptionItems *PetscOpt
     PetscCall(PCBandILUSetSingle_BandILU(pc, single));
   }
   PetscCheck(f->auto_tol >= 0 && f->auto_tol < 1, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
-             "-pc_bandilu_auto_tol %g is not in [0, 1)", (double)f->auto_tol);
+             "Option -%spc_bandilu_auto_tol %g is not in [0, 1)", PetscOptionsObject->prefix ? PetscOptionsObject->prefix : "",
+             (double)f->auto_tol);
   PetscCheck(f->uniform <= BANDILU_LEVEL_MAX, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
-             "-pc_bandilu_level %" PetscInt_FMT " is not in [0, %d]", f->uniform, BANDILU_LEVEL_MAX);
+             "Option -%spc_bandilu_level %" PetscInt_FMT " is not in [0, %d]",
+             PetscOptionsObject->prefix ? PetscOptionsObject->prefix : "", f->uniform, BANDILU_LEVEL_MAX);
   PetscOptionsHeadEnd();
   PetscFunctionReturn(0);
 }
@@ -378,6 +381,18 @@ static PetscErrorCode PCBandILUSetLevels_BandILU(PC pc, PetscInt nrows, const Pe
   f->n = nrows;
   PetscCall(PetscMalloc1(nrows, &f->level));
   PetscCall(PetscArraycpy(f->level, level, nrows));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode PCBandILUSetUniformLevel_BandILU(PC pc, PetscInt level)
+{
+  BandILU *f = (BandILU *)pc->data;
+
+  PetscFunctionBeginUser;
+  PetscCheck(level >= 0 && level <= BANDILU_LEVEL_MAX, PetscObjectComm((PetscObject)pc), PETSC_ERR_ARG_OUTOFRANGE,
+             "Fill level %" PetscInt_FMT " is not in [0, %d]", level, BANDILU_LEVEL_MAX);
+  if (level != f->uniform && !f->level) f->symbolic = PETSC_FALSE;
+  f->uniform = level;
   PetscFunctionReturn(0);
 }
 
@@ -407,6 +422,7 @@ static PetscErrorCode PCCreate_BandILU(PC pc)
   pc->ops->setfromoptions = PCSetFromOptions_BandILU;
   PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetLevels_C", PCBandILUSetLevels_BandILU));
   PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetSingle_C", PCBandILUSetSingle_BandILU));
+  PetscCall(PetscObjectComposeFunction((PetscObject)pc, "PCBandILUSetUniformLevel_C", PCBandILUSetUniformLevel_BandILU));
   PetscFunctionReturn(0);
 }
 
@@ -436,6 +452,14 @@ PetscErrorCode PCBandILUSetLevels(PC pc, PetscInt nrows, const PetscInt level[])
   PetscFunctionBeginUser;
   PetscValidHeaderSpecific(pc, PC_CLASSID, 1);
   PetscUseMethod(pc, "PCBandILUSetLevels_C", (PC, PetscInt, const PetscInt[]), (pc, nrows, level));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PCBandILUSetUniformLevel(PC pc, PetscInt level)
+{
+  PetscFunctionBeginUser;
+  PetscValidHeaderSpecific(pc, PC_CLASSID, 1);
+  PetscUseMethod(pc, "PCBandILUSetUniformLevel_C", (PC, PetscInt), (pc, level));
   PetscFunctionReturn(0);
 }
 

@@ -21,6 +21,9 @@ PETSC_INTERN PetscErrorCode PCBandILURegister(void);
  * nrows block rows of the matrix. A later set-up factorises anew. */
 PETSC_INTERN PetscErrorCode PCBandILUSetLevels(PC pc, PetscInt nrows, const PetscInt level[]);
 
+/* The level of every block row of a PCBANDILU (not yet set up) that was given no levels a row, and the cap of
+ * -pc_bandilu_auto_tol's: -pc_bandilu_level, which this sets the default of. */
+PETSC_INTERN PetscErrorCode PCBandILUSetUniformLevel(PC pc, PetscInt level);
 /* Whether a PCBANDILU keeps its factors L and U in single precision (the default; -pc_bandilu_single), the pivots'
  * inverses and all arithmetic in double. A later set-up factorises anew. */
 PETSC_INTERN PetscErrorCode PCBandILUSetSingle(PC pc, PetscBool single);

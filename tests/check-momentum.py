@@ -47,6 +47,11 @@ CHECK is one of:
              Eisenstat-Walker forcing (-snes_ksp_ew: fewer linear iterations) complete
              the basin on 1 and 2 ranks within 1e-6 of the default's kinetic energy, with their inner iterations
              counted in the summary's totals
+  blocks     the default solver's blocks (IcePIC's block ILU, made at the first solve) take their -sub_pc_bandilu_*
+             options on box2001's first hour, 1 and 2 ranks: -sub_pc_bandilu_level 2 and 0 give fewer and more GMRES
+             iterations than the default's level 1, -sub_pc_bandilu_auto_tol alone keeps level 1 as its cap (more
+             fill, so fewer iterations than level 0), the kinetic energy the same within 1e-8; -help lists them with
+             the default's level; with bands of fill (-momentum_asm_band_levels) a -sub_pc_bandilu_level is refused
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -547,6 +552,30 @@ elif check == "storage":
                    f"for {r['snes_iterations']} Newton iterations (at most {most} each: ILU(4) is close to exact factors here)")
     check_that(rc["ksp_iterations"] <= 5 * rc["snes_iterations"], f"box2001, 3 h, the scene with kept factors: {rc['ksp_iterations']} "
                f"GMRES iterations for {rc['snes_iterations']} Newton iterations (at most 5 each)")
+elif check == "blocks":
+    top = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    box = ["-options_file", os.path.join(top, "box2001.opts"), "-ts_max_time", "3600", "-output_fields", "0", "-output_interval", "0"]
+    for n in (1, 2):
+        r = {k: run(n, f"blocks_{k}_n{n}", *a, base=box)[0] for k, a in
+             (("default", []), ("level2", ["-sub_pc_bandilu_level", "2"]), ("level0", ["-sub_pc_bandilu_level", "0"]),
+              ("auto", ["-sub_pc_bandilu_auto_tol", "0.3"]))}
+        its = {k: v["ksp_iterations"] for k, v in r.items()}
+        check_that(its["level2"] < its["default"] < its["level0"], f"{n} rank(s): GMRES iterations with -sub_pc_bandilu_level "
+                   f"2, 1 (the default) and 0: {its['level2']} < {its['default']} < {its['level0']} (before 2026-12-24 the "
+                   "option was read and did nothing in the default's blocks)")
+        check_that(its["auto"] < its["level0"], f"{n} rank(s): -sub_pc_bandilu_auto_tol 0.3 alone, {its['auto']} GMRES iterations, "
+                   f"fewer than level 0's {its['level0']} (its cap is the default's level 1; before, 0)")
+        ke = r["default"]["kinetic_energy_J"]
+        d = max(abs(v["kinetic_energy_J"] / ke - 1) for v in r.values())
+        check_that(d <= 1e-8, f"{n} rank(s): the kinetic energy the same with each, within {d:.1e} (<= 1e-8)")
+    out = icepicrun.launch(icepic, 1, ["-help"], os.path.join(work, "blocks_help")).out
+    line = next((l for l in out.splitlines() if l.strip().startswith("-sub_pc_bandilu_level ")), "")
+    check_that("<now 1 " in line, f"-help lists the default's blocks' -sub_pc_bandilu_level with its level 1: {line.strip()!r}")
+    check_that(any(l.strip().startswith("-sub_pc_bandilu_single") for l in out.splitlines()), "-help lists -sub_pc_bandilu_single")
+    _, log = run(2, "blocks_bands", "-momentum_asm_band_levels", "1,3", "-momentum_asm_band_edges", "40", "-sub_pc_bandilu_level", "2",
+                 base=box, expect_fail=True)
+    check_that("-momentum_asm_band_levels and -sub_pc_bandilu_level both set" in log, "bands of fill with -sub_pc_bandilu_level: "
+               "refused, naming both")
 else:
     sys.exit(f"unknown check {check}")
 

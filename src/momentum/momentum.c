@@ -464,6 +464,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MomentumASMSubdomains(m, ksp));
     PetscCall(MomentumILUDefaults(m, ksp));
     PetscCall(MomentumMGSetUp(m, ksp));
+    PetscCall(MomentumHelpBlocks(m, ksp));
   }
   PetscCall(MomentumIterationStartSetUp(m, snes)); /* inner solvers counted; factors kept at a step's first iteration */
   PetscCall(TSSetSolution(m->ts, m->U));

@@ -70,5 +70,6 @@ PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
 /* mg.c */
 PETSC_INTERN PetscErrorCode MomentumMGSetUp(Momentum, KSP);
+PETSC_INTERN PetscErrorCode MomentumHelpBlocks(Momentum, KSP);
 
 #endif

@@ -124,18 +124,15 @@ static PetscErrorCode DefaultSubLevels(Momentum m, KSP ksp)
     if (!chosen) {
       Mat       Pk;
       PetscBool seqbaij;
-      PetscInt  bs, nr, *level;
+      PetscInt  bs;
       PetscCall(KSPGetOperators(sub[k], NULL, &Pk));
       PetscCall(PetscObjectTypeCompare((PetscObject)Pk, MATSEQBAIJ, &seqbaij));
       PetscCall(MatGetBlockSize(Pk, &bs));
-      if (seqbaij && bs == 2) {
-        PetscCall(MatGetLocalSize(Pk, &nr, NULL));
-        nr /= 2;
-        PetscCall(PetscMalloc1(nr, &level));
-        for (PetscInt r = 0; r < nr; r++) level[r] = MOMENTUM_ILU_LEVELS;
-        PetscCall(PCSetBandILU(sub_pc, nr, level));
-        PetscCall(PCSetFromOptions(sub_pc)); /* its own options, -sub_pc_bandilu_single, apply to the default too */
-        PetscCall(PetscFree(level));
+      if (seqbaij && bs == 2) { /* the level as the default of -sub_pc_bandilu_level, which then replaces it */
+        PetscCall(PCBandILURegister());
+        PetscCall(PCSetType(sub_pc, PCBANDILU));
+        PetscCall(PCBandILUSetUniformLevel(sub_pc, MOMENTUM_ILU_LEVELS));
+        PetscCall(PCSetFromOptions(sub_pc)); /* its own options, -sub_pc_bandilu_*, apply to the default too */
         continue;
       }
     }
@@ -171,6 +168,9 @@ static PetscErrorCode BandOptionsCheck(Momentum m, const char *prefix)
   PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_factor_levels", &set)); /* which the bands' levels would replace */
   PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
              "Options -momentum_asm_band_levels and -sub_pc_factor_levels both set: give one");
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-sub_pc_bandilu_level", &set)); /* the same for the rows' levels */
+  PetscCheck(!set, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Options -momentum_asm_band_levels and -sub_pc_bandilu_level both set: give one");
   for (PetscInt k = 0; k < m->opt.asm_nbands - 1; k++)
     PetscCheck(m->opt.asm_band_edge[k] > 0 && m->opt.asm_band_edge[k] < m->grid->nx, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
                "Option -momentum_asm_band_edges: %" PetscInt_FMT " is not in (0, %" PetscInt_FMT "), the grid's cell columns",
@@ -427,5 +427,35 @@ PetscErrorCode MomentumIterationStartSetUp(Momentum m, SNES snes)
   PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));
   PetscCall(PetscContainerDestroy(&c));
   PetscCall(SNESSetUpdate(snes, MomentumIterationStart));
+  PetscFunctionReturn(0);
+}
+
+/* -help: the default's blocks get their solvers at the first solve, after -help has printed, so their options (the
+ * block ILU's -sub_pc_bandilu_*) would never show; listed here from a solver of that kind that is made for nothing
+ * else. Only for the blocks IcePIC makes bandilu: a -sub_pc_type of the user's lists its own. */
+PetscErrorCode MomentumHelpBlocks(Momentum m, KSP ksp)
+{
+  PC          pc, sub;
+  PetscBool   help, blocks, chosen;
+  const char *prefix;
+  char        sub_prefix[256];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  if (!help || !MomentumStorageBlocked(m)) PetscFunctionReturn(0);
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCASM, PCBJACOBI, ""));
+  PetscCall(PCGetOptionsPrefix(pc, &prefix));
+  PetscCall(PetscSNPrintf(sub_prefix, sizeof(sub_prefix), "%ssub_", prefix ? prefix : ""));
+  PetscCall(PetscOptionsHasName(NULL, sub_prefix, "-pc_type", &chosen));
+  if (!blocks || chosen) PetscFunctionReturn(0);
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX) /* PCBANDILU exists */
+  PetscCall(PCCreate(m->comm, &sub));
+  PetscCall(PCSetOptionsPrefix(sub, sub_prefix));
+  PetscCall(PCSetType(sub, PCBANDILU));
+  PetscCall(PCBandILUSetUniformLevel(sub, MOMENTUM_ILU_LEVELS)); /* as DefaultSubLevels() gives the blocks */
+  PetscCall(PCSetFromOptions(sub));
+  PetscCall(PCDestroy(&sub));
+#endif
   PetscFunctionReturn(0);
 }
