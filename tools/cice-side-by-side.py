@@ -8,8 +8,9 @@ CICE is built outside the project (../shared/notes/cice-side-by-side.md gives ev
 here): --cice-exe is its executable (serial build), --cice-in the ice_in of its box2001 case at 80^2
 (`cice.setup -g gbox80 -s box2001`). For each size the namelist is that one with nx_global, ny_global, the one block,
 dxrect and dyrect (1280 km over n cells), npt = --steps, no history or restart files, and kdyn (1: EVP with ndte
-subcycles). IcePIC runs options/box2001.opts at -grid_n n with its default solver for the same steps. Each round runs
-every size, CICE then IcePIC, on 1 rank each; the figures are medians over the rounds:
+subcycles; 3: CICE's Picard VP solver with the case's settings). IcePIC runs options/box2001.opts at -grid_n n
+with its default solver for the same steps. Each round runs every size, CICE then IcePIC, on 1 rank each; the
+figures are medians over the rounds:
   CICE: its Dynamics timer a step (Timer 3; the whole run's Total is printed too);
   IcePIC: its run loop a step (the summary's wall_time_s, set-up excluded), which includes the particle cycle,
   the output checks and the diagnostics besides the momentum solve, so it is the larger of the two measures.
