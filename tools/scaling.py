@@ -113,7 +113,8 @@ lines = ["# The solver at scale", "",
          "running). Each scene runs its own options at each size, box2001 with the default solver and the basin at dt =",
          "30 s (60 s carries the ice more than a cell a step at 1024²); basin-mg is the basin with `-pc_type mg` (geometric",
          "multigrid on the staggered grid, docs/momentum.md). Time a step is the run loop's (set-up excluded), memory the",
-         "largest of a rank: its resident size and what PETSc's malloc holds at most (-memory_view).", ""]
+         "largest of a rank: its resident size and what PETSc's malloc holds at most (-memory_view). The designs tried",
+         "on box2001 beside the default, a row each, are in docs/solver-designs.md.", ""]
 for scene in SCENES:
     if not any(r["scene"] == scene for r in rows):
         continue
