@@ -68,8 +68,8 @@ PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumIterationStartSetUp(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
+PETSC_INTERN PetscErrorCode MomentumHelpBlocks(Momentum, KSP);
 /* mg.c */
 PETSC_INTERN PetscErrorCode MomentumMGSetUp(Momentum, KSP);
-PETSC_INTERN PetscErrorCode MomentumHelpBlocks(Momentum, KSP);
 
 #endif

@@ -86,6 +86,32 @@ static PetscErrorCode ASMBandLevels(Momentum m, KSP ksp)
   PetscFunctionReturn(0);
 }
 
+/* Whether a block solver under this prefix is left to IcePIC: neither -sub_pc_type nor -sub_pc_factor_levels given. */
+static PetscErrorCode BlockSolverUnchosen(const char prefix[], PetscBool *unchosen)
+{
+  PetscBool type, levels;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_type", &type));
+  PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &levels));
+  *unchosen = (PetscBool)(!type && !levels);
+  PetscFunctionReturn(0);
+}
+
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX) /* PCBANDILU exists */
+/* The default's block solver: IcePIC's block ILU with its level as the default of -sub_pc_bandilu_level, which then
+ * replaces it, as its other options do. */
+static PetscErrorCode BlockBandILU(PC sub_pc)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PCBandILURegister());
+  PetscCall(PCSetType(sub_pc, PCBANDILU));
+  PetscCall(PCBandILUSetUniformLevel(sub_pc, MOMENTUM_ILU_LEVELS));
+  PetscCall(PCSetFromOptions(sub_pc));
+  PetscFunctionReturn(0);
+}
+#endif
+
 /* The default fill of the momentum's ILU (MOMENTUM_ILU_LEVELS, where PETSc's is 0) for the blocks of block Jacobi or
  * additive Schwarz, whose solvers exist only after the outer set-up and are factorised at the first solve: given in
  * between, like the bands' levels. A block in 2 x 2 blocks (SeqBAIJ) whose solver nobody chose is factored by IcePIC's
@@ -96,7 +122,7 @@ static PetscErrorCode DefaultSubLevels(Momentum m, KSP ksp)
   PC          pc;
   KSP        *sub;
   PetscInt    n = 0;
-  PetscBool   bjacobi, isasm, set;
+  PetscBool   bjacobi, isasm;
   const char *prefix;
 
   PetscFunctionBeginUser;
@@ -112,27 +138,24 @@ static PetscErrorCode DefaultSubLevels(Momentum m, KSP ksp)
     PetscCall(PCASMGetSubKSP(pc, &n, NULL, &sub));
   for (PetscInt k = 0; k < n; k++) {
     PC        sub_pc;
-    PetscBool ilu;
+    PetscBool ilu, levels;
     PetscCall(KSPGetPC(sub[k], &sub_pc));
     PetscCall(PCGetOptionsPrefix(sub_pc, &prefix));
-    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &set));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_factor_levels", &levels));
     PetscCall(PetscObjectTypeCompare((PetscObject)sub_pc, PCILU, &ilu));
-    if (!ilu || set) continue;
-#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX) /* PCBANDILU exists */
-    PetscBool chosen;
-    PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_type", &chosen));
-    if (!chosen) {
+    if (!ilu || levels) continue;
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX)
+    PetscBool unchosen;
+    PetscCall(BlockSolverUnchosen(prefix, &unchosen));
+    if (unchosen) {
       Mat       Pk;
       PetscBool seqbaij;
       PetscInt  bs;
       PetscCall(KSPGetOperators(sub[k], NULL, &Pk));
       PetscCall(PetscObjectTypeCompare((PetscObject)Pk, MATSEQBAIJ, &seqbaij));
       PetscCall(MatGetBlockSize(Pk, &bs));
-      if (seqbaij && bs == 2) { /* the level as the default of -sub_pc_bandilu_level, which then replaces it */
-        PetscCall(PCBandILURegister());
-        PetscCall(PCSetType(sub_pc, PCBANDILU));
-        PetscCall(PCBandILUSetUniformLevel(sub_pc, MOMENTUM_ILU_LEVELS));
-        PetscCall(PCSetFromOptions(sub_pc)); /* its own options, -sub_pc_bandilu_*, apply to the default too */
+      if (seqbaij && bs == 2) {
+        PetscCall(BlockBandILU(sub_pc));
         continue;
       }
     }
@@ -431,12 +454,12 @@ PetscErrorCode MomentumIterationStartSetUp(Momentum m, SNES snes)
 }
 
 /* -help: the default's blocks get their solvers at the first solve, after -help has printed, so their options (the
- * block ILU's -sub_pc_bandilu_*) would never show; listed here from a solver of that kind that is made for nothing
- * else. Only for the blocks IcePIC makes bandilu: a -sub_pc_type of the user's lists its own. */
+ * block ILU's -sub_pc_bandilu_*) would never show; listed here from a solver made as DefaultSubLevels() makes them,
+ * for nothing else. Only where the blocks will be IcePIC's block ILU. */
 PetscErrorCode MomentumHelpBlocks(Momentum m, KSP ksp)
 {
-  PC          pc, sub;
-  PetscBool   help, blocks, chosen;
+  PC          pc;
+  PetscBool   help, blocks, unchosen;
   const char *prefix;
   char        sub_prefix[256];
 
@@ -447,15 +470,16 @@ PetscErrorCode MomentumHelpBlocks(Momentum m, KSP ksp)
   PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &blocks, PCASM, PCBJACOBI, ""));
   PetscCall(PCGetOptionsPrefix(pc, &prefix));
   PetscCall(PetscSNPrintf(sub_prefix, sizeof(sub_prefix), "%ssub_", prefix ? prefix : ""));
-  PetscCall(PetscOptionsHasName(NULL, sub_prefix, "-pc_type", &chosen));
-  if (!blocks || chosen) PetscFunctionReturn(0);
-#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX) /* PCBANDILU exists */
-  PetscCall(PCCreate(m->comm, &sub));
-  PetscCall(PCSetOptionsPrefix(sub, sub_prefix));
-  PetscCall(PCSetType(sub, PCBANDILU));
-  PetscCall(PCBandILUSetUniformLevel(sub, MOMENTUM_ILU_LEVELS)); /* as DefaultSubLevels() gives the blocks */
-  PetscCall(PCSetFromOptions(sub));
-  PetscCall(PCDestroy(&sub));
+  PetscCall(BlockSolverUnchosen(sub_prefix, &unchosen));
+  if (!blocks || !unchosen) PetscFunctionReturn(0);
+#if defined(PETSC_USE_REAL_DOUBLE) && !defined(PETSC_USE_COMPLEX)
+  {
+    PC sub;
+    PetscCall(PCCreate(m->comm, &sub));
+    PetscCall(PCSetOptionsPrefix(sub, sub_prefix));
+    PetscCall(BlockBandILU(sub));
+    PetscCall(PCDestroy(&sub));
+  }
 #endif
   PetscFunctionReturn(0);
 }
