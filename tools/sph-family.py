@@ -3,6 +3,10 @@
 100 m to 800 m, 1 to 4 particles a cell, each with the grid-mediated density and the SPH density.
 
 usage: sph-family.py [--icepic build/icepic] [--jobs 2] [--floor 1.25] [--out docs/sph-family.md]
+                     [--held-out] [--h0-spacings 1.25]
+
+--held-out runs the five ridges with one particle a cell that are not in the family (docs/ridging.md, "One particle
+a cell, held out"); --h0-spacings sets the kernel's least width in particle spacings (1.25, the family's).
 
 Each ridge is the ridging test of Sec. 4 (wind 15 m/s from 270 degrees, Table 1's ice) on a square basin of side L and
 n x n cells; its compression c = h_wall / t0 follows from the analytic ridge of docs/ridging.md, c^3 = 1 + 6 tau_a L /
@@ -27,6 +31,7 @@ jobs = int(icepicrun.arg("--jobs", "2"))
 floor = icepicrun.arg("--floor", "1.25")
 out = icepicrun.arg("--out", None)
 work = icepicrun.arg("--work", "/tmp/sph-family")
+spacings = float(icepicrun.arg("--h0-spacings", "1.25"))
 os.makedirs(work, exist_ok=True)
 TAU, KP = icepicrun.RIDGE_TAU, icepicrun.RIDGE_KP
 UFREE = math.sqrt(TAU / (1010 * 0.0045))
@@ -36,6 +41,8 @@ CASES = [(800, 25, 3, 2), (800, 25, 6, 2), (800, 25, 10, 2),
          (400, 50, 3, 2), (400, 50, 6, 1), (400, 50, 6, 4), (400, 50, 10, 2),
          (200, 50, 3, 2), (200, 50, 7, 2), (200, 50, 10, 2),
          (100, 50, 3, 2), (100, 50, 7, 2)]
+if "--held-out" in sys.argv:
+    CASES = [(400, 50, 6, 1), (800, 25, 6, 1), (400, 50, 3, 1), (400, 50, 10, 1), (200, 50, 7, 1), (100, 50, 7, 1)]
 
 
 def case_args(dx, n, c, ppc):
@@ -46,7 +53,7 @@ def case_args(dx, n, c, ppc):
     dt = 0.15 * dx
     T = math.ceil(T / dt) * dt
     return t0, ["-options_file", os.path.join(icepicrun.TOP, "options", "ridging.opts"), "-grid_nx", str(n), "-grid_ny", str(n),
-                "-grid_lx", f"{L:g}", "-grid_ly", f"{L:g}", "-ice_init_thickness", f"{t0:.6g}", "-kernel_h0", f"{max(0.625 * dx, 1.25 * dx / ppc):g}",
+                "-grid_lx", f"{L:g}", "-grid_ly", f"{L:g}", "-ice_init_thickness", f"{t0:.6g}", "-kernel_h0", f"{max(0.625 * dx, spacings * dx / ppc):g}",
                 "-particles_per_cell", str(ppc), "-ts_dt", f"{dt:g}", "-ts_max_time", f"{T:g}", "-snes_rtol", "1e-2",
                 "-output_fields", "0", "-output_interval", "0", "-icepic_quiet", "-ridging_free_edge"]
 
