@@ -64,24 +64,80 @@ static inline PetscReal RheologyTanh(PetscReal x)
   return PetscAbsReal(x) < 1e-4 ? x * (1.0 - x * x / 3.0) : PetscTanhReal(x);
 }
 
+/* Eq. 4's Delta = sqrt(eps_I^2 + eps_II^2 / e^2) before its floor, eps_I = exx + eyy, eps_II^2 = (exx - eyy)^2 + 4 exy2,
+ * where exy2 is the squared shear strain rate (on the C-grid the mean of its squares at the cell's four corners). */
+static inline PetscReal RheologyDelta(const Rheology *r, PetscReal exx, PetscReal eyy, PetscReal exy2)
+{
+  PetscReal e2 = r->ecc * r->ecc;
+  PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
+  return PetscSqrtReal(eI * eI + eII2 / e2);
+}
+
+/* Whether the max floor holds Delta at delta_min, where the floored rate, and so the viscosity, does not move with the
+ * strain rates (the smooth floor always moves, except at rest). */
+static inline PetscBool RheologyDeltaFloorHolds(const Rheology *r, PetscReal D)
+{
+  return (PetscBool)(r->floor == DELTA_FLOOR_MAX && D <= r->delta_min);
+}
+
+/* The Delta inner product of two strain vectors (exx, eyy and the shear rates at the cell's four corners), a^T C b,
+ * with Delta^2 = e^T C e: Eq. 4 with the shear squared as the mean over the corners. C e is Delta times the gradient of
+ * Delta (RheologyDeltaGradient()). e^T C e equals RheologyDelta()^2 up to the order of its sum (rounding). */
+static inline PetscReal RheologyDeltaDot(PetscReal e2, const PetscReal a[6], const PetscReal b[6])
+{
+  return (a[0] + a[1]) * (b[0] + b[1]) +
+         ((a[0] - a[1]) * (b[0] - b[1]) + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]) / e2;
+}
+
+/* Delta dDelta/dexx and Delta dDelta/deyy (C e's first two entries); a corner's shear rate exy_q enters as exy_q / e^2.
+ * Where Delta is not held by the floor, d(floored Delta)/d(strain) is this over the floored Delta, for either floor
+ * (the smooth floor's D / sqrt(D^2 + delta_min^2) cancels the raw Delta's 1/D). */
+static inline void RheologyDeltaGradient(const Rheology *r, PetscReal exx, PetscReal eyy, PetscReal *gxx, PetscReal *gyy)
+{
+  PetscReal e2 = r->ecc * r->ecc, eI = exx + eyy;
+  *gxx = eI + (exx - eyy) / e2;
+  *gyy = eI - (exx - eyy) / e2;
+}
+
+/* Eq. 3 at the floored deformation rate delta: zeta = min(P / (2 delta), zeta_0), or the smooth cap
+ * zeta_0 tanh(P / (2 delta zeta_0)). */
+static inline PetscReal RheologyZeta(const Rheology *r, PetscReal P, PetscReal delta)
+{
+  if (r->cap == VISCOSITY_CAP_TANH) return r->zeta_max * RheologyTanh(P / (2.0 * delta * r->zeta_max));
+  return PetscMin(P / (2.0 * delta), r->zeta_max);
+}
+
+/* d zeta / d delta of RheologyZeta() under either cap (0 where the min cap holds zeta at zeta_0). */
+static inline PetscReal RheologyZetaDerivative(const Rheology *r, PetscReal P, PetscReal delta)
+{
+  if (r->cap == VISCOSITY_CAP_TANH) {
+    PetscReal x = P / (2.0 * delta * r->zeta_max), th = RheologyTanh(x);
+    return r->zeta_max * (1.0 - th * th) * (-x / delta);
+  }
+  return (P / (2.0 * delta) < r->zeta_max) ? -P / (2.0 * delta * delta) : 0.0;
+}
+
+/* d(Ps / 2) / d delta of the stress pressure: the replacement pressure's Ps / 2 = zeta delta; P as printed does not
+ * move with the strain rates. dzeta is RheologyZetaDerivative() at the same delta. */
+static inline PetscReal RheologyStressPressureDerivative(const Rheology *r, PetscReal zeta, PetscReal delta, PetscReal dzeta)
+{
+  return r->replacement ? zeta + delta * dzeta : 0.0;
+}
+
 /* Eqs. 3-4: zeta = min(P / (2 Delta), zeta_0) (or the smooth cap zeta_0 tanh(P / (2 Delta zeta_0))),
  * eta = zeta / e^2, with Delta = sqrt(eps_I^2 + eps_II^2 / e^2) floored at delta_min.
  * exy2 is the squared shear strain rate (a mean over corners on the C-grid).
  * Ps is the pressure the stress uses: P as printed, or with -ice_replacement_pressure the
  * replacement pressure 2 zeta Delta, which equals P where the ice is plastic and vanishes with the
- * deformation, so ice at rest under its own pressure does not creep. */
+ * deformation, so ice at rest under its own pressure does not creep. Its derivatives with respect to the strain rates:
+ * RheologyZetaDerivative() and RheologyStressPressureDerivative() times RheologyDeltaGradient() over the floored Delta. */
 static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy2,
                                      PetscReal *zeta, PetscReal *eta, PetscReal *Ps)
 {
-  PetscReal e2 = r->ecc * r->ecc;
-  PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
-  PetscReal delta = RheologyDeltaFloor(r, PetscSqrtReal(eI * eI + eII2 / e2));
-  PetscReal z;
+  PetscReal e2    = r->ecc * r->ecc;
+  PetscReal delta = RheologyDeltaFloor(r, RheologyDelta(r, exx, eyy, exy2));
+  PetscReal z     = RheologyZeta(r, P, delta);
 
-  if (r->cap == VISCOSITY_CAP_TANH)
-    z = r->zeta_max * RheologyTanh(P / (2.0 * delta * r->zeta_max));
-  else
-    z = PetscMin(P / (2.0 * delta), r->zeta_max);
   *zeta = z;
   *eta  = z / e2;
   *Ps   = r->replacement ? 2.0 * z * delta : P;

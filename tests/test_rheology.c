@@ -17,6 +17,33 @@ static PetscReal Ellipse(const Rheology *r, PetscReal P, PetscReal exx, PetscRea
   return PetscSqr((sI + 0.5 * P) / (0.5 * P)) + PetscSqr(sII / (0.5 * P / r->ecc));
 }
 
+/* The derivatives the Newton and primal-dual matrices take (rheology.h), d zeta and d Ps with respect to exx, eyy and a
+ * shear rate s (every corner at s, exy2 = s^2), against central differences of RheologyViscosity(): the largest error
+ * relative to the natural scales zeta / Delta and P / Delta. */
+static PetscReal DerivativeError(const Rheology *r, PetscReal P, const PetscReal e0[3])
+{
+  PetscReal D = RheologyDelta(r, e0[0], e0[1], e0[2] * e0[2]), Df = RheologyDeltaFloor(r, D), zeta, eta, Ps, dz = 0, dp = 0;
+  PetscReal g[3], worst = 0;
+
+  RheologyViscosity(r, P, e0[0], e0[1], e0[2] * e0[2], &zeta, &eta, &Ps);
+  if (!RheologyDeltaFloorHolds(r, D) && D > 0) {
+    dz = RheologyZetaDerivative(r, P, Df);
+    dp = RheologyStressPressureDerivative(r, zeta, Df, dz);
+  }
+  RheologyDeltaGradient(r, e0[0], e0[1], &g[0], &g[1]);
+  g[2] = 4 * e0[2] / (r->ecc * r->ecc); /* four corners, each exy_q / e^2 */
+  for (PetscInt k = 0; k < 3; k++) {
+    PetscReal h = 1e-6 * PetscMax(PetscAbsReal(e0[k]), D), ep[3] = {e0[0], e0[1], e0[2]}, em[3] = {e0[0], e0[1], e0[2]};
+    PetscReal zp, zm, Pp, Pm;
+    ep[k] += h, em[k] -= h;
+    RheologyViscosity(r, P, ep[0], ep[1], ep[2] * ep[2], &zp, &eta, &Pp);
+    RheologyViscosity(r, P, em[0], em[1], em[2] * em[2], &zm, &eta, &Pm);
+    worst = PetscMax(worst, PetscAbsReal((zp - zm) / (2 * h) - dz * g[k] / Df) / (zeta / Df));
+    worst = PetscMax(worst, PetscAbsReal((Pp - Pm) / (2 * h) - 2 * dp * g[k] / Df) / (P / Df));
+  }
+  return worst;
+}
+
 int main(int argc, char **argv)
 {
   Rheology  r;
@@ -116,6 +143,39 @@ int main(int argc, char **argv)
         worst = PetscMax(worst, PetscAbsReal(RheologyTanh(sgn * xs[k]) / PetscTanhReal(sgn * xs[k]) - 1));
     PetscCall(Report((PetscBool)(worst < 4e-16), "tanh of the smooth cap: libm's to 4e-16 (series below 1e-4)", worst, 4e-16,
                      &failures));
+  }
+  /* the law's derivatives with respect to the strain rates, under every cap, floor and stress pressure: in the plastic
+   * regime, the viscous one, near the min cap's corner (Delta 0.9 of P / (2 zeta_0)), and where the floor holds Delta */
+  {
+    const PetscReal st[7][3] = {{2e-3, -1e-3, 1e-3}, {1e-3, 0, 0},    {-1e-3, -1e-3, 0}, {0, 0, 3e-3},
+                                {1e-5, -3e-6, 2e-6}, {2e-4, 0, 1e-4}, {1e-7, 2e-8, 0}};
+    PetscReal       worst = 0, dot = 0;
+    P          = RheologyPressure(&r, 0.2, 1.0);
+    r.zeta_max = 1e6;
+    for (PetscInt cap = 0; cap < 2; cap++)
+      for (PetscInt fl = 0; fl < 2; fl++)
+        for (PetscInt rep = 0; rep < 2; rep++)
+          for (PetscInt k = 0; k < 7; k++) {
+            r.cap         = cap ? VISCOSITY_CAP_TANH : VISCOSITY_CAP_MIN;
+            r.floor       = fl ? DELTA_FLOOR_SMOOTH : DELTA_FLOOR_MAX;
+            r.replacement = (PetscBool)rep;
+            r.delta_min   = k == 6 ? 1e-6 : 1e-20; /* the last state lies below the floor */
+            worst         = PetscMax(worst, DerivativeError(&r, P, st[k]));
+          }
+    PetscCall(Report((PetscBool)(worst < 1e-6),
+                     "d zeta and d Ps by the strain rates: central differences to 1e-6, both caps, floors and pressures", worst,
+                     1e-6, &failures));
+    for (PetscInt k = 0; k < 6; k++) {
+      PetscReal e[6] = {st[k][0], st[k][1], st[k][2], st[k][2], st[k][2], st[k][2]},
+                D    = RheologyDelta(&r, st[k][0], st[k][1], st[k][2] * st[k][2]);
+      dot            = PetscMax(dot, PetscAbsReal(RheologyDeltaDot(r.ecc * r.ecc, e, e) / (D * D) - 1));
+    }
+    PetscCall(Report((PetscBool)(dot < 1e-14), "the Delta inner product of a strain with itself is Delta^2 (to 1e-14)", dot,
+                     1e-14, &failures));
+    r.cap         = VISCOSITY_CAP_MIN;
+    r.floor       = DELTA_FLOOR_MAX;
+    r.replacement = PETSC_FALSE;
+    r.delta_min   = 1e-20;
   }
   PetscCheck(!failures, PETSC_COMM_WORLD, PETSC_ERR_PLIB, "%" PetscInt_FMT " rheology check(s) failed", failures);
   PetscCall(PetscFinalize());

@@ -33,6 +33,10 @@ SCENES = {
     "liaodong-12h": O("liaodong.opts") + ["-ts_max_time", "43200"],
     "basin": O("basin.opts"),
     "rotation": O("rotation.opts"),
+    # the law's other branches (the tanh cap, the smooth floor, the replacement pressure) under Newton and primal-dual
+    "ridging-stiff": O("ridging.opts") + O("ridging-fast.opts") + ["-ice_viscosity_cap", "tanh", "-ice_delta_floor", "smooth",
+                                                                 "-ice_replacement_pressure", "-ts_max_time", "14400"],
+    "ridging-newton": O("ridging.opts") + O("ridging-fast.opts") + ["-momentum_jacobian", "newton", "-ts_max_time", "14400"],
 }
 WALL = re.compile(r"wall|elapsed|seconds_wall|_time_run")
 

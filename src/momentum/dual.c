@@ -15,7 +15,7 @@ void MomentumDualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal *l = &m->patch.dual[6 * WIDX(m, i, j)], e[6], Df;
       CellStrain(m, x, exy, i, j, e);
-      Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(DeltaDot(e2, e, e)));
+      Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(RheologyDeltaDot(e2, e, e)));
       for (PetscInt k = 0; k < 6; k++) l[k] = e[k] / Df;
     }
 }
@@ -61,11 +61,11 @@ PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscB
       CellStrain(m, (FaceField **)x, exy, i, j, e);
       CellStrain(m, (FaceField **)y, dexy, i, j, de);
       for (PetscInt k = 0; k < 6; k++) de[k] = -de[k]; /* the full step is -Y */
-      D  = PetscSqrtReal(DeltaDot(e2, e, e));
+      D  = PetscSqrtReal(RheologyDeltaDot(e2, e, e));
       Df = RheologyDeltaFloor(r, D);
-      if (!(r->floor == DELTA_FLOOR_MAX && D <= r->delta_min)) s = DeltaDot(e2, e, de) / Df;
+      if (!RheologyDeltaFloorHolds(r, D)) s = RheologyDeltaDot(e2, e, de) / Df;
       for (PetscInt k = 0; k < 6; k++) l[k] += alpha * ((e[k] + de[k] - s * l[k]) / Df - l[k]);
-      nrm = PetscSqrtReal(DeltaDot(e2, l, l));
+      nrm = PetscSqrtReal(RheologyDeltaDot(e2, l, l));
       if (nrm > 1)
         for (PetscInt k = 0; k < 6; k++) l[k] /= nrm;
     }

@@ -46,7 +46,7 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, c
 {
   Grid            g  = m->grid;
   const Rheology *r  = m->rheo;
-  PetscReal       e2 = r->ecc * r->ecc, exx, eyy, zeta, eta, Ps, h, exy[4], s2 = 0, eI, eII2, D, dzdD, P = c[j][i].P;
+  PetscReal       e2 = r->ecc * r->ecc, exx, eyy, zeta, eta, Ps, h, exy[4], s2 = 0, gxx, gyy, D, P = c[j][i].P;
   MatStencil      col[4];
   PetscReal       cf[4];
 
@@ -59,30 +59,22 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, c
     exy[q] = exyc[WIDX(m, i + (q & 1), j + (q >> 1))];
     s2 += 0.25 * exy[q] * exy[q];
   }
-  eI   = exx + eyy;
-  eII2 = (exx - eyy) * (exx - eyy) + 4 * s2;
-  D    = PetscSqrtReal(eI * eI + eII2 / e2);
+  D = RheologyDelta(r, exx, eyy, s2);
   {
     PetscReal Df = RheologyDeltaFloor(r, D), lxx = dual ? Df * dual[0] : exx, lyy = dual ? Df * dual[1] : eyy;
     z->axx = h * ((1 + 1 / e2) * lxx + (1 - 1 / e2) * lyy);
     z->ayy = h * ((1 + 1 / e2) * lyy + (1 - 1 / e2) * lxx);
     for (PetscInt q = 0; q < 4; q++) z->lg[q] = dual ? Df * dual[2 + q] : exy[q];
   }
-  if (m->patch.pattern) D = 1.0;                                /* every entry a cell could ever give */
-  if (r->floor == DELTA_FLOOR_MAX && D <= r->delta_min) return; /* the floor holds Delta: zeta does not move */
-  if (D == 0.0) return;                                         /* the smooth floor is flat at rest */
-  /* from here D is the floored rate: d(floor)/du = (D_raw / D) dD_raw/du, and dD_raw/du carries
-   * 1/D_raw, so the coefficients below divide by the floored D alone */
-  D = RheologyDeltaFloor(r, D);
-  if (r->cap == VISCOSITY_CAP_TANH) {
-    PetscReal xx = P / (2 * D * r->zeta_max), th = RheologyTanh(xx);
-    dzdD = r->zeta_max * (1 - th * th) * (-xx / D);
-  } else
-    dzdD = (P / (2 * D) < r->zeta_max) ? -P / (2 * D * D) : 0.0;
-  z->dz = dzdD;
-  z->dp = r->replacement ? zeta + D * dzdD : 0.0; /* Ps/2 = zeta Delta */
+  if (m->patch.pattern) D = 1.0;             /* every entry a cell could ever give */
+  if (RheologyDeltaFloorHolds(r, D)) return; /* the floor holds Delta: zeta does not move */
+  if (D == 0.0) return;                      /* the smooth floor is flat at rest */
+  /* from here D is the floored rate, by which RheologyDeltaGradient() is divided (rheology.h) */
+  D     = RheologyDeltaFloor(r, D);
+  z->dz = RheologyZetaDerivative(r, P, D);
+  z->dp = RheologyStressPressureDerivative(r, zeta, D, z->dz);
   if (z->dz == 0.0 && z->dp == 0.0 && !m->patch.pattern) return;
-  /* dD = [eI deI + ((exx - eyy)(dexx - deyy) + sum_q exy_q dexy_q) / e^2] / D; an unknown that several terms share
+  /* dD = [gxx dexx + gyy deyy + sum_q exy_q dexy_q / e^2] / D (rheology.h); an unknown that several terms share
    * (the corners share their faces) gets one entry, so that each row that adds the cell's derivative adds it once */
   {
     signed char place[ROW_BOX];
@@ -96,10 +88,11 @@ static void CellZetaDerivative(Momentum m, const CellField **c, FaceField **x, c
     }                                                                                                                            \
     z->d[place[o_]] += (v) / D;                                                                                                  \
   } while (0)
-    ZADD(i + 1, j, 0, (eI + (exx - eyy) / e2) / g->dx);
-    ZADD(i, j, 0, -(eI + (exx - eyy) / e2) / g->dx);
-    ZADD(i, j + 1, 1, (eI - (exx - eyy) / e2) / g->dy);
-    ZADD(i, j, 1, -(eI - (exx - eyy) / e2) / g->dy);
+    RheologyDeltaGradient(r, exx, eyy, &gxx, &gyy);
+    ZADD(i + 1, j, 0, gxx / g->dx);
+    ZADD(i, j, 0, -gxx / g->dx);
+    ZADD(i, j + 1, 1, gyy / g->dy);
+    ZADD(i, j, 1, -gyy / g->dy);
     for (PetscInt q = 0; q < 4; q++) {
       PetscInt n = CornerShearCoeffs(g, i + (q & 1), j + (q >> 1), col, cf);
       for (PetscInt k = 0; k < n; k++) ZADD(col[k].i, col[k].j, col[k].c, exy[q] * cf[k] / e2);

@@ -237,12 +237,4 @@ static inline void CellStrain(Momentum m, FaceField **x, const PetscReal *exy, P
   for (PetscInt q = 0; q < 4; q++) e[2 + q] = exy[WIDX(m, i + (q & 1), j + (q >> 1))];
 }
 
-/* The Delta inner product of two strain vectors, a^T C b with Delta^2 = e^T C e (Eq. 4, the shear
- * squared as the mean over the corners). */
-static inline PetscReal DeltaDot(PetscReal e2, const PetscReal a[6], const PetscReal b[6])
-{
-  return (a[0] + a[1]) * (b[0] + b[1]) +
-         ((a[0] - a[1]) * (b[0] - b[1]) + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]) / e2;
-}
-
 #endif
