@@ -46,6 +46,9 @@ add_library(icepic_core STATIC
   src/eulerian.c
   src/mms.c
   src/ridging.c
+  src/momentum/interface.c
+  src/clock.c
+  src/report.c
   src/icepic.c)
 target_include_directories(icepic_core PUBLIC include PRIVATE src)
 # The SPH sums of Eq. 16 (src/interp.c) select each term after computing it, branch-free so that they vectorise; the

@@ -210,44 +210,26 @@ static PetscErrorCode WriteParticleField(Particles p, const char name[], PetscVi
   PetscFunctionReturn(0);
 }
 
-/* The run's scalar state that a checkpoint carries: one list, for writing and for reading. */
-typedef struct {
-  const char   *name;
-  PetscDataType type;
-  void         *v;
-} StateScalar;
-#define STATE_SCALARS_MAX 32
-
-static PetscInt StateScalars(IcePIC ip, StateScalar s[STATE_SCALARS_MAX])
+/* The run's scalar state that a checkpoint carries: one list, for writing and for reading; the momentum solver lists
+ * its own (MomentumStateItems()). */
+static PetscErrorCode StateScalars(IcePIC ip, StateItem s[STATE_ITEMS_MAX], PetscInt *n)
 {
-  Momentum m = ip->momentum;
-  PetscInt n = 0;
-#define ITEM(nm, t, p) (s[n].name = (nm), s[n].type = (t), s[n].v = (void *)(p), n++)
-  ITEM("steps", PETSC_INT, &ip->steps);
-  ITEM("time", PETSC_REAL, &ip->time);
-  ITEM("snes_failures", PETSC_INT, &m->stats.snes_failures);
-  ITEM("snes_residual_reduction_max", PETSC_REAL, &m->stats.rel_res_max);
-  ITEM("snes_iterations_step_max", PETSC_INT, &m->stats.snes_its_step_max);
-  ITEM("snes_inner_iterations", PETSC_INT, &m->stats.inner_snes_its);
-  ITEM("ksp_inner_iterations", PETSC_INT, &m->stats.inner_ksp_its);
-  ITEM("snes_steps_stopped_other_test", PETSC_INT, &m->stats.snes_other_stops);
-  ITEM("snes_steps_accepted_unsolved", PETSC_INT, &m->stats.snes_unsolved);
-  ITEM("snes_steps_converged_absolute", PETSC_INT, &m->stats.snes_abs_stops);
-  ITEM("speed_bound_cuts", PETSC_INT, &m->stats.speed_cuts);
-  ITEM("speed_start", PETSC_REAL, &m->scale.speed_start);
-  ITEM("speed_drift", PETSC_REAL, &m->scale.speed_drift);
-  ITEM("mass_initial", PETSC_REAL, &ip->diag->mass_initial);
-  ITEM("mass_err_max", PETSC_REAL, &ip->diag->mass_err_max);
-  ITEM("mass_lost", PETSC_REAL, &ip->particles->mass_lost);
-  ITEM("particles_lost", PETSC_INT, &ip->particles->n_lost);
-  ITEM("upwind_lost", PETSC_REAL, &ip->upwind_lost);
+  PetscFunctionBeginUser;
+  *n = 0;
+  PetscCall(StateItemAdd(s, n, "steps", PETSC_INT, &ip->steps));
+  PetscCall(StateItemAdd(s, n, "time", PETSC_REAL, &ip->time));
+  PetscCall(MomentumStateItems(ip->momentum, s, n));
+  PetscCall(StateItemAdd(s, n, "mass_initial", PETSC_REAL, &ip->diag->mass_initial));
+  PetscCall(StateItemAdd(s, n, "mass_err_max", PETSC_REAL, &ip->diag->mass_err_max));
+  PetscCall(StateItemAdd(s, n, "mass_lost", PETSC_REAL, &ip->particles->mass_lost));
+  PetscCall(StateItemAdd(s, n, "particles_lost", PETSC_INT, &ip->particles->n_lost));
+  PetscCall(StateItemAdd(s, n, "upwind_lost", PETSC_REAL, &ip->upwind_lost));
   if (ip->ridging) {
-    ITEM("ridging_ke_peak", PETSC_REAL, &ip->ridging->ke_peak);
-    ITEM("ridging_t_steady", PETSC_REAL, &ip->ridging->t_steady);
+    PetscCall(StateItemAdd(s, n, "ridging_ke_peak", PETSC_REAL, &ip->ridging->ke_peak));
+    PetscCall(StateItemAdd(s, n, "ridging_t_steady", PETSC_REAL, &ip->ridging->t_steady));
   }
-  if (ip->tide) ITEM("tide_time", PETSC_REAL, &ip->tide->t);
-#undef ITEM
-  return n;
+  if (ip->tide) PetscCall(StateItemAdd(s, n, "tide_time", PETSC_REAL, &ip->tide->t));
+  PetscFunctionReturn(0);
 }
 
 /* A checksum of a dataset that does not depend on the order of its values or the ranks that hold them: the sum, modulo
@@ -273,6 +255,7 @@ static PetscErrorCode StateChecksums(IcePIC ip, char sums[][24])
   unsigned long long loc[PARTICLE_STATE_FIELDS + 1], glob[PARTICLE_STATE_FIELDS + 1];
   PetscInt           nloc, nu;
   const PetscScalar *u;
+  Vec                U;
 
   PetscFunctionBeginUser;
   PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
@@ -283,10 +266,11 @@ static PetscErrorCode StateChecksums(IcePIC ip, char sums[][24])
     loc[f] = ip->transport == TRANSPORT_UPWIND ? 0 : (unsigned long long)ValueHash(a, bs * nloc, bs);
     PetscCall(DMSwarmRestoreField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
   }
-  PetscCall(VecGetLocalSize(ip->momentum->U, &nu));
-  PetscCall(VecGetArrayRead(ip->momentum->U, &u));
+  PetscCall(MomentumGetVelocity(ip->momentum, &U));
+  PetscCall(VecGetLocalSize(U, &nu));
+  PetscCall(VecGetArrayRead(U, &u));
   loc[PARTICLE_STATE_FIELDS] = (unsigned long long)ValueHash(u, nu, 1);
-  PetscCall(VecRestoreArrayRead(ip->momentum->U, &u));
+  PetscCall(VecRestoreArrayRead(U, &u));
   PetscCallMPI(MPI_Allreduce(loc, glob, PARTICLE_STATE_FIELDS + 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, ip->comm));
   for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) PetscCall(PetscSNPrintf(sums[f], 24, "%016llx", glob[f]));
   PetscFunctionReturn(0);
@@ -365,7 +349,7 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   char       *opts;
   PetscMPIInt size, rank;
   PetscInt    format = CHECKPOINT_FORMAT, nloc, ranks, snes_its, ksp_its;
-  Vec         counts;
+  Vec         counts, U;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
@@ -376,11 +360,12 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   ATTR_INT("format", format);
   ATTR_INT("ranks", ranks);
   {
-    StateScalar st[STATE_SCALARS_MAX];
-    PetscInt    n       = StateScalars(ip, st);
-    PetscReal   ts_time = ip->time; /* the integrator's own sum of its steps, which may differ from the run's in the last bit */
+    StateItem st[STATE_ITEMS_MAX];
+    PetscInt  n;
+    PetscReal ts_time = ip->time; /* the integrator's own sum of its steps, which may differ from the run's in the last bit */
+    PetscCall(StateScalars(ip, st, &n));
     for (PetscInt k = 0; k < n; k++) PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", st[k].name, st[k].type, st[k].v));
-    if (m->ts) PetscCall(TSGetTime(m->ts, &ts_time));
+    PetscCall(MomentumGetTSTime(m, &ts_time));
     ATTR_REAL("ts_time", ts_time);
   }
   ATTR_INT("snes_iterations", snes_its);
@@ -400,8 +385,9 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
       PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_STRING, sums[f]));
     }
   }
-  PetscCall(PetscObjectSetName((PetscObject)m->U, "U"));
-  PetscCall(VecView(m->U, h5));
+  PetscCall(MomentumGetVelocity(m, &U));
+  PetscCall(PetscObjectSetName((PetscObject)U, "U"));
+  PetscCall(VecView(U, h5));
   if (ip->tide) {
     PetscCall(PetscObjectSetName((PetscObject)ip->tide->X, "tide_X"));
     PetscCall(VecView(ip->tide->X, h5));
@@ -462,7 +448,7 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   c->time_last = ip->time;
   /* The factors kept from this step are not in the file: drop them, so that the step after a checkpoint is solved as
    * the restarted run solves it */
-  m->pcs.pc_dt = 0.0;
+  PetscCall(MomentumDropKept(m));
   /* and so is the tide model's: a first-same-as-last Runge-Kutta step would reuse the last stage's derivative, which
    * the file does not hold */
   if (ip->tide) PetscCall(TSRestartStep(ip->tide->ts));
@@ -574,8 +560,9 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   Checkpoint  c = ip->checkpoint;
   Momentum    m = ip->momentum;
   PetscViewer h5;
-  PetscInt    format, ranks;
+  PetscInt    format, ranks, snes_its, ksp_its;
   char       *saved = NULL;
+  Vec         U;
 
   PetscFunctionBeginUser;
   PetscCall(OpenForReading(ip->comm, c->restart, &h5));
@@ -591,21 +578,22 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscCall(PetscFree(saved));
   READ_INT("ranks", ranks);
   {
-    StateScalar st[STATE_SCALARS_MAX];
-    PetscInt    n = StateScalars(ip, st);
+    StateItem st[STATE_ITEMS_MAX];
+    PetscInt  n;
+    PetscCall(StateScalars(ip, st, &n));
     for (PetscInt k = 0; k < n; k++) PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", st[k].name, st[k].type, NULL, st[k].v));
   }
-  READ_INT("snes_iterations", m->stats.snes_its0);
-  READ_INT("ksp_iterations", m->stats.ksp_its0);
-  PetscCheck(ip->time < m->opt.max_time, ip->comm, PETSC_ERR_ARG_OUTOFRANGE,
+  READ_INT("snes_iterations", snes_its);
+  READ_INT("ksp_iterations", ksp_its);
+  PetscCheck(ip->time < ip->clock.max_time, ip->comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Option -restart_file %s: the checkpoint is at t = %g s, not before -ts_max_time %g s", c->restart, (double)ip->time,
-             (double)m->opt.max_time);
-  PetscCall(LoadVec(h5, c->restart, NULL, "U", m->U));
-  if (m->ts) {
-    PetscReal ts_time;
+             (double)ip->clock.max_time);
+  PetscCall(MomentumGetVelocity(m, &U));
+  PetscCall(LoadVec(h5, c->restart, NULL, "U", U));
+  {
+    PetscReal ts_time; /* written by every checkpoint, read by a run with a TS */
     READ_REAL("ts_time", ts_time);
-    PetscCall(TSSetTime(m->ts, ts_time));
-    PetscCall(TSSetStepNumber(m->ts, ip->steps));
+    PetscCall(MomentumRestart(m, snes_its, ksp_its, ts_time, ip->steps));
   }
   if (ip->tide) {
     PetscCall(LoadVec(h5, c->restart, NULL, "tide_X", ip->tide->X));

@@ -6,6 +6,23 @@
 
 #include <petscsys.h>
 
+/* One scalar of the run's state that a checkpoint carries, by name: each module lists its own (MomentumStateItems(), ...),
+ * and the checkpoint writes and reads the list without knowing the modules' fields. */
+typedef struct {
+  const char   *name;
+  PetscDataType type; /* PETSC_INT or PETSC_REAL */
+  void         *v;
+} StateItem;
+#define STATE_ITEMS_MAX 32
+/* Appends an item to the list s of *n items. */
+static inline PetscErrorCode StateItemAdd(StateItem s[], PetscInt *n, const char name[], PetscDataType type, void *v)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(*n < STATE_ITEMS_MAX, PETSC_COMM_SELF, PETSC_ERR_PLIB, "More than %d checkpoint state items", STATE_ITEMS_MAX);
+  s[*n].name = name, s[*n].type = type, s[*n].v = v, (*n)++;
+  PetscFunctionReturn(0);
+}
+
 typedef struct _n_Checkpoint *Checkpoint;
 struct _n_Checkpoint {
   MPI_Comm  comm;

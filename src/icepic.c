@@ -77,6 +77,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(ParticlesSetFromOptions(ip->particles, ip->grid));
   PetscCall(InterpSetFromOptions(ip->interp, ip->grid));
   PetscCall(MomentumSetFromOptions(ip->momentum));
+  PetscCall(ClockSetFromOptions(ip->comm, &ip->clock));
   PetscCall(OutputSetFromOptions(ip->output));
   PetscCall(DiagnosticsSetFromOptions(ip->diag));
   PetscCall(RidgingSetFromOptions(ip->ridging));
@@ -109,24 +110,12 @@ static PetscErrorCode ComputePressure(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
-/* The ice mass the grid must hold: the particles', or under upwind transport the initial mass less
- * what left through open sides. */
-static PetscReal ExpectedMass(IcePIC ip)
-{
-  return ip->transport == TRANSPORT_PIC ? ip->particles->mass : ip->diag->mass_initial - ip->upwind_lost;
-}
-
-static PetscReal MassLost(IcePIC ip)
-{
-  return ip->transport == TRANSPORT_PIC ? ip->particles->mass_lost : ip->upwind_lost;
-}
-
 static PetscErrorCode ParticlesToGrid(IcePIC ip)
 {
   PetscFunctionBeginUser;
   PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell));
   PetscCall(ComputePressure(ip));
-  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, IcePICExpectedMass(ip), ip->cell, ip->rheo.rho_i));
   PetscFunctionReturn(0);
 }
 
@@ -136,11 +125,12 @@ static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
 {
   Particles p = ip->particles;
   Grid      g = ip->grid;
-  Vec       U = ip->momentum->U;
+  Vec       U;
   PetscReal umax, h;
   PetscInt  nsub;
 
   PetscFunctionBeginUser;
+  PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(VecNorm(U, NORM_INFINITY, &umax));
   nsub = PetscMax(1, (PetscInt)PetscCeilReal(umax * dt / (p->courant_max * PetscMin(g->dx, g->dy)) - 1e-12));
   h    = dt / nsub;
@@ -174,19 +164,14 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, ip->interp->h0));
   PetscCall(InterpFitInitial(ip->interp, ip->grid, ip->particles));
   PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
-  ip->momentum->opt.speed_factor  = ip->diag->speed_factor;
-  ip->momentum->opt.ringing_check = ip->diag->ringing;
-  ip->momentum->opt.its_max       = ip->diag->its_max;
+  PetscCall(MomentumSetClock(ip->momentum, ip->clock.dt, ip->clock.max_time, ip->clock.max_steps));
+  PetscCall(MomentumSetChecks(ip->momentum, ip->diag->speed_factor, ip->diag->ringing, ip->diag->its_max));
   PetscCall(MomentumSetUp(ip->momentum, ip->grid, &ip->rheo, ip->forcing));
   PetscCall(OutputSetUp(ip->output, ip->grid));
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
   ip->diag->mass_initial = ip->particles->mass;
   PetscCall(ParticlesToGrid(ip));
-  if (ip->momentum->mms) {
-    PetscCheck(ip->transport == TRANSPORT_NONE, ip->comm, PETSC_ERR_ARG_INCOMP,
-               "-momentum_mms needs -transport none: the exact ice must stay put");
-    PetscCall(MMSSetUp(ip->momentum->mms, ip->grid, &ip->rheo, ip->forcing, ip->momentum->opt.advection, ip->cell));
-  }
+  PetscCall(MomentumSetUpManufactured(ip->momentum, (PetscBool)(ip->transport == TRANSPORT_NONE), ip->cell));
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
                                  ip->particles->init_field ? ip->particles->init_field + ip->grid->nx * ip->grid->ny : NULL));
   PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0));
@@ -225,10 +210,13 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
 
 static PetscErrorCode WriteOutput(IcePIC ip)
 {
+  Vec U;
+
   PetscFunctionBeginUser;
+  PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
   PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_TRUE));
-  PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, ip->momentum->U, ip->rheo.rho_i, ip->time));
+  PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, U, ip->rheo.rho_i, ip->time));
   if (ip->ridging) {
     /* the cross-wind profile of this step (made above), and once the analytic one */
     PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->ridging->n, ip->ridging->profile, PETSC_FALSE));
@@ -249,151 +237,13 @@ static void                  StopHandler(int sig)
   stop_signal = sig;
 }
 
-static PetscErrorCode WriteSummaryJSON(IcePIC ip)
-{
-  JSONWriter  w;
-  PetscMPIInt size;
-  Momentum    m = ip->momentum;
-
-  PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
-  PetscCall(OutputJSONOpen(ip->output, &w));
-  PetscCall(OutputJSONString(&w, "status", ip->status));
-  if (ip->error_code) {
-    PetscCall(OutputJSONInt(&w, "error_code", ip->error_code));
-    PetscCall(OutputJSONString(&w, "error", ip->error));
-  }
-  PetscCall(OutputJSONInt(&w, "steps", ip->steps));
-  PetscCall(OutputJSONReal(&w, "simulated_time_s", ip->time));
-  PetscCall(OutputJSONReal(&w, "wall_time_s", ip->wall));
-  PetscCall(OutputJSONInt(&w, "ranks", size));
-  PetscCall(OutputJSONInt(&w, "grid_nx", ip->grid->nx));
-  PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
-  PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
-  PetscCall(OutputJSONString(&w, "transport", TransportTypes[ip->transport]));
-  PetscCall(OutputJSONReal(&w, "mass_final_kg", ExpectedMass(ip)));
-  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", MassLost(ip)));
-  PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
-  PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
-  PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
-  if (ip->interp->density == DENSITY_SPH && (ip->interp->sph_check_factor > 0 || ip->interp->sph_check_mean > 0)) {
-    PetscCall(OutputJSONReal(&w, "sph_grid_density_factor_max", ip->interp->sph_factor_peak));
-    PetscCall(OutputJSONReal(&w, "sph_grid_density_mean_log_max", ip->interp->sph_mean_peak));
-  }
-  if (ip->interp->fit_status != INIT_FIT_NONE) {
-    PetscCall(OutputJSONString(&w, "init_fit", ip->interp->fit_status == INIT_FIT_FITTED ? "fitted" : "rejected"));
-    PetscCall(OutputJSONReal(&w, "init_fit_misfit_cell_values", ip->interp->fit_misfit0));
-    PetscCall(OutputJSONReal(&w, "init_fit_misfit", ip->interp->fit_misfit));
-    PetscCall(OutputJSONReal(&w, "init_fit_min", ip->interp->fit_min));
-    PetscCall(OutputJSONReal(&w, "init_fit_max", ip->interp->fit_max));
-    PetscCall(OutputJSONInt(&w, "init_fit_iterations", ip->interp->fit_its));
-    PetscCall(OutputJSONString(&w, "init_fit_solve", ip->interp->fit_converged ? "converged" : "not converged"));
-  }
-  /* each module's own figures */
-  PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
-  PetscCall(RidgingWriteSummary(ip->ridging, &w));
-  PetscCall(MomentumWriteSummary(m, &w));
-  PetscCall(OutputJSONClose(&w));
-  PetscFunctionReturn(0);
-}
-
-static PetscErrorCode WriteSummary(IcePIC ip)
-{
-  PetscMPIInt size;
-  Momentum    m = ip->momentum;
-
-  PetscFunctionBeginUser;
-  PetscCall(WriteSummaryJSON(ip));
-  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
-  PetscCall(PetscPrintf(ip->comm, "IcePIC run summary\n"));
-  PetscCall(PetscPrintf(ip->comm, "  status: %s\n", ip->status));
-  PetscCall(PetscPrintf(ip->comm, "  ranks: %d\n", size));
-  PetscCall(PetscPrintf(ip->comm, "  grid: %" PetscInt_FMT " x %" PetscInt_FMT " cells\n", ip->grid->nx, ip->grid->ny));
-  PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", ip->particles->n_global));
-  PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps,
-                        (double)ip->time, (double)ip->wall));
-  PetscCall(PetscPrintf(ip->comm,
-                        "  nonlinear iterations: %" PetscInt_FMT ", linear iterations: %" PetscInt_FMT
-                        ", solver failures: %" PetscInt_FMT "\n",
-                        ip->snes_its, ip->ksp_its, m->stats.snes_failures));
-  if (m->stats.ninner)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  of which in the %" PetscInt_FMT " solver(s) inside the momentum SNES: %" PetscInt_FMT
-                          " nonlinear (besides the outer ones) and %" PetscInt_FMT " linear iterations\n",
-                          m->stats.ninner, m->stats.inner_snes_its, m->stats.inner_ksp_its));
-  if (m->ts) {
-    char reduced[64] = "no step converged on -snes_rtol"; /* every step was below its absolute tolerance */
-    if (m->stats.snes_abs_stops < ip->steps)
-      PetscCall(PetscSNPrintf(reduced, sizeof(reduced), "residual reduced to at worst %.2e", (double)m->stats.rel_res_max));
-    PetscCall(
-        PetscPrintf(ip->comm,
-                    "  per accepted step: at most %" PetscInt_FMT " nonlinear iterations, %s; kinetic energy %.4e J, rms ice "
-                    "speed %.4g m/s\n",
-                    m->stats.snes_its_step_max, reduced, (double)ip->diag->kinetic_energy, (double)ip->diag->rms_ice_speed));
-  }
-  if (m->ts && m->stats.snes_other_stops)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  %" PetscInt_FMT
-                          " accepted steps ended on another test than the residual's (the step length -snes_stol, a trust "
-                          "region, a fixed count); their residuals were measured, and %" PetscInt_FMT
-                          " of them are above the residual test, kept by -momentum_accept_other_tests\n",
-                          m->stats.snes_other_stops, m->stats.snes_unsolved));
-  if (m->ts && m->stats.snes_abs_stops)
-    PetscCall(
-        PetscPrintf(ip->comm,
-                    "  %" PetscInt_FMT " accepted steps converged on the absolute test (%s), not counted in the worst "
-                    "reduction\n",
-                    m->stats.snes_abs_stops,
-                    m->opt.atol_user ? "-snes_atol" : "-snes_rtol times the force on ice at rest, or the residual's rounding"));
-  if (m->ts && m->stats.speed_cuts)
-    PetscCall(PetscPrintf(ip->comm, "  %" PetscInt_FMT " steps cut for a face speed above the bound (-check_speed_factor)\n",
-                          m->stats.speed_cuts));
-  PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
-  if (ip->interp->fit_status == INIT_FIT_FITTED)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  initial concentration: fitted (-ice_init_fit), its first deposit within %.1e of the given field "
-                          "(the cell values' %.1e)\n",
-                          (double)ip->interp->fit_misfit, (double)ip->interp->fit_misfit0));
-  else if (ip->interp->fit_status == INIT_FIT_REJECTED && !ip->interp->fit_converged)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
-                          "(-ice_init_fit) did not converge in %" PetscInt_FMT " iterations (-ice_init_fit_ksp_*)\n",
-                          (double)ip->interp->fit_misfit0, ip->interp->fit_its));
-  else if (ip->interp->fit_status == INIT_FIT_REJECTED)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
-                          "(-ice_init_fit) would need values in [%.3f, %.3f], outside (0, 1]\n",
-                          (double)ip->interp->fit_misfit0, (double)ip->interp->fit_min, (double)ip->interp->fit_max));
-  PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
-                        (double)ip->diag->mass_initial, (double)ExpectedMass(ip), (double)ip->diag->mass_err_max));
-  if (ip->grid->any_open)
-    PetscCall(PetscPrintf(ip->comm, "  left through open boundaries: %.6e kg (%" PetscInt_FMT " particles)\n",
-                          (double)MassLost(ip), ip->particles->n_lost));
-  if (ip->diag->return_check)
-    PetscCall(PetscPrintf(
-        ip->comm,
-        "  back at the start: N error L1 %.4f, L2 %.4f, Linf %.4f; edge displacement %.1f m; area ratio %.6f, mass ratio %.15f; "
-        "N in [%.4f, %.4f]\n",
-        (double)ip->diag->ret_l1, (double)ip->diag->ret_l2, (double)ip->diag->ret_linf, (double)ip->diag->ret_edge,
-        (double)ip->diag->ret_area_ratio, (double)ip->diag->ret_mass_ratio, (double)ip->diag->ret_nmin,
-        (double)ip->diag->ret_nmax));
-  PetscCall(PetscPrintf(ip->comm,
-                        "  max mean thickness %g m, max ice speed %g m/s (max face speed %g m/s, open water included)\n",
-                        (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)ip->diag->max_speed));
-  if (ip->output->enabled)
-    PetscCall(
-        PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
-  else
-    PetscCall(PetscPrintf(ip->comm, "  output: %s.json\n", ip->output->prefix));
-  PetscFunctionReturn(0);
-}
-
 /* One implicit momentum step of at most dt from t0 with the forcing at its end (backward Euler), and the ice carried by
  * the velocity it gives: the particles moved, their density, thickness and concentration (Eqs. 15-18), and the grid
  * fields they deposit (Eqs. 8-9). The coupled scheme takes one a step, the split scheme two. */
 static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
 {
   Momentum m = ip->momentum;
+  Vec      U;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
@@ -426,232 +276,197 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
     PetscCall(PetscLogStagePop());
   } else if (ip->transport == TRANSPORT_UPWIND) {
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
-    PetscCall(EulerianAdvect(ip->grid, ip->cell, m->U, *dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
+    PetscCall(MomentumGetVelocity(m, &U));
+    PetscCall(EulerianAdvect(ip->grid, ip->cell, U, *dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
     PetscCall(ComputePressure(ip));
-    PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, ExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+    PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, IcePICExpectedMass(ip), ip->cell, ip->rheo.rho_i));
     PetscCall(PetscLogStagePop());
   }
   PetscFunctionReturn(0);
 }
 
-/* The steps from the start (or the restart) to the end time, a stop signal or a failed step; then the last output, the
- * checkpoint and the final figures. */
-static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok_out, PetscBool *interrupted_out, int *signal_out)
+/* One step of the PIC cycle under the momentum scheme: the coupled step, or the paper's two half steps (Sec. 3.2), U
+ * implicit with V explicit and then V implicit with U explicit, each moving the ice. *dt_courant is the longest single
+ * advance of the ice, for the Courant check. A failed split step keeps its first half's state as the run's last. */
+static PetscErrorCode StepUnderScheme(IcePIC ip, PetscReal dt, PetscReal *dt_taken, PetscReal *dt_courant, PetscBool *ok)
 {
-  Momentum  m = ip->momentum;
-  PetscReal next_out, eps;
-  PetscInt  every, nsteps_est;
-  PetscBool ok = PETSC_TRUE, written = PETSC_FALSE, interrupted = PETSC_FALSE;
-  int       signal_got = 0; /* the largest signal number any rank received */
-  PetscReal wall_start = MPI_Wtime(), time_start = ip->time;
+  MomentumScheme scheme;
+  PetscReal      first = 0, second = 0;
 
   PetscFunctionBeginUser;
-  eps        = 1e-9 * m->opt.dt;
-  nsteps_est = (PetscInt)PetscCeilReal(m->opt.max_time / m->opt.dt - 1e-9);
-  nsteps_est = PetscMin(nsteps_est, m->opt.max_steps);
-  every      = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
-  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->opt.snow_load));
-  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
+  PetscCall(MomentumGetScheme(ip->momentum, &scheme));
+  if (scheme == SCHEME_COUPLED) {
+    PetscCall(AdvanceStep(ip, ip->time, dt, dt_taken, ok));
+    *dt_courant = *dt_taken;
+    PetscFunctionReturn(0);
+  }
+  PetscCall(MomentumSetExplicit(ip->momentum, 1));
+  PetscCall(AdvanceStep(ip, ip->time, 0.5 * dt, &first, ok));
+  if (*ok) {
+    PetscCall(MomentumSetExplicit(ip->momentum, 0));
+    PetscCall(AdvanceStep(ip, ip->time + first, first, &second, ok)); /* as long as the first: the pair stays even */
+  }
+  if (!*ok) ip->time += first;
+  *dt_taken   = first + second;
+  *dt_courant = PetscMax(first, second); /* each half starts from the pressure of its own particles */
+  PetscFunctionReturn(0);
+}
+
+/* The figures of the state at the current time: the velocity's diagnostics, the probes, and the ridging test's. */
+static PetscErrorCode RecordState(IcePIC ip)
+{
+  Vec       U;
+  PetscReal snow;
+
+  PetscFunctionBeginUser;
+  PetscCall(MomentumGetVelocity(ip->momentum, &U));
+  PetscCall(MomentumGetSnowLoad(ip->momentum, &snow));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow));
+  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
                          ip->tide ? ip->tide->X : NULL));
+  PetscFunctionReturn(0);
+}
+
+/* After an accepted step: the solver's monitors, the figures of the new state, its Courant check, and the ridging test's
+ * profile and history. */
+static PetscErrorCode AfterStep(IcePIC ip, PetscReal dt_courant)
+{
+  MomentumType type;
+  Vec          U;
+  PetscReal    snow;
+
+  PetscFunctionBeginUser;
+  PetscCall(MomentumGetType(ip->momentum, &type));
+  PetscCall(MomentumGetVelocity(ip->momentum, &U));
+  PetscCall(MomentumGetSnowLoad(ip->momentum, &snow));
+  if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
+  PetscCall(MomentumMonitor(ip->momentum, ip->steps, ip->time));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow));
+  if (type == MOMENTUM_VP && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
+    PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_courant, ip->time));
+  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
+                         ip->tide ? ip->tide->X : NULL));
+  if (ip->ridging) {
+    PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_FALSE));
+    PetscCall(RidgingHistory(ip->ridging, ip->time, ip->diag->kinetic_energy));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The output and the checkpoint that are due at the current time; *written says whether this step was written. */
+static PetscErrorCode WriteDue(IcePIC ip, PetscReal *next_out, PetscBool *written)
+{
+  const PetscReal eps = ClockTolerance(&ip->clock);
+
+  PetscFunctionBeginUser;
+  *written = PETSC_FALSE;
+  if (ip->time >= *next_out - eps) {
+    PetscCall(WriteOutput(ip));
+    *written = PETSC_TRUE;
+    while (*next_out <= ip->time + eps) *next_out += ip->output->interval;
+  }
+  if (ip->checkpoint && ip->time >= ip->checkpoint->next - eps) {
+    PetscCall(CheckpointWrite(ip));
+    while (ip->checkpoint->next <= ip->time + eps) ip->checkpoint->next += ip->checkpoint->interval;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The ranks agree whether any of them received a stop signal (the largest signal number), after a whole step. */
+static PetscErrorCode AgreeOnStop(IcePIC ip, int *signal_got)
+{
+  int local = (int)stop_signal;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Allreduce(&local, signal_got, 1, MPI_INT, MPI_MAX, ip->comm));
+  if (*signal_got)
+    PetscCall(
+        PetscPrintf(ip->comm, "  signal %d at t = %g s: writing a checkpoint and stopping\n", *signal_got, (double)ip->time));
+  PetscFunctionReturn(0);
+}
+
+/* A progress line every `every` steps, with the time left at the pace of the run so far. */
+static PetscErrorCode Progress(IcePIC ip, PetscInt every, PetscReal wall_start, PetscReal time_start)
+{
+  PetscReal wall = MPI_Wtime() - wall_start, done = ip->time - time_start;
+  PetscReal left = done > 0 ? wall * (ip->clock.max_time - ip->time) / done : 0;
+
+  PetscFunctionBeginUser;
+  if (ip->quiet || ip->steps % every) PetscFunctionReturn(0);
+  PetscCall(PetscPrintf(ip->comm,
+                        "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s  wall %.1f s, "
+                        "about %.1f s left\n",
+                        ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)wall,
+                        (double)left));
+  PetscFunctionReturn(0);
+}
+
+/* The start of the run's steps: the figures and the output of the initial (or restarted) state, the first output time,
+ * and the steps between progress lines (about 10 a run unless -icepic_progress says). */
+static PetscErrorCode StartSteps(IcePIC ip, PetscReal *next_out, PetscInt *every)
+{
+  PetscInt nsteps_est = (PetscInt)PetscCeilReal(ip->clock.max_time / ip->clock.dt - 1e-9);
+
+  PetscFunctionBeginUser;
+  nsteps_est = PetscMin(nsteps_est, ip->clock.max_steps);
+  *every     = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
+  PetscCall(RecordState(ip));
   PetscCall(WriteOutput(ip));
-  next_out = ip->output->interval > 0 ? NextMultiple(ip->time, ip->output->interval) : PETSC_MAX_REAL;
+  *next_out = ip->output->interval > 0 ? NextMultiple(ip->time, ip->output->interval) : PETSC_MAX_REAL;
   if (!ip->quiet)
     PetscCall(PetscPrintf(
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
-        ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)m->opt.dt, (double)m->opt.max_time));
-  while (ip->time < m->opt.max_time - eps && ip->steps < m->opt.max_steps) {
-    PetscReal dt = PetscMin(m->opt.dt, m->opt.max_time - ip->time), dt_taken, dt_courant;
+        ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)ip->clock.dt, (double)ip->clock.max_time));
+  PetscFunctionReturn(0);
+}
 
-    if (m->opt.scheme == SCHEME_SPLIT) { /* the paper's half steps (Sec. 3.2): U implicit, then V implicit */
-      PetscReal first = 0, second = 0;
-      PetscCall(MomentumSetExplicit(m, 1));
-      PetscCall(AdvanceStep(ip, ip->time, 0.5 * dt, &first, &ok));
-      if (ok) {
-        PetscCall(MomentumSetExplicit(m, 0));
-        PetscCall(AdvanceStep(ip, ip->time + first, first, &second, &ok)); /* as long as the first: the pair stays even */
-      }
-      if (!ok) {
-        ip->time += first; /* the first half's state is the run's last */
-        break;
-      }
-      dt_taken   = first + second;
-      dt_courant = PetscMax(first, second); /* each half starts from the pressure of its own particles */
-    } else {
-      PetscCall(AdvanceStep(ip, ip->time, dt, &dt_taken, &ok));
-      if (!ok) break;
-      dt_courant = dt_taken;
-    }
-
-    ip->time += dt_taken;
-    ip->steps++;
-    if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
-    if (m->ts) PetscCall(TSMonitor(m->ts, ip->steps, ip->time, m->U));
-    PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, m->U, ip->cell, m->opt.snow_load));
-    if (m->ts && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
-      PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_courant, ip->time));
-    PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, m->U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
-                           ip->tide ? ip->tide->X : NULL));
-    if (ip->ridging) {
-      PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_FALSE));
-      PetscCall(RidgingHistory(ip->ridging, ip->time, ip->diag->kinetic_energy));
-    }
-    written = PETSC_FALSE;
-    if (ip->time >= next_out - eps) {
-      PetscCall(WriteOutput(ip));
-      written = PETSC_TRUE;
-      while (next_out <= ip->time + eps) next_out += ip->output->interval;
-    }
-    if (ip->checkpoint && ip->time >= ip->checkpoint->next - eps) {
-      PetscCall(CheckpointWrite(ip));
-      while (ip->checkpoint->next <= ip->time + eps) ip->checkpoint->next += ip->checkpoint->interval;
-    }
-    {
-      int local = (int)stop_signal;
-      PetscCallMPI(MPI_Allreduce(&local, &signal_got, 1, MPI_INT, MPI_MAX, ip->comm));
-      if (signal_got) {
-        interrupted = PETSC_TRUE;
-        PetscCall(
-            PetscPrintf(ip->comm, "  signal %d at t = %g s: writing a checkpoint and stopping\n", signal_got, (double)ip->time));
-        break;
-      }
-    }
-    if (!ip->quiet && ip->steps % every == 0) { /* the time left at the pace of the run so far */
-      PetscReal wall = MPI_Wtime() - wall_start, done = ip->time - time_start;
-      PetscReal left = done > 0 ? wall * (m->opt.max_time - ip->time) / done : 0;
-      PetscCall(PetscPrintf(ip->comm,
-                            "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s  wall %.1f s, "
-                            "about %.1f s left\n",
-                            ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)wall,
-                            (double)left));
-    }
-  }
+/* The end of the run's steps: the last state's output (unless its step was written), the probes' series, the
+ * checkpoint a completed or interrupted run ends on, and the final figures. */
+static PetscErrorCode FinishSteps(IcePIC ip, PetscBool ok, PetscBool interrupted, PetscBool written)
+{
+  PetscFunctionBeginUser;
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
   PetscCall(ProbesWriteHDF5(ip->probes, ip->output));
-  PetscCall(MomentumIterations(m, PETSC_TRUE, &ip->snes_its, &ip->ksp_its));
   if (interrupted && !ip->checkpoint) PetscCall(CheckpointCreateForced(ip->comm, ip->output->prefix, &ip->checkpoint));
-  if (ip->checkpoint) { /* a completed or interrupted run ends on a checkpoint */
-    if (ok && (interrupted || ip->checkpoint->interval > 0) && ip->checkpoint->time_last < ip->time)
-      PetscCall(CheckpointWrite(ip));
-  }
+  if (ip->checkpoint && ok && (interrupted || ip->checkpoint->interval > 0) && ip->checkpoint->time_last < ip->time)
+    PetscCall(CheckpointWrite(ip));
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
-  *ok_out          = ok;
-  *interrupted_out = interrupted;
-  *signal_out      = signal_got;
   PetscFunctionReturn(0);
 }
 
-/* What TSSolve() shows at its end, for the options that ask: IcePIC steps the TS itself (TSStep, between the PIC
- * phases), so -ts_view, -ts_view_solution and -ts_converged_reason are honoured here, with the reason the run ended. */
-static PetscErrorCode TSEndViewers(IcePIC ip, PetscBool ok, PetscBool interrupted)
+/* The PIC cycle from the start (or the restart) to the end time, a stop signal or a failed step: each step a momentum
+ * solve and the ice it moves (StepUnderScheme()), the new state's figures, the outputs that are due, and the ranks'
+ * agreement on a stop. */
+static PetscErrorCode RunSteps(IcePIC ip, PetscBool *ok, PetscBool *interrupted, int *signal_got)
 {
-  Momentum          m = ip->momentum;
-  PetscViewer       viewer;
-  PetscViewerFormat format;
-  PetscBool         flg;
-  TSConvergedReason reason;
+  const PetscReal eps = ClockTolerance(&ip->clock), wall_start = MPI_Wtime(), time_start = ip->time;
+  PetscReal       next_out = PETSC_MAX_REAL;
+  PetscInt        every;
+  PetscBool       written = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  if (!m->ts) PetscFunctionReturn(0);
-  reason = !ok                                              ? TS_DIVERGED_NONLINEAR_SOLVE
-           : interrupted                                    ? TS_CONVERGED_USER
-           : ip->time >= m->opt.max_time - 1e-9 * m->opt.dt ? TS_CONVERGED_TIME
-                                                            : TS_CONVERGED_ITS;
-  PetscCall(TSSetConvergedReason(m->ts, reason));
-  PetscCall(PetscOptionsGetViewer(ip->comm, NULL, NULL, "-ts_converged_reason", &viewer, &format, &flg));
-  if (flg) {
-    PetscCall(PetscViewerPushFormat(viewer, format));
-    PetscCall(PetscViewerASCIIPrintf(viewer, "TS %s due to %s at step %" PetscInt_FMT ", t = %g s\n",
-                                     reason > 0 ? "converged" : "diverged", TSConvergedReasons[reason], ip->steps,
-                                     (double)ip->time));
-    PetscCall(PetscViewerPopFormat(viewer));
-    PetscCall(PetscViewerDestroy(&viewer));
+  *ok = PETSC_TRUE, *interrupted = PETSC_FALSE, *signal_got = 0;
+  PetscCall(StartSteps(ip, &next_out, &every));
+  while (ip->time < ip->clock.max_time - eps && ip->steps < ip->clock.max_steps) {
+    PetscReal dt_taken = 0, dt_courant = 0;
+
+    PetscCall(StepUnderScheme(ip, PetscMin(ip->clock.dt, ip->clock.max_time - ip->time), &dt_taken, &dt_courant, ok));
+    if (!*ok) break;
+    ip->time += dt_taken;
+    ip->steps++;
+    PetscCall(AfterStep(ip, dt_courant));
+    PetscCall(WriteDue(ip, &next_out, &written));
+    PetscCall(AgreeOnStop(ip, signal_got));
+    if ((*interrupted = (PetscBool)(*signal_got != 0))) break;
+    PetscCall(Progress(ip, every, wall_start, time_start));
   }
-  PetscCall(TSViewFromOptions(m->ts, NULL, "-ts_view"));
-  PetscCall(VecViewFromOptions(m->U, (PetscObject)m->ts, "-ts_view_solution"));
+  PetscCall(FinishSteps(ip, *ok, *interrupted, written));
   PetscFunctionReturn(0);
-}
-
-/* Creates the run's files. They are created here, when the run starts, and not at set-up: a mistyped option, a refused
- * restart or -help leaves an earlier run's files as they were. The summary comes first and says "running" until the
- * end, and the HDF5 file says so too, so that a killed run is never taken for a completed one. */
-static PetscErrorCode OpenOutputs(IcePIC ip)
-{
-  PetscFunctionBeginUser;
-  /* before anything of an earlier run is removed or written: a prefix another run writes now is refused */
-  PetscCall(PetscSNPrintf(ip->lock, sizeof(ip->lock), "%s.lock", ip->output->prefix));
-  PetscCall(FilesLock(ip->comm, ip->lock, &ip->lock_fd));
-  ip->files_open = PETSC_TRUE;
-  ip->status     = "running";
-  PetscCall(WriteSummaryJSON(ip));
-  PetscCall(OutputOpen(ip->output, ip->grid));
-  PetscCall(ProbesOpen(ip->probes, ip->output->prefix));
-  PetscCall(RidgingOpen(ip->ridging, ip->output->prefix));
-  PetscFunctionReturn(0);
-}
-
-/* A run stopped by an error (a non-finite or vanished mass, a full disk, a solver library's failure) records it in its
- * summary and its HDF5 file before it exits. That takes every rank: they first agree, within a grace period, that all
- * of them stopped. An error seen by one rank only leaves the others inside a collective call; the files then keep
- * "running", and main's MPI_Abort ends the job, so nothing waits for ever. */
-static PetscErrorCode RecordFailure(IcePIC ip, PetscErrorCode code, PetscReal wall0)
-{
-  MPI_Request    req;
-  int            done     = 0;
-  double         t0       = MPI_Wtime();
-  const char    *text     = NULL;
-  char          *specific = NULL;
-  PetscErrorCode ierr;
-
-  PetscFunctionBeginUser;
-  if (!ip->files_open) PetscFunctionReturn(0); /* refused before its files were its own: they are another run's */
-  PetscCallMPI(MPI_Ibarrier(ip->comm_stop, &req));
-  while (!done && MPI_Wtime() - t0 < 10.0) {
-    PetscCallMPI(MPI_Test(&req, &done, MPI_STATUS_IGNORE));
-    if (!done) {
-      struct timespec ms = {0, 1000000};
-      nanosleep(&ms, NULL);
-    }
-  }
-  if (!done) {
-    PetscCall(PetscFPrintf(PETSC_COMM_SELF, stderr,
-                           "IcePIC: the other ranks did not stop within 10 s; the summary and the HDF5 file still say "
-                           "\"running\"\n"));
-    PetscFunctionReturn(0);
-  }
-  PetscCall(PetscErrorMessage(code, &text, &specific));
-  ip->status     = "failed";
-  ip->error_code = code;
-  PetscCall(PetscSNPrintf(ip->error, sizeof(ip->error), "%s%s%s", text ? text : "", specific && specific[0] ? ": " : "",
-                          specific ? specific : ""));
-  ip->wall = MPI_Wtime() - wall0;
-  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
-  ierr = OutputSetStatus(ip->output, ip->status);
-  if (!ierr) ierr = WriteSummaryJSON(ip);
-  PetscCall(PetscPopErrorHandler());
-  if (ierr)
-    PetscCall(PetscPrintf(ip->comm, "IcePIC: could not record the failure in the output files either (error %d)\n", (int)ierr));
-  FilesUnlock(ip->lock, &ip->lock_fd);
-  PetscFunctionReturn(0);
-}
-
-/* PETSc's traceback handler, except on the ranks other than the first of a communicator that fails together: they
- * return the error (instead of sleeping and exiting, the default), so that every rank reaches RecordFailure(). */
-static PetscErrorCode RunErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
-                                      PetscErrorType p, const char *mess, void *ctx)
-{
-  static PetscBool quiet = PETSC_FALSE; /* this rank's error is printed by the first rank */
-  PetscMPIInt      rank  = 0;
-
-  if (comm != PETSC_COMM_SELF && comm != MPI_COMM_NULL) MPI_Comm_rank(comm, &rank);
-  if (p == PETSC_ERROR_INITIAL) quiet = (PetscBool)(rank != 0);
-  if (rank == 0 && !quiet) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
-  return n;
 }
 
 PetscErrorCode IcePICRun(IcePIC ip)
 {
-  Momentum       m = ip->momentum;
   PetscReal      wall0;
   PetscBool      ok = PETSC_TRUE, interrupted = PETSC_FALSE;
   int            signal_got = 0;
@@ -667,18 +482,16 @@ PetscErrorCode IcePICRun(IcePIC ip)
     PetscCheck(!sigaction(SIGTERM, &sa, NULL) && !sigaction(SIGINT, &sa, NULL), ip->comm, PETSC_ERR_SYS,
                "Cannot install the SIGTERM/SIGINT handler");
   }
-  PetscCall(PetscPushErrorHandler(RunErrorHandler, NULL));
-  ierr = OpenOutputs(ip);
+  PetscCall(PetscPushErrorHandler(IcePICRunErrorHandler, NULL));
+  ierr = IcePICOpenOutputs(ip);
   if (!ierr) ierr = RunSteps(ip, &ok, &interrupted, &signal_got);
   if (ierr) { /* the handler stays pushed: a rank whose error the first rank prints stays quiet in main as well */
-    PetscCall(RecordFailure(ip, ierr, wall0));
+    PetscCall(IcePICRecordFailure(ip, ierr, wall0));
     PetscCall(ierr);
   }
   PetscCall(PetscPopErrorHandler());
   ip->wall   = MPI_Wtime() - wall0;
-  ip->status = !ok           ? (m->stats.speed_failed ? "speed_bound_exceeded" : "solver_failure")
-               : interrupted ? "interrupted"
-                             : "completed";
+  ip->status = !ok ? MomentumFailureStatus(ip->momentum) : interrupted ? "interrupted" : "completed";
   if (ok && !interrupted) { /* a completed run whose ridge misses its tolerances has failed its check */
     PetscCall(RidgingVerdict(ip->ridging, ip->error, sizeof(ip->error)));
     if (ip->error[0]) {
@@ -689,25 +502,20 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscCall(OutputSetStatus(ip->output, ip->status));
   PetscCall(ProbesClose(ip->probes));
   PetscCall(RidgingClose(ip->ridging));
-  PetscCall(WriteSummary(ip));
+  PetscCall(IcePICWriteSummary(ip));
   FilesUnlock(ip->lock, &ip->lock_fd);
-  PetscCall(TSEndViewers(ip, ok, interrupted));
+  PetscCall(MomentumEndView(ip->momentum,
+                            !ok                                                           ? TS_DIVERGED_NONLINEAR_SOLVE
+                            : interrupted                                                 ? TS_CONVERGED_USER
+                            : ip->time >= ip->clock.max_time - ClockTolerance(&ip->clock) ? TS_CONVERGED_TIME
+                                                                                          : TS_CONVERGED_ITS,
+                            ip->steps, ip->time));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
   PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
              "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", signal_got, (double)ip->time,
              ip->checkpoint->path);
   PetscCheck(!ip->error[0], ip->comm, PETSC_ERR_PLIB, "%s", ip->error);
-  PetscCheck(ok || !m->stats.speed_failed, ip->comm, PETSC_ERR_PLIB,
-             "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT
-             " retries (-momentum_retry_max), moved the ice faster than %g m/s, -check_speed_factor %g times the free drift "
-             "%g m/s of its forcing: a stiff mode is ringing or growing. The theta method needs theta > 1/2 to damp the VP "
-             "equations' stiff modes (docs/momentum.md); or the step is too long. The last state is in %s.h5",
-             (double)ip->time, m->opt.retry_max, (double)m->scale.speed_bound, (double)m->opt.speed_factor,
-             (double)m->scale.speed_drift, ip->output->prefix);
-  PetscCheck(ok, ip->comm, PETSC_ERR_NOT_CONVERGED,
-             "The momentum solve failed at t = %g s after %" PetscInt_FMT
-             " retries (-momentum_retry_max); the last state is in %s.h5",
-             (double)ip->time, m->opt.retry_max, ip->output->prefix);
+  if (!ok) PetscCall(MomentumFailed(ip->momentum, ip->time, ip->output->prefix));
   PetscFunctionReturn(0);
 }
 

@@ -16,6 +16,7 @@
 #include "probes.h"
 #include "tide.h"
 #include "checkpoint.h"
+#include "clock.h"
 
 struct _p_IcePIC {
   MPI_Comm      comm;
@@ -26,6 +27,7 @@ struct _p_IcePIC {
   Rheology      rheo;
   Forcing       forcing;
   Momentum      momentum;
+  RunClock      clock; /* the step, the end time and the step limit (clock.h) */
   Output        output;
   Diagnostics   diag;
   Ridging       ridging;     /* scene figures of the ridging test, only with -ridging_check */
@@ -40,7 +42,7 @@ struct _p_IcePIC {
   PetscBool     quiet;       /* no progress lines */
   PetscInt      progress_every;
   /* run figures */
-  PetscInt       steps, snes_its, ksp_its;
+  PetscInt       steps;
   PetscReal      time, wall;
   const char    *status;
   PetscErrorCode error_code;                   /* of the error a failed run stopped on, 0 otherwise */
@@ -50,11 +52,24 @@ struct _p_IcePIC {
   PetscBool      files_open; /* the lock is taken and the run's files are its own: a failure is recorded in them */
 };
 
-/* The first of interval, 2 interval, ... after t: the next output or checkpoint of a run (re)started at t. */
-static inline PetscReal NextMultiple(PetscReal t, PetscReal interval)
+/* The ice mass the grid must hold: the particles', or under upwind transport the initial mass less what left through
+ * open sides; and what left. */
+static inline PetscReal IcePICExpectedMass(IcePIC ip)
 {
-  return interval * (PetscFloorReal(t / interval + 1e-9) + 1);
+  return ip->transport == TRANSPORT_PIC ? ip->particles->mass : ip->diag->mass_initial - ip->upwind_lost;
 }
+static inline PetscReal IcePICMassLost(IcePIC ip)
+{
+  return ip->transport == TRANSPORT_PIC ? ip->particles->mass_lost : ip->upwind_lost;
+}
+
+/* report.c: the run's files and summary, and a failure recorded in them */
+PETSC_INTERN PetscErrorCode IcePICOpenOutputs(IcePIC);
+PETSC_INTERN PetscErrorCode IcePICWriteSummaryJSON(IcePIC);
+PETSC_INTERN PetscErrorCode IcePICWriteSummary(IcePIC);
+PETSC_INTERN PetscErrorCode IcePICRecordFailure(IcePIC, PetscErrorCode, PetscReal wall0);
+PETSC_INTERN PetscErrorCode IcePICRunErrorHandler(MPI_Comm, int, const char *, const char *, PetscErrorCode, PetscErrorType,
+                                                  const char *, void *);
 
 /* checkpoint.c: the state of the run at the current step, and back */
 PETSC_INTERN PetscErrorCode CheckpointWrite(IcePIC);

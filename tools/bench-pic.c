@@ -31,9 +31,11 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
     case K_P2G_MASS:
       PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
       break;
-    case K_G2P:
-      PetscCall(InterpG2P(ip->interp, ip->grid, ip->momentum->U, ip->particles));
-      break;
+    case K_G2P: {
+      Vec U;
+      PetscCall(MomentumGetVelocity(ip->momentum, &U));
+      PetscCall(InterpG2P(ip->interp, ip->grid, U, ip->particles));
+    } break;
     case K_DENS_GRID:
       ip->interp->density = DENSITY_GRID;
       PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));

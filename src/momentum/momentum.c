@@ -17,9 +17,6 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->opt.mass_min      = 1.0;
   m->opt.retry_max     = 4;
   m->opt.retry_factor  = 0.5;
-  m->opt.dt            = 9.0;
-  m->opt.max_time      = 3600.0;
-  m->opt.max_steps     = PETSC_MAX_INT;
   m->opt.asm_overlap   = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
   m->scale.speed_start = -1; /* not known before the first step */
   m->opt.its_max       = -1;
@@ -27,25 +24,6 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->opt.jacobian      = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
-  PetscFunctionReturn(0);
-}
-
-/* The time step, end time and step count, read by the TS or (with a prescribed velocity, which has none) by
- * MomentumSetFromOptions() under the TS's names. */
-static PetscErrorCode TimeOptionsCheck(Momentum m)
-{
-  PetscBool init;
-
-  PetscFunctionBeginUser;
-  /* the run's clock, its forcing series, tide and outputs start at 0 (or at a checkpoint's time): a TS start time
-   * would shift the TS alone */
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-ts_init_time", &init));
-  PetscCheck(!init, m->comm, PETSC_ERR_ARG_WRONG,
-             "Option -ts_init_time is not supported: a run starts at t = 0 s, or at its -restart_file's time; give the end "
-             "time with -ts_max_time (s)");
-  PetscCall(OptionsCheckReal(m->comm, "ts_dt", "s", m->opt.dt, 0.0, 1e7, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckReal(m->comm, "ts_max_time", "s", m->opt.max_time, 0.0, 1e10, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckInt(m->comm, "ts_max_steps", m->opt.max_steps, 1, PETSC_MAX_INT));
   PetscFunctionReturn(0);
 }
 
@@ -175,25 +153,6 @@ static PetscErrorCode PrescribedFromOptions(Momentum m)
   PetscFunctionReturn(0);
 }
 
-/* The time step and end time under the TS's names, with IcePIC's units and ranges in -help (PETSc's text has neither);
- * the TS reads them too. With a prescribed velocity there is no TS, and these are the only reading. */
-static PetscErrorCode TimeOptions(Momentum m)
-{
-  PetscFunctionBeginUser;
-  PetscOptionsBegin(m->comm, "ts_", "Time stepping of the PIC cycle (IcePIC's units and ranges)", NULL);
-  PetscCall(PetscOptionsReal("-dt",
-                             "Time step of the PIC cycle (s), in (0, 1e7]; -momentum_scheme split takes it in two halves. A "
-                             "step the solver fails is retried shorter (-momentum_retry_max)",
-                             NULL, m->opt.dt, &m->opt.dt, NULL));
-  PetscCall(PetscOptionsReal("-max_time", "End time of the run (s), in (0, 1e10]; a restarted run ends there too", NULL,
-                             m->opt.max_time, &m->opt.max_time, NULL));
-  PetscCall(PetscOptionsInt("-max_steps", "Maximum number of steps (steps), in [1, 2^31)", NULL, m->opt.max_steps,
-                            &m->opt.max_steps, NULL));
-  PetscOptionsEnd();
-  PetscCall(TimeOptionsCheck(m));
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode MomentumSetFromOptions(Momentum m)
 {
   MMSType   mms_type  = MMS_NONE;
@@ -284,7 +243,6 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(SolverOptionsCheck(m));
   if (m->opt.type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
   if (m->opt.type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
-  PetscCall(TimeOptions(m));
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->opt.u0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", mms_speed, 0.0, 10.0, RANGE_LO_OPEN));
   if (mms_type != MMS_NONE) { /* a manufactured solution only when asked for: a NULL handle otherwise */
@@ -411,7 +369,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
    * the exact (Newton) Jacobian, at one residual per colour */
   if (m->opt.jacobian != JACOBIAN_COLORED)
     PetscCall(DMDATSSetIJacobianLocal(g->dau, (DMDATSIJacobianLocal)MomentumFormIJacobianLocal, m));
-  PetscCall(TSSetTimeStep(m->ts, m->opt.dt)); /* the defaults of MomentumCreate(), which a prescribed run keeps too */
+  PetscCall(TSSetTimeStep(m->ts, m->opt.dt)); /* the run clock's (MomentumSetClock()), which the TS reads again */
   PetscCall(TSSetMaxTime(m->ts, m->opt.max_time));
   PetscCall(TSSetMaxSteps(m->ts, m->opt.max_steps));
   PetscCall(TSSetExactFinalTime(m->ts, TS_EXACTFINALTIME_MATCHSTEP));
@@ -453,10 +411,6 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(TSSetApplicationContext(m->ts, m));
     PetscCall(TSSetPreStage(m->ts, MomentumDualPreStage));
   }
-  PetscCall(TSGetTimeStep(m->ts, &m->opt.dt));
-  PetscCall(TSGetMaxTime(m->ts, &m->opt.max_time));
-  PetscCall(TSGetMaxSteps(m->ts, &m->opt.max_steps));
-  PetscCall(TimeOptionsCheck(m));
   PetscCall(SolverMatrices(m, snes));
   {
     KSP ksp;

@@ -262,27 +262,3 @@ PetscErrorCode MomentumIterations(Momentum m, PetscBool inner, PetscInt *snes_it
   *ksp_its += m->stats.ksp_its0 + (inner ? m->stats.inner_ksp_its : 0);
   PetscFunctionReturn(0);
 }
-
-PetscErrorCode MomentumWriteSummary(Momentum m, JSONWriter *w)
-{
-  PetscInt snes_its, ksp_its;
-
-  PetscFunctionBeginUser;
-  PetscCall(MomentumIterations(m, PETSC_TRUE, &snes_its, &ksp_its));
-  PetscCall(OutputJSONInt(w, "snes_iterations", snes_its));
-  PetscCall(OutputJSONInt(w, "ksp_iterations", ksp_its));
-  PetscCall(OutputJSONInt(w, "snes_inner_iterations", m->stats.inner_snes_its));
-  PetscCall(OutputJSONInt(w, "ksp_inner_iterations", m->stats.inner_ksp_its));
-  PetscCall(OutputJSONInt(w, "snes_failures", m->stats.snes_failures));
-  PetscCall(OutputJSONInt(w, "snes_iterations_step_max", m->stats.snes_its_step_max));
-  PetscCall(OutputJSONReal(w, "snes_residual_reduction_max", m->stats.rel_res_max));
-  PetscCall(OutputJSONInt(w, "snes_steps_stopped_other_test", m->stats.snes_other_stops));
-  PetscCall(OutputJSONInt(w, "snes_steps_accepted_unsolved", m->stats.snes_unsolved));
-  PetscCall(OutputJSONInt(w, "snes_steps_converged_absolute", m->stats.snes_abs_stops));
-  PetscCall(OutputJSONReal(w, "snes_atol_last", m->scale.atol));
-  PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));
-  PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->stats.speed_cuts));
-  PetscCall(OutputJSONReal(w, "snow_load_kg_m2", m->opt.snow_load));
-  if (m->mms) PetscCall(MMSWriteSummary(m->mms, m->grid, m->U, w));
-  PetscFunctionReturn(0);
-}

@@ -1,0 +1,29 @@
+/* The run clock, which the driver owns: the step of the PIC cycle, the end time and the step limit, read under the
+ * TS's names (-ts_dt, -ts_max_time, -ts_max_steps) with IcePIC's units and ranges, and handed to the modules that need
+ * them (MomentumSetClock()); and when the next output or checkpoint falls due. */
+#ifndef ICEPIC_CLOCK_H
+#define ICEPIC_CLOCK_H
+
+#include <petscsys.h>
+
+typedef struct {
+  PetscReal dt;        /* the step (s) */
+  PetscReal max_time;  /* the end time (s); a restarted run ends there too */
+  PetscInt  max_steps; /* the most steps a run takes */
+} RunClock;
+
+PETSC_INTERN PetscErrorCode ClockSetFromOptions(MPI_Comm, RunClock *);
+
+/* The first of interval, 2 interval, ... after t: the next output or checkpoint of a run (re)started at t. */
+static inline PetscReal NextMultiple(PetscReal t, PetscReal interval)
+{
+  return interval * (PetscFloorReal(t / interval + 1e-9) + 1);
+}
+
+/* A time within this of the end time or of an output time is at it: the rounding of a sum of steps. */
+static inline PetscReal ClockTolerance(const RunClock *c)
+{
+  return 1e-9 * c->dt;
+}
+
+#endif

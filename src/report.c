@@ -1,0 +1,187 @@
+/* The run's files and its record: the summary (text and JSON, each module writing its own part), the lock and the files
+ * opened when the run starts, and a failure recorded in them before the run exits. */
+#if !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* nanosleep */
+#endif
+#include "icepic_impl.h"
+#include <time.h>
+#include "files.h"
+
+PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
+{
+  JSONWriter  w;
+  PetscMPIInt size;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
+  PetscCall(OutputJSONOpen(ip->output, &w));
+  PetscCall(OutputJSONString(&w, "status", ip->status));
+  if (ip->error_code) {
+    PetscCall(OutputJSONInt(&w, "error_code", ip->error_code));
+    PetscCall(OutputJSONString(&w, "error", ip->error));
+  }
+  PetscCall(OutputJSONInt(&w, "steps", ip->steps));
+  PetscCall(OutputJSONReal(&w, "simulated_time_s", ip->time));
+  PetscCall(OutputJSONReal(&w, "wall_time_s", ip->wall));
+  PetscCall(OutputJSONInt(&w, "ranks", size));
+  PetscCall(OutputJSONInt(&w, "grid_nx", ip->grid->nx));
+  PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
+  PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
+  PetscCall(OutputJSONString(&w, "transport", TransportTypes[ip->transport]));
+  PetscCall(OutputJSONReal(&w, "mass_final_kg", IcePICExpectedMass(ip)));
+  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", IcePICMassLost(ip)));
+  PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
+  PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
+  PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
+  if (ip->interp->density == DENSITY_SPH && (ip->interp->sph_check_factor > 0 || ip->interp->sph_check_mean > 0)) {
+    PetscCall(OutputJSONReal(&w, "sph_grid_density_factor_max", ip->interp->sph_factor_peak));
+    PetscCall(OutputJSONReal(&w, "sph_grid_density_mean_log_max", ip->interp->sph_mean_peak));
+  }
+  if (ip->interp->fit_status != INIT_FIT_NONE) {
+    PetscCall(OutputJSONString(&w, "init_fit", ip->interp->fit_status == INIT_FIT_FITTED ? "fitted" : "rejected"));
+    PetscCall(OutputJSONReal(&w, "init_fit_misfit_cell_values", ip->interp->fit_misfit0));
+    PetscCall(OutputJSONReal(&w, "init_fit_misfit", ip->interp->fit_misfit));
+    PetscCall(OutputJSONReal(&w, "init_fit_min", ip->interp->fit_min));
+    PetscCall(OutputJSONReal(&w, "init_fit_max", ip->interp->fit_max));
+    PetscCall(OutputJSONInt(&w, "init_fit_iterations", ip->interp->fit_its));
+    PetscCall(OutputJSONString(&w, "init_fit_solve", ip->interp->fit_converged ? "converged" : "not converged"));
+  }
+  /* each module's own figures */
+  PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
+  PetscCall(RidgingWriteSummary(ip->ridging, &w));
+  PetscCall(MomentumView(ip->momentum, ip->steps, ip->diag->kinetic_energy, ip->diag->rms_ice_speed, &w));
+  PetscCall(OutputJSONClose(&w));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode IcePICWriteSummary(IcePIC ip)
+{
+  PetscMPIInt size;
+
+  PetscFunctionBeginUser;
+  PetscCall(IcePICWriteSummaryJSON(ip));
+  PetscCallMPI(MPI_Comm_size(ip->comm, &size));
+  PetscCall(PetscPrintf(ip->comm, "IcePIC run summary\n"));
+  PetscCall(PetscPrintf(ip->comm, "  status: %s\n", ip->status));
+  PetscCall(PetscPrintf(ip->comm, "  ranks: %d\n", size));
+  PetscCall(PetscPrintf(ip->comm, "  grid: %" PetscInt_FMT " x %" PetscInt_FMT " cells\n", ip->grid->nx, ip->grid->ny));
+  PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", ip->particles->n_global));
+  PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps,
+                        (double)ip->time, (double)ip->wall));
+  PetscCall(MomentumView(ip->momentum, ip->steps, ip->diag->kinetic_energy, ip->diag->rms_ice_speed, NULL));
+  PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
+  if (ip->interp->fit_status == INIT_FIT_FITTED)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  initial concentration: fitted (-ice_init_fit), its first deposit within %.1e of the given field "
+                          "(the cell values' %.1e)\n",
+                          (double)ip->interp->fit_misfit, (double)ip->interp->fit_misfit0));
+  else if (ip->interp->fit_status == INIT_FIT_REJECTED && !ip->interp->fit_converged)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
+                          "(-ice_init_fit) did not converge in %" PetscInt_FMT " iterations (-ice_init_fit_ksp_*)\n",
+                          (double)ip->interp->fit_misfit0, ip->interp->fit_its));
+  else if (ip->interp->fit_status == INIT_FIT_REJECTED)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
+                          "(-ice_init_fit) would need values in [%.3f, %.3f], outside (0, 1]\n",
+                          (double)ip->interp->fit_misfit0, (double)ip->interp->fit_min, (double)ip->interp->fit_max));
+  PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
+                        (double)ip->diag->mass_initial, (double)IcePICExpectedMass(ip), (double)ip->diag->mass_err_max));
+  if (ip->grid->any_open)
+    PetscCall(PetscPrintf(ip->comm, "  left through open boundaries: %.6e kg (%" PetscInt_FMT " particles)\n",
+                          (double)IcePICMassLost(ip), ip->particles->n_lost));
+  if (ip->diag->return_check)
+    PetscCall(PetscPrintf(
+        ip->comm,
+        "  back at the start: N error L1 %.4f, L2 %.4f, Linf %.4f; edge displacement %.1f m; area ratio %.6f, mass ratio %.15f; "
+        "N in [%.4f, %.4f]\n",
+        (double)ip->diag->ret_l1, (double)ip->diag->ret_l2, (double)ip->diag->ret_linf, (double)ip->diag->ret_edge,
+        (double)ip->diag->ret_area_ratio, (double)ip->diag->ret_mass_ratio, (double)ip->diag->ret_nmin,
+        (double)ip->diag->ret_nmax));
+  PetscCall(PetscPrintf(ip->comm,
+                        "  max mean thickness %g m, max ice speed %g m/s (max face speed %g m/s, open water included)\n",
+                        (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)ip->diag->max_speed));
+  if (ip->output->enabled)
+    PetscCall(
+        PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
+  else
+    PetscCall(PetscPrintf(ip->comm, "  output: %s.json\n", ip->output->prefix));
+  PetscFunctionReturn(0);
+}
+
+/* Creates the run's files. They are created here, when the run starts, and not at set-up: a mistyped option, a refused
+ * restart or -help leaves an earlier run's files as they were. The summary comes first and says "running" until the
+ * end, and the HDF5 file says so too, so that a killed run is never taken for a completed one. */
+PetscErrorCode IcePICOpenOutputs(IcePIC ip)
+{
+  PetscFunctionBeginUser;
+  /* before anything of an earlier run is removed or written: a prefix another run writes now is refused */
+  PetscCall(PetscSNPrintf(ip->lock, sizeof(ip->lock), "%s.lock", ip->output->prefix));
+  PetscCall(FilesLock(ip->comm, ip->lock, &ip->lock_fd));
+  ip->files_open = PETSC_TRUE;
+  ip->status     = "running";
+  PetscCall(IcePICWriteSummaryJSON(ip));
+  PetscCall(OutputOpen(ip->output, ip->grid));
+  PetscCall(ProbesOpen(ip->probes, ip->output->prefix));
+  PetscCall(RidgingOpen(ip->ridging, ip->output->prefix));
+  PetscFunctionReturn(0);
+}
+
+/* A run stopped by an error (a non-finite or vanished mass, a full disk, a solver library's failure) records it in its
+ * summary and its HDF5 file before it exits. That takes every rank: they first agree, within a grace period, that all
+ * of them stopped. An error seen by one rank only leaves the others inside a collective call; the files then keep
+ * "running", and main's MPI_Abort ends the job, so nothing waits for ever. */
+PetscErrorCode IcePICRecordFailure(IcePIC ip, PetscErrorCode code, PetscReal wall0)
+{
+  MPI_Request    req;
+  int            done     = 0;
+  double         t0       = MPI_Wtime();
+  const char    *text     = NULL;
+  char          *specific = NULL;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  if (!ip->files_open) PetscFunctionReturn(0); /* refused before its files were its own: they are another run's */
+  PetscCallMPI(MPI_Ibarrier(ip->comm_stop, &req));
+  while (!done && MPI_Wtime() - t0 < 10.0) {
+    PetscCallMPI(MPI_Test(&req, &done, MPI_STATUS_IGNORE));
+    if (!done) {
+      struct timespec ms = {0, 1000000};
+      nanosleep(&ms, NULL);
+    }
+  }
+  if (!done) {
+    PetscCall(PetscFPrintf(PETSC_COMM_SELF, stderr,
+                           "IcePIC: the other ranks did not stop within 10 s; the summary and the HDF5 file still say "
+                           "\"running\"\n"));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(PetscErrorMessage(code, &text, &specific));
+  ip->status     = "failed";
+  ip->error_code = code;
+  PetscCall(PetscSNPrintf(ip->error, sizeof(ip->error), "%s%s%s", text ? text : "", specific && specific[0] ? ": " : "",
+                          specific ? specific : ""));
+  ip->wall = MPI_Wtime() - wall0;
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = OutputSetStatus(ip->output, ip->status);
+  if (!ierr) ierr = IcePICWriteSummaryJSON(ip);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr)
+    PetscCall(PetscPrintf(ip->comm, "IcePIC: could not record the failure in the output files either (error %d)\n", (int)ierr));
+  FilesUnlock(ip->lock, &ip->lock_fd);
+  PetscFunctionReturn(0);
+}
+
+/* PETSc's traceback handler, except on the ranks other than the first of a communicator that fails together: they
+ * return the error (instead of sleeping and exiting, the default), so that every rank reaches RecordFailure(). */
+PetscErrorCode IcePICRunErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
+                                     PetscErrorType p, const char *mess, void *ctx)
+{
+  static PetscBool quiet = PETSC_FALSE; /* this rank's error is printed by the first rank */
+  PetscMPIInt      rank  = 0;
+
+  if (comm != PETSC_COMM_SELF && comm != MPI_COMM_NULL) MPI_Comm_rank(comm, &rank);
+  if (p == PETSC_ERROR_INITIAL) quiet = (PetscBool)(rank != 0);
+  if (rank == 0 && !quiet) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  return n;
+}
