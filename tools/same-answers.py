@@ -37,6 +37,9 @@ SCENES = {
     "ridging-stiff": O("ridging.opts") + O("ridging-fast.opts") + ["-ice_viscosity_cap", "tanh", "-ice_delta_floor", "smooth",
                                                                  "-ice_replacement_pressure", "-ts_max_time", "14400"],
     "ridging-newton": O("ridging.opts") + O("ridging-fast.opts") + ["-momentum_jacobian", "newton", "-ts_max_time", "14400"],
+    # the advection terms, and the paper's split half steps
+    "ridging-advection-split": O("ridging.opts") + ["-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "30",
+                                                    "-ts_max_time", "3600", "-momentum_advection", "-momentum_scheme", "split"],
 }
 WALL = re.compile(r"wall|elapsed|seconds_wall|_time_run")
 

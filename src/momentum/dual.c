@@ -5,14 +5,12 @@
  * strain rates over the floored Delta, over the owned cells and one ring of ghosts. */
 void MomentumDualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
 {
-  Grid           g  = m->grid;
-  PetscReal      e2 = m->rheo->ecc * m->rheo->ecc, *exy = m->patch.work + 4 * m->patch.wxm * m->patch.wym;
-  const PetscInt cxs = PetscMax(info->xs - 1, 0), cxe = PetscMin(info->xs + info->xm + 1, g->nx);
-  const PetscInt cys = PetscMax(info->ys - 1, 0), cye = PetscMin(info->ys + info->ym + 1, g->ny);
+  PetscReal        e2 = m->rheo->ecc * m->rheo->ecc, *exy = MomentumWork(m, WORK_SHEAR);
+  const PatchRange pr = PatchCells(info, m->grid);
 
-  CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
-  for (PetscInt j = cys; j < cye; j++)
-    for (PetscInt i = cxs; i < cxe; i++) {
+  CornerShearRates(m, x, pr.xs, pr.xe, pr.ys, pr.ye, exy);
+  for (PetscInt j = pr.ys; j < pr.ye; j++)
+    for (PetscInt i = pr.xs; i < pr.xe; i++) {
       PetscReal *l = &m->patch.dual[6 * WIDX(m, i, j)], e[6], Df;
       CellStrain(m, x, exy, i, j, e);
       Df = RheologyDeltaFloor(m->rheo, PetscSqrtReal(RheologyDeltaDot(e2, e, e)));
@@ -26,13 +24,12 @@ void MomentumDualReset(Momentum m, DMDALocalInfo *info, FaceField **x)
  * into |l| <= 1. Newton's own matrix is this one with l equal to e / Df. */
 PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscBool *changed_y, PetscBool *changed_w, void *ctx)
 {
-  Momentum        m   = (Momentum)ctx;
-  Grid            g   = m->grid;
-  const Rheology *r   = m->rheo;
-  PetscReal       e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
-  PetscReal      *exy = m->patch.work + 4 * m->patch.wxm * m->patch.wym,
-            *dexy     = m->patch.work; /* the corner shear rates of X and of Y */
-  PetscInt          cxs, cxe, cys, cye;
+  Momentum          m   = (Momentum)ctx;
+  Grid              g   = m->grid;
+  const Rheology   *r   = m->rheo;
+  PetscReal         e2  = r->ecc * r->ecc, xy, wy, yy, alpha;
+  PetscReal        *exy = MomentumWork(m, WORK_SHEAR), *dexy = MomentumWork(m, WORK_STEP_SHEAR); /* of X and of Y */
+  PatchRange        pr;
   Vec               lx, ly;
   DMDALocalInfo     info;
   const FaceField **x, **y;
@@ -51,12 +48,11 @@ PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscB
   PetscCall(DMGlobalToLocal(g->dau, Y, INSERT_VALUES, ly));
   PetscCall(DMDAVecGetArrayRead(g->dau, lx, &x));
   PetscCall(DMDAVecGetArrayRead(g->dau, ly, &y));
-  cxs = PetscMax(info.xs - 1, 0), cxe = PetscMin(info.xs + info.xm + 1, g->nx);
-  cys = PetscMax(info.ys - 1, 0), cye = PetscMin(info.ys + info.ym + 1, g->ny);
-  CornerShearRates(m, (FaceField **)x, cxs, cxe, cys, cye, exy);
-  CornerShearRates(m, (FaceField **)y, cxs, cxe, cys, cye, dexy);
-  for (PetscInt j = cys; j < cye; j++)
-    for (PetscInt i = cxs; i < cxe; i++) {
+  pr = PatchCells(&info, g);
+  CornerShearRates(m, (FaceField **)x, pr.xs, pr.xe, pr.ys, pr.ye, exy);
+  CornerShearRates(m, (FaceField **)y, pr.xs, pr.xe, pr.ys, pr.ye, dexy);
+  for (PetscInt j = pr.ys; j < pr.ye; j++)
+    for (PetscInt i = pr.xs; i < pr.xe; i++) {
       PetscReal *l = &m->patch.dual[6 * WIDX(m, i, j)], e[6], de[6], D, Df, s = 0, nrm;
       CellStrain(m, (FaceField **)x, exy, i, j, e);
       CellStrain(m, (FaceField **)y, dexy, i, j, de);

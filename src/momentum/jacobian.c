@@ -129,8 +129,7 @@ static inline void RowAddDZeta(RowBuilder *rb, const CellDZeta *z, PetscInt ci, 
 
 /* The Newton terms of the row of component comp (0: u, 1: v) at the interior face of node (i, j).
  * One form serves both rows: the face's normal n is x for u and y for v, and the other component
- * sits at the 4 nodes OtherNodes[comp] about the face, listed in the order the rows sum them. */
-static const PetscInt OtherNodes[2][4][2] = {{{-1, 0}, {0, 0}, {-1, 1}, {0, 1}}, {{0, -1}, {1, -1}, {0, 0}, {1, 0}}};
+ * sits at the 4 nodes OtherNodes[comp] about the face (stencil.h), listed in the order the rows sum them. */
 
 static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
 {
@@ -143,15 +142,11 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
   FaceField       **x  = nt->x;
   const CellField **c  = nt->c;
   FieldAtFn         at = comp ? FieldAtV : FieldAtU;
-  PetscReal         M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, other = 0, cross = 0;
+  PetscReal         M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, cross = 0;
+  PetscReal         other = OtherMean((const FaceField **)x, i, j, comp);
   PetscReal         rCaf, rCwf, r[2], rr;
 
   FaceDrag(m, c[j - nj][i - ni].N, c[j][i].N, &rCaf, &rCwf);
-  for (PetscInt q = 0; q < 4; q++) {
-    const FaceField *o = &x[j + OtherNodes[comp][q][1]][i + OtherNodes[comp][q][0]];
-    other += comp ? o->u : o->v;
-  }
-  other *= 0.25;
   /* the normal stress of the cells on either side of the face */
   ADDZ(i, j, -(comp ? za->ayy : za->axx) / dn, za->h / dn);
   ADDZ(i - ni, j - nj, (comp ? zb->ayy : zb->axx) / dn, -zb->h / dn);
@@ -185,11 +180,11 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
 #undef ADDZ
 
 /* The row of component comp (0: U at the x-face, 1: V at the y-face) of node (i, j): the Picard matrix (viscosities
- * and drag magnitudes frozen), and with nt Newton's terms too. zh and eh are each cell's zeta h and eta h, E the corner
+ * and drag magnitudes frozen), and with nt Newton's terms too. zh and eh are each cell's zeta h and eta h, ehc the corner
  * means of eta h. One form for both components, as in FaceResidual(): n is the face's normal, t its tangent. The
  * terms go in in the same order for both, so that each column sums its parts in the same order. */
 static void PicardRow(Momentum m, const CellField **c, FaceField **x, const FaceField **W, const FaceField **Aw,
-                      const PetscReal *zh, const PetscReal *eh, const PetscReal *E, PetscReal shift, const NewtonTerms *nt,
+                      const PetscReal *zh, const PetscReal *eh, const PetscReal *ehc, PetscReal shift, const NewtonTerms *nt,
                       PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
 {
   Grid            g  = m->grid;
@@ -252,12 +247,12 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
     RowAdd(rb, i, j, oc, b / dxdy);
     RowAdd(rb, ai + ti, aj + tj, oc, b1 / dxdy);
     RowAdd(rb, ai, aj, oc, -b1 / dxdy);
-    /* -(T(s + t) - T(s))/dt, T = 2 E exy at the corners */
+    /* -(T(s + t) - T(s))/dt, T = 2 ehc exy at the corners */
     nc = CornerShearCoeffs(g, i + ti, j + tj, ccol, ccf);
     for (PetscInt q = 0; q < nc; q++)
-      RowAdd(rb, ccol[q].i, ccol[q].j, ccol[q].c, -2.0 * E[WIDX(m, i + ti, j + tj)] * ccf[q] / dt);
+      RowAdd(rb, ccol[q].i, ccol[q].j, ccol[q].c, -2.0 * ehc[WIDX(m, i + ti, j + tj)] * ccf[q] / dt);
     nc = CornerShearCoeffs(g, i, j, ccol, ccf);
-    for (PetscInt q = 0; q < nc; q++) RowAdd(rb, ccol[q].i, ccol[q].j, ccol[q].c, 2.0 * E[WIDX(m, i, j)] * ccf[q] / dt);
+    for (PetscInt q = 0; q < nc; q++) RowAdd(rb, ccol[q].i, ccol[q].j, ccol[q].c, 2.0 * ehc[WIDX(m, i, j)] * ccf[q] / dt);
     if (nt) NewtonRow(m, nt, comp, i, j, rb);
   }
 }
@@ -270,8 +265,8 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
   const PatchRange  pr  = PatchCells(info, g);
   const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   const CellField **c;
-  PetscReal        *zh = m->patch.work, *eh = zh + m->patch.wxm * m->patch.wym, *E = eh + m->patch.wxm * m->patch.wym,
-            *exy      = m->patch.work + 4 * m->patch.wxm * m->patch.wym;
+  PetscReal *zh = MomentumWork(m, WORK_ZETA_HC), *eh = MomentumWork(m, WORK_ETA_HC), *ehc = MomentumWork(m, WORK_ETA_H_CORNER),
+            *exy      = MomentumWork(m, WORK_SHEAR);
   const FaceField **W = NULL, **Aw = NULL;
   RowBuilder        ru, rv;
   NewtonTerms       nts, *nt = NULL;
@@ -302,7 +297,7 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
       zh[WIDX(m, i, j)] = zeta * h;
       eh[WIDX(m, i, j)] = eta * h;
     }
-  CornerMean(m, info, eh, E); /* d(sigma_xy h)/d(exy) = 2 E */
+  CornerMean(m, info, eh, ehc); /* d(sigma_xy h)/d(exy) = 2 ehc */
   if (m->opt.jacobian == JACOBIAN_NEWTON || m->opt.jacobian == JACOBIAN_PRIMALDUAL) {
     if (!m->patch.dzeta) PetscCall(PetscMalloc1(m->patch.wxm * m->patch.wym, (CellDZeta **)&m->patch.dzeta));
     z = (CellDZeta *)m->patch.dzeta;
@@ -323,8 +318,8 @@ PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *info, PetscReal t, Face
     PetscCall(MatZeroEntries(P));
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      PicardRow(m, c, x, W, Aw, zh, eh, E, shift, nt, 0, i, j, &ru);
-      PicardRow(m, c, x, W, Aw, zh, eh, E, shift, nt, 1, i, j, &rv);
+      PicardRow(m, c, x, W, Aw, zh, eh, ehc, shift, nt, 0, i, j, &ru);
+      PicardRow(m, c, x, W, Aw, zh, eh, ehc, shift, nt, 1, i, j, &rv);
       PetscCall(MomentumNodeInsert(m, &ru, &rv, P, a));
     }
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));

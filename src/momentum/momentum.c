@@ -141,15 +141,15 @@ static PetscErrorCode PrescribedFromOptions(Momentum m)
   PetscCall(PetscOptionsReal("-v", "Uniform y-velocity (m/s), in [-100, 100]", NULL, m->opt.pv, &m->opt.pv, NULL));
   PetscCall(PetscOptionsReal("-omega", "Rotation rate, counter-clockwise (rad/s), in [-1, 1]", NULL, m->opt.omega, &m->opt.omega,
                              NULL));
-  PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->opt.pc, &nc, &set));
+  PetscCall(PetscOptionsRealArray("-center", "Centre of the rotation x,y (m)", NULL, m->opt.rot_center, &nc, &set));
   PetscOptionsEnd();
   PetscCheck(!set || nc == 2, m->comm, PETSC_ERR_ARG_SIZ, "Option -prescribed_center needs 2 values x,y (m); got %" PetscInt_FMT,
              nc);
   PetscCall(OptionsCheckReal(m->comm, "prescribed_u", "m/s", m->opt.pu, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "prescribed_v", "m/s", m->opt.pv, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "prescribed_omega", "rad/s", m->opt.omega, -1, 1, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.pc[0], -1e8, 1e8, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.pc[1], -1e8, 1e8, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.rot_center[0], -1e8, 1e8, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(m->comm, "prescribed_center", "m", m->opt.rot_center[1], -1e8, 1e8, RANGE_CLOSED));
   PetscFunctionReturn(0);
 }
 
@@ -351,9 +351,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->patch.gxs = info.gxs;
   m->patch.gys = info.gys;
   m->patch.gxm = info.gxm;
-  PetscCall(PetscMalloc1(5 * m->patch.wxm * m->patch.wym,
-                         &m->patch.work)); /* patch arrays: the residual's stresses or the Jacobian's viscosities,
-                                                       and the corner shear rates */
+  PetscCall(PetscMalloc1(WORK_SLOTS * m->patch.wxm * m->patch.wym, &m->patch.work)); /* MomentumWork()'s slots */
 
   PetscCall(TSCreate(m->comm, &m->ts));
   PetscCall(TSSetDM(m->ts, g->dau));

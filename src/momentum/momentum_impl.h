@@ -34,14 +34,14 @@ struct _n_Momentum {
     PetscInt   asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
     BandSplit  asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
     JacobianType   jacobian; /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
-    PrescribedType prescribed;   /* with MOMENTUM_PRESCRIBED: the velocity field */
-    PetscReal      pu, pv;       /* uniform velocity (m/s) */
-    PetscReal      omega, pc[2]; /* solid-body rotation rate (rad/s) about pc (m) */
-    PetscReal      mass_min;     /* floor on the mass per area at a face (kg/m^2) */
-    PetscReal      u0, v0;       /* uniform initial velocity (m/s) */
-    PetscBool      advection;    /* the advection terms of Eq. 10 */
-    PetscInt       retry_max;    /* step retries after a failed nonlinear solve */
-    PetscBool      accept_other; /* -momentum_accept_other_tests: keep a step the SNES ended on another test than the
+    PrescribedType prescribed;           /* with MOMENTUM_PRESCRIBED: the velocity field */
+    PetscReal      pu, pv;               /* uniform velocity (m/s) */
+    PetscReal      omega, rot_center[2]; /* solid-body rotation rate (rad/s) about rot_center (m) */
+    PetscReal      mass_min;             /* floor on the mass per area at a face (kg/m^2) */
+    PetscReal      u0, v0;               /* uniform initial velocity (m/s) */
+    PetscBool      advection;            /* the advection terms of Eq. 10 */
+    PetscInt       retry_max;            /* step retries after a failed nonlinear solve */
+    PetscBool      accept_other;         /* -momentum_accept_other_tests: keep a step the SNES ended on another test than the
                                     residual's, whatever its residual */
     PetscReal      retry_factor;
     PetscReal      dt, max_time;
@@ -105,6 +105,26 @@ struct _n_Momentum {
 };
 
 #include "stencil.h" /* its inline pieces read the body above */
+
+/* The patch's work arrays (patch.work), each a value a patch cell or corner (WIDX()): the corner shear rates of the
+ * iterate in one slot that every user shares, and four more that the residual, the Jacobian and the dual update each
+ * use for their own products in turn (none calls another while it holds them). */
+typedef enum {
+  WORK_STRESS_XX    = 0, /* residual: sigma_xx h, sigma_yy h, the corners' eta h and sigma_xy h */
+  WORK_STRESS_YY    = 1,
+  WORK_ETA_H        = 2,
+  WORK_STRESS_XY    = 3,
+  WORK_ZETA_HC      = 0, /* Jacobian: each cell's zeta h and eta h, and the corners' mean eta h */
+  WORK_ETA_HC       = 1,
+  WORK_ETA_H_CORNER = 2,
+  WORK_STEP_SHEAR   = 0, /* dual update: the corner shear rates of the Newton step */
+  WORK_SHEAR        = 4, /* everyone: the corner shear rates of the iterate (CornerShearRates()) */
+  WORK_SLOTS        = 5
+} WorkSlot;
+static inline PetscReal *MomentumWork(Momentum m, WorkSlot slot)
+{
+  return m->patch.work + (size_t)slot * m->patch.wxm * m->patch.wym;
+}
 
 /* Whether -momentum_mat_type is a storage in 2 x 2 blocks: baij, seqbaij or mpibaij (the only such the check admits). */
 static inline PetscBool MomentumStorageBlocked(Momentum m)

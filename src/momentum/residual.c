@@ -6,7 +6,7 @@
  * at the cell centres, sxy the shear stress times thickness at the corners. The two components are one form: n is the
  * face's normal direction, t its tangent, and the cell "below" (a) lies one step back along n. */
 static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField **x, FaceField **xdot, const FaceField **W,
-                                     const FaceField **Aw, const FaceField **S, const FaceField **E, const PetscReal *sn,
+                                     const FaceField **Aw, const FaceField **S, const FaceField **F0, const PetscReal *sn,
                                      const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j)
 {
   Grid            g  = m->grid;
@@ -27,7 +27,7 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
   }
   {
     PetscReal M = FaceMass(m, &c[aj][ai], &c[j][i]);
-    if (comp == m->expl.comp) return M * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)E, i, j, comp); /* split */
+    if (comp == m->expl.comp) return M * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)F0, i, j, comp); /* split */
     PetscReal ob = FaceOther(x, i, j, comp);
     PetscReal F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
     PetscReal rCaf, rCwf, ua, va, uw, vw, ta[2], tw[2], rhs;
@@ -71,12 +71,11 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   const PatchRange  pr  = PatchCells(info, g);
   const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   const CellField **c;
-  PetscReal        *sxx = m->patch.work, *syy = sxx + m->patch.wxm * m->patch.wym, *etah = syy + m->patch.wxm * m->patch.wym,
-            *sxy        = etah + m->patch.wxm * m->patch.wym;
-  PetscReal        *exy = m->patch.work + 4 * m->patch.wxm * m->patch.wym;
-  const FaceField **S   = NULL;            /* the manufactured source, when verifying */
+  PetscReal        *sxx = MomentumWork(m, WORK_STRESS_XX), *syy = MomentumWork(m, WORK_STRESS_YY);
+  PetscReal *etah = MomentumWork(m, WORK_ETA_H), *sxy = MomentumWork(m, WORK_STRESS_XY), *exy = MomentumWork(m, WORK_SHEAR);
+  const FaceField **S = NULL;              /* the manufactured source, when verifying */
   const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
-  const FaceField **E = NULL;              /* a split half step: the residual at its start, with no rate (-forces) */
+  const FaceField **F0 = NULL;             /* a split half step: the residual at its start, with no rate (-forces) */
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
@@ -84,7 +83,7 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
   if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
-  if (m->expl.comp >= 0) PetscCall(DMDAVecGetArrayRead(g->dau, m->expl.F0, &E));
+  if (m->expl.comp >= 0) PetscCall(DMDAVecGetArrayRead(g->dau, m->expl.F0, &F0));
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
@@ -108,10 +107,10 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
 
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, E, sxx, sxy, 0, i, j);
-      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, E, syy, sxy, 1, i, j);
+      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, F0, sxx, sxy, 0, i, j);
+      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, F0, syy, sxy, 1, i, j);
     }
-  if (E) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->expl.F0, &E));
+  if (F0) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->expl.F0, &F0));
   if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));

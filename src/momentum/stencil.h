@@ -146,6 +146,19 @@ static inline PetscReal TangentJump(FaceField **x, Grid g, PetscInt i, PetscInt 
   return p.sign * (comp ? x[p.j][p.i].v : x[p.j][p.i].u) - q.sign * (comp ? x[q.j][q.i].v : x[q.j][q.i].u);
 }
 
+/* The four faces of the other component about the face of component comp (0: U, 1: V) at node (i, j), as node offsets,
+ * in the order every mean of them and every matrix row of them (jacobian.c) sums them. */
+static const PetscInt   OtherNodes[2][4][2] = {{{-1, 0}, {0, 0}, {-1, 1}, {0, 1}}, {{0, -1}, {1, -1}, {0, 0}, {1, 0}}};
+static inline PetscReal OtherMean(const FaceField **F, PetscInt i, PetscInt j, PetscInt comp)
+{
+  PetscReal s;
+  for (PetscInt q = 0; q < 4; q++) { /* from the first term, not from 0 (which would turn a sum of -0s into +0) */
+    const FaceField *o = &F[j + OtherNodes[comp][q][1]][i + OtherNodes[comp][q][0]];
+    s                  = q ? s + (comp ? o->u : o->v) : (comp ? o->u : o->v);
+  }
+  return 0.25 * s;
+}
+
 /* A face field (the water velocity of the tide model or a prescribed field, or a wind field) at the
  * x-face (i, j), with its other component averaged from the four faces around; without a field,
  * the uniform value (u0, v0). FieldAtV is the same at the y-face (i, j). */
@@ -157,7 +170,7 @@ static inline void FieldAtU(const FaceField **F, PetscReal u0, PetscReal v0, Pet
     return;
   }
   *u = F[j][i].u;
-  *v = 0.25 * (F[j][i - 1].v + F[j][i].v + F[j + 1][i - 1].v + F[j + 1][i].v);
+  *v = OtherMean(F, i, j, 0);
 }
 static inline void FieldAtV(const FaceField **F, PetscReal u0, PetscReal v0, PetscInt i, PetscInt j, PetscReal *u, PetscReal *v)
 {
@@ -165,7 +178,7 @@ static inline void FieldAtV(const FaceField **F, PetscReal u0, PetscReal v0, Pet
     *u = u0, *v = v0;
     return;
   }
-  *u = 0.25 * (F[j - 1][i].u + F[j - 1][i + 1].u + F[j][i].u + F[j][i + 1].u);
+  *u = OtherMean(F, i, j, 1);
   *v = F[j][i].v;
 }
 
@@ -178,8 +191,7 @@ static inline PetscReal FaceComp(FaceField **x, PetscInt i, PetscInt j, PetscInt
 /* The other component at the face of component comp of node (i, j): the mean of the four faces about it. */
 static inline PetscReal FaceOther(FaceField **x, PetscInt i, PetscInt j, PetscInt comp)
 {
-  if (comp) return 0.25 * (x[j - 1][i].u + x[j - 1][i + 1].u + x[j][i].u + x[j][i + 1].u);
-  return 0.25 * (x[j][i - 1].v + x[j][i].v + x[j + 1][i - 1].v + x[j + 1][i].v);
+  return OtherMean((const FaceField **)x, i, j, comp);
 }
 
 /* A face field at the face of component comp of node (i, j) (FieldAtU, FieldAtV). */

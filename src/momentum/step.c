@@ -18,8 +18,8 @@ static PetscErrorCode PrescribedVelocity(Momentum m)
         u[j][i].u = m->opt.pu;
         u[j][i].v = m->opt.pv;
       } else {
-        u[j][i].u = -m->opt.omega * (yu - m->opt.pc[1]);
-        u[j][i].v = m->opt.omega * (xv - m->opt.pc[0]);
+        u[j][i].u = -m->opt.omega * (yu - m->opt.rot_center[1]);
+        u[j][i].v = m->opt.omega * (xv - m->opt.rot_center[0]);
       }
       if (FaceKindOf(g, i, j, 0) == FACE_SHUT) u[j][i].u = 0.0;
       if (FaceKindOf(g, i, j, 1) == FACE_SHUT) u[j][i].v = 0.0;
