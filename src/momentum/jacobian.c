@@ -195,20 +195,10 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
   PetscReal       ccf[4];
 
   RowBegin(rb, i, j);
-  switch (FaceKindOf(g, i, j, comp)) { /* the rows of FaceResidual()'s boundary rules */
-  case FACE_SHUT:
-    RowAdd(rb, i, j, comp, 1.0);
-    return;
-  case FACE_OPEN_LOW:
-    RowAdd(rb, i, j, comp, 1.0);
-    RowAdd(rb, i + ni, j + nj, comp, -1.0);
-    return;
-  case FACE_OPEN_HIGH:
-    RowAdd(rb, i, j, comp, 1.0);
-    RowAdd(rb, i - ni, j - nj, comp, -1.0);
-    return;
-  case FACE_SEA:
-    break;
+  {
+    PetscInt bi[2], bj[2], nb = BoundaryRow(g, i, j, comp, bi, bj, ccf); /* the rows of FaceResidual()'s boundary rules */
+    for (PetscInt k = 0; k < nb; k++) RowAdd(rb, bi[k], bj[k], comp, ccf[k]);
+    if (nb) return;
   }
   {
     PetscInt  ai = i - ni, aj = j - nj, nc;

@@ -14,16 +14,14 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
   const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
   const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
   const PetscReal xc = FaceComp(x, i, j, comp);
+  PetscReal       cf[2];
 
-  switch (FaceKindOf(g, i, j, comp)) { /* shut: no flow; open: zero gradient across the side */
-  case FACE_SHUT:
-    return xc;
-  case FACE_OPEN_LOW:
-    return xc - FaceComp(x, i + ni, j + nj, comp);
-  case FACE_OPEN_HIGH:
-    return xc - FaceComp(x, i - ni, j - nj, comp);
-  case FACE_SEA:
-    break;
+  {
+    PetscInt  ci[2], cj[2], nb = BoundaryRow(g, i, j, comp, ci, cj, cf);
+    PetscReal r = 0;
+    for (PetscInt k = 0; k < nb; k++)
+      r = k ? r + cf[k] * FaceComp(x, ci[k], cj[k], comp) : cf[k] * FaceComp(x, ci[k], cj[k], comp);
+    if (nb) return r; /* shut: no flow; open: zero gradient across the side */
   }
   {
     PetscReal M = FaceMass(m, &c[aj][ai], &c[j][i]);

@@ -36,6 +36,24 @@ static inline FaceKind FaceKindOf(Grid g, PetscInt i, PetscInt j, PetscInt comp)
   return FACE_SEA;
 }
 
+/* The row a face that is not sea takes in place of the momentum equation: a shut face its own value (no flow), a face on
+ * an open side its value less the next one inwards (zero gradient across the side). Returns its terms, coefficient
+ * cf[k] on face (ci[k], cj[k]) of the same component; 0 for a sea face. The residual sums them (FaceResidual()), the
+ * matrix takes them as its row (PicardRow()): one rule for both. */
+static inline PetscInt BoundaryRow(Grid g, PetscInt i, PetscInt j, PetscInt comp, PetscInt ci[2], PetscInt cj[2], PetscReal cf[2])
+{
+  const PetscInt ni = 1 - comp, nj = comp;
+  FaceKind       kind = FaceKindOf(g, i, j, comp);
+
+  if (kind == FACE_SEA) return 0;
+  ci[0] = i, cj[0] = j, cf[0] = 1.0;
+  if (kind == FACE_SHUT) return 1;
+  ci[1] = kind == FACE_OPEN_LOW ? i + ni : i - ni;
+  cj[1] = kind == FACE_OPEN_LOW ? j + nj : j - nj;
+  cf[1] = -1.0;
+  return 2;
+}
+
 /* The jump of component comp across corner (i, j) along its faces' tangent (U in y, V in x), as terms w[k] x[face k]
  * of the faces (i[k], j[k]): none at an open side, twice the sea face at a wall or a coast, the difference inside. */
 typedef struct {
