@@ -25,6 +25,8 @@ add_library(icepic_core STATIC
   src/grid.c
   src/particles.c
   src/interp.c
+  src/density.c
+  src/fit.c
   src/rheology.c
   src/forcing.c
   src/bandilu.c
