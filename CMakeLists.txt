@@ -39,6 +39,7 @@ add_library(icepic_core STATIC
   src/momentum/pc.c
   src/momentum/mg.c
   src/checkpoint.c
+  src/checkpoint_options.c
   src/momentum/step.c
   src/files.c
   src/output.c

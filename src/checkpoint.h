@@ -39,4 +39,9 @@ PETSC_INTERN PetscErrorCode CheckpointCreate(MPI_Comm, const char prefix[], Chec
 PETSC_INTERN PetscErrorCode CheckpointCreateForced(MPI_Comm, const char prefix[], Checkpoint *);
 PETSC_INTERN PetscErrorCode CheckpointDestroy(Checkpoint *);
 
+/* checkpoint_options.c: whether an option may differ between a run and its restart (the solvers, the end, the output,
+ * the checks, logging), and the refusal of a restart whose options change the physics, naming the first that does. */
+PETSC_INTERN PetscBool      CheckpointOptionMayChange(const char *name);
+PETSC_INTERN PetscErrorCode CheckpointOptionsCompare(MPI_Comm, const char file[], const char *saved);
+
 #endif
