@@ -161,7 +161,11 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(RheologySetUp(ip->comm, &ip->rheo, ip->forcing->rho_w));
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
-  PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, ip->interp->h0));
+  {
+    PetscReal h0;
+    PetscCall(InterpGetSmoothingLength(ip->interp, &h0));
+    PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, h0));
+  }
   PetscCall(InterpFitInitial(ip->interp, ip->grid, ip->particles));
   PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
   PetscCall(MomentumSetClock(ip->momentum, ip->clock.dt, ip->clock.max_time, ip->clock.max_steps));
@@ -264,7 +268,6 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
   if (ip->transport == TRANSPORT_PIC) {
     PetscCall(AdvanceParticles(ip, *dt_taken));
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_DENSITY]));
-    if (ip->interp->density == DENSITY_GRID) PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
     PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
     PetscCall(ParticlesUpdateThickness(ip->particles, ip->rheo.nmax));
     PetscCall(PetscLogStagePop());

@@ -310,3 +310,62 @@ void StencilReach(Interp in, Grid g, PetscInt ci, PetscInt cj, unsigned char rea
       }
     }
 }
+
+PetscErrorCode InterpGetSmoothingLength(Interp in, PetscReal *h0)
+{
+  PetscFunctionBeginUser;
+  *h0 = in->h0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpGetStencilSize(Interp in, PetscInt *nx, PetscInt *ny)
+{
+  PetscFunctionBeginUser;
+  *nx = 2 * in->rx + 1;
+  *ny = 2 * in->ry + 1;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpSetDensityMethod(Interp in, DensityMethod d)
+{
+  PetscFunctionBeginUser;
+  in->density = d;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterpView(Interp in, JSONWriter *w)
+{
+  PetscFunctionBeginUser;
+  if (w) {
+    if (in->density == DENSITY_SPH && (in->sph_check_factor > 0 || in->sph_check_mean > 0)) {
+      PetscCall(OutputJSONReal(w, "sph_grid_density_factor_max", in->sph_factor_peak));
+      PetscCall(OutputJSONReal(w, "sph_grid_density_mean_log_max", in->sph_mean_peak));
+    }
+    if (in->fit_status != INIT_FIT_NONE) {
+      PetscCall(OutputJSONString(w, "init_fit", in->fit_status == INIT_FIT_FITTED ? "fitted" : "rejected"));
+      PetscCall(OutputJSONReal(w, "init_fit_misfit_cell_values", in->fit_misfit0));
+      PetscCall(OutputJSONReal(w, "init_fit_misfit", in->fit_misfit));
+      PetscCall(OutputJSONReal(w, "init_fit_min", in->fit_min));
+      PetscCall(OutputJSONReal(w, "init_fit_max", in->fit_max));
+      PetscCall(OutputJSONInt(w, "init_fit_iterations", in->fit_its));
+      PetscCall(OutputJSONString(w, "init_fit_solve", in->fit_converged ? "converged" : "not converged"));
+    }
+    PetscFunctionReturn(0);
+  }
+  if (in->fit_status == INIT_FIT_FITTED)
+    PetscCall(PetscPrintf(in->comm,
+                          "  initial concentration: fitted (-ice_init_fit), its first deposit within %.1e of the given field "
+                          "(the cell values' %.1e)\n",
+                          (double)in->fit_misfit, (double)in->fit_misfit0));
+  else if (in->fit_status == INIT_FIT_REJECTED && !in->fit_converged)
+    PetscCall(PetscPrintf(in->comm,
+                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
+                          "(-ice_init_fit) did not converge in %" PetscInt_FMT " iterations (-ice_init_fit_ksp_*)\n",
+                          (double)in->fit_misfit0, in->fit_its));
+  else if (in->fit_status == INIT_FIT_REJECTED)
+    PetscCall(PetscPrintf(in->comm,
+                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
+                          "(-ice_init_fit) would need values in [%.3f, %.3f], outside (0, 1]\n",
+                          (double)in->fit_misfit0, (double)in->fit_min, (double)in->fit_max));
+  PetscFunctionReturn(0);
+}

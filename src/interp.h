@@ -21,33 +21,14 @@
 
 #include "grid.h"
 #include "particles.h"
+#include "output.h"
 
 typedef enum { DENSITY_GRID, DENSITY_SPH } DensityMethod;
 PETSC_INTERN const char *const DensityMethods[];
 
 typedef enum { INIT_FIT_NONE, INIT_FIT_FITTED, INIT_FIT_REJECTED } InitFitStatus;
 
-typedef struct _n_Interp *Interp;
-struct _n_Interp {
-  MPI_Comm      comm;
-  PetscReal     h0;      /* smoothing length of the grid operations (m); the paper's (dx + dy)/2 */
-  PetscReal     support; /* truncation radius, in units of h0 */
-  PetscInt      rx, ry;  /* stencil half-widths (cells) */
-  DensityMethod density;
-  PetscReal     sph_check_factor; /* -kernel_sph_check_factor: largest factor between the SPH and grid densities; 0 off */
-  PetscReal     sph_check_mean;   /* -kernel_sph_check_mean: largest mass-weighted mean |ln(SPH / grid)|; 0 off */
-  PetscReal     sph_factor_peak;  /* the largest factor between them seen in the run (1 without the check) */
-  PetscReal     sph_mean_peak;    /* the largest mean |ln(SPH / grid)| seen in the run (0 without the check) */
-  InitFitStatus fit_status;       /* -ice_init_fit: not tried (no cell-wise field), fitted, or rejected */
-  PetscReal     fit_misfit0;      /* largest |deposit - given N| of the particles carrying the cell values */
-  PetscReal     fit_misfit;       /* the same for the particles' concentrations as used */
-  PetscReal     fit_min, fit_max; /* range of the fitted concentrations */
-  PetscInt      fit_its;          /* its linear iterations */
-  PetscBool     fit_converged;    /* whether its linear solve converged */
-  Vec           lcell;            /* ghosted work vector of the cell DMDA */
-  char         *coastal;          /* nx*ny flags, the same on every rank: the cell's stencil (and its faces) meets land; NULL
-                            without land */
-};
+typedef struct _n_Interp *Interp; /* the body: src/interp_impl.h */
 
 PETSC_INTERN PetscErrorCode InterpCreate(MPI_Comm, Interp *);
 PETSC_INTERN PetscErrorCode InterpSetFromOptions(Interp, Grid);
@@ -80,9 +61,17 @@ static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, P
 PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_only, Vec cell);
 /* G2P (Eqs. 13, 14): particle velocities from the face velocities (a global vector of grid->dau). */
 PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
-/* Particle mass density M_k (Eq. 16). The grid-mediated estimate gathers the deposited M back with
- * the same kernel (it needs the M slot of cell to be current); the SPH sum needs only the particles. */
+/* Particle mass density M_k (Eq. 16). The grid-mediated estimate deposits the particles' mass on the M slot of cell
+ * and gathers it back with the same kernel; the SPH sum needs only the particles. */
 PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell);
+/* The smoothing length h0 of the grid operations (m), the stencil's extent (cells a side), and the density method (which
+ * a benchmark switches). */
+PETSC_INTERN PetscErrorCode InterpGetSmoothingLength(Interp, PetscReal *h0);
+PETSC_INTERN PetscErrorCode InterpGetStencilSize(Interp, PetscInt *nx, PetscInt *ny);
+PETSC_INTERN PetscErrorCode InterpSetDensityMethod(Interp, DensityMethod);
+/* Its part of the run summary: with a JSONWriter the SPH check's figures and the initial fit's, otherwise the fit's line
+ * of the text summary. */
+PETSC_INTERN PetscErrorCode InterpView(Interp, JSONWriter *);
 /* With the SPH density and -kernel_sph_check_factor: the SPH density of each particle against the grid-mediated one
  * gathered from cell (a P2G of the same positions); stops the run at time t past the factor. Nothing otherwise. */
 PETSC_INTERN PetscErrorCode InterpCheckSPH(Interp, Grid, Particles, Vec cell, PetscReal t);

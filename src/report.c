@@ -33,19 +33,7 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
-  if (ip->interp->density == DENSITY_SPH && (ip->interp->sph_check_factor > 0 || ip->interp->sph_check_mean > 0)) {
-    PetscCall(OutputJSONReal(&w, "sph_grid_density_factor_max", ip->interp->sph_factor_peak));
-    PetscCall(OutputJSONReal(&w, "sph_grid_density_mean_log_max", ip->interp->sph_mean_peak));
-  }
-  if (ip->interp->fit_status != INIT_FIT_NONE) {
-    PetscCall(OutputJSONString(&w, "init_fit", ip->interp->fit_status == INIT_FIT_FITTED ? "fitted" : "rejected"));
-    PetscCall(OutputJSONReal(&w, "init_fit_misfit_cell_values", ip->interp->fit_misfit0));
-    PetscCall(OutputJSONReal(&w, "init_fit_misfit", ip->interp->fit_misfit));
-    PetscCall(OutputJSONReal(&w, "init_fit_min", ip->interp->fit_min));
-    PetscCall(OutputJSONReal(&w, "init_fit_max", ip->interp->fit_max));
-    PetscCall(OutputJSONInt(&w, "init_fit_iterations", ip->interp->fit_its));
-    PetscCall(OutputJSONString(&w, "init_fit_solve", ip->interp->fit_converged ? "converged" : "not converged"));
-  }
+  PetscCall(InterpView(ip->interp, &w));
   /* each module's own figures */
   PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
   PetscCall(RidgingWriteSummary(ip->ridging, &w));
@@ -70,21 +58,7 @@ PetscErrorCode IcePICWriteSummary(IcePIC ip)
                         (double)ip->time, (double)ip->wall));
   PetscCall(MomentumView(ip->momentum, ip->steps, ip->diag->kinetic_energy, ip->diag->rms_ice_speed, NULL));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
-  if (ip->interp->fit_status == INIT_FIT_FITTED)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  initial concentration: fitted (-ice_init_fit), its first deposit within %.1e of the given field "
-                          "(the cell values' %.1e)\n",
-                          (double)ip->interp->fit_misfit, (double)ip->interp->fit_misfit0));
-  else if (ip->interp->fit_status == INIT_FIT_REJECTED && !ip->interp->fit_converged)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
-                          "(-ice_init_fit) did not converge in %" PetscInt_FMT " iterations (-ice_init_fit_ksp_*)\n",
-                          (double)ip->interp->fit_misfit0, ip->interp->fit_its));
-  else if (ip->interp->fit_status == INIT_FIT_REJECTED)
-    PetscCall(PetscPrintf(ip->comm,
-                          "  initial concentration: the given cell values, deposited within %.1e of them; the fit "
-                          "(-ice_init_fit) would need values in [%.3f, %.3f], outside (0, 1]\n",
-                          (double)ip->interp->fit_misfit0, (double)ip->interp->fit_min, (double)ip->interp->fit_max));
+  PetscCall(InterpView(ip->interp, NULL));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
                         (double)ip->diag->mass_initial, (double)IcePICExpectedMass(ip), (double)ip->diag->mass_err_max));
   if (ip->grid->any_open)

@@ -46,7 +46,7 @@ if(gen_out MATCHES "not found")
   message(WARNING "Harness reference outputs missing:\n${gen_out}")
 endif()
 
-set(TEST_ENV "srcdir=${CMAKE_CURRENT_SOURCE_DIR}" "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+set(TEST_ENV "srcdir=${CMAKE_CURRENT_SOURCE_DIR}" "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools" "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
              "OMPI_MCA_rmaps_base_oversubscribe=1")
 file(GLOB HARNESS_SCRIPTS ${HARNESS_EXEC_DIR}/run*.sh)
 foreach(script ${HARNESS_SCRIPTS})
@@ -75,7 +75,7 @@ add_test(NAME output_run COMMAND mpiexec -n 2 $<TARGET_FILE:icepic> -options_fil
                                  -ts_max_time 1800 -output_interval 600 -icepic_quiet -output_prefix ${CMAKE_CURRENT_BINARY_DIR}/output_check)
 add_test(NAME output_layout COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-output.py ${CMAKE_CURRENT_BINARY_DIR}/output_check)
 set_tests_properties(output_run PROPERTIES ENVIRONMENT "${TEST_ENV}" FIXTURES_SETUP output)
-set_tests_properties(output_layout PROPERTIES FIXTURES_REQUIRED output)
+set_tests_properties(output_layout PROPERTIES FIXTURES_REQUIRED output ENVIRONMENT "${TEST_ENV}")
 
 # The code follows the committed .clang-format.
 find_program(CLANG_FORMAT clang-format)

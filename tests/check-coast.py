@@ -17,10 +17,9 @@ usage: check-coast.py ICEPIC WORKDIR [case ...]
 import os
 import sys
 
-import h5py
+import icepic_read
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 
@@ -57,9 +56,8 @@ if "calm" in cases:
     for n in (1, 2):
         prefix, s = run(n, f"calm_{n}", *basin, "-grid_mask_file", mask, "-wind_speed", "0", "-ice_init_thickness", "0.2",
                         "-ice_init_concentration", "0.8", "-ts_max_time", "1800", "-output_interval", "600")
-        with h5py.File(prefix + ".h5") as f:
-            N, hi, M = f["/fields/N"][:], f["/fields/hi"][:], f["/fields/M"][:]
-            U, V = f["/fields/U"][:], f["/fields/V"][:]
+        out = icepic_read.open_run(prefix)
+        N, hi, M, U, V = (out.field(k) for k in ("N", "hi", "M", "U", "V"))
         dN = np.abs(N[:, sea] - 0.8).max()
         dh = np.abs(hi[:, sea] - 0.2).max()
         dM = np.abs(M[:, sea] / (910 * 0.8 * 0.2) - 1).max()
@@ -79,11 +77,9 @@ if "wall" in cases:
     for n in (1, 2):
         prefix, s = run(n, f"wall_{n}", *basin, "-grid_mask_file", mask, "-ice_init_box", "0,8000,0,16000", "-ts_max_time",
                         "1800", "-output_interval", "600", "-output_particles", "1")
-        with h5py.File(prefix + ".h5") as f:
-            M = f["/fields/M"][:]
-            U = f["/fields/U"][-1]
-            last = f["particles"][sorted(f["particles"].keys())[-1]]
-            x, v = last["position"][:], last["velocity"][:]
+        out = icepic_read.open_run(prefix)
+        M, U, last = out.field("M"), out.field("U", -1), out.particles(-1)
+        x, v = last["position"], last["velocity"]
         east = M[:, :, 21:].max()
         total = M.sum(axis=(1, 2)) * 400.0 * 400.0
         check_that(east == 0, f"one-cell wall, {n} rank(s): no mass east of the wall at any output (largest {east:.2e} kg/m^2)")
@@ -111,8 +107,8 @@ if "box2001" in cases:
            os.path.join(top, "options", "solvers", "asm-bandilu.opts"), "-ts_max_time", "3600"]
     for n, fit in ((1, "true"), (2, "true"), (1, "false")):
         prefix, s = run(n, f"box2001_{n}_{fit}", *box, "-ice_init_fit", fit)
-        with h5py.File(prefix + ".h5") as f:
-            A, hi, M = f["/fields/N"][0], f["/fields/hi"][0], f["/fields/M"][0]
+        out = icepic_read.open_run(prefix)
+        A, hi, M = out.field("N", 0), out.field("hi", 0), out.field("M", 0)
         nb = A.shape[1]
         i = np.arange(nb)
         ramp = np.broadcast_to((i + 0.5) / nb, A.shape)
@@ -143,9 +139,9 @@ if "reject" in cases:
     check_that(s1.get("init_fit") == "rejected" and s1.get("init_fit_max", 0) > 1,
                f"slotted cylinder: the fit is rejected ({s1.get('init_fit')}): it would need concentrations up to "
                f"{s1.get('init_fit_max', 0):.3f}")
-    with h5py.File(p1 + ".h5") as f1, h5py.File(p0 + ".h5") as f0:
-        same = all(np.array_equal(f1[k][:], f0[k][:]) for k in ("/fields/M", "/fields/N", "/fields/hi",
-                                                                "/particles/step0000/N", "/particles/step0000/mass"))
+    o1, o0 = icepic_read.open_run(p1), icepic_read.open_run(p0)
+    same = all(np.array_equal(o1.field(k), o0.field(k)) for k in ("M", "N", "hi")) and \
+        all(np.array_equal(o1.particles(0)[k], o0.particles(0)[k]) for k in ("N", "mass"))
     check_that(same, "slotted cylinder: with the fit rejected the fields and particles equal those of -ice_init_fit false, "
                "bitwise")
 

@@ -12,10 +12,9 @@ import json
 import os
 import sys
 
-import h5py
+import icepic_read
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 
@@ -41,10 +40,9 @@ land[:2, :] = land[-2:, :] = land[:, :2] = land[:, -2:] = 1
 mask = write_mask("ring.txt", land)
 p_ring, _ = run(2, "ring_land", "-grid_nx", "44", "-grid_ny", "44", "-grid_lx", "17600", "-grid_ly", "17600", "-grid_mask_file", mask,
                 "-ice_init_box", "800,8800,800,16800", *common)
-with h5py.File(p_wall + ".h5") as f:
-    hw, uw = f["/fields/h"][-1], f["/fields/U"][-1]
-with h5py.File(p_ring + ".h5") as f:
-    hr, ur = f["/fields/h"][-1][2:-2, 2:-2], f["/fields/U"][-1][2:-2, 2:-2]
+wall, ring = icepic_read.open_run(p_wall), icepic_read.open_run(p_ring)
+hw, uw = wall.field("h", -1), wall.field("U", -1)
+hr, ur = ring.field("h", -1)[2:-2, 2:-2], ring.field("U", -1)[2:-2, 2:-2]
 # walls fold the kernel's tail back; a coast keeps it in the particle's own cell instead (9.9 % of the maximum
 # next to the coast, 0.31 % three cells away; it was 28 % and 1.8 % when the deposit was renormalised),
 # which differs next to the coast: compare away from it, and report the coast rows
@@ -63,11 +61,9 @@ for n in (1, 2):
     prefix, _ = run(n, f"island_n{n}", "-grid_nx", "30", "-grid_ny", "30", "-grid_lx", "12000", "-grid_ly", "12000", "-grid_mask_file", mask,
                     "-ice_init_box", "0,6800,2000,10000", *common[:-4], "-ts_max_time", "7200", "-output_particles", "1")
     s = json.load(open(prefix + ".json"))
-    with h5py.File(prefix + ".h5") as f:
-        M = f["/fields/M"][:]
-        U, V = f["/fields/U"][-1], f["/fields/V"][-1]
-        last = sorted(f["/particles"].keys())[-1]
-        pos = f["/particles/" + last + "/position"][:]
+    out = icepic_read.open_run(prefix)
+    M, U, V = out.field("M"), out.field("U", -1), out.field("V", -1)
+    pos = out.particles(-1)["position"]
     dx = 12000 / 30
     ci, cj = (pos[:, 0] // dx).astype(int), (pos[:, 1] // dx).astype(int)
     check_that(np.all(M[:, land == 1] == 0.0), f"{n} rank(s): no ice mass on land cells at any output step")

@@ -60,7 +60,6 @@ import math
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 
@@ -177,7 +176,7 @@ elif check == "split":
     check_that(all(abs(o - 2) < 0.1 for o in order), f"split: temporal order {order[0]:.3f}, {order[1]:.3f} (expected 2)")
 
 elif check == "multigrid":
-    import h5py
+    import icepic_read
     opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
     mask = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "coast_open.txt")
     coast = ["-options_file", os.path.join(opts, "basin.opts"), "-grid_nx", "32", "-grid_ny", "32", "-grid_mask_file", mask,
@@ -185,8 +184,8 @@ elif check == "multigrid":
              "-ts_max_time", "1800", "-output_interval", "1800"]
 
     def fields(name):
-        with h5py.File(os.path.join(work, name) + ".h5") as f:
-            return f["/fields/U"][-1], f["/fields/V"][-1]
+        out = icepic_read.open_run(os.path.join(work, name))
+        return out.field("U", -1), out.field("V", -1)
 
     ref, _ = run(1, "mg_default", base=coast)
     Ur, Vr = fields("mg_default")

@@ -20,10 +20,9 @@ Every run also enforces grid mass = particle mass within 1e-12 at every step (-c
 import os
 import sys
 
-import h5py
+import icepic_read
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 
@@ -65,8 +64,8 @@ if check == "unity":
                                 "7200", "-ice_init_thickness", "0.3", "-ice_init_concentration", "0.8", "-particles_per_cell", str(ppc),
                                 "-kernel_density", density, "-momentum_type", "prescribed", "-ts_dt", "1", "-ts_max_time", "1",
                                 "-output_particles", "0")
-                with h5py.File(prefix + ".h5") as f:
-                    hi, N = f["/fields/hi"][-1], f["/fields/N"][-1]
+                out = icepic_read.open_run(prefix)
+                hi, N = out.field("hi", -1), out.field("N", -1)
                 e_hi = np.abs(hi / 0.3 - 1).max()
                 e_n = np.abs(N / 0.8 - 1).max()
                 check_that(max(e_hi, e_n) <= 1e-3, f"{density} density, {n} rank(s), {ppc}x{ppc} per cell: max relative deviation "
@@ -86,8 +85,8 @@ elif check == "ranks":
     print(f"{density} density:")
     for n in (1, 2, 3):
         prefix, s = run(n, f"ranks_{density.replace(' ', '_').replace(',', '')}_n{n}", *args)
-        with h5py.File(prefix + ".h5") as f:
-            fields = {k: f["/fields/" + k][-1] for k in ("M", "hi", "N", "U", "V")}
+        out = icepic_read.open_run(prefix)
+        fields = {k: out.field(k, -1) for k in ("M", "hi", "N", "U", "V")}
         check_that(s["mass_grid_rel_error_max"] <= 1e-12, f"{n} rank(s): grid mass equals particle mass within 1e-12 at every step "
                    f"(worst {s['mass_grid_rel_error_max']:.1e})")
         if ref is None:
@@ -146,10 +145,10 @@ elif check == "sph_rest":
             prefix, s = run(n, f"sph_rest_{ppc}_{h0}_n{n}", "-options_file", basin, "-ice_init_box", "0,16000,0,16000",
                             "-wind_speed", "0", "-particles_per_cell", str(ppc), "-kernel_h0", str(h0), "-kernel_density",
                             "sph", "-ts_max_time", "1800", "-output_interval", "1800", "-output_particles", "1")
-            with h5py.File(prefix + ".h5") as f:
-                last = f["particles"][sorted(f["particles"].keys())[-1]]
-                phi, pN = last["hi"][:], last["N"][:]
-                ghi, gN = f["/fields/hi"][-1], f["/fields/N"][-1]
+            out = icepic_read.open_run(prefix)
+            last = out.particles(-1)
+            phi, pN = last["hi"], last["N"]
+            ghi, gN = out.field("hi", -1), out.field("N", -1)
             what = f"SPH at rest, {ppc} x {ppc} particles a cell, h0 {h0} m, {n} rank(s)"
             dp = max(np.abs(phi - 0.2).max() / 0.2, np.abs(pN - 1).max())
             dg = max(np.abs(ghi - 0.2).max() / 0.2, np.abs(gN - 1).max())

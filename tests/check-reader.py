@@ -12,7 +12,6 @@ import h5py
 import numpy as np
 
 here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, "..", "tools"))
 import icepic_read  # noqa: E402
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402

@@ -26,7 +26,6 @@ import time
 import h5py
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 

@@ -13,7 +13,6 @@ and against the paper's profile, which misses it.
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 
@@ -37,12 +36,11 @@ for n in (1, 2):
     check_that(r.rc != 0 and "-wind_direction" in r.out and "-ridging_check" in r.out,
                f"225 degrees, {n} rank(s): refused naming -ridging_check and -wind_direction (exit {r.rc})")
 # a tolerance the ridge misses: a failed check (exit 77), and the summary and the HDF5 file say so, not "completed"
-import h5py  # noqa: E402
+import icepic_read  # noqa: E402
 for n in (1, 2):
     prefix = os.path.join(work, f"tol_n{n}")
     r = icepicrun.launch(icepic, n, [*scene, "-output_fields", "1", "-ts_max_time", "3600", "-ridging_height_tol", "0.01", "-icepic_quiet"], prefix)
-    with h5py.File(prefix + ".h5") as f:
-        st = f.attrs.get("status", b"(none)").decode()
+    st = icepic_read.open_run(prefix).status or "(none)"
     s = r.summary or {}
     check_that(r.rc == 77 and s.get("status") == "failed" and "-ridging_height_tol" in s.get("error", "") and st == "failed",
                f"-ridging_height_tol 0.01 missed, {n} rank(s): exit {r.rc}, summary {s.get('status')} naming the option, "

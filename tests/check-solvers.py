@@ -16,7 +16,6 @@ import os
 import re
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 import icepicrun  # noqa: E402
 from icepicrun import check_that  # noqa: E402
 

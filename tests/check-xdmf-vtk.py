@@ -12,7 +12,6 @@ import subprocess
 import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, "..", "tools"))
 import icepicrun  # noqa: E402
 
 VTK = "vtk==9.3.1"

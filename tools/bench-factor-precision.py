@@ -10,7 +10,6 @@ import os
 import statistics
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import icepicrun  # noqa: E402
 
 icepic = icepicrun.arg("--icepic", os.path.join(icepicrun.TOP, "build", "icepic"))

@@ -15,7 +15,6 @@ import statistics
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import icepicrun  # noqa: E402
 
 icepic = icepicrun.arg("--icepic", os.path.join(icepicrun.TOP, "build", "icepic"))

@@ -37,12 +37,11 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
       PetscCall(InterpG2P(ip->interp, ip->grid, U, ip->particles));
     } break;
     case K_DENS_GRID:
-      ip->interp->density = DENSITY_GRID;
-      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
+      PetscCall(InterpSetDensityMethod(ip->interp, DENSITY_GRID));
       PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
       break;
     case K_DENS_SPH:
-      ip->interp->density = DENSITY_SPH;
+      PetscCall(InterpSetDensityMethod(ip->interp, DENSITY_SPH));
       PetscCall(InterpDensity(ip->interp, ip->grid, ip->particles, ip->cell));
       break;
     default:
@@ -59,7 +58,7 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
 int main(int argc, char **argv)
 {
   IcePIC      ip;
-  PetscInt    reps = 5, nloc;
+  PetscInt    reps = 5, nloc, snx, sny;
   PetscMPIInt size;
   PetscReal   res[2][K_COUNT];
 
@@ -81,12 +80,13 @@ int main(int argc, char **argv)
   PetscCall(MomentumStep(ip->momentum, 1.0, &(PetscReal){0}, &(PetscBool){PETSC_TRUE})); /* fills the prescribed U */
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
   PetscCall(DMSwarmGetLocalSize(ip->particles->sw, &nloc));
+  PetscCall(InterpGetStencilSize(ip->interp, &snx, &sny));
   PetscCall(PetscPrintf(ip->comm,
                         "bench_pic: %" PetscInt_FMT " particles (%" PetscInt_FMT " x %" PetscInt_FMT
                         " per cell) on %" PetscInt_FMT " x %" PetscInt_FMT " cells, %d rank(s), kernel stencil %" PetscInt_FMT
                         " x %" PetscInt_FMT ", median of %" PetscInt_FMT "\n",
-                        ip->particles->n_global, ip->particles->ppc, ip->particles->ppc, ip->grid->nx, ip->grid->ny, size,
-                        2 * ip->interp->rx + 1, 2 * ip->interp->ry + 1, reps));
+                        ip->particles->n_global, ip->particles->ppc, ip->particles->ppc, ip->grid->nx, ip->grid->ny, size, snx,
+                        sny, reps));
   for (PetscInt order = 0; order < 2; order++) {
     if (order == 1) {
       /* a random order: what the kernels meet if particles are never sorted */

@@ -24,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import icepicrun  # noqa: E402
 
 icepic = os.path.abspath(icepicrun.arg("--icepic", os.path.join(icepicrun.TOP, "build", "icepic")))

@@ -2,8 +2,7 @@
 """A small reader of IcePIC's output: the fields of P.h5 as numpy arrays with their coordinates and times, the
 particles of each step, and the summary P.json.
 
-    import sys; sys.path.insert(0, "tools")
-    import icepic_read
+    import icepic_read                            # tools/ on PYTHONPATH (ctest sets it)
     run = icepic_read.open_run("out/ridging")     # P.h5 (and P.json when there is one)
     h = run.field("h")                            # (steps, ny, nx), mean thickness (m), whole steps only
     x, y = run.coords("h")                        # cell centres (m): x (nx,), y (ny,)

@@ -16,7 +16,6 @@ import sys
 import h5py
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import icepicrun  # noqa: E402
 
 before = icepicrun.arg("--before", None)

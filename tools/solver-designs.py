@@ -13,7 +13,6 @@ import re
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import icepicrun  # noqa: E402
 
 O = lambda f: ["-options_file", os.path.join(icepicrun.TOP, "options", f)]  # noqa: E731

@@ -23,7 +23,6 @@ import math
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import icepicrun  # noqa: E402
 
 icepic = icepicrun.arg("--icepic", os.path.join(icepicrun.TOP, "build", "icepic"))
