@@ -80,8 +80,8 @@ static PetscErrorCode WriteParticleField(Particles p, const char name[], PetscVi
   PetscFunctionReturn(0);
 }
 
-/* The run's scalar state that a checkpoint carries: one list, for writing and for reading; the momentum solver lists
- * its own (MomentumStateItems()). */
+/* The run's scalar state that a checkpoint carries: one list, for writing and for reading, which each module makes of
+ * its own (its StateItems()); the driver's are the step count, the time and the upwind transport's loss. */
 static PetscErrorCode StateScalars(IcePIC ip, StateItem s[STATE_ITEMS_MAX], PetscInt *n)
 {
   PetscFunctionBeginUser;
@@ -89,16 +89,11 @@ static PetscErrorCode StateScalars(IcePIC ip, StateItem s[STATE_ITEMS_MAX], Pets
   PetscCall(StateItemAdd(s, n, "steps", PETSC_INT, &ip->steps));
   PetscCall(StateItemAdd(s, n, "time", PETSC_REAL, &ip->time));
   PetscCall(MomentumStateItems(ip->momentum, s, n));
-  PetscCall(StateItemAdd(s, n, "mass_initial", PETSC_REAL, &ip->diag->mass_initial));
-  PetscCall(StateItemAdd(s, n, "mass_err_max", PETSC_REAL, &ip->diag->mass_err_max));
-  PetscCall(StateItemAdd(s, n, "mass_lost", PETSC_REAL, &ip->particles->mass_lost));
-  PetscCall(StateItemAdd(s, n, "particles_lost", PETSC_INT, &ip->particles->n_lost));
+  PetscCall(DiagnosticsStateItems(ip->diag, s, n));
+  PetscCall(ParticlesStateItems(ip->particles, s, n));
   PetscCall(StateItemAdd(s, n, "upwind_lost", PETSC_REAL, &ip->upwind_lost));
-  if (ip->ridging) {
-    PetscCall(StateItemAdd(s, n, "ridging_ke_peak", PETSC_REAL, &ip->ridging->ke_peak));
-    PetscCall(StateItemAdd(s, n, "ridging_t_steady", PETSC_REAL, &ip->ridging->t_steady));
-  }
-  if (ip->tide) PetscCall(StateItemAdd(s, n, "tide_time", PETSC_REAL, &ip->tide->t));
+  PetscCall(RidgingStateItems(ip->ridging, s, n));
+  PetscCall(TideStateItems(ip->tide, s, n));
   PetscFunctionReturn(0);
 }
 

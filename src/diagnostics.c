@@ -272,3 +272,11 @@ PetscErrorCode DiagnosticsWriteSummary(Diagnostics d, JSONWriter *w)
   PetscCall(OutputJSONReal(w, "mean_v_m_s", d->mean_v));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode DiagnosticsStateItems(Diagnostics d, StateItem s[], PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(StateItemAdd(s, n, "mass_initial", PETSC_REAL, &d->mass_initial));
+  PetscCall(StateItemAdd(s, n, "mass_err_max", PETSC_REAL, &d->mass_err_max));
+  PetscFunctionReturn(0);
+}

@@ -5,6 +5,7 @@
 #include "grid.h"
 #include "particles.h"
 #include "output.h"
+#include "checkpoint.h"
 
 typedef struct _n_Diagnostics *Diagnostics;
 struct _n_Diagnostics {
@@ -37,6 +38,8 @@ struct _n_Diagnostics {
 PETSC_INTERN PetscErrorCode DiagnosticsCreate(MPI_Comm, Diagnostics *);
 PETSC_INTERN PetscErrorCode DiagnosticsSetFromOptions(Diagnostics);
 PETSC_INTERN PetscErrorCode DiagnosticsDestroy(Diagnostics *);
+/* The scalars a checkpoint carries: the initial mass and the largest grid mass error so far. */
+PETSC_INTERN PetscErrorCode DiagnosticsStateItems(Diagnostics, StateItem s[], PetscInt *n);
 /* After each P2G: grid mass against the ice mass the run should hold, within mass_tol, or an error. */
 PETSC_INTERN PetscErrorCode DiagnosticsCheckMass(Diagnostics, Grid, PetscReal expected, Vec cell, PetscReal rho_i);
 /* Keeps the start for -check_return_to_start; exact_N (nx ny cell values, or NULL) replaces its

@@ -498,3 +498,11 @@ PetscErrorCode ParticlesRestoreField(Particles p, ParticleField f, PetscReal **a
   PetscCall(DMSwarmRestoreField(p->sw, FieldNames[f], NULL, NULL, (void **)a));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode ParticlesStateItems(Particles p, StateItem s[], PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(StateItemAdd(s, n, "mass_lost", PETSC_REAL, &p->mass_lost));
+  PetscCall(StateItemAdd(s, n, "particles_lost", PETSC_INT, &p->n_lost));
+  PetscFunctionReturn(0);
+}

@@ -5,6 +5,7 @@
 #define ICEPIC_PARTICLES_H
 
 #include "grid.h"
+#include "checkpoint.h"
 
 /* Field names, registered once; DMSwarmPIC_coor is the name DMSwarm's sort and location use. */
 /* The per-particle fields other modules read or write (their storage lives in particles.c). */
@@ -58,6 +59,8 @@ PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
 PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
 PETSC_INTERN PetscErrorCode ParticlesSetUp(Particles, Grid, PetscReal rho_i, PetscReal h0);
 PETSC_INTERN PetscErrorCode ParticlesDestroy(Particles *);
+/* The scalars a checkpoint carries: the mass and the count of particles that left through open sides. */
+PETSC_INTERN PetscErrorCode ParticlesStateItems(Particles, StateItem s[], PetscInt *n);
 /* Whether the initial concentration is given cell by cell (the ramp or -ice_init_file) rather than uniform, and its
  * value in cell (i, j) (0 where no ice starts). */
 PETSC_INTERN PetscBool ParticlesInitCellwise(Particles);

@@ -309,3 +309,12 @@ PetscErrorCode RidgingDestroy(Ridging *ridging)
   *ridging = NULL;
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode RidgingStateItems(Ridging r, StateItem s[], PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  if (!r) PetscFunctionReturn(0);
+  PetscCall(StateItemAdd(s, n, "ridging_ke_peak", PETSC_REAL, &r->ke_peak));
+  PetscCall(StateItemAdd(s, n, "ridging_t_steady", PETSC_REAL, &r->t_steady));
+  PetscFunctionReturn(0);
+}

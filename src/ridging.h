@@ -9,6 +9,7 @@
 #include "rheology.h"
 #include "forcing.h"
 #include "output.h"
+#include "checkpoint.h"
 
 typedef struct _n_Ridging *Ridging;
 struct _n_Ridging {
@@ -51,5 +52,7 @@ PETSC_INTERN PetscErrorCode RidgingVerdict(Ridging, char why[], size_t len);
 /* Its figures in the run's JSON summary. */
 PETSC_INTERN PetscErrorCode RidgingWriteSummary(Ridging, JSONWriter *);
 PETSC_INTERN PetscErrorCode RidgingDestroy(Ridging *);
+/* The scalars a checkpoint carries: the peak kinetic energy and the steady time so far; nothing without the test. */
+PETSC_INTERN PetscErrorCode RidgingStateItems(Ridging, StateItem s[], PetscInt *n);
 
 #endif

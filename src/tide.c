@@ -300,3 +300,11 @@ PetscErrorCode TideDestroy(Tide *tide)
   PetscCall(PetscFree(*tide));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode TideStateItems(Tide t, StateItem s[], PetscInt *n)
+{
+  PetscFunctionBeginUser;
+  if (!t) PetscFunctionReturn(0);
+  PetscCall(StateItemAdd(s, n, "tide_time", PETSC_REAL, &t->t));
+  PetscFunctionReturn(0);
+}

@@ -7,6 +7,7 @@
 #define ICEPIC_TIDE_H
 
 #include "grid.h"
+#include "checkpoint.h"
 
 typedef struct {
   PetscScalar eta; /* elevation of cell (i, j) (m) */
@@ -47,5 +48,7 @@ PETSC_INTERN PetscErrorCode TideAdvance(Tide, PetscReal t, Vec W);
 /* The boundary elevation (m) at time t (s). */
 PETSC_INTERN PetscReal      TideBoundaryElevation(Tide, PetscReal t);
 PETSC_INTERN PetscErrorCode TideDestroy(Tide *);
+/* The scalars a checkpoint carries: the tide model's time; nothing without the model. */
+PETSC_INTERN PetscErrorCode TideStateItems(Tide, StateItem s[], PetscInt *n);
 
 #endif
