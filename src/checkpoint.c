@@ -4,7 +4,7 @@
  * a restart can refuse a change of physics. Everything else (the cell fields, the force scales) is computed from
  * these exactly as the continuous run computes it. */
 #include "icepic_impl.h"
-#include "checkpoint.h"
+#include "checkpoint_impl.h"
 #include "log.h"
 #include <petscviewerhdf5.h>
 #include <errno.h>
@@ -147,11 +147,13 @@ static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
   const char *file = ip->checkpoint->restart;
   char        sums[PARTICLE_STATE_FIELDS + 1][24];
   Particles   p = ip->particles;
+  PetscReal   mass0;
 
   PetscFunctionBeginUser;
-  PetscCheck(ip->time >= 0 && ip->steps >= 0 && ip->diag->mass_initial > 0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
+  PetscCall(DiagnosticsGetMass(ip->diag, &mass0, NULL));
+  PetscCheck(ip->time >= 0 && ip->steps >= 0 && mass0 > 0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -restart_file %s: time %g s, %" PetscInt_FMT " steps and initial mass %g kg are not a run's state", file,
-             (double)ip->time, ip->steps, (double)ip->diag->mass_initial);
+             (double)ip->time, ip->steps, (double)mass0);
   PetscCall(StateChecksums(ip, sums));
   for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) {
     char      name[64], *saved = NULL;
@@ -193,12 +195,10 @@ static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
                "above 0, a concentration outside [0, 1] or a place outside the domain",
                file, gbad);
     /* the ice the checkpoint's run held: its initial mass less what left through open sides */
-    PetscCheck(PetscAbsReal(gmass - (ip->diag->mass_initial - p->mass_lost)) <= 1e-10 * ip->diag->mass_initial, ip->comm,
-               PETSC_ERR_FILE_UNEXPECTED,
+    PetscCheck(PetscAbsReal(gmass - (mass0 - p->mass_lost)) <= 1e-10 * mass0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
                "Option -restart_file %s: its particles hold %.10g kg where its run held %.10g kg (initial %.10g kg less %.10g "
                "kg through open sides)",
-               file, (double)gmass, (double)(ip->diag->mass_initial - p->mass_lost), (double)ip->diag->mass_initial,
-               (double)p->mass_lost);
+               file, (double)gmass, (double)(mass0 - p->mass_lost), (double)mass0, (double)p->mass_lost);
   }
   PetscFunctionReturn(0);
 }
@@ -214,7 +214,7 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   char       *opts;
   PetscMPIInt size, rank;
   PetscInt    format = CHECKPOINT_FORMAT, nloc, ranks, snes_its, ksp_its;
-  Vec         counts, U;
+  Vec         counts, U, cell0;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
@@ -254,12 +254,15 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscObjectSetName((PetscObject)U, "U"));
   PetscCall(VecView(U, h5));
   if (ip->tide) {
-    PetscCall(PetscObjectSetName((PetscObject)ip->tide->X, "tide_X"));
-    PetscCall(VecView(ip->tide->X, h5));
+    Vec X;
+    PetscCall(TideGetState(ip->tide, NULL, &X));
+    PetscCall(PetscObjectSetName((PetscObject)X, "tide_X"));
+    PetscCall(VecView(X, h5));
   }
-  if (ip->diag->cell0) {
-    PetscCall(PetscObjectSetName((PetscObject)ip->diag->cell0, "cell0"));
-    PetscCall(VecView(ip->diag->cell0, h5));
+  PetscCall(DiagnosticsGetStart(ip->diag, &cell0));
+  if (cell0) {
+    PetscCall(PetscObjectSetName((PetscObject)cell0, "cell0"));
+    PetscCall(VecView(cell0, h5));
   }
   if (ip->transport == TRANSPORT_UPWIND) { /* the Eulerian baseline's state is its cell fields */
     PetscCall(PetscObjectSetName((PetscObject)ip->cell, "cell"));
@@ -316,7 +319,7 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   PetscCall(MomentumDropKept(m));
   /* and so is the tide model's: a first-same-as-last Runge-Kutta step would reuse the last stage's derivative, which
    * the file does not hold */
-  if (ip->tide) PetscCall(TSRestartStep(ip->tide->ts));
+  PetscCall(TideRestartStep(ip->tide));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -427,7 +430,7 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscViewer h5;
   PetscInt    format, ranks, snes_its, ksp_its;
   char       *saved = NULL;
-  Vec         U;
+  Vec         U, cell0;
 
   PetscFunctionBeginUser;
   PetscCall(OpenForReading(ip->comm, c->restart, &h5));
@@ -461,11 +464,13 @@ PetscErrorCode CheckpointRead(IcePIC ip)
     PetscCall(MomentumRestart(m, snes_its, ksp_its, ts_time, ip->steps));
   }
   if (ip->tide) {
-    PetscCall(LoadVec(h5, c->restart, NULL, "tide_X", ip->tide->X));
-    PetscCall(TSSetTime(ip->tide->ts, ip->tide->t));
-    PetscCall(TSRestartStep(ip->tide->ts));
+    Vec X;
+    PetscCall(TideGetState(ip->tide, NULL, &X));
+    PetscCall(LoadVec(h5, c->restart, NULL, "tide_X", X));
+    PetscCall(TideRestart(ip->tide));
   }
-  if (ip->diag->cell0) PetscCall(LoadVec(h5, c->restart, NULL, "cell0", ip->diag->cell0));
+  PetscCall(DiagnosticsGetStart(ip->diag, &cell0));
+  if (cell0) PetscCall(LoadVec(h5, c->restart, NULL, "cell0", cell0));
   if (ip->transport == TRANSPORT_UPWIND)
     PetscCall(LoadVec(h5, c->restart, NULL, "cell", ip->cell));
   else
@@ -473,5 +478,39 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscCall(CheckConsistent(ip, h5));
   PetscCall(PetscViewerDestroy(&h5));
   if (c->interval > 0) c->next = NextMultiple(ip->time, c->interval);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckpointIsRestart(Checkpoint c, PetscBool *restart)
+{
+  PetscFunctionBeginUser;
+  *restart = (PetscBool)(c && c->restart[0]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckpointGetPath(Checkpoint c, const char **path)
+{
+  PetscFunctionBeginUser;
+  *path = c ? c->path : "(none)";
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckpointWriteDue(IcePIC ip, PetscReal eps)
+{
+  Checkpoint c = ip->checkpoint;
+
+  PetscFunctionBeginUser;
+  if (!c || ip->time < c->next - eps) PetscFunctionReturn(0);
+  PetscCall(CheckpointWrite(ip));
+  while (c->next <= ip->time + eps) c->next += c->interval;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckpointWriteFinal(IcePIC ip, PetscBool ok, PetscBool interrupted)
+{
+  Checkpoint c = ip->checkpoint;
+
+  PetscFunctionBeginUser;
+  if (c && ok && (interrupted || c->interval > 0) && c->time_last < ip->time) PetscCall(CheckpointWrite(ip));
   PetscFunctionReturn(0);
 }

@@ -23,21 +23,15 @@ static inline PetscErrorCode StateItemAdd(StateItem s[], PetscInt *n, const char
   PetscFunctionReturn(0);
 }
 
-typedef struct _n_Checkpoint *Checkpoint;
-struct _n_Checkpoint {
-  MPI_Comm  comm;
-  PetscReal interval;                    /* -checkpoint_interval: s of simulated time between checkpoints; 0: none */
-  char      restart[PETSC_MAX_PATH_LEN]; /* -restart_file: continue from this checkpoint; empty: start afresh */
-  char      path[PETSC_MAX_PATH_LEN];    /* the checkpoint this run writes */
-  PetscReal next;                        /* simulated time of the next checkpoint (s) */
-  PetscInt  written;
-  PetscReal time_last; /* simulated time of the last checkpoint written (s); -1: none */
-};
+typedef struct _n_Checkpoint *Checkpoint; /* the body: src/checkpoint_impl.h */
 
 /* Reads the options; *ckpt stays NULL when the run neither writes nor reads a checkpoint. */
 PETSC_INTERN PetscErrorCode CheckpointCreate(MPI_Comm, const char prefix[], Checkpoint *);
 PETSC_INTERN PetscErrorCode CheckpointCreateForced(MPI_Comm, const char prefix[], Checkpoint *);
 PETSC_INTERN PetscErrorCode CheckpointDestroy(Checkpoint *);
+/* Whether the run continues a checkpoint (-restart_file), and the checkpoint this run writes. */
+PETSC_INTERN PetscErrorCode CheckpointIsRestart(Checkpoint, PetscBool *);
+PETSC_INTERN PetscErrorCode CheckpointGetPath(Checkpoint, const char **);
 
 /* checkpoint_options.c: whether an option may differ between a run and its restart (the solvers, the end, the output,
  * the checks, logging), and the refusal of a restart whose options change the physics, naming the first that does. */

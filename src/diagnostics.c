@@ -1,4 +1,4 @@
-#include "diagnostics.h"
+#include "diagnostics_impl.h"
 #include "options.h"
 #include "log.h"
 
@@ -252,9 +252,22 @@ PetscErrorCode DiagnosticsCheckCourant(Diagnostics d, Grid g, PetscReal dt, Pets
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsWriteSummary(Diagnostics d, JSONWriter *w)
+PetscErrorCode DiagnosticsView(Diagnostics d, JSONWriter *w)
 {
   PetscFunctionBeginUser;
+  if (!w) {
+    if (d->return_check)
+      PetscCall(
+          PetscPrintf(d->comm,
+                      "  back at the start: N error L1 %.4f, L2 %.4f, Linf %.4f; edge displacement %.1f m; area ratio %.6f, "
+                      "mass ratio %.15f; N in [%.4f, %.4f]\n",
+                      (double)d->ret_l1, (double)d->ret_l2, (double)d->ret_linf, (double)d->ret_edge, (double)d->ret_area_ratio,
+                      (double)d->ret_mass_ratio, (double)d->ret_nmin, (double)d->ret_nmax));
+    PetscCall(PetscPrintf(d->comm,
+                          "  max mean thickness %g m, max ice speed %g m/s (max face speed %g m/s, open water included)\n",
+                          (double)d->max_h, (double)d->max_ice_speed, (double)d->max_speed));
+    PetscFunctionReturn(0);
+  }
   PetscCall(OutputJSONReal(w, "ice_courant_max", d->courant_peak));
   PetscCall(OutputJSONReal(w, "mass_initial_kg", d->mass_initial));
   PetscCall(OutputJSONReal(w, "mass_grid_kg", d->mass_grid));
@@ -278,5 +291,52 @@ PetscErrorCode DiagnosticsStateItems(Diagnostics d, StateItem s[], PetscInt *n)
   PetscFunctionBeginUser;
   PetscCall(StateItemAdd(s, n, "mass_initial", PETSC_REAL, &d->mass_initial));
   PetscCall(StateItemAdd(s, n, "mass_err_max", PETSC_REAL, &d->mass_err_max));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsGetChecks(Diagnostics d, PetscReal *speed_factor, PetscBool *ringing, PetscInt *its_max)
+{
+  PetscFunctionBeginUser;
+  *speed_factor = d->speed_factor;
+  *ringing      = d->ringing;
+  *its_max      = d->its_max;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsSetInitialMass(Diagnostics d, PetscReal mass)
+{
+  PetscFunctionBeginUser;
+  d->mass_initial = mass;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsGetMass(Diagnostics d, PetscReal *initial, PetscReal *err_max)
+{
+  PetscFunctionBeginUser;
+  if (initial) *initial = d->mass_initial;
+  if (err_max) *err_max = d->mass_err_max;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsGetEnergy(Diagnostics d, PetscReal *kinetic_energy, PetscReal *rms_ice_speed)
+{
+  PetscFunctionBeginUser;
+  if (kinetic_energy) *kinetic_energy = d->kinetic_energy;
+  if (rms_ice_speed) *rms_ice_speed = d->rms_ice_speed;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsGetMaxima(Diagnostics d, PetscReal *max_h, PetscReal *max_ice_speed)
+{
+  PetscFunctionBeginUser;
+  if (max_h) *max_h = d->max_h;
+  if (max_ice_speed) *max_ice_speed = d->max_ice_speed;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiagnosticsGetStart(Diagnostics d, Vec *cell0)
+{
+  PetscFunctionBeginUser;
+  *cell0 = d->cell0;
   PetscFunctionReturn(0);
 }

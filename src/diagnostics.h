@@ -7,33 +7,7 @@
 #include "output.h"
 #include "checkpoint.h"
 
-typedef struct _n_Diagnostics *Diagnostics;
-struct _n_Diagnostics {
-  MPI_Comm  comm;
-  PetscReal mass_tol;            /* allowed relative difference between grid and particle mass */
-  PetscReal speed_max;           /* -check_speed_max: largest ice speed allowed (m/s); 0: unchecked */
-  PetscReal courant_max;         /* -check_courant_max: most cells the ice may cross in one step; 0: unchecked */
-  PetscReal courant_peak;        /* the largest ice Courant number of the run's steps */
-  PetscInt  its_max;             /* -check_snes_its_max: most nonlinear iterations an accepted step may take; -1: any */
-  PetscBool ringing;             /* -check_ringing: refuse a theta method that would ring on the stiffest mode */
-  PetscReal speed_factor;        /* -check_speed_factor: a step's face speed stays below this many free drifts; 0: off */
-  PetscReal mass_initial;        /* particle mass at start (kg) */
-  PetscReal mass_grid;           /* latest grid mass (kg) */
-  PetscReal mass_err_max;        /* largest relative grid-particle mass difference seen */
-  PetscReal max_h;               /* latest maximum mean thickness (m) */
-  PetscReal min_M, min_N, max_N; /* latest extremes of the grid mass per area and concentration */
-  PetscReal max_speed;           /* latest maximum face speed (m/s) */
-  PetscReal kinetic_energy;      /* J */
-  PetscReal rms_ice_speed;       /* m/s, cell-centred, over cells with N > 0.01 */
-  PetscReal max_ice_speed;       /* m/s, cell-centred, where N > 0.01 */
-  PetscReal mean_u, mean_v;      /* m/s, over cell centres */
-  /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
-   * prescribed rotation, say) */
-  PetscBool return_check;
-  PetscBool return_exact; /* measured against the initial data (a file), not the start's grid field */
-  Vec       cell0;
-  PetscReal ret_l1, ret_l2, ret_linf, ret_edge, ret_area_ratio, ret_mass_ratio, ret_nmin, ret_nmax;
-};
+typedef struct _n_Diagnostics *Diagnostics; /* the body: src/diagnostics_impl.h */
 
 PETSC_INTERN PetscErrorCode DiagnosticsCreate(MPI_Comm, Diagnostics *);
 PETSC_INTERN PetscErrorCode DiagnosticsSetFromOptions(Diagnostics);
@@ -51,8 +25,20 @@ PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell
 /* Maximum face speed, kinetic energy and mean velocity (cell-centred averages). */
 /* Kinetic energy (with the snow load rho_s h_s per unit concentration), mean, max and rms speeds. */
 PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load);
-/* With -check_return_to_start: its figures in the run's JSON summary. */
-PETSC_INTERN PetscErrorCode DiagnosticsWriteSummary(Diagnostics, JSONWriter *);
+/* Its part of the run summary: with a JSONWriter the run's figures (mass, speeds, kinetic energy, the Courant peak,
+ * -check_return_to_start's errors), otherwise its lines of the text summary (the return to the start, the maxima). */
+PETSC_INTERN PetscErrorCode DiagnosticsView(Diagnostics, JSONWriter *);
+
+/* What the driver reads and sets: the checks it hands to the momentum solve (-check_speed_factor, -check_ringing,
+ * -check_snes_its_max), the initial ice mass (kg) and the largest relative grid mass error so far, the latest kinetic
+ * energy (J) and rms ice speed (m/s), the latest maximum mean thickness (m) and ice speed (m/s), and the start's cell
+ * fields that -check_return_to_start keeps (NULL without it), which a checkpoint carries. */
+PETSC_INTERN PetscErrorCode DiagnosticsGetChecks(Diagnostics, PetscReal *speed_factor, PetscBool *ringing, PetscInt *its_max);
+PETSC_INTERN PetscErrorCode DiagnosticsSetInitialMass(Diagnostics, PetscReal);
+PETSC_INTERN PetscErrorCode DiagnosticsGetMass(Diagnostics, PetscReal *initial, PetscReal *err_max);
+PETSC_INTERN PetscErrorCode DiagnosticsGetEnergy(Diagnostics, PetscReal *kinetic_energy, PetscReal *rms_ice_speed);
+PETSC_INTERN PetscErrorCode DiagnosticsGetMaxima(Diagnostics, PetscReal *max_h, PetscReal *max_ice_speed);
+PETSC_INTERN PetscErrorCode DiagnosticsGetStart(Diagnostics, Vec *cell0);
 
 /* After a step of dt at time t: the ice Courant number max |u_ice| dt / min(dx, dy) against -check_courant_max. */
 PETSC_INTERN PetscErrorCode DiagnosticsCheckCourant(Diagnostics, Grid, PetscReal dt, PetscReal t);

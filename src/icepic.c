@@ -81,10 +81,18 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(OutputSetFromOptions(ip->output));
   PetscCall(DiagnosticsSetFromOptions(ip->diag));
   PetscCall(RidgingSetFromOptions(ip->ridging));
-  if (!ip->ridging->enabled) PetscCall(RidgingDestroy(&ip->ridging)); /* a scene without the test holds none */
+  {
+    PetscBool ridging;
+    PetscCall(RidgingIsEnabled(ip->ridging, &ridging));
+    if (!ridging) PetscCall(RidgingDestroy(&ip->ridging)); /* a scene without the test holds none */
+  }
   PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
   PetscCall(ProbesCreate(ip->comm, ip->grid, (PetscBool) !!ip->tide, &ip->probes));
-  PetscCall(CheckpointCreate(ip->comm, ip->output->prefix, &ip->checkpoint));
+  {
+    const char *prefix;
+    PetscCall(OutputGetPrefix(ip->output, &prefix));
+    PetscCall(CheckpointCreate(ip->comm, prefix, &ip->checkpoint));
+  }
   PetscCall(PetscPopErrorHandler());
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
@@ -112,10 +120,13 @@ static PetscErrorCode ComputePressure(IcePIC ip)
 
 static PetscErrorCode ParticlesToGrid(IcePIC ip)
 {
+  PetscReal mass;
+
   PetscFunctionBeginUser;
   PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell));
   PetscCall(ComputePressure(ip));
-  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, IcePICExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+  PetscCall(IcePICExpectedMass(ip, &mass));
+  PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, mass, ip->cell, ip->rheo.rho_i));
   PetscFunctionReturn(0);
 }
 
@@ -155,6 +166,8 @@ static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
 
 PetscErrorCode IcePICSetUp(IcePIC ip)
 {
+  PetscBool restart;
+
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
   PetscCall(PetscPushErrorHandler(OptionsErrorHandler, NULL)); /* the solvers read their options here */
@@ -169,11 +182,17 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(InterpFitInitial(ip->interp, ip->grid, ip->particles));
   PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
   PetscCall(MomentumSetClock(ip->momentum, ip->clock.dt, ip->clock.max_time, ip->clock.max_steps));
-  PetscCall(MomentumSetChecks(ip->momentum, ip->diag->speed_factor, ip->diag->ringing, ip->diag->its_max));
+  {
+    PetscReal speed_factor;
+    PetscBool ringing;
+    PetscInt  its_max;
+    PetscCall(DiagnosticsGetChecks(ip->diag, &speed_factor, &ringing, &its_max));
+    PetscCall(MomentumSetChecks(ip->momentum, speed_factor, ringing, its_max));
+  }
   PetscCall(MomentumSetUp(ip->momentum, ip->grid, &ip->rheo, ip->forcing));
   PetscCall(OutputSetUp(ip->output, ip->grid));
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
-  ip->diag->mass_initial = ip->particles->mass;
+  PetscCall(DiagnosticsSetInitialMass(ip->diag, ip->particles->mass));
   PetscCall(ParticlesToGrid(ip));
   PetscCall(MomentumSetUpManufactured(ip->momentum, (PetscBool)(ip->transport == TRANSPORT_NONE), ip->cell));
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
@@ -197,7 +216,8 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(MomentumSetAir(ip->momentum, ip->air));
   }
   OptionsRecordFreeze(); /* the values a checkpoint keeps, and a restart compares, are those of the set-up */
-  if (ip->checkpoint && ip->checkpoint->restart[0]) { /* the state of the checkpoint replaces the initial one */
+  PetscCall(CheckpointIsRestart(ip->checkpoint, &restart));
+  if (restart) { /* the state of the checkpoint replaces the initial one */
     PetscCall(CheckpointRead(ip));
     if (ip->transport == TRANSPORT_PIC) PetscCall(ParticlesToGrid(ip));
     if (ip->tide) {
@@ -214,20 +234,16 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
 
 static PetscErrorCode WriteOutput(IcePIC ip)
 {
-  Vec U;
+  Vec      U;
+  PetscInt count;
 
   PetscFunctionBeginUser;
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
   PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_TRUE));
   PetscCall(OutputWrite(ip->output, ip->grid, ip->particles, ip->cell, U, ip->rheo.rho_i, ip->time));
-  if (ip->ridging) {
-    /* the cross-wind profile of this step (made above), and once the analytic one */
-    PetscCall(OutputWriteProfile(ip->output, "/ridging", "profile", ip->ridging->n, ip->ridging->profile, PETSC_FALSE));
-    if (ip->output->count == 0)
-      PetscCall(
-          OutputWriteProfile(ip->output, "/ridging", "profile_analytic", ip->ridging->n, ip->ridging->analytic, PETSC_TRUE));
-  }
+  PetscCall(OutputGetCount(ip->output, &count));
+  PetscCall(RidgingWriteOutput(ip->ridging, ip->output, (PetscBool)(count == 0))); /* the profile made above */
   PetscCall(OutputEndStep(ip->output, ip->grid, ip->time));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
@@ -246,8 +262,9 @@ static void                  StopHandler(int sig)
  * fields they deposit (Eqs. 8-9). The coupled scheme takes one a step, the split scheme two. */
 static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscReal *dt_taken, PetscBool *ok)
 {
-  Momentum m = ip->momentum;
-  Vec      U;
+  Momentum  m = ip->momentum;
+  Vec       U;
+  PetscReal mass;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
@@ -282,7 +299,8 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
     PetscCall(MomentumGetVelocity(m, &U));
     PetscCall(EulerianAdvect(ip->grid, ip->cell, U, *dt_taken, ip->rheo.rho_i, ip->rheo.nmax, &ip->upwind_lost));
     PetscCall(ComputePressure(ip));
-    PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, IcePICExpectedMass(ip), ip->cell, ip->rheo.rho_i));
+    PetscCall(IcePICExpectedMass(ip, &mass));
+    PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, mass, ip->cell, ip->rheo.rho_i));
     PetscCall(PetscLogStagePop());
   }
   PetscFunctionReturn(0);
@@ -318,15 +336,16 @@ static PetscErrorCode StepUnderScheme(IcePIC ip, PetscReal dt, PetscReal *dt_tak
 /* The figures of the state at the current time: the velocity's diagnostics, the probes, and the ridging test's. */
 static PetscErrorCode RecordState(IcePIC ip)
 {
-  Vec       U;
+  Vec       U, tX;
+  DM        tda;
   PetscReal snow;
 
   PetscFunctionBeginUser;
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(MomentumGetSnowLoad(ip->momentum, &snow));
   PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow));
-  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
-                         ip->tide ? ip->tide->X : NULL));
+  PetscCall(TideGetState(ip->tide, &tda, &tX));
+  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, tda, tX));
   PetscFunctionReturn(0);
 }
 
@@ -335,7 +354,8 @@ static PetscErrorCode RecordState(IcePIC ip)
 static PetscErrorCode AfterStep(IcePIC ip, PetscReal dt_courant)
 {
   MomentumType type;
-  Vec          U;
+  Vec          U, tX;
+  DM           tda;
   PetscReal    snow;
 
   PetscFunctionBeginUser;
@@ -347,11 +367,13 @@ static PetscErrorCode AfterStep(IcePIC ip, PetscReal dt_courant)
   PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow));
   if (type == MOMENTUM_VP && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
     PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_courant, ip->time));
-  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, ip->tide ? ip->tide->da : NULL,
-                         ip->tide ? ip->tide->X : NULL));
+  PetscCall(TideGetState(ip->tide, &tda, &tX));
+  PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, tda, tX));
   if (ip->ridging) {
+    PetscReal ke;
+    PetscCall(DiagnosticsGetEnergy(ip->diag, &ke, NULL));
     PetscCall(RidgingProfile(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i, ip->time, PETSC_FALSE));
-    PetscCall(RidgingHistory(ip->ridging, ip->time, ip->diag->kinetic_energy));
+    PetscCall(RidgingHistory(ip->ridging, ip->time, ke));
   }
   PetscFunctionReturn(0);
 }
@@ -360,18 +382,17 @@ static PetscErrorCode AfterStep(IcePIC ip, PetscReal dt_courant)
 static PetscErrorCode WriteDue(IcePIC ip, PetscReal *next_out, PetscBool *written)
 {
   const PetscReal eps = ClockTolerance(&ip->clock);
+  PetscReal       interval;
 
   PetscFunctionBeginUser;
+  PetscCall(OutputGetInterval(ip->output, &interval));
   *written = PETSC_FALSE;
   if (ip->time >= *next_out - eps) {
     PetscCall(WriteOutput(ip));
     *written = PETSC_TRUE;
-    while (*next_out <= ip->time + eps) *next_out += ip->output->interval;
+    while (*next_out <= ip->time + eps) *next_out += interval;
   }
-  if (ip->checkpoint && ip->time >= ip->checkpoint->next - eps) {
-    PetscCall(CheckpointWrite(ip));
-    while (ip->checkpoint->next <= ip->time + eps) ip->checkpoint->next += ip->checkpoint->interval;
-  }
+  PetscCall(CheckpointWriteDue(ip, eps));
   PetscFunctionReturn(0);
 }
 
@@ -392,15 +413,15 @@ static PetscErrorCode AgreeOnStop(IcePIC ip, int *signal_got)
 static PetscErrorCode Progress(IcePIC ip, PetscInt every, PetscReal wall_start, PetscReal time_start)
 {
   PetscReal wall = MPI_Wtime() - wall_start, done = ip->time - time_start;
-  PetscReal left = done > 0 ? wall * (ip->clock.max_time - ip->time) / done : 0;
+  PetscReal left = done > 0 ? wall * (ip->clock.max_time - ip->time) / done : 0, max_h, max_speed;
 
   PetscFunctionBeginUser;
   if (ip->quiet || ip->steps % every) PetscFunctionReturn(0);
+  PetscCall(DiagnosticsGetMaxima(ip->diag, &max_h, &max_speed));
   PetscCall(PetscPrintf(ip->comm,
                         "  step %6" PetscInt_FMT "  t = %10.1f s  max h = %.4f m  max ice speed = %.4f m/s  wall %.1f s, "
                         "about %.1f s left\n",
-                        ip->steps, (double)ip->time, (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)wall,
-                        (double)left));
+                        ip->steps, (double)ip->time, (double)max_h, (double)max_speed, (double)wall, (double)left));
   PetscFunctionReturn(0);
 }
 
@@ -408,14 +429,16 @@ static PetscErrorCode Progress(IcePIC ip, PetscInt every, PetscReal wall_start, 
  * and the steps between progress lines (about 10 a run unless -icepic_progress says). */
 static PetscErrorCode StartSteps(IcePIC ip, PetscReal *next_out, PetscInt *every)
 {
-  PetscInt nsteps_est = (PetscInt)PetscCeilReal(ip->clock.max_time / ip->clock.dt - 1e-9);
+  PetscInt  nsteps_est = (PetscInt)PetscCeilReal(ip->clock.max_time / ip->clock.dt - 1e-9);
+  PetscReal interval;
 
   PetscFunctionBeginUser;
   nsteps_est = PetscMin(nsteps_est, ip->clock.max_steps);
   *every     = ip->progress_every ? ip->progress_every : PetscMax(1, nsteps_est / 10);
   PetscCall(RecordState(ip));
   PetscCall(WriteOutput(ip));
-  *next_out = ip->output->interval > 0 ? NextMultiple(ip->time, ip->output->interval) : PETSC_MAX_REAL;
+  PetscCall(OutputGetInterval(ip->output, &interval));
+  *next_out = interval > 0 ? NextMultiple(ip->time, interval) : PETSC_MAX_REAL;
   if (!ip->quiet)
     PetscCall(PetscPrintf(
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
@@ -430,9 +453,12 @@ static PetscErrorCode FinishSteps(IcePIC ip, PetscBool ok, PetscBool interrupted
   PetscFunctionBeginUser;
   if (!written && ip->steps > 0) PetscCall(WriteOutput(ip));
   PetscCall(ProbesWriteHDF5(ip->probes, ip->output));
-  if (interrupted && !ip->checkpoint) PetscCall(CheckpointCreateForced(ip->comm, ip->output->prefix, &ip->checkpoint));
-  if (ip->checkpoint && ok && (interrupted || ip->checkpoint->interval > 0) && ip->checkpoint->time_last < ip->time)
-    PetscCall(CheckpointWrite(ip));
+  if (interrupted && !ip->checkpoint) {
+    const char *prefix;
+    PetscCall(OutputGetPrefix(ip->output, &prefix));
+    PetscCall(CheckpointCreateForced(ip->comm, prefix, &ip->checkpoint));
+  }
+  PetscCall(CheckpointWriteFinal(ip, ok, interrupted));
   PetscCall(DiagnosticsReturnToStart(ip->diag, ip->grid, ip->cell));
   PetscCall(RidgingFinal(ip->ridging, ip->grid, ip->cell, ip->rheo.rho_i));
   PetscFunctionReturn(0);
@@ -514,11 +540,18 @@ PetscErrorCode IcePICRun(IcePIC ip)
                                                                                           : TS_CONVERGED_ITS,
                             ip->steps, ip->time));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
-  PetscCheck(!interrupted, ip->comm, PETSC_ERR_SIG,
-             "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)", signal_got, (double)ip->time,
-             ip->checkpoint->path);
+  if (interrupted) {
+    const char *path;
+    PetscCall(CheckpointGetPath(ip->checkpoint, &path));
+    SETERRQ(ip->comm, PETSC_ERR_SIG, "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)",
+            signal_got, (double)ip->time, path);
+  }
   PetscCheck(!ip->error[0], ip->comm, PETSC_ERR_PLIB, "%s", ip->error);
-  if (!ok) PetscCall(MomentumFailed(ip->momentum, ip->time, ip->output->prefix));
+  if (!ok) {
+    const char *prefix;
+    PetscCall(OutputGetPrefix(ip->output, &prefix));
+    PetscCall(MomentumFailed(ip->momentum, ip->time, prefix));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -54,9 +54,15 @@ struct _p_IcePIC {
 
 /* The ice mass the grid must hold: the particles', or under upwind transport the initial mass less what left through
  * open sides; and what left. */
-static inline PetscReal IcePICExpectedMass(IcePIC ip)
+static inline PetscErrorCode IcePICExpectedMass(IcePIC ip, PetscReal *mass)
 {
-  return ip->transport == TRANSPORT_PIC ? ip->particles->mass : ip->diag->mass_initial - ip->upwind_lost;
+  PetscReal mass0 = 0;
+
+  PetscFunctionBeginUser;
+  *mass = 0;
+  PetscCall(DiagnosticsGetMass(ip->diag, &mass0, NULL));
+  *mass = ip->transport == TRANSPORT_PIC ? ip->particles->mass : mass0 - ip->upwind_lost;
+  PetscFunctionReturn(0);
 }
 static inline PetscReal IcePICMassLost(IcePIC ip)
 {
@@ -73,6 +79,10 @@ PETSC_INTERN PetscErrorCode IcePICRunErrorHandler(MPI_Comm, int, const char *, c
 
 /* checkpoint.c: the state of the run at the current step, and back */
 PETSC_INTERN PetscErrorCode CheckpointWrite(IcePIC);
+/* The checkpoint due at the run's time (within eps), written and the next one scheduled; and the one a completed or
+ * interrupted run ends on (when checkpoints were asked for, or the run was interrupted), unless this step's is written. */
+PETSC_INTERN PetscErrorCode CheckpointWriteDue(IcePIC, PetscReal eps);
+PETSC_INTERN PetscErrorCode CheckpointWriteFinal(IcePIC, PetscBool ok, PetscBool interrupted);
 PETSC_INTERN PetscErrorCode CheckpointRead(IcePIC);
 
 #endif

@@ -1,7 +1,7 @@
 #if !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L /* pwrite, statvfs */
 #endif
-#include "output.h"
+#include "output_impl.h"
 #include "options.h"
 #include "log.h"
 #include <petscviewerhdf5.h>
@@ -581,5 +581,36 @@ PetscErrorCode OutputJSONClose(JSONWriter *w)
   PetscFunctionBeginUser;
   TextFilePrintf(&w->f, "\n}\n");
   PetscCall(TextFileClose(&w->f));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputGetPrefix(Output out, const char **prefix)
+{
+  PetscFunctionBeginUser;
+  *prefix = out->prefix;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputGetInterval(Output out, PetscReal *interval)
+{
+  PetscFunctionBeginUser;
+  *interval = out->interval;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputGetCount(Output out, PetscInt *count)
+{
+  PetscFunctionBeginUser;
+  *count = out->count;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputView(Output out)
+{
+  PetscFunctionBeginUser;
+  if (out->enabled)
+    PetscCall(PetscPrintf(out->comm, "  output: %s.h5, %s.xmf, %s.json\n", out->prefix, out->prefix, out->prefix));
+  else
+    PetscCall(PetscPrintf(out->comm, "  output: %s.json\n", out->prefix));
   PetscFunctionReturn(0);
 }

@@ -7,23 +7,7 @@
 #include "particles.h"
 #include "files.h"
 
-typedef struct _n_Output *Output;
-struct _n_Output {
-  MPI_Comm    comm;
-  char        prefix[PETSC_MAX_PATH_LEN];
-  PetscReal   interval;  /* simulated seconds between outputs; 0: start and end only */
-  PetscBool   particles; /* write particle fields too */
-  PetscBool   enabled;   /* -output_fields false: summary only */
-  PetscViewer h5;        /* open only while an output step is written: a kill between outputs finds the file closed */
-  PetscBool   created;   /* the HDF5 file exists */
-  char        h5path[PETSC_MAX_PATH_LEN + 16]; /* its name: a temporary one until it is whole and marked, then P.h5 */
-  DM          dascalar, daU, daV;              /* one-dof views of the cell and face layouts */
-  Vec         s, su, sv, uc, vc;
-  PetscInt    count; /* whole output steps in the file */
-  PetscReal   next_time;
-  int         xmf_fd;  /* rank 0: the XDMF index, appended in place */
-  long        xmf_end; /* rank 0: where the closing tags begin, overwritten by the next step */
-};
+typedef struct _n_Output *Output; /* the body: src/output_impl.h */
 
 PETSC_INTERN PetscErrorCode OutputCreate(MPI_Comm, Output *);
 PETSC_INTERN PetscErrorCode OutputSetFromOptions(Output);
@@ -37,6 +21,13 @@ PETSC_INTERN PetscErrorCode OutputOpen(Output, Grid);
 /* Marks the HDF5 file with the run's final status; "completed" also sets the attribute complete = 1. */
 PETSC_INTERN PetscErrorCode OutputSetStatus(Output, const char status[]);
 PETSC_INTERN PetscErrorCode OutputDestroy(Output *);
+/* The run's prefix (-output_prefix), the simulated seconds between outputs (0: the start and the end only), and the
+ * whole output steps written so far. */
+PETSC_INTERN PetscErrorCode OutputGetPrefix(Output, const char **);
+PETSC_INTERN PetscErrorCode OutputGetInterval(Output, PetscReal *);
+PETSC_INTERN PetscErrorCode OutputGetCount(Output, PetscInt *);
+/* The text summary's line that names the run's files. */
+PETSC_INTERN PetscErrorCode OutputView(Output);
 /* Writes the fields of one output step at time t; the step counts once OutputEndStep() has run. */
 PETSC_INTERN PetscErrorCode OutputWrite(Output, Grid, Particles, Vec cell, Vec U, PetscReal rho_i, PetscReal t);
 /* Ends the step OutputWrite() began: /fields@steps and time_last say it is whole, the file is flushed, and only then

@@ -11,6 +11,8 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
 {
   JSONWriter  w;
   PetscMPIInt size;
+  PetscReal   ke, rms, mass;
+  PetscInt    count;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
@@ -28,16 +30,19 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
   PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
   PetscCall(OutputJSONString(&w, "transport", TransportTypes[ip->transport]));
-  PetscCall(OutputJSONReal(&w, "mass_final_kg", IcePICExpectedMass(ip)));
+  PetscCall(IcePICExpectedMass(ip, &mass));
+  PetscCall(OutputJSONReal(&w, "mass_final_kg", mass));
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", IcePICMassLost(ip)));
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
-  PetscCall(OutputJSONInt(&w, "output_steps", ip->output->count));
+  PetscCall(OutputGetCount(ip->output, &count));
+  PetscCall(OutputJSONInt(&w, "output_steps", count));
   PetscCall(InterpView(ip->interp, &w));
   /* each module's own figures */
-  PetscCall(DiagnosticsWriteSummary(ip->diag, &w));
+  PetscCall(DiagnosticsView(ip->diag, &w));
   PetscCall(RidgingWriteSummary(ip->ridging, &w));
-  PetscCall(MomentumView(ip->momentum, ip->steps, ip->diag->kinetic_energy, ip->diag->rms_ice_speed, &w));
+  PetscCall(DiagnosticsGetEnergy(ip->diag, &ke, &rms));
+  PetscCall(MomentumView(ip->momentum, ip->steps, ke, rms, &w));
   PetscCall(OutputJSONClose(&w));
   PetscFunctionReturn(0);
 }
@@ -45,6 +50,7 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
 PetscErrorCode IcePICWriteSummary(IcePIC ip)
 {
   PetscMPIInt size;
+  PetscReal   ke, rms, mass0, mass_err, mass;
 
   PetscFunctionBeginUser;
   PetscCall(IcePICWriteSummaryJSON(ip));
@@ -56,30 +62,19 @@ PetscErrorCode IcePICWriteSummary(IcePIC ip)
   PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", ip->particles->n_global));
   PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps,
                         (double)ip->time, (double)ip->wall));
-  PetscCall(MomentumView(ip->momentum, ip->steps, ip->diag->kinetic_energy, ip->diag->rms_ice_speed, NULL));
+  PetscCall(DiagnosticsGetEnergy(ip->diag, &ke, &rms));
+  PetscCall(MomentumView(ip->momentum, ip->steps, ke, rms, NULL));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
   PetscCall(InterpView(ip->interp, NULL));
+  PetscCall(DiagnosticsGetMass(ip->diag, &mass0, &mass_err));
+  PetscCall(IcePICExpectedMass(ip, &mass));
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
-                        (double)ip->diag->mass_initial, (double)IcePICExpectedMass(ip), (double)ip->diag->mass_err_max));
+                        (double)mass0, (double)mass, (double)mass_err));
   if (ip->grid->any_open)
     PetscCall(PetscPrintf(ip->comm, "  left through open boundaries: %.6e kg (%" PetscInt_FMT " particles)\n",
                           (double)IcePICMassLost(ip), ip->particles->n_lost));
-  if (ip->diag->return_check)
-    PetscCall(PetscPrintf(
-        ip->comm,
-        "  back at the start: N error L1 %.4f, L2 %.4f, Linf %.4f; edge displacement %.1f m; area ratio %.6f, mass ratio %.15f; "
-        "N in [%.4f, %.4f]\n",
-        (double)ip->diag->ret_l1, (double)ip->diag->ret_l2, (double)ip->diag->ret_linf, (double)ip->diag->ret_edge,
-        (double)ip->diag->ret_area_ratio, (double)ip->diag->ret_mass_ratio, (double)ip->diag->ret_nmin,
-        (double)ip->diag->ret_nmax));
-  PetscCall(PetscPrintf(ip->comm,
-                        "  max mean thickness %g m, max ice speed %g m/s (max face speed %g m/s, open water included)\n",
-                        (double)ip->diag->max_h, (double)ip->diag->max_ice_speed, (double)ip->diag->max_speed));
-  if (ip->output->enabled)
-    PetscCall(
-        PetscPrintf(ip->comm, "  output: %s.h5, %s.xmf, %s.json\n", ip->output->prefix, ip->output->prefix, ip->output->prefix));
-  else
-    PetscCall(PetscPrintf(ip->comm, "  output: %s.json\n", ip->output->prefix));
+  PetscCall(DiagnosticsView(ip->diag, NULL));
+  PetscCall(OutputView(ip->output));
   PetscFunctionReturn(0);
 }
 
@@ -88,16 +83,19 @@ PetscErrorCode IcePICWriteSummary(IcePIC ip)
  * end, and the HDF5 file says so too, so that a killed run is never taken for a completed one. */
 PetscErrorCode IcePICOpenOutputs(IcePIC ip)
 {
+  const char *prefix;
+
   PetscFunctionBeginUser;
   /* before anything of an earlier run is removed or written: a prefix another run writes now is refused */
-  PetscCall(PetscSNPrintf(ip->lock, sizeof(ip->lock), "%s.lock", ip->output->prefix));
+  PetscCall(OutputGetPrefix(ip->output, &prefix));
+  PetscCall(PetscSNPrintf(ip->lock, sizeof(ip->lock), "%s.lock", prefix));
   PetscCall(FilesLock(ip->comm, ip->lock, &ip->lock_fd));
   ip->files_open = PETSC_TRUE;
   ip->status     = "running";
   PetscCall(IcePICWriteSummaryJSON(ip));
   PetscCall(OutputOpen(ip->output, ip->grid));
-  PetscCall(ProbesOpen(ip->probes, ip->output->prefix));
-  PetscCall(RidgingOpen(ip->ridging, ip->output->prefix));
+  PetscCall(ProbesOpen(ip->probes, prefix));
+  PetscCall(RidgingOpen(ip->ridging, prefix));
   PetscFunctionReturn(0);
 }
 

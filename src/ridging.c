@@ -1,4 +1,4 @@
-#include "ridging.h"
+#include "ridging_impl.h"
 #include "options.h"
 #include "output.h"
 
@@ -316,5 +316,21 @@ PetscErrorCode RidgingStateItems(Ridging r, StateItem s[], PetscInt *n)
   if (!r) PetscFunctionReturn(0);
   PetscCall(StateItemAdd(s, n, "ridging_ke_peak", PETSC_REAL, &r->ke_peak));
   PetscCall(StateItemAdd(s, n, "ridging_t_steady", PETSC_REAL, &r->t_steady));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingIsEnabled(Ridging r, PetscBool *enabled)
+{
+  PetscFunctionBeginUser;
+  *enabled = r ? r->enabled : PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RidgingWriteOutput(Ridging r, Output out, PetscBool first)
+{
+  PetscFunctionBeginUser;
+  if (!r) PetscFunctionReturn(0);
+  PetscCall(OutputWriteProfile(out, "/ridging", "profile", r->n, r->profile, PETSC_FALSE));
+  if (first) PetscCall(OutputWriteProfile(out, "/ridging", "profile_analytic", r->n, r->analytic, PETSC_TRUE));
   PetscFunctionReturn(0);
 }

@@ -1,4 +1,4 @@
-#include "tide.h"
+#include "tide_impl.h"
 #include "options.h"
 #include "log.h"
 
@@ -306,5 +306,29 @@ PetscErrorCode TideStateItems(Tide t, StateItem s[], PetscInt *n)
   PetscFunctionBeginUser;
   if (!t) PetscFunctionReturn(0);
   PetscCall(StateItemAdd(s, n, "tide_time", PETSC_REAL, &t->t));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TideGetState(Tide t, DM *da, Vec *X)
+{
+  PetscFunctionBeginUser;
+  if (da) *da = t ? t->da : NULL;
+  if (X) *X = t ? t->X : NULL;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TideRestartStep(Tide t)
+{
+  PetscFunctionBeginUser;
+  if (t) PetscCall(TSRestartStep(t->ts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TideRestart(Tide t)
+{
+  PetscFunctionBeginUser;
+  if (!t) PetscFunctionReturn(0);
+  PetscCall(TSSetTime(t->ts, t->t));
+  PetscCall(TSRestartStep(t->ts));
   PetscFunctionReturn(0);
 }

@@ -17,27 +17,7 @@ typedef struct {
 
 #define TIDE_MAX 4
 
-typedef struct _n_Tide *Tide;
-struct _n_Tide {
-  MPI_Comm   comm;
-  Grid       grid;
-  DM         da; /* nodes, dof 3, the ice grid's layout */
-  TS         ts;
-  Vec        X;
-  PetscInt   ncons;
-  PetscReal  amp[TIDE_MAX], phase[TIDE_MAX], omega[TIDE_MAX]; /* m, rad, rad/s */
-  char       names[TIDE_MAX][8];
-  char       depth_file[PETSC_MAX_PATH_LEN];
-  PetscReal  depth_const; /* m, without a depth file */
-  PetscReal  h_min;       /* m, floor of the depth of sea cells */
-  PetscReal  cd;          /* bottom drag coefficient */
-  PetscReal  f, g;
-  PetscReal  spinup, ramp; /* s */
-  PetscReal  dt;           /* s, the tide model's own step */
-  PetscReal  t;            /* s, model time; 0 when the ice starts */
-  PetscReal *H;            /* nx ny depths of the cells (m), 0 on land */
-  PetscReal  hmax;
-};
+typedef struct _n_Tide *Tide; /* the body: src/tide_impl.h */
 
 /* Reads the tide_ options; *tide stays NULL when the scene names no constituent. */
 PETSC_INTERN PetscErrorCode TideCreate(MPI_Comm, Grid, PetscReal f, PetscReal g, Tide *);
@@ -48,6 +28,13 @@ PETSC_INTERN PetscErrorCode TideAdvance(Tide, PetscReal t, Vec W);
 /* The boundary elevation (m) at time t (s). */
 PETSC_INTERN PetscReal      TideBoundaryElevation(Tide, PetscReal t);
 PETSC_INTERN PetscErrorCode TideDestroy(Tide *);
+/* The model's state, its DMDA (nodes, dof 3) and vector (borrowed; both NULL without a tide model), which the probes
+ * sample and the checkpoint writes and reads back. */
+PETSC_INTERN PetscErrorCode TideGetState(Tide, DM *da, Vec *X);
+/* The integrator's restart after a checkpoint (a first-same-as-last Runge-Kutta step would reuse the last stage's
+ * derivative, which the file does not hold); and after a restart's state is read, with its time set from the model's. */
+PETSC_INTERN PetscErrorCode TideRestartStep(Tide);
+PETSC_INTERN PetscErrorCode TideRestart(Tide);
 /* The scalars a checkpoint carries: the tide model's time; nothing without the model. */
 PETSC_INTERN PetscErrorCode TideStateItems(Tide, StateItem s[], PetscInt *n);
 

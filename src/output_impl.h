@@ -1,0 +1,24 @@
+/* The output's private header: its body, for output.c alone. */
+#ifndef ICEPIC_OUTPUT_IMPL_H
+#define ICEPIC_OUTPUT_IMPL_H
+
+#include "output.h"
+
+struct _n_Output {
+  MPI_Comm    comm;
+  char        prefix[PETSC_MAX_PATH_LEN];
+  PetscReal   interval;  /* simulated seconds between outputs; 0: start and end only */
+  PetscBool   particles; /* write particle fields too */
+  PetscBool   enabled;   /* -output_fields false: summary only */
+  PetscViewer h5;        /* open only while an output step is written: a kill between outputs finds the file closed */
+  PetscBool   created;   /* the HDF5 file exists */
+  char        h5path[PETSC_MAX_PATH_LEN + 16]; /* its name: a temporary one until it is whole and marked, then P.h5 */
+  DM          dascalar, daU, daV;              /* one-dof views of the cell and face layouts */
+  Vec         s, su, sv, uc, vc;
+  PetscInt    count; /* whole output steps in the file */
+  PetscReal   next_time;
+  int         xmf_fd;  /* rank 0: the XDMF index, appended in place */
+  long        xmf_end; /* rank 0: where the closing tags begin, overwritten by the next step */
+};
+
+#endif
