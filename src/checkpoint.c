@@ -63,20 +63,20 @@ PetscErrorCode CheckpointDestroy(Checkpoint *ckpt)
 
 /* Writes a particle field through a plain vector over the swarm's own storage (a swarm's vectors would be written
  * as a time series). */
-static PetscErrorCode WriteParticleField(Particles p, const char name[], PetscViewer h5)
+static PetscErrorCode WriteParticleField(MPI_Comm comm, Particles p, const char name[], PetscViewer h5)
 {
   PetscInt   nloc, bs;
   PetscReal *a;
   Vec        v;
 
   PetscFunctionBeginUser;
-  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
-  PetscCall(DMSwarmGetField(p->sw, name, &bs, NULL, (void **)&a));
-  PetscCall(VecCreateMPIWithArray(p->comm, bs, bs * nloc, PETSC_DECIDE, a, &v));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
+  PetscCall(ParticlesGetFieldByName(p, name, &bs, &a));
+  PetscCall(VecCreateMPIWithArray(comm, bs, bs * nloc, PETSC_DECIDE, a, &v));
   PetscCall(PetscObjectSetName((PetscObject)v, name));
   PetscCall(VecView(v, h5));
   PetscCall(VecDestroy(&v));
-  PetscCall(DMSwarmRestoreField(p->sw, name, NULL, NULL, (void **)&a));
+  PetscCall(ParticlesRestoreFieldByName(p, name, &a));
   PetscFunctionReturn(0);
 }
 
@@ -123,13 +123,13 @@ static PetscErrorCode StateChecksums(IcePIC ip, char sums[][24])
   Vec                U;
 
   PetscFunctionBeginUser;
-  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(ParticlesGetLocalSize(p, &nloc));
   for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
     PetscInt   bs;
     PetscReal *a;
-    PetscCall(DMSwarmGetField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+    PetscCall(ParticlesGetFieldByName(p, ParticleStateFields[f], &bs, &a));
     loc[f] = ip->transport == TRANSPORT_UPWIND ? 0 : (unsigned long long)ValueHash(a, bs * nloc, bs);
-    PetscCall(DMSwarmRestoreField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+    PetscCall(ParticlesRestoreFieldByName(p, ParticleStateFields[f], &a));
   }
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(VecGetLocalSize(U, &nu));
@@ -169,8 +169,9 @@ static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
   }
   if (ip->transport != TRANSPORT_UPWIND) {
     PetscInt   nloc, bad = 0, gbad;
-    PetscReal *x, *m, *d, *h, *hi, *N, mass = 0, gmass;
-    PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+    PetscReal *x, *m, *d, *h, *hi, *N, mass = 0, gmass, lost;
+    PetscCall(ParticlesGetMass(p, NULL, &lost));
+    PetscCall(ParticlesGetLocalSize(p, &nloc));
     PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
     PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
     PetscCall(ParticlesGetField(p, PARTICLE_DENS, NULL, &d));
@@ -195,10 +196,10 @@ static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
                "above 0, a concentration outside [0, 1] or a place outside the domain",
                file, gbad);
     /* the ice the checkpoint's run held: its initial mass less what left through open sides */
-    PetscCheck(PetscAbsReal(gmass - (mass0 - p->mass_lost)) <= 1e-10 * mass0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
+    PetscCheck(PetscAbsReal(gmass - (mass0 - lost)) <= 1e-10 * mass0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
                "Option -restart_file %s: its particles hold %.10g kg where its run held %.10g kg (initial %.10g kg less %.10g "
                "kg through open sides)",
-               file, (double)gmass, (double)(mass0 - p->mass_lost), (double)mass0, (double)p->mass_lost);
+               file, (double)gmass, (double)(mass0 - lost), (double)mass0, (double)lost);
   }
   PetscFunctionReturn(0);
 }
@@ -278,7 +279,8 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscViewerHDF5PushGroup(h5, "/particles"));
   PetscCall(VecView(counts, h5));
   PetscCall(VecDestroy(&counts));
-  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) PetscCall(WriteParticleField(ip->particles, ParticleStateFields[f], h5));
+  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++)
+    PetscCall(WriteParticleField(ip->comm, ip->particles, ParticleStateFields[f], h5));
   PetscCall(PetscViewerHDF5PopGroup(h5));
   PetscCall(PetscViewerDestroy(&h5)); /* closes the file on every rank */
   PetscFunctionReturn(0);
@@ -399,13 +401,13 @@ static PetscErrorCode ReadParticles(IcePIC ip, PetscViewer h5, PetscInt ranks_fi
       nloc = nglobal / size + (rank < nglobal % size);
   }
   PetscCall(VecDestroy(&counts));
-  PetscCall(DMSwarmSetLocalSizes(p->sw, nloc, 4));
+  PetscCall(ParticlesSetLocalSize(p, nloc));
   for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
     Vec                v;
     PetscInt           bs;
     PetscReal         *a;
     const PetscScalar *x;
-    PetscCall(DMSwarmGetField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+    PetscCall(ParticlesGetFieldByName(p, ParticleStateFields[f], &bs, &a));
     PetscCall(VecCreate(ip->comm, &v)); /* VecLoad replaces a vector's array: load, then copy into the swarm's */
     PetscCall(VecSetSizes(v, bs * nloc, PETSC_DETERMINE));
     PetscCall(VecSetBlockSize(v, bs));
@@ -415,9 +417,9 @@ static PetscErrorCode ReadParticles(IcePIC ip, PetscViewer h5, PetscInt ranks_fi
     PetscCall(PetscArraycpy(a, x, bs * nloc));
     PetscCall(VecRestoreArrayRead(v, &x));
     PetscCall(VecDestroy(&v));
-    PetscCall(DMSwarmRestoreField(p->sw, ParticleStateFields[f], &bs, NULL, (void **)&a));
+    PetscCall(ParticlesRestoreFieldByName(p, ParticleStateFields[f], &a));
   }
-  PetscCall(ParticlesTotals(p, &p->n_global, &p->mass));
+  PetscCall(ParticlesRecount(p));
   if (size != ranks_file) PetscCall(ParticlesMigrate(p, ip->grid));
   PetscFunctionReturn(0);
 }

@@ -268,11 +268,13 @@ static PetscErrorCode DensitySPH(Interp in, Grid g, Particles p, PetscBool start
 {
   DMDALocalInfo info;
   PetscInt      nloc, H, npts = 0;
-  PetscReal    *x, *m, *h0, *dens, *den0, *sum, h0max = 0, gh0max, reach, inv_area0 = 1.0 / (p->spacing0 * p->spacing0);
+  PetscReal    *x, *m, *h0, *dens, *den0, *sum, h0max = 0, gh0max, reach, spacing0, inv_area0;
   SPHPoint     *pts = NULL;
   SPHBins       bins;
 
   PetscFunctionBeginUser;
+  PetscCall(ParticlesGetSpacing(p, &spacing0));
+  inv_area0 = 1.0 / (spacing0 * spacing0);
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
@@ -362,10 +364,12 @@ static PetscErrorCode GatherDensity(Interp in, Grid g, Particles p, Vec cell, Pe
 PetscErrorCode InterpCheckSPH(Interp in, Grid g, Particles p, Vec cell, PetscReal t)
 {
   PetscInt   nloc;
-  PetscReal *dens, *m, *grid, inv_area0 = 1.0 / (p->spacing0 * p->spacing0), worst = 1.0, acc[2] = {0, 0}, mean = 0;
+  PetscReal *dens, *m, *grid, spacing0, inv_area0, worst = 1.0, acc[2] = {0, 0}, mean = 0;
 
   PetscFunctionBeginUser;
   if (in->density != DENSITY_SPH || (in->sph_check_factor <= 0 && in->sph_check_mean <= 0)) PetscFunctionReturn(0);
+  PetscCall(ParticlesGetSpacing(p, &spacing0));
+  inv_area0 = 1.0 / (spacing0 * spacing0);
   PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(PetscMalloc1(nloc, &grid));

@@ -58,13 +58,16 @@ PetscErrorCode InterpFitInitial(Interp in, Grid g, Particles p)
   Mat                K;
   KSP                ksp;
   Vec                y, target, r;
-  PetscReal         *x, *conc, *hi, *m, *dens, *den0, lo[2] = {PETSC_MAX_REAL, PETSC_MAX_REAL}, glo[2];
+  PetscReal         *x, *conc, *hi, *m, *dens, *den0, lo[2] = {PETSC_MAX_REAL, PETSC_MAX_REAL}, glo[2], rho_i;
+  PetscBool          fit;
   PetscInt           n;
   KSPConvergedReason reason;
 
   PetscFunctionBeginUser;
   in->fit_status = INIT_FIT_NONE;
-  if (!p->fit || !ParticlesInitCellwise(p)) PetscFunctionReturn(0);
+  PetscCall(ParticlesGetInitialField(p, NULL, &fit));
+  PetscCall(ParticlesGetIceDensity(p, &rho_i));
+  if (!fit || !ParticlesInitCellwise(p)) PetscFunctionReturn(0);
   PetscCall(DMDACreateCompatibleDMDA(g->dac, 1, &f.da1));
   PetscCall(DMDAGetLocalInfo(f.da1, &info));
   PetscCall(DMCreateGlobalVector(g->dac, &f.cell));
@@ -157,7 +160,7 @@ PetscErrorCode InterpFitInitial(Interp in, Grid g, Particles p)
   PetscCall(ParticlesGetField(p, PARTICLE_DEN0, NULL, &den0));
   for (PetscInt k = 0; k < f.nloc; k++) {
     PetscReal area = m[k] / dens[k];
-    dens[k] = den0[k] = p->rho_i * conc[k] * hi[k];
+    dens[k] = den0[k] = rho_i * conc[k] * hi[k];
     m[k]              = dens[k] * area;
   }
   PetscCall(ParticlesRestoreField(p, PARTICLE_DEN0, &den0));
@@ -165,7 +168,7 @@ PetscErrorCode InterpFitInitial(Interp in, Grid g, Particles p)
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
   PetscCall(ParticlesRestoreField(p, PARTICLE_HI, &hi));
   PetscCall(ParticlesRestoreField(p, PARTICLE_CONC, &conc));
-  PetscCall(ParticlesTotals(p, &p->n_global, &p->mass));
+  PetscCall(ParticlesRecount(p));
 
   PetscCall(KSPDestroy(&ksp));
   PetscCall(MatDestroy(&K));

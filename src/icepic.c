@@ -134,23 +134,26 @@ static PetscErrorCode ParticlesToGrid(IcePIC ip)
  * that no particle is ever farther from its rank than the ghost region reaches. */
 static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
 {
-  Particles p = ip->particles;
-  Grid      g = ip->grid;
-  Vec       U;
-  PetscReal umax, h;
-  PetscInt  nsub;
+  Particles       p = ip->particles;
+  Grid            g = ip->grid;
+  Vec             U;
+  PetscReal       umax, h, courant_max;
+  PetscInt        nsub;
+  AdvectionScheme scheme;
+  PetscBool       sort;
 
   PetscFunctionBeginUser;
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
+  PetscCall(ParticlesGetAdvection(p, &scheme, &courant_max));
   PetscCall(VecNorm(U, NORM_INFINITY, &umax));
-  nsub = PetscMax(1, (PetscInt)PetscCeilReal(umax * dt / (p->courant_max * PetscMin(g->dx, g->dy)) - 1e-12));
+  nsub = PetscMax(1, (PetscInt)PetscCeilReal(umax * dt / (courant_max * PetscMin(g->dx, g->dy)) - 1e-12));
   h    = dt / nsub;
   for (PetscInt s = 0; s < nsub; s++) {
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_G2P]));
     PetscCall(InterpG2P(ip->interp, g, U, p));
     PetscCall(PetscLogStagePop());
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
-    if (p->scheme == ADVECTION_RK2) {
+    if (scheme == ADVECTION_RK2) {
       PetscCall(ParticlesSaveStart(p));
       PetscCall(ParticlesMove(p, g, 0.5 * h, PETSC_FALSE, PETSC_FALSE));
       PetscCall(InterpG2P(ip->interp, g, U, p)); /* the midpoint lies within half a cell of the rank: its ghosts cover it */
@@ -160,13 +163,16 @@ static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
     PetscCall(ParticlesMigrate(p, g));
     PetscCall(PetscLogStagePop());
   }
-  if (p->sort_interval && (ip->steps + 1) % p->sort_interval == 0) PetscCall(ParticlesSortByCell(p, g, NULL));
+  PetscCall(ParticlesSortDue(p, ip->steps + 1, &sort));
+  if (sort) PetscCall(ParticlesSortByCell(p, g, NULL));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode IcePICSetUp(IcePIC ip)
 {
-  PetscBool restart;
+  PetscBool        restart;
+  PetscReal        mass0, hi0;
+  const PetscReal *init;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
@@ -192,12 +198,14 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(MomentumSetUp(ip->momentum, ip->grid, &ip->rheo, ip->forcing));
   PetscCall(OutputSetUp(ip->output, ip->grid));
   PetscCall(DMCreateGlobalVector(ip->grid->dac, &ip->cell));
-  PetscCall(DiagnosticsSetInitialMass(ip->diag, ip->particles->mass));
+  PetscCall(ParticlesGetMass(ip->particles, &mass0, NULL));
+  PetscCall(DiagnosticsSetInitialMass(ip->diag, mass0));
   PetscCall(ParticlesToGrid(ip));
   PetscCall(MomentumSetUpManufactured(ip->momentum, (PetscBool)(ip->transport == TRANSPORT_NONE), ip->cell));
-  PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell,
-                                 ip->particles->init_field ? ip->particles->init_field + ip->grid->nx * ip->grid->ny : NULL));
-  PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, ip->particles->hi0));
+  PetscCall(ParticlesGetInitialField(ip->particles, &init, NULL));
+  PetscCall(ParticlesGetInitialThickness(ip->particles, &hi0));
+  PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell, init ? init + ip->grid->nx * ip->grid->ny : NULL));
+  PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, hi0));
   if (ip->tide) {
     PetscCheck(ip->forcing->current_speed == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
                "The tide model drives the water drag: -current_speed must be 0 with -tide_constituents");
@@ -431,6 +439,7 @@ static PetscErrorCode StartSteps(IcePIC ip, PetscReal *next_out, PetscInt *every
 {
   PetscInt  nsteps_est = (PetscInt)PetscCeilReal(ip->clock.max_time / ip->clock.dt - 1e-9);
   PetscReal interval;
+  PetscInt  n_global;
 
   PetscFunctionBeginUser;
   nsteps_est = PetscMin(nsteps_est, ip->clock.max_steps);
@@ -439,10 +448,11 @@ static PetscErrorCode StartSteps(IcePIC ip, PetscReal *next_out, PetscInt *every
   PetscCall(WriteOutput(ip));
   PetscCall(OutputGetInterval(ip->output, &interval));
   *next_out = interval > 0 ? NextMultiple(ip->time, interval) : PETSC_MAX_REAL;
+  PetscCall(ParticlesGetCounts(ip->particles, &n_global, NULL));
   if (!ip->quiet)
     PetscCall(PetscPrintf(
         ip->comm, "IcePIC: %" PetscInt_FMT " particles on %" PetscInt_FMT " x %" PetscInt_FMT " cells, dt %g s, to t = %g s\n",
-        ip->particles->n_global, ip->grid->nx, ip->grid->ny, (double)ip->clock.dt, (double)ip->clock.max_time));
+        n_global, ip->grid->nx, ip->grid->ny, (double)ip->clock.dt, (double)ip->clock.max_time));
   PetscFunctionReturn(0);
 }
 

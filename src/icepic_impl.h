@@ -61,12 +61,18 @@ static inline PetscErrorCode IcePICExpectedMass(IcePIC ip, PetscReal *mass)
   PetscFunctionBeginUser;
   *mass = 0;
   PetscCall(DiagnosticsGetMass(ip->diag, &mass0, NULL));
-  *mass = ip->transport == TRANSPORT_PIC ? ip->particles->mass : mass0 - ip->upwind_lost;
+  if (ip->transport == TRANSPORT_PIC)
+    PetscCall(ParticlesGetMass(ip->particles, mass, NULL));
+  else
+    *mass = mass0 - ip->upwind_lost;
   PetscFunctionReturn(0);
 }
-static inline PetscReal IcePICMassLost(IcePIC ip)
+static inline PetscErrorCode IcePICMassLost(IcePIC ip, PetscReal *lost)
 {
-  return ip->transport == TRANSPORT_PIC ? ip->particles->mass_lost : ip->upwind_lost;
+  PetscFunctionBeginUser;
+  *lost = ip->upwind_lost;
+  if (ip->transport == TRANSPORT_PIC) PetscCall(ParticlesGetMass(ip->particles, NULL, lost));
+  PetscFunctionReturn(0);
 }
 
 /* report.c: the run's files and summary, and a failure recorded in them */

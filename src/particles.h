@@ -28,32 +28,7 @@ PETSC_INTERN const char *const ParticleStateFields[PARTICLE_STATE_FIELDS];
 typedef enum { ADVECTION_EULER, ADVECTION_RK2 } AdvectionScheme;
 PETSC_INTERN const char *const AdvectionSchemes[];
 
-typedef struct _n_Particles *Particles;
-struct _n_Particles {
-  MPI_Comm        comm;
-  DM              sw;
-  PetscInt        ppc;                           /* n: n x n particles per cell at start */
-  PetscReal       jitter;                        /* random displacement, as a fraction of the particle spacing */
-  PetscInt        seed;                          /* seed of the jitter (the same on any rank count) */
-  PetscReal       box[4];                        /* xmin, xmax, ymin, ymax of the initial ice (m) */
-  PetscReal       hi0, N0;                       /* initial ice thickness (m) and concentration */
-  PetscBool       ramp;                          /* -ice_init_concentration_ramp: N = (i + 1/2)/nx by cell column */
-  char            init_file[PETSC_MAX_PATH_LEN]; /* -ice_init_file: gridded h_i and N instead of the box */
-  PetscReal      *init_field;                    /* 2 nx ny values read from it: h_i, then N (NULL without) */
-  PetscBool       fit;                           /* -ice_init_fit: concentrations fitted so the first deposit is the field */
-  PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */
-  PetscReal       h0_init;                       /* initial smoothing length h0_k(0) (m) */
-  PetscReal       h0_max_factor;                 /* cap of Eq. 17: h0_k <= factor h0_k(0) */
-  PetscReal       h0_floor;                      /* floor of Eq. 17: h0_k >= min(h0_floor spacing0, h0_k(0)); 0: none */
-  PetscReal       spacing0;                      /* the initial particle spacing (m) */
-  PetscInt        sort_interval;                 /* steps between reorderings by cell */
-  PetscInt        n_global;                      /* current global count */
-  PetscReal       mass;                          /* current global mass (kg) */
-  PetscReal       mass_lost;                     /* mass removed through open boundaries (kg) */
-  PetscInt        n_lost;                        /* particles removed through open boundaries */
-  AdvectionScheme scheme;
-  PetscReal       courant_max; /* largest particle displacement per sub-step, in cells */
-};
+typedef struct _n_Particles *Particles; /* the body: src/particles_impl.h */
 
 PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
 PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
@@ -84,5 +59,26 @@ PETSC_INTERN PetscErrorCode ParticlesUpdateThickness(Particles, PetscReal nmax);
 PETSC_INTERN PetscErrorCode ParticlesSortByCell(Particles, Grid, const PetscInt *perm);
 /* Global count and mass. */
 PETSC_INTERN PetscErrorCode ParticlesTotals(Particles, PetscInt *n, PetscReal *mass);
+/* Recounts the global count and mass the set holds (after its fields were replaced: a fit, a restart). */
+PETSC_INTERN PetscErrorCode ParticlesRecount(Particles);
+
+/* What the others read: the global count and those that left through open sides; the global mass (kg) and what left;
+ * the initial spacing (m), ice density (kg/m^3) and thickness (m); the gridded initial field (2 nx ny values, h_i then
+ * N; NULL without -ice_init_file) and whether its concentrations are to be fitted (-ice_init_fit); the particles
+ * per cell side; the advection's scheme and its largest move a sub-step (cells); whether the set is reordered by cell
+ * after step `step`. */
+PETSC_INTERN PetscErrorCode ParticlesGetCounts(Particles, PetscInt *n_global, PetscInt *n_lost);
+PETSC_INTERN PetscErrorCode ParticlesGetMass(Particles, PetscReal *mass, PetscReal *mass_lost);
+PETSC_INTERN PetscErrorCode ParticlesGetSpacing(Particles, PetscReal *spacing0);
+PETSC_INTERN PetscErrorCode ParticlesGetIceDensity(Particles, PetscReal *rho_i);
+PETSC_INTERN PetscErrorCode ParticlesGetInitialThickness(Particles, PetscReal *hi0);
+PETSC_INTERN PetscErrorCode ParticlesGetInitialField(Particles, const PetscReal **field, PetscBool *fit);
+PETSC_INTERN PetscErrorCode ParticlesGetPerCell(Particles, PetscInt *ppc);
+PETSC_INTERN PetscErrorCode ParticlesGetAdvection(Particles, AdvectionScheme *, PetscReal *courant_max);
+PETSC_INTERN PetscErrorCode ParticlesSortDue(Particles, PetscInt step, PetscBool *due);
+/* A state field by its swarm name (ParticleStateFields[]), for the checkpoint; and the local count it is to hold. */
+PETSC_INTERN PetscErrorCode ParticlesGetFieldByName(Particles, const char name[], PetscInt *bs, PetscReal **);
+PETSC_INTERN PetscErrorCode ParticlesRestoreFieldByName(Particles, const char name[], PetscReal **);
+PETSC_INTERN PetscErrorCode ParticlesSetLocalSize(Particles, PetscInt nloc);
 
 #endif

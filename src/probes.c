@@ -1,4 +1,4 @@
-#include "probes.h"
+#include "probes_impl.h"
 #include "options.h"
 
 PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, PetscBool tide, Probes *probes)

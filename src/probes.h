@@ -11,18 +11,7 @@
 #define PROBE_FIELDS                                                                                                             \
   9 /* mean thickness h = M / rho_i (m), N, h_i (m), u, v, speed (m/s), and with a tide eta (m), u_w, v_w (m/s) */
 
-typedef struct _n_Probes *Probes;
-struct _n_Probes {
-  MPI_Comm   comm;
-  PetscInt   n;
-  char      *names[PROBE_MAX];
-  PetscReal  x[PROBE_MAX], y[PROBE_MAX]; /* m */
-  TextFile   csv;                        /* P_probes.csv, opened when the run starts */
-  PetscBool  tide;                       /* the columns of the tide model too */
-  PetscReal  last[PROBE_MAX][PROBE_FIELDS];
-  PetscReal *hist; /* rank 0: per record, t and each probe's fields, for the HDF5 file */
-  PetscInt   nrec, cap;
-};
+typedef struct _n_Probes *Probes; /* the body: src/probes_impl.h */
 
 /* Reads the probe options; *probes stays NULL when the scene names none. */
 PETSC_INTERN PetscErrorCode ProbesCreate(MPI_Comm, Grid, PetscBool tide, Probes *);

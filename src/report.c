@@ -11,8 +11,8 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
 {
   JSONWriter  w;
   PetscMPIInt size;
-  PetscReal   ke, rms, mass;
-  PetscInt    count;
+  PetscReal   ke, rms, mass, lost;
+  PetscInt    count, n_global, n_lost;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
@@ -28,12 +28,14 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
   PetscCall(OutputJSONInt(&w, "ranks", size));
   PetscCall(OutputJSONInt(&w, "grid_nx", ip->grid->nx));
   PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
-  PetscCall(OutputJSONInt(&w, "particles", ip->particles->n_global));
+  PetscCall(ParticlesGetCounts(ip->particles, &n_global, &n_lost));
+  PetscCall(IcePICMassLost(ip, &lost));
+  PetscCall(OutputJSONInt(&w, "particles", n_global));
   PetscCall(OutputJSONString(&w, "transport", TransportTypes[ip->transport]));
   PetscCall(IcePICExpectedMass(ip, &mass));
   PetscCall(OutputJSONReal(&w, "mass_final_kg", mass));
-  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", IcePICMassLost(ip)));
-  PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", ip->particles->n_lost));
+  PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", lost));
+  PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", n_lost));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
   PetscCall(OutputGetCount(ip->output, &count));
   PetscCall(OutputJSONInt(&w, "output_steps", count));
@@ -50,7 +52,8 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
 PetscErrorCode IcePICWriteSummary(IcePIC ip)
 {
   PetscMPIInt size;
-  PetscReal   ke, rms, mass0, mass_err, mass;
+  PetscReal   ke, rms, mass0, mass_err, mass, lost;
+  PetscInt    n_global, n_lost;
 
   PetscFunctionBeginUser;
   PetscCall(IcePICWriteSummaryJSON(ip));
@@ -59,7 +62,9 @@ PetscErrorCode IcePICWriteSummary(IcePIC ip)
   PetscCall(PetscPrintf(ip->comm, "  status: %s\n", ip->status));
   PetscCall(PetscPrintf(ip->comm, "  ranks: %d\n", size));
   PetscCall(PetscPrintf(ip->comm, "  grid: %" PetscInt_FMT " x %" PetscInt_FMT " cells\n", ip->grid->nx, ip->grid->ny));
-  PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", ip->particles->n_global));
+  PetscCall(ParticlesGetCounts(ip->particles, &n_global, &n_lost));
+  PetscCall(IcePICMassLost(ip, &lost));
+  PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", n_global));
   PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps,
                         (double)ip->time, (double)ip->wall));
   PetscCall(DiagnosticsGetEnergy(ip->diag, &ke, &rms));
@@ -71,8 +76,8 @@ PetscErrorCode IcePICWriteSummary(IcePIC ip)
   PetscCall(PetscPrintf(ip->comm, "  ice mass: initial %.6e kg, final %.6e kg; grid against ice within %.1e (relative)\n",
                         (double)mass0, (double)mass, (double)mass_err));
   if (ip->grid->any_open)
-    PetscCall(PetscPrintf(ip->comm, "  left through open boundaries: %.6e kg (%" PetscInt_FMT " particles)\n",
-                          (double)IcePICMassLost(ip), ip->particles->n_lost));
+    PetscCall(
+        PetscPrintf(ip->comm, "  left through open boundaries: %.6e kg (%" PetscInt_FMT " particles)\n", (double)lost, n_lost));
   PetscCall(DiagnosticsView(ip->diag, NULL));
   PetscCall(OutputView(ip->output));
   PetscFunctionReturn(0);

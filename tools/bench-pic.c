@@ -58,7 +58,7 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
 int main(int argc, char **argv)
 {
   IcePIC      ip;
-  PetscInt    reps = 5, nloc, snx, sny;
+  PetscInt    reps = 5, nloc, snx, sny, ng, ppc;
   PetscMPIInt size;
   PetscReal   res[2][K_COUNT];
 
@@ -79,14 +79,15 @@ int main(int argc, char **argv)
   PetscCall(IcePICSetUp(ip));
   PetscCall(MomentumStep(ip->momentum, 1.0, &(PetscReal){0}, &(PetscBool){PETSC_TRUE})); /* fills the prescribed U */
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
-  PetscCall(DMSwarmGetLocalSize(ip->particles->sw, &nloc));
+  PetscCall(ParticlesGetLocalSize(ip->particles, &nloc));
+  PetscCall(ParticlesGetCounts(ip->particles, &ng, NULL));
+  PetscCall(ParticlesGetPerCell(ip->particles, &ppc));
   PetscCall(InterpGetStencilSize(ip->interp, &snx, &sny));
   PetscCall(PetscPrintf(ip->comm,
                         "bench_pic: %" PetscInt_FMT " particles (%" PetscInt_FMT " x %" PetscInt_FMT
                         " per cell) on %" PetscInt_FMT " x %" PetscInt_FMT " cells, %d rank(s), kernel stencil %" PetscInt_FMT
                         " x %" PetscInt_FMT ", median of %" PetscInt_FMT "\n",
-                        ip->particles->n_global, ip->particles->ppc, ip->particles->ppc, ip->grid->nx, ip->grid->ny, size, snx,
-                        sny, reps));
+                        ng, ppc, ppc, ip->grid->nx, ip->grid->ny, size, snx, sny, reps));
   for (PetscInt order = 0; order < 2; order++) {
     if (order == 1) {
       /* a random order: what the kernels meet if particles are never sorted */
@@ -113,10 +114,9 @@ int main(int argc, char **argv)
         PetscPrintf(ip->comm, "  %-24s %10s %12s %10s %12s\n", "kernel", "sorted s", "ns/particle", "random s", "ns/particle"));
     for (PetscInt k = 0; k < K_COUNT; k++)
       PetscCall(PetscPrintf(ip->comm, "  %-24s %10.4f %12.1f %10.4f %12.1f\n", KernelNames[k], (double)res[0][k],
-                            (double)(1e9 * res[0][k] / ip->particles->n_global), (double)res[1][k],
-                            (double)(1e9 * res[1][k] / ip->particles->n_global)));
-    PetscCall(PetscPrintf(ip->comm, "  %-24s %10.4f %12.1f\n", "sort by cell (one pass)", (double)tsort,
-                          (double)(1e9 * tsort / ip->particles->n_global)));
+                            (double)(1e9 * res[0][k] / ng), (double)res[1][k], (double)(1e9 * res[1][k] / ng)));
+    PetscCall(
+        PetscPrintf(ip->comm, "  %-24s %10.4f %12.1f\n", "sort by cell (one pass)", (double)tsort, (double)(1e9 * tsort / ng)));
   }
   PetscCall(IcePICDestroy(&ip));
   PetscCall(PetscFinalize());
