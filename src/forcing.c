@@ -1,7 +1,7 @@
 #if !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L /* getline, strtok_r */
 #endif
-#include "forcing.h"
+#include "forcing_impl.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,15 +18,15 @@ PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
   PetscCall(PetscNew(&fo));
   fo->comm = comm;
   /* Table 1 of the paper */
-  fo->rho_a         = 1.29;
-  fo->Ca            = 0.0015;
-  fo->rho_w         = 1010.0;
-  fo->Cw            = 0.0045;
-  fo->wind_dir      = 270.0;
-  fo->wind_relative = PETSC_TRUE;
-  fo->g             = 9.81;
-  fo->field_period  = 4 * 86400.0;
-  *forcing          = fo;
+  fo->t.rho_a         = 1.29;
+  fo->t.Ca            = 0.0015;
+  fo->t.rho_w         = 1010.0;
+  fo->t.Cw            = 0.0045;
+  fo->t.wind_dir      = 270.0;
+  fo->t.wind_relative = PETSC_TRUE;
+  fo->t.g             = 9.81;
+  fo->field_period    = 4 * 86400.0;
+  *forcing            = fo;
   PetscFunctionReturn(0);
 }
 
@@ -125,14 +125,14 @@ PetscErrorCode ForcingSetTime(Forcing fo, PetscReal t)
   PetscFunctionBeginUser;
   if (!fo->wind_n) PetscFunctionReturn(0);
   if (t <= fo->wind_t[0]) {
-    fo->ua = fo->wind_u[0], fo->va = fo->wind_v[0];
+    fo->t.ua = fo->wind_u[0], fo->t.va = fo->wind_v[0];
   } else if (t >= fo->wind_t[fo->wind_n - 1]) {
-    fo->ua = fo->wind_u[fo->wind_n - 1], fo->va = fo->wind_v[fo->wind_n - 1];
+    fo->t.ua = fo->wind_u[fo->wind_n - 1], fo->t.va = fo->wind_v[fo->wind_n - 1];
   } else {
     while (fo->wind_t[k + 1] < t) k++;
     PetscReal w = (t - fo->wind_t[k]) / (fo->wind_t[k + 1] - fo->wind_t[k]);
-    fo->ua      = (1 - w) * fo->wind_u[k] + w * fo->wind_u[k + 1];
-    fo->va      = (1 - w) * fo->wind_v[k] + w * fo->wind_v[k + 1];
+    fo->t.ua    = (1 - w) * fo->wind_u[k] + w * fo->wind_u[k + 1];
+    fo->t.va    = (1 - w) * fo->wind_v[k] + w * fo->wind_v[k + 1];
   }
   PetscFunctionReturn(0);
 }
@@ -143,44 +143,44 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(fo->comm, "air_", "Air: density and drag", NULL);
-  PetscCall(PetscOptionsReal("-density", "Air density rho_a (kg/m^3), in (0, 100]", NULL, fo->rho_a, &fo->rho_a, NULL));
-  PetscCall(PetscOptionsReal("-drag", "Air drag coefficient C_a (1), in [0, 1]", NULL, fo->Ca, &fo->Ca, NULL));
+  PetscCall(PetscOptionsReal("-density", "Air density rho_a (kg/m^3), in (0, 100]", NULL, fo->t.rho_a, &fo->t.rho_a, NULL));
+  PetscCall(PetscOptionsReal("-drag", "Air drag coefficient C_a (1), in [0, 1]", NULL, fo->t.Ca, &fo->t.Ca, NULL));
   PetscCall(OptionsBool("-drag_concentration", "Scale the wind stress by the concentration N, as CICE does (Eq. 1 does not)",
-                        NULL, fo->air_scaled, &fo->air_scaled, NULL));
+                        NULL, fo->t.air_scaled, &fo->t.air_scaled, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "water_", "Water: density and drag", NULL);
-  PetscCall(PetscOptionsReal("-density", "Water density rho_w (kg/m^3), in (0, 1e4]", NULL, fo->rho_w, &fo->rho_w, NULL));
-  PetscCall(PetscOptionsReal("-drag", "Water drag coefficient C_w (1), in [0, 1]", NULL, fo->Cw, &fo->Cw, NULL));
+  PetscCall(PetscOptionsReal("-density", "Water density rho_w (kg/m^3), in (0, 1e4]", NULL, fo->t.rho_w, &fo->t.rho_w, NULL));
+  PetscCall(PetscOptionsReal("-drag", "Water drag coefficient C_w (1), in [0, 1]", NULL, fo->t.Cw, &fo->t.Cw, NULL));
   PetscCall(OptionsBool("-drag_concentration", "Scale the water drag by the concentration N, as CICE does (Eq. 1 does not)", NULL,
-                        fo->water_scaled, &fo->water_scaled, NULL));
+                        fo->t.water_scaled, &fo->t.water_scaled, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "wind_", "Wind: uniform and constant", NULL);
-  PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->wind_speed, &fo->wind_speed, NULL));
+  PetscCall(PetscOptionsReal("-speed", "Wind speed (m/s), in [0, 200]", NULL, fo->t.wind_speed, &fo->t.wind_speed, NULL));
   PetscCall(OptionsBool("-relative", "Wind stress on the relative velocity V_a - V (Eq. 1); false: on V_a alone, as CICE does",
-                        NULL, fo->wind_relative, &fo->wind_relative, NULL));
+                        NULL, fo->t.wind_relative, &fo->t.wind_relative, NULL));
   PetscCall(PetscOptionsReal("-direction",
                              "Direction the wind blows FROM (degrees, meteorological: 270 blows toward +x), in [0, 360]", NULL,
-                             fo->wind_dir, &fo->wind_dir, NULL));
+                             fo->t.wind_dir, &fo->t.wind_dir, NULL));
   PetscCall(PetscOptionsString("-file",
                                "Wind time series (path, CSV): '#' comment lines, then rows time (s), speed (m/s), direction it "
                                "blows from (degrees); replaces -wind_speed and -wind_direction",
                                NULL, fo->wind_file, fo->wind_file, sizeof(fo->wind_file), NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "current_", "Ocean current: uniform and constant", NULL);
-  PetscCall(PetscOptionsReal("-speed", "Current speed (m/s), in [0, 20]", NULL, fo->current_speed, &fo->current_speed, NULL));
+  PetscCall(PetscOptionsReal("-speed", "Current speed (m/s), in [0, 20]", NULL, fo->t.current_speed, &fo->t.current_speed, NULL));
   PetscCall(PetscOptionsReal("-direction",
                              "Direction the current flows TO (degrees, oceanographic: 90 flows toward +x), in [0, 360]", NULL,
-                             fo->current_dir, &fo->current_dir, NULL));
+                             fo->t.current_dir, &fo->t.current_dir, NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "tilt_", "Sea-surface tilt: the force -M g grad(xi_w) of Eq. 1", NULL);
   PetscCall(OptionsEnum(
       "-type",
       "none; uniform (slopes -tilt_slope_x, -tilt_slope_y); geostrophic (the tilt that balances the current: M f k x V_w)", NULL,
-      TiltTypes, (PetscEnum)fo->tilt, (PetscEnum *)&fo->tilt, NULL));
-  PetscCall(
-      PetscOptionsReal("-slope_x", "Sea-surface slope d xi_w/dx (1), in [-1e-3, 1e-3]", NULL, fo->tilt_sx, &fo->tilt_sx, NULL));
-  PetscCall(
-      PetscOptionsReal("-slope_y", "Sea-surface slope d xi_w/dy (1), in [-1e-3, 1e-3]", NULL, fo->tilt_sy, &fo->tilt_sy, NULL));
+      TiltTypes, (PetscEnum)fo->t.tilt, (PetscEnum *)&fo->t.tilt, NULL));
+  PetscCall(PetscOptionsReal("-slope_x", "Sea-surface slope d xi_w/dx (1), in [-1e-3, 1e-3]", NULL, fo->t.tilt_sx, &fo->t.tilt_sx,
+                             NULL));
+  PetscCall(PetscOptionsReal("-slope_y", "Sea-surface slope d xi_w/dy (1), in [-1e-3, 1e-3]", NULL, fo->t.tilt_sy, &fo->t.tilt_sy,
+                             NULL));
   PetscOptionsEnd();
   PetscOptionsBegin(fo->comm, "forcing_", "Prescribed forcing fields", NULL);
   PetscCall(OptionsEnum(
@@ -199,42 +199,42 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
                "-current_speed");
   }
   PetscOptionsBegin(fo->comm, "coriolis_", "Coriolis", NULL);
-  PetscCall(
-      PetscOptionsReal("-f", "Coriolis parameter f (1/s), in [-1e-3, 1e-3]; 0 leaves the term out", NULL, fo->f, &fo->f, NULL));
+  PetscCall(PetscOptionsReal("-f", "Coriolis parameter f (1/s), in [-1e-3, 1e-3]; 0 leaves the term out", NULL, fo->t.f, &fo->t.f,
+                             NULL));
   PetscOptionsEnd();
 
-  PetscCall(OptionsCheckReal(fo->comm, "air_density", "kg/m^3", fo->rho_a, 0.0, 100.0, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckReal(fo->comm, "air_drag", "(dimensionless)", fo->Ca, 0.0, 1.0, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "water_density", "kg/m^3", fo->rho_w, 0.0, 1e4, RANGE_LO_OPEN));
-  PetscCall(OptionsCheckReal(fo->comm, "water_drag", "(dimensionless)", fo->Cw, 0.0, 1.0, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "wind_speed", "m/s", fo->wind_speed, 0.0, 200.0, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "wind_direction", "degrees", fo->wind_dir, 0.0, 360.0, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "current_speed", "m/s", fo->current_speed, 0.0, 20.0, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "current_direction", "degrees", fo->current_dir, 0.0, 360.0, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "coriolis_f", "1/s", fo->f, -1e-3, 1e-3, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "air_density", "kg/m^3", fo->t.rho_a, 0.0, 100.0, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(fo->comm, "air_drag", "(dimensionless)", fo->t.Ca, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "water_density", "kg/m^3", fo->t.rho_w, 0.0, 1e4, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(fo->comm, "water_drag", "(dimensionless)", fo->t.Cw, 0.0, 1.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "wind_speed", "m/s", fo->t.wind_speed, 0.0, 200.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "wind_direction", "degrees", fo->t.wind_dir, 0.0, 360.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "current_speed", "m/s", fo->t.current_speed, 0.0, 20.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "current_direction", "degrees", fo->t.current_dir, 0.0, 360.0, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "coriolis_f", "1/s", fo->t.f, -1e-3, 1e-3, RANGE_CLOSED));
 
   if (fo->wind_file[0]) PetscCall(ReadWindFile(fo));
   /* Meteorological: the wind comes from wind_dir, measured clockwise from north. */
-  a      = fo->wind_dir * PETSC_PI / 180.0;
-  fo->ua = -fo->wind_speed * PetscSinReal(a);
-  fo->va = -fo->wind_speed * PetscCosReal(a);
+  a        = fo->t.wind_dir * PETSC_PI / 180.0;
+  fo->t.ua = -fo->t.wind_speed * PetscSinReal(a);
+  fo->t.va = -fo->t.wind_speed * PetscCosReal(a);
   /* Oceanographic: the current flows toward current_dir. */
-  a            = fo->current_dir * PETSC_PI / 180.0;
-  fo->uw       = fo->current_speed * PetscSinReal(a);
-  fo->vw       = fo->current_speed * PetscCosReal(a);
-  fo->coriolis = (PetscBool)(fo->f != 0.0);
+  a              = fo->t.current_dir * PETSC_PI / 180.0;
+  fo->t.uw       = fo->t.current_speed * PetscSinReal(a);
+  fo->t.vw       = fo->t.current_speed * PetscCosReal(a);
+  fo->t.coriolis = (PetscBool)(fo->t.f != 0.0);
   if (fo->wind_n) PetscCall(ForcingSetTime(fo, 0.0));
-  PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_x", "(dimensionless)", fo->tilt_sx, -1e-3, 1e-3, RANGE_CLOSED));
-  PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_y", "(dimensionless)", fo->tilt_sy, -1e-3, 1e-3, RANGE_CLOSED));
-  PetscCheck(fo->tilt != TILT_GEOSTROPHIC || fo->coriolis, fo->comm, PETSC_ERR_ARG_INCOMP,
+  PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_x", "(dimensionless)", fo->t.tilt_sx, -1e-3, 1e-3, RANGE_CLOSED));
+  PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_y", "(dimensionless)", fo->t.tilt_sy, -1e-3, 1e-3, RANGE_CLOSED));
+  PetscCheck(fo->t.tilt != TILT_GEOSTROPHIC || fo->t.coriolis, fo->comm, PETSC_ERR_ARG_INCOMP,
              "-tilt_type geostrophic needs a Coriolis parameter: set -coriolis_f");
   /* per unit mass: -g grad(xi), or for the geostrophic tilt f k x V_w = (-f v_w, f u_w) */
-  if (fo->tilt == TILT_UNIFORM) {
-    fo->tilt_ax = -fo->g * fo->tilt_sx;
-    fo->tilt_ay = -fo->g * fo->tilt_sy;
-  } else if (fo->tilt == TILT_GEOSTROPHIC) {
-    fo->tilt_ax = -fo->f * fo->vw;
-    fo->tilt_ay = fo->f * fo->uw;
+  if (fo->t.tilt == TILT_UNIFORM) {
+    fo->t.tilt_ax = -fo->t.g * fo->t.tilt_sx;
+    fo->t.tilt_ay = -fo->t.g * fo->t.tilt_sy;
+  } else if (fo->t.tilt == TILT_GEOSTROPHIC) {
+    fo->t.tilt_ax = -fo->t.f * fo->t.vw;
+    fo->t.tilt_ay = fo->t.f * fo->t.uw;
   }
   PetscFunctionReturn(0);
 }
@@ -274,5 +274,26 @@ PetscErrorCode ForcingDestroy(Forcing *forcing)
     PetscCall(PetscFree((*forcing)->wind_v));
   }
   PetscCall(PetscFree(*forcing));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingGetTerms(Forcing fo, const ForcingTerms **t)
+{
+  PetscFunctionBeginUser;
+  *t = &fo->t;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingSetCoriolisDefault(Forcing fo, PetscReal f)
+{
+  PetscFunctionBeginUser;
+  fo->t.f = f;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingHasFields(Forcing fo, PetscBool *has)
+{
+  PetscFunctionBeginUser;
+  *has = (PetscBool)(fo->field != FIELD_NONE);
   PetscFunctionReturn(0);
 }

@@ -12,33 +12,34 @@ PETSC_INTERN const char *const TiltTypes[];
 typedef enum { FIELD_NONE, FIELD_BOX2001 } ForcingFieldType;
 PETSC_INTERN const char *const ForcingFieldTypes[];
 
-typedef struct _n_Forcing *Forcing;
-struct _n_Forcing {
-  MPI_Comm         comm;
-  PetscReal        rho_a, Ca;                  /* air density (kg/m^3), air drag coefficient */
-  PetscReal        rho_w, Cw;                  /* water density (kg/m^3), water drag coefficient */
-  PetscReal        wind_speed, wind_dir;       /* m/s; degrees, meteorological (where it blows from) */
-  PetscReal        current_speed, current_dir; /* m/s; degrees, oceanographic (where it flows to) */
-  PetscReal        ua, va, uw, vw;             /* derived wind and current vectors (m/s) */
-  PetscReal        f;                          /* Coriolis parameter (1/s) */
-  PetscBool        coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
-  PetscBool        wind_relative;              /* wind stress on V_a - V (Eq. 1) or on V_a alone */
-  PetscBool        air_scaled, water_scaled;   /* drag scaled by the concentration (CICE), or as in Eq. 1 */
-  TiltType         tilt;                       /* sea-surface tilt term -M g grad(xi_w) */
-  PetscReal        tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
-  PetscReal        tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */
-  PetscReal        g;
-  ForcingFieldType field;        /* prescribed wind and current fields instead of the uniform ones */
-  PetscReal        field_period; /* s, of the box2001 wind */
-  /* -wind_file: a time series of the uniform wind; NULL without one */
-  char       wind_file[PETSC_MAX_PATH_LEN];
-  PetscInt   wind_n;
-  PetscReal *wind_t, *wind_u, *wind_v; /* s, m/s, m/s */
-};
+/* The terms of Eq. 1 as the momentum stencil reads them: the drag parameters, the uniform wind and current, the
+ * Coriolis parameter and the tilt, which ForcingSetTime() keeps current. A read-only view (ForcingGetTerms()). */
+typedef struct {
+  PetscReal rho_a, Ca;                  /* air density (kg/m^3), air drag coefficient */
+  PetscReal rho_w, Cw;                  /* water density (kg/m^3), water drag coefficient */
+  PetscReal wind_speed, wind_dir;       /* m/s; degrees, meteorological (where it blows from) */
+  PetscReal current_speed, current_dir; /* m/s; degrees, oceanographic (where it flows to) */
+  PetscReal ua, va, uw, vw;             /* derived wind and current vectors (m/s) */
+  PetscReal f;                          /* Coriolis parameter (1/s) */
+  PetscBool coriolis;                   /* f != 0: only then is the Coriolis term evaluated */
+  PetscBool wind_relative;              /* wind stress on V_a - V (Eq. 1) or on V_a alone */
+  PetscBool air_scaled, water_scaled;   /* drag scaled by the concentration (CICE), or as in Eq. 1 */
+  TiltType  tilt;                       /* sea-surface tilt term -M g grad(xi_w) */
+  PetscReal tilt_sx, tilt_sy;           /* uniform sea-surface slope d xi/dx, d xi/dy (1) */
+  PetscReal tilt_ax, tilt_ay;           /* derived: the tilt force per unit mass (m/s^2) */
+  PetscReal g;
+} ForcingTerms;
+
+typedef struct _n_Forcing *Forcing; /* the body: src/forcing_impl.h */
 
 PETSC_INTERN PetscErrorCode ForcingCreate(MPI_Comm, Forcing *);
 PETSC_INTERN PetscErrorCode ForcingSetFromOptions(Forcing);
 PETSC_INTERN PetscErrorCode ForcingDestroy(Forcing *);
+/* The live terms (borrowed: they follow ForcingSetTime()); the Coriolis parameter a geographic grid gives before the
+ * options are read (-coriolis_f still overrides it); whether prescribed fields replace the uniform wind and current. */
+PETSC_INTERN PetscErrorCode ForcingGetTerms(Forcing, const ForcingTerms **);
+PETSC_INTERN PetscErrorCode ForcingSetCoriolisDefault(Forcing, PetscReal f);
+PETSC_INTERN PetscErrorCode ForcingHasFields(Forcing, PetscBool *);
 /* Sets the wind of a -wind_file series at time t (s): its vector components are interpolated
  * linearly, and held at the end values outside the series. Nothing to do without a file. */
 PETSC_INTERN PetscErrorCode ForcingSetTime(Forcing, PetscReal t);

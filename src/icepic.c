@@ -72,7 +72,8 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(RheologySetFromOptions(ip->comm, &ip->rheo));
   /* on a geographic grid the Coriolis parameter comes from the middle latitude (an f-plane: over
    * Liaodong Bay f varies by 5 %); -coriolis_f still overrides it */
-  if (ip->grid->geographic) ip->forcing->f = 2.0 * GRID_EARTH_OMEGA * PetscSinReal(ip->grid->phi0 * PETSC_PI / 180.0);
+  if (ip->grid->geographic)
+    PetscCall(ForcingSetCoriolisDefault(ip->forcing, 2.0 * GRID_EARTH_OMEGA * PetscSinReal(ip->grid->phi0 * PETSC_PI / 180.0)));
   PetscCall(ForcingSetFromOptions(ip->forcing));
   PetscCall(ParticlesSetFromOptions(ip->particles, ip->grid));
   PetscCall(InterpSetFromOptions(ip->interp, ip->grid));
@@ -86,7 +87,11 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
     PetscCall(RidgingIsEnabled(ip->ridging, &ridging));
     if (!ridging) PetscCall(RidgingDestroy(&ip->ridging)); /* a scene without the test holds none */
   }
-  PetscCall(TideCreate(ip->comm, ip->grid, ip->forcing->f, ip->rheo.g, &ip->tide));
+  {
+    const ForcingTerms *ft;
+    PetscCall(ForcingGetTerms(ip->forcing, &ft));
+    PetscCall(TideCreate(ip->comm, ip->grid, ft->f, ip->rheo.g, &ip->tide));
+  }
   PetscCall(ProbesCreate(ip->comm, ip->grid, (PetscBool) !!ip->tide, &ip->probes));
   {
     const char *prefix;
@@ -170,14 +175,16 @@ static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
 
 PetscErrorCode IcePICSetUp(IcePIC ip)
 {
-  PetscBool        restart;
-  PetscReal        mass0, hi0;
-  const PetscReal *init;
+  const ForcingTerms *ft;
+  PetscBool           restart, fields;
+  PetscReal           mass0, hi0;
+  const PetscReal    *init;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
   PetscCall(PetscPushErrorHandler(OptionsErrorHandler, NULL)); /* the solvers read their options here */
-  PetscCall(RheologySetUp(ip->comm, &ip->rheo, ip->forcing->rho_w));
+  PetscCall(ForcingGetTerms(ip->forcing, &ft));
+  PetscCall(RheologySetUp(ip->comm, &ip->rheo, ft->rho_w));
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
   {
@@ -207,14 +214,15 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(DiagnosticsSaveStart(ip->diag, ip->grid, ip->cell, init ? init + ip->grid->nx * ip->grid->ny : NULL));
   PetscCall(RidgingSetUp(ip->ridging, ip->grid, &ip->rheo, ip->forcing, hi0));
   if (ip->tide) {
-    PetscCheck(ip->forcing->current_speed == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
+    PetscCheck(ft->current_speed == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
                "The tide model drives the water drag: -current_speed must be 0 with -tide_constituents");
     PetscCall(TideSetUp(ip->tide));
     PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));
     PetscCall(TideAdvance(ip->tide, 0.0, ip->water));
     PetscCall(MomentumSetWater(ip->momentum, ip->water));
   }
-  if (ip->forcing->field) {
+  PetscCall(ForcingHasFields(ip->forcing, &fields));
+  if (fields) {
     PetscCheck(!ip->tide, ip->comm, PETSC_ERR_ARG_INCOMP,
                "Options -forcing_field and -tide_constituents are incompatible: both set the current");
     PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));

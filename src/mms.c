@@ -47,14 +47,17 @@ static void StressH(const MMS *s, Grid g, const Rheology *r, PetscReal x, PetscR
   *sxy = 2 * eta * exy * d.h;
 }
 
-PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing fo, PetscBool advection, Vec cell)
+PetscErrorCode MMSSetUp(MMS *s, Grid g, const Rheology *r, Forcing forcing, PetscBool advection, Vec cell)
 {
-  CellField   **c;
-  FaceField   **S, **E;
-  DMDALocalInfo info;
-  PetscReal     del = 1e-4 * PetscMin(g->lx, g->ly), rCw = fo->rho_w * fo->Cw;
+  CellField         **c;
+  FaceField         **S, **E;
+  DMDALocalInfo       info;
+  PetscReal           del = 1e-4 * PetscMin(g->lx, g->ly), rCw;
+  const ForcingTerms *fo;
 
   PetscFunctionBeginUser;
+  PetscCall(ForcingGetTerms(forcing, &fo));
+  rCw = fo->rho_w * fo->Cw;
   PetscCheck(!fo->coriolis && !fo->tilt, g->comm, PETSC_ERR_ARG_INCOMP,
              "-momentum_mms needs no Coriolis and no tilt: its source balances stress and drag only");
   PetscCall(DMDAGetLocalInfo(g->dac, &info));

@@ -67,12 +67,15 @@ static inline PetscReal Downwind(const Ridging r, PetscReal x)
   return r->sign > 0 ? x : r->L - x;
 }
 
-PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing fo, PetscReal t0)
+PetscErrorCode RidgingSetUp(Ridging r, Grid g, const Rheology *rh, Forcing forcing, PetscReal t0)
 {
-  PetscReal a = 0, b, vol, tiny = 1e-12 * PetscMax(fo->wind_speed, 1e-300) + 1e-12;
+  PetscReal           a = 0, b, vol, tiny;
+  const ForcingTerms *fo;
 
   PetscFunctionBeginUser;
   if (!r) PetscFunctionReturn(0);
+  PetscCall(ForcingGetTerms(forcing, &fo));
+  tiny = 1e-12 * PetscMax(fo->wind_speed, 1e-300) + 1e-12;
   /* the analytic ridge lies against the down-wind wall: a wind along x (270 or 90 degrees) or along y (180 or 0) */
   PetscCheck(fo->wind_speed > 0 && (PetscAbsReal(fo->va) < tiny || PetscAbsReal(fo->ua) < tiny), r->comm, PETSC_ERR_ARG_INCOMP,
              "-ridging_check needs a wind along a grid axis (-wind_direction 270, 90, 180 or 0; got %g) and -wind_speed > 0",

@@ -133,18 +133,18 @@ static inline void RowAddDZeta(RowBuilder *rb, const CellDZeta *z, PetscInt ci, 
 
 static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
 {
-  Grid              g  = m->grid;
-  Forcing           fo = m->forcing;
-  const PetscInt    ni = 1 - comp, nj = comp, oc = 1 - comp;              /* the normal, and the other component */
-  const PetscReal   dn = comp ? g->dy : g->dx, ds = comp ? g->dx : g->dy; /* spacing along and across n */
-  const PetscReal   e2 = m->rheo->ecc * m->rheo->ecc;
-  const CellDZeta  *z = nt->z, *za = &z[WIDX(m, i, j)], *zb = &z[WIDX(m, i - ni, j - nj)];
-  FaceField       **x  = nt->x;
-  const CellField **c  = nt->c;
-  FieldAtFn         at = comp ? FieldAtV : FieldAtU;
-  PetscReal         M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, cross = 0;
-  PetscReal         other = OtherMean((const FaceField **)x, i, j, comp);
-  PetscReal         rCaf, rCwf, r[2], rr;
+  Grid                g  = m->grid;
+  const ForcingTerms *fo = m->fterms;
+  const PetscInt      ni = 1 - comp, nj = comp, oc = 1 - comp;              /* the normal, and the other component */
+  const PetscReal     dn = comp ? g->dy : g->dx, ds = comp ? g->dx : g->dy; /* spacing along and across n */
+  const PetscReal     e2 = m->rheo->ecc * m->rheo->ecc;
+  const CellDZeta    *z = nt->z, *za = &z[WIDX(m, i, j)], *zb = &z[WIDX(m, i - ni, j - nj)];
+  FaceField         **x  = nt->x;
+  const CellField   **c  = nt->c;
+  FieldAtFn           at = comp ? FieldAtV : FieldAtU;
+  PetscReal           M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, cross = 0;
+  PetscReal           other = OtherMean((const FaceField **)x, i, j, comp);
+  PetscReal           rCaf, rCwf, r[2], rr;
 
   FaceDrag(m, c[j - nj][i - ni].N, c[j][i].N, &rCaf, &rCwf);
   /* the normal stress of the cells on either side of the face */
@@ -187,12 +187,12 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
                       const PetscReal *zh, const PetscReal *eh, const PetscReal *ehc, PetscReal shift, const NewtonTerms *nt,
                       PetscInt comp, PetscInt i, PetscInt j, RowBuilder *rb)
 {
-  Grid            g  = m->grid;
-  Forcing         fo = m->forcing;
-  const PetscInt  ni = 1 - comp, nj = comp, ti = comp, tj = 1 - comp, oc = 1 - comp;
-  const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy, dxdy = g->dx * g->dy;
-  MatStencil      ccol[4];
-  PetscReal       ccf[4];
+  Grid                g  = m->grid;
+  const ForcingTerms *fo = m->fterms;
+  const PetscInt      ni = 1 - comp, nj = comp, ti = comp, tj = 1 - comp, oc = 1 - comp;
+  const PetscReal     dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy, dxdy = g->dx * g->dy;
+  MatStencil          ccol[4];
+  PetscReal           ccf[4];
 
   RowBegin(rb, i, j);
   {

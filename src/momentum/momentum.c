@@ -336,6 +336,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->grid    = g;
   m->rheo    = r;
   m->forcing = fo;
+  PetscCall(ForcingGetTerms(fo, &m->fterms));
   PetscCall(DMCreateGlobalVector(g->dau, &m->U));
   PetscCall(PetscObjectSetName((PetscObject)m->U, "velocity"));
   if (m->opt.u0 != 0.0 || m->opt.v0 != 0.0) PetscCall(InitialVelocity(m));

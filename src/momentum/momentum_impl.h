@@ -9,17 +9,18 @@
 #include <stdint.h>
 
 struct _n_Momentum {
-  MPI_Comm  comm;
-  Grid      grid;
-  Rheology *rheo;
-  Forcing   forcing;
-  TS        ts;       /* only for MOMENTUM_VP */
-  Vec       U, Uprev; /* face velocities (global vectors of grid->dau) */
-  Vec       lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
-  Vec       lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
-  Vec       lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
-  MMS      *mms;      /* manufactured solution: source and exact velocity; NULL without -momentum_mms */
-  struct {            /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
+  MPI_Comm            comm;
+  Grid                grid;
+  Rheology           *rheo;
+  Forcing             forcing;
+  const ForcingTerms *fterms;   /* the forcing's live terms (ForcingGetTerms()) */
+  TS                  ts;       /* only for MOMENTUM_VP */
+  Vec                 U, Uprev; /* face velocities (global vectors of grid->dau) */
+  Vec                 lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
+  Vec                 lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
+  Vec                 lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
+  MMS                *mms;      /* manufactured solution: source and exact velocity; NULL without -momentum_mms */
+  struct {                      /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
     MomentumType   type;
     MomentumScheme scheme;       /* -momentum_scheme */
     char           mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */

@@ -9,12 +9,12 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
                                      const FaceField **Aw, const FaceField **S, const FaceField **F0, const PetscReal *sn,
                                      const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j)
 {
-  Grid            g  = m->grid;
-  Forcing         fo = m->forcing;
-  const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
-  const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
-  const PetscReal xc = FaceComp(x, i, j, comp);
-  PetscReal       cf[2];
+  Grid                g  = m->grid;
+  const ForcingTerms *fo = m->fterms;
+  const PetscInt      ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
+  const PetscReal     dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
+  const PetscReal     xc = FaceComp(x, i, j, comp);
+  PetscReal           cf[2];
 
   {
     PetscInt  ci[2], cj[2], nb = BoundaryRow(g, i, j, comp, ci, cj, cf);

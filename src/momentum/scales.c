@@ -22,13 +22,13 @@ static inline PetscReal FreeDrift(PetscReal f, PetscReal rCw)
  *          the face's mass. A step of a theta method resolves it only if rate dt <= 1/(1 - theta). */
 PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *terms, PetscReal drift[2], PetscReal *rate)
 {
-  Grid              g  = m->grid;
-  Forcing           fo = m->forcing;
-  const CellField **c;
-  const FaceField **W = NULL, **Aw = NULL, **S = NULL;
-  DMDALocalInfo     info;
-  PetscReal         loc[2] = {0, 0}, glob[2], vmax[3] = {0, 0, 0}, rCw0 = fo->rho_w * fo->Cw;
-  const PetscReal   lap = 1.0 / (g->dx * g->dx) + 1.0 / (g->dy * g->dy);
+  Grid                g  = m->grid;
+  const ForcingTerms *fo = m->fterms;
+  const CellField   **c;
+  const FaceField   **W = NULL, **Aw = NULL, **S = NULL;
+  DMDALocalInfo       info;
+  PetscReal           loc[2] = {0, 0}, glob[2], vmax[3] = {0, 0, 0}, rCw0 = fo->rho_w * fo->Cw;
+  const PetscReal     lap = 1.0 / (g->dx * g->dx) + 1.0 / (g->dy * g->dy);
 
   PetscFunctionBeginUser;
   PetscCall(DMDAGetLocalInfo(g->dau, &info));

@@ -224,10 +224,10 @@ static inline void FieldAt(PetscInt comp, const FaceField **F, PetscReal u0, Pet
  * -air_drag_concentration and -water_drag_concentration). */
 static inline void FaceDrag(Momentum m, PetscReal Na, PetscReal Nb, PetscReal *rCa, PetscReal *rCw)
 {
-  Forcing   fo = m->forcing;
-  PetscReal A  = 0.5 * (Na + Nb);
-  *rCa         = fo->rho_a * fo->Ca * (fo->air_scaled ? A : 1.0);
-  *rCw         = fo->rho_w * fo->Cw * (fo->water_scaled ? A : 1.0);
+  const ForcingTerms *fo = m->fterms;
+  PetscReal           A  = 0.5 * (Na + Nb);
+  *rCa                   = fo->rho_a * fo->Ca * (fo->air_scaled ? A : 1.0);
+  *rCw                   = fo->rho_w * fo->Cw * (fo->water_scaled ? A : 1.0);
 }
 
 /* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x, whose corner shear rates

@@ -1,0 +1,18 @@
+/* The forcing's private header: its body, for forcing.c alone. */
+#ifndef ICEPIC_FORCING_IMPL_H
+#define ICEPIC_FORCING_IMPL_H
+
+#include "forcing.h"
+
+struct _n_Forcing {
+  ForcingTerms     t; /* what the stencil reads */
+  MPI_Comm         comm;
+  ForcingFieldType field;        /* prescribed wind and current fields instead of the uniform ones */
+  PetscReal        field_period; /* s, of the box2001 wind */
+  /* -wind_file: a time series of the uniform wind; NULL without one */
+  char       wind_file[PETSC_MAX_PATH_LEN];
+  PetscInt   wind_n;
+  PetscReal *wind_t, *wind_u, *wind_v; /* s, m/s, m/s */
+};
+
+#endif
