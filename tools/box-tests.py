@@ -203,7 +203,7 @@ if not picture_only:
     json.dump(results, open(os.path.join(docs, "box-tests.json"), "w"), indent=1)
 
 # ---- picture: the cylinder before and after, and box2001's speed at day 10
-import h5py  # noqa: E402
+import icepic_read  # noqa: E402
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
@@ -213,16 +213,14 @@ exact = np.loadtxt(os.path.join(top, "options", "data", "boxslotcyl", "ice.txt")
 fig, ax = plt.subplots(1, 4, figsize=(19, 5), constrained_layout=True)
 panels = [("boxslotcyl: initial concentration", exact)]
 for t in ("pic", "upwind"):
-    with h5py.File(os.path.join(out, f"slotcyl_{t}.h5")) as f:
-        panels.append((f"boxslotcyl: {t.upper() if t == 'pic' else t} after one turn\n(L1 error {slot[t]['return_N_error_L1']:.3f})",
-                       f["fields/N"][-1]))
+    panels.append((f"boxslotcyl: {t.upper() if t == 'pic' else t} after one turn\n(L1 error {slot[t]['return_N_error_L1']:.3f})",
+                   icepic_read.open_run(os.path.join(out, f"slotcyl_{t}")).field("N", -1)))
 for a, (title, f) in zip(ax, panels):
     im = a.imshow(f, origin="lower", vmin=0, vmax=1, cmap="Blues", extent=(0, 800, 0, 800))
     a.set_title(title, fontsize=11)
 fig.colorbar(im, ax=ax[:3], label="concentration A", shrink=0.85)
 bh5 = b[0]["prefix"]  # the median 1-rank run
-with h5py.File(bh5 + ".h5") as f:
-    uc, vc = f["fields/uc"][-1], f["fields/vc"][-1]
+uc, vc = icepic_read.open_run(bh5).velocity(-1)
 sp = ax[3].imshow(np.hypot(uc, vc), origin="lower", cmap="viridis", extent=(0, 1280, 0, 1280))
 k = slice(2, 78, 4)
 xx = (np.arange(80) + 0.5) * 16

@@ -54,24 +54,21 @@ m0, m1, lost = s["mass_initial_kg"], s["mass_final_kg"], s["mass_lost_open_bound
 check(abs(m0 - m1 - lost) <= 1e-12 * m0, f"mass: initial {m0:.6e} kg = final {m1:.6e} + lost through the open sides {lost:.3e} kg "
       f"({100 * lost / m0:.3f} % of the ice, {s['particles_lost_open_boundary']} particles), within 1e-12")
 
-import h5py  # noqa: E402
+import icepic_read  # noqa: E402
 
-f = h5py.File(prefix + ".h5", "r")
-nx, ny = int(f.attrs["nx"]), int(f.attrs["ny"])
-dx, dy = float(f.attrs["dx"]), float(f.attrs["dy"])
+out = icepic_read.open_run(prefix)
+nx, ny, dx, dy = out.nx, out.ny, out.dx, out.dy
 mask = np.loadtxt(os.path.join(top, data, f"mask_{deg}deg.txt"), comments="#")[::-1]  # south row first
-M = f["fields/M"][...]
-N = f["fields/N"][...]
-H = f["fields/h"][...]
+M, N, H = out.field("M"), out.field("N"), out.field("h")
 land_mass = float(np.abs(M[:, mask == 1]).max())
 inland = 0
-for step in f["particles"]:
-    p = f["particles"][step]["position"][...]
+for k in range(len(out.particle_steps)):
+    p = out.particles(k)["position"]
     i = np.clip((p[:, 0] / dx).astype(int), 0, nx - 1)
     j = np.clip((p[:, 1] / dy).astype(int), 0, ny - 1)
     inland += int((mask[j, i] == 1).sum())
 check(land_mass == 0 and inland == 0, f"no ice on land: largest grid mass on a land cell {land_mass:g} kg/m^2 over {M.shape[0]} outputs; "
-      f"{inland} particles in land cells over {len(f['particles'])} outputs")
+      f"{inland} particles in land cells over {len(out.particle_steps)} outputs")
 
 rows = list(csv.DictReader(l for l in open(prefix + "_probes.csv") if not l.startswith("#")))
 jz = [r for r in rows if r["probe"] == "JZ20-2"]

@@ -17,8 +17,9 @@ and the mean thickness of the ridge's wall column against the analytic 1.247 m.
 """
 import sys
 
-import h5py
 import numpy as np
+
+import icepic_read
 
 sph_file, grid_file = sys.argv[1:3]
 ppc = int(sys.argv[3]) if len(sys.argv) > 3 else 2
@@ -26,14 +27,13 @@ RIDGE = 4708.2  # m, the analytic ridge length of options/ridging.opts (docs/rid
 
 
 def steps(path):
-    with h5py.File(path, "r") as f:
-        nx, ny, dx, dy = int(f.attrs["nx"]), int(f.attrs["ny"]), float(f.attrs["dx"]), float(f.attrs["dy"])
-        out = []
-        for k in range(int(f["fields"].attrs["steps"])):
-            g = f[f"particles/step{k:04d}"]
-            out.append(dict(t=float(g.attrs["time"]), x=g["position"][:, 0], y=g["position"][:, 1], m=g["mass"][:],
-                            M=g["density"][:], h0=g["h0"][:], h=f["fields/h"][k]))
-    return nx, ny, dx, dy, out
+    run = icepic_read.open_run(path)
+    out = []
+    for k in range(run.steps):
+        g = run.particles(k)
+        out.append(dict(t=g["time"], x=g["position"][:, 0], y=g["position"][:, 1], m=g["mass"], M=g["density"], h0=g["h0"],
+                        h=run.field("h", k)))
+    return run.nx, run.ny, run.dx, run.dy, out
 
 
 def measure(nx, ny, dx, dy, s):
