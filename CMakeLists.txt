@@ -24,6 +24,7 @@ add_library(icepic_core STATIC
   src/options.c
   src/grid.c
   src/particles.c
+  src/particles_state.c
   src/interp.c
   src/density.c
   src/fit.c
@@ -43,6 +44,7 @@ add_library(icepic_core STATIC
   src/momentum/step.c
   src/files.c
   src/output.c
+  src/json.c
   src/diagnostics.c
   src/probes.c
   src/tide.c
@@ -52,6 +54,7 @@ add_library(icepic_core STATIC
   src/momentum/interface.c
   src/clock.c
   src/report.c
+  src/cycle.c
   src/icepic.c)
 target_include_directories(icepic_core PUBLIC include PRIVATE src)
 # The SPH sums of Eq. 16 (src/interp.c) select each term after computing it, branch-free so that they vectorise; the

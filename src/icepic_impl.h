@@ -75,6 +75,13 @@ static inline PetscErrorCode IcePICMassLost(IcePIC ip, PetscReal *lost)
   PetscFunctionReturn(0);
 }
 
+/* cycle.c: the PIC cycle. The deposit of the particles on the grid with the pressure of Eq. 5 and the mass check; the
+ * run's steps from the start (or the restart) to the end, a stop signal or a failed step; the SIGTERM/SIGINT handler
+ * whose signal the ranks agree on after each step (the run then writes a checkpoint and stops). */
+PETSC_INTERN PetscErrorCode IcePICParticlesToGrid(IcePIC);
+PETSC_INTERN PetscErrorCode IcePICRunSteps(IcePIC, PetscBool *ok, PetscBool *interrupted, int *signal_got);
+PETSC_INTERN PetscErrorCode IcePICInstallStopHandler(IcePIC);
+
 /* report.c: the run's files and summary, and a failure recorded in them */
 PETSC_INTERN PetscErrorCode IcePICOpenOutputs(IcePIC);
 PETSC_INTERN PetscErrorCode IcePICWriteSummaryJSON(IcePIC);
