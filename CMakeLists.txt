@@ -42,6 +42,7 @@ add_library(icepic_core STATIC
   src/checkpoint.c
   src/checkpoint_options.c
   src/momentum/step.c
+  src/momentum/evp.c
   src/files.c
   src/output.c
   src/json.c

@@ -52,6 +52,11 @@ CHECK is one of:
              iterations than the default's level 1, -sub_pc_bandilu_auto_tol alone keeps level 1 as its cap (more
              fill, so fewer iterations than level 0), the kinetic energy the same within 1e-8; -help lists them with
              the default's level; with bands of fill (-momentum_asm_band_levels) a -sub_pc_bandilu_level is refused
+  mevp       the modified EVP iteration (-momentum_solver mevp) on the multigrid check's coast (land, an island, two open
+             sides), one step: its distance to the implicit step solved to 1e-12 falls as its subcycles grow (500, 2000,
+             5000) and is within 1e-6 of the largest velocity at 5000; the step's implicit VP residual in the summary
+             falls with it; 2 ranks give 1 rank's velocities within 1e-12; bad values and what it cannot do yet
+             (checkpoints, the split scheme) are refused naming the option
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -217,6 +222,43 @@ elif check == "multigrid":
     # a level count the grid cannot coarsen to is refused, naming the option
     _, out = run(1, "mg_levels_bad", "-pc_type", "mg", "-pc_mg_levels", "5", expect_fail=True, base=coast)
     check_that("-pc_mg_levels 5" in out and "at most 4 levels" in out, "-pc_mg_levels 5 on 32 x 32 cells is refused, naming it")
+
+elif check == "mevp":
+    import icepic_read
+    opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    mask = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "coast_open.txt")
+    coast = ["-options_file", os.path.join(opts, "basin.opts"), "-grid_nx", "32", "-grid_ny", "32", "-grid_mask_file", mask,
+             "-grid_east", "open", "-grid_south", "open", "-ice_init_box", "0,16000,0,16000", "-wind_direction", "315",
+             "-ts_max_time", "60", "-output_interval", "60"]
+
+    def fields(name):
+        out = icepic_read.open_run(os.path.join(work, name))
+        return out.field("U", -1), out.field("V", -1)
+
+    run(1, "newton", "-snes_rtol", "1e-12", base=coast)
+    Ur, Vr = fields("newton")
+    scale = max(abs(Ur).max(), abs(Vr).max())
+    dist, res = {}, {}
+    for n in (500, 2000, 5000):
+        s, _ = run(1, f"mevp_{n}", "-momentum_solver", "mevp", "-momentum_evp_subcycles", str(n), base=coast)
+        U, V = fields(f"mevp_{n}")
+        dist[n] = max(abs(U - Ur).max(), abs(V - Vr).max()) / scale
+        res[n] = s["evp_vp_residual_rel_max"]
+        print(f"info: {n} subcycles: velocities within {dist[n]:.3e} of the implicit step's largest, its VP residual "
+              f"{res[n]:.3e} of the drive", flush=True)
+    check_that(dist[500] > dist[2000] > dist[5000] and res[500] > res[2000] > res[5000],
+               "mEVP's distance to the implicit step and its VP residual fall as the subcycles grow (500, 2000, 5000)")
+    check_that(dist[5000] <= 1e-6, f"5000 subcycles: velocities within {dist[5000]:.2e} of the implicit step's largest (<= 1e-6)")
+    s2, _ = run(2, "mevp_5000_n2", "-momentum_solver", "mevp", "-momentum_evp_subcycles", "5000", base=coast)
+    U1, V1 = fields("mevp_5000")
+    U2, V2 = fields("mevp_5000_n2")
+    d12 = max(abs(U2 - U1).max(), abs(V2 - V1).max()) / scale
+    check_that(d12 <= 1e-12, f"2 ranks give 1 rank's mEVP velocities within {d12:.1e} of the largest (<= 1e-12)")
+    for args, opt in [(["-momentum_evp_subcycles", "0"], "-momentum_evp_subcycles"), (["-momentum_evp_alpha", "1"], "-momentum_evp_alpha"),
+                      (["-momentum_evp_beta", "nan"], "-momentum_evp_beta"), (["-checkpoint_interval", "60"], "-checkpoint_interval"),
+                      (["-momentum_scheme", "split"], "-momentum_scheme")]:
+        _, out = run(1, "mevp_bad", "-momentum_solver", "mevp", *args, expect_fail=True, base=coast)
+        check_that(opt in out, f"-momentum_solver mevp with {' '.join(args)} is refused, naming {opt}")
 
 elif check == "inner":
     # solvers inside the momentum SNES: FAS (its smoother and coarse solve are SNESes of their own, and its smoother

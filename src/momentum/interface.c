@@ -130,6 +130,12 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
     PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));
     PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->stats.speed_cuts));
     PetscCall(OutputJSONReal(w, "snow_load_kg_m2", m->opt.snow_load));
+    if (m->opt.solver == SOLVER_MEVP) {
+      PetscCall(OutputJSONString(w, "momentum_solver", MomentumSolvers[m->opt.solver]));
+      PetscCall(OutputJSONInt(w, "evp_subcycles", m->opt.evp_n));
+      PetscCall(OutputJSONReal(w, "evp_vp_residual_rel_max", m->evp.vp_res_max));
+      PetscCall(OutputJSONReal(w, "evp_vp_residual_rel_last", m->evp.vp_res_last));
+    }
     if (m->mms) PetscCall(MMSWriteSummary(m->mms, m->grid, m->U, w));
     PetscFunctionReturn(0);
   }
@@ -143,6 +149,15 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
                           " nonlinear (besides the outer ones) and %" PetscInt_FMT " linear iterations\n",
                           m->stats.ninner, m->stats.inner_snes_its, m->stats.inner_ksp_its));
   if (!m->ts) PetscFunctionReturn(0);
+  if (m->opt.solver == SOLVER_MEVP) {
+    PetscCall(PetscPrintf(m->comm,
+                          "  mEVP: %" PetscInt_FMT " subcycles a step (alpha %g, beta %g); the implicit VP residual of a step's "
+                          "final iterate at most %.3e of the step's drive (the last step's %.3e); kinetic energy %.4e J, rms ice "
+                          "speed %.4g m/s\n",
+                          m->opt.evp_n, (double)m->opt.evp_alpha, (double)m->opt.evp_beta, (double)m->evp.vp_res_max,
+                          (double)m->evp.vp_res_last, (double)kinetic_energy, (double)rms_ice_speed));
+    PetscFunctionReturn(0);
+  }
   {
     char reduced[64] = "no step converged on -snes_rtol"; /* every step was below its absolute tolerance */
     if (m->stats.snes_abs_stops < steps)

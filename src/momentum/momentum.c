@@ -4,6 +4,7 @@ const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOME
 const char *const MomentumSchemes[] = {"coupled", "split", "MomentumScheme", "SCHEME_", NULL};
 const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
 const char *const MGTransfers[]     = {"cgrid", "dmda", "MGTransfer", "MG_TRANSFER_", NULL};
+const char *const MomentumSolvers[] = {"newton", "mevp", "MomentumSolver", "SOLVER_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
@@ -21,6 +22,9 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->scale.speed_start = -1; /* not known before the first step */
   m->opt.its_max       = -1;
   m->expl.comp         = -1;
+  m->opt.evp_n         = 500; /* CICE's and MITgcm's order (../shared/notes/solver-literature.md) */
+  m->opt.evp_alpha     = 300;
+  m->opt.evp_beta      = 300;
   m->opt.jacobian      = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
@@ -172,6 +176,19 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                         NULL, MMSTypes, (PetscEnum)mms_type, (PetscEnum *)&mms_type, NULL));
   PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, mms_speed,
                              &mms_speed, NULL));
+  PetscCall(OptionsEnum("-solver",
+                        "The momentum step: newton (the implicit solve by SNES, -momentum_jacobian) or mevp (the modified "
+                        "elastic-viscous-plastic iteration of Kimmritz et al. 2015: -momentum_evp_subcycles relaxations of "
+                        "the stress and the velocity toward the same implicit step, not iterated to a tolerance)",
+                        NULL, MomentumSolvers, (PetscEnum)m->opt.solver, (PetscEnum *)&m->opt.solver, NULL));
+  PetscCall(PetscOptionsInt("-evp_subcycles", "With -momentum_solver mevp: subcycles a step (1), in [1, 1e6]", NULL, m->opt.evp_n,
+                            &m->opt.evp_n, NULL));
+  PetscCall(PetscOptionsReal("-evp_alpha",
+                             "With -momentum_solver mevp: the stress's relaxation alpha (1), in (1, 1e8]; stable for alpha "
+                             "beta above about zeta dt / (M dx^2) pi^2",
+                             NULL, m->opt.evp_alpha, &m->opt.evp_alpha, NULL));
+  PetscCall(PetscOptionsReal("-evp_beta", "With -momentum_solver mevp: the velocity's relaxation beta (1), in (1, 1e8]", NULL,
+                             m->opt.evp_beta, &m->opt.evp_beta, NULL));
   PetscCall(OptionsEnum(
       "-jacobian",
       "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
@@ -253,6 +270,19 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   }
   PetscCheck(m->opt.scheme == SCHEME_COUPLED || (m->opt.type == MOMENTUM_VP && !m->mms), m->comm, PETSC_ERR_ARG_INCOMP,
              "Option -momentum_scheme split needs -momentum_type vp and no -momentum_mms: it splits the momentum solve");
+  PetscCall(OptionsCheckInt(m->comm, "momentum_evp_subcycles", m->opt.evp_n, 1, 1000000));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_evp_alpha", "(dimensionless)", m->opt.evp_alpha, 1.0, 1e8, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_evp_beta", "(dimensionless)", m->opt.evp_beta, 1.0, 1e8, RANGE_LO_OPEN));
+  if (m->opt.solver == SOLVER_MEVP) {
+    PetscBool ckpt, restart;
+    PetscCheck(m->opt.type == MOMENTUM_VP && m->opt.scheme == SCHEME_COUPLED && !m->mms, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -momentum_solver mevp needs -momentum_type vp, -momentum_scheme coupled and no -momentum_mms");
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-checkpoint_interval", &ckpt));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-restart_file", &restart));
+    PetscCheck(!ckpt && !restart, m->comm, PETSC_ERR_SUP,
+               "Option -momentum_solver mevp does not write or read checkpoints yet (its relaxed stresses are not in the "
+               "file): leave out -checkpoint_interval and -restart_file");
+  }
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->opt.v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->opt.mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->opt.retry_max, 0, 30));
@@ -421,6 +451,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   }
   PetscCall(MomentumIterationStartSetUp(m, snes)); /* inner solvers counted; factors kept at a step's first iteration */
   PetscCall(TSSetSolution(m->ts, m->U));
+  if (m->opt.solver == SOLVER_MEVP) PetscCall(MomentumEVPSetUp(m));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);
 }
@@ -465,6 +496,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->lair));
   if (m->mms) PetscCall(MMSDestroy(m->mms));
   PetscCall(PetscFree(m->mms));
+  PetscCall(MomentumEVPDestroy(m));
   PetscCall(PetscFree(m->patch.work));
   PetscCall(PetscFree(m->patch.dzeta));
   PetscCall(PetscFree(m->patch.slot));

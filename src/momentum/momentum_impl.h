@@ -34,6 +34,10 @@ struct _n_Momentum {
     PetscInt   asm_nbands; /* -momentum_asm_band_levels: bands of cell columns with their own ILU fill (0: none) */
     PetscInt   asm_band_edge[MOMENTUM_BANDS_MAX - 1], asm_band_level[MOMENTUM_BANDS_MAX];
     BandSplit  asm_band_split; /* -momentum_asm_band_split: a block a band, or one block with a level a row */
+    MomentumSolver solver;     /* -momentum_solver */
+    PetscInt       evp_n;      /* -momentum_evp_subcycles */
+    PetscReal      evp_alpha;  /* -momentum_evp_alpha: the stress's relaxation */
+    PetscReal      evp_beta;   /* -momentum_evp_beta: the velocity's relaxation */
     JacobianType   jacobian; /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
     PrescribedType prescribed;           /* with MOMENTUM_PRESCRIBED: the velocity field */
     PetscReal      pu, pv;               /* uniform velocity (m/s) */
@@ -67,6 +71,13 @@ struct _n_Momentum {
     Vec      F0;   /* the residual at the step's start with no rate, -(forces): the explicit rows' right-hand side */
     Vec      zero; /* the zero rate it is evaluated with */
   } expl;
+  struct {                      /* -momentum_solver mevp: the relaxed stresses, kept between steps, and the step's work vectors */
+    PetscBool  relax;           /* the residual relaxes its stresses toward these (during a subcycle only) */
+    PetscReal *sxx, *syy, *sxy; /* over the patch's cells and corners (WIDX()), sigma h */
+    Vec        Un, Udot, R, D;
+    PetscReal  vp_res_max;  /* the largest implicit VP residual of a step's final iterate over the step's drive */
+    PetscReal  vp_res_last; /* and the last step's */
+  } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
     PetscReal rel_res_max;         /* the largest final/initial residual norm of an accepted step */
@@ -181,6 +192,10 @@ PETSC_INTERN PetscErrorCode MomentumNodeInsert(Momentum, const RowBuilder *, con
 PETSC_INTERN void           MomentumDualReset(Momentum, DMDALocalInfo *, FaceField **);
 PETSC_INTERN PetscErrorCode MomentumDualUpdate(SNESLineSearch, Vec, Vec, Vec, PetscBool *, PetscBool *, void *);
 PETSC_INTERN PetscErrorCode MomentumDualPreStage(TS, PetscReal);
+/* evp.c: one step of -momentum_solver mevp from t0 over dt, and its work arrays */
+PETSC_INTERN PetscErrorCode MomentumEVPSetUp(Momentum);
+PETSC_INTERN PetscErrorCode MomentumEVPStep(Momentum, PetscReal t0, PetscReal dt);
+PETSC_INTERN PetscErrorCode MomentumEVPDestroy(Momentum);
 /* pc.c */
 PETSC_INTERN PetscErrorCode MomentumASMSubdomains(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumILUDefaults(Momentum, KSP);

@@ -102,6 +102,20 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++)
       sxy[WIDX(m, i, j)] = 2.0 * sxy[WIDX(m, i, j)] * exy[WIDX(m, i, j)];
+  if (m->evp.relax) { /* an mEVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
+    const PetscReal ra = 1.0 / m->opt.evp_alpha;
+    for (PetscInt j = cys; j < cye; j++)
+      for (PetscInt i = cxs; i < cxe; i++) {
+        const PetscInt k = WIDX(m, i, j);
+        sxx[k]           = m->evp.sxx[k] += (sxx[k] - m->evp.sxx[k]) * ra;
+        syy[k]           = m->evp.syy[k] += (syy[k] - m->evp.syy[k]) * ra;
+      }
+    for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
+      for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
+        const PetscInt k = WIDX(m, i, j);
+        sxy[k]           = m->evp.sxy[k] += (sxy[k] - m->evp.sxy[k]) * ra;
+      }
+  }
 
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
