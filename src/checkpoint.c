@@ -254,6 +254,12 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(MomentumGetVelocity(m, &U));
   PetscCall(PetscObjectSetName((PetscObject)U, "U"));
   PetscCall(VecView(U, h5));
+  {
+    Vec sc, sk; /* -momentum_solver mevp's relaxed stresses */
+    PetscCall(MomentumEVPStressVectors(m, &sc, &sk));
+    if (sc) PetscCall(VecView(sc, h5));
+    if (sk) PetscCall(VecView(sk, h5));
+  }
   if (ip->tide) {
     Vec X;
     PetscCall(TideGetState(ip->tide, NULL, &X));
@@ -460,6 +466,15 @@ PetscErrorCode CheckpointRead(IcePIC ip)
              (double)ip->clock.max_time);
   PetscCall(MomentumGetVelocity(m, &U));
   PetscCall(LoadVec(h5, c->restart, NULL, "U", U));
+  {
+    Vec sc, sk;
+    PetscCall(MomentumEVPStressVectors(m, &sc, &sk)); /* their layouts; the values are the file's */
+    if (sc) {
+      PetscCall(LoadVec(h5, c->restart, NULL, "evp_stress_cells", sc));
+      PetscCall(LoadVec(h5, c->restart, NULL, "evp_stress_corners", sk));
+      PetscCall(MomentumEVPStressLoaded(m));
+    }
+  }
   {
     PetscReal ts_time; /* written by every checkpoint, read by a run with a TS */
     READ_REAL("ts_time", ts_time);

@@ -99,5 +99,9 @@ PETSC_INTERN PetscErrorCode MomentumRestart(Momentum, PetscInt snes_its, PetscIn
 /* Drops the factors kept from the last step (a checkpoint does not hold them), so that the next step is solved as a
  * restarted run solves it. */
 PETSC_INTERN PetscErrorCode MomentumDropKept(Momentum);
+/* -momentum_solver mevp's relaxed stresses as global vectors for the checkpoint (named; both NULL for another solver):
+ * filled from the solver by the first, and after the checkpoint has loaded them, handed back by the second. */
+PETSC_INTERN PetscErrorCode MomentumEVPStressVectors(Momentum, Vec *cells, Vec *corners);
+PETSC_INTERN PetscErrorCode MomentumEVPStressLoaded(Momentum);
 
 #endif

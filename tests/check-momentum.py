@@ -55,8 +55,9 @@ CHECK is one of:
   mevp       the modified EVP iteration (-momentum_solver mevp) on the multigrid check's coast (land, an island, two open
              sides), one step: its distance to the implicit step solved to 1e-12 falls as its subcycles grow (500, 2000,
              5000) and is within 1e-6 of the largest velocity at 5000; the step's implicit VP residual in the summary
-             falls with it; 2 ranks give 1 rank's velocities within 1e-12; bad values and what it cannot do yet
-             (checkpoints, the split scheme) are refused naming the option
+             falls with it; 2 ranks give 1 rank's velocities within 1e-12; a run restarted halfway from its
+             checkpoint (which holds the relaxed stresses) ends bitwise where the continuous run ends on 1 rank, and
+             within 1e-12 on 2; bad values and the split scheme are refused naming the option
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -225,6 +226,7 @@ elif check == "multigrid":
 
 elif check == "mevp":
     import icepic_read
+    import numpy as np
     opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
     mask = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "coast_open.txt")
     coast = ["-options_file", os.path.join(opts, "basin.opts"), "-grid_nx", "32", "-grid_ny", "32", "-grid_mask_file", mask,
@@ -255,10 +257,25 @@ elif check == "mevp":
     d12 = max(abs(U2 - U1).max(), abs(V2 - V1).max()) / scale
     check_that(d12 <= 1e-12, f"2 ranks give 1 rank's mEVP velocities within {d12:.1e} of the largest (<= 1e-12)")
     for args, opt in [(["-momentum_evp_subcycles", "0"], "-momentum_evp_subcycles"), (["-momentum_evp_alpha", "1"], "-momentum_evp_alpha"),
-                      (["-momentum_evp_beta", "nan"], "-momentum_evp_beta"), (["-checkpoint_interval", "60"], "-checkpoint_interval"),
-                      (["-momentum_scheme", "split"], "-momentum_scheme")]:
+                      (["-momentum_evp_beta", "nan"], "-momentum_evp_beta"), (["-momentum_scheme", "split"], "-momentum_scheme")]:
         _, out = run(1, "mevp_bad", "-momentum_solver", "mevp", *args, expect_fail=True, base=coast)
         check_that(opt in out, f"-momentum_solver mevp with {' '.join(args)} is refused, naming {opt}")
+    # restart: the relaxed stresses are in the checkpoint, so a run restarted halfway ends where the continuous run ends
+    ev = ["-momentum_solver", "mevp", "-momentum_evp_subcycles", "300", "-output_interval", "600"]
+    long = [a if a != "60" or coast[k - 1] != "-ts_max_time" else "1200" for k, a in enumerate(coast)]
+    half = [a if a != "60" or coast[k - 1] != "-ts_max_time" else "600" for k, a in enumerate(coast)]
+    run(1, "mevp_cont", *ev, base=long)
+    run(1, "mevp_half", *ev, "-checkpoint_interval", "600", base=half)
+    ckpt = os.path.join(work, "mevp_half_checkpoint.h5")
+    Uc, Vc = fields("mevp_cont")
+    for n in (1, 2):
+        run(n, f"mevp_restart_{n}", *ev, "-restart_file", ckpt, base=long)
+        Ur2, Vr2 = fields(f"mevp_restart_{n}")
+        same = np.array_equal(Ur2, Uc) and np.array_equal(Vr2, Vc)
+        d = max(abs(Ur2 - Uc).max(), abs(Vr2 - Vc).max()) / max(abs(Uc).max(), abs(Vc).max())
+        check_that(same if n == 1 else d <= 1e-12, f"mEVP restarted at 600 s from a 1-rank checkpoint on {n} rank(s) ends at "
+                   f"1200 s {'bitwise on' if same else f'within {d:.1e} of'} the continuous run's velocities"
+                   f"{'' if n == 1 else ' (<= 1e-12)'}")
 
 elif check == "inner":
     # solvers inside the momentum SNES: FAS (its smoother and coarse solve are SNESes of their own, and its smoother

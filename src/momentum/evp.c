@@ -22,6 +22,10 @@ PetscErrorCode MomentumEVPSetUp(Momentum m)
 PetscErrorCode MomentumEVPDestroy(Momentum m)
 {
   PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&m->evp.gcells));
+  PetscCall(VecDestroy(&m->evp.gcorners));
+  PetscCall(DMDestroy(&m->evp.dacs));
+  PetscCall(DMDestroy(&m->evp.dauc));
   PetscCall(PetscFree3(m->evp.sxx, m->evp.syy, m->evp.sxy));
   PetscCall(VecDestroy(&m->evp.Un));
   PetscCall(VecDestroy(&m->evp.Udot));
@@ -107,5 +111,71 @@ PetscErrorCode MomentumEVPStep(Momentum m, PetscReal t0, PetscReal dt)
   m->evp.vp_res_last = m->scale.force_drive > 0 ? rnorm / m->scale.force_drive : rnorm;
   m->evp.vp_res_max  = PetscMax(m->evp.vp_res_max, m->evp.vp_res_last);
   PetscCall(TSSetTime(m->ts, t1));
+  PetscFunctionReturn(0);
+}
+
+/* The relaxed stresses of the rank's own cells (sxx, syy) and corners (sxy): every rank that holds a cell or corner of
+ * its patch holds the same value (each computes it from the same ghosted velocities), so the owners' suffice. */
+PetscErrorCode MomentumEVPStressVectors(Momentum m, Vec *cells, Vec *corners)
+{
+  Grid           g = m->grid;
+  DMDALocalInfo  ic, iu;
+  PetscScalar ***a, **b;
+
+  PetscFunctionBeginUser;
+  *cells = *corners = NULL;
+  if (m->opt.solver != SOLVER_MEVP) PetscFunctionReturn(0);
+  if (!m->evp.gcells) {
+    PetscCall(DMDACreateCompatibleDMDA(g->dac, 2, &m->evp.dacs));
+    PetscCall(DMDACreateCompatibleDMDA(g->dau, 1, &m->evp.dauc));
+    PetscCall(DMCreateGlobalVector(m->evp.dacs, &m->evp.gcells));
+    PetscCall(DMCreateGlobalVector(m->evp.dauc, &m->evp.gcorners));
+    PetscCall(PetscObjectSetName((PetscObject)m->evp.gcells, "evp_stress_cells"));
+    PetscCall(PetscObjectSetName((PetscObject)m->evp.gcorners, "evp_stress_corners"));
+  }
+  PetscCall(DMDAGetLocalInfo(m->evp.dacs, &ic));
+  PetscCall(DMDAGetLocalInfo(m->evp.dauc, &iu));
+  PetscCall(DMDAVecGetArrayDOF(m->evp.dacs, m->evp.gcells, &a));
+  for (PetscInt j = ic.ys; j < ic.ys + ic.ym; j++)
+    for (PetscInt i = ic.xs; i < ic.xs + ic.xm; i++)
+      a[j][i][0] = m->evp.sxx[WIDX(m, i, j)], a[j][i][1] = m->evp.syy[WIDX(m, i, j)];
+  PetscCall(DMDAVecRestoreArrayDOF(m->evp.dacs, m->evp.gcells, &a));
+  PetscCall(DMDAVecGetArray(m->evp.dauc, m->evp.gcorners, &b));
+  for (PetscInt j = iu.ys; j < iu.ys + iu.ym; j++)
+    for (PetscInt i = iu.xs; i < iu.xs + iu.xm; i++) b[j][i] = m->evp.sxy[WIDX(m, i, j)];
+  PetscCall(DMDAVecRestoreArray(m->evp.dauc, m->evp.gcorners, &b));
+  *cells   = m->evp.gcells;
+  *corners = m->evp.gcorners;
+  PetscFunctionReturn(0);
+}
+
+/* Back into the patch: the cells of the residual's patch and the corners it computes, from the ghosted vectors. */
+PetscErrorCode MomentumEVPStressLoaded(Momentum m)
+{
+  Grid                 g = m->grid;
+  DMDALocalInfo        iu;
+  Vec                  lc, lu;
+  const PetscScalar ***a, **b;
+
+  PetscFunctionBeginUser;
+  if (m->opt.solver != SOLVER_MEVP) PetscFunctionReturn(0);
+  PetscCall(DMDAGetLocalInfo(g->dau, &iu));
+  PetscCall(DMGetLocalVector(m->evp.dacs, &lc));
+  PetscCall(DMGetLocalVector(m->evp.dauc, &lu));
+  PetscCall(DMGlobalToLocal(m->evp.dacs, m->evp.gcells, INSERT_VALUES, lc));
+  PetscCall(DMGlobalToLocal(m->evp.dauc, m->evp.gcorners, INSERT_VALUES, lu));
+  PetscCall(DMDAVecGetArrayDOFRead(m->evp.dacs, lc, &a));
+  PetscCall(DMDAVecGetArrayRead(m->evp.dauc, lu, &b));
+  {
+    const PatchRange pr = PatchCells(&iu, g);
+    for (PetscInt j = pr.ys; j < pr.ye; j++)
+      for (PetscInt i = pr.xs; i < pr.xe; i++) m->evp.sxx[WIDX(m, i, j)] = a[j][i][0], m->evp.syy[WIDX(m, i, j)] = a[j][i][1];
+  }
+  for (PetscInt j = iu.ys; j < PetscMin(iu.ys + iu.ym + 1, g->ny + 1); j++)
+    for (PetscInt i = iu.xs; i < PetscMin(iu.xs + iu.xm + 1, g->nx + 1); i++) m->evp.sxy[WIDX(m, i, j)] = b[j][i];
+  PetscCall(DMDAVecRestoreArrayDOFRead(m->evp.dacs, lc, &a));
+  PetscCall(DMDAVecRestoreArrayRead(m->evp.dauc, lu, &b));
+  PetscCall(DMRestoreLocalVector(m->evp.dacs, &lc));
+  PetscCall(DMRestoreLocalVector(m->evp.dauc, &lu));
   PetscFunctionReturn(0);
 }

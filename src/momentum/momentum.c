@@ -273,16 +273,9 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(OptionsCheckInt(m->comm, "momentum_evp_subcycles", m->opt.evp_n, 1, 1000000));
   PetscCall(OptionsCheckReal(m->comm, "momentum_evp_alpha", "(dimensionless)", m->opt.evp_alpha, 1.0, 1e8, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "momentum_evp_beta", "(dimensionless)", m->opt.evp_beta, 1.0, 1e8, RANGE_LO_OPEN));
-  if (m->opt.solver == SOLVER_MEVP) {
-    PetscBool ckpt, restart;
-    PetscCheck(m->opt.type == MOMENTUM_VP && m->opt.scheme == SCHEME_COUPLED && !m->mms, m->comm, PETSC_ERR_ARG_INCOMP,
-               "Option -momentum_solver mevp needs -momentum_type vp, -momentum_scheme coupled and no -momentum_mms");
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-checkpoint_interval", &ckpt));
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-restart_file", &restart));
-    PetscCheck(!ckpt && !restart, m->comm, PETSC_ERR_SUP,
-               "Option -momentum_solver mevp does not write or read checkpoints yet (its relaxed stresses are not in the "
-               "file): leave out -checkpoint_interval and -restart_file");
-  }
+  PetscCheck(m->opt.solver != SOLVER_MEVP || (m->opt.type == MOMENTUM_VP && m->opt.scheme == SCHEME_COUPLED && !m->mms), m->comm,
+             PETSC_ERR_ARG_INCOMP,
+             "Option -momentum_solver mevp needs -momentum_type vp, -momentum_scheme coupled and no -momentum_mms");
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->opt.v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->opt.mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->opt.retry_max, 0, 30));

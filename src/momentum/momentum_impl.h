@@ -75,8 +75,10 @@ struct _n_Momentum {
     PetscBool  relax;           /* the residual relaxes its stresses toward these (during a subcycle only) */
     PetscReal *sxx, *syy, *sxy; /* over the patch's cells and corners (WIDX()), sigma h */
     Vec        Un, Udot, R, D;
-    PetscReal  vp_res_max;  /* the largest implicit VP residual of a step's final iterate over the step's drive */
-    PetscReal  vp_res_last; /* and the last step's */
+    DM         dacs, dauc;       /* the checkpoint's layouts of the relaxed stress: cells (sxx, syy) and corners (sxy) */
+    Vec        gcells, gcorners; /* and its global vectors, made at the first checkpoint */
+    PetscReal  vp_res_max;       /* the largest implicit VP residual of a step's final iterate over the step's drive */
+    PetscReal  vp_res_last;      /* and the last step's */
   } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
