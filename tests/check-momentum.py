@@ -80,6 +80,22 @@ def run(n, name, *args, expect_fail=False, base=UNIFORM):
     return icepicrun.run(icepic, n, os.path.join(work, name), [*base, *args], expect_fail=expect_fail)
 
 
+def coast_scene(max_time):
+    """A 32 x 32 coast with an island, a headland and open east and south sides (tests/data/coast_open.txt)"""
+    here = os.path.dirname(os.path.abspath(__file__))
+    return ["-options_file", os.path.join(here, "..", "options", "basin.opts"), "-grid_nx", "32", "-grid_ny", "32",
+            "-grid_mask_file", os.path.join(here, "data", "coast_open.txt"), "-grid_east", "open", "-grid_south", "open",
+            "-ice_init_box", "0,16000,0,16000", "-wind_direction", "315", "-ts_max_time", str(max_time),
+            "-output_interval", str(min(max_time, 1800))]
+
+
+def fields(name):
+    """The last output step's face velocities U, V of run name"""
+    import icepic_read
+    out = icepic_read.open_run(os.path.join(work, name))
+    return out.field("U", -1), out.field("V", -1)
+
+
 def box2001_tuned():
     """box2001's physics and the solver tuned for it (options/solvers/asm-bandilu.opts) as one file, whose solver
     lines the checks below edit"""
@@ -182,16 +198,7 @@ elif check == "split":
     check_that(all(abs(o - 2) < 0.1 for o in order), f"split: temporal order {order[0]:.3f}, {order[1]:.3f} (expected 2)")
 
 elif check == "multigrid":
-    import icepic_read
-    opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
-    mask = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "coast_open.txt")
-    coast = ["-options_file", os.path.join(opts, "basin.opts"), "-grid_nx", "32", "-grid_ny", "32", "-grid_mask_file", mask,
-             "-grid_east", "open", "-grid_south", "open", "-ice_init_box", "0,16000,0,16000", "-wind_direction", "315",
-             "-ts_max_time", "1800", "-output_interval", "1800"]
-
-    def fields(name):
-        out = icepic_read.open_run(os.path.join(work, name))
-        return out.field("U", -1), out.field("V", -1)
+    coast = coast_scene(1800)
 
     ref, _ = run(1, "mg_default", base=coast)
     Ur, Vr = fields("mg_default")
@@ -225,17 +232,8 @@ elif check == "multigrid":
     check_that("-pc_mg_levels 5" in out and "at most 4 levels" in out, "-pc_mg_levels 5 on 32 x 32 cells is refused, naming it")
 
 elif check == "mevp":
-    import icepic_read
     import numpy as np
-    opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
-    mask = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "coast_open.txt")
-    coast = ["-options_file", os.path.join(opts, "basin.opts"), "-grid_nx", "32", "-grid_ny", "32", "-grid_mask_file", mask,
-             "-grid_east", "open", "-grid_south", "open", "-ice_init_box", "0,16000,0,16000", "-wind_direction", "315",
-             "-ts_max_time", "60", "-output_interval", "60"]
-
-    def fields(name):
-        out = icepic_read.open_run(os.path.join(work, name))
-        return out.field("U", -1), out.field("V", -1)
+    coast = coast_scene(60)
 
     run(1, "newton", "-snes_rtol", "1e-12", base=coast)
     Ur, Vr = fields("newton")
@@ -262,8 +260,7 @@ elif check == "mevp":
         check_that(opt in out, f"-momentum_solver mevp with {' '.join(args)} is refused, naming {opt}")
     # restart: the relaxed stresses are in the checkpoint, so a run restarted halfway ends where the continuous run ends
     ev = ["-momentum_solver", "mevp", "-momentum_evp_subcycles", "300", "-output_interval", "600"]
-    long = [a if a != "60" or coast[k - 1] != "-ts_max_time" else "1200" for k, a in enumerate(coast)]
-    half = [a if a != "60" or coast[k - 1] != "-ts_max_time" else "600" for k, a in enumerate(coast)]
+    long, half = coast_scene(1200), coast_scene(600)
     run(1, "mevp_cont", *ev, base=long)
     run(1, "mevp_half", *ev, "-checkpoint_interval", "600", base=half)
     ckpt = os.path.join(work, "mevp_half_checkpoint.h5")
