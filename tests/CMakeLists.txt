@@ -133,23 +133,24 @@ set_tests_properties(coast_kernel PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 6
 add_test(NAME land_mask COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-land.py $<TARGET_FILE:icepic> ${CMAKE_CURRENT_BINARY_DIR}/land)
 set_tests_properties(land_mask PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 
-# Stiff and extreme cases (tools/stability.py): every case completes or stops cleanly, with its checks.
-add_test(NAME stability COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/stability.py $<TARGET_FILE:icepic>)
+# Stiff and extreme cases (tests/check-stability.py): every case completes or stops cleanly, with its checks.
+add_test(NAME stability COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-stability.py $<TARGET_FILE:icepic>)
 set_tests_properties(stability PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # The tide model against the analytic standing wave of a channel, on 1 and 2 ranks.
 add_test(NAME tide_channel COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-tide.py $<TARGET_FILE:icepic>)
 set_tests_properties(tide_channel PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # Liaodong Bay: the 72 h scene on 2 ranks and its checks (mass, land, tide, M2 in the ice speed, ice edge).
-add_test(NAME liaodong COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/liaodong.py --icepic $<TARGET_FILE:icepic> --ranks 2)
+add_test(NAME liaodong COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-liaodong.py --icepic $<TARGET_FILE:icepic> --ranks 2)
 set_tests_properties(liaodong PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # A scene leaves out what it does not use: the ridging scene creates no tide model and no probes.
 add_test(NAME leave_out COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-leave-out.sh $<TARGET_FILE:icepic>)
 set_tests_properties(leave_out PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
-# Error against run time, quick mode: its error checks (no timings are asserted).
-add_test(NAME error_vs_runtime_quick COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/error-vs-runtime.py --quick --icepic $<TARGET_FILE:icepic>)
+# Error against run time, quick mode (tools/error-vs-runtime.py): its error figures (no timings are asserted).
+add_test(NAME error_vs_runtime_quick COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-studies.py error-vs-runtime $<TARGET_FILE:icepic>)
 set_tests_properties(error_vs_runtime_quick PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
-# The scaling study, quick mode: the two smallest sizes of box2001 and the basin complete (no timings are asserted).
-add_test(NAME scaling_quick COMMAND ${PYTHON_H5PY} ${PROJECT_SOURCE_DIR}/tools/scaling.py --quick --icepic $<TARGET_FILE:icepic>)
+# The scaling study, quick mode (tools/scaling.py): the two smallest sizes of each scene complete, solves converge (no timings are asserted).
+add_test(NAME scaling_quick COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-studies.py scaling $<TARGET_FILE:icepic>)
 set_tests_properties(scaling_quick PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
-# tests/stability.c and its masks are what tools/stability.py --harness writes from the suite's cases.
-add_test(NAME stability_harness_current COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/stability.py --harness-check)
+# tests/stability.c and its masks are what tests/check-stability.py --harness writes from the suite's cases.
+add_test(NAME stability_harness_current COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check-stability.py --harness-check)
+set_tests_properties(stability_harness_current PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -1,5 +1,5 @@
 /* Harness runs of the stability suite, one per case (no code: the executable is src/main.c).
- * Written by tools/stability.py --harness; edit the cases there. Each run enforces its checks itself:
+ * Written by tests/check-stability.py --harness; edit the cases there. Each run enforces its checks itself:
  * mass to 1e-12 and the grid bounds every step (exit 77), finite fields (exit 72), the ice speed
  * below -check_speed_max (exit 77), and a momentum solve that converges or is retried (exit 91).
  * The cases that stop by design (zeta_1e12_jfnk, dt_3600_checked) are checked by the suite only. */

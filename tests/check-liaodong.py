@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The Liaodong Bay scene (options/liaodong.opts): runs it, checks it, and draws its pictures.
 
-usage: tools/liaodong.py [--icepic PATH] [--ranks 1,2] [--deg 0.1|0.05|0.025] [--plots DIR] [--out DIR]
+usage: tests/check-liaodong.py [--icepic PATH] [--ranks 1,2] [--deg 0.1|0.05|0.025] [--plots DIR] [--out DIR]
 
 Runs the 72 h scene on each rank count (run from anywhere: the scene's data paths are relative to
 the checkout), then checks, from the last run:
