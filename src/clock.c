@@ -33,3 +33,25 @@ PetscErrorCode ClockSetFromOptions(MPI_Comm comm, RunClock *c)
   PetscCall(OptionsCheckInt(comm, "ts_max_steps", c->max_steps, 1, PETSC_MAX_INT));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode ClockCreateTS(RunClock *c, DM dm)
+{
+  PetscFunctionBeginUser;
+  PetscCall(TSCreate(PetscObjectComm((PetscObject)dm), &c->ts));
+  PetscCall(TSSetDM(c->ts, dm));
+  PetscCall(TSSetProblemType(c->ts, TS_NONLINEAR));
+  PetscCall(TSSetType(c->ts, TSBEULER));
+  /* the TS reads -ts_dt, -ts_max_time and -ts_max_steps again in TSSetFromOptions(), to these same values */
+  PetscCall(TSSetTimeStep(c->ts, c->dt));
+  PetscCall(TSSetMaxTime(c->ts, c->max_time));
+  PetscCall(TSSetMaxSteps(c->ts, c->max_steps));
+  PetscCall(TSSetExactFinalTime(c->ts, TS_EXACTFINALTIME_MATCHSTEP));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ClockDestroy(RunClock *c)
+{
+  PetscFunctionBeginUser;
+  PetscCall(TSDestroy(&c->ts));
+  PetscFunctionReturn(0);
+}

@@ -117,7 +117,12 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   }
   PetscCall(InterpFitInitial(ip->interp, ip->grid, ip->particles));
   PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
-  PetscCall(MomentumSetClock(ip->momentum, ip->clock.dt, ip->clock.max_time, ip->clock.max_steps));
+  {
+    MomentumType type;
+    PetscCall(MomentumGetType(ip->momentum, &type));
+    if (type == MOMENTUM_VP) PetscCall(ClockCreateTS(&ip->clock, ip->grid->dau)); /* a prescribed velocity needs none */
+    PetscCall(MomentumSetClock(ip->momentum, ip->clock.ts));
+  }
   {
     PetscReal speed_factor;
     PetscBool ringing;
@@ -242,6 +247,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   PetscCall(RidgingDestroy(&ip->ridging));
   PetscCall(OutputDestroy(&ip->output));
   PetscCall(MomentumDestroy(&ip->momentum));
+  PetscCall(ClockDestroy(&ip->clock));
   PetscCall(ForcingDestroy(&ip->forcing));
   PetscCall(InterpDestroy(&ip->interp));
   PetscCall(ParticlesDestroy(&ip->particles));

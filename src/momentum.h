@@ -67,9 +67,10 @@ PETSC_INTERN PetscErrorCode MomentumIterations(Momentum, PetscBool inner, PetscI
 PETSC_INTERN PetscErrorCode MomentumView(Momentum, PetscInt steps, PetscReal kinetic_energy, PetscReal rms_ice_speed,
                                          JSONWriter *);
 
-/* What the driver hands over before MomentumSetUp(): the run clock (the step, the end time and the step limit it reads
- * under the TS's names, ClockSetFromOptions()) and the diagnostics' checks on each step's solve. */
-PETSC_INTERN PetscErrorCode MomentumSetClock(Momentum, PetscReal dt, PetscReal max_time, PetscInt max_steps);
+/* What the driver hands over before MomentumSetUp(): the run clock's TS (ClockCreateTS(): the step, the end time and
+ * the step limit set; NULL with a prescribed velocity), to which momentum adds its equations and solvers, and the
+ * diagnostics' checks on each step's solve. */
+PETSC_INTERN PetscErrorCode MomentumSetClock(Momentum, TS);
 PETSC_INTERN PetscErrorCode MomentumSetChecks(Momentum, PetscReal speed_factor, PetscBool ringing, PetscInt its_max);
 /* With -momentum_mms: checks that the ice stays put (transport none) and sets the manufactured solution up on the cell
  * fields; nothing otherwise. */

@@ -2,12 +2,12 @@
  * part of the run summary (text and JSON), the end-of-run viewers of its TS, and the state a checkpoint carries. */
 #include "momentum_impl.h"
 
-PetscErrorCode MomentumSetClock(Momentum m, PetscReal dt, PetscReal max_time, PetscInt max_steps)
+PetscErrorCode MomentumSetClock(Momentum m, TS ts)
 {
   PetscFunctionBeginUser;
-  m->opt.dt        = dt;
-  m->opt.max_time  = max_time;
-  m->opt.max_steps = max_steps;
+  if (ts) PetscCall(PetscObjectReference((PetscObject)ts));
+  PetscCall(TSDestroy(&m->ts));
+  m->ts = ts;
   PetscFunctionReturn(0);
 }
 

@@ -377,10 +377,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->patch.gxm = info.gxm;
   PetscCall(PetscMalloc1(WORK_SLOTS * m->patch.wxm * m->patch.wym, &m->patch.work)); /* MomentumWork()'s slots */
 
-  PetscCall(TSCreate(m->comm, &m->ts));
-  PetscCall(TSSetDM(m->ts, g->dau));
-  PetscCall(TSSetProblemType(m->ts, TS_NONLINEAR));
-  PetscCall(TSSetType(m->ts, TSBEULER));
+  PetscCheck(m->ts, m->comm, PETSC_ERR_ORDER, "MomentumSetClock() must give the run clock's TS before MomentumSetUp()");
   if (m->opt.scheme == SCHEME_SPLIT) { /* only a split run keeps the explicit forces */
     PetscCall(VecDuplicate(m->U, &m->expl.F0));
     PetscCall(VecDuplicate(m->U, &m->expl.zero));
@@ -391,10 +388,6 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
    * the exact (Newton) Jacobian, at one residual per colour */
   if (m->opt.jacobian != JACOBIAN_COLORED)
     PetscCall(DMDATSSetIJacobianLocal(g->dau, (DMDATSIJacobianLocal)MomentumFormIJacobianLocal, m));
-  PetscCall(TSSetTimeStep(m->ts, m->opt.dt)); /* the run clock's (MomentumSetClock()), which the TS reads again */
-  PetscCall(TSSetMaxTime(m->ts, m->opt.max_time));
-  PetscCall(TSSetMaxSteps(m->ts, m->opt.max_steps));
-  PetscCall(TSSetExactFinalTime(m->ts, TS_EXACTFINALTIME_MATCHSTEP));
   /* a failed solve is ours to retry; the TS must report it, not error out */
   PetscCall(TSSetMaxSNESFailures(m->ts, 1));
   PetscCall(TSSetErrorIfStepFails(m->ts, PETSC_FALSE));

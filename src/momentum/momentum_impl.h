@@ -14,7 +14,7 @@ struct _n_Momentum {
   Rheology           *rheo;
   Forcing             forcing;
   const ForcingTerms *fterms;   /* the forcing's live terms (ForcingGetTerms()) */
-  TS                  ts;       /* only for MOMENTUM_VP */
+  TS                  ts;       /* the driver's (MomentumSetClock()), only for MOMENTUM_VP; a reference held */
   Vec                 U, Uprev; /* face velocities (global vectors of grid->dau) */
   Vec                 lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
   Vec                 lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
@@ -49,8 +49,6 @@ struct _n_Momentum {
     PetscBool      accept_other;         /* -momentum_accept_other_tests: keep a step the SNES ended on another test than the
                                     residual's, whatever its residual */
     PetscReal      retry_factor;
-    PetscReal      dt, max_time;
-    PetscInt       max_steps;
     PetscBool      atol_user;     /* -snes_atol given: it replaces the tolerance derived from the force scale */
     PetscReal      speed_factor;  /* -check_speed_factor: an accepted step's face speed stays below this many speed_drift */
     PetscInt       its_max;       /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
