@@ -1,7 +1,7 @@
 #if !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L /* getline, strtok_r */
 #endif
-#include "grid.h"
+#include "grid_impl.h"
 #include "options.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,10 +12,11 @@ const char *const GridPartitions[] = {"auto", "x", "y", "GridPartition", "PARTIT
 
 PetscErrorCode GridCreate(MPI_Comm comm, Grid *grid)
 {
-  Grid g;
+  GridBody g;
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&g));
+  PetscCall(PetscNew(&g->settings));
   g->comm = comm;
   g->nx   = 50;
   g->ny   = 50;
@@ -36,19 +37,20 @@ static PetscBool IsBlankOrComment(const char *line)
 }
 
 /* Rank 0 reads the mask and broadcasts it, with its verdict, so every rank fails together. */
-static PetscErrorCode ReadMask(Grid g)
+static PetscErrorCode ReadMask(GridBody g)
 {
   PetscMPIInt rank;
   PetscInt    status[4] = {0, 0, 0, 0}; /* error code, rows found, values in the bad row (or its column), bad row */
   char       *buf, bad[64] = "";
 
   PetscFunctionBeginUser;
-  PetscCall(OptionsCheckFileReadable(g->comm, "grid_mask_file", g->mask_file));
+  PetscCall(OptionsCheckFileReadable(g->comm, "grid_mask_file", g->settings->mask_file));
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
-  PetscCall(PetscCalloc1(g->nx * g->ny, &g->land));
+  PetscCall(PetscCalloc1(g->nx * g->ny, &g->settings->land));
+  g->land = g->settings->land;
   PetscCall(PetscMalloc1(g->nx * g->ny, &buf));
   if (rank == 0) {
-    FILE  *fp   = fopen(g->mask_file, "r");
+    FILE  *fp   = fopen(g->settings->mask_file, "r");
     char  *line = NULL;
     size_t cap  = 0;
     while (fp && getline(&line, &cap, fp) > 0) {
@@ -73,15 +75,16 @@ static PetscErrorCode ReadMask(Grid g)
   PetscCallMPI(MPI_Bcast(bad, sizeof(bad), MPI_CHAR, 0, g->comm));
   PetscCheck(status[0] != 1, g->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -grid_mask_file %s: row %" PetscInt_FMT " has %" PetscInt_FMT " values, but -grid_nx is %" PetscInt_FMT,
-             g->mask_file, status[3], status[2], g->nx);
+             g->settings->mask_file, status[3], status[2], g->nx);
   PetscCheck(status[0] != 2, g->comm, PETSC_ERR_FILE_UNEXPECTED,
-             "Option -grid_mask_file %s: %" PetscInt_FMT " rows, but -grid_ny is %" PetscInt_FMT, g->mask_file, status[1], g->ny);
+             "Option -grid_mask_file %s: %" PetscInt_FMT " rows, but -grid_ny is %" PetscInt_FMT, g->settings->mask_file,
+             status[1], g->ny);
   PetscCheck(status[0] != 3, g->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -grid_mask_file %s: row %" PetscInt_FMT ", column %" PetscInt_FMT
              ": '%s'; values must be 0 (sea) or 1 (land)",
-             g->mask_file, status[3], status[2], bad);
+             g->settings->mask_file, status[3], status[2], bad);
   PetscCallMPI(MPI_Bcast(buf, (PetscMPIInt)(g->nx * g->ny), MPI_CHAR, 0, g->comm));
-  for (PetscInt k = 0; k < g->nx * g->ny; k++) g->land[k] = (PetscBool)buf[k];
+  for (PetscInt k = 0; k < g->nx * g->ny; k++) g->settings->land[k] = (PetscBool)buf[k];
   PetscCall(PetscFree(buf));
   PetscFunctionReturn(0);
 }
@@ -141,8 +144,11 @@ PetscErrorCode GridReadCellValues(Grid g, const char *option, const char *path, 
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GridSetFromOptions(Grid g)
+PetscErrorCode GridSetFromOptions(Grid grid)
 {
+  GridBody                g = (GridBody)grid;
+  struct _n_GridSettings *s = g->settings;
+
   PetscFunctionBeginUser;
   PetscOptionsBegin(g->comm, "grid_", "Grid: uniform Arakawa C-grid over [0, lx] x [0, ly]", NULL);
   PetscCall(PetscOptionsInt("-nx", "Number of cells in x (cells), in [1, 1e6]", NULL, g->nx, &g->nx, NULL));
@@ -215,11 +221,11 @@ PetscErrorCode GridSetFromOptions(Grid g)
   }
   PetscCall(PetscOptionsString(
       "-mask_file", "Land mask (path): '#' comment lines, then ny rows of nx values 0 (sea) or 1 (land), north row first", NULL,
-      g->mask_file, g->mask_file, sizeof(g->mask_file), NULL));
+      s->mask_file, s->mask_file, sizeof(s->mask_file), NULL));
   PetscCall(PetscOptionsInt("-land_rim",
                             "Land on the outer rows and columns of cells (cells), in [0, min(nx, ny)/2); with a mask file, "
                             "land where either says so (CICE's box tests: 2)",
-                            NULL, g->land_rim, &g->land_rim, NULL));
+                            NULL, s->land_rim, &s->land_rim, NULL));
   {
     const char *name[4] = {"-west", "-east", "-south", "-north"};
     for (PetscInt k = 0; k < 4; k++)
@@ -229,19 +235,20 @@ PetscErrorCode GridSetFromOptions(Grid g)
   PetscCall(OptionsEnum("-partition",
                         "How the ranks share the cells: auto (PETSc's near-square layout), x (all ranks along x, each "
                         "owning a band of columns) or y (bands of rows)",
-                        NULL, GridPartitions, (PetscEnum)g->partition, (PetscEnum *)&g->partition, NULL));
+                        NULL, GridPartitions, (PetscEnum)s->partition, (PetscEnum *)&s->partition, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckInt(g->comm, "grid_nx", g->nx, 1, 1000000));
   PetscCall(OptionsCheckInt(g->comm, "grid_ny", g->ny, 1, 1000000));
   PetscCall(OptionsCheckReal(g->comm, "grid_lx", "m", g->lx, 0.0, 1e8, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(g->comm, "grid_ly", "m", g->ly, 0.0, 1e8, RANGE_LO_OPEN));
-  if (g->mask_file[0]) PetscCall(ReadMask(g));
-  PetscCall(OptionsCheckInt(g->comm, "grid_land_rim", g->land_rim, 0, (PetscMin(g->nx, g->ny) - 1) / 2));
-  if (g->land_rim > 0) {
-    if (!g->land) PetscCall(PetscCalloc1(g->nx * g->ny, &g->land));
+  if (s->mask_file[0]) PetscCall(ReadMask(g));
+  PetscCall(OptionsCheckInt(g->comm, "grid_land_rim", s->land_rim, 0, (PetscMin(g->nx, g->ny) - 1) / 2));
+  if (s->land_rim > 0) {
+    if (!s->land) PetscCall(PetscCalloc1(g->nx * g->ny, &s->land));
+    g->land = s->land;
     for (PetscInt j = 0; j < g->ny; j++)
       for (PetscInt i = 0; i < g->nx; i++)
-        if (PetscMin(PetscMin(i, j), PetscMin(g->nx - 1 - i, g->ny - 1 - j)) < g->land_rim) g->land[j * g->nx + i] = PETSC_TRUE;
+        if (PetscMin(PetscMin(i, j), PetscMin(g->nx - 1 - i, g->ny - 1 - j)) < s->land_rim) s->land[j * g->nx + i] = PETSC_TRUE;
   }
   g->any_open = (PetscBool)(g->side[0] || g->side[1] || g->side[2] || g->side[3]);
   g->dx       = g->lx / g->nx;
@@ -268,13 +275,14 @@ PetscErrorCode GridCreateNodeDA(Grid g, PetscInt dof, PetscInt width, DM *da)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
+PetscErrorCode GridSetUp(Grid grid, PetscInt kernel_width)
 {
-  PetscInt        m, n, width;
-  const PetscInt *lx, *ly;
+  GridBody                g = (GridBody)grid;
+  struct _n_GridSettings *s = g->settings;
+  PetscInt                m, n, width;
+  const PetscInt         *lx, *ly;
 
   PetscFunctionBeginUser;
-  g->kernel_width = kernel_width;
   /* The momentum residual reaches two cells out (viscosities of the neighbouring cells), the
    * kernel reaches kernel_width cells. Walls are GHOSTED: the kernel folds its tails back itself. */
   width = PetscMax(2, kernel_width);
@@ -282,11 +290,11 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
     PetscMPIInt size;
     PetscInt    m0 = PETSC_DECIDE, n0 = PETSC_DECIDE;
     PetscCallMPI(MPI_Comm_size(g->comm, &size));
-    if (g->partition == PARTITION_X) m0 = size, n0 = 1;
-    if (g->partition == PARTITION_Y) m0 = 1, n0 = size;
-    if (g->partition != PARTITION_AUTO) { /* every rank of the band needs a stencil width of cells */
-      const char *d = GridPartitions[g->partition];
-      PetscInt    n = g->partition == PARTITION_X ? g->nx : g->ny;
+    if (s->partition == PARTITION_X) m0 = size, n0 = 1;
+    if (s->partition == PARTITION_Y) m0 = 1, n0 = size;
+    if (s->partition != PARTITION_AUTO) { /* every rank of the band needs a stencil width of cells */
+      const char *d = GridPartitions[s->partition];
+      PetscInt    n = s->partition == PARTITION_X ? g->nx : g->ny;
       PetscCheck(n >= size * width, g->comm, PETSC_ERR_ARG_OUTOFRANGE,
                  "Option -grid_partition %s: %d ranks along %s need at least %" PetscInt_FMT
                  " cells (the stencil width %" PetscInt_FMT " each), -grid_n%s is %" PetscInt_FMT,
@@ -316,11 +324,13 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
                "Process row %" PetscInt_FMT " owns %" PetscInt_FMT " cell rows, fewer than the stencil width %" PetscInt_FMT
                ": use fewer ranks or a larger -grid_ny",
                p, ly[p], width);
-  PetscCall(PetscMalloc2(g->nx, &g->colx, g->ny, &g->rowy));
+  PetscCall(PetscMalloc2(g->nx, &s->colx, g->ny, &s->rowy));
+  g->colx = s->colx;
+  g->rowy = s->rowy;
   for (PetscInt p = 0, i = 0; p < m; p++)
-    for (PetscInt k = 0; k < lx[p]; k++) g->colx[i++] = (PetscMPIInt)p;
+    for (PetscInt k = 0; k < lx[p]; k++) s->colx[i++] = (PetscMPIInt)p;
   for (PetscInt p = 0, j = 0; p < n; p++)
-    for (PetscInt k = 0; k < ly[p]; k++) g->rowy[j++] = (PetscMPIInt)p;
+    for (PetscInt k = 0; k < ly[p]; k++) s->rowy[j++] = (PetscMPIInt)p;
   PetscCall(GridCreateNodeDA(g, 2, 2, &g->dau));
   PetscCall(GridCreateNodeDA(g, 2, kernel_width + 1, &g->dak));
   for (PetscInt k = 0; k < 2; k++) {
@@ -332,15 +342,16 @@ PetscErrorCode GridSetUp(Grid g, PetscInt kernel_width)
 
 PetscErrorCode GridDestroy(Grid *grid)
 {
-  Grid g = *grid;
+  GridBody g = (GridBody)*grid;
 
   PetscFunctionBeginUser;
   if (!g) PetscFunctionReturn(0);
   PetscCall(DMDestroy(&g->dac));
   PetscCall(DMDestroy(&g->dau));
   PetscCall(DMDestroy(&g->dak));
-  PetscCall(PetscFree2(g->colx, g->rowy));
-  PetscCall(PetscFree(g->land));
+  PetscCall(PetscFree2(g->settings->colx, g->settings->rowy));
+  PetscCall(PetscFree(g->settings->land));
+  PetscCall(PetscFree(g->settings));
   PetscCall(PetscFree(g));
   *grid = NULL;
   PetscFunctionReturn(0);

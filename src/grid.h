@@ -29,26 +29,27 @@ PETSC_INTERN const char *const BoundaryTypes[];
 typedef enum { PARTITION_AUTO, PARTITION_X, PARTITION_Y } GridPartition;
 PETSC_INTERN const char *const GridPartitions[];
 
-typedef struct _n_Grid *Grid;
+/* The grid's geometry and layout, which every module's stencils read in their inner loops: public, like PETSc's
+ * DMDALocalInfo, and read-only, since the handle points to a const body. Only grid.c writes it (its life cycle), and
+ * what the options set up beside it (the mask file, the land rim, the partition) is private (grid_impl.h). */
+typedef const struct _n_Grid *Grid;
 struct _n_Grid {
   MPI_Comm     comm;
   PetscInt     nx, ny;
   PetscReal    lx, ly, dx, dy;
-  PetscInt     kernel_width; /* ghost cells the kernel needs, set by the interpolation module */
-  BoundaryType side[4];      /* west, east, south, north: closed walls or open boundaries */
+  BoundaryType side[4]; /* west, east, south, north: closed walls or open boundaries */
   PetscBool    any_open;
   /* -grid_lonlat_box: a geographic grid in a local equirectangular projection about the middle
    * latitude phi0, x = R cos(phi0) (lon - lon_w), y = R (lat - lat_s) (angles in radians) */
-  PetscBool     geographic;
-  PetscReal     lon_w, lon_e, lat_s, lat_n;    /* degrees, cell edges */
-  PetscReal     phi0;                          /* degrees */
-  char          mask_file[PETSC_MAX_PATH_LEN]; /* -grid_mask_file: 0 sea, 1 land per cell, north row first */
-  PetscInt      land_rim;                      /* -grid_land_rim: the outer rows and columns of cells that are land */
-  PetscBool    *land;                          /* nx*ny flags, the same on every rank; NULL without a mask */
-  DM            dac, dau, dak;
-  GridPartition partition;   /* -grid_partition: how the ranks share the cells */
-  PetscMPIInt   px, py;      /* process grid */
-  PetscMPIInt  *colx, *rowy; /* owning process column of each cell column, row of each cell row */
+  PetscBool               geographic;
+  PetscReal               lon_w, lon_e, lat_s, lat_n; /* degrees, cell edges */
+  PetscReal               phi0;                       /* degrees */
+  const PetscBool        *land; /* nx*ny flags (-grid_mask_file, -grid_land_rim), the same on every rank; NULL
+                                                without land */
+  DM                      dac, dau, dak;
+  PetscMPIInt             px, py;      /* process grid */
+  const PetscMPIInt      *colx, *rowy; /* owning process column of each cell column, row of each cell row */
+  struct _n_GridSettings *settings;    /* grid_impl.h */
 };
 
 PETSC_INTERN PetscErrorCode GridCreate(MPI_Comm, Grid *);
