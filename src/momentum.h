@@ -22,7 +22,7 @@ typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
 /* newton: the implicit solve (SNES on the backward Euler step); mevp: the modified elastic-viscous-plastic iteration
  * (Bouillon et al. 2013; Kimmritz, Danilov and Losch 2015), a fixed number of subcycles relaxing the stress and the
  * velocity toward the same implicit step, on the same residual */
-typedef enum { SOLVER_NEWTON, SOLVER_MEVP } MomentumSolver;
+typedef enum { SOLVER_NEWTON, SOLVER_MEVP, SOLVER_AEVP } MomentumSolver;
 PETSC_INTERN const char *const MomentumSolvers[];
 typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED, JACOBIAN_PRIMALDUAL } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];

@@ -53,11 +53,14 @@ CHECK is one of:
              fill, so fewer iterations than level 0), the kinetic energy the same within 1e-8; -help lists them with
              the default's level; with bands of fill (-momentum_asm_band_levels) a -sub_pc_bandilu_level is refused
   mevp       the modified EVP iteration (-momentum_solver mevp) on the multigrid check's coast (land, an island, two open
-             sides), one step: its distance to the implicit step solved to 1e-12 falls as its subcycles grow (500, 2000,
-             5000) and is within 1e-6 of the largest velocity at 5000; the step's implicit VP residual in the summary
-             falls with it; 2 ranks give 1 rank's velocities within 1e-12; a run restarted halfway from its
-             checkpoint (which holds the relaxed stresses) ends bitwise where the continuous run ends on 1 rank, and
-             within 1e-12 on 2; bad values and the split scheme are refused naming the option
+             sides), one step, and the adaptive one (aevp) on that coast with strong ice and a 600 s step: each one's
+             distance to the implicit step solved to 1e-12 falls as its subcycles grow (mevp 500, 2000, 5000; aevp
+             1000, 5000, 20000) and is within 1e-6 of the largest velocity at the most; the step's implicit VP residual
+             in the summary falls with it; 2 ranks give 1 rank's velocities within 1e-12; aEVP's largest alpha is above
+             its floor and scales as ctilde sqrt(c); on the ridging test (open water beside the ice) 50 aEVP subcycles end
+             every step within 1e-3 of its drive from the VP solution, beta taking the drag's bound; a run restarted halfway from its checkpoint (which holds the relaxed
+             stresses) ends bitwise where the continuous run ends on 1 rank, and within 1e-12 on 2; bad values and the
+             split scheme are refused naming the option
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -233,46 +236,81 @@ elif check == "multigrid":
 
 elif check == "mevp":
     import numpy as np
-    coast = coast_scene(60)
-
-    run(1, "newton", "-snes_rtol", "1e-12", base=coast)
-    Ur, Vr = fields("newton")
-    scale = max(abs(Ur).max(), abs(Vr).max())
-    dist, res = {}, {}
-    for n in (500, 2000, 5000):
-        s, _ = run(1, f"mevp_{n}", "-momentum_solver", "mevp", "-momentum_evp_subcycles", str(n), base=coast)
-        U, V = fields(f"mevp_{n}")
-        dist[n] = max(abs(U - Ur).max(), abs(V - Vr).max()) / scale
-        res[n] = s["evp_vp_residual_rel_max"]
-        print(f"info: {n} subcycles: velocities within {dist[n]:.3e} of the implicit step's largest, its VP residual "
-              f"{res[n]:.3e} of the drive", flush=True)
-    check_that(dist[500] > dist[2000] > dist[5000] and res[500] > res[2000] > res[5000],
-               "mEVP's distance to the implicit step and its VP residual fall as the subcycles grow (500, 2000, 5000)")
-    check_that(dist[5000] <= 1e-6, f"5000 subcycles: velocities within {dist[5000]:.2e} of the implicit step's largest (<= 1e-6)")
-    s2, _ = run(2, "mevp_5000_n2", "-momentum_solver", "mevp", "-momentum_evp_subcycles", "5000", base=coast)
-    U1, V1 = fields("mevp_5000")
-    U2, V2 = fields("mevp_5000_n2")
-    d12 = max(abs(U2 - U1).max(), abs(V2 - V1).max()) / scale
-    check_that(d12 <= 1e-12, f"2 ranks give 1 rank's mEVP velocities within {d12:.1e} of the largest (<= 1e-12)")
+    # mEVP on the coast; aEVP on the same coast with strong ice and a long step, where its local alpha = beta ranges
+    # from the floor (5) in weak ice to about 400 in the strongest
+    STIFF = ["-ts_dt", "600", "-transport", "none", "-ice_init_thickness", "1", "-ice_strength_pstar", "2.75e4", "-wind_speed", "20",
+             "-ice_zeta_max", "1e20", "-ice_delta_min", "2e-7", "-snes_max_it", "100"]
+    SOLVERS = {"mevp": (coast_scene(60), (500, 2000, 5000)), "aevp": (coast_scene(600) + STIFF, (1000, 5000, 20000))}
+    for solver, (scene, subcycles) in SOLVERS.items():
+        run(1, f"newton_{solver}", "-snes_rtol", "1e-12", base=scene)
+        Ur, Vr = fields(f"newton_{solver}")
+        scale = max(abs(Ur).max(), abs(Vr).max())
+        dist, res = {}, {}
+        for n in subcycles:
+            s, _ = run(1, f"{solver}_{n}", "-momentum_solver", solver, "-momentum_evp_subcycles", str(n), base=scene)
+            U, V = fields(f"{solver}_{n}")
+            dist[n] = max(abs(U - Ur).max(), abs(V - Vr).max()) / scale
+            res[n] = s["evp_vp_residual_rel_max"]
+            print(f"info: {solver}, {n} subcycles: velocities within {dist[n]:.3e} of the implicit step's largest, its VP "
+                  f"residual {res[n]:.3e} of the drive{', alpha up to %.1f' % s['aevp_alpha_max'] if solver == 'aevp' else ''}",
+                  flush=True)
+        a, b, c = subcycles
+        check_that(dist[a] > dist[b] > dist[c] and res[a] > res[b] > res[c],
+                   f"{solver}'s distance to the implicit step and its VP residual fall as the subcycles grow {subcycles}")
+        check_that(dist[c] <= 1e-6, f"{solver}, {c} subcycles: velocities within {dist[c]:.2e} of the implicit step's largest (<= 1e-6)")
+        run(2, f"{solver}_{c}_n2", "-momentum_solver", solver, "-momentum_evp_subcycles", str(c), base=scene)
+        U1, V1 = fields(f"{solver}_{c}")
+        U2, V2 = fields(f"{solver}_{c}_n2")
+        d12 = max(abs(U2 - U1).max(), abs(V2 - V1).max()) / scale
+        check_that(d12 <= 1e-12, f"2 ranks give 1 rank's {solver} velocities within {d12:.1e} of the largest (<= 1e-12)")
+    # aEVP on the ridging test (16 h, ice against a wall beside open water): with beta at least the drag's bound
+    # c_w dt / M, open water's light skin settles, and every step ends at the VP solution (before that bound: 126
+    # times the drive, the skin swinging about its free drift)
+    here = os.path.dirname(os.path.abspath(__file__))
+    ridging = ["-options_file", os.path.join(here, "..", "options", "ridging.opts"), "-grid_nx", "50", "-grid_ny", "50", "-kernel_h0",
+               "250", "-ts_dt", "300", "-momentum_jacobian", "jfnk", "-output_particles", "false", "-output_interval", "0"]
+    s, _ = run(1, "aevp_ridging", "-momentum_solver", "aevp", "-momentum_evp_subcycles", "50", base=ridging)
+    check_that(s["evp_vp_residual_rel_max"] <= 1e-3 and s["aevp_beta_max"] > s["aevp_alpha_max"],
+               f"aEVP, 50 subcycles, on the ridging test: every step's VP residual at most {s['evp_vp_residual_rel_max']:.2e} of its "
+               f"drive (<= 1e-3), with beta up to {s['aevp_beta_max']:.1f} from the drag's bound (alpha up to {s['aevp_alpha_max']:.1f}); "
+               f"profile error {100 * s['profile_error_L2_rel']:.2f} %")
+    # aEVP's alpha is the local bound's: at rest (the first subcycle, where zeta is largest) it scales as ctilde sqrt(c)
+    aevp = ["-momentum_solver", "aevp", "-momentum_evp_subcycles", "5"]
+    alpha = {}
+    for c, ct in ((4, 0.5), (16, 0.5), (4, 1.5)):
+        s, _ = run(1, f"aevp_c{c}_{ct}", *aevp, "-momentum_aevp_c", str(c), "-momentum_aevp_ctilde", str(ct),
+                   base=SOLVERS["aevp"][0])
+        alpha[c, ct] = s["aevp_alpha_max"]
+    r1, r2 = alpha[16, 0.5] / alpha[4, 0.5], alpha[4, 1.5] / alpha[4, 0.5]
+    check_that(alpha[4, 0.5] > 5 and abs(r1 - 2) <= 1e-9 and abs(r2 - 3) <= 1e-9,
+               f"aEVP's largest alpha {alpha[4, 0.5]:.2f} (above the floor 5) doubles with -momentum_aevp_c 16 ({r1:.12f}) and "
+               f"triples with -momentum_aevp_ctilde 1.5 ({r2:.12f})")
     for args, opt in [(["-momentum_evp_subcycles", "0"], "-momentum_evp_subcycles"), (["-momentum_evp_alpha", "1"], "-momentum_evp_alpha"),
-                      (["-momentum_evp_beta", "nan"], "-momentum_evp_beta"), (["-momentum_scheme", "split"], "-momentum_scheme")]:
-        _, out = run(1, "mevp_bad", "-momentum_solver", "mevp", *args, expect_fail=True, base=coast)
-        check_that(opt in out, f"-momentum_solver mevp with {' '.join(args)} is refused, naming {opt}")
+                      (["-momentum_evp_beta", "nan"], "-momentum_evp_beta"), (["-momentum_scheme", "split"], "-momentum_scheme"),
+                      (["-momentum_aevp_c", "0"], "-momentum_aevp_c"), (["-momentum_aevp_ctilde", "-1"], "-momentum_aevp_ctilde"),
+                      (["-momentum_aevp_alpha_min", "1"], "-momentum_aevp_alpha_min")]:
+        solver = "aevp" if "aevp" in opt else "mevp"
+        _, out = run(1, "evp_bad", "-momentum_solver", solver, *args, expect_fail=True, base=coast_scene(60))
+        check_that(opt in out, f"-momentum_solver {solver} with {' '.join(args)} is refused, naming {opt}")
     # restart: the relaxed stresses are in the checkpoint, so a run restarted halfway ends where the continuous run ends
-    ev = ["-momentum_solver", "mevp", "-momentum_evp_subcycles", "300", "-output_interval", "600"]
-    long, half = coast_scene(1200), coast_scene(600)
-    run(1, "mevp_cont", *ev, base=long)
-    run(1, "mevp_half", *ev, "-checkpoint_interval", "600", base=half)
-    ckpt = os.path.join(work, "mevp_half_checkpoint.h5")
-    Uc, Vc = fields("mevp_cont")
-    for n in (1, 2):
-        run(n, f"mevp_restart_{n}", *ev, "-restart_file", ckpt, base=long)
-        Ur2, Vr2 = fields(f"mevp_restart_{n}")
-        same = np.array_equal(Ur2, Uc) and np.array_equal(Vr2, Vc)
-        d = max(abs(Ur2 - Uc).max(), abs(Vr2 - Vc).max()) / max(abs(Uc).max(), abs(Vc).max())
-        check_that(same if n == 1 else d <= 1e-12, f"mEVP restarted at 600 s from a 1-rank checkpoint on {n} rank(s) ends at "
-                   f"1200 s {'bitwise on' if same else f'within {d:.1e} of'} the continuous run's velocities"
-                   f"{'' if n == 1 else ' (<= 1e-12)'}")
+    for solver, long, half in (("mevp", coast_scene(1200), coast_scene(600)), ("aevp", coast_scene(1200) + STIFF, coast_scene(600) + STIFF)):
+        ev = ["-momentum_solver", solver, "-momentum_evp_subcycles", "300", "-output_interval", "600"]
+        sc, _ = run(1, f"{solver}_cont", *ev, base=long)
+        run(1, f"{solver}_half", *ev, "-checkpoint_interval", "600", base=half)
+        ckpt = os.path.join(work, f"{solver}_half_checkpoint.h5")
+        Uc, Vc = fields(f"{solver}_cont")
+        for n in (1, 2):
+            sr, _ = run(n, f"{solver}_restart_{n}", *ev, "-restart_file", ckpt, base=long)
+            Ur2, Vr2 = fields(f"{solver}_restart_{n}")
+            if n == 1:  # the summary's figures cover the whole run, the steps before the checkpoint too
+                keys = ["evp_vp_residual_rel_max"] + (["aevp_alpha_max"] if solver == "aevp" else [])
+                check_that(all(sr[k] == sc[k] for k in keys), f"{solver} restarted: the summary's {', '.join(keys)} "
+                           f"({', '.join('%.6e' % sr[k] for k in keys)}) the continuous run's")
+            same = np.array_equal(Ur2, Uc) and np.array_equal(Vr2, Vc)
+            d = max(abs(Ur2 - Uc).max(), abs(Vr2 - Vc).max()) / max(abs(Uc).max(), abs(Vc).max())
+            check_that(same if n == 1 else d <= 1e-12, f"{solver} restarted at 600 s from a 1-rank checkpoint on {n} rank(s) ends "
+                       f"at 1200 s {'bitwise on' if same else f'within {d:.1e} of'} the continuous run's velocities"
+                       f"{'' if n == 1 else ' (<= 1e-12)'}")
 
 elif check == "inner":
     # solvers inside the momentum SNES: FAS (its smoother and coarse solve are SNESes of their own, and its smoother

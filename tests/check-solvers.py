@@ -6,7 +6,7 @@ usage: check-solvers.py ICEPIC WORKDIR
 The scene files of options/ hold physics only (no Krylov, preconditioner, line-search or matrix option), and every
 solver file laid over a scene with a second -options_file runs under the default -options_unused error: it completes
 with no failed solve and reaches the default solver's state (kinetic energy within 1e-7); mevp.opts, the explicit
-family's fixed subcycles, completes, reports how far its steps ended from the implicit step, and comes within 1 % of
+family's fixed subcycles (and aevp.opts, its adaptive form), completes, reports how far its steps ended from the implicit step, and comes within 1 % of
 the default's kinetic energy. The coarse ridging scene
 (30 min) and the basin (10 min) take every file on 1 and 2 ranks; box2001 (3 h) every file on 1 rank, and
 asm-bandilu and lu on 2. (Before the kernel kept the coast, box2001 started from a wrong state in which mg failed
@@ -49,11 +49,12 @@ for scene, n, files in CASES:
             check_that(False, f"{scene}, {n} rank(s), solvers/{f}.opts: no summary")
             continue
         ke = abs(r["kinetic_energy_J"] / ref["kinetic_energy_J"] - 1)
-        if f == "mevp":  # the explicit family: a fixed number of subcycles, not iterated to the implicit step's tolerance
+        if f in ("mevp", "aevp"):  # the explicit family: a fixed number of subcycles, not iterated to the implicit step's tolerance
             res = r.get("evp_vp_residual_rel_max", float("nan"))
             check_that(r["status"] == "completed" and res == res and ke <= 1e-2,
-                       f"{scene}, {n} rank(s), solvers/mevp.opts: {r['status']}, a step's VP residual at most {res:.2e} of its "
-                       f"drive, kinetic energy within {ke:.1e} of the default solver's (<= 1e-2; measured 3e-4 to 4e-3)")
+                       f"{scene}, {n} rank(s), solvers/{f}.opts: {r['status']}, a step's VP residual at most {res:.2e} of its "
+                       f"drive, kinetic energy within {ke:.1e} of the default solver's (<= 1e-2; measured 3e-4 to 4e-3 with mevp, "
+                       "1e-12 to 3e-7 with aevp)")
             continue
         check_that(r["status"] == "completed" and r["snes_failures"] == 0 and ke <= 1e-7,
                    f"{scene}, {n} rank(s), solvers/{f}.opts: {r['status']}, {r['snes_failures']} failed solves, "

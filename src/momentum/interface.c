@@ -130,9 +130,13 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
     PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));
     PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->stats.speed_cuts));
     PetscCall(OutputJSONReal(w, "snow_load_kg_m2", m->opt.snow_load));
-    if (m->opt.solver == SOLVER_MEVP) {
+    if (MomentumIsEVP(m)) {
       PetscCall(OutputJSONString(w, "momentum_solver", MomentumSolvers[m->opt.solver]));
       PetscCall(OutputJSONInt(w, "evp_subcycles", m->opt.evp_n));
+      if (m->opt.solver == SOLVER_AEVP) {
+        PetscCall(OutputJSONReal(w, "aevp_alpha_max", m->evp.alpha_max));
+        PetscCall(OutputJSONReal(w, "aevp_beta_max", m->evp.beta_max));
+      }
       PetscCall(OutputJSONReal(w, "evp_vp_residual_rel_max", m->evp.vp_res_max));
       PetscCall(OutputJSONReal(w, "evp_vp_residual_rel_last", m->evp.vp_res_last));
     }
@@ -149,6 +153,15 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
                           " nonlinear (besides the outer ones) and %" PetscInt_FMT " linear iterations\n",
                           m->stats.ninner, m->stats.inner_snes_its, m->stats.inner_ksp_its));
   if (!m->ts) PetscFunctionReturn(0);
+  if (m->opt.solver == SOLVER_AEVP) {
+    PetscCall(PetscPrintf(m->comm,
+                          "  aEVP: %" PetscInt_FMT " subcycles a step (alpha from each cell's bound, at most %g; beta at most "
+                          "%g, the drag's bound included); the implicit VP residual of a step's final iterate at most %.3e of "
+                          "the step's drive (the last step's %.3e); kinetic energy %.4e J, rms ice speed %.4g m/s\n",
+                          m->opt.evp_n, (double)m->evp.alpha_max, (double)m->evp.beta_max, (double)m->evp.vp_res_max,
+                          (double)m->evp.vp_res_last, (double)kinetic_energy, (double)rms_ice_speed));
+    PetscFunctionReturn(0);
+  }
   if (m->opt.solver == SOLVER_MEVP) {
     PetscCall(PetscPrintf(m->comm,
                           "  mEVP: %" PetscInt_FMT " subcycles a step (alpha %g, beta %g); the implicit VP residual of a step's "
@@ -201,6 +214,11 @@ PetscErrorCode MomentumStateItems(Momentum m, StateItem s[], PetscInt *n)
   PetscCall(StateItemAdd(s, n, "speed_bound_cuts", PETSC_INT, &m->stats.speed_cuts));
   PetscCall(StateItemAdd(s, n, "speed_start", PETSC_REAL, &m->scale.speed_start));
   PetscCall(StateItemAdd(s, n, "speed_drift", PETSC_REAL, &m->scale.speed_drift));
+  if (MomentumIsEVP(m)) { /* the summary's figures over the whole run, not the restarted part */
+    PetscCall(StateItemAdd(s, n, "evp_vp_residual_rel_max", PETSC_REAL, &m->evp.vp_res_max));
+    PetscCall(StateItemAdd(s, n, "aevp_alpha_max", PETSC_REAL, &m->evp.alpha_max));
+    PetscCall(StateItemAdd(s, n, "aevp_beta_max", PETSC_REAL, &m->evp.beta_max));
+  }
   PetscFunctionReturn(0);
 }
 

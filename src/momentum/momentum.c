@@ -4,7 +4,7 @@ const char *const MomentumTypes[]   = {"vp", "prescribed", "MomentumType", "MOME
 const char *const MomentumSchemes[] = {"coupled", "split", "MomentumScheme", "SCHEME_", NULL};
 const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
 const char *const MGTransfers[]     = {"cgrid", "dmda", "MGTransfer", "MG_TRANSFER_", NULL};
-const char *const MomentumSolvers[] = {"newton", "mevp", "MomentumSolver", "SOLVER_", NULL};
+const char *const MomentumSolvers[] = {"newton", "mevp", "aevp", "MomentumSolver", "SOLVER_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
@@ -14,18 +14,21 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&m));
-  m->comm              = comm;
-  m->opt.mass_min      = 1.0;
-  m->opt.retry_max     = 4;
-  m->opt.retry_factor  = 0.5;
-  m->opt.asm_overlap   = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
-  m->scale.speed_start = -1; /* not known before the first step */
-  m->opt.its_max       = -1;
-  m->expl.comp         = -1;
-  m->opt.evp_n         = 500; /* CICE's and MITgcm's order (../shared/notes/solver-literature.md) */
-  m->opt.evp_alpha     = 300;
-  m->opt.evp_beta      = 300;
-  m->opt.jacobian      = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
+  m->comm               = comm;
+  m->opt.mass_min       = 1.0;
+  m->opt.retry_max      = 4;
+  m->opt.retry_factor   = 0.5;
+  m->opt.asm_overlap    = 4;  /* two reaches of the stencil (2 nodes): the default preconditioner's blocks (docs/stability.md) */
+  m->scale.speed_start  = -1; /* not known before the first step */
+  m->opt.its_max        = -1;
+  m->expl.comp          = -1;
+  m->opt.evp_n          = 500; /* CICE's and MITgcm's order (../shared/notes/solver-literature.md) */
+  m->opt.evp_alpha      = 300;
+  m->opt.evp_beta       = 300;
+  m->opt.aevp_c         = 4.0; /* Kimmritz, Danilov and Losch 2016, as CICE and MITgcm use them */
+  m->opt.aevp_ctilde    = 0.5;
+  m->opt.aevp_alpha_min = 5.0;
+  m->opt.jacobian       = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
   PetscFunctionReturn(0);
@@ -177,9 +180,10 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(PetscOptionsReal("-mms_speed", "Velocity scale of the manufactured solution (m/s), in (0, 10]", NULL, mms_speed,
                              &mms_speed, NULL));
   PetscCall(OptionsEnum("-solver",
-                        "The momentum step: newton (the implicit solve by SNES, -momentum_jacobian) or mevp (the modified "
+                        "The momentum step: newton (the implicit solve by SNES, -momentum_jacobian), mevp (the modified "
                         "elastic-viscous-plastic iteration of Kimmritz et al. 2015: -momentum_evp_subcycles relaxations of "
-                        "the stress and the velocity toward the same implicit step, not iterated to a tolerance)",
+                        "the stress and the velocity toward the same implicit step, not iterated to a tolerance) or aevp "
+                        "(the same with alpha = beta set in each cell from its stability bound, Kimmritz et al. 2016)",
                         NULL, MomentumSolvers, (PetscEnum)m->opt.solver, (PetscEnum *)&m->opt.solver, NULL));
   PetscCall(PetscOptionsInt("-evp_subcycles", "With -momentum_solver mevp: subcycles a step (1), in [1, 1e6]", NULL, m->opt.evp_n,
                             &m->opt.evp_n, NULL));
@@ -189,6 +193,14 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                              NULL, m->opt.evp_alpha, &m->opt.evp_alpha, NULL));
   PetscCall(PetscOptionsReal("-evp_beta", "With -momentum_solver mevp: the velocity's relaxation beta (1), in (1, 1e8]", NULL,
                              m->opt.evp_beta, &m->opt.evp_beta, NULL));
+  PetscCall(PetscOptionsReal("-aevp_c",
+                             "With -momentum_solver aevp: c of alpha = beta = max(ctilde pi sqrt(c zeta h dt / (A M)), "
+                             "alpha_min) in each cell, A its area and M its mass per area (1), in (0, 1e3]",
+                             NULL, m->opt.aevp_c, &m->opt.aevp_c, NULL));
+  PetscCall(PetscOptionsReal("-aevp_ctilde", "With -momentum_solver aevp: ctilde of the local alpha (1), in (0, 1e3]", NULL,
+                             m->opt.aevp_ctilde, &m->opt.aevp_ctilde, NULL));
+  PetscCall(PetscOptionsReal("-aevp_alpha_min", "With -momentum_solver aevp: the least alpha = beta of a cell (1), in (1, 1e8]",
+                             NULL, m->opt.aevp_alpha_min, &m->opt.aevp_alpha_min, NULL));
   PetscCall(OptionsEnum(
       "-jacobian",
       "The nonlinear solve: jfnk (Newton-Krylov with the true Jacobian's action, preconditioned by the Picard matrix), "
@@ -273,9 +285,14 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(OptionsCheckInt(m->comm, "momentum_evp_subcycles", m->opt.evp_n, 1, 1000000));
   PetscCall(OptionsCheckReal(m->comm, "momentum_evp_alpha", "(dimensionless)", m->opt.evp_alpha, 1.0, 1e8, RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(m->comm, "momentum_evp_beta", "(dimensionless)", m->opt.evp_beta, 1.0, 1e8, RANGE_LO_OPEN));
-  PetscCheck(m->opt.solver != SOLVER_MEVP || (m->opt.type == MOMENTUM_VP && m->opt.scheme == SCHEME_COUPLED && !m->mms), m->comm,
+  PetscCall(OptionsCheckReal(m->comm, "momentum_aevp_c", "(dimensionless)", m->opt.aevp_c, 0.0, 1e3, RANGE_LO_OPEN));
+  PetscCall(OptionsCheckReal(m->comm, "momentum_aevp_ctilde", "(dimensionless)", m->opt.aevp_ctilde, 0.0, 1e3, RANGE_LO_OPEN));
+  PetscCall(
+      OptionsCheckReal(m->comm, "momentum_aevp_alpha_min", "(dimensionless)", m->opt.aevp_alpha_min, 1.0, 1e8, RANGE_LO_OPEN));
+  PetscCheck(!MomentumIsEVP(m) || (m->opt.type == MOMENTUM_VP && m->opt.scheme == SCHEME_COUPLED && !m->mms), m->comm,
              PETSC_ERR_ARG_INCOMP,
-             "Option -momentum_solver mevp needs -momentum_type vp, -momentum_scheme coupled and no -momentum_mms");
+             "Option -momentum_solver %s needs -momentum_type vp, -momentum_scheme coupled and no -momentum_mms",
+             MomentumSolvers[m->opt.solver]);
   PetscCall(OptionsCheckReal(m->comm, "momentum_v0", "m/s", m->opt.v0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mass_min", "kg/m^2", m->opt.mass_min, 0.0, 1e4, RANGE_LO_OPEN));
   PetscCall(OptionsCheckInt(m->comm, "momentum_retry_max", m->opt.retry_max, 0, 30));
@@ -437,7 +454,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   }
   PetscCall(MomentumIterationStartSetUp(m, snes)); /* inner solvers counted; factors kept at a step's first iteration */
   PetscCall(TSSetSolution(m->ts, m->U));
-  if (m->opt.solver == SOLVER_MEVP) PetscCall(MomentumEVPSetUp(m));
+  if (MomentumIsEVP(m)) PetscCall(MomentumEVPSetUp(m));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);
 }

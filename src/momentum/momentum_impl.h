@@ -38,6 +38,7 @@ struct _n_Momentum {
     PetscInt       evp_n;      /* -momentum_evp_subcycles */
     PetscReal      evp_alpha;  /* -momentum_evp_alpha: the stress's relaxation */
     PetscReal      evp_beta;   /* -momentum_evp_beta: the velocity's relaxation */
+    PetscReal      aevp_c, aevp_ctilde, aevp_alpha_min; /* -momentum_aevp_*: the local bound's constants (aevp) */
     JacobianType   jacobian; /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
     PrescribedType prescribed;           /* with MOMENTUM_PRESCRIBED: the velocity field */
     PetscReal      pu, pv;               /* uniform velocity (m/s) */
@@ -77,6 +78,10 @@ struct _n_Momentum {
     Vec        gcells, gcorners; /* and its global vectors, made at the first checkpoint */
     PetscReal  vp_res_max;       /* the largest implicit VP residual of a step's final iterate over the step's drive */
     PetscReal  vp_res_last;      /* and the last step's */
+    PetscReal *alpha, *alphaz;   /* aevp: each cell's and corner's alpha (= beta) at the current subcycle (WIDX()) */
+    PetscReal  dt;               /* the step the subcycles relax toward */
+    PetscReal  alpha_max;        /* aevp: the largest alpha of the run (the viscous bound's) */
+    PetscReal  beta_max;         /* and the largest beta, the drag's bound included */
   } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
@@ -192,6 +197,12 @@ PETSC_INTERN PetscErrorCode MomentumNodeInsert(Momentum, const RowBuilder *, con
 PETSC_INTERN void           MomentumDualReset(Momentum, DMDALocalInfo *, FaceField **);
 PETSC_INTERN PetscErrorCode MomentumDualUpdate(SNESLineSearch, Vec, Vec, Vec, PetscBool *, PetscBool *, void *);
 PETSC_INTERN PetscErrorCode MomentumDualPreStage(TS, PetscReal);
+/* Whether the step is one of the explicit family (mevp, aevp): subcycles, no SNES. */
+static inline PetscBool MomentumIsEVP(Momentum m)
+{
+  return (PetscBool)(m->opt.solver == SOLVER_MEVP || m->opt.solver == SOLVER_AEVP);
+}
+
 /* evp.c: one step of -momentum_solver mevp from t0 over dt, and its work arrays */
 PETSC_INTERN PetscErrorCode MomentumEVPSetUp(Momentum);
 PETSC_INTERN PetscErrorCode MomentumEVPStep(Momentum, PetscReal t0, PetscReal dt);

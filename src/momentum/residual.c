@@ -57,6 +57,20 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
   }
 }
 
+/* aEVP's alpha at a corner: the largest of its cells' (the stable side of their bounds). */
+static void AEVPCornerAlpha(Momentum m, const DMDALocalInfo *info)
+{
+  Grid g = m->grid;
+
+  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, g->ny + 1); j++)
+    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, g->nx + 1); i++) {
+      PetscReal a = m->opt.aevp_alpha_min;
+      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+      for (PetscInt q = 0; q < n; q++) a = PetscMax(a, m->evp.alpha[WIDX(m, ci[q], cj[q])]);
+      m->evp.alphaz[WIDX(m, i, j)] = a;
+    }
+}
+
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
  * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
  * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
@@ -73,7 +87,8 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   PetscReal *etah = MomentumWork(m, WORK_ETA_H), *sxy = MomentumWork(m, WORK_STRESS_XY), *exy = MomentumWork(m, WORK_SHEAR);
   const FaceField **S = NULL;              /* the manufactured source, when verifying */
   const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
-  const FaceField **F0 = NULL;             /* a split half step: the residual at its start, with no rate (-forces) */
+  const FaceField **F0       = NULL;       /* a split half step: the residual at its start, with no rate (-forces) */
+  const PetscBool   adaptive = (PetscBool)(m->evp.relax && m->opt.solver == SOLVER_AEVP);
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
@@ -88,6 +103,7 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy, a, b;
       CellRheology(m, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+      if (adaptive) m->evp.alpha[WIDX(m, i, j)] = h > 0.0 ? AEVPCellAlpha(m, &c[j][i], zeta * h) : m->opt.aevp_alpha_min;
       if (h <= 0.0) {
         sxx[WIDX(m, i, j)] = syy[WIDX(m, i, j)] = etah[WIDX(m, i, j)] = 0.0;
         continue;
@@ -102,18 +118,21 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++)
       sxy[WIDX(m, i, j)] = 2.0 * sxy[WIDX(m, i, j)] * exy[WIDX(m, i, j)];
-  if (m->evp.relax) { /* an mEVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
+  if (m->evp.relax) { /* an EVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
     const PetscReal ra = 1.0 / m->opt.evp_alpha;
     for (PetscInt j = cys; j < cye; j++)
       for (PetscInt i = cxs; i < cxe; i++) {
-        const PetscInt k = WIDX(m, i, j);
-        sxx[k]           = m->evp.sxx[k] += (sxx[k] - m->evp.sxx[k]) * ra;
-        syy[k]           = m->evp.syy[k] += (syy[k] - m->evp.syy[k]) * ra;
+        const PetscInt  k = WIDX(m, i, j);
+        const PetscReal r = adaptive ? 1.0 / m->evp.alpha[k] : ra;
+        sxx[k]            = m->evp.sxx[k] += (sxx[k] - m->evp.sxx[k]) * r;
+        syy[k]            = m->evp.syy[k] += (syy[k] - m->evp.syy[k]) * r;
       }
+    if (adaptive) AEVPCornerAlpha(m, info);
     for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
       for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
-        const PetscInt k = WIDX(m, i, j);
-        sxy[k]           = m->evp.sxy[k] += (sxy[k] - m->evp.sxy[k]) * ra;
+        const PetscInt  k = WIDX(m, i, j);
+        const PetscReal r = adaptive ? 1.0 / m->evp.alphaz[k] : ra;
+        sxy[k]            = m->evp.sxy[k] += (sxy[k] - m->evp.sxy[k]) * r;
       }
   }
 

@@ -258,6 +258,16 @@ static inline PetscReal FaceMass(Momentum m, const CellField *a, const CellField
   return PetscMax(0.5 * (a->M + b->M + m->opt.snow_load * (a->N + b->N)), m->opt.mass_min);
 }
 
+/* aEVP's alpha = beta in a cell (Kimmritz, Danilov and Losch 2016): max(ctilde pi sqrt(c gamma), alpha_min) with
+ * gamma = zeta h dt / (A M), the iteration's stability bound for the cell's 2-D viscosity zeta h, its area A and its
+ * mass per area M (with its snow, floored as at a face). */
+static inline PetscReal AEVPCellAlpha(Momentum m, const CellField *c, PetscReal zetah)
+{
+  const PetscReal M     = PetscMax(c->M + m->opt.snow_load * c->N, m->opt.mass_min);
+  const PetscReal gamma = zetah * m->evp.dt / (m->grid->dx * m->grid->dy * M);
+  return PetscMax(m->opt.aevp_ctilde * PETSC_PI * PetscSqrtReal(m->opt.aevp_c * gamma), m->opt.aevp_alpha_min);
+}
+
 /* The strain rates a cell's Delta depends on: exx, eyy and the shear at its corners
  * (i, j), (i+1, j), (i, j+1), (i+1, j+1). */
 static inline void CellStrain(Momentum m, FaceField **x, const PetscReal *exy, PetscInt i, PetscInt j, PetscReal e[6])

@@ -179,7 +179,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
     if (PetscIsInfOrNanReal(bound)) bound = 0; /* no water drag: nothing bounds the drift, so nothing is checked */
   }
   m->scale.speed_bound = bound;
-  if (m->opt.solver == SOLVER_MEVP) { /* a fixed number of subcycles: no tolerance to fail, no retry */
+  if (MomentumIsEVP(m)) { /* a fixed number of subcycles: no tolerance to fail, no retry */
     PetscCall(MomentumEVPStep(m, t0, dt));
     *dt_taken = dt;
     *ok       = PETSC_TRUE;
