@@ -2,7 +2,7 @@
 
 PetscLogStage IcePICStages[STAGE_COUNT];
 PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE, EV_DUAL,
-    EV_BANDILU_SYMBOLIC, EV_BANDILU_NUMERIC, EV_BANDILU_SOLVE;
+    EV_EVP, EV_BANDILU_SYMBOLIC, EV_BANDILU_NUMERIC, EV_BANDILU_SOLVE;
 
 PetscErrorCode LogRegister(void)
 {
@@ -33,6 +33,7 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogEventRegister("IceCheck", cid, &EV_CHECK));
   PetscCall(PetscLogEventRegister("IceTideRHS", cid, &EV_TIDE));
   PetscCall(PetscLogEventRegister("IceDualUpdate", cid, &EV_DUAL));
+  PetscCall(PetscLogEventRegister("IceEVPSubcycle", cid, &EV_EVP));
   PetscCall(PetscLogEventRegister("IceILUSymbolic", cid, &EV_BANDILU_SYMBOLIC));
   PetscCall(PetscLogEventRegister("IceILUFactor", cid, &EV_BANDILU_NUMERIC));
   PetscCall(PetscLogEventRegister("IceILUSolve", cid, &EV_BANDILU_SOLVE));

@@ -17,7 +17,6 @@ PetscErrorCode MomentumEVPSetUp(Momentum m)
   PetscCall(VecDuplicate(m->U, &m->evp.Un));
   PetscCall(VecDuplicate(m->U, &m->evp.Udot));
   PetscCall(VecDuplicate(m->U, &m->evp.R));
-  PetscCall(VecDuplicate(m->U, &m->evp.D));
   PetscFunctionReturn(0);
 }
 
@@ -33,70 +32,6 @@ PetscErrorCode MomentumEVPDestroy(Momentum m)
   PetscCall(VecDestroy(&m->evp.Un));
   PetscCall(VecDestroy(&m->evp.Udot));
   PetscCall(VecDestroy(&m->evp.R));
-  PetscCall(VecDestroy(&m->evp.D));
-  PetscFunctionReturn(0);
-}
-
-/* The left side of the velocity's relaxation at every owned face: (beta + 1) M/dt plus the water drag's magnitude at
- * the iterate on a sea face; 1 on a face that takes a boundary row (BoundaryRow()), whose residual is its constraint.
- * aEVP's beta at a face is the larger of its two cells' alpha, which the residual just set, and of the drag's bound
- * c_w dt / M: with the drag's magnitude c_w on the left side alone, a face whose mass is small beside c_w dt (open
- * water's light skin, floored at -momentum_mass_min) would swing between two speeds about the free drift, never
- * settling (the relaxation's factor tends to -1); from that beta on, the factor lies in [0, 1). */
-static PetscErrorCode RelaxationDiagonal(Momentum m, Vec X, PetscReal dt, Vec D)
-{
-  Grid                g  = m->grid;
-  const ForcingTerms *fo = m->fterms;
-  DMDALocalInfo       info;
-  const CellField   **c;
-  const FaceField   **W = NULL;
-  FaceField         **x, **d;
-  Vec                 lx;
-  const PetscBool     adaptive  = (PetscBool)(m->opt.solver == SOLVER_AEVP);
-  PetscReal           beta      = m->opt.evp_beta;
-  PetscReal           alpha_max = m->evp.alpha_max, beta_max = m->evp.beta_max;
-
-  PetscFunctionBeginUser;
-  PetscCall(DMDAGetLocalInfo(g->dau, &info));
-  PetscCall(DMGetLocalVector(g->dau, &lx));
-  PetscCall(DMGlobalToLocal(g->dau, X, INSERT_VALUES, lx));
-  PetscCall(DMDAVecGetArrayRead(g->dau, lx, &x));
-  PetscCall(DMDAVecGetArray(g->dau, D, &d));
-  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
-  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
-  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
-    for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
-      for (PetscInt comp = 0; comp < 2; comp++) {
-        PetscInt  ci[2], cj[2], ni = 1 - comp, nj = comp;
-        PetscReal cf[2], value = 1.0;
-        if (!BoundaryRow(g, i, j, comp, ci, cj, cf)) {
-          PetscReal M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), rCaf, rCwf, uw, vw, xc = FaceComp(x, i, j, comp);
-          PetscReal ob = FaceOther(x, i, j, comp);
-          FaceDrag(m, c[j - nj][i - ni].N, c[j][i].N, &rCaf, &rCwf);
-          FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
-          const PetscReal cw = rCwf * PetscSqrtReal(PetscSqr(uw - (comp ? ob : xc)) + PetscSqr(vw - (comp ? xc : ob)));
-          if (adaptive) {
-            beta = m->opt.aevp_alpha_min;
-            if (i - ni >= 0 && j - nj >= 0) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i - ni, j - nj)]);
-            if (i < g->nx && j < g->ny) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i, j)]);
-            alpha_max = PetscMax(alpha_max, beta);
-            beta      = PetscMax(beta, cw * dt / M);
-            beta_max  = PetscMax(beta_max, beta);
-          }
-          value = (beta + 1) * M / dt + cw;
-        }
-        if (comp)
-          d[j][i].v = value;
-        else
-          d[j][i].u = value;
-      }
-  m->evp.alpha_max = alpha_max; /* this rank's, reduced at the step's end */
-  m->evp.beta_max  = beta_max;
-  if (W) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
-  PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
-  PetscCall(DMDAVecRestoreArray(g->dau, D, &d));
-  PetscCall(DMDAVecRestoreArrayRead(g->dau, lx, &x));
-  PetscCall(DMRestoreLocalVector(g->dau, &lx));
   PetscFunctionReturn(0);
 }
 
@@ -108,17 +43,7 @@ PetscErrorCode MomentumEVPStep(Momentum m, PetscReal t0, PetscReal dt)
   PetscFunctionBeginUser;
   PetscCall(VecCopy(m->U, m->evp.Un));
   m->evp.dt = dt;
-  for (PetscInt p = 0; p < m->opt.evp_n; p++) {
-    /* R(U) with the stress relaxed toward sigma(U); U' = U - R / D */
-    PetscCall(VecWAXPY(m->evp.Udot, -1.0, m->evp.Un, m->U));
-    PetscCall(VecScale(m->evp.Udot, 1.0 / dt));
-    m->evp.relax = PETSC_TRUE;
-    PetscCall(TSComputeIFunction(m->ts, t1, m->U, m->evp.Udot, m->evp.R, PETSC_FALSE));
-    m->evp.relax = PETSC_FALSE;
-    PetscCall(RelaxationDiagonal(m, m->U, dt, m->evp.D));
-    PetscCall(VecPointwiseDivide(m->evp.R, m->evp.R, m->evp.D));
-    PetscCall(VecAXPY(m->U, -1.0, m->evp.R));
-  }
+  for (PetscInt p = 0; p < m->opt.evp_n; p++) PetscCall(MomentumEVPSubcycle(m, m->U)); /* residual.c */
   /* how far the step ended from the implicit VP step: its residual with sigma(U), over the step's drive */
   PetscCall(VecWAXPY(m->evp.Udot, -1.0, m->evp.Un, m->U));
   PetscCall(VecScale(m->evp.Udot, 1.0 / dt));

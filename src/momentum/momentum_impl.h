@@ -73,7 +73,7 @@ struct _n_Momentum {
   struct {                      /* -momentum_solver mevp: the relaxed stresses, kept between steps, and the step's work vectors */
     PetscBool  relax;           /* the residual relaxes its stresses toward these (during a subcycle only) */
     PetscReal *sxx, *syy, *sxy; /* over the patch's cells and corners (WIDX()), sigma h */
-    Vec        Un, Udot, R, D;
+    Vec        Un, Udot, R;
     DM         dacs, dauc;       /* the checkpoint's layouts of the relaxed stress: cells (sxx, syy) and corners (sxy) */
     Vec        gcells, gcorners; /* and its global vectors, made at the first checkpoint */
     PetscReal  vp_res_max;       /* the largest implicit VP residual of a step's final iterate over the step's drive */
@@ -205,6 +205,8 @@ static inline PetscBool MomentumIsEVP(Momentum m)
 
 /* evp.c: one step of -momentum_solver mevp from t0 over dt, and its work arrays */
 PETSC_INTERN PetscErrorCode MomentumEVPSetUp(Momentum);
+/* residual.c: one subcycle of the explicit family, U updated in place from the relaxed stresses and the residual */
+PETSC_INTERN PetscErrorCode MomentumEVPSubcycle(Momentum, Vec U);
 PETSC_INTERN PetscErrorCode MomentumEVPStep(Momentum, PetscReal t0, PetscReal dt);
 PETSC_INTERN PetscErrorCode MomentumEVPDestroy(Momentum);
 /* pc.c */

@@ -5,9 +5,41 @@
  * other component averaged from the four faces about it. sn is the normal stress of that component times thickness
  * at the cell centres, sxy the shear stress times thickness at the corners. The two components are one form: n is the
  * face's normal direction, t its tangent, and the cell "below" (a) lies one step back along n. */
+typedef struct {
+  const FaceField **un;  /* the step's start, owned faces: the rate is (x - un) / dt */
+  PetscReal         rdt; /* 1 / dt */
+  PetscBool         adaptive;
+  PetscReal         d;     /* out: the left side of the velocity's relaxation at the face (1 on a boundary row) */
+  PetscReal         alpha; /* out, aevp: the viscous bound's beta at a sea face (0 on a boundary row), */
+  PetscReal         beta;  /* and beta with the drag's bound */
+} EVPFace;
+
+/* The left side of an EVP subcycle's velocity relaxation at a sea face, ((beta + 1) M/dt + c_w), c_w the water drag's
+ * magnitude at the iterate. aEVP's beta is the larger of its two cells' alpha, which the stresses just set, and of
+ * the drag's bound c_w dt / M: with c_w on the left side alone, a face whose mass is small beside c_w dt (open
+ * water's light skin, floored at -momentum_mass_min) would swing between two speeds about the free drift, never
+ * settling (the relaxation's factor tends to -1); from that beta on, the factor lies in [0, 1). */
+static inline void EVPFaceDiagonal(Momentum m, EVPFace *e, PetscReal M, PetscReal cw, PetscInt comp, PetscInt i, PetscInt j)
+{
+  Grid            g  = m->grid;
+  const PetscInt  ni = 1 - comp, nj = comp;
+  const PetscReal dt   = m->evp.dt;
+  PetscReal       beta = m->opt.evp_beta;
+
+  if (e->adaptive) {
+    beta = m->opt.aevp_alpha_min;
+    if (i - ni >= 0 && j - nj >= 0) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i - ni, j - nj)]);
+    if (i < g->nx && j < g->ny) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i, j)]);
+    e->alpha = beta;
+    beta     = PetscMax(beta, cw * dt / M);
+    e->beta  = beta;
+  }
+  e->d = (beta + 1) * M / dt + cw;
+}
+
 static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField **x, FaceField **xdot, const FaceField **W,
                                      const FaceField **Aw, const FaceField **S, const FaceField **F0, const PetscReal *sn,
-                                     const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j)
+                                     const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
 {
   Grid                g  = m->grid;
   const ForcingTerms *fo = m->fterms;
@@ -21,7 +53,10 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     PetscReal r = 0;
     for (PetscInt k = 0; k < nb; k++)
       r = k ? r + cf[k] * FaceComp(x, ci[k], cj[k], comp) : cf[k] * FaceComp(x, ci[k], cj[k], comp);
-    if (nb) return r; /* shut: no flow; open: zero gradient across the side */
+    if (nb) { /* shut: no flow; open: zero gradient across the side */
+      if (e) e->d = 1.0, e->alpha = e->beta = 0.0;
+      return r;
+    }
   }
   {
     PetscReal M = FaceMass(m, &c[aj][ai], &c[j][i]);
@@ -53,6 +88,11 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     if (fo->tilt) /* M f k x V_w, or the uniform slope's */
       rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? (comp ? fo->f * uw : -fo->f * vw) : (comp ? fo->tilt_ay : fo->tilt_ax));
     if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
+    if (e) { /* an EVP subcycle: the rate from the step's start, and the relaxation's left side */
+      EVPFaceDiagonal(m, e, M, rCwf * PetscSqrtReal(PetscSqr(uw - (comp ? ob : xc)) + PetscSqr(vw - (comp ? xc : ob))), comp, i,
+                      j);
+      return M * ((xc - FaceComp((FaceField **)e->un, i, j, comp)) * e->rdt) - rhs;
+    }
     return M * FaceComp(xdot, i, j, comp) - rhs;
   }
 }
@@ -71,34 +111,22 @@ static void AEVPCornerAlpha(Momentum m, const DMDALocalInfo *info)
     }
 }
 
-/* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face.
- * Normal stresses sit at cell centres, shear stress at corners (the usual C-grid VP layout);
- * the viscosities of a cell use the mean of the squared shear rates at its four corners. */
-PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, FaceField **f,
-                                          void *ctx)
+/* The stresses times thickness the residual of the faces of info takes: the normal stresses at the cell centres of
+ * the patch (the owned cells and one ring of ghosts), the shear stress at the corners, the viscosities of a cell from
+ * the mean of the squared shear rates at its four corners. In an EVP subcycle (m->evp.relax) they relax toward these
+ * (evp.c), and aEVP sets each cell's and corner's alpha first; the returned stresses are then the relaxed ones. */
+static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField **c, FaceField **x, PetscReal **sxx_out,
+                         PetscReal **syy_out, PetscReal **sxy_out)
 {
-  Momentum          m  = (Momentum)ctx;
-  Grid              g  = m->grid;
-  const PetscInt    nx = g->nx, ny = g->ny;
-  const PatchRange  pr  = PatchCells(info, g);
-  const PetscInt    cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
-  const CellField **c;
-  PetscReal        *sxx = MomentumWork(m, WORK_STRESS_XX), *syy = MomentumWork(m, WORK_STRESS_YY);
-  PetscReal *etah = MomentumWork(m, WORK_ETA_H), *sxy = MomentumWork(m, WORK_STRESS_XY), *exy = MomentumWork(m, WORK_SHEAR);
-  const FaceField **S = NULL;              /* the manufactured source, when verifying */
-  const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
-  const FaceField **F0       = NULL;       /* a split half step: the residual at its start, with no rate (-forces) */
-  const PetscBool   adaptive = (PetscBool)(m->evp.relax && m->opt.solver == SOLVER_AEVP);
+  Grid             g  = m->grid;
+  const PetscInt   nx = g->nx, ny = g->ny;
+  const PatchRange pr  = PatchCells(info, g);
+  const PetscInt   cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
+  PetscReal       *sxx = MomentumWork(m, WORK_STRESS_XX), *syy = MomentumWork(m, WORK_STRESS_YY);
+  PetscReal       *etah = MomentumWork(m, WORK_ETA_H), *sxy = MomentumWork(m, WORK_STRESS_XY), *exy = MomentumWork(m, WORK_SHEAR);
+  const PetscBool  adaptive = (PetscBool)(m->evp.relax && m->opt.solver == SOLVER_AEVP);
 
-  PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
-  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
-  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
-  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
-  if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
-  if (m->expl.comp >= 0) PetscCall(DMDAVecGetArrayRead(g->dau, m->expl.F0, &F0));
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
-  /* cell-centred stresses times mean thickness, over the owned cells and one ring of ghosts */
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy, a, b;
@@ -135,11 +163,33 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
         sxy[k]            = m->evp.sxy[k] += (sxy[k] - m->evp.sxy[k]) * r;
       }
   }
+  *sxx_out = sxx, *syy_out = syy, *sxy_out = sxy;
+}
 
+/* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face (FaceStresses(), FaceResidual()). */
+PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, FaceField **x, FaceField **xdot, FaceField **f,
+                                          void *ctx)
+{
+  Momentum          m = (Momentum)ctx;
+  Grid              g = m->grid;
+  const CellField **c;
+  PetscReal        *sxx, *syy, *sxy;
+  const FaceField **S = NULL;              /* the manufactured source, when verifying */
+  const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
+  const FaceField **F0 = NULL;             /* a split half step: the residual at its start, with no rate (-forces) */
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_RESIDUAL, 0, 0, 0, 0));
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
+  if (m->expl.comp >= 0) PetscCall(DMDAVecGetArrayRead(g->dau, m->expl.F0, &F0));
+  FaceStresses(m, info, c, x, &sxx, &syy, &sxy);
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, F0, sxx, sxy, 0, i, j);
-      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, F0, syy, sxy, 1, i, j);
+      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, F0, sxx, sxy, 0, i, j, NULL);
+      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, F0, syy, sxy, 1, i, j, NULL);
     }
   if (F0) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->expl.F0, &F0));
   if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));
@@ -147,5 +197,55 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_RESIDUAL, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* One EVP subcycle in one sweep: the relaxed stresses from the ghosted iterate, then at each owned face the residual
+ * R and the relaxation's left side D together, U <- U - R / D (evp.c). The same arithmetic as the implicit residual
+ * with the rate (U - U^n)/dt, so the subcycle's fixed point is the implicit step. */
+PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
+{
+  Grid              g = m->grid;
+  DMDALocalInfo     info;
+  const CellField **c;
+  PetscReal        *sxx, *syy, *sxy, alpha_max = m->evp.alpha_max, beta_max = m->evp.beta_max;
+  const FaceField **W = NULL, **Aw = NULL;
+  FaceField       **x, **u;
+  Vec               lu;
+  EVPFace           e = {NULL, 1.0 / m->evp.dt, (PetscBool)(m->opt.solver == SOLVER_AEVP), 0, 0, 0};
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(EV_EVP, 0, 0, 0, 0));
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMGetLocalVector(g->dau, &lu));
+  PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
+  PetscCall(DMDAVecGetArrayRead(g->dau, lu, &x));
+  PetscCall(DMDAVecGetArray(g->dau, U, &u));
+  PetscCall(DMDAVecGetArrayRead(g->dau, m->evp.Un, &e.un));
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  m->evp.relax = PETSC_TRUE;
+  FaceStresses(m, &info, c, x, &sxx, &syy, &sxy);
+  m->evp.relax = PETSC_FALSE;
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      PetscReal r = FaceResidual(m, c, x, NULL, W, Aw, NULL, NULL, sxx, sxy, 0, i, j, &e);
+      u[j][i].u   = x[j][i].u - r / e.d;
+      alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+      r         = FaceResidual(m, c, x, NULL, W, Aw, NULL, NULL, syy, sxy, 1, i, j, &e);
+      u[j][i].v = x[j][i].v - r / e.d;
+      alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+    }
+  m->evp.alpha_max = alpha_max; /* this rank's, reduced at the step's end */
+  m->evp.beta_max  = beta_max;
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, m->evp.Un, &e.un));
+  PetscCall(DMDAVecRestoreArray(g->dau, U, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &x));
+  PetscCall(DMRestoreLocalVector(g->dau, &lu));
+  PetscCall(PetscLogEventEnd(EV_EVP, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
