@@ -2,14 +2,17 @@
 """box2001 beside CICE's EVP: the same box, the same steps from rest, the same machine, the runs alternated.
 
 usage: tools/cice-side-by-side.py --cice-exe PATH --cice-in PATH [--icepic build/icepic] [--sizes 320,640]
-                                  [--steps 6] [--rounds 3] [--work DIR] [--kdyn 1] [--ndte 240]
+                                  [--steps 6] [--rounds 3] [--work DIR] [--kdyn 1] [--ndte 240] [--revised-evp]
+                                  [--icepic-args "-momentum_solver mevp -momentum_evp_subcycles 120"]
 
 CICE is built outside the project (../shared/notes/cice-side-by-side.md gives every step; nothing of CICE is kept
 here): --cice-exe is its executable (serial build), --cice-in the ice_in of its box2001 case at 80^2
 (`cice.setup -g gbox80 -s box2001`). For each size the namelist is that one with nx_global, ny_global, the one block,
 dxrect and dyrect (1280 km over n cells), npt = --steps, no history or restart files, and kdyn (1: EVP with ndte
 subcycles; 3: CICE's Picard VP solver with the case's settings). IcePIC runs options/box2001.opts at -grid_n n
-with its default solver for the same steps. Each round runs every size, CICE then IcePIC, on 1 rank each; the
+with its default solver for the same steps, or with --icepic-args (a solver file or options, such as mEVP's). With
+--revised-evp CICE runs its revised (modified) EVP, revised_evp = .true. with the case's arlx = brlx, the scheme of
+IcePIC's -momentum_solver mevp. Each round runs every size, CICE then IcePIC, on 1 rank each; the
 figures are medians over the rounds:
   CICE: its Dynamics timer a step (Timer 3; the whole run's Total is printed too);
   IcePIC: its run loop a step (the summary's wall_time_s, set-up excluded), which includes the particle cycle,
@@ -34,6 +37,8 @@ steps = int(icepicrun.arg("--steps", "6"))
 rounds = int(icepicrun.arg("--rounds", "3"))
 kdyn = int(icepicrun.arg("--kdyn", "1"))
 ndte = int(icepicrun.arg("--ndte", "240"))
+revised = "--revised-evp" in sys.argv
+icepic_args = icepicrun.arg("--icepic-args", "").split()
 work = os.path.abspath(icepicrun.arg("--work", tempfile.mkdtemp(prefix="cice-side-")))
 if not cice_exe or not cice_in or not os.access(cice_exe, os.X_OK) or not os.path.isfile(cice_in):
     sys.exit("cice-side-by-side: give --cice-exe (an executable CICE) and --cice-in (its box2001 ice_in)")
@@ -43,7 +48,8 @@ def namelist(n):
     text = open(cice_in).read()
     sets = {"nx_global": n, "ny_global": n, "block_size_x": n, "block_size_y": n, "max_blocks": 1,
             "dxrect": f"{1280e5 / n:.6e}", "dyrect": f"{1280e5 / n:.6e}", "npt": steps, "diagfreq": steps, "kdyn": kdyn, "ndte": ndte,
-            "dumpfreq": "'x','x','x','x','x'", "histfreq": "'x','x','x','x','x'"}
+            "dumpfreq": "'x','x','x','x','x'", "histfreq": "'x','x','x','x','x'",
+            "revised_evp": ".true." if revised else ".false."}
     for key, value in sets.items():
         text, k = re.subn(rf"^(\s*{key}\s*=).*$", rf"\g<1> {value}", text, flags=re.M)
         if k != 1:
@@ -73,7 +79,7 @@ def run_cice(n, r):
 def run_icepic(n, r):
     prefix = os.path.join(work, f"icepic_{n}_{r}")
     args = ["-options_file", os.path.join(icepicrun.TOP, "options", "box2001.opts"), "-grid_n", str(n), "-ts_max_time",
-            str(3600 * steps), "-output_fields", "0", "-output_interval", "0", "-icepic_quiet"]
+            str(3600 * steps), "-output_fields", "0", "-output_interval", "0", "-icepic_quiet", *icepic_args]
     res = icepicrun.launch(icepic, 1, args, prefix, timeout=3600)
     s = res.summary or {}
     if res.rc != 0 or s.get("status") != "completed" or s.get("steps") != steps:
@@ -92,15 +98,17 @@ for r in range(rounds):
         rows[n]["s"], rows[n]["ke"] = s, ke
         print(f"round {r + 1}, {n}^2: CICE {c:.3f} s a step (total {tot:.2f} s), IcePIC {t:.3f} s a step", flush=True)
 
-solver = "EVP, ndte %d" % ndte if kdyn == 1 else f"kdyn {kdyn}"
+solver = ("revised EVP" if revised else "EVP") + f", ndte {ndte}" if kdyn == 1 else f"kdyn {kdyn}"
+mine = " ".join(icepic_args) or "default"
 print(f"\nbox2001, the first {steps} steps of 1 h from rest, 1 rank each, medians of {rounds} alternated rounds")
-print(f"| cells | CICE ({solver}): dynamics s a step | IcePIC default: run loop s a step | CICE / IcePIC | "
+print(f"| cells | CICE ({solver}): dynamics s a step | IcePIC ({mine}): run loop s a step | CICE / IcePIC | "
       "IcePIC Newton a step, GMRES a Newton it | kinetic energy at the end: CICE, IcePIC (J) |")
 print("|---|---|---|---|---|---|")
 for n in sizes:
     c, t, s = statistics.median(rows[n]["cice"]), statistics.median(rows[n]["icepic"]), rows[n]["s"]
     newton = s["snes_iterations"] / steps
-    print(f"| {n}^2 | {c:.3f} | {t:.3f} | {c / t:.2f} | {newton:.1f}, {s['ksp_iterations'] / s['snes_iterations']:.1f} | "
+    its = f"{newton:.1f}, {s['ksp_iterations'] / s['snes_iterations']:.1f}" if s["snes_iterations"] else "-"
+    print(f"| {n}^2 | {c:.3f} | {t:.3f} | {c / t:.2f} | {its} | "
           f"{rows[n]['ke']:.4e}, {s['kinetic_energy_J']:.4e} |")
 print(f"\nruns in {work}")
 print(json.dumps({str(n): {k: v for k, v in rows[n].items() if k != "s"} for n in sizes}))

@@ -350,7 +350,13 @@ def report(ridge, rec, rec_times, paper_times, stages, edge, mms, checks):
         L.append(f"- {'pass' if ok else 'FAIL'}: {what}")
     L.append("")
     L.append(FINDINGS)
-    with open(os.path.join(out_dir, "error-vs-runtime.md"), "w") as f:
+    md = os.path.join(out_dir, "error-vs-runtime.md")
+    # the solver families' section is tools/solver-families.py's: kept as it wrote it
+    old = open(md).read() if os.path.exists(md) else ""
+    a, b = old.find("<!-- families"), old.find("<!-- /families -->")
+    if a >= 0 and b >= 0:
+        L += ["", old[a:b] + "<!-- /families -->", ""]
+    with open(md, "w") as f:
         f.write("\n".join(L))
 
 
