@@ -58,7 +58,8 @@ CHECK is one of:
              1000, 5000, 20000) and is within 1e-6 of the largest velocity at the most; the step's implicit VP residual
              in the summary falls with it; 2 ranks give 1 rank's velocities within 1e-12; aEVP's largest alpha is above
              its floor and scales as ctilde sqrt(c); on the ridging test (open water beside the ice) 50 aEVP subcycles end
-             every step within 1e-3 of its drive from the VP solution, beta taking the drag's bound; a run restarted halfway from its checkpoint (which holds the relaxed
+             every step within 1e-3 of its drive from the VP solution, beta taking the drag's bound; mEVP's steps left
+             above their drive on box2001 are counted and warned of; a run restarted halfway from its checkpoint (which holds the relaxed
              stresses) ends bitwise where the continuous run ends on 1 rank, and within 1e-12 on 2; bad values and the
              split scheme are refused naming the option
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
@@ -274,6 +275,16 @@ elif check == "mevp":
                f"aEVP, 50 subcycles, on the ridging test: every step's VP residual at most {s['evp_vp_residual_rel_max']:.2e} of its "
                f"drive (<= 1e-3), with beta up to {s['aevp_beta_max']:.1f} from the drag's bound (alpha up to {s['aevp_alpha_max']:.1f}); "
                f"profile error {100 * s['profile_error_L2_rel']:.2f} %")
+    # a step left far from the VP solution is said: mEVP's 500 subcycles on box2001's first hour (alpha 300 below the
+    # local bound) end above the drive, and the summary warns; the converged aEVP run above does not
+    box = ["-options_file", os.path.join(here, "..", "options", "box2001.opts"), "-ts_max_time", "3600", "-output_fields", "0",
+           "-output_interval", "0"]
+    sb, outb = run(1, "mevp_box", "-momentum_solver", "mevp", "-momentum_evp_subcycles", "500", base=box)
+    _, outr = run(1, "aevp_ridging_text", "-momentum_solver", "aevp", "-momentum_evp_subcycles", "50", base=ridging)
+    check_that(sb["evp_steps_residual_above_drive"] == 1 and "WARNING: 1 of 1 mEVP steps" in outb and "WARNING" not in outr
+               and s["evp_steps_residual_above_drive"] == 0,
+               f"mEVP on box2001's first hour ends at {sb['evp_vp_residual_rel_max']:.2f} times its drive, and the summary warns "
+               "(1 step counted); the converged aEVP ridging run counts none and does not warn")
     # aEVP's alpha is the local bound's: at rest (the first subcycle, where zeta is largest) it scales as ctilde sqrt(c)
     aevp = ["-momentum_solver", "aevp", "-momentum_evp_subcycles", "5"]
     alpha = {}

@@ -62,6 +62,7 @@ PetscErrorCode MomentumEVPStep(Momentum m, PetscReal t0, PetscReal dt)
                (double)t0, (double)m->opt.aevp_c, (double)m->opt.aevp_ctilde, (double)m->opt.aevp_alpha_min);
   m->evp.vp_res_last = m->scale.force_drive > 0 ? rnorm / m->scale.force_drive : rnorm;
   m->evp.vp_res_max  = PetscMax(m->evp.vp_res_max, m->evp.vp_res_last);
+  if (m->evp.vp_res_last > 1.0) m->evp.steps_far++; /* the same on every rank: the norm is global */
   if (m->opt.solver == SOLVER_AEVP) {
     PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &m->evp.alpha_max, 1, MPIU_REAL, MPIU_MAX, m->comm));
     PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &m->evp.beta_max, 1, MPIU_REAL, MPIU_MAX, m->comm));

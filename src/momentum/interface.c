@@ -133,6 +133,7 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
     if (MomentumIsEVP(m)) {
       PetscCall(OutputJSONString(w, "momentum_solver", MomentumSolvers[m->opt.solver]));
       PetscCall(OutputJSONInt(w, "evp_subcycles", m->opt.evp_n));
+      PetscCall(OutputJSONInt(w, "evp_steps_residual_above_drive", m->evp.steps_far));
       if (m->opt.solver == SOLVER_AEVP) {
         PetscCall(OutputJSONReal(w, "aevp_alpha_max", m->evp.alpha_max));
         PetscCall(OutputJSONReal(w, "aevp_beta_max", m->evp.beta_max));
@@ -153,6 +154,16 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
                           " nonlinear (besides the outer ones) and %" PetscInt_FMT " linear iterations\n",
                           m->stats.ninner, m->stats.inner_snes_its, m->stats.inner_ksp_its));
   if (!m->ts) PetscFunctionReturn(0);
+  if (MomentumIsEVP(m) && m->evp.steps_far)
+    PetscCall(
+        PetscPrintf(m->comm,
+                    "  WARNING: %" PetscInt_FMT " of %" PetscInt_FMT " %s steps ended with a VP residual above the step's "
+                    "drive: those steps are far from the viscous-plastic solution. More subcycles (-momentum_evp_subcycles)%s "
+                    "bring them closer (docs/momentum.md, \"Convergence on box2001\")\n",
+                    m->evp.steps_far, steps, m->opt.solver == SOLVER_MEVP ? "mEVP" : "aEVP",
+                    m->opt.solver == SOLVER_MEVP ? ", or alpha = beta above the local stability bound (-momentum_evp_alpha, "
+                                                   "-momentum_evp_beta; -momentum_solver aevp sets them from it),"
+                                                 : ""));
   if (m->opt.solver == SOLVER_AEVP) {
     PetscCall(PetscPrintf(m->comm,
                           "  aEVP: %" PetscInt_FMT " subcycles a step (alpha from each cell's bound, at most %g; beta at most "
@@ -216,6 +227,7 @@ PetscErrorCode MomentumStateItems(Momentum m, StateItem s[], PetscInt *n)
   PetscCall(StateItemAdd(s, n, "speed_drift", PETSC_REAL, &m->scale.speed_drift));
   if (MomentumIsEVP(m)) { /* the summary's figures over the whole run, not the restarted part */
     PetscCall(StateItemAdd(s, n, "evp_vp_residual_rel_max", PETSC_REAL, &m->evp.vp_res_max));
+    PetscCall(StateItemAdd(s, n, "evp_steps_residual_above_drive", PETSC_INT, &m->evp.steps_far));
     PetscCall(StateItemAdd(s, n, "aevp_alpha_max", PETSC_REAL, &m->evp.alpha_max));
     PetscCall(StateItemAdd(s, n, "aevp_beta_max", PETSC_REAL, &m->evp.beta_max));
   }

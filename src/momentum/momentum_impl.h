@@ -82,6 +82,7 @@ struct _n_Momentum {
     PetscReal  dt;               /* the step the subcycles relax toward */
     PetscReal  alpha_max;        /* aevp: the largest alpha of the run (the viscous bound's) */
     PetscReal  beta_max;         /* and the largest beta, the drag's bound included */
+    PetscInt   steps_far;        /* steps whose final iterate's VP residual exceeds the step's drive */
   } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
