@@ -164,21 +164,18 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
                     m->opt.solver == SOLVER_MEVP ? ", or alpha = beta above the local stability bound (-momentum_evp_alpha, "
                                                    "-momentum_evp_beta; -momentum_solver aevp sets them from it),"
                                                  : ""));
-  if (m->opt.solver == SOLVER_AEVP) {
+  if (MomentumIsEVP(m)) {
+    char relax[128]; /* how alpha and beta were set */
+    if (m->opt.solver == SOLVER_AEVP)
+      PetscCall(PetscSNPrintf(relax, sizeof(relax),
+                              "alpha from each cell's bound, at most %g; beta at most %g, the drag's bound included",
+                              (double)m->evp.alpha_max, (double)m->evp.beta_max));
+    else
+      PetscCall(PetscSNPrintf(relax, sizeof(relax), "alpha %g, beta %g", (double)m->opt.evp_alpha, (double)m->opt.evp_beta));
     PetscCall(PetscPrintf(m->comm,
-                          "  aEVP: %" PetscInt_FMT " subcycles a step (alpha from each cell's bound, at most %g; beta at most "
-                          "%g, the drag's bound included); the implicit VP residual of a step's final iterate at most %.3e of "
-                          "the step's drive (the last step's %.3e); kinetic energy %.4e J, rms ice speed %.4g m/s\n",
-                          m->opt.evp_n, (double)m->evp.alpha_max, (double)m->evp.beta_max, (double)m->evp.vp_res_max,
-                          (double)m->evp.vp_res_last, (double)kinetic_energy, (double)rms_ice_speed));
-    PetscFunctionReturn(0);
-  }
-  if (m->opt.solver == SOLVER_MEVP) {
-    PetscCall(PetscPrintf(m->comm,
-                          "  mEVP: %" PetscInt_FMT " subcycles a step (alpha %g, beta %g); the implicit VP residual of a step's "
-                          "final iterate at most %.3e of the step's drive (the last step's %.3e); kinetic energy %.4e J, rms ice "
-                          "speed %.4g m/s\n",
-                          m->opt.evp_n, (double)m->opt.evp_alpha, (double)m->opt.evp_beta, (double)m->evp.vp_res_max,
+                          "  %s: %" PetscInt_FMT " subcycles a step (%s); the implicit VP residual of a step's final iterate at "
+                          "most %.3e of the step's drive (the last step's %.3e); kinetic energy %.4e J, rms ice speed %.4g m/s\n",
+                          m->opt.solver == SOLVER_AEVP ? "aEVP" : "mEVP", m->opt.evp_n, relax, (double)m->evp.vp_res_max,
                           (double)m->evp.vp_res_last, (double)kinetic_energy, (double)rms_ice_speed));
     PetscFunctionReturn(0);
   }
