@@ -13,6 +13,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSc REQUIRED IMPORTED_TARGET PETSc>=3.18)
 # petscviewerhdf5.h includes <hdf5.h>, which lives under the Open MPI flavour of HDF5.
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+# The output's dimension scales (netCDF-4's dimensions, which xarray reads) are HDF5's high-level library.
+find_library(HDF5_HL_LIB NAMES hdf5_hl PATHS ${HDF5_LIBRARY_DIRS} NO_DEFAULT_PATH REQUIRED)
+# Forcing files: netCDF-C built on the same (Open MPI) HDF5 as PETSc (Debian's libnetcdf-mpi-dev); its header is
+# the one under its own prefix.
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf-mpi)
+pkg_get_variable(NETCDF_PREFIX netcdf-mpi prefix)
 find_package(MPI REQUIRED COMPONENTS C)
 find_library(MATH_LIB m)
 
@@ -54,15 +60,18 @@ add_library(icepic_core STATIC
   src/ridging.c
   src/momentum/interface.c
   src/clock.c
+  src/calendar.c
   src/report.c
   src/cycle.c
   src/icepic.c)
 target_include_directories(icepic_core PUBLIC include PRIVATE src)
+target_include_directories(icepic_core BEFORE PRIVATE ${NETCDF_PREFIX}/include)
+target_compile_definitions(icepic_core PRIVATE ICEPIC_VERSION_STRING="${PROJECT_VERSION}")
 # The SPH sums of Eq. 16 (src/interp.c) select each term after computing it, branch-free so that they vectorise; the
 # compiler does so only where a floating-point comparison may not trap. No term can raise an exception the select drops:
 # the exponent is clamped and the smoothing lengths are positive.
 set_source_files_properties(src/interp.c PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
-target_link_libraries(icepic_core PUBLIC PkgConfig::PETSc PkgConfig::HDF5 MPI::MPI_C ${MATH_LIB})
+target_link_libraries(icepic_core PUBLIC PkgConfig::PETSc PkgConfig::NETCDF ${HDF5_HL_LIB} PkgConfig::HDF5 MPI::MPI_C ${MATH_LIB})
 
 add_executable(icepic src/main.c)
 target_link_libraries(icepic PRIVATE icepic_core)

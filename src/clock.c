@@ -6,7 +6,9 @@
  * reading. */
 PetscErrorCode ClockSetFromOptions(MPI_Comm comm, RunClock *c)
 {
-  PetscBool init;
+  PetscBool   init;
+  char        cal[32] = "standard";
+  const char *why     = NULL;
 
   PetscFunctionBeginUser;
   c->dt        = 9.0;
@@ -22,6 +24,24 @@ PetscErrorCode ClockSetFromOptions(MPI_Comm comm, RunClock *c)
   PetscCall(
       PetscOptionsInt("-max_steps", "Maximum number of steps (steps), in [1, 2^31)", NULL, c->max_steps, &c->max_steps, NULL));
   PetscOptionsEnd();
+  c->start_date[0] = 0;
+  PetscOptionsBegin(comm, NULL, "The run's dates", NULL);
+  PetscCall(PetscOptionsString("-start_date",
+                               "Date and time of t = 0 (YYYY-MM-DD[Thh:mm:ss], UTC): places the records of forcing files on the "
+                               "run's clock and dates the output's times; default: none (an undated run)",
+                               NULL, c->start_date, c->start_date, sizeof(c->start_date), &c->dated));
+  PetscCall(PetscOptionsString("-calendar",
+                               "Calendar of -start_date and of every dated file (CF names): standard (= gregorian, from "
+                               "1582-10-15), proleptic_gregorian, noleap (= 365_day), all_leap (= 366_day), 360_day",
+                               NULL, cal, cal, sizeof(cal), NULL));
+  PetscOptionsEnd();
+  PetscCheck(CalendarFromName(cal, &c->calendar), comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -calendar %s: not one of standard, gregorian, proleptic_gregorian, noleap, 365_day, all_leap, 366_day, "
+             "360_day",
+             cal);
+  PetscCheck(!c->dated || CalendarParseDate(c->start_date, c->calendar, &c->start_s, &why), comm, PETSC_ERR_ARG_WRONG,
+             "Option -start_date '%s': %s (YYYY-MM-DD[Thh:mm:ss] in the %s calendar)", c->start_date, why,
+             CalendarTypes[c->calendar]);
   /* the run's clock, its forcing series, tide and outputs start at 0 (or at a checkpoint's time): a TS start time
    * would shift the TS alone */
   PetscCall(PetscOptionsHasName(NULL, NULL, "-ts_init_time", &init));
@@ -53,5 +73,18 @@ PetscErrorCode ClockDestroy(RunClock *c)
 {
   PetscFunctionBeginUser;
   PetscCall(TSDestroy(&c->ts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ClockCFDate(const RunClock *c, char date[], size_t len)
+{
+  size_t n;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(date, c->start_date, len));
+  for (char *p = date; *p; p++)
+    if (*p == 'T') *p = ' ';
+  PetscCall(PetscStrlen(date, &n));
+  if (n && (date[n - 1] == 'Z' || date[n - 1] == 'z')) date[n - 1] = 0;
   PetscFunctionReturn(0);
 }

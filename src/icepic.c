@@ -72,6 +72,11 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(InterpSetFromOptions(ip->interp, ip->grid));
   PetscCall(MomentumSetFromOptions(ip->momentum));
   PetscCall(ClockSetFromOptions(ip->comm, &ip->clock));
+  {
+    char date[sizeof(ip->clock.start_date)];
+    PetscCall(ClockCFDate(&ip->clock, date, sizeof(date)));
+    PetscCall(OutputSetDates(ip->output, ip->clock.dated ? date : NULL, CalendarTypes[ip->clock.calendar]));
+  }
   PetscCall(OutputSetFromOptions(ip->output));
   PetscCall(DiagnosticsSetFromOptions(ip->diag));
   PetscCall(RidgingSetFromOptions(ip->ridging));

@@ -5,6 +5,7 @@
 #include "options.h"
 #include "log.h"
 #include <petscviewerhdf5.h>
+#include <hdf5_hl.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <string.h>
@@ -22,6 +23,7 @@ PetscErrorCode OutputCreate(MPI_Comm comm, Output *output)
   o->enabled   = PETSC_TRUE;
   o->xmf_fd    = -1;
   PetscCall(PetscStrcpy(o->prefix, "icepic"));
+  PetscCall(PetscStrcpy(o->time_units, "s"));
   *output = o;
   PetscFunctionReturn(0);
 }
@@ -74,10 +76,24 @@ static PetscErrorCode CreateFaceDA(Grid g, PetscBool xface, DM *da)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OutputSetDates(Output o, const char start_date[], const char calendar[])
+{
+  PetscFunctionBeginUser;
+  if (start_date) {
+    PetscCall(PetscSNPrintf(o->time_units, sizeof(o->time_units), "seconds since %s", start_date));
+    PetscCall(PetscStrncpy(o->calendar, calendar, sizeof(o->calendar)));
+  } else {
+    PetscCall(PetscStrncpy(o->time_units, "s", sizeof(o->time_units)));
+    o->calendar[0] = 0;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputSetUp(Output o, Grid g)
 {
   PetscFunctionBeginUser;
-  o->next_time = 0.0;
+  o->geographic = g->geographic;
+  o->next_time  = 0.0;
   if (!o->enabled) PetscFunctionReturn(0);
   PetscCall(DMDACreateCompatibleDMDA(g->dac, 1, &o->dascalar));
   PetscCall(CreateFaceDA(g, PETSC_TRUE, &o->daU));
@@ -125,6 +141,191 @@ static PetscErrorCode H5Reopen(Output o)
 static PetscErrorCode XDMFCreate(Output, Grid);
 static PetscErrorCode WriteRank0(Output, const char[], const char[], PetscInt, PetscInt, const PetscReal[], PetscBool);
 
+/* The grid's variables follow netCDF-4's conventions, so that netCDF readers (xarray, ncdump, Panoply) see them with
+ * their dimensions and CF attributes: each dimension is an HDF5 dimension scale of its name (x, y, x_face, y_face and
+ * the unlimited time), attached to the datasets that vary along it. */
+typedef struct {
+  const char *name, *units, *long_name, *standard_name; /* standard_name NULL where CF has none */
+  const char *dims[3];                                  /* the dimension scales, outermost first */
+} CFVariable;
+
+static const CFVariable CF_FIELDS[] = {
+    {"h", "m", "mean ice thickness M / rho_i (ice volume per area of cell)", NULL, {"time", "y", "x"}},
+    {"hi", "m", "ice thickness where there is ice (Eq. 8)", "sea_ice_thickness", {"time", "y", "x"}},
+    {"N", "1", "ice concentration (Eq. 9)", "sea_ice_area_fraction", {"time", "y", "x"}},
+    {"M", "kg m-2", "ice mass per area of cell", "sea_ice_amount", {"time", "y", "x"}},
+    {"U", "m s-1", "ice velocity along x at the x-faces", "sea_ice_x_velocity", {"time", "y", "x_face"}},
+    {"V", "m s-1", "ice velocity along y at the y-faces", "sea_ice_y_velocity", {"time", "y_face", "x"}},
+    {"uc", "m s-1", "ice velocity along x, the mean of the cell's two x-faces", "sea_ice_x_velocity", {"time", "y", "x"}},
+    {"vc", "m s-1", "ice velocity along y, the mean of the cell's two y-faces", "sea_ice_y_velocity", {"time", "y", "x"}},
+};
+static const CFVariable CF_LAND = {"land", "1", "land mask: 1 on land, 0 at sea", NULL, {"y", "x", NULL}};
+
+#define H5Call(call, what) PetscCheck((call) >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 could not %s", what)
+
+/* A text attribute of a dataset, replaced if there is one (a fixed-length string: netCDF's text) */
+static PetscErrorCode TextAttribute(Output o, const char path[], const char name[], const char value[])
+{
+  hid_t fid;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerHDF5GetFileId(o->h5, &fid));
+  if (H5Aexists_by_name(fid, path, name, H5P_DEFAULT) > 0)
+    H5Call(H5Adelete_by_name(fid, path, name, H5P_DEFAULT), "replace an attribute");
+  PetscCall(PetscViewerHDF5WriteAttribute(o->h5, path, name, PETSC_STRING, value));
+  PetscFunctionReturn(0);
+}
+
+/* The variable's CF attributes, and its dimension scales attached in order (collective: HDF5 metadata). */
+static PetscErrorCode DescribeVariable(Output o, const char path[], const CFVariable *v)
+{
+  hid_t fid, did;
+
+  PetscFunctionBeginUser;
+  PetscCall(TextAttribute(o, path, "units", v->units));
+  PetscCall(TextAttribute(o, path, "long_name", v->long_name));
+  if (v->standard_name) PetscCall(TextAttribute(o, path, "standard_name", v->standard_name));
+  { /* a field at the cell centres of a geographic grid has its longitudes and latitudes */
+    PetscInt nd = 0;
+    while (nd < 3 && v->dims[nd]) nd++;
+    if (o->geographic && nd >= 2 && !strcmp(v->dims[nd - 1], "x") && !strcmp(v->dims[nd - 2], "y"))
+      PetscCall(TextAttribute(o, path, "coordinates", "lat lon"));
+  }
+  PetscCall(PetscViewerHDF5GetFileId(o->h5, &fid));
+  H5Call(did = H5Dopen2(fid, path, H5P_DEFAULT), "open a dataset");
+  for (PetscInt k = 0; k < 3 && v->dims[k]; k++) {
+    hid_t sid = H5Dopen2(fid, v->dims[k], H5P_DEFAULT);
+    H5Call(sid, "open a dimension scale");
+    H5Call(H5DSattach_scale(did, sid, (unsigned)k), "attach a dimension scale");
+    H5Call(H5Dclose(sid), "close a dimension scale");
+  }
+  H5Call(H5Dclose(did), "close a dataset");
+  PetscFunctionReturn(0);
+}
+
+/* A 1D dataset of rank 0's n values, left open (did). Written by HDF5 directly, not by VecView(), which flushes the
+ * file after each dataset: a flush that fails on one rank (a full disk) can leave the others waiting inside HDF5. */
+static PetscErrorCode WriteVector(Output o, const char name[], PetscInt n, const PetscReal v[], hid_t *did)
+{
+  hid_t       fid, fs, ms;
+  hsize_t     len = (hsize_t)n;
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  PetscCall(PetscViewerHDF5GetFileId(o->h5, &fid));
+  H5Call(fs = H5Screate_simple(1, &len, NULL), "make a dataspace");
+  H5Call(ms = H5Screate_simple(1, &len, NULL), "make a dataspace");
+  H5Call(*did = H5Dcreate2(fid, name, H5T_NATIVE_DOUBLE, fs, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create a dataset");
+  if (rank) {
+    H5Call(H5Sselect_none(fs), "select nothing");
+    H5Call(H5Sselect_none(ms), "select nothing");
+  }
+  H5Call(H5Dwrite(*did, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v), "write a dataset");
+  H5Call(H5Sclose(ms), "close a dataspace");
+  H5Call(H5Sclose(fs), "close a dataspace");
+  PetscFunctionReturn(0);
+}
+
+/* A 1D coordinate variable on rank 0's values, made the dimension scale of its name. */
+static PetscErrorCode WriteAxis(Output o, const char name[], PetscInt n, const PetscReal v[], const char units[],
+                                const char long_name[], const char standard_name[], const char axis[])
+{
+  hid_t did;
+
+  PetscFunctionBeginUser;
+  PetscCall(WriteVector(o, name, n, v, &did));
+  H5Call(H5DSset_scale(did, name), "make a dimension scale");
+  H5Call(H5Dclose(did), "close a coordinate");
+  PetscCall(TextAttribute(o, name, "units", units));
+  PetscCall(TextAttribute(o, name, "long_name", long_name));
+  if (standard_name) PetscCall(TextAttribute(o, name, "standard_name", standard_name));
+  if (axis) PetscCall(TextAttribute(o, name, "axis", axis));
+  PetscFunctionReturn(0);
+}
+
+/* The coordinates of the cell centres and faces (m), the empty unlimited time axis, the geographic grid's longitude
+ * and latitude (which its local projection makes functions of x and y alone), and the file's CF attributes. */
+static PetscErrorCode WriteCoordinates(Output o, Grid g)
+{
+  const PetscInt n = PetscMax(g->nx, g->ny) + 1;
+  PetscReal     *c;
+  hid_t          fid, sp, dcpl, did;
+  hsize_t        zero = 0, unlim = H5S_UNLIMITED, chunk = 512;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(n, &c));
+  for (PetscInt i = 0; i < g->nx; i++) c[i] = (i + 0.5) * g->dx;
+  PetscCall(WriteAxis(o, "x", g->nx, c, "m", "x of the cell centres (east)", "projection_x_coordinate", "X"));
+  for (PetscInt j = 0; j < g->ny; j++) c[j] = (j + 0.5) * g->dy;
+  PetscCall(WriteAxis(o, "y", g->ny, c, "m", "y of the cell centres (north)", "projection_y_coordinate", "Y"));
+  for (PetscInt i = 0; i <= g->nx; i++) c[i] = i * g->dx;
+  PetscCall(WriteAxis(o, "x_face", g->nx + 1, c, "m", "x of the x-faces (the points of U)", "projection_x_coordinate", NULL));
+  for (PetscInt j = 0; j <= g->ny; j++) c[j] = j * g->dy;
+  PetscCall(WriteAxis(o, "y_face", g->ny + 1, c, "m", "y of the y-faces (the points of V)", "projection_y_coordinate", NULL));
+  if (g->geographic) { /* x = R cos(phi0) (lon - lon_w), y = R (lat - lat_s) */
+    const CFVariable lon = {"lon", "degrees_east", "longitude of the cell centres", "longitude", {"x", NULL, NULL}};
+    const CFVariable lat = {"lat", "degrees_north", "latitude of the cell centres", "latitude", {"y", NULL, NULL}};
+    for (PetscInt i = 0; i < g->nx; i++) c[i] = g->lon_w + (g->lon_e - g->lon_w) * (i + 0.5) / g->nx;
+    PetscCall(WriteVector(o, "lon", g->nx, c, &did));
+    H5Call(H5Dclose(did), "close a coordinate");
+    PetscCall(DescribeVariable(o, "lon", &lon));
+    for (PetscInt j = 0; j < g->ny; j++) c[j] = g->lat_s + (g->lat_n - g->lat_s) * (j + 0.5) / g->ny;
+    PetscCall(WriteVector(o, "lat", g->ny, c, &did));
+    H5Call(H5Dclose(did), "close a coordinate");
+    PetscCall(DescribeVariable(o, "lat", &lat));
+  }
+  PetscCall(PetscFree(c));
+  PetscCall(PetscViewerHDF5GetFileId(o->h5, &fid));
+  H5Call(sp = H5Screate_simple(1, &zero, &unlim), "make a dataspace");
+  H5Call(dcpl = H5Pcreate(H5P_DATASET_CREATE), "make a property list");
+  H5Call(H5Pset_chunk(dcpl, 1, &chunk), "set a chunk size");
+  H5Call(did = H5Dcreate2(fid, "time", H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create the time axis");
+  H5Call(H5DSset_scale(did, "time"), "make a dimension scale");
+  H5Call(H5Dclose(did), "close the time axis");
+  H5Call(H5Pclose(dcpl), "close a property list");
+  H5Call(H5Sclose(sp), "close a dataspace");
+  PetscCall(TextAttribute(o, "time", "units", o->time_units));
+  PetscCall(TextAttribute(o, "time", "long_name", "simulated time of the record"));
+  PetscCall(TextAttribute(o, "time", "standard_name", "time"));
+  PetscCall(TextAttribute(o, "time", "axis", "T"));
+  if (o->calendar[0]) PetscCall(TextAttribute(o, "time", "calendar", o->calendar));
+  PetscCall(TextAttribute(o, "/", "Conventions", "CF-1.8"));
+  PetscCall(TextAttribute(o, "/", "title", "IcePIC sea-ice dynamics: grid fields at the output times"));
+  PetscCall(TextAttribute(o, "/", "source",
+                          "IcePIC " ICEPIC_VERSION_STRING
+                          ", the modified particle-in-cell method of Wang, Ji, Shen and Yue (2005)"));
+  PetscFunctionReturn(0);
+}
+
+/* The record's time appended to the time axis (rank 0 writes the value; the extent is collective). */
+static PetscErrorCode WriteTime(Output o, PetscReal t)
+{
+  hid_t       fid, did, fs, ms;
+  hsize_t     n = (hsize_t)o->count + 1, at = (hsize_t)o->count, one = 1;
+  PetscMPIInt rank;
+  double      v = (double)t;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(o->comm, &rank));
+  PetscCall(PetscViewerHDF5GetFileId(o->h5, &fid));
+  H5Call(did = H5Dopen2(fid, "time", H5P_DEFAULT), "open the time axis");
+  H5Call(H5Dset_extent(did, &n), "extend the time axis");
+  H5Call(fs = H5Dget_space(did), "get a dataspace");
+  H5Call(ms = H5Screate_simple(1, &one, NULL), "make a dataspace");
+  if (rank == 0)
+    H5Call(H5Sselect_hyperslab(fs, H5S_SELECT_SET, &at, NULL, &one, NULL), "select a record");
+  else {
+    H5Call(H5Sselect_none(fs), "select nothing");
+    H5Call(H5Sselect_none(ms), "select nothing");
+  }
+  H5Call(H5Dwrite(did, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, &v), "write a time");
+  H5Call(H5Sclose(ms), "close a dataspace");
+  H5Call(H5Sclose(fs), "close a dataspace");
+  H5Call(H5Dclose(did), "close the time axis");
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputOpen(Output o, Grid g)
 {
   char           name[PETSC_MAX_PATH_LEN + 8];
@@ -154,14 +355,12 @@ PetscErrorCode OutputOpen(Output o, Grid g)
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "dy", PETSC_REAL, &g->dy);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "lx", PETSC_REAL, &g->lx);
   if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "ly", PETSC_REAL, &g->ly);
-  if (!ierr) ierr = PetscViewerHDF5PushGroup(o->h5, "/fields");
-  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &o->count);
-  if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "steps", PETSC_INT, &o->count);
   if (!ierr && g->land) { /* a scene without land writes no mask */
     PetscReal *land = NULL;
     ierr            = PetscMalloc1(g->nx * g->ny, &land);
     for (PetscInt c = 0; !ierr && c < g->nx * g->ny; c++) land[c] = g->land[c] ? 1.0 : 0.0;
-    if (!ierr) ierr = WriteRank0(o, "/grid", "land", g->nx * g->ny, g->nx, land, PETSC_TRUE);
+    if (!ierr) ierr = WriteRank0(o, "/", "land", g->nx * g->ny, g->nx, land, PETSC_TRUE);
     {
       PetscErrorCode freed = PetscFree(land); /* on the failure path too; the error handler pushed above stays */
       if (!ierr) ierr = freed;
@@ -282,14 +481,14 @@ static PetscErrorCode XDMFAppend(Output o, Grid g, PetscInt k, PetscReal t)
                         "<DataItem ItemType=\"HyperSlab\" Dimensions=\"1 %" PetscInt_FMT " %" PetscInt_FMT
                         "\"><DataItem Dimensions=\"3 3\" Format=\"XML\">%" PetscInt_FMT " 0 0 1 1 1 1 %" PetscInt_FMT
                         " %" PetscInt_FMT "</DataItem><DataItem Dimensions=\"%" PetscInt_FMT " %" PetscInt_FMT " %" PetscInt_FMT
-                        "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/fields/%s</DataItem></DataItem>",
+                        "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/%s</DataItem></DataItem>",
                         g->ny, g->nx, k, g->ny, g->nx, k + 1, g->ny, g->nx, base, vec ? cell[4 + c] : cell[a]);
       if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "%s</Attribute>\n", vec ? "</DataItem>" : "");
     }
-    if (g->land && len < sizeof(rec)) /* the mask of the file's /grid, written once: every step names it */
+    if (g->land && len < sizeof(rec)) /* the mask, written once: every step names it */
       len += snprintf(rec + len, sizeof(rec) - len,
                       "<Attribute Name=\"land\" Center=\"Cell\"><DataItem Dimensions=\"1 %" PetscInt_FMT " %" PetscInt_FMT
-                      "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/grid/land</DataItem></Attribute>\n",
+                      "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/land</DataItem></Attribute>\n",
                       g->ny, g->nx, base);
     if (len < sizeof(rec)) len += snprintf(rec + len, sizeof(rec) - len, "</Grid>\n");
     PetscCheck(len + sizeof(XDMF_CLOSE) < sizeof(rec), PETSC_COMM_SELF, PETSC_ERR_PLIB, "XDMF record of %zu bytes too long", len);
@@ -334,7 +533,7 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
   PetscFunctionBeginUser;
 
   PetscCall(H5Reopen(o));
-  PetscCall(PetscViewerHDF5PushGroup(o->h5, "/fields"));
+  PetscCall(PetscViewerHDF5PushGroup(o->h5, "/"));
   PetscCall(PetscViewerHDF5PushTimestepping(o->h5));
   PetscCall(PetscViewerHDF5SetTimestep(o->h5, o->count));
   for (PetscInt k = 0; k < 3; k++) {
@@ -381,7 +580,15 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
   PetscCall(VecView(o->vc, o->h5));
   PetscCall(PetscViewerHDF5PopTimestepping(o->h5));
   PetscCall(PetscViewerHDF5PopGroup(o->h5));
-  PetscCall(WriteRank0(o, "/fields", "time", 1, 1, &t, PETSC_FALSE)); /* each record's own time (s) */
+  /* The coordinates and the CF description come with the first step, after its fields, not at the file's creation:
+   * on a nearly full disk the fields' data, which every rank writes, is then what fails first, on every rank. */
+  if (o->count == 0) PetscCall(WriteCoordinates(o, g));
+  PetscCall(WriteTime(o, t)); /* each record's own time */
+  if (o->count == 0) {        /* the datasets exist now: their dimensions and attributes, once */
+    for (size_t k = 0; k < sizeof(CF_FIELDS) / sizeof(CF_FIELDS[0]); k++)
+      PetscCall(DescribeVariable(o, CF_FIELDS[k].name, &CF_FIELDS[k]));
+    if (g->land) PetscCall(DescribeVariable(o, "land", &CF_LAND));
+  }
 
   if (o->particles) {
     PetscCall(PetscSNPrintf(group, sizeof(group), "/particles/step%04" PetscInt_FMT, o->count));
@@ -426,10 +633,8 @@ PetscErrorCode OutputEndStep(Output o, Grid g, PetscReal t)
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
   ierr  = H5Reopen(o);
-  if (!ierr) ierr = PetscViewerHDF5PushGroup(o->h5, "/fields");
-  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "time_last", PETSC_REAL, &t);
-  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, NULL, "steps", PETSC_INT, &steps);
-  if (!ierr) ierr = PetscViewerHDF5PopGroup(o->h5);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "time_last", PETSC_REAL, &t);
+  if (!ierr) ierr = PetscViewerHDF5WriteAttribute(o->h5, "/", "steps", PETSC_INT, &steps);
   if (!ierr) ierr = PetscViewerDestroy(&o->h5); /* flushes and closes: whole on disk until the next output */
   PetscCall(PetscPopErrorHandler());
   if (ierr) PetscCall(HDF5Failed(o, ierr, errno, "write a step to"));

@@ -12,6 +12,8 @@ typedef struct _n_Output *Output; /* the body: src/output_impl.h */
 PETSC_INTERN PetscErrorCode OutputCreate(MPI_Comm, Output *);
 PETSC_INTERN PetscErrorCode OutputSetFromOptions(Output);
 PETSC_INTERN PetscErrorCode OutputSetUp(Output, Grid);
+/* The time axis's units: seconds since start_date in calendar (CF names), or plain seconds with start_date NULL. */
+PETSC_INTERN PetscErrorCode OutputSetDates(Output, const char start_date[], const char calendar[]);
 /* Creates the HDF5 file, marked status "running", and an empty XDMF index. Called once the options are known to be
  * valid and the run starts, so that a mistyped option or -help never truncates an earlier run's files. The earlier
  * run's P.xmf and P.h5 go first, and the new file takes its name only once it is marked: a kill leaves either no HDF5

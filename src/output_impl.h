@@ -17,8 +17,11 @@ struct _n_Output {
   Vec         s, su, sv, uc, vc;
   PetscInt    count; /* whole output steps in the file */
   PetscReal   next_time;
-  int         xmf_fd;  /* rank 0: the XDMF index, appended in place */
-  long        xmf_end; /* rank 0: where the closing tags begin, overwritten by the next step */
+  int         xmf_fd;         /* rank 0: the XDMF index, appended in place */
+  long        xmf_end;        /* rank 0: where the closing tags begin, overwritten by the next step */
+  PetscBool   geographic;     /* the grid's longitudes and latitudes are written beside x and y */
+  char        time_units[96]; /* CF units of the time axis: "seconds since" the start date, or "s" for an undated run */
+  char        calendar[32];   /* CF calendar of a dated run; empty for an undated one */
 };
 
 #endif

@@ -115,6 +115,10 @@ set_tests_properties(solver_files PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 9
 add_test(NAME reader COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-reader.py $<TARGET_FILE:icepic>
                              ${CMAKE_CURRENT_BINARY_DIR}/reader)
 set_tests_properties(reader PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
+# The output through xarray and ncdump (netCDF-4 dimensions, CF attributes), 1 and 2 ranks
+add_test(NAME output_cf COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-cf-output.py $<TARGET_FILE:icepic>
+                                ${CMAKE_CURRENT_BINARY_DIR}/output_cf)
+set_tests_properties(output_cf PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # The XDMF index through VTK's XDMF reader (ParaView's), with VTK from PyPI in a venv; skipped (77) where it cannot be installed
 add_test(NAME xdmf_vtk COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-xdmf-vtk.py $<TARGET_FILE:icepic>
                                ${CMAKE_CURRENT_BINARY_DIR}/xdmf_vtk)

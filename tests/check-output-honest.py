@@ -8,7 +8,7 @@ usage: check-output-honest.py ICEPIC WORKDIR
   file and "No space left on device", for the JSON summary alone and for the HDF5 fields.
 - A run killed with SIGKILL, at several moments after it started (a kill during its set-up, before the options are
   checked, leaves the earlier run's files as they were), leaves an HDF5 file with whole steps (every field holds at least the
-  /fields@steps records), marked status "running" and complete 0, a valid XDMF index listing no step the HDF5 file
+  @steps records), marked status "running" and complete 0, a valid XDMF index listing no step the HDF5 file
   does not hold whole, and a summary that does not say "completed", even over an earlier completed run's summary.
 - A run stopped mid-way by a failed check (exit 77) marks its summary and its HDF5 file "failed", with the code and
   the message.
@@ -37,6 +37,7 @@ subprocess.run(["umount", os.path.join(work, "full")], capture_output=True)
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 opts = os.path.join(icepicrun.TOP, "options")
+GRID_RECORDS = ("time", "h", "hi", "N", "M", "U", "V", "uc", "vc")  # the datasets that grow a record an output step
 RIDGING = ["-options_file", os.path.join(opts, "ridging.opts"), "-options_file", os.path.join(opts, "ridging-fast.opts")]
 BASIN = ["-options_file", os.path.join(opts, "basin.opts")]
 
@@ -61,7 +62,7 @@ before = digests(prefix)
 check_that(s["status"] == "completed" and {"y.h5", "y.xmf", "y.json", "y_profile.csv", "y_history.csv"} <= set(before),
            f"a completed ridging run leaves {', '.join(before)}")
 with h5py.File(prefix + ".h5") as f:
-    st, co, ws = f.attrs.get("status", b"(none)").decode(), f.attrs.get("complete"), f["fields"].attrs.get("steps")
+    st, co, ws = f.attrs.get("status", b"(none)").decode(), f.attrs.get("complete"), f.attrs.get("steps")
     check_that(st == "completed" and co == 1 and ws == s["output_steps"],
                f"its HDF5 file says status {st}, complete {co}, {ws} whole steps ({s['output_steps']} in the summary)")
 r = icepicrun.launch(icepic, 2, [*RIDGING, "-wind_sped", "10"], prefix)
@@ -149,15 +150,15 @@ for listed_before, extra in ((0, 0.0), (1, 0.15), (8, 0.3)):
     if listed_before == 0 and not os.path.exists(prefix + ".xmf"):
         # killed between removing the earlier run's index and its HDF5 file: that file is whole and says what it is
         with h5py.File(prefix + ".h5", "r") as f:
-            steps, status = int(f["fields"].attrs.get("steps", -1)), f.attrs.get("status", b"(none)").decode()
+            steps, status = int(f.attrs.get("steps", -1)), f.attrs.get("status", b"(none)").decode()
         check_that(s["status"] == "running" and status in ("running", "completed") and steps >= 0,
                    f"SIGKILL at once: summary {s['status']}, no index, and an HDF5 file of {steps} whole steps marked {status}")
         continue
     with h5py.File(prefix + ".h5", "r") as f:
-        steps = int(f["fields"].attrs.get("steps", -1))
-        lengths = {n: f["fields"][n].shape[0] for n in f["fields"]}
+        steps = int(f.attrs.get("steps", -1))
+        lengths = {n: f[n].shape[0] for n in GRID_RECORDS if n in f}  # the time axis and the fields, by record
         for n in lengths:
-            f["fields"][n][:steps]
+            f[n][:steps]
         status, complete = f.attrs.get("status", b"(none)").decode(), f.attrs.get("complete")
     try:
         listed = xmf_steps(prefix + ".xmf")

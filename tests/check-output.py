@@ -24,26 +24,26 @@ for key in ["steps", "simulated_time_s", "wall_time_s", "ranks", "particles", "m
 with h5py.File(prefix + ".h5", "r") as f:
     nx, ny = int(f.attrs["nx"]), int(f.attrs["ny"])
     dx, dy = float(f.attrs["dx"]), float(f.attrs["dy"])
-    nt = f["/fields/h"].shape[0]
+    nt = f["/h"].shape[0]
     check(nt == summary["output_steps"], f"{nt} output steps in HDF5, as the summary says")
     for name in ["h", "hi", "N", "M", "uc", "vc"]:
-        check(f["/fields/" + name].shape == (nt, ny, nx), f"/fields/{name} has shape (steps, ny, nx)")
-    check(f["/fields/U"].shape == (nt, ny, nx + 1), "/fields/U has shape (steps, ny, nx+1)")
-    check(f["/fields/V"].shape == (nt, ny + 1, nx), "/fields/V has shape (steps, ny+1, nx)")
-    times = f["/fields/time"][:].reshape(-1)
-    check(times.shape == (nt,) and times[0] == 0 and np.all(np.diff(times) > 0), "/fields/time holds each record's time, rising")
+        check(f["/" + name].shape == (nt, ny, nx), f"/{name} has shape (steps, ny, nx)")
+    check(f["/U"].shape == (nt, ny, nx + 1), "/U has shape (steps, ny, nx+1)")
+    check(f["/V"].shape == (nt, ny + 1, nx), "/V has shape (steps, ny+1, nx)")
+    times = f["/time"][:].reshape(-1)
+    check(times.shape == (nt,) and times[0] == 0 and np.all(np.diff(times) > 0), "/time holds each record's time, rising")
     check(abs(times[-1] - summary["simulated_time_s"]) <= 1e-9 * summary["simulated_time_s"], "the last record is at the end time")
-    check(float(f["fields"].attrs["time_last"]) == times[-1], "/fields@time_last is the last record's time")
-    M = f["/fields/M"][-1]
+    check(float(f.attrs["time_last"]) == times[-1], "@time_last is the last record's time")
+    M = f["/M"][-1]
     mass = M.sum() * dx * dy
     rel = abs(mass - summary["mass_final_kg"]) / summary["mass_final_kg"]
     check(rel < 1e-12, f"grid mass of the last step equals the particle mass (relative difference {rel:.1e} < 1e-12)")
-    h = f["/fields/h"][-1]
+    h = f["/h"][-1]
     check(np.allclose(h, M / summary["ice_density_kg_m3"], rtol=1e-14, atol=0), "h = M / rho_i")
     check(abs(h.max() - summary["max_mean_thickness_m"]) <= 1e-12 * h.max(), "max mean thickness matches the summary")
-    check(np.all(np.isfinite(f["/fields/U"][-1])) and np.all(np.isfinite(f["/fields/V"][-1])), "velocities are finite")
-    U = f["/fields/U"][-1]
-    V = f["/fields/V"][-1]
+    check(np.all(np.isfinite(f["/U"][-1])) and np.all(np.isfinite(f["/V"][-1])), "velocities are finite")
+    U = f["/U"][-1]
+    V = f["/V"][-1]
     check(np.all(U[:, 0] == 0) and np.all(U[:, -1] == 0), "U is zero on the closed west and east walls")
     check(np.all(V[0, :] == 0) and np.all(V[-1, :] == 0), "V is zero on the closed south and north walls")
     steps = sorted(k for k in f["/particles"].keys())

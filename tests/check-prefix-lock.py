@@ -54,7 +54,7 @@ for n in (1, 2):
 rest = first.communicate()[0]
 check_that(first.returncode == 0, f"the first run completed (exit {first.returncode})")
 with h5py.File(prefix + ".h5") as f:
-    times = f["/fields/time"][:].ravel()
+    times = f["/time"][:].ravel()
     groups = len(f["particles"].keys())
     st = f.attrs["status"].decode()
 check_that(np.array_equal(times, np.arange(0, 14401, 1800)) and groups == 9 and st == "completed",

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """tools/icepic_read.py against the file it reads: a basin run killed at no point, then the same file with a ragged
-last step (records beyond /fields@steps, as a killed run leaves them), which the reader must leave out.
+last step (records beyond the root's steps, as a killed run leaves them), which the reader must leave out.
 
 usage: check-reader.py ICEPIC WORKDIR
 """
@@ -26,8 +26,8 @@ check_that(run.steps == 4 and run.status == "completed" and run.complete, f"{run
 check_that(np.allclose(run.times, [0, 600, 1200, 1800]), f"the records' times {list(run.times)} s")
 h = run.field("h")
 with h5py.File(prefix + ".h5", "r") as f:
-    check_that(np.array_equal(h, f["/fields/h"][:]) and h.shape == (4, run.ny, run.nx), f"h as stored, shape {h.shape}")
-    check_that(np.array_equal(run.field("U", -1), f["/fields/U"][-1]), "the last step's U as stored")
+    check_that(np.array_equal(h, f["/h"][:]) and h.shape == (4, run.ny, run.nx), f"h as stored, shape {h.shape}")
+    check_that(np.array_equal(run.field("U", -1), f["/U"][-1]), "the last step's U as stored")
 x, y = run.coords("U")
 check_that(len(x) == run.nx + 1 and x[0] == 0 and x[-1] == run.lx and np.isclose(y[0], run.dy / 2),
            "U's points: x-faces from 0 to lx, rows at the cell centres")
@@ -40,14 +40,14 @@ check_that(abs(p["mass"].sum() - s["mass_final_kg"]) <= 1e-12 * s["mass_final_kg
 check_that(run.summary is not None and run.summary["status"] == "completed", "the summary comes with it")
 check_that(run.land is None, "the basin has no land, and no mask")
 
-# a ragged last step: one more record of every field than /fields@steps says is whole
+# a ragged last step: one more record of every field than the root's steps says is whole
 ragged = os.path.join(work, "ragged")
 shutil.copy(prefix + ".h5", ragged + ".h5")
 with h5py.File(ragged + ".h5", "r+") as f:
-    f["fields"].attrs["steps"] = 3
+    f.attrs["steps"] = 3
 r2 = icepic_read.open_run(ragged)
 check_that(r2.steps == 3 and r2.field("h").shape[0] == 3 and len(r2.times) == 3 and len(r2.particle_steps) == 3,
-           "records beyond /fields@steps are left out (3 whole of 4 written)")
+           "records beyond the root's steps are left out (3 whole of 4 written)")
 try:
     r2.field("h", 3)
     check_that(False, "step 3 of 3 whole steps is refused")

@@ -207,10 +207,10 @@ for k, wait in enumerate((1.5, 4.0)):
         time.sleep(0.1)
     icepicrun.kill_session(proc, signal.SIGKILL)
     with h5py.File(prefix + ".h5", "r") as f:
-        fields = {n: f["fields"][n].shape[0] for n in f["fields"]}
-        whole = min(fields.values())
+        fields = {n: f[n].shape[0] for n in ("time", "h", "hi", "N", "M", "U", "V", "uc", "vc") if n in f}
+        whole = min(fields.values(), default=0)
         for n in fields:
-            f["fields"][n][:whole]
+            f[n][:whole]
         groups = [g for g in f["particles"] if all(n in f["particles"][g] for n in ("position", "mass", "h0", "N"))]
         for g in groups:
             f["particles"][g]["mass"][()]

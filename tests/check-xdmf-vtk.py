@@ -48,10 +48,10 @@ def check(ok, what):
     fails += not ok
 with h5py.File(prefix + ".h5", "r") as f:
     lx, ly, nx, ny = float(f.attrs["lx"]), float(f.attrs["ly"]), int(f.attrs["nx"]), int(f.attrs["ny"])
-    times = f["/fields/time"][:].reshape(-1)
-    fields = {n: f["/fields/" + n][:] for n in ("h", "hi", "N", "M", "uc", "vc")}
-    land = f["/grid/land"][:] if "/grid/land" in f else None
-check(land is not None and land.sum() == nx * ny - (nx - 4) * (ny - 4), "the HDF5 file holds the land rim in /grid/land")
+    times = f["/time"][:].reshape(-1)
+    fields = {n: f["/" + n][:] for n in ("h", "hi", "N", "M", "uc", "vc")}
+    land = f["/land"][:] if "/land" in f else None
+check(land is not None and land.sum() == nx * ny - (nx - 4) * (ny - 4), "the HDF5 file holds the land rim in /land")
 r = vtk.vtkXdmfReader()
 r.SetFileName(prefix + ".xmf")
 r.UpdateInformation()
@@ -73,13 +73,13 @@ for k, t in enumerate(ts or []):
     check(same and same_v, f"step {k} at t = {t:g} s: h, hi, N, M, uc, vc and the velocity vector equal the HDF5 file's")
     got = cd.GetArray("land")
     check(got is not None and land is not None and np.array_equal(vtk_to_numpy(got), land.reshape(-1)),
-          f"step {k}: the land mask equals the HDF5 file's /grid/land")
+          f"step {k}: the land mask equals the HDF5 file's /land")
 r = vtk.vtkXdmfReader()
 r.SetFileName(sea + ".xmf")
 r.Update()
 cd = r.GetOutputDataObject(0).GetCellData()
 with h5py.File(sea + ".h5", "r") as f:
-    check(cd.GetArray("land") is None and "grid" not in f, "a scene without land has no mask, in the index or the file")
+    check(cd.GetArray("land") is None and "land" not in f, "a scene without land has no mask, in the index or the file")
 sys.exit(1 if fails else 0)
 '''
 sys.exit(subprocess.run([py, "-c", CHECK, prefix, sea]).returncode)

@@ -10,8 +10,10 @@ particles of each step, and the summary P.json.
     p = run.particles(-1)                         # dict of arrays of the last step's particles, and its "time"
     land = run.land                               # (ny, nx) booleans, True on land; None for a scene without land
 
-Only whole output steps are returned: a run killed while writing leaves records beyond /fields@steps, which
-belong to a step it did not finish. The layout is the README's ("Output (HDF5 layout)").
+Only whole output steps are returned: a run killed while writing leaves records beyond the root's `steps`
+attribute, which belong to a step it did not finish. Files written before 2026-12-24 kept the grid fields in /fields;
+they read the same. xarray reads the file too (`xarray.open_dataset("P.h5")`, netCDF-4 conventions), but sees every
+record, whole or not. The layout is the README's ("Output (HDF5 layout)").
 
 As a script, `tools/icepic_read.py PREFIX` prints what the file holds.
 """
@@ -36,15 +38,18 @@ class Run:
             self.lx, self.ly = float(a["lx"]), float(a["ly"])
             self.status = a["status"].decode() if "status" in a else None
             self.complete = bool(a.get("complete", 0))
-            self.steps = int(f["fields"].attrs.get("steps", 0))
-            self.names = sorted(n for n in f["fields"] if n != "time")
-            if "time" in f["fields"]:
-                self.times = f["fields"]["time"][: self.steps].reshape(-1).astype(float)
+            self.group = "fields" if "fields" in f else "/"  # the grid fields sat in /fields before 2026-12-24
+            g = f[self.group]
+            self.steps = int(g.attrs.get("steps", 0))
+            self.names = sorted(n for n in g if isinstance(g[n], h5py.Dataset) and g[n].ndim == 3)
+            if "time" in g:
+                self.times = g["time"][: self.steps].reshape(-1).astype(float)
             else:  # files written before the records carried their times: the particle groups', if any
                 groups = sorted(f["particles"].keys())[: self.steps] if "particles" in f else []
                 self.times = np.array([float(f["particles"][g].attrs["time"]) for g in groups]) if groups else None
             self.particle_steps = sorted(f["particles"].keys())[: self.steps] if "particles" in f else []
-            self.land = f["grid"]["land"][:] > 0.5 if "grid" in f and "land" in f["grid"] else None
+            mask = f["land"] if "land" in f else f["grid"]["land"] if "grid" in f and "land" in f["grid"] else None
+            self.land = mask[:] > 0.5 if mask is not None else None
         self.summary = None
         if os.path.exists(prefix + ".json"):
             with open(prefix + ".json") as s:
@@ -53,7 +58,7 @@ class Run:
     def field(self, name, step=None):
         """The whole steps of field name, (steps, rows, columns); or one step (negative from the end)."""
         with h5py.File(self.path, "r") as f:
-            d = f["fields"][name]
+            d = f[self.group][name]
             if step is None:
                 return d[: self.steps]
             k = step if step >= 0 else self.steps + step

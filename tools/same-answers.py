@@ -68,6 +68,30 @@ def h5_items(path):
     return items
 
 
+# The grid fields moved from /fields to the root on 2026-12-24, with netCDF-4 dimension scales and CF attributes: a
+# file of either layout is compared by its fields, and the description that only the new one has is left out.
+CF_ONLY = re.compile(r"^(x|y|x_face|y_face|lon|lat)$|@(units|long_name|standard_name|axis|calendar|coordinates|CLASS|NAME|"
+                     r"REFERENCE_LIST|DIMENSION_LIST|Conventions|title|source)$")
+
+
+def normalise(items):
+    out = {}
+    for k, v in items.items():
+        if k.startswith("fields/") or k.startswith("fields@"):
+            k = k[len("fields"):].lstrip("/")
+            k = "/" + k if k.startswith("@") else k
+            if k == "time":
+                v = np.asarray(v).reshape(-1)
+        elif k.startswith("grid/"):
+            k = k[len("grid/"):]
+        elif k in ("fields", "grid"):
+            continue
+        if CF_ONLY.search(k) or k == "time@timestepping":
+            continue
+        out[k] = v
+    return out
+
+
 def same(a, b):
     a, b = np.asarray(a), np.asarray(b)
     if a.dtype != b.dtype or a.shape != b.shape:
@@ -89,7 +113,7 @@ for name, args in SCENES.items():
             continue
         j0, j1 = json.load(open(p0 + ".json")), json.load(open(p1 + ".json"))
         bad = [k for k in sorted(set(j0) | set(j1)) if not WALL.search(k) and j0.get(k) != j1.get(k)]
-        h0, h1 = h5_items(p0 + ".h5"), h5_items(p1 + ".h5")
+        h0, h1 = normalise(h5_items(p0 + ".h5")), normalise(h5_items(p1 + ".h5"))
         badh = [k for k in sorted(set(h0) | set(h1)) if not WALL.search(k) and (k not in h0 or k not in h1 or not same(h0[k], h1[k]))]
         print(f"{what}: exit {r1}, {len(j1)} JSON fields, {len(h1)} HDF5 datasets and attributes: "
               f"{'the same' if not bad and not badh else 'DIFFER'}", flush=True)

@@ -11,7 +11,8 @@ shift || true
 scene=options/ridging.opts
 
 packages=(gcc pkg-config cmake ninja-build petsc-dev libpetsc3.18-dev-examples libhdf5-openmpi-dev hdf5-tools openmpi-bin
-          python3 python3-numpy python3-h5py python3-matplotlib python3-venv clang-format)
+          libnetcdf-mpi-dev netcdf-bin
+          python3 python3-numpy python3-h5py python3-matplotlib python3-venv python3-xarray python3-netcdf4 clang-format)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
