@@ -61,6 +61,7 @@ add_library(icepic_core STATIC
   src/momentum/interface.c
   src/clock.c
   src/calendar.c
+  src/gridded.c
   src/report.c
   src/cycle.c
   src/icepic.c)

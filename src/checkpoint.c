@@ -31,6 +31,7 @@ PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkp
 PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
 {
   PetscReal interval                    = 0;
+  PetscInt  keep                        = 0;
   char      restart[PETSC_MAX_PATH_LEN] = "";
   PetscBool set_i, set_r;
 
@@ -43,12 +44,22 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
                              NULL, interval, &interval, &set_i));
   PetscCall(PetscOptionsString("-restart_file", "Continue from this checkpoint (a <output_prefix>_checkpoint.h5)", NULL, restart,
                                restart, sizeof(restart), &set_r));
+  PetscCall(PetscOptionsInt("-checkpoint_keep",
+                            "Keep the last N checkpoints (checkpoints), each also under its simulated time, "
+                            "<output_prefix>_checkpoint_t<seconds>.h5, as CICE keeps dated restarts, in [0, 10000]; 0: only "
+                            "the latest, <output_prefix>_checkpoint.h5",
+                            NULL, keep, &keep, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(comm, "checkpoint_interval", "s", interval, 0.0, 1e10, RANGE_CLOSED));
+  PetscCall(OptionsCheckInt(comm, "checkpoint_keep", keep, 0, 10000));
+  PetscCheck(!keep || interval > 0, comm, PETSC_ERR_ARG_INCOMP,
+             "Option -checkpoint_keep %" PetscInt_FMT " needs -checkpoint_interval", keep);
   if (interval == 0 && !(set_r && restart[0])) PetscFunctionReturn(0);
   if (set_r && restart[0]) PetscCall(OptionsCheckFileReadable(comm, "restart_file", restart));
   PetscCall(CheckpointCreateForced(comm, prefix, ckpt));
   (*ckpt)->interval = interval;
+  (*ckpt)->keep     = keep;
+  if (keep) PetscCall(PetscCalloc1(keep + 1, &(*ckpt)->kept));
   if (interval > 0) (*ckpt)->next = interval;
   PetscCall(PetscStrncpy((*ckpt)->restart, restart, sizeof((*ckpt)->restart)));
   PetscFunctionReturn(0);
@@ -57,6 +68,10 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
 PetscErrorCode CheckpointDestroy(Checkpoint *ckpt)
 {
   PetscFunctionBeginUser;
+  if (*ckpt && (*ckpt)->kept) {
+    for (PetscInt k = 0; k < (*ckpt)->nkept; k++) PetscCall(PetscFree((*ckpt)->kept[k]));
+    PetscCall(PetscFree((*ckpt)->kept));
+  }
   PetscCall(PetscFree(*ckpt));
   PetscFunctionReturn(0);
 }
@@ -319,6 +334,31 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   if (rank == 0)
     PetscCheck(!rename(tmp, c->path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Checkpoint: cannot rename %s to %s: %s", tmp,
                c->path, strerror(errno));
+  if (c->keep) { /* the new checkpoint under its time too (a second name of the same file), the oldest beyond keep gone */
+    int  err = 0;
+    char timed[PETSC_MAX_PATH_LEN + 32], *dot;
+    PetscCall(PetscStrncpy(timed, c->path, sizeof(timed)));
+    PetscCall(PetscStrrstr(timed, ".h5", &dot));
+    if (dot) *dot = 0;
+    PetscCall(PetscSNPrintf(timed + strlen(timed), sizeof(timed) - strlen(timed), "_t%011.0f.h5", (double)ip->time));
+    if (rank == 0) {
+      unlink(timed); /* an earlier run's of the same time */
+      if (link(c->path, timed)) err = errno;
+      PetscBool again = PETSC_FALSE; /* the end's checkpoint at an interval's time: the same name, kept once */
+      if (c->nkept) PetscCall(PetscStrcmp(c->kept[c->nkept - 1], timed, &again));
+      if (!err && !again) {
+        PetscCall(PetscStrallocpy(timed, &c->kept[c->nkept++]));
+        if (c->nkept > c->keep) {
+          if (unlink(c->kept[0]) && errno != ENOENT) err = errno;
+          PetscCall(PetscFree(c->kept[0]));
+          for (PetscInt k = 1; k < c->nkept; k++) c->kept[k - 1] = c->kept[k];
+          c->nkept--;
+        }
+      }
+    }
+    PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, ip->comm));
+    PetscCall(FilesCheckErrno(ip->comm, err, timed, "keep the checkpoint as"));
+  }
   PetscCallMPI(MPI_Barrier(ip->comm));
   c->written++;
   c->time_last = ip->time;

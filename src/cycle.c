@@ -128,13 +128,18 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
   PetscReal mass;
 
   PetscFunctionBeginUser;
+  if (ip->air || ip->tilt || (ip->water && !ip->tide)) { /* the prescribed fields at the end of the step */
+    Vec water = ip->tide ? NULL : ip->water;
+    PetscCall(PetscLogStagePush(IcePICStages[STAGE_FORCING]));
+    PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, t0 + dt, ip->air, water, ip->tilt));
+    if (ip->air) PetscCall(MomentumSetAir(m, ip->air));
+    if (water) PetscCall(MomentumSetWater(m, water));
+    if (ip->tilt) PetscCall(MomentumSetTilt(m, ip->tilt));
+    PetscCall(PetscLogStagePop());
+  }
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_MOMENTUM]));
   PetscCall(ForcingSetTime(ip->forcing, t0 + dt)); /* backward Euler: the wind at the end of the step */
-  if (ip->air) {                                   /* and the wind field */
-    PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, t0 + dt, ip->air, NULL));
-    PetscCall(MomentumSetAir(m, ip->air));
-  }
-  if (ip->tide) { /* and the tidal current at the end of the step */
+  if (ip->tide) {                                  /* and the tidal current at the end of the step */
     PetscCall(TideAdvance(ip->tide, t0 + dt, ip->water));
     PetscCall(MomentumSetWater(m, ip->water));
   }

@@ -7,7 +7,7 @@
 #include <string.h>
 #include "options.h"
 
-const char *const TiltTypes[]         = {"none", "uniform", "geostrophic", "TiltType", "TILT_", NULL};
+const char *const TiltTypes[]         = {"none", "uniform", "geostrophic", "field", "TiltType", "TILT_", NULL};
 const char *const ForcingFieldTypes[] = {"none", "box2001", "ForcingFieldType", "FIELD_", NULL};
 
 PetscErrorCode ForcingCreate(MPI_Comm comm, Forcing *forcing)
@@ -188,8 +188,71 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
       ForcingFieldTypes, (PetscEnum)fo->field, (PetscEnum *)&fo->field, NULL));
   PetscCall(PetscOptionsReal("-field_period", "Period T of the box2001 wind (s), in (0, 1e9]", NULL, fo->field_period,
                              &fo->field_period, NULL));
+  {
+    static const char *what[3][3] = {
+        {"-wind_file",
+         "Wind at 10 m from a netCDF file (path): the two variables -forcing_wind_vars (m/s, eastward and northward or along x "
+         "and y), (time, y, x) on a lon/lat or x/y grid; replaces -wind_speed, -wind_direction and -wind_file",
+         "-wind_vars"},
+        {"-current_file",
+         "Ocean surface current from a netCDF file (path): the two variables -forcing_current_vars (m/s), as the wind's; "
+         "replaces -current_speed and -current_direction",
+         "-current_vars"},
+        {"-ssh_file",
+         "Sea-surface height xi_w from a netCDF file (path): the variable -forcing_ssh_var (m), whose gradient gives the tilt "
+         "force -M g grad(xi_w) of Eq. 1; replaces -tilt_type",
+         "-ssh_var"}};
+    static const char *defaults[3][2] = {{"u10", "v10"}, {"uo", "vo"}, {"zos", NULL}};
+    for (PetscInt k = 0; k < 3; k++) {
+      PetscInt n = k == FILE_SSH ? 1 : 2;
+      PetscCall(PetscOptionsString(what[k][0], what[k][1], NULL, fo->file[k], fo->file[k], sizeof(fo->file[k]), NULL));
+      for (PetscInt q = 0; q < n; q++)
+        if (!fo->vars[k][q]) PetscCall(PetscStrallocpy(defaults[k][q], &fo->vars[k][q]));
+      {
+        char     *given[3] = {NULL, NULL, NULL}; /* one more than wanted: a name too many is seen, not dropped */
+        PetscInt  ng       = n + 1;
+        PetscBool set;
+        char      help[160];
+        PetscCall(PetscSNPrintf(help, sizeof(help), "The variable name%s of %s%s (default %s%s%s)", n > 1 ? "s" : "",
+                                what[k][0] + 1, n > 1 ? ", comma-separated" : "", defaults[k][0], n > 1 ? "," : "",
+                                n > 1 ? defaults[k][1] : ""));
+        PetscCall(PetscOptionsStringArray(what[k][2], help, NULL, given, &ng, &set));
+        if (set) {
+          PetscCheck(ng == n, fo->comm, PETSC_ERR_ARG_WRONG,
+                     "Option -forcing_%s needs %" PetscInt_FMT " variable name%s, got %" PetscInt_FMT, what[k][2] + 1, n,
+                     n > 1 ? "s" : "", ng);
+          for (PetscInt q = 0; q < n; q++) {
+            PetscCall(PetscFree(fo->vars[k][q]));
+            fo->vars[k][q] = given[q];
+          }
+        }
+      }
+      fo->nvars[k] = n;
+    }
+  }
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(fo->comm, "forcing_field_period", "s", fo->field_period, 0.0, 1e9, RANGE_LO_OPEN));
+  {
+    static const char *other[3][4] = {{"-wind_speed", "-wind_direction", "-wind_file", NULL},
+                                      {"-current_speed", "-current_direction", NULL, NULL},
+                                      {"-tilt_type", "-tilt_slope_x", "-tilt_slope_y", NULL}};
+    static const char *name[3]     = {"-forcing_wind_file", "-forcing_current_file", "-forcing_ssh_file"};
+    for (PetscInt k = 0; k < 3; k++) {
+      if (!fo->file[k][0]) continue;
+      PetscCheck(!fo->field, fo->comm, PETSC_ERR_ARG_INCOMP, "Options %s and -forcing_field are incompatible: both set the %s",
+                 name[k],
+                 k == FILE_SSH    ? "forcing"
+                 : k == FILE_WIND ? "wind"
+                                  : "current");
+      for (PetscInt q = 0; other[k][q]; q++) {
+        PetscBool set;
+        PetscCall(PetscOptionsHasName(NULL, NULL, other[k][q], &set));
+        PetscCheck(!set, fo->comm, PETSC_ERR_ARG_INCOMP, "Options %s and %s are incompatible: the file replaces it", name[k],
+                   other[k][q]);
+      }
+      PetscCall(OptionsCheckFileReadable(fo->comm, name[k] + 1, fo->file[k]));
+    }
+  }
   if (fo->field) {
     PetscBool other;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-current_speed", &other));
@@ -226,6 +289,9 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   if (fo->wind_n) PetscCall(ForcingSetTime(fo, 0.0));
   PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_x", "(dimensionless)", fo->t.tilt_sx, -1e-3, 1e-3, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(fo->comm, "tilt_slope_y", "(dimensionless)", fo->t.tilt_sy, -1e-3, 1e-3, RANGE_CLOSED));
+  if (fo->file[FILE_SSH][0]) fo->t.tilt = TILT_FIELD;
+  PetscCheck(fo->t.tilt != TILT_FIELD || fo->file[FILE_SSH][0], fo->comm, PETSC_ERR_ARG_WRONG,
+             "-tilt_type field is set by -forcing_ssh_file: give the file instead");
   PetscCheck(fo->t.tilt != TILT_GEOSTROPHIC || fo->t.coriolis, fo->comm, PETSC_ERR_ARG_INCOMP,
              "-tilt_type geostrophic needs a Coriolis parameter: set -coriolis_f");
   /* per unit mass: -g grad(xi), or for the geostrophic tilt f k x V_w = (-f v_w, f u_w) */
@@ -239,13 +305,143 @@ PetscErrorCode ForcingSetFromOptions(Forcing fo)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode ForcingFieldEvaluate(Forcing fo, Grid g, PetscReal t, Vec air, Vec water)
+PetscErrorCode ForcingSetUp(Forcing fo, Grid g, const RunClock *clock)
+{
+  static const char     *name[3] = {"-forcing_wind_file", "-forcing_current_file", "-forcing_ssh_file"};
+  static GriddedQuantity q[3]    = {GRIDDED_VELOCITY, GRIDDED_VELOCITY, GRIDDED_LENGTH};
+  DMDALocalInfo          info;
+  PetscReal             *x, *y;
+  PetscBool             *need;
+
+  PetscFunctionBeginUser;
+  if (!fo->file[FILE_WIND][0] && !fo->file[FILE_CURRENT][0] && !fo->file[FILE_SSH][0]) PetscFunctionReturn(0);
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  fo->nface = info.xm * info.ym;
+  fo->ncell = (info.xm + 2) * (info.ym + 2);
+  PetscCall(PetscMalloc3(PetscMax(fo->nface, fo->ncell), &x, PetscMax(fo->nface, fo->ncell), &y, PetscMax(fo->nface, fo->ncell),
+                         &need));
+  PetscCall(PetscMalloc1(PetscMax(fo->nface, fo->ncell), &fo->val));
+  for (PetscInt k = 0; k < 3; k++) {
+    if (!fo->file[k][0]) continue;
+    PetscCall(GriddedOpen(fo->comm, name[k], fo->file[k], fo->nvars[k], fo->vars[k], q[k], clock, g, &fo->gd[k]));
+    if (k == FILE_SSH) { /* the height at the cell centres about this rank's faces (the domain's edge cells repeated) */
+      PetscInt p = 0;
+      for (PetscInt j = info.ys - 1; j <= info.ys + info.ym; j++)
+        for (PetscInt i = info.xs - 1; i <= info.xs + info.xm; i++, p++) {
+          PetscInt ci = PetscMin(PetscMax(i, 0), g->nx - 1), cj = PetscMin(PetscMax(j, 0), g->ny - 1);
+          x[p] = (ci + 0.5) * g->dx, y[p] = (cj + 0.5) * g->dy;
+          need[p] = (PetscBool)(ci == i && cj == j && !GridLand(g, i, j));
+        }
+      PetscCall(GriddedSetPoints(fo->gd[k], 0, fo->ncell, x, y, need));
+      continue;
+    }
+    for (PetscInt comp = 0; comp < 2; comp++) { /* u at the x-faces, v at the y-faces; the grid's extra nodes repeat the last */
+      PetscInt p = 0;
+      for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+        for (PetscInt i = info.xs; i < info.xs + info.xm; i++, p++) {
+          if (comp == 0) {
+            x[p] = i * g->dx, y[p] = (PetscMin(j, g->ny - 1) + 0.5) * g->dy;
+            need[p] = (PetscBool)(j < g->ny && !GridUFaceLand(g, i, j));
+          } else {
+            x[p] = (PetscMin(i, g->nx - 1) + 0.5) * g->dx, y[p] = j * g->dy;
+            need[p] = (PetscBool)(i < g->nx && !GridVFaceLand(g, i, j));
+          }
+        }
+      PetscCall(GriddedSetPoints(fo->gd[k], comp, fo->nface, x, y, need));
+    }
+  }
+  PetscCall(PetscFree3(x, y, need));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingGetSeriesSpan(Forcing fo, PetscReal *w0, PetscReal *w1)
+{
+  PetscFunctionBeginUser;
+  *w0 = fo->wind_n ? fo->wind_t[0] : 1;
+  *w1 = fo->wind_n ? fo->wind_t[fo->wind_n - 1] : 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingCheckTimes(Forcing fo, PetscReal t0, PetscReal t1)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < 3; k++)
+    if (fo->gd[k]) PetscCall(GriddedCheckTimes(fo->gd[k], t0, t1));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingGetFields(Forcing fo, PetscBool *air, PetscBool *water, PetscBool *tilt)
+{
+  PetscFunctionBeginUser;
+  *air   = (PetscBool)(fo->field != FIELD_NONE || fo->file[FILE_WIND][0]);
+  *water = (PetscBool)(fo->field != FIELD_NONE || fo->file[FILE_CURRENT][0]);
+  *tilt  = (PetscBool)(fo->file[FILE_SSH][0] != 0);
+  PetscFunctionReturn(0);
+}
+
+/* A face field of a forcing file at time t: its first variable at the x-faces, its second at the y-faces. */
+static PetscErrorCode FileFaceField(Forcing fo, Grid g, PetscInt k, PetscReal t, Vec out)
+{
+  FaceField   **a;
+  DMDALocalInfo info;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  PetscCall(DMDAVecGetArray(g->dau, out, &a));
+  for (PetscInt comp = 0; comp < 2; comp++) {
+    PetscInt p = 0;
+    PetscCall(GriddedEvaluate(fo->gd[k], t, comp, fo->val));
+    for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+      for (PetscInt i = info.xs; i < info.xs + info.xm; i++, p++) {
+        if (comp)
+          a[j][i].v = fo->val[p];
+        else
+          a[j][i].u = fo->val[p];
+      }
+  }
+  PetscCall(DMDAVecRestoreArray(g->dau, out, &a));
+  PetscFunctionReturn(0);
+}
+
+/* The tilt force per unit mass -g grad(xi_w) at each sea face between two sea cells, of the height at their centres;
+ * 0 at the coast and on the domain's edge, whose faces carry no free flow. */
+static PetscErrorCode FileTilt(Forcing fo, Grid g, PetscReal t, Vec out)
+{
+  FaceField   **a;
+  DMDALocalInfo info;
+  PetscInt      w;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  w = info.xm + 2;
+  PetscCall(GriddedEvaluate(fo->gd[FILE_SSH], t, 0, fo->val));
+  PetscCall(DMDAVecGetArray(g->dau, out, &a));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      const PetscReal *xi = &fo->val[(j - info.ys + 1) * w + (i - info.xs + 1)]; /* the cell (i, j) */
+      PetscBool        su = (PetscBool)(i > 0 && i < g->nx && j < g->ny && !GridLand(g, i - 1, j) && !GridLand(g, i, j));
+      PetscBool        sv = (PetscBool)(j > 0 && j < g->ny && i < g->nx && !GridLand(g, i, j - 1) && !GridLand(g, i, j));
+      a[j][i].u           = su ? -fo->t.g * (xi[0] - xi[-1]) / g->dx : 0.0;
+      a[j][i].v           = sv ? -fo->t.g * (xi[0] - xi[-w]) / g->dy : 0.0;
+    }
+  PetscCall(DMDAVecRestoreArray(g->dau, out, &a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ForcingFieldEvaluate(Forcing fo, Grid g, PetscReal t, Vec air, Vec water, Vec tilt)
 {
   FaceField     **a, **w = NULL;
   DMDALocalInfo   info;
   const PetscReal s = PetscSinReal(2 * PETSC_PI * t / fo->field_period) - 3.0, nx = g->nx, ny = g->ny;
 
   PetscFunctionBeginUser;
+  if (fo->field == FIELD_NONE) {
+    if (air && fo->gd[FILE_WIND]) PetscCall(FileFaceField(fo, g, FILE_WIND, t, air));
+    if (water && fo->gd[FILE_CURRENT]) PetscCall(FileFaceField(fo, g, FILE_CURRENT, t, water));
+    if (tilt && fo->gd[FILE_SSH]) PetscCall(FileTilt(fo, g, t, tilt));
+    PetscFunctionReturn(0);
+  }
+  if (!air) PetscFunctionReturn(0); /* box2001's current does not change */
   PetscCall(DMDAVecGetArray(g->dau, air, &a));
   if (water) PetscCall(DMDAVecGetArray(g->dau, water, &w));
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
@@ -269,6 +465,11 @@ PetscErrorCode ForcingDestroy(Forcing *forcing)
 {
   PetscFunctionBeginUser;
   if (*forcing) {
+    for (PetscInt k = 0; k < 3; k++) {
+      PetscCall(GriddedDestroy(&(*forcing)->gd[k]));
+      for (PetscInt q = 0; q < 2; q++) PetscCall(PetscFree((*forcing)->vars[k][q]));
+    }
+    PetscCall(PetscFree((*forcing)->val));
     PetscCall(PetscFree((*forcing)->wind_t));
     PetscCall(PetscFree((*forcing)->wind_u));
     PetscCall(PetscFree((*forcing)->wind_v));
@@ -288,12 +489,5 @@ PetscErrorCode ForcingSetCoriolisDefault(Forcing fo, PetscReal f)
 {
   PetscFunctionBeginUser;
   fo->t.f = f;
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode ForcingHasFields(Forcing fo, PetscBool *has)
-{
-  PetscFunctionBeginUser;
-  *has = (PetscBool)(fo->field != FIELD_NONE);
   PetscFunctionReturn(0);
 }

@@ -5,8 +5,9 @@
 
 #include <petsc.h>
 #include "grid.h"
+#include "clock.h"
 
-typedef enum { TILT_NONE, TILT_UNIFORM, TILT_GEOSTROPHIC } TiltType;
+typedef enum { TILT_NONE, TILT_UNIFORM, TILT_GEOSTROPHIC, TILT_FIELD } TiltType; /* field: of -forcing_ssh_file */
 PETSC_INTERN const char *const TiltTypes[];
 
 typedef enum { FIELD_NONE, FIELD_BOX2001 } ForcingFieldType;
@@ -39,16 +40,25 @@ PETSC_INTERN PetscErrorCode ForcingDestroy(Forcing *);
  * options are read (-coriolis_f still overrides it); whether prescribed fields replace the uniform wind and current. */
 PETSC_INTERN PetscErrorCode ForcingGetTerms(Forcing, const ForcingTerms **);
 PETSC_INTERN PetscErrorCode ForcingSetCoriolisDefault(Forcing, PetscReal f);
-PETSC_INTERN PetscErrorCode ForcingHasFields(Forcing, PetscBool *);
+/* Opens the forcing files (-forcing_wind_file, -forcing_current_file, -forcing_ssh_file) for this rank's faces of the
+ * grid, their times placed on the clock: nothing to do without one. */
+PETSC_INTERN PetscErrorCode ForcingSetUp(Forcing, Grid, const RunClock *);
+/* The times of the -wind_file series (s); w0 > w1 without one. */
+PETSC_INTERN PetscErrorCode ForcingGetSeriesSpan(Forcing, PetscReal *w0, PetscReal *w1);
+/* Refuses a forcing file whose records do not cover the run's [t0, t1] (s). */
+PETSC_INTERN PetscErrorCode ForcingCheckTimes(Forcing, PetscReal t0, PetscReal t1);
+/* Which face fields the forcing prescribes (the box2001 fields or files): the wind, the water velocity, the tilt. */
+PETSC_INTERN PetscErrorCode ForcingGetFields(Forcing, PetscBool *air, PetscBool *water, PetscBool *tilt);
 /* Sets the wind of a -wind_file series at time t (s): its vector components are interpolated
  * linearly, and held at the end values outside the series. Nothing to do without a file. */
 PETSC_INTERN PetscErrorCode ForcingSetTime(Forcing, PetscReal t);
-/* The prescribed fields at time t (s) at the faces: the wind into air and, when water is not NULL,
- * the current into water (global vectors of grid->dau). box2001 is the wind and current of Hunke
+/* The prescribed fields at time t (s) at the faces: the wind into air, the current into water and the tilt force per
+ * unit mass into tilt (global vectors of grid->dau; each NULL where not wanted), from the forcing files or the
+ * analytic box2001 wind and current. box2001 is the wind and current of Hunke
  * (2001), the box test of CICE, with X = x/dx + 1/2, Y = y/dy + 1/2 the cell-index coordinates:
  * u_a = 5 + (sin(2 pi t/T) - 3) sin(2 pi X/nx) sin(pi Y/ny), v_a = 5 + (sin(2 pi t/T) - 3) sin(pi X/nx)
  * sin(2 pi Y/ny), u_w = 0.2 Y/ny - 0.1, v_w = -0.2 X/nx + 0.1 (m/s). */
-PETSC_INTERN PetscErrorCode ForcingFieldEvaluate(Forcing, Grid, PetscReal t, Vec air, Vec water);
+PETSC_INTERN PetscErrorCode ForcingFieldEvaluate(Forcing, Grid, PetscReal t, Vec air, Vec water, Vec tilt);
 
 /* Quadratic drag rho C |Vr| Vr on a relative velocity Vr = (du, dv). */
 static inline void ForcingDrag(PetscReal rhoC, PetscReal du, PetscReal dv, PetscReal *tx, PetscReal *ty)

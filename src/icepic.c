@@ -68,10 +68,10 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   if (ip->grid->geographic)
     PetscCall(ForcingSetCoriolisDefault(ip->forcing, 2.0 * GRID_EARTH_OMEGA * PetscSinReal(ip->grid->phi0 * PETSC_PI / 180.0)));
   PetscCall(ForcingSetFromOptions(ip->forcing));
-  PetscCall(ParticlesSetFromOptions(ip->particles, ip->grid));
+  PetscCall(ClockSetFromOptions(ip->comm, &ip->clock)); /* the start date first: the initial ice file may be dated */
+  PetscCall(ParticlesSetFromOptions(ip->particles, ip->grid, &ip->clock));
   PetscCall(InterpSetFromOptions(ip->interp, ip->grid));
   PetscCall(MomentumSetFromOptions(ip->momentum));
-  PetscCall(ClockSetFromOptions(ip->comm, &ip->clock));
   {
     char date[sizeof(ip->clock.start_date)];
     PetscCall(ClockCFDate(&ip->clock, date, sizeof(date)));
@@ -104,7 +104,7 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
 PetscErrorCode IcePICSetUp(IcePIC ip)
 {
   const ForcingTerms *ft;
-  PetscBool           restart, fields;
+  PetscBool           restart, air, water, tilt;
   PetscReal           mass0, hi0;
   const PetscReal    *init;
 
@@ -154,16 +154,14 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(TideAdvance(ip->tide, 0.0, ip->water));
     PetscCall(MomentumSetWater(ip->momentum, ip->water));
   }
-  PetscCall(ForcingHasFields(ip->forcing, &fields));
-  if (fields) {
-    PetscCheck(!ip->tide, ip->comm, PETSC_ERR_ARG_INCOMP,
-               "Options -forcing_field and -tide_constituents are incompatible: both set the current");
-    PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));
-    PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->air));
-    PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, 0.0, ip->air, ip->water));
-    PetscCall(MomentumSetWater(ip->momentum, ip->water));
-    PetscCall(MomentumSetAir(ip->momentum, ip->air));
-  }
+  PetscCall(ForcingSetUp(ip->forcing, ip->grid, &ip->clock));
+  PetscCall(ForcingGetFields(ip->forcing, &air, &water, &tilt));
+  PetscCheck(!ip->tide || !water, ip->comm, PETSC_ERR_ARG_INCOMP,
+             "The tide model sets the current: -tide_constituents is incompatible with -forcing_field and -forcing_current_file");
+  if (air) PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->air));
+  if (water) PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));
+  if (tilt) PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->tilt));
+  PetscCall(OutputSetForcing(ip->output, ip->air, ip->water, ip->tilt));
   OptionsRecordFreeze(); /* the values a checkpoint keeps, and a restart compares, are those of the set-up */
   PetscCall(CheckpointIsRestart(ip->checkpoint, &restart));
   if (restart) { /* the state of the checkpoint replaces the initial one */
@@ -173,6 +171,31 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
       PetscCall(TideAdvance(ip->tide, ip->time, ip->water));
       PetscCall(MomentumSetWater(ip->momentum, ip->water));
     }
+  }
+  /* the prescribed fields at the (re)start: files must cover the run from here to its end */
+  PetscCall(ForcingCheckTimes(ip->forcing, ip->time, ip->clock.max_time));
+  if (!ip->quiet) { /* what the run will do that its options do not say */
+    PetscReal interval, w0, w1;
+    PetscCall(OutputGetInterval(ip->output, &interval));
+    if (interval > 0 &&
+        PetscAbsReal(interval / ip->clock.dt - PetscFloorReal(interval / ip->clock.dt + 0.5)) > 1e-9 * interval / ip->clock.dt)
+      PetscCall(PetscPrintf(ip->comm,
+                            "IcePIC: note: -output_interval %g s is not a multiple of -ts_dt %g s: each output is written at the "
+                            "first step's end at or after a multiple of %g s\n",
+                            (double)interval, (double)ip->clock.dt, (double)interval));
+    PetscCall(ForcingGetSeriesSpan(ip->forcing, &w0, &w1));
+    if (w0 <= w1 && (w0 > ip->time || w1 < ip->clock.max_time))
+      PetscCall(
+          PetscPrintf(ip->comm,
+                      "IcePIC: note: -wind_file covers %g to %g s and the run %g to %g s: outside its times the wind is held "
+                      "at its first or last row\n",
+                      (double)w0, (double)w1, (double)ip->time, (double)ip->clock.max_time));
+  }
+  if (ip->air || (ip->water && !ip->tide) || ip->tilt) {
+    PetscCall(ForcingFieldEvaluate(ip->forcing, ip->grid, ip->time, ip->air, ip->tide ? NULL : ip->water, ip->tilt));
+    if (ip->air) PetscCall(MomentumSetAir(ip->momentum, ip->air));
+    if (ip->water && !ip->tide) PetscCall(MomentumSetWater(ip->momentum, ip->water));
+    if (ip->tilt) PetscCall(MomentumSetTilt(ip->momentum, ip->tilt));
   }
   /* every option has been read by now: anything left is a mistake */
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_FALSE));
@@ -249,6 +272,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   PetscCall(CheckpointDestroy(&ip->checkpoint));
   PetscCall(VecDestroy(&ip->water));
   PetscCall(VecDestroy(&ip->air));
+  PetscCall(VecDestroy(&ip->tilt));
   PetscCall(RidgingDestroy(&ip->ridging));
   PetscCall(OutputDestroy(&ip->output));
   PetscCall(MomentumDestroy(&ip->momentum));

@@ -36,6 +36,7 @@ struct _p_IcePIC {
   Checkpoint    checkpoint;  /* NULL unless the run writes (-checkpoint_interval) or reads (-restart_file) one */
   Vec           water;       /* the water velocity at the faces (tide model or field), which drives the water drag */
   Vec           air;         /* the wind at the faces, with a prescribed field */
+  Vec           tilt;        /* the tilt force per mass at the faces, of a sea-surface height field */
   Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
   TransportType transport;   /* PIC, or the upwind Eulerian baseline */
   PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */

@@ -2,7 +2,7 @@
 
 PetscLogStage IcePICStages[STAGE_COUNT];
 PetscLogEvent EV_P2G, EV_G2P, EV_ADVECT, EV_MIGRATE, EV_DENSITY, EV_THICKNESS, EV_RESIDUAL, EV_OUTPUT, EV_CHECK, EV_TIDE, EV_DUAL,
-    EV_EVP, EV_BANDILU_SYMBOLIC, EV_BANDILU_NUMERIC, EV_BANDILU_SOLVE;
+    EV_EVP, EV_BANDILU_SYMBOLIC, EV_BANDILU_NUMERIC, EV_BANDILU_SOLVE, EV_FORCING_READ;
 
 PetscErrorCode LogRegister(void)
 {
@@ -22,6 +22,8 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogStageRegister("Density update", &IcePICStages[STAGE_DENSITY]));
   PetscCall(PetscLogStageRegister("Output", &IcePICStages[STAGE_OUTPUT]));
   PetscCall(PetscLogStageRegister("Tide", &IcePICStages[STAGE_TIDE])); /* only a scene with tides enters it */
+  /* only a scene with prescribed fields (forcing files, box2001) enters it */
+  PetscCall(PetscLogStageRegister("Forcing", &IcePICStages[STAGE_FORCING]));
   PetscCall(PetscLogEventRegister("IceP2G", cid, &EV_P2G));
   PetscCall(PetscLogEventRegister("IceG2P", cid, &EV_G2P));
   PetscCall(PetscLogEventRegister("IceAdvect", cid, &EV_ADVECT));
@@ -37,5 +39,6 @@ PetscErrorCode LogRegister(void)
   PetscCall(PetscLogEventRegister("IceILUSymbolic", cid, &EV_BANDILU_SYMBOLIC));
   PetscCall(PetscLogEventRegister("IceILUFactor", cid, &EV_BANDILU_NUMERIC));
   PetscCall(PetscLogEventRegister("IceILUSolve", cid, &EV_BANDILU_SOLVE));
+  PetscCall(PetscLogEventRegister("IceForcingRead", cid, &EV_FORCING_READ)); /* a record read and interpolated */
   PetscFunctionReturn(0);
 }

@@ -51,6 +51,8 @@ PETSC_INTERN PetscErrorCode MomentumSetCellFields(Momentum, Vec cell);
 PETSC_INTERN PetscErrorCode MomentumSetWater(Momentum, Vec W);
 /* The wind at the faces (a global vector of grid->dau) replaces the uniform wind. */
 PETSC_INTERN PetscErrorCode MomentumSetAir(Momentum, Vec A);
+/* The tilt force per unit mass -g grad(xi_w) at the faces (m/s^2), of a sea-surface height field (-forcing_ssh_file). */
+PETSC_INTERN PetscErrorCode MomentumSetTilt(Momentum, Vec T);
 /* The component the next steps take explicitly, with the forces of the step's start (forward Euler), while they solve
  * the other implicitly (0 U, 1 V; -1: none, the coupled solve): a half step of -momentum_scheme split. */
 PETSC_INTERN PetscErrorCode MomentumSetExplicit(Momentum, PetscInt comp);

@@ -41,6 +41,10 @@ PetscErrorCode OutputSetFromOptions(Output o)
   PetscCall(OptionsBool("-fields", "Write the HDF5 fields and XDMF index (else only the JSON summary)", NULL, o->enabled,
                         &o->enabled, NULL));
   PetscCall(OptionsBool("-particles", "Write particle fields at each output step", NULL, o->particles, &o->particles, NULL));
+  PetscCall(OptionsBool("-forcing",
+                        "Write the prescribed forcing at the faces at each output step (wind_u, wind_v, current_u, current_v, "
+                        "tilt_u, tilt_v; those the scene has as fields)",
+                        NULL, o->write_forcing, &o->write_forcing, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(o->comm, "output_interval", "s", o->interval, 0.0, 1e10, RANGE_CLOSED));
   /* a missing output directory is reported now, not after the run */
@@ -49,6 +53,11 @@ PetscErrorCode OutputSetFromOptions(Output o)
     PetscBool isdir = PETSC_TRUE;
     PetscCall(PetscStrcpy(dir, o->prefix));
     PetscCall(PetscStrrchr(dir, '/', &slash));
+    PetscCheck(
+        slash[0], o->comm, PETSC_ERR_ARG_WRONG,
+        "Option -output_prefix '%s': the files' name is empty (it would write the hidden files '%s.h5' and '%s.json'); give a "
+        "name, for example out/run",
+        o->prefix, o->prefix, o->prefix);
     if (slash != dir) {
       slash[-1] = 0;
       PetscCall(PetscTestDirectory(dir, 'w', &isdir));
@@ -73,6 +82,14 @@ static PetscErrorCode CreateFaceDA(Grid g, PetscBool xface, DM *da)
                          g->py, 1, 0, nlx, nly, da));
   PetscCall(DMSetUp(*da));
   PetscCall(PetscFree2(nlx, nly));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputSetForcing(Output o, Vec air, Vec water, Vec tilt)
+{
+  PetscFunctionBeginUser;
+  if (!o->write_forcing) PetscFunctionReturn(0);
+  o->forcing[0] = air, o->forcing[1] = water, o->forcing[2] = tilt;
   PetscFunctionReturn(0);
 }
 
@@ -158,6 +175,15 @@ static const CFVariable CF_FIELDS[] = {
     {"V", "m s-1", "ice velocity along y at the y-faces", "sea_ice_y_velocity", {"time", "y_face", "x"}},
     {"uc", "m s-1", "ice velocity along x, the mean of the cell's two x-faces", "sea_ice_x_velocity", {"time", "y", "x"}},
     {"vc", "m s-1", "ice velocity along y, the mean of the cell's two y-faces", "sea_ice_y_velocity", {"time", "y", "x"}},
+};
+/* the prescribed forcing at the faces (-output_forcing): wind, current, tilt, each its u at the x-faces and v at the y-faces */
+static const CFVariable CF_FORCING[3][2] = {
+    {{"wind_u", "m s-1", "wind along x at the x-faces", "x_wind", {"time", "y", "x_face"}},
+     {"wind_v", "m s-1", "wind along y at the y-faces", "y_wind", {"time", "y_face", "x"}}},
+    {{"current_u", "m s-1", "ocean current along x at the x-faces", "sea_water_x_velocity", {"time", "y", "x_face"}},
+     {"current_v", "m s-1", "ocean current along y at the y-faces", "sea_water_y_velocity", {"time", "y_face", "x"}}},
+    {{"tilt_u", "m s-2", "sea-surface tilt force per ice mass -g d(xi_w)/dx at the x-faces", NULL, {"time", "y", "x_face"}},
+     {"tilt_v", "m s-2", "sea-surface tilt force per ice mass -g d(xi_w)/dy at the y-faces", NULL, {"time", "y_face", "x"}}},
 };
 static const CFVariable CF_LAND = {"land", "1", "land mask: 1 on land, 0 at sea", NULL, {"y", "x", NULL}};
 
@@ -521,6 +547,31 @@ static PetscErrorCode WriteParticleField(Output o, Particles p, ParticleField fi
   PetscFunctionReturn(0);
 }
 
+/* A face field's u at the x-faces and v at the y-faces, as the datasets nu and nv of the current step. */
+static PetscErrorCode WriteFaceField(Output o, Grid g, Vec F, const char nu[], const char nv[])
+{
+  const FaceField **f;
+  PetscScalar     **a;
+  PetscInt          xs, ys, xm, ym;
+
+  PetscFunctionBeginUser;
+  PetscCall(DMDAVecGetArrayRead(g->dau, F, &f));
+  for (PetscInt c = 0; c < 2; c++) {
+    DM  da = c ? o->daV : o->daU;
+    Vec v  = c ? o->sv : o->su;
+    PetscCall(DMDAGetCorners(da, &xs, &ys, NULL, &xm, &ym, NULL));
+    PetscCall(DMDAVecGetArray(da, v, &a));
+    for (PetscInt j = ys; j < ys + ym; j++)
+      for (PetscInt i = xs; i < xs + xm; i++) a[j][i] = c ? f[j][i].v : f[j][i].u;
+    PetscCall(DMDAVecRestoreArray(da, v, &a));
+    PetscCall(PetscObjectSetName((PetscObject)v, c ? nv : nu));
+    PetscCall(VecView(v, o->h5));
+    PetscCall(PetscObjectSetName((PetscObject)v, c ? "V" : "U"));
+  }
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, F, &f));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
 {
   const char   *names[] = {"M", "hi", "N"};
@@ -578,6 +629,8 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
   PetscCall(VecView(o->sv, o->h5));
   PetscCall(VecView(o->uc, o->h5));
   PetscCall(VecView(o->vc, o->h5));
+  for (PetscInt k = 0; k < 3; k++)
+    if (o->forcing[k]) PetscCall(WriteFaceField(o, g, o->forcing[k], CF_FORCING[k][0].name, CF_FORCING[k][1].name));
   PetscCall(PetscViewerHDF5PopTimestepping(o->h5));
   PetscCall(PetscViewerHDF5PopGroup(o->h5));
   /* The coordinates and the CF description come with the first step, after its fields, not at the file's creation:
@@ -588,6 +641,8 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
     for (size_t k = 0; k < sizeof(CF_FIELDS) / sizeof(CF_FIELDS[0]); k++)
       PetscCall(DescribeVariable(o, CF_FIELDS[k].name, &CF_FIELDS[k]));
     if (g->land) PetscCall(DescribeVariable(o, "land", &CF_LAND));
+    for (PetscInt k = 0; k < 3; k++)
+      for (PetscInt c = 0; c < 2 && o->forcing[k]; c++) PetscCall(DescribeVariable(o, CF_FORCING[k][c].name, &CF_FORCING[k][c]));
   }
 
   if (o->particles) {

@@ -12,6 +12,9 @@ typedef struct _n_Output *Output; /* the body: src/output_impl.h */
 PETSC_INTERN PetscErrorCode OutputCreate(MPI_Comm, Output *);
 PETSC_INTERN PetscErrorCode OutputSetFromOptions(Output);
 PETSC_INTERN PetscErrorCode OutputSetUp(Output, Grid);
+/* The prescribed face fields (borrowed, current at each output; NULL where the scene has none), written with each step
+ * under -output_forcing. */
+PETSC_INTERN PetscErrorCode OutputSetForcing(Output, Vec air, Vec water, Vec tilt);
 /* The time axis's units: seconds since start_date in calendar (CF names), or plain seconds with start_date NULL. */
 PETSC_INTERN PetscErrorCode OutputSetDates(Output, const char start_date[], const char calendar[]);
 /* Creates the HDF5 file, marked status "running", and an empty XDMF index. Called once the options are known to be

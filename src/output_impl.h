@@ -22,6 +22,8 @@ struct _n_Output {
   PetscBool   geographic;     /* the grid's longitudes and latitudes are written beside x and y */
   char        time_units[96]; /* CF units of the time axis: "seconds since" the start date, or "s" for an undated run */
   char        calendar[32];   /* CF calendar of a dated run; empty for an undated one */
+  PetscBool   write_forcing;  /* -output_forcing */
+  Vec         forcing[3];     /* borrowed: the wind, current and tilt face fields written with each step; NULL: none */
 };
 
 #endif

@@ -1,4 +1,5 @@
 #include "particles_impl.h"
+#include "gridded.h"
 #include "options.h"
 #include "log.h"
 
@@ -45,9 +46,46 @@ PetscErrorCode ParticlesCreate(MPI_Comm comm, Particles *particles)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
+/* The initial h_i and N at the cell centres from a netCDF file: the variables -ice_init_vars, interpolated bilinearly
+ * (gridded.h), at the run's start where they vary in time. */
+static PetscErrorCode ReadInitialNetCDF(Particles p, Grid g, const RunClock *clock)
 {
-  PetscInt  nbox = 4;
+  const PetscInt  n = g->nx * g->ny;
+  PetscReal      *x, *y;
+  PetscBool      *need;
+  GriddedQuantity q[2] = {GRIDDED_LENGTH, GRIDDED_FRACTION};
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc3(n, &x, n, &y, n, &need));
+  for (PetscInt j = 0; j < g->ny; j++)
+    for (PetscInt i = 0; i < g->nx; i++) {
+      x[j * g->nx + i]    = (i + 0.5) * g->dx;
+      y[j * g->nx + i]    = (j + 0.5) * g->dy;
+      need[j * g->nx + i] = (PetscBool)!GridLand(g, i, j);
+    }
+  for (PetscInt k = 0; k < 2; k++) { /* every rank holds the whole field, as from a text file */
+    Gridded gd;
+    PetscCall(GriddedOpen(p->comm, "-ice_init_file", p->init_file, 1, &p->init_vars[k], q[k], clock, g, &gd));
+    PetscCall(GriddedSetPoints(gd, 0, n, x, y, need));
+    PetscCall(GriddedEvaluate(gd, 0.0, 0, p->init_field + k * n));
+    PetscCall(GriddedDestroy(&gd));
+  }
+  for (PetscInt c = 0; c < n; c++) {
+    PetscCheck(p->init_field[c] >= 0 && p->init_field[c] <= 100, p->comm, PETSC_ERR_FILE_UNEXPECTED,
+               "Option -ice_init_file %s: '%s' gives cell (%" PetscInt_FMT ", %" PetscInt_FMT
+               ") a thickness of %g m, outside [0, 100]",
+               p->init_file, p->init_vars[0], c % g->nx, c / g->nx, (double)p->init_field[c]);
+    if (GridLand(g, c % g->nx, c / g->nx))
+      p->init_field[c] = p->init_field[n + c] = 0; /* a file's values over land do not count */
+  }
+  PetscCall(PetscFree3(x, y, need));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g, const RunClock *clock)
+{
+  PetscInt  nbox = 5; /* one more than wanted: a fifth value is seen, not dropped */
+  PetscReal box[5];
   PetscBool set;
 
   PetscFunctionBeginUser;
@@ -84,7 +122,9 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
       "-box",
       "Region of the initial ice: xmin,xmax,ymin,ymax (m), inside [0, lx] x [0, ly]; default: the whole domain "
       "(-help shows only its first value)",
-      NULL, p->box, &nbox, &set));
+      NULL, box, &nbox, &set));
+  if (set && nbox == 4)
+    for (PetscInt k = 0; k < 4; k++) p->box[k] = box[k];
   PetscCall(PetscOptionsReal("-thickness", "Initial ice thickness h_i (m), in (0, 100]", NULL, p->hi0, &p->hi0, NULL));
   PetscCall(PetscOptionsReal("-concentration", "Initial concentration N (1), in (0, 1]", NULL, p->N0, &p->N0, NULL));
   PetscCall(OptionsBool("-concentration_ramp",
@@ -92,10 +132,29 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
                         "(Hunke 2001's box test); replaces -ice_init_concentration",
                         NULL, p->ramp, &p->ramp, NULL));
   PetscCall(PetscOptionsString("-file",
-                               "Initial ice from a file (path) instead of the box: '#' comment lines, ny rows of nx ice "
-                               "thicknesses h_i (m), then ny rows of nx concentrations N (1), north row first; cells with "
+                               "Initial ice from a file (path) instead of the box: a netCDF file (its variables -ice_init_vars "
+                               "on a lon/lat or x/y grid, interpolated to the cells), or text: '#' comment lines, ny rows of nx "
+                               "ice thicknesses h_i (m), then ny rows of nx concentrations N (1), north row first; cells with "
                                "h_i or N of 0 start ice-free",
                                NULL, p->init_file, p->init_file, sizeof(p->init_file), NULL));
+  {
+    char     *given[3] = {NULL, NULL, NULL}; /* one more than wanted: a name too many is seen, not dropped */
+    PetscInt  ng       = 3;
+    PetscBool vset;
+    PetscCall(PetscOptionsStringArray("-vars",
+                                      "The variables of a netCDF -ice_init_file: the ice thickness h_i where there is ice (m), "
+                                      "the concentration (1 or %), comma-separated (default sithick,siconc, CMIP's names)",
+                                      NULL, given, &ng, &vset));
+    PetscCheck(!vset || ng == 2, p->comm, PETSC_ERR_ARG_WRONG, "Option -ice_init_vars needs 2 variable names, got %" PetscInt_FMT,
+               ng);
+    for (PetscInt k = 0; k < 2; k++) {
+      if (vset) {
+        PetscCall(PetscFree(p->init_vars[k]));
+        p->init_vars[k] = given[k];
+      } else if (!p->init_vars[k])
+        PetscCall(PetscStrallocpy(k ? "siconc" : "sithick", &p->init_vars[k]));
+    }
+  }
   PetscCall(OptionsBool("-fit",
                         "With a concentration given cell by cell (the ramp or -ice_init_file): choose the particles' "
                         "concentrations so that their first deposit is that field on every sea cell, coasts included "
@@ -117,8 +176,14 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g)
     PetscCheck(!other && !set && !p->ramp, p->comm, PETSC_ERR_ARG_INCOMP,
                "Option -ice_init_file is incompatible with -ice_init_box, -ice_init_thickness, -ice_init_concentration and "
                "-ice_init_concentration_ramp");
+    PetscBool nc;
     PetscCall(PetscMalloc1(2 * g->nx * g->ny, &p->init_field));
-    PetscCall(GridReadCellValues(g, "ice_init_file", p->init_file, 2, 0.0, 100.0, p->init_field));
+    PetscCall(OptionsCheckFileReadable(p->comm, "ice_init_file", p->init_file));
+    PetscCall(GriddedIsNetCDF(p->comm, p->init_file, &nc));
+    if (nc)
+      PetscCall(ReadInitialNetCDF(p, g, clock));
+    else
+      PetscCall(GridReadCellValues(g, "ice_init_file", p->init_file, 2, 0.0, 100.0, p->init_field));
     for (PetscInt k = 0; k < g->nx * g->ny; k++)
       PetscCheck(p->init_field[g->nx * g->ny + k] <= 1.0, p->comm, PETSC_ERR_FILE_UNEXPECTED,
                  "Option -ice_init_file %s: concentration %g of cell (%" PetscInt_FMT ", %" PetscInt_FMT ") is outside [0, 1]",
@@ -432,6 +497,8 @@ PetscErrorCode ParticlesDestroy(Particles *particles)
   if (!*particles) PetscFunctionReturn(0);
   PetscCall(DMDestroy(&(*particles)->sw));
   PetscCall(PetscFree((*particles)->init_field));
+  PetscCall(PetscFree((*particles)->init_vars[0]));
+  PetscCall(PetscFree((*particles)->init_vars[1]));
   PetscCall(PetscFree(*particles));
   PetscFunctionReturn(0);
 }

@@ -5,6 +5,7 @@
 #define ICEPIC_PARTICLES_H
 
 #include "grid.h"
+#include "clock.h"
 #include "checkpoint.h"
 
 /* Field names, registered once; DMSwarmPIC_coor is the name DMSwarm's sort and location use. */
@@ -31,7 +32,7 @@ PETSC_INTERN const char *const AdvectionSchemes[];
 typedef struct _n_Particles *Particles; /* the body: src/particles_impl.h */
 
 PETSC_INTERN PetscErrorCode ParticlesCreate(MPI_Comm, Particles *);
-PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid);
+PETSC_INTERN PetscErrorCode ParticlesSetFromOptions(Particles, Grid, const RunClock *);
 PETSC_INTERN PetscErrorCode ParticlesSetUp(Particles, Grid, PetscReal rho_i, PetscReal h0);
 PETSC_INTERN PetscErrorCode ParticlesDestroy(Particles *);
 /* The scalars a checkpoint carries: the mass and the count of particles that left through open sides. */

@@ -15,6 +15,7 @@ struct _n_Particles {
   PetscBool       ramp;                          /* -ice_init_concentration_ramp: N = (i + 1/2)/nx by cell column */
   char            init_file[PETSC_MAX_PATH_LEN]; /* -ice_init_file: gridded h_i and N instead of the box */
   PetscReal      *init_field;                    /* 2 nx ny values read from it: h_i, then N (NULL without) */
+  char           *init_vars[2];                  /* -ice_init_vars: the variables of a netCDF -ice_init_file */
   PetscBool       fit;                           /* -ice_init_fit: concentrations fitted so the first deposit is the field */
   PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */
   PetscReal       h0_init;                       /* initial smoothing length h0_k(0) (m) */

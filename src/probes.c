@@ -49,9 +49,18 @@ PetscErrorCode ProbesCreate(MPI_Comm comm, Grid g, PetscBool tide, Probes *probe
                  "Option -probe_xy: point (%g, %g) m lies outside [0, %g] x [0, %g] m", (double)p->x[k], (double)p->y[k],
                  (double)g->lx, (double)g->ly);
     }
-    if (setn)
+    if (setn) {
       p->names[k] = names[k];
-    else {
+      for (PetscInt q = 0; q < k; q++) {
+        PetscBool same;
+        PetscCall(PetscStrcmp(names[q], names[k], &same));
+        PetscCheck(!same, comm, PETSC_ERR_ARG_WRONG,
+                   "Option -probe_names: points %" PetscInt_FMT " and %" PetscInt_FMT
+                   " are both named '%s': each probe needs a name of "
+                   "its own (its dataset and CSV rows go by it)",
+                   q, k, names[k]);
+      }
+    } else {
       char buf[32];
       PetscCall(PetscSNPrintf(buf, sizeof(buf), "probe%" PetscInt_FMT, k));
       PetscCall(PetscStrallocpy(buf, &p->names[k]));

@@ -119,6 +119,14 @@ set_tests_properties(reader PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 add_test(NAME output_cf COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-cf-output.py $<TARGET_FILE:icepic>
                                 ${CMAKE_CURRENT_BINARY_DIR}/output_cf)
 set_tests_properties(output_cf PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
+# Gridded forcing from netCDF files written by netCDF4-python: the faces against analytic fields, 1 and 2 ranks, refusals
+add_test(NAME forcing_files COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-forcing-files.py $<TARGET_FILE:icepic>
+                                    ${CMAKE_CURRENT_BINARY_DIR}/forcing_files)
+set_tests_properties(forcing_files PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# Small inputs once accepted silently: refused naming the option, or said in a note; the reader as a program
+add_test(NAME input_notes COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-input-notes.py $<TARGET_FILE:icepic>
+                                  ${CMAKE_CURRENT_BINARY_DIR}/input_notes)
+set_tests_properties(input_notes PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # The XDMF index through VTK's XDMF reader (ParaView's), with VTK from PyPI in a venv; skipped (77) where it cannot be installed
 add_test(NAME xdmf_vtk COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-xdmf-vtk.py $<TARGET_FILE:icepic>
                                ${CMAKE_CURRENT_BINARY_DIR}/xdmf_vtk)
@@ -146,6 +154,10 @@ set_tests_properties(tide_channel PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 3
 # Liaodong Bay: the 72 h scene on 2 ranks and its checks (mass, land, tide, M2 in the ice speed, ice edge).
 add_test(NAME liaodong COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-liaodong.py --icepic $<TARGET_FILE:icepic> --ranks 2)
 set_tests_properties(liaodong PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# The same bay on gridded inputs from netCDF files (options/liaodong-gridded.opts: a synthetic storm and ice chart)
+add_test(NAME liaodong_gridded COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-liaodong.py --icepic $<TARGET_FILE:icepic>
+                                       --ranks 2 --scene options/liaodong-gridded.opts)
+set_tests_properties(liaodong_gridded PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
 # A scene leaves out what it does not use: the ridging scene creates no tide model and no probes.
 add_test(NAME leave_out COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-leave-out.sh $<TARGET_FILE:icepic>)
 set_tests_properties(leave_out PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)

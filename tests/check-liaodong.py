@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The Liaodong Bay scene (options/liaodong.opts): runs it, checks it, and draws its pictures.
 
-usage: tests/check-liaodong.py [--icepic PATH] [--ranks 1,2] [--deg 0.1|0.05|0.025] [--plots DIR] [--out DIR]
+usage: tests/check-liaodong.py [--icepic PATH] [--ranks 1,2] [--deg 0.1|0.05|0.025] [--scene OPTS] [--plots DIR] [--out DIR]
 
 Runs the 72 h scene on each rank count (run from anywhere: the scene's data paths are relative to
 the checkout), then checks, from the last run:
@@ -11,7 +11,9 @@ the checkout), then checks, from the last run:
   - the ice velocity at JZ20-2 oscillates with the M2 period: the largest peak of its periodogram
     between 6 h and 36 h lies within 10 % of 12.42 h;
   - the ice edge (the southernmost cell with N >= 0.15 in each column) moves south under the north wind;
-and reports how much of the time the JZ20-2 thickness is within the observed 9-13 cm.
+and reports how much of the time the JZ20-2 thickness is within the observed 9-13 cm. --scene runs another options
+file of the bay (options/liaodong-gridded.opts: the synthetic storm and ice chart from netCDF files) with the same
+checks, but for the edge's direction, which only the north wind of the idealised scene fixes (reported instead).
 With --plots it writes liaodong_maps.png (thickness and concentration at 0, 24, 48, 72 h),
 liaodong_jz20-2.png (thickness and speed, Fig. 8) and liaodong_tide.png (elevation and current).
 Exits non-zero if a check fails.
@@ -33,6 +35,8 @@ top = os.path.normpath(os.path.join(here, ".."))
 icepic = os.path.abspath(arg("--icepic", os.path.join(top, "build", "icepic")))
 ranks = [int(r) for r in arg("--ranks", "2").split(",")]
 deg = arg("--deg", "0.1")
+scene = arg("--scene", os.path.join("options", "liaodong.opts"))
+idealised = os.path.basename(scene) == "liaodong.opts"
 plots = arg("--plots", None)
 out = arg("--out", tempfile.mkdtemp(prefix="liaodong-"))
 M2 = 44714.16
@@ -42,7 +46,7 @@ extra = [] if deg == "0.1" else ["-grid_deg", deg, "-grid_mask_file", os.path.jo
                                  os.path.join(data, f"ice_{deg}deg.txt"), "-tide_depth_file", os.path.join(data, f"depth_{deg}deg.txt")]
 prefix = os.path.join(out, "liaodong")
 for n in ranks:
-    r = icepicrun.launch(icepic, n, ["-options_file", "options/liaodong.opts", *extra, "-icepic_quiet"], prefix, cwd=top,
+    r = icepicrun.launch(icepic, n, ["-options_file", scene, *extra, "-icepic_quiet"], prefix, cwd=top,
                          timeout=1800)
     if r.rc != 0 or r.summary is None:
         icepicrun.failed(r)
@@ -120,8 +124,12 @@ def edge_lat(Nk):
 
 
 e0, e1 = edge_lat(N[0]), edge_lat(N[-1])
-check(e1 < e0, f"the ice edge (mean over columns of the southernmost cell with N >= 0.15) moves south under the north wind: "
-      f"from {e0:.3f} N to {e1:.3f} N, {111.2 * (e0 - e1):.1f} km")
+if idealised:
+    check(e1 < e0, f"the ice edge (mean over columns of the southernmost cell with N >= 0.15) moves south under the north wind: "
+          f"from {e0:.3f} N to {e1:.3f} N, {111.2 * (e0 - e1):.1f} km")
+else:
+    print(f"info: the ice edge (mean over columns of the southernmost cell with N >= 0.15) from {e0:.3f} N to {e1:.3f} N, "
+          f"{111.2 * (e0 - e1):.1f} km south")
 
 if plots:
     import matplotlib

@@ -44,6 +44,8 @@ SCENES = {
                   "-grid_mask_file", os.path.join(data, "mask_0.1deg.txt"), "-ice_init_file", os.path.join(data, "ice_0.1deg.txt"),
                   "-wind_file", os.path.join(data, "wind_north_event.csv"), "-tide_depth_file", os.path.join(data, "depth_0.1deg.txt")],
                  4 * 3600),
+    # the bay on gridded inputs: the wind's records read again at the restart's time
+    "liaodong_gridded": (["-options_file", os.path.join(opts, "liaodong-gridded.opts"), "-tide_spinup", "43200"], 4 * 3600),
     # Crank-Nicolson on an inertial oscillation (uniform ice, open sides, no rheology to speak of): the theta method's
     # step reads only the velocities, so its restart is bitwise too
     "cn": (["-grid_nx", "8", "-grid_ny", "8", "-grid_lx", "8000", "-grid_ly", "8000", "-grid_west", "open", "-grid_east", "open",
@@ -218,5 +220,24 @@ for k, wait in enumerate((1.5, 4.0)):
     check_that(listed >= 1 and whole >= listed and len(groups) >= listed and s["status"] == "running",
                f"SIGKILL after {wait} s: the HDF5 file opens and holds {whole} whole field steps and {len(groups)} particle steps, "
                f"at least the {listed} the index listed before the kill; the summary says {s['status']}")
+
+# -checkpoint_keep: the last N checkpoints kept under their times, the latest also under the fixed name; a restart from a
+# kept one ends where the continuous run does, bitwise
+BASIN = ["-options_file", os.path.join(opts, "basin.opts"), "-ts_max_time", "7200", "-checkpoint_interval", "1800"]
+for n in (1, 2):
+    pre = os.path.join(work, f"keep{n}")
+    for f in [f for f in os.listdir(work) if f.startswith(f"keep{n}_")]:
+        os.remove(os.path.join(work, f))
+    run(n, f"keep{n}", [*BASIN, "-checkpoint_keep", "2"])
+    kept = sorted(f for f in os.listdir(work) if f.startswith(f"keep{n}_checkpoint_t"))
+    latest = os.path.join(work, f"keep{n}_checkpoint.h5")
+    check_that(kept == [f"keep{n}_checkpoint_t00000005400.h5", f"keep{n}_checkpoint_t00000007200.h5"] and
+               os.path.samefile(latest, os.path.join(work, kept[-1])),
+               f"{n} rank(s): -checkpoint_keep 2 keeps {kept}, the latest also as {os.path.basename(latest)}")
+    run(n, f"keep{n}_R", [*BASIN, "-restart_file", os.path.join(work, kept[0])])
+    a, b = datasets(latest), datasets(os.path.join(work, f"keep{n}_R_checkpoint.h5"))
+    differ = [k for k in a if k not in b or not np.array_equal(a[k], b[k])]
+    check_that(not differ, f"{n} rank(s): restarted from the kept {kept[0]}, the end's checkpoint is the continuous run's, "
+               f"bitwise (differing: {differ[:5]})")
 icepicrun.finish()
 print("all restart checks passed")

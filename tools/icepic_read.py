@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """A small reader of IcePIC's output: the fields of P.h5 as numpy arrays with their coordinates and times, the
 particles of each step, and the summary P.json.
 
@@ -21,8 +21,12 @@ import json
 import os
 import sys
 
-import h5py
-import numpy as np
+try:
+    import h5py
+    import numpy as np
+except ImportError as e:  # a python3 other than the system's, earlier on the PATH
+    sys.exit(f"icepic_read.py needs numpy and h5py, which {sys.executable} lacks ({e}): run it with Debian's "
+             "/usr/bin/python3 (python3-numpy, python3-h5py: tools/setup.sh installs them), or pip install them into this Python")
 
 CELL_FIELDS = ("h", "hi", "N", "M", "uc", "vc")
 
@@ -31,6 +35,16 @@ class Run:
     def __init__(self, prefix):
         self.prefix = prefix
         self.path = prefix + ".h5"
+        self.summary = None
+        if os.path.exists(prefix + ".json"):
+            with open(prefix + ".json") as s:
+                self.summary = json.load(s)
+        if not os.path.exists(self.path) and self.summary is not None:  # a run with -output_fields 0: the summary only
+            self.path = None
+            self.nx = self.ny = None
+            self.status, self.complete = self.summary.get("status"), self.summary.get("status") == "completed"
+            self.steps, self.names, self.times, self.particle_steps, self.land = 0, [], None, [], None
+            return
         with h5py.File(self.path, "r") as f:
             a = f.attrs
             self.nx, self.ny = int(a["nx"]), int(a["ny"])
@@ -50,13 +64,14 @@ class Run:
             self.particle_steps = sorted(f["particles"].keys())[: self.steps] if "particles" in f else []
             mask = f["land"] if "land" in f else f["grid"]["land"] if "grid" in f and "land" in f["grid"] else None
             self.land = mask[:] > 0.5 if mask is not None else None
-        self.summary = None
-        if os.path.exists(prefix + ".json"):
-            with open(prefix + ".json") as s:
-                self.summary = json.load(s)
+
+    def _fields(self):
+        if self.path is None:
+            raise KeyError(f"{self.prefix} has no HDF5 fields (the run had -output_fields 0): only its summary, run.summary")
 
     def field(self, name, step=None):
         """The whole steps of field name, (steps, rows, columns); or one step (negative from the end)."""
+        self._fields()
         with h5py.File(self.path, "r") as f:
             d = f[self.group][name]
             if step is None:
@@ -103,6 +118,9 @@ if __name__ == "__main__":
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     r = open_run(sys.argv[1])
+    if r.path is None:
+        print(f"{r.prefix}: no HDF5 fields (-output_fields 0); summary: status {r.status}, {r.summary.get('steps')} steps")
+        sys.exit(0)
     print(f"{r.path}: {r.nx} x {r.ny} cells of {r.dx:g} x {r.dy:g} m, status {r.status}, {r.steps} whole steps")
     if r.times is not None and len(r.times):
         print(f"  times {r.times[0]:g} to {r.times[-1]:g} s")

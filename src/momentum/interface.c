@@ -93,13 +93,20 @@ const char *MomentumFailureStatus(Momentum m)
 
 PetscErrorCode MomentumFailed(Momentum m, PetscReal t, const char prefix[])
 {
+  PetscBool theta = PETSC_FALSE;
+
   PetscFunctionBeginUser;
+  if (m->ts) PetscCall(PetscObjectTypeCompareAny((PetscObject)m->ts, &theta, TSTHETA, TSCN, ""));
   PetscCheck(!m->stats.speed_failed, m->comm, PETSC_ERR_PLIB,
              "At t = %g s every step of the momentum solve, down to %" PetscInt_FMT
              " retries (-momentum_retry_max), moved the ice faster than %g m/s, -check_speed_factor %g times the free drift "
-             "%g m/s of its forcing: a stiff mode is ringing or growing. The theta method needs theta > 1/2 to damp the VP "
-             "equations' stiff modes (docs/momentum.md); or the step is too long. The last state is in %s.h5",
+             "%g m/s of its forcing: a stiff mode is ringing or growing. %s The last state is in %s.h5",
              (double)t, m->opt.retry_max, (double)m->scale.speed_bound, (double)m->opt.speed_factor, (double)m->scale.speed_drift,
+             theta
+                 ? "The theta method needs theta > 1/2 to damp the VP equations' stiff modes (docs/momentum.md); or the step is "
+                   "too long."
+                 : "Under backward Euler that is a step too long for the state, or a rheology that leaves the ice no strength "
+                   "(-ice_nmax, -ice_zeta_max, -ice_strength: docs/momentum.md).",
              prefix);
   SETERRQ(m->comm, PETSC_ERR_NOT_CONVERGED,
           "The momentum solve failed at t = %g s after %" PetscInt_FMT

@@ -207,6 +207,12 @@ PetscErrorCode MomentumMGSetUp(Momentum m, KSP ksp)
   PetscCall(PetscOptionsHasName(NULL, prefix, "-pc_mg_levels", &given));
   PetscCall(PCMGGetLevels(pc, &levels));
   if (!given) {
+    if (LevelsMax(g) == 1)
+      PetscCall(PetscPrintf(m->comm,
+                            "IcePIC: note: -pc_type mg on %" PetscInt_FMT " x %" PetscInt_FMT
+                            " cells: the grid does not halve (a side odd, or under 8 cells), so the multigrid has one level, "
+                            "its smoother alone; sides of 2^k times 4 to 7 cells give k + 1 levels\n",
+                            g->nx, g->ny));
     PetscCall(PCMGSetLevels(pc, LevelsMax(g), NULL));
     PetscCall(PCSetFromOptions(pc)); /* the new levels' smoothers read their -mg_levels_ options */
     PetscCall(PCMGGetLevels(pc, &levels));

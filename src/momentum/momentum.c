@@ -271,7 +271,11 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscOptionsEnd();
   PetscCall(SolverOptionsCheck(m));
   if (m->opt.type == MOMENTUM_VP) PetscCall(SnowFromOptions(m));
-  if (m->opt.type == MOMENTUM_PRESCRIBED) PetscCall(PrescribedFromOptions(m));
+  {
+    PetscBool help; /* -help lists the prescribed velocity's options whatever the type */
+    PetscCall(PetscOptionsHasHelp(NULL, &help));
+    if (m->opt.type == MOMENTUM_PRESCRIBED || help) PetscCall(PrescribedFromOptions(m));
+  }
   PetscCall(OptionsCheckReal(m->comm, "momentum_u0", "m/s", m->opt.u0, -100, 100, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "momentum_mms_speed", "m/s", mms_speed, 0.0, 10.0, RANGE_LO_OPEN));
   if (mms_type != MMS_NONE) { /* a manufactured solution only when asked for: a NULL handle otherwise */
@@ -475,6 +479,14 @@ PetscErrorCode MomentumSetAir(Momentum m, Vec A)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode MomentumSetTilt(Momentum m, Vec T)
+{
+  PetscFunctionBeginUser;
+  if (!m->ltilt) PetscCall(DMCreateLocalVector(m->grid->dau, &m->ltilt));
+  PetscCall(DMGlobalToLocal(m->grid->dau, T, INSERT_VALUES, m->ltilt));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MomentumSetCellFields(Momentum m, Vec cell)
 {
   PetscFunctionBeginUser;
@@ -497,6 +509,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->lcell));
   PetscCall(VecDestroy(&m->lwater));
   PetscCall(VecDestroy(&m->lair));
+  PetscCall(VecDestroy(&m->ltilt));
   if (m->mms) PetscCall(MMSDestroy(m->mms));
   PetscCall(PetscFree(m->mms));
   PetscCall(MomentumEVPDestroy(m));

@@ -19,6 +19,7 @@ struct _n_Momentum {
   Vec                 lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
   Vec                 lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
   Vec                 lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
+  Vec                 ltilt;    /* ghosted tilt force per mass -g grad(xi_w) at the faces (a sea-surface height field) */
   MMS                *mms;      /* manufactured solution: source and exact velocity; NULL without -momentum_mms */
   struct {                      /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
     MomentumType   type;

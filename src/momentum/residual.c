@@ -38,8 +38,8 @@ static inline void EVPFaceDiagonal(Momentum m, EVPFace *e, PetscReal M, PetscRea
 }
 
 static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField **x, FaceField **xdot, const FaceField **W,
-                                     const FaceField **Aw, const FaceField **S, const FaceField **F0, const PetscReal *sn,
-                                     const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
+                                     const FaceField **Aw, const FaceField **T, const FaceField **S, const FaceField **F0,
+                                     const PetscReal *sn, const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
 {
   Grid                g  = m->grid;
   const ForcingTerms *fo = m->fterms;
@@ -85,8 +85,10 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
       else
         rhs += M * fo->f * ob;
     }
-    if (fo->tilt) /* M f k x V_w, or the uniform slope's */
-      rhs += M * (W && fo->tilt == TILT_GEOSTROPHIC ? (comp ? fo->f * uw : -fo->f * vw) : (comp ? fo->tilt_ay : fo->tilt_ax));
+    if (fo->tilt) /* -g grad(xi_w) of a sea-surface height field, M f k x V_w, or the uniform slope's */
+      rhs += M * (T                                   ? FaceComp((FaceField **)T, i, j, comp)
+                  : W && fo->tilt == TILT_GEOSTROPHIC ? (comp ? fo->f * uw : -fo->f * vw)
+                                                      : (comp ? fo->tilt_ay : fo->tilt_ax));
     if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
     if (e) { /* an EVP subcycle: the rate from the step's start, and the relaxation's left side */
       EVPFaceDiagonal(m, e, M, rCwf * PetscSqrtReal(PetscSqr(uw - (comp ? ob : xc)) + PetscSqr(vw - (comp ? xc : ob))), comp, i,
@@ -176,6 +178,7 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   PetscReal        *sxx, *syy, *sxy;
   const FaceField **S = NULL;              /* the manufactured source, when verifying */
   const FaceField **W = NULL, **Aw = NULL; /* the water velocity (tide model or field) and the wind field, when there are */
+  const FaceField **T  = NULL;             /* the tilt force of a sea-surface height field, when there is one */
   const FaceField **F0 = NULL;             /* a split half step: the residual at its start, with no rate (-forces) */
 
   PetscFunctionBeginUser;
@@ -183,18 +186,20 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
   if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
   if (m->expl.comp >= 0) PetscCall(DMDAVecGetArrayRead(g->dau, m->expl.F0, &F0));
   FaceStresses(m, info, c, x, &sxx, &syy, &sxy);
   for (PetscInt j = info->ys; j < info->ys + info->ym; j++)
     for (PetscInt i = info->xs; i < info->xs + info->xm; i++) {
-      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, S, F0, sxx, sxy, 0, i, j, NULL);
-      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, S, F0, syy, sxy, 1, i, j, NULL);
+      f[j][i].u = FaceResidual(m, c, x, xdot, W, Aw, T, S, F0, sxx, sxy, 0, i, j, NULL);
+      f[j][i].v = FaceResidual(m, c, x, xdot, W, Aw, T, S, F0, syy, sxy, 1, i, j, NULL);
     }
   if (F0) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->expl.F0, &F0));
   if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->ltilt, &T));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(PetscLogEventEnd(EV_RESIDUAL, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -209,7 +214,7 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   DMDALocalInfo     info;
   const CellField **c;
   PetscReal        *sxx, *syy, *sxy, alpha_max = m->evp.alpha_max, beta_max = m->evp.beta_max;
-  const FaceField **W = NULL, **Aw = NULL;
+  const FaceField **W = NULL, **Aw = NULL, **T = NULL;
   FaceField       **x, **u;
   Vec               lu;
   EVPFace           e = {NULL, 1.0 / m->evp.dt, (PetscBool)(m->opt.solver == SOLVER_AEVP), 0, 0, 0};
@@ -225,15 +230,16 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
   m->evp.relax = PETSC_TRUE;
   FaceStresses(m, &info, c, x, &sxx, &syy, &sxy);
   m->evp.relax = PETSC_FALSE;
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
-      PetscReal r = FaceResidual(m, c, x, NULL, W, Aw, NULL, NULL, sxx, sxy, 0, i, j, &e);
+      PetscReal r = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, sxx, sxy, 0, i, j, &e);
       u[j][i].u   = x[j][i].u - r / e.d;
       alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
-      r         = FaceResidual(m, c, x, NULL, W, Aw, NULL, NULL, syy, sxy, 1, i, j, &e);
+      r         = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, syy, sxy, 1, i, j, &e);
       u[j][i].v = x[j][i].v - r / e.d;
       alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
     }
@@ -241,6 +247,7 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   m->evp.beta_max  = beta_max;
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->ltilt, &T));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, m->evp.Un, &e.un));
   PetscCall(DMDAVecRestoreArray(g->dau, U, &u));

@@ -25,7 +25,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
   Grid                g  = m->grid;
   const ForcingTerms *fo = m->fterms;
   const CellField   **c;
-  const FaceField   **W = NULL, **Aw = NULL, **S = NULL;
+  const FaceField   **W = NULL, **Aw = NULL, **S = NULL, **T = NULL;
   DMDALocalInfo       info;
   PetscReal           loc[2] = {0, 0}, glob[2], vmax[3] = {0, 0, 0}, rCw0 = fo->rho_w * fo->Cw;
   const PetscReal     lap = 1.0 / (g->dx * g->dx) + 1.0 / (g->dy * g->dy);
@@ -35,6 +35,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
   if (m->mms && m->mms->S) PetscCall(DMDAVecGetArrayRead(g->dau, m->mms->S, &S));
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
@@ -66,8 +67,9 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
           visc = PetscMax(visc, 2.0 * (zeta + 2.0 * eta) * h * lap);
         }
         if (fo->tilt)
-          tilt = M * (comp ? (W && fo->tilt == TILT_GEOSTROPHIC ? fo->f * uw : fo->tilt_ay)
-                           : (W && fo->tilt == TILT_GEOSTROPHIC ? -fo->f * vw : fo->tilt_ax));
+          tilt = M * (T      ? (comp ? T[j][i].v : T[j][i].u)
+                      : comp ? (W && fo->tilt == TILT_GEOSTROPHIC ? fo->f * uw : fo->tilt_ay)
+                             : (W && fo->tilt == TILT_GEOSTROPHIC ? -fo->f * vw : fo->tilt_ax));
         if (S) src = comp ? S[j][i].v : S[j][i].u;
         {
           PetscReal ta = comp ? tay : tax, tw = comp ? twy : twx, fp = (sb - sa) / d;
@@ -85,6 +87,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
       }
   if (m->mms && m->mms->S) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->mms->S, &S));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->ltilt, &T));
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscCall(MPIU_Allreduce(loc, glob, 2, MPIU_REAL, MPIU_SUM, m->comm));

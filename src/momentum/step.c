@@ -39,7 +39,8 @@ static PetscErrorCode RingingCheck(Momentum m, PetscReal dt, PetscReal t0)
   if (theta) { /* TSCN is TSTHETA's type with theta 1/2 and the end point */
     PetscReal th;
     PetscCall(TSThetaGetTheta(m->ts, &th));
-    PetscCheck(th >= 1 || m->scale.decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_ARG_INCOMP,
+    /* the state decides it, so it is a failed check of the run (exit 77), not bad input */
+    PetscCheck(th >= 1 || m->scale.decay_rate * dt <= 1.0 / (1.0 - th), m->comm, PETSC_ERR_PLIB,
                "The theta method with theta = %g does not damp this scene's stiffest mode at t = %g s: it decays at %g 1/s "
                "(water drag and viscosity over a face's mass), and at dt = %g s it would change sign every step (rate dt = %g, "
                "more than "
