@@ -21,4 +21,11 @@ PETSC_EXTERN PetscErrorCode IcePICSetUp(IcePIC);
 PETSC_EXTERN PetscErrorCode IcePICRun(IcePIC);
 PETSC_EXTERN PetscErrorCode IcePICDestroy(IcePIC *);
 
+/* A run stopped by SIGTERM or SIGINT ends cleanly, its checkpoint written, with this exit status, which no PETSc error
+ * code takes (they stay below PETSC_ERR_MAX_VALUE, 100): a crash (PETSc's PETSC_ERR_SIG, 59) never reads as an
+ * interruption. */
+#define ICEPIC_EXIT_INTERRUPTED 100
+/* The exit status a run that did not fail ends with: 0, or ICEPIC_EXIT_INTERRUPTED. */
+PETSC_EXTERN PetscErrorCode IcePICGetExitCode(IcePIC, int *);
+
 #endif

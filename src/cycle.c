@@ -98,7 +98,7 @@ static PetscErrorCode WriteOutput(IcePIC ip)
 }
 
 /* SIGTERM or SIGINT (a batch queue's time limit, a user's Ctrl-C): the run finishes its step, writes a checkpoint and
- * its summary with status "interrupted", and exits with PETSC_ERR_SIG. */
+ * its summary with status "interrupted", and exits with ICEPIC_EXIT_INTERRUPTED (100). */
 static volatile sig_atomic_t stop_signal = 0;
 static void                  StopHandler(int sig)
 {

@@ -275,6 +275,39 @@ PetscErrorCode GridCreateNodeDA(Grid g, PetscInt dof, PetscInt width, DM *da)
   PetscFunctionReturn(0);
 }
 
+/* The fewest cells a rank will own across a split direction, for the layout GridSetUp() makes: the -grid_partition
+ * band, or PETSc's near-square process grid (DMSetUp_DA_2D's choice and its even split); PETSC_MAX_INT on one rank. */
+PetscErrorCode GridThinnestPatch(Grid g, PetscInt *thinnest)
+{
+  PetscMPIInt size;
+  PetscInt    m, n, M = g->nx, N = g->ny;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(g->comm, &size));
+  n = size;
+  if (g->settings->partition == PARTITION_X)
+    m = size, n = 1;
+  else if (g->settings->partition == PARTITION_Y)
+    m = 1, n = size;
+  else {
+    m = (PetscInt)(0.5 + PetscSqrtReal((PetscReal)M * (PetscReal)size / (PetscReal)N));
+    if (!m) m = 1;
+    while (m > 0) {
+      n = size / m;
+      if (m * n == size) break;
+      m--;
+    }
+    if (M > N && m < n) {
+      PetscInt t = m;
+      m = n, n = t;
+    }
+  }
+  *thinnest = PETSC_MAX_INT;
+  if (m > 1) *thinnest = M / m;
+  if (n > 1) *thinnest = PetscMin(*thinnest, N / n);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode GridSetUp(Grid grid, PetscInt kernel_width)
 {
   GridBody                g = (GridBody)grid;

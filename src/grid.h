@@ -55,6 +55,9 @@ struct _n_Grid {
 PETSC_INTERN PetscErrorCode GridCreate(MPI_Comm, Grid *);
 PETSC_INTERN PetscErrorCode GridSetFromOptions(Grid);
 PETSC_INTERN PetscErrorCode GridSetUp(Grid, PetscInt kernel_width);
+/* The fewest cells a rank will own across a direction its ranks split, for GridSetUp()'s layout (PETSC_MAX_INT on one
+ * rank): the stencil may reach no further. */
+PETSC_INTERN PetscErrorCode GridThinnestPatch(Grid, PetscInt *thinnest);
 PETSC_INTERN PetscErrorCode GridDestroy(Grid *);
 /* A DMDA on the (nx+1) x (ny+1) nodes with the cell DMDA's layout (the last rank in each direction
  * owns the extra node), so node (i, j) and cell (i, j) live on the same rank. */

@@ -113,6 +113,11 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscCall(PetscPushErrorHandler(OptionsErrorHandler, NULL)); /* the solvers read their options here */
   PetscCall(ForcingGetTerms(ip->forcing, &ft));
   PetscCall(RheologySetUp(ip->comm, &ip->rheo, ft->rho_w));
+  {
+    PetscInt thinnest;
+    PetscCall(GridThinnestPatch(ip->grid, &thinnest));
+    PetscCall(InterpCheckPatch(ip->interp, ip->grid, thinnest));
+  }
   PetscCall(GridSetUp(ip->grid, InterpStencilWidth(ip->interp)));
   PetscCall(InterpSetUp(ip->interp, ip->grid));
   {
@@ -204,6 +209,13 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode IcePICGetExitCode(IcePIC ip, int *code)
+{
+  PetscFunctionBeginUser;
+  *code = ip->exit_code;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode IcePICRun(IcePIC ip)
 {
   PetscReal      wall0;
@@ -243,11 +255,14 @@ PetscErrorCode IcePICRun(IcePIC ip)
                                                                                           : TS_CONVERGED_ITS,
                             ip->steps, ip->time));
   PetscCall(OptionsCheckUsed(ip->comm, PETSC_TRUE));
-  if (interrupted) {
+  if (interrupted) { /* a clean end with a code of its own: PETSc's PETSC_ERR_SIG (59) is a crash's */
     const char *path;
     PetscCall(CheckpointGetPath(ip->checkpoint, &path));
-    SETERRQ(ip->comm, PETSC_ERR_SIG, "Interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)",
-            signal_got, (double)ip->time, path);
+    PetscCall(PetscPrintf(ip->comm,
+                          "IcePIC: interrupted by signal %d at t = %g s; the checkpoint %s continues it (-restart_file)\n",
+                          signal_got, (double)ip->time, path));
+    ip->exit_code = ICEPIC_EXIT_INTERRUPTED;
+    PetscFunctionReturn(0);
   }
   PetscCheck(!ip->error[0], ip->comm, PETSC_ERR_PLIB, "%s", ip->error);
   if (!ok) {

@@ -41,6 +41,7 @@ struct _p_IcePIC {
   TransportType transport;   /* PIC, or the upwind Eulerian baseline */
   PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */
   PetscBool     quiet;       /* no progress lines */
+  int           exit_code;   /* what main returns after a run that did not fail: 0, or ICEPIC_EXIT_INTERRUPTED */
   PetscInt      progress_every;
   /* run figures */
   PetscInt       steps;

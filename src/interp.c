@@ -70,6 +70,27 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode InterpCheckPatch(Interp in, Grid g, PetscInt thinnest)
+{
+  PetscMPIInt size;
+  PetscInt    w = PetscMax(in->rx, in->ry) + 1; /* the kernel's nodes reach one more than its cells; the residual 2 */
+
+  PetscFunctionBeginUser;
+  if (w <= thinnest) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_size(in->comm, &size));
+  PetscCheck(thinnest >= 2, in->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "The %" PetscInt_FMT " x %" PetscInt_FMT " cells split over %d ranks leave a rank %" PetscInt_FMT
+             " cells across, fewer than the 2 the momentum stencil reaches: use fewer ranks or a larger grid",
+             g->nx, g->ny, size, thinnest);
+  /* rx + 1 = floor(support h0 / dx + 1/2) + 1 stays within thinnest for h0 below (thinnest - 1/2) d / support */
+  SETERRQ(in->comm, PETSC_ERR_ARG_OUTOFRANGE,
+          "Options -kernel_h0 %g m and -kernel_support %g: the kernel's nodes reach %" PetscInt_FMT
+          " cells, more than the %" PetscInt_FMT " cells across the thinnest rank's patch on %d ranks (%" PetscInt_FMT
+          " x %" PetscInt_FMT " cells). On %d ranks -kernel_h0 must be below %g m; or use fewer ranks, or -grid_partition x or y",
+          (double)in->h0, (double)in->support, w, thinnest, size, g->nx, g->ny, size,
+          (double)((thinnest - 0.5) * PetscMin(g->dx, g->dy) / in->support));
+}
+
 PetscInt InterpStencilWidth(Interp in)
 {
   return PetscMax(in->rx, in->ry);

@@ -36,6 +36,8 @@ PETSC_INTERN PetscErrorCode InterpSetFromOptions(Interp, Grid);
 PETSC_INTERN PetscErrorCode InterpSetUp(Interp, Grid);
 PETSC_INTERN PetscErrorCode InterpDestroy(Interp *);
 PETSC_INTERN PetscInt       InterpStencilWidth(Interp);
+/* Refuses a kernel wider than the thinnest rank's patch (GridThinnestPatch()), naming the largest -kernel_h0 that fits. */
+PETSC_INTERN PetscErrorCode InterpCheckPatch(Interp, Grid, PetscInt thinnest);
 
 /* 1D truncated Gaussian weights at nodes x0 + a*h for a = 0..n-1; returns their sum.
  * Along equally spaced nodes the Gaussian obeys w(a+1) = w(a) r(a), r(a+1) = r(a) exp(-2 h^2/h0^2),

@@ -7,6 +7,7 @@ int main(int argc, char **argv)
 {
   IcePIC    icepic;
   PetscBool help_only;
+  int       code = 0;
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, help));
   PetscCall(IcePICInitialize());
@@ -16,8 +17,9 @@ int main(int argc, char **argv)
   /* set-up runs under -help too, so that the TS, SNES and KSP options are listed */
   PetscCall(IcePICSetUp(icepic));
   if (!help_only) PetscCall(IcePICRun(icepic));
+  PetscCall(IcePICGetExitCode(icepic, &code));
   PetscCall(IcePICDestroy(&icepic));
   PetscCall(IcePICFinalize());
   PetscCall(PetscFinalize());
-  return 0;
+  return code;
 }

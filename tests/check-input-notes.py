@@ -3,7 +3,8 @@
 five values for -ice_init_box, two probes of one name, an output prefix without a name (empty, or a directory and a
 slash), an output interval that is not a multiple of the step, a wind series shorter than the run, -pc_type mg on a
 grid that does not halve (one level); a refusal that the state decides (theta's ringing check) exits as a failed
-check, and a failed solve under backward Euler does not blame a theta method; -help lists the
+check, and a failed solve under backward Euler does not blame a theta method; a kernel wider than a rank's patch is
+refused naming the largest -kernel_h0 that fits at that rank count; -help lists the
 prescribed velocity's options whatever the momentum type; and tools/icepic_read.py is a program that opens a run
 made with -output_fields 0 and names what it lacks when a python3 without h5py runs it.
 
@@ -60,6 +61,14 @@ for n in (1, 2):
     r = icepicrun.launch(icepic, n, [*B, "-ice_nmax", "1e-6"], p, timeout=300)
     check_that(r.rc == 77 and "Under backward Euler" in r.out and "theta method needs" not in r.out,
                f"-ice_nmax 1e-6 under backward Euler, {n} rank(s): exit {r.rc}, the message does not blame a theta method")
+# a kernel wider than a rank's patch: refused before PETSc's own error, naming the largest -kernel_h0 that fits there
+r = icepicrun.launch(icepic, 1, [*B, "-ts_max_time", "60", "-kernel_h0", "4000"], p, timeout=120)
+check_that(r.rc == 0, f"-kernel_h0 4000 on the basin, 1 rank: runs (exit {r.rc})")
+for n, h0, ok in ((2, 4000, False), (3, 4000, False), (2, 2590, True)):
+    r = icepicrun.launch(icepic, n, [*B, "-ts_max_time", "60", "-kernel_h0", str(h0)], p, timeout=120)
+    said = "-kernel_h0 must be below" in r.out and "smaller than stencil width" not in r.out
+    check_that((r.rc == 0) if ok else (r.rc != 0 and said),
+               f"-kernel_h0 {h0} on {n} ranks: exit {r.rc}{', refused naming the largest that fits' if said else ''}")
 r = subprocess.run([icepic, "-help"], capture_output=True, text=True, env=icepicrun.ENV)
 check_that("-prescribed_u" in r.stdout and "-prescribed_omega" in r.stdout, "-help lists -prescribed_u and -prescribed_omega")
 

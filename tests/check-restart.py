@@ -165,7 +165,8 @@ for f in (prefix + ".json", prefix + "_checkpoint.h5"):
         os.remove(f)
 cmd = icepicrun.MPIEXEC + ["-n", "2", icepic, *BOX2001, "-output_fields", "0",
                            "-icepic_quiet", "-output_prefix", prefix]
-proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=icepicrun.ENV, cwd=top)
+proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=icepicrun.ENV, cwd=top,
+                        start_new_session=True)
 status = None
 for _ in range(300):  # the summary says "running" once the run loop has started
     time.sleep(0.1)
@@ -176,16 +177,48 @@ for _ in range(300):  # the summary says "running" once the run loop has started
         pass
 check_that(status == "running", f"box2001 on 2 ranks: the summary says \"running\" while the run is under way ({status})")
 time.sleep(2)
-proc.send_signal(signal.SIGTERM)
+# to the ranks, as a batch system's time limit sends it (Open MPI's mpiexec, when it is the one signalled, reports 1)
+ranks = [p for p in subprocess.run(["pgrep", "-f", "-s", str(proc.pid), "box2001_term"], capture_output=True,
+                                   text=True).stdout.split() if p != str(proc.pid)]
+for p in ranks:
+    os.kill(int(p), signal.SIGTERM)
 out, _ = proc.communicate(timeout=300)
 s = json.load(open(prefix + ".json"))
-check_that(proc.returncode != 0 and s["status"] == "interrupted" and 0 < s["simulated_time_s"] < 864000,
-           f"SIGTERM: exit {proc.returncode} (non-zero), status {s['status']} at t = {s['simulated_time_s']:.0f} s")
+check_that(proc.returncode == 100 and s["status"] == "interrupted" and 0 < s["simulated_time_s"] < 864000,
+           f"SIGTERM: exit {proc.returncode} (100, the interrupted status's own), status {s['status']} at t = "
+           f"{s['simulated_time_s']:.0f} s")
 end = s["simulated_time_s"] + 7200
 r, _ = run(2, "box2001_term_R", [*BOX2001, "-ts_max_time", str(end),
                                  "-restart_file", prefix + "_checkpoint.h5"])
 check_that(r["status"] == "completed" and r["simulated_time_s"] == end and r["steps"] == s["steps"] + 2,
            f"the interrupted run's checkpoint continues it: {r['steps']} steps to t = {r['simulated_time_s']:.0f} s")
+# a crash is not an interruption: SIGSEGV ends the run with PETSc's PETSC_ERR_SIG (59), never 100, and its summary still
+# says "running" (no checkpoint is claimed); a refused option ends with its own code (62, an unused option)
+prefix = os.path.join(work, "box2001_segv")
+if os.path.exists(prefix + ".json"):
+    os.remove(prefix + ".json")
+proc = subprocess.Popen(icepicrun.MPIEXEC + ["-n", "2", icepic, *BOX2001, "-output_fields", "0", "-icepic_quiet", "-output_prefix",
+                                             prefix], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                        env=icepicrun.ENV, cwd=top, start_new_session=True)
+for _ in range(300):
+    time.sleep(0.1)
+    try:
+        if json.load(open(prefix + ".json"))["status"] == "running":
+            break
+    except (OSError, ValueError, KeyError):
+        pass
+time.sleep(1)
+ranks = [p for p in subprocess.run(["pgrep", "-f", "-s", str(proc.pid), "box2001_segv"], capture_output=True,
+                                   text=True).stdout.split() if p != str(proc.pid)]
+if ranks:
+    os.kill(int(ranks[0]), signal.SIGSEGV)
+out, _ = proc.communicate(timeout=300)
+s = json.load(open(prefix + ".json"))
+check_that(len(ranks) == 2 and proc.returncode == 59 and s["status"] == "running",
+           f"SIGSEGV to a rank: exit {proc.returncode} (PETSC_ERR_SIG, a crash, not 100), the summary still says {s['status']}")
+_, out = run(2, "box2001_typo", [*BOX2001, "-ts_max_time", "3600", "-wind_sped", "1"], expect_fail=True)
+check_that("-wind_sped" in out, "a misspelt option ends with its own exit status")
+
 # SIGKILL mid-run, at two moments: the output flushed at each step survives it
 for k, wait in enumerate((1.5, 4.0)):
     prefix = os.path.join(work, f"ridging_kill{k}")
