@@ -397,6 +397,27 @@ static PetscErrorCode LoadVec(PetscViewer h5, const char file[], const char grou
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
+  { /* the dataset's size first, from its metadata, which every rank reads alike: a dataset of another size would fail
+     * VecLoad() on some ranks only, and leave the others waiting */
+    char     path[PETSC_MAX_PATH_LEN];
+    hid_t    fid, did, sp;
+    hssize_t n = -1;
+    PetscInt N;
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/%s", group ? group : "", name));
+    PetscCall(PetscViewerHDF5GetFileId(h5, &fid));
+    if (H5Lexists(fid, path, H5P_DEFAULT) > 0 && (did = H5Dopen2(fid, path, H5P_DEFAULT)) >= 0) {
+      if ((sp = H5Dget_space(did)) >= 0) {
+        n = H5Sget_simple_extent_npoints(sp);
+        H5Sclose(sp);
+      }
+      H5Dclose(did);
+    }
+    PetscCall(VecGetSize(v, &N));
+    PetscCheck(n == (hssize_t)N, PetscObjectComm((PetscObject)v), PETSC_ERR_FILE_READ,
+               "Option -restart_file %s: its dataset %s %s (%lld values where this run has %" PetscInt_FMT
+               "): a checkpoint of another grid or particle count, or an edited file",
+               file, path, n < 0 ? "is missing or unreadable" : "is of another size", (long long)n, N);
+  }
   PetscCall(PetscObjectSetName((PetscObject)v, name));
   if (group) PetscCall(PetscViewerHDF5PushGroup(h5, group));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));

@@ -157,6 +157,20 @@ _, out = run(2, "ridging_foreign", [*base, "-restart_file", other], expect_fail=
 check_that(other in out and "not an IcePIC checkpoint" in out, "a file that is no checkpoint is refused, naming it")
 _, out = run(1, "ridging_missing", [*base, "-restart_file", os.path.join(work, "none.h5")], expect_fail=True)
 check_that("-restart_file" in out, "a missing checkpoint is refused, naming -restart_file")
+# a dataset of another size (U cut to half its rows): refused on every rank count before it is read, with no hang
+bad = os.path.join(work, "ridging_cut_U.h5")
+shutil.copy(ckpt, bad)
+with h5py.File(bad, "r+") as f:
+    data, attrs = f["U"][:], dict(f["U"].attrs)
+    del f["U"]
+    f.create_dataset("U", data=data[: data.shape[0] // 2])
+    for k, v in attrs.items():
+        f["U"].attrs[k] = v
+for n in (1, 2):
+    r = icepicrun.launch(icepic, n, [*base, "-restart_file", bad, "-output_fields", "0", "-icepic_quiet"],
+                         os.path.join(work, f"ridging_cut_{n}"), cwd=top, timeout=120)
+    check_that(r.rc not in (0, 124) and "its dataset /U is of another size" in r.out,
+               f"a checkpoint whose U has half its rows, {n} rank(s): exit {r.rc}, refused naming /U, no hang")
 # SIGTERM mid-run: the step finishes, a checkpoint and a summary marked "interrupted" are written, the exit is non-zero,
 # and the checkpoint continues the run
 prefix = os.path.join(work, "box2001_term")
