@@ -32,6 +32,7 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
 {
   PetscReal interval                    = 0;
   PetscInt  keep                        = 0;
+  PetscBool inexact                     = PETSC_FALSE;
   char      restart[PETSC_MAX_PATH_LEN] = "";
   PetscBool set_i, set_r;
 
@@ -44,6 +45,10 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
                              NULL, interval, &interval, &set_i));
   PetscCall(PetscOptionsString("-restart_file", "Continue from this checkpoint (a <output_prefix>_checkpoint.h5)", NULL, restart,
                                restart, sizeof(restart), &set_r));
+  PetscCall(OptionsBool("-restart_inexact",
+                        "Restart even an integrator whose state the checkpoint does not hold (-ts_type bdf, an adaptive step): "
+                        "the run goes on from the saved time and velocity, not to the bit",
+                        NULL, inexact, &inexact, NULL));
   PetscCall(PetscOptionsInt("-checkpoint_keep",
                             "Keep the last N checkpoints (checkpoints), each also under its simulated time, "
                             "<output_prefix>_checkpoint_t<seconds>.h5, as CICE keeps dated restarts, in [0, 10000]; 0: only "
@@ -59,6 +64,7 @@ PetscErrorCode CheckpointCreate(MPI_Comm comm, const char prefix[], Checkpoint *
   PetscCall(CheckpointCreateForced(comm, prefix, ckpt));
   (*ckpt)->interval = interval;
   (*ckpt)->keep     = keep;
+  (*ckpt)->inexact  = inexact;
   if (keep) PetscCall(PetscCalloc1(keep + 1, &(*ckpt)->kept));
   if (interval > 0) (*ckpt)->next = interval;
   PetscCall(PetscStrncpy((*ckpt)->restart, restart, sizeof((*ckpt)->restart)));
@@ -502,6 +508,24 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   Vec         U, cell0;
 
   PetscFunctionBeginUser;
+  if (ip->clock.ts && !c->inexact) { /* an integrator whose state is more than (t, U): the file does not hold it */
+    TSType      type;
+    TSAdapt     adapt;
+    TSAdaptType atype;
+    PetscBool   multistep, adaptive;
+    PetscCall(TSGetType(ip->clock.ts, &type));
+    PetscCall(PetscStrInList(type, TSBDF "," TSALPHA "," TSALPHA2 "," TSGLLE "," TSGLEE "," TSMIMEX, ',', &multistep));
+    PetscCall(TSGetAdapt(ip->clock.ts, &adapt));
+    PetscCall(TSAdaptGetType(adapt, &atype));
+    PetscCall(PetscStrcmp(atype, TSADAPTNONE, &adaptive));
+    adaptive = (PetscBool)!adaptive;
+    PetscCheck(!multistep && !adaptive, ip->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -restart_file %s with %s %s: the checkpoint holds the time and the velocity, not %s, so the restarted "
+               "run would not continue this one to the bit. Give -restart_inexact to continue from the saved state anyway, "
+               "or run with a one-step integrator at a fixed step (-ts_type beuler, theta; -ts_adapt_type none)",
+               c->restart, multistep ? "-ts_type" : "-ts_adapt_type", multistep ? type : atype,
+               multistep ? "the integrator's earlier steps" : "the step adaptor's state");
+  }
   PetscCall(OpenForReading(ip->comm, c->restart, &h5));
   READ_INT("format", format);
   PetscCheck(format == CHECKPOINT_FORMAT, ip->comm, PETSC_ERR_FILE_UNEXPECTED,

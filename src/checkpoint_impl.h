@@ -12,6 +12,7 @@ struct _n_Checkpoint {
   PetscReal next;                        /* simulated time of the next checkpoint (s) */
   PetscInt  written;
   PetscReal time_last; /* simulated time of the last checkpoint written (s); -1: none */
+  PetscBool inexact;   /* -restart_inexact: restart an integrator whose state the file does not hold */
   PetscInt  keep;      /* -checkpoint_keep: the last this many checkpoints are kept by time as well; 0: the latest only */
   char    **kept;      /* rank 0: the timed names this run wrote, oldest first (keep of them) */
   PetscInt  nkept;

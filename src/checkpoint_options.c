@@ -29,6 +29,7 @@ PetscBool CheckpointOptionMayChange(const char *name)
                                               "log",
                                               "checkpoint_",
                                               "restart_file",
+                                              "restart_inexact",
                                               "icepic_",
                                               "help",
                                               "options_",

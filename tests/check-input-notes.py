@@ -4,7 +4,8 @@ five values for -ice_init_box, two probes of one name, an output prefix without 
 slash), an output interval that is not a multiple of the step, a wind series shorter than the run, -pc_type mg on a
 grid that does not halve (one level); a refusal that the state decides (theta's ringing check) exits as a failed
 check, and a failed solve under backward Euler does not blame a theta method; a kernel wider than a rank's patch is
-refused naming the largest -kernel_h0 that fits at that rank count; -help lists the
+refused naming the largest -kernel_h0 that fits at that rank count; a restart of an integrator whose state the
+checkpoint does not hold (BDF) is refused unless -restart_inexact; -help lists the
 prescribed velocity's options whatever the momentum type; and tools/icepic_read.py is a program that opens a run
 made with -output_fields 0 and names what it lacks when a python3 without h5py runs it.
 
@@ -69,6 +70,21 @@ for n, h0, ok in ((2, 4000, False), (3, 4000, False), (2, 2590, True)):
     said = "-kernel_h0 must be below" in r.out and "smaller than stencil width" not in r.out
     check_that((r.rc == 0) if ok else (r.rc != 0 and said),
                f"-kernel_h0 {h0} on {n} ranks: exit {r.rc}{', refused naming the largest that fits' if said else ''}")
+# a restart of an integrator whose state the checkpoint does not hold (BDF's earlier steps) is refused, naming the way on
+BDF = [*B, "-ts_max_time", "3600", "-checkpoint_interval", "1800", "-output_fields", "0", "-ts_type", "bdf", "-ts_adapt_type",
+       "none"]
+h = os.path.join(work, "bdf_half")
+icepicrun.run(icepic, 2, h, [*BDF, "-ts_max_time", "1800"])
+for n in (1, 2):
+    r = icepicrun.launch(icepic, n, [*BDF, "-restart_file", h + "_checkpoint.h5"], os.path.join(work, "bdf_r"), timeout=120)
+    check_that(r.rc != 0 and "with -ts_type bdf" in r.out and "-restart_inexact" in r.out,
+               f"a BDF run's restart, {n} rank(s): exit {r.rc}, refused naming -ts_type bdf and -restart_inexact")
+    r = icepicrun.launch(icepic, n, [*BDF, "-restart_file", h + "_checkpoint.h5", "-restart_inexact"], os.path.join(work, "bdf_r"),
+                         timeout=120)
+    check_that(r.rc == 0, f"the same with -restart_inexact, {n} rank(s): runs on (exit {r.rc})")
+r = icepicrun.launch(icepic, 1, [*B, "-ts_type", "bdf"], p, timeout=120)
+check_that(r.rc != 0 and "bdf with -ts_adapt_type none" in r.out and "theta or bdf)" not in r.out,
+           f"BDF's adaptive start refused naming -ts_adapt_type none (exit {r.rc})")
 r = subprocess.run([icepic, "-help"], capture_output=True, text=True, env=icepicrun.ENV)
 check_that("-prescribed_u" in r.stdout and "-prescribed_omega" in r.stdout, "-help lists -prescribed_u and -prescribed_omega")
 

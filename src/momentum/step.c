@@ -203,7 +203,8 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
        * end time rest on the step it asked for */
       PetscCheck(PetscAbsReal((t1 - t0) - dt) <= 1e-9 * dt, m->comm, PETSC_ERR_ARG_INCOMP,
                  "The time integrator (-ts_type %s) took a step of %g s from t = %g s where %g s was asked: IcePIC's time "
-                 "loop needs the step it asks for (use -ts_type beuler, theta or bdf)",
+                 "loop needs the step it asks for (use -ts_type beuler or theta, or bdf with -ts_adapt_type none; any "
+                 "type with -ts_adapt_type none if its adaptor chose the step)",
                  type, (double)(t1 - t0), (double)t0, (double)dt);
       PetscCall(StepResidualTest(m, snes, &solved, &fnorm, &reduction));
       if (!solved && !m->opt.accept_other) {
