@@ -20,7 +20,8 @@ PETSC_INTERN PetscErrorCode OutputSetDates(Output, const char start_date[], cons
 /* Creates the HDF5 file, marked status "running", and an empty XDMF index. Called once the options are known to be
  * valid and the run starts, so that a mistyped option or -help never truncates an earlier run's files. The earlier
  * run's P.xmf and P.h5 go first, and the new file takes its name only once it is marked: a kill leaves either no HDF5
- * file or one that says "running", but for the moment between the two removals, when it leaves the earlier run's
+ * file or one that says "running", but for the moments before the first removal, when it leaves the earlier run's
+ * files whole (the summary already says "running"), and between the two removals, when it leaves the earlier run's
  * whole file and no index. */
 PETSC_INTERN PetscErrorCode OutputOpen(Output, Grid);
 /* Marks the HDF5 file with the run's final status; "completed" also sets the attribute complete = 1. */

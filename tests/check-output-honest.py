@@ -121,6 +121,7 @@ for listed_before, extra in ((0, 0.0), (1, 0.15), (8, 0.3)):
     # the rerun's own files exist once its set-up has checked the options (until then the earlier run's stay): its
     # summary is a new file, renamed into place
     old_inode, started = os.stat(prefix + ".json").st_ino, None
+    earlier_h5 = os.stat(prefix + ".h5").st_ino if os.path.exists(prefix + ".h5") else None
     for _ in range(600):
         try:
             if os.stat(prefix + ".json").st_ino != old_inode:
@@ -146,6 +147,15 @@ for listed_before, extra in ((0, 0.0), (1, 0.15), (8, 0.3)):
         check_that(s["status"] == "running" and not os.path.exists(prefix + ".xmf"),
                    f"SIGKILL at once: summary {s['status']}, no HDF5 file yet and no index "
                    f"(the earlier run's removed): {sorted(os.listdir(os.path.dirname(prefix)))}")
+        continue
+    if listed_before == 0 and os.path.exists(prefix + ".xmf") and os.stat(prefix + ".h5").st_ino == earlier_h5:
+        # killed after the summary said "running" and before the earlier run's files were removed: they are that run's,
+        # whole and consistent (its index lists its whole steps), and the summary does not call the new run completed
+        with h5py.File(prefix + ".h5", "r") as f:
+            steps, status = int(f.attrs.get("steps", -1)), f.attrs.get("status", b"(none)").decode()
+        check_that(s["status"] == "running" and status == "completed" and xmf_steps(prefix + ".xmf") == steps,
+                   f"SIGKILL at once, before the earlier run's files were removed: summary {s['status']}, its HDF5 file "
+                   f"({steps} whole steps, {status}) and index untouched")
         continue
     if listed_before == 0 and not os.path.exists(prefix + ".xmf"):
         # killed between removing the earlier run's index and its HDF5 file: that file is whole and says what it is
