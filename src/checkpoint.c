@@ -134,31 +134,37 @@ static uint64_t ValueHash(const PetscReal *a, PetscInt n, PetscInt bs)
   return s;
 }
 
-/* The checksums of the particle fields (in ParticleStateFields' order) and of the face velocities, as hex text. */
-static PetscErrorCode StateChecksums(IcePIC ip, char sums[][24])
+/* The checksums of the particle fields (in ParticlesGetStateFields()' order) and of the face velocities, as hex text;
+ * the name of each (the velocities' last, "U"). */
+static PetscErrorCode StateChecksums(IcePIC ip, PetscInt *nf, const char *names[], char sums[][24])
 {
   Particles          p = ip->particles;
-  unsigned long long loc[PARTICLE_STATE_FIELDS + 1], glob[PARTICLE_STATE_FIELDS + 1];
-  PetscInt           nloc, nu;
+  unsigned long long loc[PARTICLE_STATE_FIELDS_MAX + 1], glob[PARTICLE_STATE_FIELDS_MAX + 1];
+  PetscInt           nloc, nu, n;
+  const char *const *fields;
   const PetscScalar *u;
   Vec                U;
 
   PetscFunctionBeginUser;
   PetscCall(ParticlesGetLocalSize(p, &nloc));
-  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
+  PetscCall(ParticlesGetStateFields(p, &n, &fields));
+  for (PetscInt f = 0; f < n; f++) {
     PetscInt   bs;
     PetscReal *a;
-    PetscCall(ParticlesGetFieldByName(p, ParticleStateFields[f], &bs, &a));
+    PetscCall(ParticlesGetFieldByName(p, fields[f], &bs, &a));
     loc[f] = ip->transport == TRANSPORT_UPWIND ? 0 : (unsigned long long)ValueHash(a, bs * nloc, bs);
-    PetscCall(ParticlesRestoreFieldByName(p, ParticleStateFields[f], &a));
+    PetscCall(ParticlesRestoreFieldByName(p, fields[f], &a));
+    names[f] = fields[f];
   }
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(VecGetLocalSize(U, &nu));
   PetscCall(VecGetArrayRead(U, &u));
-  loc[PARTICLE_STATE_FIELDS] = (unsigned long long)ValueHash(u, nu, 1);
+  loc[n]   = (unsigned long long)ValueHash(u, nu, 1);
+  names[n] = "U";
   PetscCall(VecRestoreArrayRead(U, &u));
-  PetscCallMPI(MPI_Allreduce(loc, glob, PARTICLE_STATE_FIELDS + 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, ip->comm));
-  for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) PetscCall(PetscSNPrintf(sums[f], 24, "%016llx", glob[f]));
+  PetscCallMPI(MPI_Allreduce(loc, glob, (PetscMPIInt)(n + 1), MPI_UNSIGNED_LONG_LONG, MPI_SUM, ip->comm));
+  for (PetscInt f = 0; f <= n; f++) PetscCall(PetscSNPrintf(sums[f], 24, "%016llx", glob[f]));
+  *nf = n + 1;
   PetscFunctionReturn(0);
 }
 
@@ -166,7 +172,9 @@ static PetscErrorCode StateChecksums(IcePIC ip, char sums[][24])
 static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
 {
   const char *file = ip->checkpoint->restart;
-  char        sums[PARTICLE_STATE_FIELDS + 1][24];
+  char        sums[PARTICLE_STATE_FIELDS_MAX + 1][24];
+  const char *names[PARTICLE_STATE_FIELDS_MAX + 1];
+  PetscInt    nsums;
   Particles   p = ip->particles;
   PetscReal   mass0;
 
@@ -175,17 +183,17 @@ static PetscErrorCode CheckConsistent(IcePIC ip, PetscViewer h5)
   PetscCheck(ip->time >= 0 && ip->steps >= 0 && mass0 > 0, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -restart_file %s: time %g s, %" PetscInt_FMT " steps and initial mass %g kg are not a run's state", file,
              (double)ip->time, ip->steps, (double)mass0);
-  PetscCall(StateChecksums(ip, sums));
-  for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) {
+  PetscCall(StateChecksums(ip, &nsums, names, sums));
+  for (PetscInt f = 0; f < nsums; f++) {
     char      name[64], *saved = NULL;
     PetscBool same;
-    PetscCall(PetscSNPrintf(name, sizeof(name), "checksum_%s", f < PARTICLE_STATE_FIELDS ? ParticleStateFields[f] : "U"));
+    PetscCall(PetscSNPrintf(name, sizeof(name), "checksum_%s", names[f]));
     PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", name, PETSC_STRING, NULL, &saved));
     PetscCall(PetscStrcmp(saved, sums[f], &same));
     PetscCheck(same, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
                "Option -restart_file %s: its dataset %s does not match the checksum written with it (%s, read back %s): the "
                "file was changed or damaged after it was written",
-               file, f < PARTICLE_STATE_FIELDS ? ParticleStateFields[f] : "U", saved, sums[f]);
+               file, names[f], saved, sums[f]);
     PetscCall(PetscFree(saved));
   }
   if (ip->transport != TRANSPORT_UPWIND) {
@@ -264,11 +272,13 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", "option_values", PETSC_STRING, opts));
   PetscCall(PetscFree(opts));
   {
-    char sums[PARTICLE_STATE_FIELDS + 1][24];
-    PetscCall(StateChecksums(ip, sums));
-    for (PetscInt f = 0; f <= PARTICLE_STATE_FIELDS; f++) {
+    char        sums[PARTICLE_STATE_FIELDS_MAX + 1][24];
+    const char *names[PARTICLE_STATE_FIELDS_MAX + 1];
+    PetscInt    nsums;
+    PetscCall(StateChecksums(ip, &nsums, names, sums));
+    for (PetscInt f = 0; f < nsums; f++) {
       char name[64];
-      PetscCall(PetscSNPrintf(name, sizeof(name), "checksum_%s", f < PARTICLE_STATE_FIELDS ? ParticleStateFields[f] : "U"));
+      PetscCall(PetscSNPrintf(name, sizeof(name), "checksum_%s", names[f]));
       PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", name, PETSC_STRING, sums[f]));
     }
   }
@@ -306,8 +316,12 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscViewerHDF5PushGroup(h5, "/particles"));
   PetscCall(VecView(counts, h5));
   PetscCall(VecDestroy(&counts));
-  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++)
-    PetscCall(WriteParticleField(ip->comm, ip->particles, ParticleStateFields[f], h5));
+  {
+    const char *const *fields;
+    PetscInt           nf;
+    PetscCall(ParticlesGetStateFields(ip->particles, &nf, &fields));
+    for (PetscInt f = 0; f < nf; f++) PetscCall(WriteParticleField(ip->comm, ip->particles, fields[f], h5));
+  }
   PetscCall(PetscViewerHDF5PopGroup(h5));
   PetscCall(PetscViewerDestroy(&h5)); /* closes the file on every rank */
   PetscFunctionReturn(0);
@@ -441,11 +455,12 @@ static PetscErrorCode LoadVec(PetscViewer h5, const char file[], const char grou
  * evenly and migrated to the ranks that own them. */
 static PetscErrorCode ReadParticles(IcePIC ip, PetscViewer h5, PetscInt ranks_file)
 {
-  Particles   p    = ip->particles;
-  const char *file = ip->checkpoint->restart;
-  PetscMPIInt size, rank;
-  PetscInt    nloc, nglobal;
-  Vec         counts;
+  Particles          p    = ip->particles;
+  const char        *file = ip->checkpoint->restart;
+  PetscMPIInt        size, rank;
+  PetscInt           nloc, nglobal, nf;
+  const char *const *fields;
+  Vec                counts;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(ip->comm, &size));
@@ -475,22 +490,23 @@ static PetscErrorCode ReadParticles(IcePIC ip, PetscViewer h5, PetscInt ranks_fi
   }
   PetscCall(VecDestroy(&counts));
   PetscCall(ParticlesSetLocalSize(p, nloc));
-  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
+  PetscCall(ParticlesGetStateFields(p, &nf, &fields));
+  for (PetscInt f = 0; f < nf; f++) {
     Vec                v;
     PetscInt           bs;
     PetscReal         *a;
     const PetscScalar *x;
-    PetscCall(ParticlesGetFieldByName(p, ParticleStateFields[f], &bs, &a));
+    PetscCall(ParticlesGetFieldByName(p, fields[f], &bs, &a));
     PetscCall(VecCreate(ip->comm, &v)); /* VecLoad replaces a vector's array: load, then copy into the swarm's */
     PetscCall(VecSetSizes(v, bs * nloc, PETSC_DETERMINE));
     PetscCall(VecSetBlockSize(v, bs));
     PetscCall(VecSetType(v, VECMPI));
-    PetscCall(LoadVec(h5, file, "/particles", ParticleStateFields[f], v));
+    PetscCall(LoadVec(h5, file, "/particles", fields[f], v));
     PetscCall(VecGetArrayRead(v, &x));
     PetscCall(PetscArraycpy(a, x, bs * nloc));
     PetscCall(VecRestoreArrayRead(v, &x));
     PetscCall(VecDestroy(&v));
-    PetscCall(ParticlesRestoreFieldByName(p, ParticleStateFields[f], &a));
+    PetscCall(ParticlesRestoreFieldByName(p, fields[f], &a));
   }
   PetscCall(ParticlesRecount(p));
   if (size != ranks_file) PetscCall(ParticlesMigrate(p, ip->grid));

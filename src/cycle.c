@@ -35,7 +35,7 @@ PetscErrorCode IcePICParticlesToGrid(IcePIC ip)
   PetscReal mass;
 
   PetscFunctionBeginUser;
-  PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell));
+  PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell, ip->snow));
   PetscCall(ComputePressure(ip));
   PetscCall(IcePICExpectedMass(ip, &mass));
   PetscCall(DiagnosticsCheckMass(ip->diag, ip->grid, mass, ip->cell, ip->rheo.rho_i));
@@ -144,6 +144,7 @@ static PetscErrorCode AdvanceStep(IcePIC ip, PetscReal t0, PetscReal dt, PetscRe
     PetscCall(MomentumSetWater(m, ip->water));
   }
   PetscCall(MomentumSetCellFields(m, ip->cell));
+  if (ip->snow) PetscCall(MomentumSetSnow(m, ip->snow));
   PetscCall(MomentumStep(m, dt, dt_taken, ok));
   PetscCall(PetscLogStagePop());
   if (!*ok) PetscFunctionReturn(0);
@@ -204,12 +205,12 @@ static PetscErrorCode RecordState(IcePIC ip)
 {
   Vec       U, tX;
   DM        tda;
-  PetscReal snow;
+  PetscReal snow, rho_s;
 
   PetscFunctionBeginUser;
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
-  PetscCall(MomentumGetSnowLoad(ip->momentum, &snow));
-  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow));
+  PetscCall(MomentumGetSnow(ip->momentum, &snow, &rho_s));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow, rho_s, ip->snow));
   PetscCall(TideGetState(ip->tide, &tda, &tX));
   PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, tda, tX));
   PetscFunctionReturn(0);
@@ -222,15 +223,15 @@ static PetscErrorCode AfterStep(IcePIC ip, PetscReal dt_courant)
   MomentumType type;
   Vec          U, tX;
   DM           tda;
-  PetscReal    snow;
+  PetscReal    snow, rho_s;
 
   PetscFunctionBeginUser;
   PetscCall(MomentumGetType(ip->momentum, &type));
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
-  PetscCall(MomentumGetSnowLoad(ip->momentum, &snow));
+  PetscCall(MomentumGetSnow(ip->momentum, &snow, &rho_s));
   if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
   PetscCall(MomentumMonitor(ip->momentum, ip->steps, ip->time));
-  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow));
+  PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow, rho_s, ip->snow));
   if (type == MOMENTUM_VP && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
     PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_courant, ip->time));
   PetscCall(TideGetState(ip->tide, &tda, &tX));

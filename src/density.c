@@ -414,7 +414,7 @@ PetscErrorCode InterpDensity(Interp in, Grid g, Particles p, Vec cell)
   PetscReal *dens;
 
   PetscFunctionBeginUser;
-  if (in->density == DENSITY_GRID) PetscCall(InterpP2G(in, g, p, PETSC_TRUE, cell)); /* the mass, with its own event */
+  if (in->density == DENSITY_GRID) PetscCall(InterpP2G(in, g, p, PETSC_TRUE, cell, NULL)); /* the mass, with its own event */
   PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
   if (in->density == DENSITY_SPH) {
     PetscCall(DensitySPH(in, g, p, PETSC_FALSE));

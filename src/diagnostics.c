@@ -88,26 +88,32 @@ PetscErrorCode DiagnosticsCheckMass(Diagnostics d, Grid g, PetscReal expected, V
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, PetscReal snow_load)
+PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, PetscReal snow_load, PetscReal rho_s, Vec snow)
 {
-  Vec               lu;
-  const FaceField **u;
-  const CellField **c;
-  DMDALocalInfo     info;
-  PetscReal         loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax[2] = {0, 0}, gmax[2];
+  Vec                 lu;
+  const FaceField   **u;
+  const CellField   **c;
+  const PetscScalar **vs  = NULL;
+  DM                  das = NULL;
+  DMDALocalInfo       info;
+  PetscReal           loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax[2] = {0, 0}, gmax[2];
 
   PetscFunctionBeginUser;
   PetscCall(DMGetLocalVector(g->dau, &lu));
   PetscCall(DMGlobalToLocal(g->dau, U, INSERT_VALUES, lu));
   PetscCall(DMDAVecGetArrayRead(g->dau, lu, &u));
   PetscCall(DMDAVecGetArrayRead(g->dac, cell, &c));
+  if (snow) {
+    PetscCall(VecGetDM(snow, &das));
+    PetscCall(DMDAVecGetArrayRead(das, snow, &vs));
+  }
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
   /* kinetic energy of the ice and its snow, with the velocity averaged to cell centres; mean face
    * velocities */
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
       PetscReal uc = 0.5 * (u[j][i].u + u[j][i + 1].u), vc = 0.5 * (u[j][i].v + u[j + 1][i].v);
-      loc[0] += 0.5 * (c[j][i].M + snow_load * c[j][i].N) * (uc * uc + vc * vc) * g->dx * g->dy;
+      loc[0] += 0.5 * (c[j][i].M + (vs ? rho_s * vs[j][i] : snow_load * c[j][i].N)) * (uc * uc + vc * vc) * g->dx * g->dy;
       loc[1] += uc;
       loc[2] += vc;
       /* the ice's own speed, at cells with at least 1 % ice: open water drifts as a massless skin */
@@ -118,6 +124,7 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
       }
     }
   PetscCall(GridFaceSpeed2MaxLocal(g, u, &vmax[1])); /* every face, open water included */
+  if (snow) PetscCall(DMDAVecRestoreArrayRead(das, snow, &vs));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dau, &lu));

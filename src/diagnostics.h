@@ -23,8 +23,10 @@ PETSC_INTERN PetscErrorCode DiagnosticsSaveStart(Diagnostics, Grid, Vec cell, co
  * N = 1/2 edge (area of the symmetric difference over the initial edge length, m), area and mass ratios. */
 PETSC_INTERN PetscErrorCode DiagnosticsReturnToStart(Diagnostics, Grid, Vec cell);
 /* Maximum face speed, kinetic energy and mean velocity (cell-centred averages). */
-/* Kinetic energy (with the snow load rho_s h_s per unit concentration), mean, max and rms speeds. */
-PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load);
+/* Kinetic energy (with the snow: rho_s times the snow field's volume per area, or without one the uniform load
+ * rho_s h_s per unit concentration), mean, max and rms speeds. */
+PETSC_INTERN PetscErrorCode DiagnosticsVelocity(Diagnostics, Grid, Vec U, Vec cell, PetscReal snow_load, PetscReal rho_s,
+                                                Vec snow);
 /* Its part of the run summary: with a JSONWriter the run's figures (mass, speeds, kinetic energy, the Courant peak,
  * -check_return_to_start's errors), otherwise its lines of the text summary (the return to the start, the maxima). */
 PETSC_INTERN PetscErrorCode DiagnosticsView(Diagnostics, JSONWriter *);

@@ -39,7 +39,7 @@ static PetscErrorCode FitMult(Mat K, Vec y, Vec out)
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(K, &f));
   PetscCall(FitSetConcentration(f, y));
-  PetscCall(InterpP2G(f->in, f->g, f->p, PETSC_FALSE, f->cell));
+  PetscCall(InterpP2G(f->in, f->g, f->p, PETSC_FALSE, f->cell, NULL));
   PetscCall(VecStrideGather(f->cell, 2, out, INSERT_VALUES)); /* the N slot of CellField */
   PetscCall(VecGetLocalSize(out, &n));
   PetscCall(VecGetArrayRead(y, &ya));

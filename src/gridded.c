@@ -572,3 +572,19 @@ PetscErrorCode GriddedIsNetCDF(MPI_Comm comm, const char path[], PetscBool *is)
   *is = (PetscBool)yes;
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode GriddedHasVariable(MPI_Comm comm, const char path[], const char var[], PetscBool *has)
+{
+  PetscMPIInt rank;
+  int         yes = 0, ncid, vid;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (!rank && nc_open(path, NC_NOWRITE, &ncid) == NC_NOERR) {
+    yes = nc_inq_varid(ncid, var, &vid) == NC_NOERR;
+    nc_close(ncid);
+  }
+  PetscCallMPI(MPI_Bcast(&yes, 1, MPI_INT, 0, comm));
+  *has = (PetscBool)yes;
+  PetscFunctionReturn(0);
+}

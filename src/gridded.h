@@ -32,5 +32,7 @@ PETSC_INTERN PetscErrorCode GriddedEvaluate(Gridded gd, PetscReal t, PetscInt va
 PETSC_INTERN PetscErrorCode GriddedDestroy(Gridded *gd);
 /* Whether path holds netCDF (classic, 64-bit offset, CDF-5, or netCDF-4/HDF5), by its first bytes. */
 PETSC_INTERN PetscErrorCode GriddedIsNetCDF(MPI_Comm comm, const char path[], PetscBool *is);
+/* Whether the netCDF file path has a variable var (rank 0 looks; false for a file it cannot open). Collective. */
+PETSC_INTERN PetscErrorCode GriddedHasVariable(MPI_Comm comm, const char path[], const char var[], PetscBool *has);
 
 #endif

@@ -126,6 +126,27 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
     PetscCall(ParticlesSetUp(ip->particles, ip->grid, ip->rheo.rho_i, h0));
   }
   PetscCall(InterpFitInitial(ip->interp, ip->grid, ip->particles));
+  {
+    PetscBool snow;
+    PetscCall(ParticlesHasSnow(ip->particles, &snow));
+    if (snow) { /* after the fit: each particle's snow covers the ice the fit gave it */
+      PetscReal load;
+      DM        das;
+      PetscCall(MomentumGetSnow(ip->momentum, &load, NULL));
+      PetscCheck(load == 0, ip->comm, PETSC_ERR_ARG_INCOMP,
+                 "The snow field of -ice_init_file replaces the uniform -snow_thickness (%g kg/m^2 of snow here): give one "
+                 "of them, or -ice_init_snow_var of a variable the file has not to read it",
+                 (double)load);
+      PetscCheck(ip->transport == TRANSPORT_PIC, ip->comm, PETSC_ERR_ARG_INCOMP,
+                 "The snow field of -ice_init_file is carried by the particles: it needs -transport pic, not %s",
+                 TransportTypes[ip->transport]);
+      PetscCall(ParticlesSetUpSnow(ip->particles, ip->grid));
+      PetscCall(DMDACreateCompatibleDMDA(ip->grid->dac, 1, &das));
+      PetscCall(DMCreateGlobalVector(das, &ip->snow));
+      PetscCall(PetscObjectSetName((PetscObject)ip->snow, "Vs"));
+      PetscCall(DMDestroy(&das));
+    }
+  }
   PetscCall(InterpDensityStart(ip->interp, ip->grid, ip->particles));
   {
     MomentumType type;
@@ -167,6 +188,7 @@ PetscErrorCode IcePICSetUp(IcePIC ip)
   if (water) PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->water));
   if (tilt) PetscCall(DMCreateGlobalVector(ip->grid->dau, &ip->tilt));
   PetscCall(OutputSetForcing(ip->output, ip->air, ip->water, ip->tilt));
+  if (ip->snow) PetscCall(OutputSetSnow(ip->output, ip->snow));
   OptionsRecordFreeze(); /* the values a checkpoint keeps, and a restart compares, are those of the set-up */
   PetscCall(CheckpointIsRestart(ip->checkpoint, &restart));
   if (restart) { /* the state of the checkpoint replaces the initial one */
@@ -281,6 +303,7 @@ PetscErrorCode IcePICDestroy(IcePIC *icepic)
   if (!ip) PetscFunctionReturn(0);
   FilesUnlock(ip->lock, &ip->lock_fd); /* a run that stopped on an error */
   PetscCall(VecDestroy(&ip->cell));
+  PetscCall(VecDestroy(&ip->snow));
   PetscCall(DiagnosticsDestroy(&ip->diag));
   PetscCall(ProbesDestroy(&ip->probes));
   PetscCall(TideDestroy(&ip->tide));

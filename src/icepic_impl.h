@@ -38,6 +38,7 @@ struct _p_IcePIC {
   Vec           air;         /* the wind at the faces, with a prescribed field */
   Vec           tilt;        /* the tilt force per mass at the faces, of a sea-surface height field */
   Vec           cell;        /* cell fields (M, h_i, N, P), a global vector of grid->dac */
+  Vec           snow;        /* the snow volume per area of cell (m) the particles carry; NULL without a snow field */
   TransportType transport;   /* PIC, or the upwind Eulerian baseline */
   PetscReal     upwind_lost; /* mass that left through open sides under upwind transport (kg) */
   PetscBool     quiet;       /* no progress lines */

@@ -130,17 +130,27 @@ PetscErrorCode InterpDestroy(Interp *interp)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Vec cell)
+PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Vec cell, Vec snow)
 {
   CellField   **c;
+  PetscScalar **sn = NULL;
   PetscInt      nloc, nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1;
-  PetscReal    *x, *m, *dens, *hi, *conc, wx[MAXW], wy[MAXW], inv_area = 1.0 / (g->dx * g->dy);
+  PetscReal    *x, *m, *dens, *hi, *conc, *vs = NULL, wx[MAXW], wy[MAXW], inv_area = 1.0 / (g->dx * g->dy);
   unsigned char reach[MAXW * MAXW];
+  DM            das   = NULL;
+  Vec           lsnow = NULL;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(EV_P2G, 0, 0, 0, 0));
   PetscCall(VecZeroEntries(in->lcell));
   PetscCall(DMDAVecGetArray(g->dac, in->lcell, &c));
+  if (snow) { /* the snow the particles carry, deposited with their ice's weights */
+    PetscCall(VecGetDM(snow, &das));
+    PetscCall(DMGetLocalVector(das, &lsnow));
+    PetscCall(VecZeroEntries(lsnow));
+    PetscCall(DMDAVecGetArray(das, lsnow, &sn));
+    PetscCall(ParticlesGetField(p, PARTICLE_SNOW, NULL, &vs));
+  }
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
   PetscCall(ParticlesGetField(p, PARTICLE_MASS, NULL, &m));
@@ -150,7 +160,7 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
   for (PetscInt k = 0; k < nloc; k++) {
     PetscReal px = x[2 * k], py = x[2 * k + 1];
     PetscInt  i0, j0;
-    PetscReal sx, sy, s, fm, area, fh, fn;
+    PetscReal sx, sy, s, fm, area, fh, fn, fs;
 
     CellStencilWeights(in, g, px, py, &i0, &j0, wx, wy, &sx, &sy);
     s    = inv_area / (sx * sy);
@@ -158,6 +168,7 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
     area = m[k] / dens[k];
     fh   = area * s * hi[k];
     fn   = area * s * conc[k];
+    fs   = vs ? vs[k] * s : 0.0;
     if (in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]) {
       /* only the cells the particle reaches take weight; the rest stays in its own cell */
       PetscReal kept = sx * sy;
@@ -175,6 +186,7 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
             c[jj][ii].hi += fh * w;
             c[jj][ii].N += fn * w;
           }
+          if (sn) sn[jj][ii] += fs * w;
         }
       }
       c[cj][ci].M += fm * kept;
@@ -182,6 +194,7 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
         c[cj][ci].hi += fh * kept;
         c[cj][ci].N += fn * kept;
       }
+      if (sn) sn[cj][ci] += fs * kept;
       continue;
     }
     for (PetscInt b = 0; b < nwy; b++) {
@@ -195,6 +208,7 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
           c[jj][ii].hi += fh * w;
           c[jj][ii].N += fn * w;
         }
+        if (sn) sn[jj][ii] += fs * w;
       }
     }
   }
@@ -204,6 +218,13 @@ PetscErrorCode InterpP2G(Interp in, Grid g, Particles p, PetscBool mass_only, Ve
   PetscCall(ParticlesRestoreField(p, PARTICLE_MASS, &m));
   PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
   PetscCall(DMDAVecRestoreArray(g->dac, in->lcell, &c));
+  if (snow) {
+    PetscCall(ParticlesRestoreField(p, PARTICLE_SNOW, &vs));
+    PetscCall(DMDAVecRestoreArray(das, lsnow, &sn));
+    PetscCall(VecZeroEntries(snow));
+    PetscCall(DMLocalToGlobal(das, lsnow, ADD_VALUES, snow));
+    PetscCall(DMRestoreLocalVector(das, &lsnow));
+  }
   if (mass_only) {
     /* keep h_i, N and P of the cell field: zero only the M slot before adding */
     PetscCall(VecStrideSet(cell, 0, 0.0));

@@ -59,8 +59,10 @@ static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, P
 }
 
 /* P2G: deposit M = sum m_k W, h_i (Eq. 8) and N (Eq. 9) into the cell field (a global vector of
- * grid->dac), then P (Eq. 5) is left for the caller. With mass_only, only M is deposited. */
-PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_only, Vec cell);
+ * grid->dac), then P (Eq. 5) is left for the caller. With mass_only, only M is deposited. With snow (a global vector of
+ * a one-dof DMDA of grid->dac's layout; NULL where the particles carry none), also the snow volume per area of cell,
+ * sum V_s,k W (m), with the same weights as the ice's mass, so that each deposits exactly what its particles carry. */
+PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_only, Vec cell, Vec snow);
 /* G2P (Eqs. 13, 14): particle velocities from the face velocities (a global vector of grid->dau). */
 PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
 /* Particle mass density M_k (Eq. 16). The grid-mediated estimate deposits the particles' mass on the M slot of cell

@@ -47,6 +47,9 @@ PETSC_INTERN PetscErrorCode MomentumSetUp(Momentum, Grid, Rheology *, Forcing);
 PETSC_INTERN PetscErrorCode MomentumDestroy(Momentum *);
 /* Makes the cell fields (a global vector of grid->dac) current for the residual. */
 PETSC_INTERN PetscErrorCode MomentumSetCellFields(Momentum, Vec cell);
+/* The snow the particles carry, a volume per area of cell (m; a global vector of a one-dof DMDA of grid->dac's layout),
+ * whose mass rho_s V_s the ice moves with in place of the uniform -snow_thickness; set after each deposit. */
+PETSC_INTERN PetscErrorCode MomentumSetSnow(Momentum, Vec snow);
 /* The water velocity at the faces (a global vector of grid->dau) replaces the uniform current. */
 PETSC_INTERN PetscErrorCode MomentumSetWater(Momentum, Vec W);
 /* The wind at the faces (a global vector of grid->dau) replaces the uniform wind. */
@@ -79,11 +82,12 @@ PETSC_INTERN PetscErrorCode MomentumSetChecks(Momentum, PetscReal speed_factor, 
 PETSC_INTERN PetscErrorCode MomentumSetUpManufactured(Momentum, PetscBool transport_none, Vec cell);
 
 /* What the driver reads: the face velocities (a borrowed reference, a global vector of grid->dau), whether the velocity
- * is solved (vp) or prescribed, the scheme, and the snow mass per unit concentration the ice carries (kg/m^2). */
+ * is solved (vp) or prescribed, the scheme, the uniform snow's mass per unit concentration (kg/m^2) and the snow
+ * density (kg/m^3). */
 PETSC_INTERN PetscErrorCode MomentumGetVelocity(Momentum, Vec *U);
 PETSC_INTERN PetscErrorCode MomentumGetType(Momentum, MomentumType *);
 PETSC_INTERN PetscErrorCode MomentumGetScheme(Momentum, MomentumScheme *);
-PETSC_INTERN PetscErrorCode MomentumGetSnowLoad(Momentum, PetscReal *);
+PETSC_INTERN PetscErrorCode MomentumGetSnow(Momentum, PetscReal *snow_load, PetscReal *rho_s);
 /* After an accepted step: the TS's monitors (-ts_monitor), which TSSolve() would call. */
 PETSC_INTERN PetscErrorCode MomentumMonitor(Momentum, PetscInt step, PetscReal time);
 /* At the end of the run: -ts_converged_reason, -ts_view and -ts_view_solution, which TSSolve() would honour, with the

@@ -93,6 +93,13 @@ PetscErrorCode OutputSetForcing(Output o, Vec air, Vec water, Vec tilt)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OutputSetSnow(Output o, Vec snow)
+{
+  PetscFunctionBeginUser;
+  o->snow = snow;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputSetDates(Output o, const char start_date[], const char calendar[])
 {
   PetscFunctionBeginUser;
@@ -186,6 +193,11 @@ static const CFVariable CF_FORCING[3][2] = {
      {"tilt_v", "m s-2", "sea-surface tilt force per ice mass -g d(xi_w)/dy at the y-faces", NULL, {"time", "y_face", "x"}}},
 };
 static const CFVariable CF_LAND = {"land", "1", "land mask: 1 on land, 0 at sea", NULL, {"y", "x", NULL}};
+static const CFVariable CF_SNOW = {"hs",
+                                   "m",
+                                   "snow thickness on the ice (snow volume per area of ice; 0 without ice)",
+                                   "surface_snow_thickness",
+                                   {"time", "y", "x"}};
 
 #define H5Call(call, what) PetscCheck((call) >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 could not %s", what)
 
@@ -596,6 +608,20 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
   PetscCall(VecScale(o->s, 1.0 / rho_i));
   PetscCall(PetscObjectSetName((PetscObject)o->s, "h"));
   PetscCall(VecView(o->s, o->h5));
+  if (o->snow) { /* h_s = V_s / N: the same layout as the cells, so rank-local */
+    PetscInt           n;
+    PetscScalar       *hs;
+    const PetscScalar *vs;
+    PetscCall(VecStrideGather(cell, 2, o->s, INSERT_VALUES));
+    PetscCall(VecGetLocalSize(o->s, &n));
+    PetscCall(VecGetArray(o->s, &hs));
+    PetscCall(VecGetArrayRead(o->snow, &vs));
+    for (PetscInt k = 0; k < n; k++) hs[k] = hs[k] > 0 ? vs[k] / hs[k] : 0.0;
+    PetscCall(VecRestoreArrayRead(o->snow, &vs));
+    PetscCall(VecRestoreArray(o->s, &hs));
+    PetscCall(PetscObjectSetName((PetscObject)o->s, "hs"));
+    PetscCall(VecView(o->s, o->h5));
+  }
 
   /* the face DMDAs share the velocity layout, so the copy is rank-local but for the ghosts the
    * cell-centred velocity needs */
@@ -641,6 +667,7 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
     for (size_t k = 0; k < sizeof(CF_FIELDS) / sizeof(CF_FIELDS[0]); k++)
       PetscCall(DescribeVariable(o, CF_FIELDS[k].name, &CF_FIELDS[k]));
     if (g->land) PetscCall(DescribeVariable(o, "land", &CF_LAND));
+    if (o->snow) PetscCall(DescribeVariable(o, "hs", &CF_SNOW));
     for (PetscInt k = 0; k < 3; k++)
       for (PetscInt c = 0; c < 2 && o->forcing[k]; c++) PetscCall(DescribeVariable(o, CF_FORCING[k][c].name, &CF_FORCING[k][c]));
   }
@@ -655,6 +682,7 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
     PetscCall(WriteParticleField(o, p, PARTICLE_H0, "h0"));
     PetscCall(WriteParticleField(o, p, PARTICLE_HI, "hi"));
     PetscCall(WriteParticleField(o, p, PARTICLE_CONC, "N"));
+    if (o->snow) PetscCall(WriteParticleField(o, p, PARTICLE_SNOW, "snow"));
     PetscCall(PetscViewerHDF5WriteAttribute(o->h5, NULL, "time", PETSC_REAL, &t));
     PetscCall(PetscViewerHDF5PopGroup(o->h5));
   }

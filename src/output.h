@@ -15,6 +15,9 @@ PETSC_INTERN PetscErrorCode OutputSetUp(Output, Grid);
 /* The prescribed face fields (borrowed, current at each output; NULL where the scene has none), written with each step
  * under -output_forcing. */
 PETSC_INTERN PetscErrorCode OutputSetForcing(Output, Vec air, Vec water, Vec tilt);
+/* The snow field the particles carry (a borrowed global vector of snow volume per area of cell): each record then holds
+ * the snow thickness on the ice h_s = V_s / N, and the particles' records their snow. */
+PETSC_INTERN PetscErrorCode OutputSetSnow(Output, Vec snow);
 /* The time axis's units: seconds since start_date in calendar (CF names), or plain seconds with start_date NULL. */
 PETSC_INTERN PetscErrorCode OutputSetDates(Output, const char start_date[], const char calendar[]);
 /* Creates the HDF5 file, marked status "running", and an empty XDMF index. Called once the options are known to be

@@ -24,6 +24,7 @@ struct _n_Output {
   char        calendar[32];   /* CF calendar of a dated run; empty for an undated one */
   PetscBool   write_forcing;  /* -output_forcing */
   Vec         forcing[3];     /* borrowed: the wind, current and tilt face fields written with each step; NULL: none */
+  Vec         snow;           /* borrowed: the snow volume per area of cell the particles carry; NULL: no snow field */
 };
 
 #endif

@@ -13,12 +13,21 @@
 #define PF_H00 "h00"
 #define PF_HI "hi"
 #define PF_CONC "conc"
-#define PF_X0 "coor0" /* start-of-step position, registered only for RK2 advection */
-static const char *const FieldNames[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS,
-                                         PF_DEN0, PF_H0,  PF_HI,   PF_CONC}; /* by ParticleField */
-/* Every field that outlives a step: what a checkpoint holds */
-const char *const ParticleStateFields[PARTICLE_STATE_FIELDS] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0,
-                                                                PF_H0,   PF_H00, PF_HI,   PF_CONC};
+#define PF_X0 "coor0"  /* start-of-step position, registered only for RK2 advection */
+#define PF_SNOW "snow" /* snow volume carried, registered only with a snow field */
+static const char *const FieldNames[] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0,
+                                         PF_H0,   PF_HI,  PF_CONC, PF_SNOW}; /* by ParticleField */
+/* Every field that outlives a step: what a checkpoint holds (the snow last, for a set that carries it) */
+static const char *const StateFields[PARTICLE_STATE_FIELDS_MAX] = {PF_COOR, PF_VEL, PF_MASS, PF_DENS, PF_DEN0,
+                                                                   PF_H0,   PF_H00, PF_HI,   PF_CONC, PF_SNOW};
+
+PetscErrorCode ParticlesGetStateFields(Particles p, PetscInt *n, const char *const **names)
+{
+  PetscFunctionBeginUser;
+  *n     = PARTICLE_STATE_FIELDS_MAX - (p->snow_field ? 0 : 1);
+  *names = StateFields;
+  PetscFunctionReturn(0);
+}
 
 const char *const AdvectionSchemes[] = {"euler", "rk2", "AdvectionScheme", "ADVECTION_", NULL};
 
@@ -69,6 +78,23 @@ static PetscErrorCode ReadInitialNetCDF(Particles p, Grid g, const RunClock *clo
     PetscCall(GriddedSetPoints(gd, 0, n, x, y, need));
     PetscCall(GriddedEvaluate(gd, 0.0, 0, p->init_field + k * n));
     PetscCall(GriddedDestroy(&gd));
+  }
+  if (p->snow_field) { /* snow thickness on the ice, as -snow_thickness but cell by cell */
+    Gridded gd;
+    PetscCall(GriddedOpen(p->comm, "-ice_init_file", p->init_file, 1, &p->snow_var, GRIDDED_LENGTH, clock, g, &gd));
+    PetscCall(GriddedSetPoints(gd, 0, n, x, y, need));
+    PetscCall(GriddedEvaluate(gd, 0.0, 0, p->snow_field));
+    PetscCall(GriddedDestroy(&gd));
+    for (PetscInt c = 0; c < n; c++) {
+      if (GridLand(g, c % g->nx, c / g->nx)) {
+        p->snow_field[c] = 0;
+        continue;
+      }
+      PetscCheck(p->snow_field[c] >= 0 && p->snow_field[c] <= 10, p->comm, PETSC_ERR_FILE_UNEXPECTED,
+                 "Option -ice_init_file %s: '%s' gives cell (%" PetscInt_FMT ", %" PetscInt_FMT
+                 ") a snow thickness of %g m, outside [0, 10] (the range of -snow_thickness)",
+                 p->init_file, p->snow_var, c % g->nx, c / g->nx, (double)p->snow_field[c]);
+    }
   }
   for (PetscInt c = 0; c < n; c++) {
     PetscCheck(p->init_field[c] >= 0 && p->init_field[c] <= 100, p->comm, PETSC_ERR_FILE_UNEXPECTED,
@@ -155,6 +181,18 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g, const RunClock *cloc
         PetscCall(PetscStrallocpy(k ? "siconc" : "sithick", &p->init_vars[k]));
     }
   }
+  {
+    char      name[256] = "sisnthick";
+    PetscBool named;
+    PetscCall(PetscOptionsString("-snow_var",
+                                 "The snow thickness on the ice (m) of a netCDF -ice_init_file, read where the file has it "
+                                 "(default sisnthick, CMIP's name): the particles then carry their snow, which replaces the "
+                                 "uniform -snow_thickness; a name given here must be in the file",
+                                 NULL, name, name, sizeof(name), &named));
+    PetscCall(PetscFree(p->snow_var));
+    PetscCall(PetscStrallocpy(name, &p->snow_var));
+    p->snow_named = named;
+  }
   PetscCall(OptionsBool("-fit",
                         "With a concentration given cell by cell (the ramp or -ice_init_file): choose the particles' "
                         "concentrations so that their first deposit is that field on every sea cell, coasts included "
@@ -169,6 +207,11 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g, const RunClock *cloc
         !conc, p->comm, PETSC_ERR_ARG_INCOMP,
         "Options -ice_init_concentration and -ice_init_concentration_ramp are incompatible: the ramp sets the concentration");
   }
+  if (!p->init_file[0]) {
+    PetscBool named;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_snow_var", &named));
+    PetscCheck(!named, p->comm, PETSC_ERR_ARG_INCOMP, "Option -ice_init_snow_var needs -ice_init_file");
+  }
   if (p->init_file[0]) {
     PetscBool other;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-ice_init_thickness", &other));
@@ -180,10 +223,19 @@ PetscErrorCode ParticlesSetFromOptions(Particles p, Grid g, const RunClock *cloc
     PetscCall(PetscMalloc1(2 * g->nx * g->ny, &p->init_field));
     PetscCall(OptionsCheckFileReadable(p->comm, "ice_init_file", p->init_file));
     PetscCall(GriddedIsNetCDF(p->comm, p->init_file, &nc));
-    if (nc)
+    if (nc) {
+      PetscBool has;
+      PetscCall(GriddedHasVariable(p->comm, p->init_file, p->snow_var, &has));
+      PetscCheck(has || !p->snow_named, p->comm, PETSC_ERR_FILE_UNEXPECTED,
+                 "Option -ice_init_snow_var %s: the file %s (-ice_init_file) has no variable '%s'", p->snow_var, p->init_file,
+                 p->snow_var);
+      if (has) PetscCall(PetscMalloc1(g->nx * g->ny, &p->snow_field));
       PetscCall(ReadInitialNetCDF(p, g, clock));
-    else
+    } else {
+      PetscCheck(!p->snow_named, p->comm, PETSC_ERR_ARG_INCOMP,
+                 "Option -ice_init_snow_var needs a netCDF -ice_init_file; %s is text, which holds h_i and N only", p->init_file);
       PetscCall(GridReadCellValues(g, "ice_init_file", p->init_file, 2, 0.0, 100.0, p->init_field));
+    }
     for (PetscInt k = 0; k < g->nx * g->ny; k++)
       PetscCheck(p->init_field[g->nx * g->ny + k] <= 1.0, p->comm, PETSC_ERR_FILE_UNEXPECTED,
                  "Option -ice_init_file %s: concentration %g of cell (%" PetscInt_FMT ", %" PetscInt_FMT ") is outside [0, 1]",
@@ -245,6 +297,7 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
   PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_HI, 1, PETSC_REAL));
   PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_CONC, 1, PETSC_REAL));
   if (p->scheme == ADVECTION_RK2) PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_X0, 2, PETSC_REAL));
+  if (p->snow_field) PetscCall(DMSwarmRegisterPetscDatatypeField(p->sw, PF_SNOW, 1, PETSC_REAL));
   PetscCall(DMSwarmFinalizeFieldRegister(p->sw));
 
   /* Each rank seeds the cells it owns, so no particle starts on the wrong rank. Two passes: count, fill. */
@@ -314,6 +367,30 @@ PetscErrorCode ParticlesSetUp(Particles p, Grid g, PetscReal rho_i, PetscReal h0
   PetscCheck(p->n_global > 0, p->comm, PETSC_ERR_ARG_OUTOFRANGE,
              "No particle lies inside -ice_init_box %g,%g,%g,%g (m): the box is smaller than the particle spacing",
              (double)p->box[0], (double)p->box[1], (double)p->box[2], (double)p->box[3]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesSetUpSnow(Particles p, Grid g)
+{
+  PetscInt   nloc;
+  PetscReal *x, *m, *hi, *vs;
+
+  PetscFunctionBeginUser;
+  if (!p->snow_field) PetscFunctionReturn(0);
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(DMSwarmGetField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
+  PetscCall(DMSwarmGetField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  PetscCall(DMSwarmGetField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmGetField(p->sw, PF_SNOW, NULL, NULL, (void **)&vs));
+  for (PetscInt k = 0; k < nloc; k++) {
+    PetscInt i, j;
+    GridCellOf(g, x[2 * k], x[2 * k + 1], &i, &j);
+    vs[k] = p->snow_field[j * g->nx + i] * m[k] / (p->rho_i * hi[k]); /* h_s over the particle's ice area */
+  }
+  PetscCall(DMSwarmRestoreField(p->sw, PF_SNOW, NULL, NULL, (void **)&vs));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_HI, NULL, NULL, (void **)&hi));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_MASS, NULL, NULL, (void **)&m));
+  PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
   PetscFunctionReturn(0);
 }
 
@@ -499,14 +576,16 @@ PetscErrorCode ParticlesDestroy(Particles *particles)
   PetscCall(PetscFree((*particles)->init_field));
   PetscCall(PetscFree((*particles)->init_vars[0]));
   PetscCall(PetscFree((*particles)->init_vars[1]));
+  PetscCall(PetscFree((*particles)->snow_var));
+  PetscCall(PetscFree((*particles)->snow_field));
   PetscCall(PetscFree(*particles));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
 {
-  const char *const *names = ParticleStateFields;
-  PetscInt           nloc, *perm, *count, ncell = g->nx * g->ny;
+  const char *const *names;
+  PetscInt           nloc, nf, *perm, *count, ncell = g->nx * g->ny;
   PetscReal         *x, *tmp;
 
   PetscFunctionBeginUser;
@@ -532,7 +611,8 @@ PetscErrorCode ParticlesSortByCell(Particles p, Grid g, const PetscInt *perm_in)
     PetscCall(DMSwarmRestoreField(p->sw, PF_COOR, NULL, NULL, (void **)&x));
     PetscCall(PetscFree(count));
   }
-  for (PetscInt f = 0; f < PARTICLE_STATE_FIELDS; f++) {
+  PetscCall(ParticlesGetStateFields(p, &nf, &names));
+  for (PetscInt f = 0; f < nf; f++) {
     PetscInt   bs;
     PetscReal *a;
     PetscCall(DMSwarmGetField(p->sw, names[f], &bs, NULL, (void **)&a));

@@ -16,6 +16,9 @@ struct _n_Particles {
   char            init_file[PETSC_MAX_PATH_LEN]; /* -ice_init_file: gridded h_i and N instead of the box */
   PetscReal      *init_field;                    /* 2 nx ny values read from it: h_i, then N (NULL without) */
   char           *init_vars[2];                  /* -ice_init_vars: the variables of a netCDF -ice_init_file */
+  char           *snow_var;                      /* -ice_init_snow_var: the snow thickness variable of that file */
+  PetscReal      *snow_field;                    /* nx ny snow thicknesses on the ice read from it (m); NULL: no snow field */
+  PetscBool       snow_named;                    /* -ice_init_snow_var given: the file must have it */
   PetscBool       fit;                           /* -ice_init_fit: concentrations fitted so the first deposit is the field */
   PetscReal       rho_i;                         /* ice density (kg/m^3), from the rheology */
   PetscReal       h0_init;                       /* initial smoothing length h0_k(0) (m) */

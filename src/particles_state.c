@@ -33,6 +33,29 @@ PetscErrorCode ParticlesGetMass(Particles p, PetscReal *mass, PetscReal *mass_lo
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ParticlesHasSnow(Particles p, PetscBool *has)
+{
+  PetscFunctionBeginUser;
+  *has = (PetscBool) !!p->snow_field;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticlesSnowVolume(Particles p, PetscReal *volume)
+{
+  PetscInt   nloc;
+  PetscReal *vs, loc = 0;
+
+  PetscFunctionBeginUser;
+  *volume = 0;
+  if (!p->snow_field) PetscFunctionReturn(0);
+  PetscCall(DMSwarmGetLocalSize(p->sw, &nloc));
+  PetscCall(ParticlesGetField(p, PARTICLE_SNOW, NULL, &vs));
+  for (PetscInt k = 0; k < nloc; k++) loc += vs[k];
+  PetscCall(ParticlesRestoreField(p, PARTICLE_SNOW, &vs));
+  PetscCall(MPIU_Allreduce(&loc, volume, 1, MPIU_REAL, MPIU_SUM, p->comm));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ParticlesGetSpacing(Particles p, PetscReal *spacing0)
 {
   PetscFunctionBeginUser;

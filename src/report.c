@@ -37,6 +37,12 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
   PetscCall(OutputJSONReal(&w, "mass_lost_open_boundary_kg", lost));
   PetscCall(OutputJSONInt(&w, "particles_lost_open_boundary", n_lost));
   PetscCall(OutputJSONReal(&w, "ice_density_kg_m3", ip->rheo.rho_i));
+  if (ip->snow) { /* the snow the particles carry: its volume, conserved as their mass is */
+    PetscReal vs;
+    PetscCall(ParticlesSnowVolume(ip->particles, &vs));
+    PetscCall(OutputJSONString(&w, "snow", "field"));
+    PetscCall(OutputJSONReal(&w, "snow_volume_m3", vs));
+  }
   PetscCall(OutputGetCount(ip->output, &count));
   PetscCall(OutputJSONInt(&w, "output_steps", count));
   PetscCall(InterpView(ip->interp, &w));

@@ -123,6 +123,10 @@ set_tests_properties(output_cf PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 add_test(NAME forcing_files COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-forcing-files.py $<TARGET_FILE:icepic>
                                     ${CMAKE_CURRENT_BINARY_DIR}/forcing_files)
 set_tests_properties(forcing_files PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)
+# The snow of the initial ice file carried by the particles: against the uniform load, conserved, restart, refusals
+add_test(NAME snow_field COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-snow-field.py $<TARGET_FILE:icepic>
+                                 ${CMAKE_CURRENT_BINARY_DIR}/snow_field)
+set_tests_properties(snow_field PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
 # Small inputs once accepted silently: refused naming the option, or said in a note; the reader as a program
 add_test(NAME input_notes COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-input-notes.py $<TARGET_FILE:icepic>
                                   ${CMAKE_CURRENT_BINARY_DIR}/input_notes)

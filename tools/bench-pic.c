@@ -26,10 +26,10 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
     t0 = MPI_Wtime();
     switch (k) {
     case K_P2G:
-      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell));
+      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_FALSE, ip->cell, ip->snow));
       break;
     case K_P2G_MASS:
-      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell));
+      PetscCall(InterpP2G(ip->interp, ip->grid, ip->particles, PETSC_TRUE, ip->cell, NULL));
       break;
     case K_G2P: {
       Vec U;

@@ -50,10 +50,11 @@ PetscErrorCode MomentumGetScheme(Momentum m, MomentumScheme *scheme)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode MomentumGetSnowLoad(Momentum m, PetscReal *snow_load)
+PetscErrorCode MomentumGetSnow(Momentum m, PetscReal *snow_load, PetscReal *rho_s)
 {
   PetscFunctionBeginUser;
-  *snow_load = m->opt.snow_load;
+  if (snow_load) *snow_load = m->opt.snow_load;
+  if (rho_s) *rho_s = m->opt.snow_density;
   PetscFunctionReturn(0);
 }
 

@@ -142,7 +142,7 @@ static void NewtonRow(Momentum m, const NewtonTerms *nt, PetscInt comp, PetscInt
   FaceField         **x  = nt->x;
   const CellField   **c  = nt->c;
   FieldAtFn           at = comp ? FieldAtV : FieldAtU;
-  PetscReal           M = FaceMass(m, &c[j - nj][i - ni], &c[j][i]), self = comp ? x[j][i].v : x[j][i].u, cross = 0;
+  PetscReal           M = FaceMass(m, c, i - ni, j - nj, i, j), self = comp ? x[j][i].v : x[j][i].u, cross = 0;
   PetscReal           other = OtherMean((const FaceField **)x, i, j, comp);
   PetscReal           rCaf, rCwf, r[2], rr;
 
@@ -202,7 +202,7 @@ static void PicardRow(Momentum m, const CellField **c, FaceField **x, const Face
   }
   {
     PetscInt  ai = i - ni, aj = j - nj, nc;
-    PetscReal M  = FaceMass(m, &c[aj][ai], &c[j][i]), rCaf, rCwf, ua, va, uw, vw;
+    PetscReal M  = FaceMass(m, c, ai, aj, i, j), rCaf, rCwf, ua, va, uw, vw;
     PetscReal xc = FaceComp(x, i, j, comp), ob = FaceOther(x, i, j, comp), ux = comp ? ob : xc, vy = comp ? xc : ob;
     PetscReal d, a, b, a1, b1, fc = (comp ? 0.25 : -0.25) * M * fo->f;
     if (comp == m->expl.comp && !m->patch.pattern) { /* a split half step's explicit row: M xdot + its start's -forces */

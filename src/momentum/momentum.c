@@ -124,12 +124,16 @@ static PetscErrorCode SnowFromOptions(Momentum m)
   PetscFunctionBeginUser;
   PetscReal hs = 0.0, rho_s = 330.0;
   PetscOptionsBegin(m->comm, "snow_", "Snow on the ice: mass only (inertia, Coriolis, tilt), no strength", NULL);
-  PetscCall(PetscOptionsReal("-thickness", "Snow depth on the ice, uniform (m), in [0, 10]; 0: no snow", NULL, hs, &hs, NULL));
+  PetscCall(PetscOptionsReal("-thickness",
+                             "Snow depth on the ice, uniform (m), in [0, 10]; 0: no snow; a snow field of -ice_init_file "
+                             "(-ice_init_snow_var) replaces it",
+                             NULL, hs, &hs, NULL));
   PetscCall(PetscOptionsReal("-density", "Snow density (kg/m^3), in (0, 1000]", NULL, rho_s, &rho_s, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(m->comm, "snow_thickness", "m", hs, 0.0, 10.0, RANGE_CLOSED));
   PetscCall(OptionsCheckReal(m->comm, "snow_density", "kg/m^3", rho_s, 0.0, 1000.0, RANGE_LO_OPEN));
-  m->opt.snow_load = rho_s * hs;
+  m->opt.snow_load    = rho_s * hs;
+  m->opt.snow_density = rho_s;
   PetscFunctionReturn(0);
 }
 
@@ -495,6 +499,20 @@ PetscErrorCode MomentumSetCellFields(Momentum m, Vec cell)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode MomentumSetSnow(Momentum m, Vec snow)
+{
+  DM das;
+
+  PetscFunctionBeginUser;
+  if (m->opt.type == MOMENTUM_PRESCRIBED) PetscFunctionReturn(0);
+  PetscCall(VecGetDM(snow, &das));
+  if (!m->lsnow) PetscCall(DMCreateLocalVector(das, &m->lsnow));
+  if (m->snow) PetscCall(DMDAVecRestoreArrayRead(das, m->lsnow, &m->snow));
+  PetscCall(DMGlobalToLocal(das, snow, INSERT_VALUES, m->lsnow));
+  PetscCall(DMDAVecGetArrayRead(das, m->lsnow, &m->snow));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MomentumDestroy(Momentum *momentum)
 {
   Momentum m = *momentum;
@@ -507,6 +525,12 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->expl.F0));
   PetscCall(VecDestroy(&m->expl.zero));
   PetscCall(VecDestroy(&m->lcell));
+  if (m->snow) {
+    DM das;
+    PetscCall(VecGetDM(m->lsnow, &das));
+    PetscCall(DMDAVecRestoreArrayRead(das, m->lsnow, &m->snow));
+  }
+  PetscCall(VecDestroy(&m->lsnow));
   PetscCall(VecDestroy(&m->lwater));
   PetscCall(VecDestroy(&m->lair));
   PetscCall(VecDestroy(&m->ltilt));

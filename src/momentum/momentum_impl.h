@@ -17,6 +17,8 @@ struct _n_Momentum {
   TS                  ts;       /* the driver's (MomentumSetClock()), only for MOMENTUM_VP; a reference held */
   Vec                 U, Uprev; /* face velocities (global vectors of grid->dau) */
   Vec                 lcell;    /* ghosted cell fields the residual reads: M, h_i, N, P */
+  Vec                 lsnow;    /* ghosted snow volume per area of cell (m) the particles carry; NULL without a snow field */
+  const PetscScalar **snow;     /* its array, held from MomentumSetSnow() to the next or to the end (FaceMass()) */
   Vec                 lwater;   /* ghosted water velocity at the faces (tide model or field); NULL: the uniform current */
   Vec                 lair;     /* ghosted wind at the faces (a prescribed field); NULL: the uniform wind */
   Vec                 ltilt;    /* ghosted tilt force per mass -g grad(xi_w) at the faces (a sea-surface height field) */
@@ -56,6 +58,7 @@ struct _n_Momentum {
     PetscInt       its_max;       /* -check_snes_its_max: the most nonlinear iterations an accepted step may take (-1: any) */
     PetscBool      ringing_check; /* -check_ringing: refuse a theta method whose step leaves that decay unresolved */
     PetscReal      snow_load;     /* snow mass on the ice per unit concentration, rho_s h_s (kg/m^2) */
+    PetscReal      snow_density;  /* rho_s (kg/m^3), for a snow field */
   } opt;
   struct {                                       /* the preconditioner state: kept factors, the ASM blocks and their levels */
     Mat       mf, P;                             /* with it: the residual's differences, and the assembled matrix */

@@ -59,7 +59,7 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     }
   }
   {
-    PetscReal M = FaceMass(m, &c[aj][ai], &c[j][i]);
+    PetscReal M = FaceMass(m, c, ai, aj, i, j);
     if (comp == m->expl.comp) return M * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)F0, i, j, comp); /* split */
     PetscReal ob = FaceOther(x, i, j, comp);
     PetscReal F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
@@ -133,7 +133,7 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
     for (PetscInt i = cxs; i < cxe; i++) {
       PetscReal h, zeta, eta, Ps, exx, eyy, a, b;
       CellRheology(m, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
-      if (adaptive) m->evp.alpha[WIDX(m, i, j)] = h > 0.0 ? AEVPCellAlpha(m, &c[j][i], zeta * h) : m->opt.aevp_alpha_min;
+      if (adaptive) m->evp.alpha[WIDX(m, i, j)] = h > 0.0 ? AEVPCellAlpha(m, c, i, j, zeta * h) : m->opt.aevp_alpha_min;
       if (h <= 0.0) {
         sxx[WIDX(m, i, j)] = syy[WIDX(m, i, j)] = etah[WIDX(m, i, j)] = 0.0;
         continue;

@@ -44,7 +44,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
         PetscInt ia = comp ? i : i - 1, ja = comp ? j - 1 : j;
         if (FaceKindOf(g, i, j, comp) != FACE_SEA) continue;
         const CellField *a = &c[ja][ia], *b = &c[j][i];
-        PetscReal        M = FaceMass(m, a, b), rCa, rCw, ua, va, uw, vw, tax, tay, twx, twy, sa = 0, sb = 0;
+        PetscReal        M = FaceMass(m, c, ia, ja, i, j), rCa, rCw, ua, va, uw, vw, tax, tay, twx, twy, sa = 0, sb = 0;
         PetscReal        d = comp ? g->dy : g->dx, tilt = 0, src = 0, strength = 0, visc = 0;
         FaceDrag(m, a->N, b->N, &rCa, &rCw);
         (comp ? FieldAtV : FieldAtU)(Aw, fo->ua, fo->va, i, j, &ua, &va);

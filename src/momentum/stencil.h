@@ -251,19 +251,27 @@ static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, 
   RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta, Ps);
 }
 
-/* Mass per area at a face between two cells: the ice, plus the snow it carries, floored at
- * -momentum_mass_min so that open water is a light skin in free drift. */
-static inline PetscReal FaceMass(Momentum m, const CellField *a, const CellField *b)
+/* The snow's mass per area of cell (i, j): the field the particles carry, or the uniform load on the ice there. */
+static inline PetscReal CellSnowMass(Momentum m, const CellField **c, PetscInt i, PetscInt j)
 {
-  return PetscMax(0.5 * (a->M + b->M + m->opt.snow_load * (a->N + b->N)), m->opt.mass_min);
+  return m->snow ? m->opt.snow_density * m->snow[j][i] : m->opt.snow_load * c[j][i].N;
+}
+
+/* Mass per area at a face between cells (ai, aj) and (i, j): the ice, plus the snow it carries, floored at
+ * -momentum_mass_min so that open water is a light skin in free drift. */
+static inline PetscReal FaceMass(Momentum m, const CellField **c, PetscInt ai, PetscInt aj, PetscInt i, PetscInt j)
+{
+  const PetscReal snow =
+      m->snow ? m->opt.snow_density * (m->snow[aj][ai] + m->snow[j][i]) : m->opt.snow_load * (c[aj][ai].N + c[j][i].N);
+  return PetscMax(0.5 * (c[aj][ai].M + c[j][i].M + snow), m->opt.mass_min);
 }
 
 /* aEVP's alpha = beta in a cell (Kimmritz, Danilov and Losch 2016): max(ctilde pi sqrt(c gamma), alpha_min) with
  * gamma = zeta h dt / (A M), the iteration's stability bound for the cell's 2-D viscosity zeta h, its area A and its
  * mass per area M (with its snow, floored as at a face). */
-static inline PetscReal AEVPCellAlpha(Momentum m, const CellField *c, PetscReal zetah)
+static inline PetscReal AEVPCellAlpha(Momentum m, const CellField **c, PetscInt i, PetscInt j, PetscReal zetah)
 {
-  const PetscReal M     = PetscMax(c->M + m->opt.snow_load * c->N, m->opt.mass_min);
+  const PetscReal M     = PetscMax(c[j][i].M + CellSnowMass(m, c, i, j), m->opt.mass_min);
   const PetscReal gamma = zetah * m->evp.dt / (m->grid->dx * m->grid->dy * M);
   return PetscMax(m->opt.aevp_ctilde * PETSC_PI * PetscSqrtReal(m->opt.aevp_c * gamma), m->opt.aevp_alpha_min);
 }
