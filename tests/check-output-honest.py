@@ -148,14 +148,21 @@ for listed_before, extra in ((0, 0.0), (1, 0.15), (8, 0.3)):
                    f"SIGKILL at once: summary {s['status']}, no HDF5 file yet and no index "
                    f"(the earlier run's removed): {sorted(os.listdir(os.path.dirname(prefix)))}")
         continue
-    if listed_before == 0 and os.path.exists(prefix + ".xmf") and os.stat(prefix + ".h5").st_ino == earlier_h5:
+    def h5_status():
+        with h5py.File(prefix + ".h5", "r") as f:
+            return f.attrs.get("status", b"(none)").decode()
+
+    # the earlier run's file is told by what it says, not by its inode: a new file may take the inode of the one it
+    # replaces, and that file then says "running"
+    if listed_before == 0 and os.path.exists(prefix + ".xmf") and h5_status() == "completed":
         # killed after the summary said "running" and before the earlier run's files were removed: they are that run's,
         # whole and consistent (its index lists its whole steps), and the summary does not call the new run completed
         with h5py.File(prefix + ".h5", "r") as f:
             steps, status = int(f.attrs.get("steps", -1)), f.attrs.get("status", b"(none)").decode()
-        check_that(s["status"] == "running" and status == "completed" and xmf_steps(prefix + ".xmf") == steps,
+        same = os.stat(prefix + ".h5").st_ino == earlier_h5
+        check_that(s["status"] == "running" and status == "completed" and xmf_steps(prefix + ".xmf") == steps and same,
                    f"SIGKILL at once, before the earlier run's files were removed: summary {s['status']}, its HDF5 file "
-                   f"({steps} whole steps, {status}) and index untouched")
+                   f"({steps} whole steps, {status}, the same inode: {same}) and index untouched")
         continue
     if listed_before == 0 and not os.path.exists(prefix + ".xmf"):
         # killed between removing the earlier run's index and its HDF5 file: that file is whole and says what it is
