@@ -8,19 +8,38 @@
 #include "log.h"
 #include <petscviewerhdf5.h>
 #include <errno.h>
+#include <stdlib.h>
 #include <unistd.h>
 #include <stdint.h>
 #include <string.h>
 #include "files.h"
 #include "options.h"
 
-#define CHECKPOINT_FORMAT 3 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH */
+#define CHECKPOINT_FORMAT                                                                                                        \
+  4 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH; 4: the run's peaks and wall time, the writing run's output prefix */
 
 /* A checkpoint that writes only when asked: for a run given none that is interrupted, and the base of the others. */
+/* The prefix as an absolute path, its folder resolved (links, "..") where it exists: two spellings of one prefix compare
+ * equal. */
+static void AbsolutePrefix(const char prefix[], char out[], size_t n)
+{
+  char        dir[PETSC_MAX_PATH_LEN] = ".", *real;
+  const char *slash = strrchr(prefix, '/'), *base = slash ? slash + 1 : prefix;
+
+  if (slash) snprintf(dir, sizeof(dir), "%.*s", slash == prefix ? 1 : (int)(slash - prefix), prefix);
+  real = realpath(dir, NULL);
+  if (real)
+    snprintf(out, n, "%s/%s", strcmp(real, "/") ? real : "", base);
+  else
+    snprintf(out, n, "%s", prefix);
+  free(real);
+}
+
 PetscErrorCode CheckpointCreateForced(MPI_Comm comm, const char prefix[], Checkpoint *ckpt)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscNew(ckpt));
+  AbsolutePrefix(prefix, (*ckpt)->prefix, sizeof((*ckpt)->prefix));
   (*ckpt)->comm      = comm;
   (*ckpt)->next      = PETSC_MAX_REAL;
   (*ckpt)->time_last = -1;
@@ -102,13 +121,15 @@ static PetscErrorCode WriteParticleField(MPI_Comm comm, Particles p, const char 
 }
 
 /* The run's scalar state that a checkpoint carries: one list, for writing and for reading, which each module makes of
- * its own (its StateItems()); the driver's are the step count, the time and the upwind transport's loss. */
+ * its own (its StateItems()); the driver's are the step count, the time, the wall time so far and the upwind
+ * transport's loss. */
 static PetscErrorCode StateScalars(IcePIC ip, StateItem s[STATE_ITEMS_MAX], PetscInt *n)
 {
   PetscFunctionBeginUser;
   *n = 0;
   PetscCall(StateItemAdd(s, n, "steps", PETSC_INT, &ip->steps));
   PetscCall(StateItemAdd(s, n, "time", PETSC_REAL, &ip->time));
+  PetscCall(StateItemAdd(s, n, "wall_time", PETSC_REAL, &ip->wall_ckpt));
   PetscCall(MomentumStateItems(ip->momentum, s, n));
   PetscCall(DiagnosticsStateItems(ip->diag, s, n));
   PetscCall(ParticlesStateItems(ip->particles, s, n));
@@ -252,8 +273,10 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscViewerHDF5Open(ip->comm, tmp, FILE_MODE_WRITE, &h5));
   ranks = size;
   PetscCall(MomentumIterations(m, PETSC_FALSE, &snes_its, &ksp_its)); /* the inner solvers' are a state scalar */
+  ip->wall_ckpt = ip->wall_prior + (MPI_Wtime() - ip->wall0);
   ATTR_INT("format", format);
   ATTR_INT("ranks", ranks);
+  PetscCall(PetscViewerHDF5WriteAttribute(h5, "/", "output_prefix", PETSC_STRING, ip->checkpoint->prefix));
   {
     StateItem st[STATE_ITEMS_MAX];
     PetscInt  n;
@@ -547,6 +570,17 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscCheck(format == CHECKPOINT_FORMAT, ip->comm, PETSC_ERR_FILE_UNEXPECTED,
              "Option -restart_file %s: checkpoint format %" PetscInt_FMT ", this program reads format %d", c->restart, format,
              CHECKPOINT_FORMAT);
+  PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", "output_prefix", PETSC_STRING, NULL, &saved));
+  {
+    PetscBool same;
+    PetscCall(PetscStrcmp(saved, c->prefix, &same));
+    PetscCheck(!same, ip->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -restart_file %s was written by the run of -output_prefix %s, which this run would overwrite: that "
+               "run's series from its start (%s.h5, .xmf, .json) and the checkpoint itself. Give the restart a prefix of "
+               "its own, for example -output_prefix %s_restart",
+               c->restart, saved, saved, saved);
+  }
+  PetscCall(PetscFree(saved));
   PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", "options", PETSC_STRING, NULL, &saved));
   PetscCall(CheckpointOptionsCompare(ip->comm, c->restart, saved));
   PetscCall(PetscFree(saved));
@@ -560,6 +594,8 @@ PetscErrorCode CheckpointRead(IcePIC ip)
     PetscCall(StateScalars(ip, st, &n));
     for (PetscInt k = 0; k < n; k++) PetscCall(PetscViewerHDF5ReadAttribute(h5, "/", st[k].name, st[k].type, NULL, st[k].v));
   }
+  ip->wall_prior   = ip->wall_ckpt;
+  ip->restart_time = ip->time;
   READ_INT("snes_iterations", snes_its);
   READ_INT("ksp_iterations", ksp_its);
   PetscCheck(ip->time < ip->clock.max_time, ip->comm, PETSC_ERR_ARG_OUTOFRANGE,

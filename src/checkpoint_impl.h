@@ -9,6 +9,7 @@ struct _n_Checkpoint {
   PetscReal interval;                    /* -checkpoint_interval: s of simulated time between checkpoints; 0: none */
   char      restart[PETSC_MAX_PATH_LEN]; /* -restart_file: continue from this checkpoint; empty: start afresh */
   char      path[PETSC_MAX_PATH_LEN];    /* the checkpoint this run writes */
+  char      prefix[PETSC_MAX_PATH_LEN];  /* this run's -output_prefix as an absolute path, which its checkpoints name */
   PetscReal next;                        /* simulated time of the next checkpoint (s) */
   PetscInt  written;
   PetscReal time_last; /* simulated time of the last checkpoint written (s); -1: none */

@@ -211,6 +211,7 @@ static PetscErrorCode RecordState(IcePIC ip)
   PetscCall(MomentumGetVelocity(ip->momentum, &U));
   PetscCall(MomentumGetSnow(ip->momentum, &snow, &rho_s));
   PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow, rho_s, ip->snow));
+  PetscCall(DiagnosticsRecordPeaks(ip->diag, ip->time));
   PetscCall(TideGetState(ip->tide, &tda, &tX));
   PetscCall(ProbesRecord(ip->probes, ip->grid, ip->time, ip->cell, U, ip->rheo.rho_i, tda, tX));
   PetscFunctionReturn(0);
@@ -232,6 +233,7 @@ static PetscErrorCode AfterStep(IcePIC ip, PetscReal dt_courant)
   if (ip->steps == 1) PetscCall(OptionsCheckInnerSolversUsed(ip->comm)); /* read at the first set-up of the solver */
   PetscCall(MomentumMonitor(ip->momentum, ip->steps, ip->time));
   PetscCall(DiagnosticsVelocity(ip->diag, ip->grid, U, ip->cell, snow, rho_s, ip->snow));
+  PetscCall(DiagnosticsRecordPeaks(ip->diag, ip->time));
   if (type == MOMENTUM_VP && ip->transport != TRANSPORT_NONE) /* a prescribed flow has no pressure to lag */
     PetscCall(DiagnosticsCheckCourant(ip->diag, ip->grid, dt_courant, ip->time));
   PetscCall(TideGetState(ip->tide, &tda, &tX));

@@ -96,7 +96,7 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
   const PetscScalar **vs  = NULL;
   DM                  das = NULL;
   DMDALocalInfo       info;
-  PetscReal           loc[5] = {0, 0, 0, 0, 0}, glob[5], vmax[2] = {0, 0}, gmax[2];
+  PetscReal           loc[6] = {0, 0, 0, 0, 0, 0}, glob[6], vmax[2] = {0, 0}, gmax[2];
 
   PetscFunctionBeginUser;
   PetscCall(DMGetLocalVector(g->dau, &lu));
@@ -108,19 +108,21 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
     PetscCall(DMDAVecGetArrayRead(das, snow, &vs));
   }
   PetscCall(DMDAGetLocalInfo(g->dac, &info));
-  /* kinetic energy of the ice and its snow, with the velocity averaged to cell centres; mean face
-   * velocities */
+  /* kinetic energy of the ice and its snow, with the velocity averaged to cell centres; the ice's mean velocity, its
+   * momentum over its mass, where there is ice (open water and land would pull a plain mean of the cells to zero, or
+   * push it past the ice's own speed with a drifting skin) */
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
       PetscReal uc = 0.5 * (u[j][i].u + u[j][i + 1].u), vc = 0.5 * (u[j][i].v + u[j + 1][i].v);
       loc[0] += 0.5 * (c[j][i].M + (vs ? rho_s * vs[j][i] : snow_load * c[j][i].N)) * (uc * uc + vc * vc) * g->dx * g->dy;
-      loc[1] += uc;
-      loc[2] += vc;
       /* the ice's own speed, at cells with at least 1 % ice: open water drifts as a massless skin */
       if (c[j][i].N > 0.01) {
         vmax[0] = PetscMax(vmax[0], PetscSqrtReal(uc * uc + vc * vc));
+        loc[1] += c[j][i].M * uc;
+        loc[2] += c[j][i].M * vc;
         loc[3] += uc * uc + vc * vc;
         loc[4] += 1;
+        loc[5] += c[j][i].M;
       }
     }
   PetscCall(GridFaceSpeed2MaxLocal(g, u, &vmax[1])); /* every face, open water included */
@@ -128,7 +130,7 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
   PetscCall(DMDAVecRestoreArrayRead(g->dac, cell, &c));
   PetscCall(DMDAVecRestoreArrayRead(g->dau, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dau, &lu));
-  PetscCall(MPIU_Allreduce(loc, glob, 5, MPIU_REAL, MPIU_SUM, d->comm));
+  PetscCall(MPIU_Allreduce(loc, glob, 6, MPIU_REAL, MPIU_SUM, d->comm));
   PetscCall(MPIU_Allreduce(vmax, gmax, 2, MPIU_REAL, MPIU_MAX, d->comm));
   d->max_ice_speed = gmax[0];
   d->max_speed     = PetscSqrtReal(gmax[1]);
@@ -139,8 +141,8 @@ PetscErrorCode DiagnosticsVelocity(Diagnostics d, Grid g, Vec U, Vec cell, Petsc
              (double)d->max_ice_speed, (double)d->speed_max);
   d->kinetic_energy = glob[0];
   d->rms_ice_speed  = glob[4] > 0 ? PetscSqrtReal(glob[3] / glob[4]) : 0.0;
-  d->mean_u         = glob[1] / (g->nx * g->ny);
-  d->mean_v         = glob[2] / (g->nx * g->ny);
+  d->mean_u         = glob[5] > 0 ? glob[1] / glob[5] : 0.0;
+  d->mean_v         = glob[5] > 0 ? glob[2] / glob[5] : 0.0;
   PetscFunctionReturn(0);
 }
 
@@ -241,6 +243,16 @@ static PetscErrorCode WriteReturn(Diagnostics d, JSONWriter *w)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DiagnosticsRecordPeaks(Diagnostics d, PetscReal t)
+{
+  PetscFunctionBeginUser;
+  if (d->max_h > d->max_h_run) {
+    d->max_h_run = d->max_h;
+    d->max_h_at  = t;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DiagnosticsCheckCourant(Diagnostics d, Grid g, PetscReal dt, PetscReal t)
 {
   PetscReal cell = PetscMin(g->dx, g->dy), c = d->max_ice_speed * dt / cell;
@@ -270,9 +282,10 @@ PetscErrorCode DiagnosticsView(Diagnostics d, JSONWriter *w)
                       "mass ratio %.15f; N in [%.4f, %.4f]\n",
                       (double)d->ret_l1, (double)d->ret_l2, (double)d->ret_linf, (double)d->ret_edge, (double)d->ret_area_ratio,
                       (double)d->ret_mass_ratio, (double)d->ret_nmin, (double)d->ret_nmax));
-    PetscCall(PetscPrintf(d->comm,
-                          "  max mean thickness %g m, max ice speed %g m/s (max face speed %g m/s, open water included)\n",
-                          (double)d->max_h, (double)d->max_ice_speed, (double)d->max_speed));
+    PetscCall(PetscPrintf(d->comm, "  max mean thickness %g m over the run (at t = %g s), %g m at the end\n",
+                          (double)d->max_h_run, (double)d->max_h_at, (double)d->max_h));
+    PetscCall(PetscPrintf(d->comm, "  at the end: max ice speed %g m/s (max face speed %g m/s, open water included)\n",
+                          (double)d->max_ice_speed, (double)d->max_speed));
     PetscFunctionReturn(0);
   }
   PetscCall(OutputJSONReal(w, "ice_courant_max", d->courant_peak));
@@ -280,7 +293,9 @@ PetscErrorCode DiagnosticsView(Diagnostics d, JSONWriter *w)
   PetscCall(OutputJSONReal(w, "mass_grid_kg", d->mass_grid));
   PetscCall(OutputJSONReal(w, "mass_grid_rel_error_max", d->mass_err_max));
   PetscCall(WriteReturn(d, w));
-  PetscCall(OutputJSONReal(w, "max_mean_thickness_m", d->max_h));
+  PetscCall(OutputJSONReal(w, "max_mean_thickness_m", d->max_h_run));
+  PetscCall(OutputJSONReal(w, "max_mean_thickness_time_s", d->max_h_at));
+  PetscCall(OutputJSONReal(w, "max_mean_thickness_final_m", d->max_h));
   PetscCall(OutputJSONReal(w, "max_speed_m_s", d->max_speed));
   PetscCall(OutputJSONReal(w, "max_ice_speed_m_s", d->max_ice_speed));
   PetscCall(OutputJSONReal(w, "grid_N_min", d->min_N));
@@ -298,6 +313,9 @@ PetscErrorCode DiagnosticsStateItems(Diagnostics d, StateItem s[], PetscInt *n)
   PetscFunctionBeginUser;
   PetscCall(StateItemAdd(s, n, "mass_initial", PETSC_REAL, &d->mass_initial));
   PetscCall(StateItemAdd(s, n, "mass_err_max", PETSC_REAL, &d->mass_err_max));
+  PetscCall(StateItemAdd(s, n, "ice_courant_max", PETSC_REAL, &d->courant_peak));
+  PetscCall(StateItemAdd(s, n, "max_mean_thickness", PETSC_REAL, &d->max_h_run));
+  PetscCall(StateItemAdd(s, n, "max_mean_thickness_time", PETSC_REAL, &d->max_h_at));
   PetscFunctionReturn(0);
 }
 

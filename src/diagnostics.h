@@ -42,6 +42,9 @@ PETSC_INTERN PetscErrorCode DiagnosticsGetEnergy(Diagnostics, PetscReal *kinetic
 PETSC_INTERN PetscErrorCode DiagnosticsGetMaxima(Diagnostics, PetscReal *max_h, PetscReal *max_ice_speed);
 PETSC_INTERN PetscErrorCode DiagnosticsGetStart(Diagnostics, Vec *cell0);
 
+/* The run's peaks (the largest mean thickness and when) from the figures of the state at time t: each recorded state,
+ * the start's and each accepted step's. */
+PETSC_INTERN PetscErrorCode DiagnosticsRecordPeaks(Diagnostics, PetscReal t);
 /* After a step of dt at time t: the ice Courant number max |u_ice| dt / min(dx, dy) against -check_courant_max. */
 PETSC_INTERN PetscErrorCode DiagnosticsCheckCourant(Diagnostics, Grid, PetscReal dt, PetscReal t);
 

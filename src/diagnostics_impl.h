@@ -17,12 +17,13 @@ struct _n_Diagnostics {
   PetscReal mass_grid;           /* latest grid mass (kg) */
   PetscReal mass_err_max;        /* largest relative grid-particle mass difference seen */
   PetscReal max_h;               /* latest maximum mean thickness (m) */
+  PetscReal max_h_run, max_h_at; /* its largest over the run's recorded states (m), and when (s); restarts included */
   PetscReal min_M, min_N, max_N; /* latest extremes of the grid mass per area and concentration */
   PetscReal max_speed;           /* latest maximum face speed (m/s) */
   PetscReal kinetic_energy;      /* J */
   PetscReal rms_ice_speed;       /* m/s, cell-centred, over cells with N > 0.01 */
   PetscReal max_ice_speed;       /* m/s, cell-centred, where N > 0.01 */
-  PetscReal mean_u, mean_v;      /* m/s, over cell centres */
+  PetscReal mean_u, mean_v;      /* m/s, the ice's: mass-weighted over cells with N > 0.01 */
   /* -check_return_to_start: compare the final concentration with the initial one (a full turn of a
    * prescribed rotation, say) */
   PetscBool return_check;

@@ -26,9 +26,10 @@ PetscErrorCode IcePICCreate(MPI_Comm comm, IcePIC *icepic)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&ip));
-  ip->comm    = comm;
-  ip->status  = "not run";
-  ip->lock_fd = -1;
+  ip->comm         = comm;
+  ip->status       = "not run";
+  ip->lock_fd      = -1;
+  ip->restart_time = -1;
   PetscCallMPI(MPI_Comm_dup(comm, &ip->comm_stop));
   PetscCall(GridCreate(comm, &ip->grid));
   PetscCall(ParticlesCreate(comm, &ip->particles));
@@ -49,6 +50,14 @@ PetscErrorCode IcePICSetFromOptions(IcePIC ip)
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_SETUP]));
   PetscCall(PetscPushErrorHandler(OptionsErrorHandler, NULL));
   PetscOptionsBegin(ip->comm, "icepic_", "IcePIC run control", NULL);
+  {
+    PetscBool verbose = PETSC_FALSE;
+    PetscCall(OptionsBool("-error_verbose",
+                          "On a user's error (a bad option, value or file, a refused combination, a failed solve) print "
+                          "PETSc's full report with its trace and the options, not IcePIC's message alone",
+                          NULL, verbose, &verbose, NULL));
+    OptionsSetErrorVerbose(verbose);
+  }
   PetscCall(PetscOptionsInt("-progress", "Steps between progress lines (steps), in [0, 1e9]; 0 chooses about 10 lines a run",
                             NULL, ip->progress_every, &ip->progress_every, NULL));
   PetscCall(OptionsBool("-quiet", "Print no progress lines, only the summary", NULL, ip->quiet, &ip->quiet, NULL));
@@ -246,7 +255,7 @@ PetscErrorCode IcePICRun(IcePIC ip)
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
-  wall0 = MPI_Wtime();
+  wall0 = ip->wall0 = MPI_Wtime();
   PetscCall(IcePICInstallStopHandler(ip));
   PetscCall(PetscPushErrorHandler(IcePICRunErrorHandler, NULL));
   ierr = IcePICOpenOutputs(ip);

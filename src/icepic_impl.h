@@ -47,6 +47,10 @@ struct _p_IcePIC {
   /* run figures */
   PetscInt       steps;
   PetscReal      time, wall;
+  PetscReal      wall0;        /* MPI_Wtime() at this run's start */
+  PetscReal      wall_prior;   /* wall time of the runs before a restart (s), from the checkpoint; 0 for a fresh run */
+  PetscReal      wall_ckpt;    /* the whole run's wall time as a checkpoint keeps it (s) */
+  PetscReal      restart_time; /* the simulated time this run restarted from (s); -1: a fresh run */
   const char    *status;
   PetscErrorCode error_code;                   /* of the error a failed run stopped on, 0 otherwise */
   char           error[512];                   /* its message */

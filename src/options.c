@@ -333,6 +333,65 @@ PetscErrorCode OptionsCheckInnerSolversUsed(MPI_Comm comm)
   PetscFunctionReturn(0);
 }
 
+static PetscBool error_verbose = PETSC_FALSE;
+
+void OptionsSetErrorVerbose(PetscBool verbose)
+{
+  error_verbose = verbose;
+}
+
+/* The errors a user makes and can mend from IcePIC's message alone. */
+static PetscBool UserError(PetscErrorCode n)
+{
+  switch (n) {
+  case PETSC_ERR_ARG_SIZ:
+  case PETSC_ERR_ARG_IDN:
+  case PETSC_ERR_ARG_WRONG:
+  case PETSC_ERR_ARG_OUTOFRANGE:
+  case PETSC_ERR_ARG_WRONGSTATE:
+  case PETSC_ERR_ARG_INCOMP:
+  case PETSC_ERR_ARG_NULL:
+  case PETSC_ERR_ARG_UNKNOWN_TYPE:
+  case PETSC_ERR_ARG_NOTSAMETYPE:
+  case PETSC_ERR_ARG_TYPENOTSET:
+  case PETSC_ERR_FILE_OPEN:
+  case PETSC_ERR_FILE_READ:
+  case PETSC_ERR_FILE_WRITE:
+  case PETSC_ERR_FILE_UNEXPECTED:
+  case PETSC_ERR_NOT_CONVERGED:
+    return PETSC_TRUE;
+  default:
+    return PETSC_FALSE;
+  }
+}
+
+PetscErrorCode OptionsErrorReport(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p,
+                                  const char *mess, void *ctx)
+{
+  static PetscBool short_form = PETSC_FALSE; /* the error being reported took the short form: its frames print nothing */
+  PetscMPIInt      rank = 0, size = 1;
+
+  if (p == PETSC_ERROR_INITIAL) short_form = (PetscBool)(!error_verbose && UserError(n));
+  if (!short_form) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  if (p != PETSC_ERROR_INITIAL) return n;
+  if (comm != PETSC_COMM_SELF && comm != MPI_COMM_NULL) MPI_Comm_rank(comm, &rank);
+  if (rank) { /* a collective error: the first rank says it; wait, as PETSc does, so that its abort ends the job */
+    PetscSleep(10.0);
+    exit(0);
+  }
+  {
+    const char *text    = NULL;
+    char        who[16] = "";
+    MPI_Comm_size(PETSC_COMM_WORLD, &size);
+    if (size > 1 && comm == PETSC_COMM_SELF) snprintf(who, sizeof(who), "[%d] ", PetscGlobalRank);
+    PetscErrorMessage(n, &text, NULL);
+    fprintf(stderr, "%sIcePIC error: %s\n%s  (%s; PETSc's full report with its trace: -icepic_error_verbose)\n", who,
+            mess && mess[0] ? mess : (text ? text : "unknown"), who, text ? text : "error");
+    fflush(stderr);
+  }
+  return n;
+}
+
 /* PETSc refuses an integer option given "nan", "2.5" or "1e308" with "Input string X has no integer value", which
  * does not say which option. This handler, pushed while the options are read, names each given option whose value is
  * X, then hands the message to PETSc's traceback handler. */
@@ -346,7 +405,7 @@ PetscErrorCode OptionsErrorHandler(MPI_Comm comm, int line, const char *fun, con
 
   if (p != PETSC_ERROR_INITIAL || !mess || strncmp(mess, key, klen) || !(end = strstr(mess, tail)) ||
       (size_t)(end - mess - klen) >= sizeof(value))
-    return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+    return OptionsErrorReport(comm, line, fun, file, n, p, mess, ctx);
   memcpy(value, mess + klen, (size_t)(end - mess - klen));
   value[end - mess - klen] = 0;
   snprintf(msg, sizeof(msg), "Option");
@@ -360,5 +419,5 @@ PetscErrorCode OptionsErrorHandler(MPI_Comm comm, int line, const char *fun, con
     PetscFree(all);
   }
   snprintf(msg + strlen(msg), sizeof(msg) - strlen(msg), ": value %s is not an integer (%s)", value, mess);
-  return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, msg, ctx);
+  return OptionsErrorReport(comm, line, fun, file, n, p, msg, ctx);
 }

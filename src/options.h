@@ -39,6 +39,12 @@ PETSC_INTERN PetscErrorCode OptionsRecordString(char **, PetscBool (*skip)(const
 PETSC_INTERN PetscErrorCode OptionsRecordCompare(MPI_Comm, const char file[], const char saved[],
                                                  PetscBool (*may_change)(const char[]));
 
+/* What an error prints: a user's error (a bad option or value, a refused combination, a bad file, a solve that failed)
+ * IcePIC's message in a line or two, once; anything else, or every error under -icepic_error_verbose, PETSc's whole
+ * report with its trace (PetscTraceBackErrorHandler()). The handlers below end with it. */
+PETSC_INTERN void           OptionsSetErrorVerbose(PetscBool);
+PETSC_INTERN PetscErrorCode OptionsErrorReport(MPI_Comm, int, const char *, const char *, PetscErrorCode, PetscErrorType,
+                                               const char *, void *);
 /* An error handler for the reading of the options: it names the option of an integer value PETSc cannot read. */
 PETSC_INTERN PetscErrorCode OptionsErrorHandler(MPI_Comm, int, const char *, const char *, PetscErrorCode, PetscErrorType,
                                                 const char *, void *);

@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L /* nanosleep */
 #endif
 #include "icepic_impl.h"
+#include "options.h"
 #include <time.h>
 #include "files.h"
 
@@ -24,7 +25,11 @@ PetscErrorCode IcePICWriteSummaryJSON(IcePIC ip)
   }
   PetscCall(OutputJSONInt(&w, "steps", ip->steps));
   PetscCall(OutputJSONReal(&w, "simulated_time_s", ip->time));
-  PetscCall(OutputJSONReal(&w, "wall_time_s", ip->wall));
+  PetscCall(OutputJSONReal(&w, "wall_time_s", ip->wall_prior + ip->wall)); /* the whole run's, as every figure */
+  if (ip->restart_time >= 0) {
+    PetscCall(OutputJSONReal(&w, "restart_time_s", ip->restart_time));
+    PetscCall(OutputJSONReal(&w, "wall_time_since_restart_s", ip->wall));
+  }
   PetscCall(OutputJSONInt(&w, "ranks", size));
   PetscCall(OutputJSONInt(&w, "grid_nx", ip->grid->nx));
   PetscCall(OutputJSONInt(&w, "grid_ny", ip->grid->ny));
@@ -72,7 +77,12 @@ PetscErrorCode IcePICWriteSummary(IcePIC ip)
   PetscCall(IcePICMassLost(ip, &lost));
   PetscCall(PetscPrintf(ip->comm, "  particles: %" PetscInt_FMT "\n", n_global));
   PetscCall(PetscPrintf(ip->comm, "  steps: %" PetscInt_FMT ", simulated time %g s, wall time %g s\n", ip->steps,
-                        (double)ip->time, (double)ip->wall));
+                        (double)ip->time, (double)(ip->wall_prior + ip->wall)));
+  if (ip->restart_time >= 0)
+    PetscCall(PetscPrintf(ip->comm,
+                          "  restarted at t = %g s: %g s of the wall time since; every figure here covers the whole run from "
+                          "its start\n",
+                          (double)ip->restart_time, (double)ip->wall));
   PetscCall(DiagnosticsGetEnergy(ip->diag, &ke, &rms));
   PetscCall(MomentumView(ip->momentum, ip->steps, ke, rms, NULL));
   PetscCall(PetscPrintf(ip->comm, "  transport: %s\n", TransportTypes[ip->transport]));
@@ -165,6 +175,6 @@ PetscErrorCode IcePICRunErrorHandler(MPI_Comm comm, int line, const char *fun, c
 
   if (comm != PETSC_COMM_SELF && comm != MPI_COMM_NULL) MPI_Comm_rank(comm, &rank);
   if (p == PETSC_ERROR_INITIAL) quiet = (PetscBool)(rank != 0);
-  if (rank == 0 && !quiet) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  if (rank == 0 && !quiet) return OptionsErrorReport(comm, line, fun, file, n, p, mess, ctx);
   return n;
 }

@@ -127,6 +127,10 @@ set_tests_properties(forcing_files PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 
 add_test(NAME snow_field COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-snow-field.py $<TARGET_FILE:icepic>
                                  ${CMAKE_CURRENT_BINARY_DIR}/snow_field)
 set_tests_properties(snow_field PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 300)
+# Every TS and SNES type of PETSc 3.18 runs or is refused at set-up naming why; a user's error in a few lines
+add_test(NAME solver_types COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-solver-types.py $<TARGET_FILE:icepic>
+                                   ${CMAKE_CURRENT_BINARY_DIR}/solver_types)
+set_tests_properties(solver_types PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 900)
 # Small inputs once accepted silently: refused naming the option, or said in a note; the reader as a program
 add_test(NAME input_notes COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-input-notes.py $<TARGET_FILE:icepic>
                                   ${CMAKE_CURRENT_BINARY_DIR}/input_notes)

@@ -84,7 +84,7 @@ cases=(
   "-kernel_density sph -kernel_sph_check_mean 2|Option -kernel_sph_check_mean: value 2. (dimensionless; or 0) is out of range"
   "-kernel_density sph -kernel_sph_check_mean -0.1|Option -kernel_sph_check_mean: value -0.1 (dimensionless; or 0) is out of range"
   "-particles_h0_floor 11|Option -particles_h0_floor: value 11."
-  "-ts_type pseudo|The time integrator (-ts_type pseudo) took a step of"
+  "-ts_type pseudo|Option -ts_type pseudo cannot solve the momentum equation: pseudo-transient continuation grows its own step"
   "-momentum_jacobian jfnk -pc_type mg -ksp_type fgmres|Option -pc_type mg with a matrix-free operator (-momentum_jacobian jfnk)"
   "-snes_mf_operator -pc_type mg|Option -pc_type mg with a matrix-free operator (-snes_mf_operator)"
 )

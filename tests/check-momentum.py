@@ -378,10 +378,13 @@ elif check == "tests":
         check_that(r["status"] == "completed" and r["snes_steps_accepted_unsolved"] == 60 and 0.1 < red < 1,
                    f"ksponly with -momentum_accept_other_tests, {n} rank(s): completed, 60 steps kept above the residual test "
                    f"and counted, the worst reduction measured ({red:.3g}, not 0)")
+        stale = os.path.join(work, f"tests_pseudo_n{n}.json")
+        if os.path.exists(stale):
+            os.remove(stale)  # an earlier check's: a refusal at set-up writes none
         r, out = run(n, f"tests_pseudo_n{n}", "-ts_type", "pseudo", base=ridge, expect_fail=True)
-        check_that("-ts_type pseudo" in out and "took a step of" in out and r["status"] == "failed",
-                   f"-ts_type pseudo, {n} rank(s): refused at its first step, which it lengthened itself ({r['status']})")
-        check_that(r["simulated_time_s"] <= 3600, f"-ts_type pseudo, {n} rank(s): no time past the end ({r['simulated_time_s']} s)")
+        check_that("Option -ts_type pseudo" in out and "grows its own step" in out and r is None,
+                   f"-ts_type pseudo, {n} rank(s): refused at set-up, before a step or a file, since it lengthens its steps "
+                   "itself")
 elif check == "bounds":
     # the defaults' guards against wrong physics with exit 0: the speed bound and the theta method's ringing check
     opts = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")

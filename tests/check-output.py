@@ -40,7 +40,27 @@ with h5py.File(prefix + ".h5", "r") as f:
     check(rel < 1e-12, f"grid mass of the last step equals the particle mass (relative difference {rel:.1e} < 1e-12)")
     h = f["/h"][-1]
     check(np.allclose(h, M / summary["ice_density_kg_m3"], rtol=1e-14, atol=0), "h = M / rho_i")
-    check(abs(h.max() - summary["max_mean_thickness_m"]) <= 1e-12 * h.max(), "max mean thickness matches the summary")
+    check(abs(h.max() - summary["max_mean_thickness_final_m"]) <= 1e-12 * h.max(),
+          "the final max mean thickness is the last record's")
+    # the run's largest: every record is one of the states it covers, and the basin's ice thins from its start
+    peaks = [f["/h"][k].max() for k in range(nt)]
+    at = int(np.argmin(np.abs(times - summary["max_mean_thickness_time_s"])))
+    check(abs(summary["max_mean_thickness_m"] - max(peaks)) <= 1e-12 * max(peaks) and
+          abs(peaks[at] - summary["max_mean_thickness_m"]) <= 1e-12 * peaks[at] and
+          summary["max_mean_thickness_m"] > summary["max_mean_thickness_final_m"],
+          f"max mean thickness over the run {summary['max_mean_thickness_m']:.6f} m, at t = "
+          f"{summary['max_mean_thickness_time_s']:g} s, is the records' largest ({max(peaks):.6f} m), above the final "
+          f"{summary['max_mean_thickness_final_m']:.6f} m")
+    # the ice's mean velocity: its momentum over its mass where there is ice, so no faster than its fastest cell
+    Mi, Ni = f["/M"][-1], f["/N"][-1]
+    ice = Ni > 0.01
+    mu = (Mi[ice] * f["/uc"][-1][ice]).sum() / Mi[ice].sum()
+    mv = (Mi[ice] * f["/vc"][-1][ice]).sum() / Mi[ice].sum()
+    err = np.hypot(mu - summary["mean_u_m_s"], mv - summary["mean_v_m_s"]) / np.hypot(mu, mv)
+    check(err <= 1e-12 and np.hypot(mu, mv) <= summary["max_ice_speed_m_s"],
+          f"mean ice velocity ({summary['mean_u_m_s']:.6f}, {summary['mean_v_m_s']:.2e}) m/s, mass-weighted over the ice "
+          f"(the last record's within {err:.1e}), "
+          f"within the largest ice speed {summary['max_ice_speed_m_s']:.6f} m/s")
     check(np.all(np.isfinite(f["/U"][-1])) and np.all(np.isfinite(f["/V"][-1])), "velocities are finite")
     U = f["/U"][-1]
     V = f["/V"][-1]

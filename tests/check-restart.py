@@ -60,11 +60,12 @@ def run(n, name, args, expect_fail=False):
 
 
 def datasets(path):
-    """every dataset of a checkpoint, and its attributes but the options"""
+    """every dataset of a checkpoint, and its attributes but the options and the run's bookkeeping (its prefix, its wall
+    time), which are not state"""
     out = {}
     with h5py.File(path) as f:
         f.visititems(lambda k, o: out.__setitem__(k, o[()]) if isinstance(o, h5py.Dataset) else None)
-        out.update({"@" + k: v for k, v in f.attrs.items() if k != "options"})
+        out.update({"@" + k: v for k, v in f.attrs.items() if k not in ("options", "output_prefix", "wall_time")})
     return out
 
 
@@ -85,6 +86,14 @@ for scene, (args, end) in [s for s in SCENES.items() if len(sys.argv) < 4 or s[0
                r["kinetic_energy_J"] == c["kinetic_energy_J"], f"{scene}, 2 ranks: the summaries agree: {r['snes_iterations']} and "
                f"{c['snes_iterations']} Newton, {r['ksp_iterations']} and {c['ksp_iterations']} GMRES iterations, kinetic energy "
                f"{r['kinetic_energy_J']:.12e} and {c['kinetic_energy_J']:.12e} J")
+    # the run's peaks cover the whole run, the part before the restart included, and the summary says where it restarted
+    span = ("ice_courant_max", "max_mean_thickness_m", "max_mean_thickness_time_s", "mass_grid_rel_error_max")
+    differ = [k for k in span if r.get(k) != c.get(k)]
+    check_that(not differ and r.get("restart_time_s") == half and "restart_time_s" not in c and
+               r["wall_time_s"] >= r["wall_time_since_restart_s"] > 0,
+               f"{scene}, 2 ranks: the restarted run's peaks are the continuous run's ({', '.join(span)}; differing: {differ}); "
+               f"restart_time_s {r.get('restart_time_s')}, wall time {r['wall_time_s']:.3g} s of which "
+               f"{r.get('wall_time_since_restart_s', 0):.3g} s since the restart")
     r1, _ = run(1, f"{scene}_R1", [*base, "-restart_file", ckpt])
     b1 = datasets(os.path.join(work, f"{scene}_R1_checkpoint.h5"))
     du = np.abs(b1["U"] - a["U"]).max() / np.abs(a["U"]).max()
@@ -99,6 +108,15 @@ for scene, (args, end) in [s for s in SCENES.items() if len(sys.argv) < 4 or s[0
 args, end = SCENES["ridging"]
 base = [*args, "-ts_max_time", str(end), "-checkpoint_interval", str(end // 2)]
 ckpt = os.path.join(work, "ridging_H_checkpoint.h5")
+# a restart into the prefix of the run that wrote its checkpoint would overwrite that run's series and the checkpoint
+for n in (1, 2):
+    before = [open(os.path.join(work, "ridging_H" + e), "rb").read() for e in (".json", "_checkpoint.h5")]
+    r = icepicrun.launch(icepic, n, [*base, "-restart_file", ckpt, "-output_fields", "0", "-icepic_quiet"],
+                         os.path.join(work, "..", os.path.basename(work), "ridging_H"), cwd=top)
+    kept = before == [open(os.path.join(work, "ridging_H" + e), "rb").read() for e in (".json", "_checkpoint.h5")]
+    check_that(r.rc != 0 and "would overwrite" in r.out and "ridging_H_restart" in r.out and kept,
+               f"{n} rank(s): a restart into the prefix that wrote its checkpoint (spelt another way) is refused naming an "
+               f"alternative, exit {r.rc}; that run's summary and checkpoint untouched: {kept}")
 _, out = run(2, "ridging_changed", [*base, "-restart_file", ckpt, "-ice_density", "900"], expect_fail=True)
 check_that("-ice_density" in out and "changes the physics" in out, "a restart with -ice_density 900 is refused, naming the option")
 # the same physics written otherwise is the same physics: 15.0 for 15, an explicit default

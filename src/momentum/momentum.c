@@ -137,6 +137,109 @@ static PetscErrorCode SnowFromOptions(Momentum m)
   PetscFunctionReturn(0);
 }
 
+/* The integrators and nonlinear solvers PETSc 3.18 offers that cannot solve IcePIC's momentum equation, each with the
+ * reason (measured on the basin, 1 and 2 ranks, 2026-12-24): refused at set-up, where they would otherwise fail with
+ * PETSc's own message, crash, or take steps the PIC cycle cannot follow. The equation is one implicit residual
+ * (TSSetIFunction: M du/dt - F(u) = 0), stiff in its drag and viscosity, on a DMDA. */
+typedef struct {
+  const char *type, *why;
+} Refusal;
+static const Refusal TSRefused[] = {
+    {TSEULER, "an explicit integrator, and the momentum equation is an implicit residual too stiff (drag, viscosity) for an "
+              "explicit step; IcePIC's explicit family is -momentum_solver mevp or aevp"},
+    {TSRK, "an explicit integrator, and the momentum equation is an implicit residual too stiff (drag, viscosity) for an "
+           "explicit step; IcePIC's explicit family is -momentum_solver mevp or aevp"},
+    {TSSSP, "an explicit integrator, and the momentum equation is an implicit residual too stiff (drag, viscosity) for an "
+            "explicit step; IcePIC's explicit family is -momentum_solver mevp or aevp"},
+    {TSBASICSYMPLECTIC, "it needs the right-hand side split into position and momentum (TSRHSSplitSetIS), which a "
+                        "first-order momentum equation does not have"},
+    {TSMPRK, "it needs the right-hand side split into slow and fast parts (TSRHSSplitSetIS), which the momentum equation "
+             "is not given as"},
+    {TSALPHA2, "it integrates second-order equations (TSSetI2Function); the momentum equation is first order (it crashes "
+               "on it)"},
+    {TSDISCGRAD, "it needs an energy and its gradient (TSDiscGradSetFormulation), which the VP equations are not given as "
+                 "(it crashes without them)"},
+    {TSEIMEX, "an extrapolated IMEX method needs the non-stiff part as a right-hand side apart from the stiff one; with "
+              "the whole equation implicit every solve fails"},
+    {TSMIMEX, "an IMEX method needs the non-stiff part as a right-hand side apart from the stiff one (it crashes on the "
+              "whole equation implicit)"},
+    {TSGLEE, "PETSc 3.18's GL method with error estimation crashes on this equation's set-up"},
+    {TSGLLE, "PETSc 3.18's GL method does not support this equation's set-up ('No support for this operation')"},
+    {TSIRK, "PETSc 3.18's fully implicit Runge-Kutta method does not support this equation's set-up ('No support for this "
+            "operation' on 1 rank, an MPI error on 2)"},
+    {TSPSEUDO, "pseudo-transient continuation grows its own step toward a steady state (66 s after an asked 60 s), and the "
+               "PIC cycle moves the ice by the step it asks"},
+};
+static const Refusal SNESRefused[] = {
+    {SNESKSPTRANSPOSEONLY, "it solves the transposed linear system, not the momentum equation"},
+    {SNESVINEWTONRSLS, "a variational-inequality solver needs bounds on the unknowns (SNESVISetVariableBounds), which the "
+                       "velocities have none of (it crashes without them)"},
+    {SNESSHELL, "it needs a solve routine set in code (SNESShellSetSolve)"},
+    {SNESPATCH, "it works on the patches of a DMPlex mesh, and the velocities live on a DMDA"},
+};
+
+/* Refuses, at set-up, an integrator or a nonlinear solver that cannot run this equation, from its option before the
+ * TS and SNES read them (some of these crash in their own set-up), and, after, a step adaptor that chooses the steps. */
+static PetscErrorCode CheckSolverType(Momentum m, PetscObject obj, const char option[], const Refusal *refused, size_t n)
+{
+  const char *prefix;
+  char        type[64];
+  PetscBool   set, match;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetOptionsPrefix(obj, &prefix));
+  PetscCall(PetscOptionsGetString(NULL, prefix, option, type, sizeof(type), &set));
+  for (size_t k = 0; set && k < n; k++) {
+    PetscCall(PetscStrcmp(type, refused[k].type, &match));
+    PetscCheck(!match, m->comm, PETSC_ERR_ARG_INCOMP, "Option %s %s cannot solve the momentum equation: %s. %s", option, type,
+               refused[k].why,
+               refused == TSRefused ? "Use -ts_type beuler (the default), theta, cn, alpha or bdf"
+                                    : "Use -snes_type newtonls (the default), newtontr, qn, ngmres, anderson or fas");
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode CheckSolverTypes(Momentum m, SNES snes)
+{
+  PetscBool match;
+
+  PetscFunctionBeginUser;
+  PetscCall(CheckSolverType(m, (PetscObject)m->ts, "-ts_type", TSRefused, sizeof(TSRefused) / sizeof(TSRefused[0])));
+  PetscCall(CheckSolverType(m, (PetscObject)snes, "-snes_type", SNESRefused, sizeof(SNESRefused) / sizeof(SNESRefused[0])));
+  {
+    const char *prefix;
+    char        type[64];
+    PetscBool   set, given;
+    PetscCall(SNESGetOptionsPrefix(snes, &prefix));
+    PetscCall(PetscOptionsGetString(NULL, prefix, "-snes_type", type, sizeof(type), &set));
+    PetscCall(PetscStrcmp(type, SNESCOMPOSITE, &match));
+    PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_composite_sneses", &given));
+    PetscCheck(!set || !match || given, m->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -snes_type composite needs its solvers, -snes_composite_sneses (for example newtonls,ngs)");
+  }
+  PetscFunctionReturn(0);
+}
+
+/* After TSSetFromOptions(): the step adaptor must leave the step to the run. */
+static PetscErrorCode CheckStepAdaptor(Momentum m)
+{
+  TSType      ts_type;
+  TSAdapt     adapt;
+  TSAdaptType atype;
+  PetscBool   match;
+
+  PetscFunctionBeginUser;
+  PetscCall(TSGetType(m->ts, &ts_type));
+  PetscCall(TSGetAdapt(m->ts, &adapt));
+  PetscCall(TSAdaptGetType(adapt, &atype));
+  PetscCall(PetscStrcmp(atype, TSADAPTNONE, &match));
+  PetscCheck(match, m->comm, PETSC_ERR_ARG_INCOMP,
+             "Option -ts_type %s steps with -ts_adapt_type %s, which chooses its own steps, and the PIC cycle moves and "
+             "deposits the ice by the step it asks (-ts_dt): give -ts_type %s with -ts_adapt_type none",
+             ts_type, atype, ts_type);
+  PetscFunctionReturn(0);
+}
+
 /* The prescribed velocity (-momentum_type prescribed) and, with no TS, the time options under the TS's names. */
 static PetscErrorCode PrescribedFromOptions(Momentum m)
 {
@@ -437,7 +540,9 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     /* the default preconditioner: additive Schwarz with IcePIC's blocks (-momentum_asm_overlap), ILU(1) in each */
     PetscCall(PCSetType(pc, PCASM));
   }
+  PetscCall(CheckSolverTypes(m, snes));
   PetscCall(TSSetFromOptions(m->ts));
+  PetscCall(CheckStepAdaptor(m));
   {
     const char *prefix;
     PetscCall(SNESGetOptionsPrefix(snes, &prefix));
