@@ -364,6 +364,15 @@ PetscErrorCode CheckpointWrite(IcePIC ip)
   PetscCall(PetscLogStagePush(IcePICStages[STAGE_OUTPUT]));
   PetscCallMPI(MPI_Comm_rank(ip->comm, &rank));
   PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", c->path));
+  { /* the particle fields, the velocities and the start's cell fields, with a margin for HDF5's metadata */
+    PetscInt  np;
+    const int nf = 10 + 3; /* the state fields' values a particle, and its count's share */
+    PetscCall(ParticlesGetCounts(ip->particles, &np, NULL));
+    PetscCall(FilesCheckRoom(ip->comm, c->path,
+                             8.0 * (nf * np + 2.0 * (ip->grid->nx + 1) * (ip->grid->ny + 1) + 4.0 * ip->grid->nx * ip->grid->ny) +
+                                 64.0 * 1024,
+                             "write the checkpoint", "a longer -checkpoint_interval"));
+  }
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
   ierr  = WriteFile(ip, tmp);

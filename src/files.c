@@ -117,6 +117,33 @@ PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, cons
           specific ? specific : "");
 }
 
+PetscErrorCode FilesCheckRoom(MPI_Comm comm, const char path[], double need, const char what[], const char hint[])
+{
+  const double summary = 16.0 * 1024; /* a failed run's summary and HDF5 status, written after the refusal */
+  double       room    = -1;
+  PetscMPIInt  rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) {
+    char           dir[PETSC_MAX_PATH_LEN], *slash;
+    struct statvfs fs;
+    PetscCall(PetscStrncpy(dir, path, sizeof(dir)));
+    PetscCall(PetscStrrchr(dir, '/', &slash));
+    if (slash != dir)
+      slash[-1] = 0;
+    else
+      PetscCall(PetscStrcpy(dir, "."));
+    if (!statvfs(dir, &fs)) room = (double)fs.f_bavail * (double)fs.f_frsize;
+  }
+  PetscCallMPI(MPI_Bcast(&room, 1, MPI_DOUBLE, 0, comm));
+  PetscCheck(room < 0 || room >= need + summary, comm, PETSC_ERR_FILE_WRITE,
+             "Cannot %s %s: No space left on device (%.0f bytes free on its file system, and it needs about %.0f with %.0f "
+             "kept for the summary of a failed run): free some space, or write less (%s)",
+             what, path, room, need, summary, hint);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FilesLock(MPI_Comm comm, const char path[], int *fd)
 {
   PetscMPIInt rank;

@@ -689,6 +689,24 @@ static PetscErrorCode WriteStep(Output o, Grid g, Particles p, Vec cell, Vec U, 
   PetscFunctionReturn(0);
 }
 
+/* Before a step's write: the room it needs, on every rank alike (FilesCheckRoom()): its fields, its particles and a
+ * margin for HDF5's chunk indexes and attributes. */
+static PetscErrorCode CheckRoom(Output o, Grid g, Particles p)
+{
+  char     name[PETSC_MAX_PATH_LEN + 8];
+  PetscInt np = 0, nforcing = 0;
+  double   need;
+
+  PetscFunctionBeginUser;
+  if (o->particles) PetscCall(ParticlesGetCounts(p, &np, NULL));
+  for (PetscInt k = 0; k < 3; k++) nforcing += o->forcing[k] ? 1 : 0;
+  need = 8.0 * ((7 + (o->snow ? 1 : 0)) * g->nx * g->ny + 2.0 * (1 + nforcing) * (g->nx + 1) * (g->ny + 1) + 10.0 * np) +
+         64.0 * 1024;
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s.h5", o->prefix));
+  PetscCall(FilesCheckRoom(o->comm, name, need, "write a step to", "-output_interval, -output_particles false"));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, PetscReal rho_i, PetscReal t)
 {
   PetscErrorCode ierr;
@@ -696,6 +714,7 @@ PetscErrorCode OutputWrite(Output o, Grid g, Particles p, Vec cell, Vec U, Petsc
   PetscFunctionBeginUser;
   if (!o->enabled) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(EV_OUTPUT, 0, 0, 0, 0));
+  PetscCall(CheckRoom(o, g, p));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   errno = 0;
   ierr  = WriteStep(o, g, p, cell, U, rho_i, t);

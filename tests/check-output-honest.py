@@ -105,6 +105,25 @@ else:
                        f"'No space left on device' ({named}); left {left}, any XDMF valid, no empty HDF5 file")
             for f in os.listdir(full):
                 os.remove(os.path.join(full, f))
+        # a disk that fills after some steps: refused before the write that would not fit, by every rank at once, so
+        # that both files say the run failed and no rank waits for another stuck in HDF5 (it waited 10 s on 2 ranks)
+        for n in (1, 2):
+            with open(fill, "wb") as f:
+                f.write(b"\0" * (40 * 1024))
+            t0 = time.time()
+            r = icepicrun.launch(icepic, n, [*BASIN, "-ts_max_time", "3600", "-output_interval", "60", "-output_particles",
+                                             "false", "-icepic_quiet"], os.path.join(full, "j"))
+            wall = time.time() - t0
+            with h5py.File(os.path.join(full, "j.h5"), "r") as f:
+                status, steps = f.attrs.get("status", b"(none)").decode(), int(f.attrs.get("steps", -1))
+            named = "Cannot write a step to" in r.out and "j.h5" in r.out and "No space left on device" in r.out
+            check_that(r.rc == 67 and named and wall < 8 and r.summary is not None and r.summary["status"] == "failed" and
+                       status == "failed" and steps >= 1 and xmf_steps(os.path.join(full, "j.xmf")) == steps,
+                       f"a disk that fills after {steps} steps, {n} rank(s): exit {r.rc} in {wall:.1f} s, named ({named}); the "
+                       f"summary says {r.summary['status'] if r.summary else None}, the HDF5 file {status}, its index "
+                       f"{steps} whole steps")
+            for f in os.listdir(full):
+                os.remove(os.path.join(full, f))
     finally:
         subprocess.run(["umount", full])
 

@@ -6,6 +6,7 @@ a few lines, PETSc's whole report under -icepic_error_verbose and for an interna
 
 Usage: check-solver-types.py ICEPIC WORKDIR"""
 import os
+import re
 import shutil
 import sys
 
@@ -52,13 +53,14 @@ check_that(r.rc == 0, f"-snes_type composite with -snes_composite_sneses newtonl
 
 
 def report_lines(out):
-    """the lines a run printed, less Open MPI's own notice of the abort (the block between its dashed lines)"""
+    """the lines a run printed, less Open MPI's own: its notice of the abort (the block between its dashed lines) and
+    its runtime's log lines ("[host:pid] ...", such as an ORTE_ERROR_LOG under load)"""
     keep, inside = [], False
     for line in out.splitlines():
         if line.strip() and set(line.strip()) == {"-"}:
             inside = not inside
             continue
-        if not inside and line.strip():
+        if not inside and line.strip() and not re.match(r"^\[[\w.-]+:\d+\] ", line):
             keep.append(line)
     return keep
 
@@ -70,7 +72,7 @@ for n in (1, 2):
     check_that(r.rc == 63 and len(lines) <= 2 * n and any("IcePIC error" in x and "-ice_density" in x for x in lines)
                and "Configure options" not in r.out,
                f"{n} rank(s): a value out of range prints IcePIC's message in {len(lines)} line(s) (at most {2 * n}), exit "
-               f"{r.rc}: {lines[:1]}")
+               f"{r.rc}: {lines[:3]}")
     r = icepicrun.launch(icepic, n, [*BASIN, "-ice_density", "-5", "-icepic_error_verbose"], os.path.join(work, f"long_{n}"))
     check_that(r.rc == 63 and "Configure options" in r.out and "-ice_density" in r.out and "#1 " in r.out,
                f"{n} rank(s): the same with -icepic_error_verbose prints PETSc's report with its trace, exit {r.rc}")
