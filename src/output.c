@@ -151,14 +151,22 @@ static PetscErrorCode HDF5Failed(Output o, PetscErrorCode ierr, int err, const c
   PetscFunctionReturn(0);
 }
 
+#define H5Call(call, what) PetscCheck((call) >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 could not %s", what)
+
 /* The HDF5 file is opened for each output step and closed after its flush, so that between outputs it is whole on
  * disk: HDF5 without SWMR keeps no order among the metadata it writes, and a kill while it is open can leave the
  * file unreadable. Kept open between OutputWrite() and OutputEndStep(). */
 static PetscErrorCode H5Reopen(Output o)
 {
+  hid_t fid;
+
   PetscFunctionBeginUser;
   if (o->h5) PetscFunctionReturn(0);
   PetscCall(PetscViewerHDF5Open(o->comm, o->h5path, FILE_MODE_APPEND, &o->h5));
+  /* HDF5 1.10's formats: a dataset that grows along one unlimited dimension then indexes its chunks with an extensible
+   * array, whose append costs the same at any length, where the 1.8 format's B-tree grew with the records */
+  PetscCall(PetscViewerHDF5GetFileId(o->h5, &fid));
+  H5Call(H5Fset_libver_bounds(fid, H5F_LIBVER_V110, H5F_LIBVER_V110), "choose the 1.10 file format");
   PetscFunctionReturn(0);
 }
 
@@ -198,8 +206,6 @@ static const CFVariable CF_SNOW = {"hs",
                                    "snow thickness on the ice (snow volume per area of ice; 0 without ice)",
                                    "surface_snow_thickness",
                                    {"time", "y", "x"}};
-
-#define H5Call(call, what) PetscCheck((call) >= 0, PETSC_COMM_SELF, PETSC_ERR_LIB, "HDF5 could not %s", what)
 
 /* A text attribute of a dataset, replaced if there is one (a fixed-length string: netCDF's text) */
 static PetscErrorCode TextAttribute(Output o, const char path[], const char name[], const char value[])
