@@ -95,21 +95,32 @@ void TextFileAbandon(TextFile *f)
   f->fp = NULL;
 }
 
-PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, const char what[])
+/* The bytes free to this user on the file system that holds path (its folder); -1 where that cannot be read. */
+static PetscErrorCode FreeBytes(const char path[], double *bytes)
 {
-  char           dir[PETSC_MAX_PATH_LEN], *slash, *specific = NULL;
-  const char    *text = NULL;
+  char           dir[PETSC_MAX_PATH_LEN], *slash;
   struct statvfs fs;
-  double         free_bytes = -1;
 
   PetscFunctionBeginUser;
+  *bytes = -1;
   PetscCall(PetscStrncpy(dir, path, sizeof(dir)));
   PetscCall(PetscStrrchr(dir, '/', &slash));
   if (slash != dir)
     slash[-1] = 0;
   else
     PetscCall(PetscStrcpy(dir, "."));
-  if (!statvfs(dir, &fs)) free_bytes = (double)fs.f_bavail * (double)fs.f_frsize;
+  if (!statvfs(dir, &fs)) *bytes = (double)fs.f_bavail * (double)fs.f_frsize;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, const char what[])
+{
+  char       *specific = NULL;
+  const char *text     = NULL;
+  double      free_bytes;
+
+  PetscFunctionBeginUser;
+  PetscCall(FreeBytes(path, &free_bytes));
   PetscCall(PetscErrorMessage(ierr, &text, &specific));
   if (free_bytes == 0) err = ENOSPC;
   SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot %s %s: %s (%.0f bytes free on its file system; %s%s%s)", what, path,
@@ -125,17 +136,7 @@ PetscErrorCode FilesCheckRoom(MPI_Comm comm, const char path[], double need, con
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank == 0) {
-    char           dir[PETSC_MAX_PATH_LEN], *slash;
-    struct statvfs fs;
-    PetscCall(PetscStrncpy(dir, path, sizeof(dir)));
-    PetscCall(PetscStrrchr(dir, '/', &slash));
-    if (slash != dir)
-      slash[-1] = 0;
-    else
-      PetscCall(PetscStrcpy(dir, "."));
-    if (!statvfs(dir, &fs)) room = (double)fs.f_bavail * (double)fs.f_frsize;
-  }
+  if (rank == 0) PetscCall(FreeBytes(path, &room));
   PetscCallMPI(MPI_Bcast(&room, 1, MPI_DOUBLE, 0, comm));
   PetscCheck(room < 0 || room >= need + summary, comm, PETSC_ERR_FILE_WRITE,
              "Cannot %s %s: No space left on device (%.0f bytes free on its file system, and it needs about %.0f with %.0f "
