@@ -62,13 +62,14 @@ static PetscErrorCode AdvanceParticles(IcePIC ip, PetscReal dt)
   h    = dt / nsub;
   for (PetscInt s = 0; s < nsub; s++) {
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_G2P]));
-    PetscCall(InterpG2P(ip->interp, g, U, p));
+    PetscCall(InterpG2P(ip->interp, g, U, ip->cell, p));
     PetscCall(PetscLogStagePop());
     PetscCall(PetscLogStagePush(IcePICStages[STAGE_ADVECT]));
     if (scheme == ADVECTION_RK2) {
       PetscCall(ParticlesSaveStart(p));
       PetscCall(ParticlesMove(p, g, 0.5 * h, PETSC_FALSE, PETSC_FALSE));
-      PetscCall(InterpG2P(ip->interp, g, U, p)); /* the midpoint lies within half a cell of the rank: its ghosts cover it */
+      /* the midpoint lies within half a cell of the rank: its ghosts cover it */
+      PetscCall(InterpG2P(ip->interp, g, U, ip->cell, p));
       PetscCall(ParticlesMove(p, g, h, PETSC_TRUE, PETSC_TRUE));
     } else
       PetscCall(ParticlesMove(p, g, h, PETSC_FALSE, PETSC_TRUE));

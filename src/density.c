@@ -431,6 +431,17 @@ PetscErrorCode InterpDensityStart(Interp in, Grid g, Particles p)
 {
   PetscFunctionBeginUser;
   if (in->density == DENSITY_SPH) {
+    PetscInt ppc;
+    /* One particle a cell leaves the SPH sum no kernel that is both smooth and narrow: the kernels of a one-spacing
+     * lattice sum to a constant only from h0 of about a spacing, which is then a cell, and four of six ridges with one
+     * particle a cell miss by 5.6-8 % there with neither check able to tell (docs/ridging.md, "One particle a cell") */
+    PetscCall(ParticlesGetPerCell(p, &ppc));
+    PetscCheck(ppc >= 2, in->comm, PETSC_ERR_ARG_INCOMP,
+               "Option -kernel_density sph needs -particles_per_cell 2 or more, got %" PetscInt_FMT
+               ": with one particle a cell the SPH sum is smooth only with a kernel a cell wide (h0 >= dx), at which it "
+               "misses ridges by up to 8 %% where no check can tell (docs/ridging.md). Use -particles_per_cell 2 or more, "
+               "or -kernel_density grid",
+               ppc);
     PetscCall(PetscLogEventBegin(EV_DENSITY, 0, 0, 0, 0));
     PetscCall(DensitySPH(in, g, p, PETSC_TRUE));
     PetscCall(PetscLogEventEnd(EV_DENSITY, 0, 0, 0, 0));

@@ -1,6 +1,7 @@
 #include "interp_impl.h"
 
-const char *const DensityMethods[] = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
+const char *const DensityMethods[]  = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
+const char *const G2PWeightsNames[] = {"paper", "mass", "G2PWeights", "G2P_", NULL};
 
 PetscErrorCode InterpCreate(MPI_Comm comm, Interp *interp)
 {
@@ -37,6 +38,14 @@ PetscErrorCode InterpSetFromOptions(Interp in, Grid g)
                              "With -kernel_density sph: stop the run when the mass-weighted mean of |ln(SPH / grid-mediated "
                              "density)| over the compact ice passes this (1), in {0} or (0, 1]; 0: unchecked",
                              NULL, in->sph_check_mean, &in->sph_check_mean, NULL));
+  /* the SPH sum reads the particles' spacing, so a pile of them at an ice edge is a compression to it; the grid density
+   * smooths it over its deposit and gather (docs/ridging.md) */
+  in->g2p = in->density == DENSITY_SPH ? G2P_MASS : G2P_PAPER;
+  PetscCall(OptionsEnum("-g2p",
+                        "Weights of the velocity gathered to a particle (Eq. 14): paper (the kernel's) or mass (the kernel's "
+                        "times each face's ice mass, so that open water's velocity does not reach an ice edge); default paper, "
+                        "mass with -kernel_density sph",
+                        NULL, G2PWeightsNames, (PetscEnum)in->g2p, (PetscEnum *)&in->g2p, NULL));
   PetscOptionsEnd();
   PetscCall(OptionsCheckReal(in->comm, "kernel_h0", "m", in->h0, 0.0, 10.0 * PetscMax(g->dx, g->dy), RANGE_LO_OPEN));
   PetscCall(OptionsCheckReal(in->comm, "kernel_support", "(units of h0)", in->support, 1.0, 6.0, RANGE_CLOSED));
@@ -93,7 +102,9 @@ PetscErrorCode InterpCheckPatch(Interp in, Grid g, PetscInt thinnest)
 
 PetscInt InterpStencilWidth(Interp in)
 {
-  return PetscMax(in->rx, in->ry);
+  /* a face the kernel reaches may be the first of the ghost region (a particle at its RK2 midpoint lies up to half a
+   * cell outside its rank), and the mass-weighted gather reads the cell before it too */
+  return PetscMax(in->rx, in->ry) + (in->g2p == G2P_MASS ? 1 : 0);
 }
 
 PetscErrorCode InterpSetUp(Interp in, Grid g)
@@ -288,10 +299,51 @@ static inline PetscReal GatherReached(FaceField **u, PetscInt comp, PetscInt i0,
   return sw > 0 ? s / sw : 0.0;
 }
 
-PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
+/* Gather as GatherReached (reach NULL: every node), each face weighted by its ice mass as well (-kernel_g2p mass): the
+ * mean M of the cells beside it, of which the stencil's outermost faces take their inner cell alone, whatever the rank's
+ * ghost region holds, so that the weights are those of any rank count. Open water's faces then carry no weight, and an
+ * ice edge moves with its ice: with the kernel's weights alone it takes part of the free drift of the water beside it,
+ * and its particles pile into the pack (docs/ridging.md, "The edge's particles"). Where no face of the stencil has ice,
+ * the kernel's weights. */
+static inline PetscReal GatherMassWeighted(FaceField **u, CellField **c, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni,
+                                           PetscInt nj, PetscInt imax, PetscInt jmax, const PetscReal wx[], const PetscReal wy[],
+                                           const unsigned char *reach, PetscInt nwx, PetscInt nwy, PetscInt ncx, PetscInt ncy)
+{
+  PetscReal s = 0, sw = 0, s0 = 0, sw0 = 0;
+  for (PetscInt b = PetscMax(0, -j0); b < PetscMin(nj, jmax - j0 + 1); b++) {
+    if (wy[b] == 0.0) continue;
+    for (PetscInt a = PetscMax(0, -i0); a < PetscMin(ni, imax - i0 + 1); a++) {
+      PetscInt  i = i0 + a, j = j0 + b, n = 0, along = comp ? b : a, nalong = comp ? nj : ni;
+      PetscReal w = wx[a] * wy[b], mf = 0, val;
+      if (w == 0.0) continue;
+      if (reach) {
+        PetscBool used;
+        if (comp)
+          used = (PetscBool)((b < nwy && reach[b * nwx + a]) || (b > 0 && reach[(b - 1) * nwx + a]));
+        else
+          used = (PetscBool)((a < nwx && reach[b * nwx + a]) || (a > 0 && reach[b * nwx + a - 1]));
+        if (!used) continue;
+      }
+      /* the cells before and after the face along comp's direction: (i - 1, j) and (i, j) for U, (i, j - 1) and (i, j) for V */
+      if (along > 0 && (comp ? j > 0 : i > 0)) mf += comp ? c[j - 1][i].M : c[j][i - 1].M, n++;
+      if (along < nalong - 1 && (comp ? j < ncy : i < ncx)) mf += c[j][i].M, n++;
+      if (n) mf /= n;
+      val = comp ? u[j][i].v : u[j][i].u;
+      s += w * mf * val;
+      sw += w * mf;
+      s0 += w * val;
+      sw0 += w;
+    }
+  }
+  if (sw > 0) return s / sw;
+  return sw0 > 0 ? s0 / sw0 : 0.0;
+}
+
+PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Vec cell, Particles p)
 {
   Vec           lu;
   FaceField   **u;
+  CellField   **cc = NULL;
   PetscInt      nloc, nc = 2 * in->rx + 1, nf = 2 * in->rx + 2, mc = 2 * in->ry + 1, mf = 2 * in->ry + 2;
   PetscReal    *x, *v, wxc[MAXW], wxf[MAXW], wyc[MAXW], wyf[MAXW], wh[2 * MAXW];
   unsigned char reach[MAXW * MAXW];
@@ -301,6 +353,10 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   PetscCall(DMGetLocalVector(g->dak, &lu));
   PetscCall(DMGlobalToLocal(g->dak, U, INSERT_VALUES, lu));
   PetscCall(DMDAVecGetArrayRead(g->dak, lu, &u));
+  if (in->g2p == G2P_MASS) {
+    PetscCall(DMGlobalToLocal(g->dac, cell, INSERT_VALUES, in->lcell));
+    PetscCall(DMDAVecGetArrayRead(g->dac, in->lcell, &cc));
+  }
   PetscCall(ParticlesGetLocalSize(p, &nloc));
   PetscCall(ParticlesGetField(p, PARTICLE_COOR, NULL, &x));
   PetscCall(ParticlesGetField(p, PARTICLE_VEL, NULL, &v));
@@ -316,7 +372,14 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
     KernelWeights1D(j0 * g->dy, 0.5 * g->dy, mf + mc, py, in->h0, in->support, wh);
     for (PetscInt b = 0; b < mf; b++) wyf[b] = wh[2 * b];
     for (PetscInt b = 0; b < mc; b++) wyc[b] = wh[2 * b + 1];
-    if (in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]) {
+    if (in->g2p == G2P_MASS) {
+      PetscBool coast = (PetscBool)(in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]);
+      if (coast) StencilReach(in, g, i0 + in->rx, j0 + in->ry, reach);
+      v[2 * k] =
+          GatherMassWeighted(u, cc, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc, coast ? reach : NULL, nc, mc, g->nx, g->ny);
+      v[2 * k + 1] =
+          GatherMassWeighted(u, cc, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf, coast ? reach : NULL, nc, mc, g->nx, g->ny);
+    } else if (in->coastal && in->coastal[(j0 + in->ry) * g->nx + i0 + in->rx]) {
       StencilReach(in, g, i0 + in->rx, j0 + in->ry, reach);
       v[2 * k]     = GatherReached(u, 0, i0, j0, nf, mc, g->nx, g->ny - 1, wxf, wyc, reach, nc, mc);
       v[2 * k + 1] = GatherReached(u, 1, i0, j0, nc, mf, g->nx - 1, g->ny, wxc, wyf, reach, nc, mc);
@@ -327,6 +390,7 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Particles p)
   }
   PetscCall(ParticlesRestoreField(p, PARTICLE_VEL, &v));
   PetscCall(ParticlesRestoreField(p, PARTICLE_COOR, &x));
+  if (in->g2p == G2P_MASS) PetscCall(DMDAVecRestoreArrayRead(g->dac, in->lcell, &cc));
   PetscCall(DMDAVecRestoreArrayRead(g->dak, lu, &u));
   PetscCall(DMRestoreLocalVector(g->dak, &lu));
   PetscCall(PetscLogEventEnd(EV_G2P, 0, 0, 0, 0));
@@ -379,6 +443,7 @@ PetscErrorCode InterpView(Interp in, JSONWriter *w)
 {
   PetscFunctionBeginUser;
   if (w) {
+    if (in->g2p != G2P_PAPER) PetscCall(OutputJSONString(w, "g2p_weights", G2PWeightsNames[in->g2p]));
     if (in->density == DENSITY_SPH && (in->sph_check_factor > 0 || in->sph_check_mean > 0)) {
       PetscCall(OutputJSONReal(w, "sph_grid_density_factor_max", in->sph_factor_peak));
       PetscCall(OutputJSONReal(w, "sph_grid_density_mean_log_max", in->sph_mean_peak));

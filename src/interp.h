@@ -25,6 +25,8 @@
 
 typedef enum { DENSITY_GRID, DENSITY_SPH } DensityMethod;
 PETSC_INTERN const char *const DensityMethods[];
+typedef enum { G2P_PAPER, G2P_MASS } G2PWeights;
+PETSC_INTERN const char *const G2PWeightsNames[];
 
 typedef enum { INIT_FIT_NONE, INIT_FIT_FITTED, INIT_FIT_REJECTED } InitFitStatus;
 
@@ -64,7 +66,7 @@ static inline PetscReal KernelWeights1D(PetscReal x0, PetscReal h, PetscInt n, P
  * sum V_s,k W (m), with the same weights as the ice's mass, so that each deposits exactly what its particles carry. */
 PETSC_INTERN PetscErrorCode InterpP2G(Interp, Grid, Particles, PetscBool mass_only, Vec cell, Vec snow);
 /* G2P (Eqs. 13, 14): particle velocities from the face velocities (a global vector of grid->dau). */
-PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Particles);
+PETSC_INTERN PetscErrorCode InterpG2P(Interp, Grid, Vec U, Vec cell, Particles);
 /* Particle mass density M_k (Eq. 16). The grid-mediated estimate deposits the particles' mass on the M slot of cell
  * and gathers it back with the same kernel; the SPH sum needs only the particles. */
 PETSC_INTERN PetscErrorCode InterpDensity(Interp, Grid, Particles, Vec cell);

@@ -11,6 +11,7 @@ struct _n_Interp {
   MPI_Comm      comm;
   PetscReal     h0;      /* smoothing length of the grid operations (m); the paper's (dx + dy)/2 */
   PetscReal     support; /* truncation radius, in units of h0 */
+  G2PWeights    g2p;     /* -kernel_g2p */
   PetscInt      rx, ry;  /* stencil half-widths (cells) */
   DensityMethod density;
   PetscReal     sph_check_factor; /* -kernel_sph_check_factor: largest factor between the SPH and grid densities; 0 off */

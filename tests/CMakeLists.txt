@@ -84,8 +84,9 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${FORMAT_SOURCES})
 endif()
 
-# PIC core: partition of unity, rank independence, a full solid-body turn against upwind, and CICE's slotted cylinder.
-foreach(c unity ranks rotation open boxslotcyl sph_rest sph_guard)
+# PIC core: partition of unity, rank independence, a full solid-body turn against upwind, CICE's slotted cylinder, the
+# SPH density at rest and under compression, and the particles at an ice edge.
+foreach(c unity ranks rotation open boxslotcyl sph_rest sph_guard edge_pile)
   add_test(NAME pic_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-pic.py $<TARGET_FILE:icepic> ${PROJECT_SOURCE_DIR}/options
                                  ${CMAKE_CURRENT_BINARY_DIR}/pic_${c} ${c})
   set_tests_properties(pic_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)

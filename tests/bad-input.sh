@@ -79,6 +79,8 @@ cases=(
   "-check_snes_its_max -2|Option -check_snes_its_max: value -2 is out of range; valid range is [-1, 1000000]"
   "-ts_type cn|The theta method with theta = 0.5 does not damp this scene's stiffest mode"
   "-ts_type theta -ts_theta_theta 0.75|The theta method with theta = 0.75 does not damp this scene's stiffest mode"
+  "-kernel_density sph -particles_per_cell 1|Option -kernel_density sph needs -particles_per_cell 2 or more, got 1"
+  "-kernel_g2p massive|-kernel_g2p"
   "-kernel_density sph -kernel_sph_check_factor 0.5|Option -kernel_sph_check_factor: value 0.5 (dimensionless; or 0) is out of range"
   "-kernel_density sph -kernel_sph_check_factor nan|Option -kernel_sph_check_factor: value nan. is not a finite number"
   "-kernel_density sph -kernel_sph_check_mean 2|Option -kernel_sph_check_mean: value 2. (dimensionless; or 0) is out of range"

@@ -74,16 +74,18 @@ if "wall" in cases:
     land = np.zeros((NX, NX), dtype=int)
     land[:, 20] = 1  # a wall one cell wide from the south wall to the north wall
     mask = write_mask("wall.txt", land)
-    for n in (1, 2):
-        prefix, s = run(n, f"wall_{n}", *basin, "-grid_mask_file", mask, "-ice_init_box", "0,8000,0,16000", "-ts_max_time",
-                        "1800", "-output_interval", "600", "-output_particles", "1")
+    # the last on 2 ranks with the mass-weighted gather (-kernel_g2p mass, the SPH density's): the same coast rule
+    for n, g2p in ((1, "paper"), (2, "paper"), (2, "mass")):
+        prefix, s = run(n, f"wall_{n}_{g2p}", *basin, "-grid_mask_file", mask, "-ice_init_box", "0,8000,0,16000",
+                        "-ts_max_time", "1800", "-output_interval", "600", "-output_particles", "1", "-kernel_g2p", g2p)
         out = icepic_read.open_run(prefix)
         M, U, last = out.field("M"), out.field("U", -1), out.particles(-1)
         x, v = last["position"], last["velocity"]
         east = M[:, :, 21:].max()
         total = M.sum(axis=(1, 2)) * 400.0 * 400.0
-        check_that(east == 0, f"one-cell wall, {n} rank(s): no mass east of the wall at any output (largest {east:.2e} kg/m^2)")
-        check_that(np.abs(total / total[0] - 1).max() <= 1e-12, f"one-cell wall, {n} rank(s): the grid's mass constant within "
+        what = f"{n} rank(s)" + ("" if g2p == "paper" else f", -kernel_g2p {g2p}")
+        check_that(east == 0, f"one-cell wall, {what}: no mass east of the wall at any output (largest {east:.2e} kg/m^2)")
+        check_that(np.abs(total / total[0] - 1).max() <= 1e-12, f"one-cell wall, {what}: the grid's mass constant within "
                    f"{np.abs(total / total[0] - 1).max():.2e} (<= 1e-12)")
         # G2P beside the wall: the open water east of it drifts at about 0.3 m/s while the ice packs against it. Each
         # particle's u of the last step is the normalised Gaussian gather (h0 = dx = 400 m, support 3 h0) of the faces
@@ -97,6 +99,10 @@ if "wall" in cases:
             w = np.outer(wy, wx)
             return (w * U).sum() / w.sum()
 
+        if g2p != "paper":
+            check_that(s["status"] == "completed" and np.abs(v[:, 0]).max() < 0.5,
+                       f"one-cell wall, {n} rank(s), -kernel_g2p {g2p}: completed, particle speeds below 0.5 m/s")
+            continue
         near = np.nonzero(x[:, 0] > 8000.0 - 4 * 400.0)[0]
         err = [min(abs(gather(*(x[k] - 60.0 * v[k])) - v[k, 0]), abs(gather(*x[k]) - v[k, 0])) for k in near]
         check_that(len(near) > 100 and max(err) <= 1e-12, f"one-cell wall, {n} rank(s): the {len(near)} particles within 4 "

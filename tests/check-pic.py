@@ -4,17 +4,20 @@
 usage: check-pic.py ICEPIC OPTIONS_DIR WORKDIR CHECK
 CHECK is one of:
   unity     a uniform cover gives grid h_i and N equal to the particle values within 1e-3,
-            walls included, for 1 to 5 particles per cell, on 1, 2 and 3 ranks
+            walls included, for 1 to 5 particles per cell (SPH from 2), on 1, 2 and 3 ranks
   ranks     the same rotation run on 1, 2 and 3 ranks gives the same fields within 1e-10
   rotation  one full solid-body turn: PIC keeps the ice edge, upwind smears it (figures printed)
   open      ice leaving through an open side is removed and counted: initial = final + lost
   boxslotcyl  CICE's slotted cylinder through one turn (options/boxslotcyl.opts), against the
             initial data: PIC's concentration L1 error <= 0.1 and at least 5 times below CICE's
             remapping (0.572), mass exact, 0 <= N <= 1, the same on 1 and 2 ranks; upwind printed
-  sph_rest  ice at rest under the SPH density (h0 from 2 to 1/3 particle spacings): h_i and N unchanged to 1e-12
+  sph_rest  ice at rest under the SPH density (h0 from 2 to 0.35 particle spacings): h_i and N unchanged to 1e-12;
+            one particle a cell refused before anything is written
   sph_guard Eq. 17 as printed on the coarse ridge stops naming a check (the mean's, now first); with the h0 floor it completes;
-            a tenfold ridge on 800 m cells stops naming -kernel_sph_check_mean, and is wrong without it; a sixfold
-            ridge on 400 m cells with one particle a cell holds (5 %, 5 %)
+            a tenfold ridge on 800 m cells stops naming -kernel_sph_check_mean, and is wrong without it; a threefold
+            ridge on 800 m cells against its free edge holds (5 %, 5 %), the same on 1 and 2 ranks
+  edge_pile the G2P weighted by the faces' ice mass (-kernel_g2p mass) keeps the particles at a ridge's up-wind edge from
+            piling into the pack, where the kernel's weights pile them
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
 import os
@@ -59,7 +62,7 @@ if check == "unity":
     # one full cycle at rest (P2G, G2P, advection, density, Eqs. 17-18, P2G): the fields must stay uniform
     for density in ("grid", "sph"):
         for n in (1, 2, 3):
-            for ppc in (1, 2, 3, 4, 5):
+            for ppc in (1, 2, 3, 4, 5) if density == "grid" else (2, 3, 4, 5):  # SPH refuses one particle a cell
                 prefix, _ = run(n, f"unity_{density}_n{n}_p{ppc}", "-grid_nx", "24", "-grid_ny", "18", "-grid_lx", "9600", "-grid_ly",
                                 "7200", "-ice_init_thickness", "0.3", "-ice_init_concentration", "0.8", "-particles_per_cell", str(ppc),
                                 "-kernel_density", density, "-momentum_type", "prescribed", "-ts_dt", "1", "-ts_max_time", "1",
@@ -95,10 +98,17 @@ elif check == "ranks":
         # the velocity components against the velocity's scale: on the ridge V is 60 times smaller than U, and a
         # component compared with its own maximum would measure rounding in the cross-wind drift as rank dependence
         speed = max(np.abs(ref["U"]).max(), np.abs(ref["V"]).max())
+        # The preconditioner's blocks are the ranks' (ASM), so the Newton iterates of different rank counts agree only
+        # far below the solve's tolerance (-snes_rtol 1e-8), not to rounding, and the difference grows over the run's
+        # 360 steps. The split half steps' explicit halves let it grow most: V on 3 ranks 5.7e-11 with the kernel's G2P
+        # weights, 1.0e-10 with the SPH density's mass-weighted G2P (2026-12-24), so that case's velocities are held
+        # to 3e-10 (every other case, and every other field, to 1e-10).
+        vtol = 3e-10 if density == "sph ridge, split" else 1e-10
         for k, v in fields.items():
             scale = speed if k in ("U", "V") else np.abs(ref[k]).max()
+            tol = vtol if k in ("U", "V") else 1e-10
             d = np.abs(v - ref[k]).max() / scale if scale > 0 else np.abs(v).max()
-            check_that(d <= 1e-10, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= 1e-10 relative"
+            check_that(d <= tol, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= {tol:g} relative"
                        f"{' to the largest velocity component' if k in ('U', 'V') else ''})")
 
 elif check == "rotation":
@@ -141,7 +151,20 @@ elif check == "sph_rest":
     # the particles' and the grid's h_i and N must stay as they started
     basin = os.path.join(optdir, "basin.opts")
     for n in (1, 2):
-        for ppc, h0 in ((2, 400), (2, 100), (1, 70)):
+        # one particle a cell is refused before anything is written (its ridges miss where no check can tell, and at
+        # rest it ran away: N 3e-31 with h0 70 m before the start's normalisation)
+        prefix = os.path.join(work, f"sph_rest_1_70_n{n}")
+        for f in os.listdir(work):
+            if f.startswith(f"sph_rest_1_70_n{n}"):
+                os.remove(os.path.join(work, f))
+        r = icepicrun.launch(icepic, n, ["-options_file", basin, "-ice_init_box", "0,16000,0,16000", "-wind_speed", "0",
+                                         "-particles_per_cell", "1", "-kernel_h0", "70", "-kernel_density", "sph",
+                                         "-ts_max_time", "1800"], prefix)
+        left = [f for f in os.listdir(work) if f.startswith(f"sph_rest_1_70_n{n}")]
+        check_that(r.rc == 75 and "-particles_per_cell 2 or more" in r.out and not left,
+                   f"SPH with one particle a cell, {n} rank(s): refused with exit {r.rc} naming -particles_per_cell, files "
+                   f"left {left}")
+        for ppc, h0 in ((2, 400), (2, 100), (2, 70)):
             prefix, s = run(n, f"sph_rest_{ppc}_{h0}_n{n}", "-options_file", basin, "-ice_init_box", "0,16000,0,16000",
                             "-wind_speed", "0", "-particles_per_cell", str(ppc), "-kernel_h0", str(h0), "-kernel_density",
                             "sph", "-ts_max_time", "1800", "-output_interval", "1800", "-output_particles", "1")
@@ -187,24 +210,70 @@ elif check == "sph_guard":
         check_that(r.rc == 77 and "-kernel_sph_check_mean" in r.out and r.summary and r.summary["status"] == "failed",
                    f"tenfold ridge on 800 m cells, {n} rank(s): stopped with exit {r.rc} naming -kernel_sph_check_mean, "
                    f"status {r.summary and r.summary['status']}")
-    # and a sixfold ridge on 400 m cells with one particle a cell (the family's), 12 cells long, holds: both checks
-    # let it complete, within 5 % of the analytic ridge in height and profile
-    sixfold = ["-options_file", ridging, "-kernel_h0", "500", "-ts_dt", "60", "-ice_init_thickness", "0.211845",
-               "-particles_per_cell", "1", "-ts_max_time", "72000", "-snes_rtol", "1e-2", "-output_fields", "0",
-               "-output_interval", "0", "-kernel_density", "sph", "-particles_h0_floor", "1.25", "-icepic_quiet"]
-    r = icepicrun.launch(icepic, 2, sixfold, os.path.join(work, "sph_guard_sixfold"))
-    s = r.summary or {}
-    err = s.get("ridge_height_m", 0) / s.get("ridge_height_analytic_m", 1) - 1
-    check_that(r.rc == 0 and abs(err) <= 0.05 and s.get("profile_error_L2_rel", 1) <= 0.05,
-               f"sixfold ridge on 400 m cells, 2 ranks: exit {r.rc}, the ridge {100 * err:+.2f} % and its profile "
-               f"{100 * s.get('profile_error_L2_rel', 1):.2f} % off (<= 5 %), mean {s.get('sph_grid_density_mean_log_max')}")
     r = icepicrun.launch(icepic, 1, [*tenfold, "-kernel_sph_check_mean", "0"], os.path.join(work, "sph_guard_tenfold_off"))
     s = r.summary or {}
     err = s.get("ridge_height_m", 0) / s.get("ridge_height_analytic_m", 1) - 1
     check_that(r.rc == 0 and abs(err) > 0.05 and s.get("sph_grid_density_factor_max", 9) < 2,
                f"the same without the mean check: exit {r.rc}, the ridge {100 * err:+.1f} % off (> 5 %), the largest "
                f"factor {s.get('sph_grid_density_factor_max')} (< 2: the factor check alone misses it)")
+    # and a threefold ridge on 800 m cells (the family's), against the steady state of its free up-wind edge: both checks
+    # let it complete within 5 % of the analytic ridge in height and profile, on 1 and 2 ranks alike
+    threefold = ["-options_file", ridging, "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "120",
+                 "-ice_init_thickness", "0.609187", "-ts_max_time", "52320", "-snes_rtol", "1e-2", "-output_fields", "0",
+                 "-output_interval", "0", "-kernel_density", "sph", "-ridging_free_edge", "-icepic_quiet"]
+    res = {}
+    for n in (1, 2):
+        r = icepicrun.launch(icepic, n, threefold, os.path.join(work, f"sph_guard_threefold_n{n}"))
+        s = r.summary or {}
+        err = s.get("ridge_height_m", 0) / s.get("ridge_height_analytic_m", 1) - 1
+        res[n] = s
+        check_that(r.rc == 0 and abs(err) <= 0.05 and s.get("profile_error_L2_rel", 1) <= 0.05 and
+                   s.get("g2p_weights") == "mass", f"threefold ridge on 800 m cells, {n} rank(s): exit {r.rc}, the ridge "
+                   f"{100 * err:+.2f} % and its profile {100 * s.get('profile_error_L2_rel', 1):.2f} % off (<= 5 %), "
+                   f"mean {s.get('sph_grid_density_mean_log_max')}, G2P weights {s.get('g2p_weights')}")
+    d = max(abs(res[2][k] / res[1][k] - 1) for k in ("ridge_height_m", "kinetic_energy_J", "profile_error_L2_rel"))
+    check_that(d <= 1e-8, f"threefold ridge: 2 ranks give 1 rank's ridge height, kinetic energy and profile error within "
+               f"{d:.1e} (<= 1e-8)")
 
+elif check == "edge_pile":
+    # A sixfold ridge on 400 m cells, 2 x 2 particles a cell, the grid density. Under the kernel's G2P weights the
+    # particles at the compact ice's up-wind edge gather part of the free drift of the open water beside them and pile
+    # into the pack: 328 of them in the first strip 100 m wide, where the analytic ridge's cell holds 67 (4.9 times).
+    # Weighted by the faces' ice mass (-kernel_g2p mass) no velocity comes from open water, and the pile halves (158,
+    # 2.4 times): what remains is the edge cell's own, its ice thinner and weaker than the pack's. Counted over the
+    # interior rows (80 particle rows at the start's 200 m spacing), in the strips from the first particle to 1 km
+    # downwind, against the count of the analytic cell's mean thickness (40 h / t0 in a strip). The bound, 3, lies
+    # between the two measured figures: a guard on the mechanism, not a statement that the edge is resolved.
+    ridging = os.path.join(optdir, "ridging.opts")
+    t0 = 0.211845
+    common = ["-options_file", ridging, "-kernel_h0", "250", "-ts_dt", "60", "-ice_init_thickness", str(t0),
+              "-particles_per_cell", "2", "-ts_max_time", "72000", "-snes_rtol", "1e-2", "-output_interval", "72000",
+              "-output_particles", "1", "-ridging_free_edge"]
+    worst = {}
+    for g2p in ("paper", "mass"):
+        prefix, s = run(2, f"edge_pile_{g2p}", *common, "-kernel_g2p", g2p)
+        out = icepic_read.open_run(prefix)
+        last = out.particles(-1)
+        x, y = last["position"][:, 0], last["position"][:, 1]
+        inner = (y > 2000) & (y < 18000)
+        edge = x[inner].min()
+        # the analytic mean thickness of each 400 m cell, from the profile's CSV
+        rows = [ln.split(",") for ln in open(prefix + "_profile.csv").read().split("\n")[1:] if ln]
+        tlast = rows[-1][0]
+        ha = {float(r[1]): float(r[3]) for r in rows if r[0] == tlast}
+        ratios = []
+        for a in np.arange(edge, edge + 1000, 100):
+            count = np.count_nonzero(inner & (x >= a) & (x < a + 100))
+            centre = 400 * np.floor((a + 50) / 400) + 200
+            expect = 40 * max(ha.get(centre, 0), t0) / t0
+            ratios.append(count / expect)
+        worst[g2p] = max(ratios)
+        print(f"-kernel_g2p {g2p}: up-wind edge at {edge:.0f} m; particles in its 100 m strips against the analytic "
+              f"count, largest {worst[g2p]:.2f}; ridge {100 * (s['ridge_height_m'] / s['ridge_height_analytic_m'] - 1):+.2f} %, "
+              f"profile L2 {100 * s['profile_error_L2_rel']:.2f} %")
+    check_that(worst["paper"] > 3, f"the kernel's weights pile particles at the up-wind edge: {worst['paper']:.2f} times "
+               f"the analytic count (> 3, or this check sees nothing)")
+    check_that(worst["mass"] <= 3, f"the mass-weighted G2P: at most {worst['mass']:.2f} times the analytic count (<= 3)")
 else:
     sys.exit(f"unknown check {check}")
 

@@ -28,7 +28,8 @@
     args: -ridging_height_tol 0.08 -ridging_l2_tol 0.06 -output_prefix ridging_coarse
 
   # the paper's SPH density (Eq. 16) with Eq. 17's smoothing length floored at 1.25 initial particle spacings
-  # (docs/ridging.md), on the coarse run and its tolerances (measured: -6.0 % and 3.6 %; Eq. 17 literal: +258 %)
+  # (docs/ridging.md), on the coarse run and its tolerances (measured: -5.3 % and 2.5 % with the SPH density's
+  # mass-weighted G2P, -6.0 % and 3.6 % with the kernel's weights; Eq. 17 literal: +258 %)
   test:
     suffix: ridging_coarse_sph
     nsize: {{1 2}separate output}
@@ -50,7 +51,8 @@
     args: -options_unused warn -output_prefix options_unused_warn
 
   # the SPH density on the paper's grid (400 m, h0 250 m) at dt = 30 s, held to the targets of docs/ridging.md: ridge
-  # height and profile within 5 %, cross-wind variation within 2 % (measured -2.36 %, 1.40 %, 0.63 %)
+  # height and profile within 5 %, cross-wind variation within 2 % (measured -2.31 %, 1.62 %, 0.91 % with the SPH
+  # density's mass-weighted G2P; -2.36 %, 1.40 %, 0.63 % with the kernel's weights)
   test:
     suffix: ridging_sph
     nsize: 2
@@ -59,7 +61,8 @@
     args: -particles_h0_floor 1.25 -ridging_height_tol 0.05 -ridging_l2_tol 0.05 -ridging_cross_tol 0.02 -output_prefix ridging_sph
 
   # the paper's scheme end to end: the SPH density as above and the two half steps of Sec. 3.2 (U implicit and V
-  # explicit, then V implicit and U explicit); measured -6.0 %, 3.5 % and 0.39 % across the wind
+  # explicit, then V implicit and U explicit); measured -5.3 %, 2.5 % and 0.29 % across the wind (-6.0 %, 3.5 % and
+  # 0.39 % with the kernel's G2P weights)
   test:
     suffix: ridging_coarse_paper
     nsize: {{1 2}separate output}

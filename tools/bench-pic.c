@@ -34,7 +34,7 @@ static PetscErrorCode TimeKernel(IcePIC ip, Kernel k, PetscInt reps, PetscReal *
     case K_G2P: {
       Vec U;
       PetscCall(MomentumGetVelocity(ip->momentum, &U));
-      PetscCall(InterpG2P(ip->interp, ip->grid, U, ip->particles));
+      PetscCall(InterpG2P(ip->interp, ip->grid, U, ip->cell, ip->particles));
     } break;
     case K_DENS_GRID:
       PetscCall(InterpSetDensityMethod(ip->interp, DENSITY_GRID));

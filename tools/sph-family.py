@@ -3,7 +3,7 @@
 100 m to 800 m, 1 to 4 particles a cell, each with the grid-mediated density and the SPH density.
 
 usage: sph-family.py [--icepic build/icepic] [--jobs 2] [--floor 1.25] [--out docs/sph-family.md]
-                     [--held-out] [--h0-spacings 1.25]
+                     [--held-out] [--h0-spacings 1.25] [--only dx,n,c,ppc] [--extra "options for every run"]
 
 --held-out runs the five ridges with one particle a cell that are not in the family (docs/ridging.md, "One particle
 a cell, held out"); --h0-spacings sets the kernel's least width in particle spacings (1.25, the family's).
@@ -17,7 +17,8 @@ lasts until the up-wind edge has crossed L - (ridge length) at the free drift, a
 The analytic ridge is that of a free up-wind edge (-ridging_free_edge): level ice of K_p t0^2 / (4 tau_a) before the
 ridge, which the paper's profile leaves out, 1/(c^2 - 1) of the ridge's length (docs/ridging.md).
 A row passes when the run completes with the ridge height and the profile L2 within 5 % of the analytic ones, or
-stops with exit 77 naming -kernel_sph_check_factor or -kernel_sph_check_mean (it says why it cannot)."""
+stops with exit 77 naming -kernel_sph_check_factor or -kernel_sph_check_mean, or is refused at set-up naming
+-particles_per_cell (SPH with one particle a cell): it says why it cannot."""
 import concurrent.futures
 import math
 import os
@@ -42,6 +43,9 @@ CASES = [(800, 25, 3, 2), (800, 25, 6, 2), (800, 25, 10, 2),
          (100, 50, 3, 2), (100, 50, 7, 2)]
 if "--held-out" in sys.argv:
     CASES = [(400, 50, 6, 1), (800, 25, 6, 1), (400, 50, 3, 1), (400, 50, 10, 1), (200, 50, 7, 1), (100, 50, 7, 1)]
+if icepicrun.arg("--only", None):  # one case, "dx,n,c,ppc"
+    CASES = [tuple(int(v) for v in icepicrun.arg("--only", None).split(","))]
+extra_args = icepicrun.arg("--extra", "").split()  # more options for every run
 
 
 def case_args(dx, n, c, ppc):
@@ -62,27 +66,32 @@ def one(case, density):
     t0, args = case_args(*case)
     extra = ["-kernel_density", density] + (["-particles_h0_floor", floor] if density == "sph" else [])
     name = f"{density}_{dx}_{c}_{ppc}"
-    r = icepicrun.launch(icepic, 1, [*args, *extra], os.path.join(work, name), timeout=3000)
+    r = icepicrun.launch(icepic, 1, [*args, *extra, *extra_args], os.path.join(work, name), timeout=3000)
     s = r.summary or {}
     named = [o for o in ("-kernel_sph_check_factor", "-kernel_sph_check_mean") if o in r.out]
-    return case, density, t0, r.rc, s, named[0][len("-kernel_sph_check_"):] if named else None
+    refused = r.rc == 75 and "-particles_per_cell 2 or more" in r.out  # SPH refuses one particle a cell at set-up
+    return case, density, t0, r.rc, s, named[0][len("-kernel_sph_check_"):] if named else None, refused
 
 
 rows = []
 with concurrent.futures.ThreadPoolExecutor(jobs) as ex:
     for res in ex.map(lambda a: one(*a), [(c, d) for c in CASES for d in ("grid", "sph")]):
         rows.append(res)
-        case, density, t0, rc, s, named = res
+        case, density, t0, rc, s, named, refused = res
         print(case, density, rc, s.get("status"), s.get("ridge_height_m"), s.get("profile_error_L2_rel"), flush=True)
 
 lines = ["| cell (m) | cells | compression | particles a cell | t0 (m) | density | status | ridge | profile L2 | across | "
          "SPH/grid factor | SPH/grid mean | wall (s) | holds |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-for (dx, n, c, ppc), density, t0, rc, s, named in rows:
+for (dx, n, c, ppc), density, t0, rc, s, named, refused in rows:
     if s.get("status") == "completed":
         h = s["ridge_height_m"] / s["ridge_height_analytic_m"] - 1
         l2 = s["profile_error_L2_rel"]
         ok = abs(h) <= 0.05 and l2 <= 0.05
         fig = f"{100 * h:+.2f} % | {100 * l2:.2f} % | {100 * s['cross_wind_variation_rel']:.2f} %"
+    elif rc == 75 and refused:
+        ok, named = True, "-particles_per_cell"
+        fig = "- | - | -"
+        s = dict(s, status="refused")
     else:
         ok = rc == 77 and named is not None
         fig = "- | - | -"
