@@ -1,6 +1,8 @@
 #include "interp_impl.h"
 
-const char *const DensityMethods[]  = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
+const char *const DensityMethods[] = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
+static void       StencilReachCompute(Interp, Grid, PetscInt ci, PetscInt cj, unsigned char reach[]);
+
 const char *const G2PWeightsNames[] = {"paper", "mass", "G2PWeights", "G2P_", NULL};
 
 PetscErrorCode InterpCreate(MPI_Comm comm, Interp *interp)
@@ -127,6 +129,23 @@ PetscErrorCode InterpSetUp(Interp in, Grid g)
       for (PetscInt i = 0; i < nx; i++)
         for (PetscInt b = -wy; b <= wy && !in->coastal[j * nx + i]; b++) in->coastal[j * nx + i] = row[Fold(j + b, ny) * nx + i];
     PetscCall(PetscFree(row));
+    /* the reachable set of every coastal cell a local particle can be in (the ghosted patch: a particle at its RK2
+     * midpoint lies up to half a cell outside the rank), made once instead of for each particle at each P2G and G2P */
+    {
+      PetscInt xs, ys, xm, ym, n = 0, nw = (2 * in->rx + 1) * (2 * in->ry + 1);
+      PetscCall(DMDAGetGhostCorners(g->dac, &xs, &ys, NULL, &xm, &ym, NULL));
+      in->rxs = PetscMax(xs, 0), in->rys = PetscMax(ys, 0);
+      in->rxm = PetscMin(xs + xm, nx) - in->rxs, in->rym = PetscMin(ys + ym, ny) - in->rys;
+      PetscCall(PetscMalloc1(in->rxm * in->rym, &in->reach_at));
+      for (PetscInt j = 0; j < in->rym; j++)
+        for (PetscInt i = 0; i < in->rxm; i++)
+          in->reach_at[j * in->rxm + i] = in->coastal[(j + in->rys) * nx + i + in->rxs] ? nw * n++ : -1;
+      PetscCall(PetscMalloc1(nw * n + 1, &in->reach_sets));
+      for (PetscInt j = 0; j < in->rym; j++)
+        for (PetscInt i = 0; i < in->rxm; i++)
+          if (in->reach_at[j * in->rxm + i] >= 0)
+            StencilReachCompute(in, g, i + in->rxs, j + in->rys, in->reach_sets + in->reach_at[j * in->rxm + i]);
+    }
   }
   PetscFunctionReturn(0);
 }
@@ -137,6 +156,8 @@ PetscErrorCode InterpDestroy(Interp *interp)
   if (!*interp) PetscFunctionReturn(0);
   PetscCall(VecDestroy(&(*interp)->lcell));
   PetscCall(PetscFree((*interp)->coastal));
+  PetscCall(PetscFree((*interp)->reach_at));
+  PetscCall(PetscFree((*interp)->reach_sets));
   PetscCall(PetscFree(*interp));
   PetscFunctionReturn(0);
 }
@@ -398,6 +419,16 @@ PetscErrorCode InterpG2P(Interp in, Grid g, Vec U, Vec cell, Particles p)
 }
 
 void StencilReach(Interp in, Grid g, PetscInt ci, PetscInt cj, unsigned char reach[])
+{
+  const PetscInt i = ci - in->rxs, j = cj - in->rys;
+  if (in->reach_at && i >= 0 && i < in->rxm && j >= 0 && j < in->rym && in->reach_at[j * in->rxm + i] >= 0) {
+    memcpy(reach, in->reach_sets + in->reach_at[j * in->rxm + i], (size_t)(2 * in->rx + 1) * (2 * in->ry + 1));
+    return;
+  }
+  StencilReachCompute(in, g, ci, cj, reach);
+}
+
+static void StencilReachCompute(Interp in, Grid g, PetscInt ci, PetscInt cj, unsigned char reach[])
 {
   const PetscInt nwx = 2 * in->rx + 1, nwy = 2 * in->ry + 1, rx = in->rx, ry = in->ry;
   for (PetscInt d = 0; d <= PetscMax(rx, ry) * 2; d++) /* by distance from the centre, so both predecessors are known */

@@ -8,25 +8,30 @@
 #include "log.h"
 
 struct _n_Interp {
-  MPI_Comm      comm;
-  PetscReal     h0;      /* smoothing length of the grid operations (m); the paper's (dx + dy)/2 */
-  PetscReal     support; /* truncation radius, in units of h0 */
-  G2PWeights    g2p;     /* -kernel_g2p */
-  PetscInt      rx, ry;  /* stencil half-widths (cells) */
-  DensityMethod density;
-  PetscReal     sph_check_factor; /* -kernel_sph_check_factor: largest factor between the SPH and grid densities; 0 off */
-  PetscReal     sph_check_mean;   /* -kernel_sph_check_mean: largest mass-weighted mean |ln(SPH / grid)|; 0 off */
-  PetscReal     sph_factor_peak;  /* the largest factor between them seen in the run (1 without the check) */
-  PetscReal     sph_mean_peak;    /* the largest mean |ln(SPH / grid)| seen in the run (0 without the check) */
-  InitFitStatus fit_status;       /* -ice_init_fit: not tried (no cell-wise field), fitted, or rejected */
-  PetscReal     fit_misfit0;      /* largest |deposit - given N| of the particles carrying the cell values */
-  PetscReal     fit_misfit;       /* the same for the particles' concentrations as used */
-  PetscReal     fit_min, fit_max; /* range of the fitted concentrations */
-  PetscInt      fit_its;          /* its linear iterations */
-  PetscBool     fit_converged;    /* whether its linear solve converged */
-  Vec           lcell;            /* ghosted work vector of the cell DMDA */
-  char         *coastal;          /* nx*ny flags, the same on every rank: the cell's stencil (and its faces) meets land; NULL
+  MPI_Comm       comm;
+  PetscReal      h0;      /* smoothing length of the grid operations (m); the paper's (dx + dy)/2 */
+  PetscReal      support; /* truncation radius, in units of h0 */
+  G2PWeights     g2p;     /* -kernel_g2p */
+  PetscInt       rx, ry;  /* stencil half-widths (cells) */
+  DensityMethod  density;
+  PetscReal      sph_check_factor; /* -kernel_sph_check_factor: largest factor between the SPH and grid densities; 0 off */
+  PetscReal      sph_check_mean;   /* -kernel_sph_check_mean: largest mass-weighted mean |ln(SPH / grid)|; 0 off */
+  PetscReal      sph_factor_peak;  /* the largest factor between them seen in the run (1 without the check) */
+  PetscReal      sph_mean_peak;    /* the largest mean |ln(SPH / grid)| seen in the run (0 without the check) */
+  InitFitStatus  fit_status;       /* -ice_init_fit: not tried (no cell-wise field), fitted, or rejected */
+  PetscReal      fit_misfit0;      /* largest |deposit - given N| of the particles carrying the cell values */
+  PetscReal      fit_misfit;       /* the same for the particles' concentrations as used */
+  PetscReal      fit_min, fit_max; /* range of the fitted concentrations */
+  PetscInt       fit_its;          /* its linear iterations */
+  PetscBool      fit_converged;    /* whether its linear solve converged */
+  Vec            lcell;            /* ghosted work vector of the cell DMDA */
+  char          *coastal;          /* nx*ny flags, the same on every rank: the cell's stencil (and its faces) meets land; NULL
                             without land */
+  PetscInt      *reach_at;         /* the coastal cells of the rank's ghosted patch: the offset of each one's reachable set
+                                     in reach_sets (-1 for a cell that is not coastal), by cell of [rxs, rxs + rxm) x
+                                     [rys, rys + rym); NULL without land */
+  unsigned char *reach_sets;       /* StencilReach() of each, made once: it depends on the mask alone */
+  PetscInt       rxs, rys, rxm, rym;
 };
 
 #define MAXW 64 /* longest 1D stencil */
