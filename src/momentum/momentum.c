@@ -504,6 +504,18 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   m->patch.gys = info.gys;
   m->patch.gxm = info.gxm;
   PetscCall(PetscMalloc1(WORK_SLOTS * m->patch.wxm * m->patch.wym, &m->patch.work)); /* MomentumWork()'s slots */
+  PetscCall(PetscMalloc1(m->patch.wxm * m->patch.wym, &m->patch.plain));
+  for (PetscInt j = m->patch.wys; j < m->patch.wys + m->patch.wym; j++)
+    for (PetscInt i = m->patch.wxs; i < m->patch.wxs + m->patch.wxm; i++) {
+      PetscBool plain = (PetscBool)(i > 0 && i < g->nx && j > 0 && j < g->ny);
+      for (PetscInt comp = 0; comp < 2 && plain; comp++) { /* CornerJumpOf()'s last case: +1 at k, -1 at k - 1 */
+        CornerJump J = CornerJumpOf(g, i, j, comp);
+        PetscInt   k = comp ? i : j;
+        plain        = (PetscBool)(J.n == 2 && J.w[0] == 1.0 && J.w[1] == -1.0 && (comp ? J.i[0] : J.j[0]) == k &&
+                            (comp ? J.i[1] : J.j[1]) == k - 1);
+      }
+      m->patch.plain[WIDX(m, i, j)] = (unsigned char)plain;
+    }
 
   PetscCheck(m->ts, m->comm, PETSC_ERR_ORDER, "MomentumSetClock() must give the run clock's TS before MomentumSetUp()");
   if (m->opt.scheme == SCHEME_SPLIT) { /* only a split run keeps the explicit forces */
@@ -643,6 +655,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(PetscFree(m->mms));
   PetscCall(MomentumEVPDestroy(m));
   PetscCall(PetscFree(m->patch.work));
+  PetscCall(PetscFree(m->patch.plain));
   PetscCall(PetscFree(m->patch.dzeta));
   PetscCall(PetscFree(m->patch.slot));
   PetscCall(MatDestroy(&m->pcs.mf));

@@ -112,17 +112,19 @@ struct _n_Momentum {
     PetscReal speed_bound; /* the bound the last step was held to (m/s); 0: none */
     PetscReal decay_rate;  /* the fastest decay rate of a face's velocity, drag and viscosity over mass (1/s) */
   } scale;
-  struct {                   /* work arrays over the rank's patch of cells and corners, and the matrix's places */
-    PetscReal *work;         /* per-patch stress products, sized at set-up */
-    PetscInt  *slot;         /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */
-    Mat        slot_mat;     /* the matrix the places are of (not a reference): a solver's own matrix has none */
-    void      *dzeta;        /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
-    PetscReal *dual;         /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
+  struct {                       /* work arrays over the rank's patch of cells and corners, and the matrix's places */
+    PetscReal     *work;         /* per-patch stress products, sized at set-up */
+    PetscInt      *slot;         /* BAIJ: per local block row, its box blocks' places (MomentumSlotsCreate()) */
+    Mat            slot_mat;     /* the matrix the places are of (not a reference): a solver's own matrix has none */
+    void          *dzeta;        /* per patch cell the viscosity derivative of the Newton matrix, allocated at its first use */
+    PetscReal     *dual;         /* -momentum_jacobian primaldual: per patch cell the dual strain rate (exx, eyy, and the
                                        shear at its 4 corners) divided by the floored Delta, |dual|_Delta <= 1 */
-    PetscBool  dual_updated; /* the dual variable took the last Newton step (else it restarts from the iterate) */
-    PetscInt   wxs, wys, wxm, wym;
-    PetscInt   gxs, gys, gxm; /* the ghosted patch of the velocity DMDA, for local matrix indices */
-    PetscBool  pattern;       /* assembling the matrix's pattern: every entry any state could give */
+    PetscBool      dual_updated; /* the dual variable took the last Newton step (else it restarts from the iterate) */
+    PetscInt       wxs, wys, wxm, wym;
+    unsigned char *plain; /* per patch corner (WIDX()): its shear rate is the plain difference of both components across it
+                             (no wall or land beside it; CornerShearRates()), which depends on the grid alone */
+    PetscInt       gxs, gys, gxm; /* the ghosted patch of the velocity DMDA, for local matrix indices */
+    PetscBool      pattern;       /* assembling the matrix's pattern: every entry any state could give */
   } patch;
 };
 

@@ -71,7 +71,8 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     else
       ForcingDrag(rCaf, ua, va, &ta[0], &ta[1]);
     FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
-    ForcingDrag(rCwf, uw - (comp ? ob : xc), vw - (comp ? xc : ob), &tw[0], &tw[1]);
+    const PetscReal dwu = uw - (comp ? ob : xc), dwv = vw - (comp ? xc : ob), cw = rCwf * PetscSqrtReal(dwu * dwu + dwv * dwv);
+    tw[0] = cw * dwu, tw[1] = cw * dwv; /* ForcingDrag(), whose magnitude an EVP subcycle takes too */
     rhs = ta[comp] + tw[comp] + F;
     if (m->opt.advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
       PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
@@ -91,8 +92,7 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
                                                       : (comp ? fo->tilt_ay : fo->tilt_ax));
     if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
     if (e) { /* an EVP subcycle: the rate from the step's start, and the relaxation's left side */
-      EVPFaceDiagonal(m, e, M, rCwf * PetscSqrtReal(PetscSqr(uw - (comp ? ob : xc)) + PetscSqr(vw - (comp ? xc : ob))), comp, i,
-                      j);
+      EVPFaceDiagonal(m, e, M, cw, comp, i, j);
       return M * ((xc - FaceComp((FaceField **)e->un, i, j, comp)) * e->rdt) - rhs;
     }
     return M * FaceComp(xdot, i, j, comp) - rhs;

@@ -104,7 +104,10 @@ static inline void CornerShearRates(Momentum m, FaceField **x, PetscInt cxs, Pet
                                     PetscReal *exy)
 {
   for (PetscInt j = cys; j <= cye; j++)
-    for (PetscInt i = cxs; i <= cxe; i++) exy[WIDX(m, i, j)] = CornerShear(x, i, j, m->grid);
+    for (PetscInt i = cxs; i <= cxe; i++)
+      exy[WIDX(m, i, j)] = m->patch.plain[WIDX(m, i, j)] /* CornerShear() of CornerJumpOf()'s plain case, as it sums */
+                               ? 0.5 * ((x[j][i].u - x[j - 1][i].u) / m->grid->dy + (x[j][i].v - x[j][i - 1].v) / m->grid->dx)
+                               : CornerShear(x, i, j, m->grid);
 }
 
 /* The cells inside the domain that touch corner (i, j): up to four, in a fixed order. */
@@ -129,7 +132,15 @@ static inline void CornerMean(Momentum m, const DMDALocalInfo *info, const Petsc
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, g->ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, g->nx + 1); i++) {
       PetscReal s = 0;
-      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+      if (i > 0 && i < g->nx && j > 0 && j < g->ny) { /* CornerCells()' four, in its order and sum: an EVP subcycle's hot path */
+        s += cell[WIDX(m, i - 1, j - 1)];
+        s += cell[WIDX(m, i, j - 1)];
+        s += cell[WIDX(m, i - 1, j)];
+        s += cell[WIDX(m, i, j)];
+        corner[WIDX(m, i, j)] = s / 4;
+        continue;
+      }
+      PetscInt ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
       for (PetscInt q = 0; q < n; q++) s += cell[WIDX(m, ci[q], cj[q])];
       corner[WIDX(m, i, j)] = n ? s / n : 0.0;
     }
@@ -216,7 +227,11 @@ static inline PetscReal FaceOther(FaceField **x, PetscInt i, PetscInt j, PetscIn
 static inline void FieldAt(PetscInt comp, const FaceField **F, PetscReal u0, PetscReal v0, PetscInt i, PetscInt j, PetscReal *u,
                            PetscReal *v)
 {
-  (comp ? FieldAtV : FieldAtU)(F, u0, v0, i, j, u, v);
+  /* a branch, not a call through a pointer, so that both inline into the residual's face loop */
+  if (comp)
+    FieldAtV(F, u0, v0, i, j, u, v);
+  else
+    FieldAtU(F, u0, v0, i, j, u, v);
 }
 
 /* The drag coefficients rho C of the air and the water at a face between cells of concentrations
