@@ -36,8 +36,6 @@ PETSC_INTERN PetscErrorCode FilesCheckErrno(MPI_Comm, int err, const char path[]
  * rank's error: a write may fail on one rank only, and the run then ends through MPI_Abort from main. */
 PETSC_INTERN PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, int err, const char what[]);
 
-/* Collective: takes the lock path for this run (rank 0 holds it, an fcntl lock, so a killed run leaves none) or stops the
- * run naming the process that holds it. Two runs never write the same files at once. */
 /* Collective: refuses, on every rank at once, a write of about need bytes to path on a file system without room for it
  * and for the summary a failed run still writes (16 KB), naming what would be written and how to write less (hint).
  * HDF5 writes its metadata from the first rank alone, so a disk that fills during a write fails there while the
@@ -45,6 +43,9 @@ PETSC_INTERN PetscErrorCode FilesFailed(const char path[], PetscErrorCode ierr, 
  * A disk another process fills in between still fails inside HDF5 (the first rank's message, the others stopped after
  * 10 s). */
 PETSC_INTERN PetscErrorCode FilesCheckRoom(MPI_Comm, const char path[], double need, const char what[], const char hint[]);
+
+/* Collective: takes the lock path for this run (rank 0 holds it, an fcntl lock, so a killed run leaves none) or stops the
+ * run naming the process that holds it. Two runs never write the same files at once. */
 PETSC_INTERN PetscErrorCode FilesLock(MPI_Comm, const char path[], int *fd);
 /* Rank 0: removes the lock file and lets the lock go (fd -1 on other ranks, and after it). */
 PETSC_INTERN void FilesUnlock(const char path[], int *fd);

@@ -1,9 +1,9 @@
 #include "interp_impl.h"
 
-const char *const DensityMethods[] = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
-static void       StencilReachCompute(Interp, Grid, PetscInt ci, PetscInt cj, unsigned char reach[]);
-
+const char *const DensityMethods[]  = {"grid", "sph", "DensityMethod", "DENSITY_", NULL};
 const char *const G2PWeightsNames[] = {"paper", "mass", "G2PWeights", "G2P_", NULL};
+
+static void StencilReachCompute(Interp, Grid, PetscInt ci, PetscInt cj, unsigned char reach[]);
 
 PetscErrorCode InterpCreate(MPI_Comm comm, Interp *interp)
 {
@@ -295,8 +295,16 @@ static inline PetscReal Gather(FaceField **u, PetscInt comp, PetscInt i0, PetscI
   return sx * sy > 0 ? s / (sx * sy) : 0.0;
 }
 
-/* Gather as above near a coast: only the faces beside a cell the particle reaches (reach, of nwx x nwy cells) are
- * used; along comp's own direction face a lies between stencil cells a - 1 and a. */
+/* Whether face (a, b) of component comp lies beside a cell the particle reaches (reach, of nwx x nwy cells): along
+ * comp's own direction face a lies between stencil cells a - 1 and a. */
+static inline PetscBool FaceReached(const unsigned char reach[], PetscInt comp, PetscInt a, PetscInt b, PetscInt nwx,
+                                    PetscInt nwy)
+{
+  if (comp) return (PetscBool)((b < nwy && reach[b * nwx + a]) || (b > 0 && reach[(b - 1) * nwx + a]));
+  return (PetscBool)((a < nwx && reach[b * nwx + a]) || (a > 0 && reach[b * nwx + a - 1]));
+}
+
+/* Gather as above near a coast: only the faces beside a cell the particle reaches (FaceReached()) are used. */
 static inline PetscReal GatherReached(FaceField **u, PetscInt comp, PetscInt i0, PetscInt j0, PetscInt ni, PetscInt nj,
                                       PetscInt imax, PetscInt jmax, const PetscReal wx[], const PetscReal wy[],
                                       const unsigned char reach[], PetscInt nwx, PetscInt nwy)
@@ -305,14 +313,8 @@ static inline PetscReal GatherReached(FaceField **u, PetscInt comp, PetscInt i0,
   for (PetscInt b = PetscMax(0, -j0); b < PetscMin(nj, jmax - j0 + 1); b++) {
     if (wy[b] == 0.0) continue;
     for (PetscInt a = PetscMax(0, -i0); a < PetscMin(ni, imax - i0 + 1); a++) {
-      PetscBool used;
       PetscReal w = wx[a] * wy[b];
-      if (w == 0.0) continue;
-      if (comp)
-        used = (PetscBool)((b < nwy && reach[b * nwx + a]) || (b > 0 && reach[(b - 1) * nwx + a]));
-      else
-        used = (PetscBool)((a < nwx && reach[b * nwx + a]) || (a > 0 && reach[b * nwx + a - 1]));
-      if (!used) continue;
+      if (w == 0.0 || !FaceReached(reach, comp, a, b, nwx, nwy)) continue;
       s += w * (comp ? u[j0 + b][i0 + a].v : u[j0 + b][i0 + a].u);
       sw += w;
     }
@@ -336,15 +338,7 @@ static inline PetscReal GatherMassWeighted(FaceField **u, CellField **c, PetscIn
     for (PetscInt a = PetscMax(0, -i0); a < PetscMin(ni, imax - i0 + 1); a++) {
       PetscInt  i = i0 + a, j = j0 + b, n = 0, along = comp ? b : a, nalong = comp ? nj : ni;
       PetscReal w = wx[a] * wy[b], mf = 0, val;
-      if (w == 0.0) continue;
-      if (reach) {
-        PetscBool used;
-        if (comp)
-          used = (PetscBool)((b < nwy && reach[b * nwx + a]) || (b > 0 && reach[(b - 1) * nwx + a]));
-        else
-          used = (PetscBool)((a < nwx && reach[b * nwx + a]) || (a > 0 && reach[b * nwx + a - 1]));
-        if (!used) continue;
-      }
+      if (w == 0.0 || (reach && !FaceReached(reach, comp, a, b, nwx, nwy))) continue;
       /* the cells before and after the face along comp's direction: (i - 1, j) and (i, j) for U, (i, j - 1) and (i, j) for V */
       if (along > 0 && (comp ? j > 0 : i > 0)) mf += comp ? c[j - 1][i].M : c[j][i - 1].M, n++;
       if (along < nalong - 1 && (comp ? j < ncy : i < ncx)) mf += c[j][i].M, n++;

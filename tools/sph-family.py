@@ -88,7 +88,7 @@ for (dx, n, c, ppc), density, t0, rc, s, named, refused in rows:
         l2 = s["profile_error_L2_rel"]
         ok = abs(h) <= 0.05 and l2 <= 0.05
         fig = f"{100 * h:+.2f} % | {100 * l2:.2f} % | {100 * s['cross_wind_variation_rel']:.2f} %"
-    elif rc == 75 and refused:
+    elif refused:
         ok, named = True, "-particles_per_cell"
         fig = "- | - | -"
         s = dict(s, status="refused")

@@ -508,12 +508,8 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
   for (PetscInt j = m->patch.wys; j < m->patch.wys + m->patch.wym; j++)
     for (PetscInt i = m->patch.wxs; i < m->patch.wxs + m->patch.wxm; i++) {
       PetscBool plain = (PetscBool)(i > 0 && i < g->nx && j > 0 && j < g->ny);
-      for (PetscInt comp = 0; comp < 2 && plain; comp++) { /* CornerJumpOf()'s last case: +1 at k, -1 at k - 1 */
-        CornerJump J = CornerJumpOf(g, i, j, comp);
-        PetscInt   k = comp ? i : j;
-        plain        = (PetscBool)(J.n == 2 && J.w[0] == 1.0 && J.w[1] == -1.0 && (comp ? J.i[0] : J.j[0]) == k &&
-                            (comp ? J.i[1] : J.j[1]) == k - 1);
-      }
+      /* CornerJumpOf()'s last case, +1 at k and -1 at k - 1, is its only one of two terms */
+      for (PetscInt comp = 0; comp < 2 && plain; comp++) plain = (PetscBool)(CornerJumpOf(g, i, j, comp).n == 2);
       m->patch.plain[WIDX(m, i, j)] = (unsigned char)plain;
     }
 
