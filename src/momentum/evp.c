@@ -29,6 +29,8 @@ PetscErrorCode MomentumEVPDestroy(Momentum m)
   PetscCall(DMDestroy(&m->evp.dauc));
   PetscCall(PetscFree3(m->evp.sxx, m->evp.syy, m->evp.sxy));
   PetscCall(PetscFree2(m->evp.alpha, m->evp.alphaz));
+  PetscCall(PetscFree(m->evp.faces));
+  PetscCall(PetscFree(m->evp.general));
   PetscCall(VecDestroy(&m->evp.Un));
   PetscCall(VecDestroy(&m->evp.Udot));
   PetscCall(VecDestroy(&m->evp.R));
@@ -43,10 +45,12 @@ PetscErrorCode MomentumEVPStep(Momentum m, PetscReal t0, PetscReal dt)
   PetscFunctionBeginUser;
   PetscCall(VecCopy(m->U, m->evp.Un));
   m->evp.dt = dt;
+  PetscCall(MomentumEVPFaces(m)); /* residual.c: the forcing, mass and drag of each face, which the subcycles keep */
   for (PetscInt p = 0; p < m->opt.evp_n; p++) PetscCall(MomentumEVPSubcycle(m, m->U)); /* residual.c */
   /* how far the step ended from the implicit VP step: its residual with sigma(U), over the step's drive */
   PetscCall(VecWAXPY(m->evp.Udot, -1.0, m->evp.Un, m->U));
   PetscCall(VecScale(m->evp.Udot, 1.0 / dt));
+  m->evp.faces_ok = PETSC_FALSE; /* the fields may change before the next step */
   PetscCall(TSComputeIFunction(m->ts, t1, m->U, m->evp.Udot, m->evp.R, PETSC_FALSE));
   PetscCall(VecNorm(m->evp.R, NORM_2, &rnorm));
   PetscCall(VecNorm(m->U, NORM_INFINITY, &m->evp.vp_res_last)); /* a finite velocity first */

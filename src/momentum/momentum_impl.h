@@ -87,6 +87,9 @@ struct _n_Momentum {
     PetscReal  alpha_max;        /* aevp: the largest alpha of the run (the viscous bound's) */
     PetscReal  beta_max;         /* and the largest beta, the drag's bound included */
     PetscInt   steps_far;        /* steps whose final iterate's VP residual exceeds the step's drive */
+    void      *faces; /* a step's constants at each owned face (FaceConst, residual.c: u then v a node), made at its first use */
+    PetscBool  faces_ok; /* they hold for this step: its subcycles read them in place of the fields */
+    PetscBool *general;  /* a row's nodes whose faces are not all sea (a subcycle's work) */
   } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;
@@ -214,6 +217,7 @@ static inline PetscBool MomentumIsEVP(Momentum m)
 PETSC_INTERN PetscErrorCode MomentumEVPSetUp(Momentum);
 /* residual.c: one subcycle of the explicit family, U updated in place from the relaxed stresses and the residual */
 PETSC_INTERN PetscErrorCode MomentumEVPSubcycle(Momentum, Vec U);
+PETSC_INTERN PetscErrorCode MomentumEVPFaces(Momentum);
 PETSC_INTERN PetscErrorCode MomentumEVPStep(Momentum, PetscReal t0, PetscReal dt);
 PETSC_INTERN PetscErrorCode MomentumEVPDestroy(Momentum);
 /* pc.c */

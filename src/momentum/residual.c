@@ -37,16 +37,81 @@ static inline void EVPFaceDiagonal(Momentum m, EVPFace *e, PetscReal M, PetscRea
   e->d = (beta + 1) * M / dt + cw;
 }
 
+/* A face's terms that do not move with the iterate: its mass, the water's drag coefficient and velocity there, the
+ * wind's stress (where it does not see the ice: -wind_relative false) and the tilt force. FaceResidual() forms them at
+ * each call; an EVP step forms them once and keeps them for its subcycles (MomentumEVPFaces()). */
+typedef struct {
+  PetscReal M, rCw, uw, vw, ta, tilt;
+} FaceConst;
+typedef struct { /* and what a wind stress relative to the ice needs: the air's drag coefficient and velocity */
+  PetscReal rCa, ua, va;
+} FaceWind;
+
+static inline void FaceConstAt(Momentum m, const CellField **c, const FaceField **W, const FaceField **Aw, const FaceField **T,
+                               PetscInt comp, PetscInt i, PetscInt j, FaceConst *k, FaceWind *w)
+{
+  const ForcingTerms *fo = m->fterms;
+  const PetscInt      ai = i - (1 - comp), aj = j - comp;
+  PetscReal           ta[2];
+
+  k->M = FaceMass(m, c, ai, aj, i, j);
+  FaceDrag(m, c[aj][ai].N, c[j][i].N, &w->rCa, &k->rCw);
+  FieldAt(comp, Aw, fo->ua, fo->va, i, j, &w->ua, &w->va);
+  k->ta = 0.0;
+  if (!fo->wind_relative) {
+    ForcingDrag(w->rCa, w->ua, w->va, &ta[0], &ta[1]);
+    k->ta = ta[comp];
+  }
+  FieldAt(comp, W, fo->uw, fo->vw, i, j, &k->uw, &k->vw);
+  k->tilt = 0.0;
+  if (fo->tilt) /* -g grad(xi_w) of a sea-surface height field, M f k x V_w, or the uniform slope's */
+    k->tilt = k->M * (T                                   ? FaceComp((FaceField **)T, i, j, comp)
+                      : W && fo->tilt == TILT_GEOSTROPHIC ? (comp ? fo->f * k->uw : -fo->f * k->vw)
+                                                          : (comp ? fo->tilt_ay : fo->tilt_ax));
+}
+
+/* The forces on the ice at the face of component comp of node (i, j) at the iterate (xc the face's velocity, ob the
+ * other component's four-face mean, F the stress divergence): wind, water, the advection terms, Coriolis and tilt.
+ * cw gets the water drag's magnitude, which an EVP subcycle's left side takes too. */
+static inline PetscReal FaceForces(Momentum m, const FaceConst *k, const FaceWind *w, FaceField **x, PetscReal xc, PetscReal ob,
+                                   PetscReal F, PetscInt comp, PetscInt i, PetscInt j, PetscReal *cw)
+{
+  const ForcingTerms *fo = m->fterms;
+  PetscReal           ta = k->ta, rhs, tx[2];
+
+  if (fo->wind_relative) {
+    ForcingDrag(w->rCa, w->ua - (comp ? ob : xc), w->va - (comp ? xc : ob), &tx[0], &tx[1]);
+    ta = tx[comp];
+  }
+  const PetscReal dwu = k->uw - (comp ? ob : xc), dwv = k->vw - (comp ? xc : ob);
+  *cw = k->rCw * PetscSqrtReal(dwu * dwu + dwv * dwv);
+  rhs = ta + *cw * (comp ? dwv : dwu) + F; /* ForcingDrag()'s water stress, with its magnitude kept */
+  if (m->opt.advection) {                  /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
+    Grid      g = m->grid;
+    PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
+    PetscReal ddx = comp ? TangentJump(x, g, i, j, comp) : x[j][i + 1].u - x[j][i - 1].u;
+    PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : TangentJump(x, g, i, j, comp);
+    rhs -= k->M * (u * ddx / (2 * g->dx) + v * ddy / (2 * g->dy));
+  }
+  if (fo->coriolis) { /* M f k x V */
+    if (comp)
+      rhs -= k->M * fo->f * ob;
+    else
+      rhs += k->M * fo->f * ob;
+  }
+  if (fo->tilt) rhs += k->tilt;
+  return rhs;
+}
+
 static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField **x, FaceField **xdot, const FaceField **W,
                                      const FaceField **Aw, const FaceField **T, const FaceField **S, const FaceField **F0,
                                      const PetscReal *sn, const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
 {
-  Grid                g  = m->grid;
-  const ForcingTerms *fo = m->fterms;
-  const PetscInt      ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
-  const PetscReal     dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
-  const PetscReal     xc = FaceComp(x, i, j, comp);
-  PetscReal           cf[2];
+  Grid            g  = m->grid;
+  const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
+  const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
+  const PetscReal xc = FaceComp(x, i, j, comp);
+  PetscReal       cf[2];
 
   {
     PetscInt  ci[2], cj[2], nb = BoundaryRow(g, i, j, comp, ci, cj, cf);
@@ -59,43 +124,21 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     }
   }
   {
-    PetscReal M = FaceMass(m, c, ai, aj, i, j);
-    if (comp == m->expl.comp) return M * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)F0, i, j, comp); /* split */
+    FaceConst k;
+    FaceWind  w;
+    PetscReal cw, rhs;
+    if (comp == m->expl.comp) /* split: the explicit component's rows */
+      return FaceMass(m, c, ai, aj, i, j) * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)F0, i, j, comp);
+    FaceConstAt(m, c, W, Aw, T, comp, i, j, &k, &w);
     PetscReal ob = FaceOther(x, i, j, comp);
     PetscReal F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
-    PetscReal rCaf, rCwf, ua, va, uw, vw, ta[2], tw[2], rhs;
-    FaceDrag(m, c[aj][ai].N, c[j][i].N, &rCaf, &rCwf);
-    FieldAt(comp, Aw, fo->ua, fo->va, i, j, &ua, &va);
-    if (fo->wind_relative)
-      ForcingDrag(rCaf, ua - (comp ? ob : xc), va - (comp ? xc : ob), &ta[0], &ta[1]);
-    else
-      ForcingDrag(rCaf, ua, va, &ta[0], &ta[1]);
-    FieldAt(comp, W, fo->uw, fo->vw, i, j, &uw, &vw);
-    const PetscReal dwu = uw - (comp ? ob : xc), dwv = vw - (comp ? xc : ob), cw = rCwf * PetscSqrtReal(dwu * dwu + dwv * dwv);
-    tw[0] = cw * dwu, tw[1] = cw * dwv; /* ForcingDrag(), whose magnitude an EVP subcycle takes too */
-    rhs = ta[comp] + tw[comp] + F;
-    if (m->opt.advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
-      PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
-      PetscReal ddx = comp ? TangentJump(x, g, i, j, comp) : x[j][i + 1].u - x[j][i - 1].u;
-      PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : TangentJump(x, g, i, j, comp);
-      rhs -= M * (u * ddx / (2 * g->dx) + v * ddy / (2 * g->dy));
-    }
-    if (fo->coriolis) { /* M f k x V */
-      if (comp)
-        rhs -= M * fo->f * ob;
-      else
-        rhs += M * fo->f * ob;
-    }
-    if (fo->tilt) /* -g grad(xi_w) of a sea-surface height field, M f k x V_w, or the uniform slope's */
-      rhs += M * (T                                   ? FaceComp((FaceField **)T, i, j, comp)
-                  : W && fo->tilt == TILT_GEOSTROPHIC ? (comp ? fo->f * uw : -fo->f * vw)
-                                                      : (comp ? fo->tilt_ay : fo->tilt_ax));
+    rhs          = FaceForces(m, &k, &w, x, xc, ob, F, comp, i, j, &cw);
     if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
     if (e) { /* an EVP subcycle: the rate from the step's start, and the relaxation's left side */
-      EVPFaceDiagonal(m, e, M, cw, comp, i, j);
-      return M * ((xc - FaceComp((FaceField **)e->un, i, j, comp)) * e->rdt) - rhs;
+      EVPFaceDiagonal(m, e, k.M, cw, comp, i, j);
+      return k.M * ((xc - FaceComp((FaceField **)e->un, i, j, comp)) * e->rdt) - rhs;
     }
-    return M * FaceComp(xdot, i, j, comp) - rhs;
+    return k.M * FaceComp(xdot, i, j, comp) - rhs;
   }
 }
 
@@ -126,45 +169,48 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
   const PetscInt   cxs = pr.xs, cxe = pr.xe, cys = pr.ys, cye = pr.ye;
   PetscReal       *sxx = MomentumWork(m, WORK_STRESS_XX), *syy = MomentumWork(m, WORK_STRESS_YY);
   PetscReal       *etah = MomentumWork(m, WORK_ETA_H), *sxy = MomentumWork(m, WORK_STRESS_XY), *exy = MomentumWork(m, WORK_SHEAR);
+  const CellConsts k        = CellConstsOf(m); /* in registers across the stores below */
   const PetscBool  adaptive = (PetscBool)(m->evp.relax && m->opt.solver == SOLVER_AEVP);
+
+#define KW(i, j) (((j)-k.wys) * k.wxm + ((i)-k.wxs)) /* WIDX() from the copies */
+  const PetscBool relax = m->evp.relax;
+  const PetscReal ra    = relax ? 1.0 / m->opt.evp_alpha : 0.0;
+  PetscReal      *rxx = m->evp.sxx, *ryy = m->evp.syy, *rxy = m->evp.sxy, *al = m->evp.alpha;
 
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   for (PetscInt j = cys; j < cye; j++)
     for (PetscInt i = cxs; i < cxe; i++) {
-      PetscReal h, zeta, eta, Ps, exx, eyy, a, b;
-      CellRheology(m, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
-      if (adaptive) m->evp.alpha[WIDX(m, i, j)] = h > 0.0 ? AEVPCellAlpha(m, c, i, j, zeta * h) : m->opt.aevp_alpha_min;
-      if (h <= 0.0) {
-        sxx[WIDX(m, i, j)] = syy[WIDX(m, i, j)] = etah[WIDX(m, i, j)] = 0.0;
-        continue;
-      }
-      RheologyNormalStress(zeta, eta, Ps, exx, eyy, &a, &b);
-      sxx[WIDX(m, i, j)]  = a * h;
-      syy[WIDX(m, i, j)]  = b * h;
-      etah[WIDX(m, i, j)] = eta * h;
+      const PetscInt q = KW(i, j);
+      PetscReal      h, zeta, eta, Ps, exx, eyy, a = 0.0, b = 0.0;
+      CellRheologyK(&k, c, x, exy, i, j, &exx, &eyy, &zeta, &eta, &Ps, &h);
+      if (adaptive) al[q] = h > 0.0 ? AEVPCellAlpha(m, c, i, j, zeta * h) : m->opt.aevp_alpha_min;
+      if (h > 0.0) {
+        RheologyNormalStress(zeta, eta, Ps, exx, eyy, &a, &b);
+        a *= h, b *= h;
+        etah[q] = eta * h;
+      } else
+        etah[q] = 0.0;
+      if (relax) { /* an EVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
+        const PetscReal r = adaptive ? 1.0 / al[q] : ra;
+        sxx[q]            = rxx[q] += (a - rxx[q]) * r;
+        syy[q]            = ryy[q] += (b - ryy[q]) * r;
+      } else
+        sxx[q] = a, syy[q] = b;
     }
+  if (adaptive) AEVPCornerAlpha(m, info);
+  al = m->evp.alphaz;
   /* corner shear stress times thickness, 2 (eta h) exy with eta h the mean of the cells at the corner */
-  CornerMean(m, info, etah, sxy);
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
-    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++)
-      sxy[WIDX(m, i, j)] = 2.0 * sxy[WIDX(m, i, j)] * exy[WIDX(m, i, j)];
-  if (m->evp.relax) { /* an EVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
-    const PetscReal ra = 1.0 / m->opt.evp_alpha;
-    for (PetscInt j = cys; j < cye; j++)
-      for (PetscInt i = cxs; i < cxe; i++) {
-        const PetscInt  k = WIDX(m, i, j);
-        const PetscReal r = adaptive ? 1.0 / m->evp.alpha[k] : ra;
-        sxx[k]            = m->evp.sxx[k] += (sxx[k] - m->evp.sxx[k]) * r;
-        syy[k]            = m->evp.syy[k] += (syy[k] - m->evp.syy[k]) * r;
-      }
-    if (adaptive) AEVPCornerAlpha(m, info);
-    for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
-      for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
-        const PetscInt  k = WIDX(m, i, j);
-        const PetscReal r = adaptive ? 1.0 / m->evp.alphaz[k] : ra;
-        sxy[k]            = m->evp.sxy[k] += (sxy[k] - m->evp.sxy[k]) * r;
-      }
-  }
+    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
+      const PetscInt  q = KW(i, j);
+      const PetscReal v = 2.0 * CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j) * exy[q];
+      if (relax) {
+        const PetscReal r = adaptive ? 1.0 / al[q] : ra;
+        sxy[q]            = rxy[q] += (v - rxy[q]) * r;
+      } else
+        sxy[q] = v;
+    }
+#undef KW
   *sxx_out = sxx, *syy_out = syy, *sxy_out = sxy;
 }
 
@@ -205,6 +251,106 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   PetscFunctionReturn(0);
 }
 
+/* An EVP step's FaceConstAt() at each owned face (u, then v, a node), which its hundreds of subcycles would otherwise
+ * form again from the fields at every face; a face that is not sea holds a negative mass and takes FaceResidual()
+ * itself. Only where the wind's stress does not depend on the ice (-wind_relative false) and with no advection terms:
+ * elsewhere the subcycles take FaceResidual() at every face. */
+PetscErrorCode MomentumEVPFaces(Momentum m)
+{
+  Grid                g  = m->grid;
+  const ForcingTerms *fo = m->fterms;
+  DMDALocalInfo       info;
+  const CellField   **c;
+  const FaceField   **W = NULL, **Aw = NULL, **T = NULL;
+  FaceConst          *k;
+
+  PetscFunctionBeginUser;
+  m->evp.faces_ok = (PetscBool)(!fo->wind_relative && !m->opt.advection && m->expl.comp < 0 && !(m->mms && m->mms->S));
+  if (!m->evp.faces_ok) PetscFunctionReturn(0);
+  PetscCall(DMDAGetLocalInfo(g->dau, &info));
+  if (!m->evp.faces) { /* two a node: u, then v */
+    PetscCall(PetscMalloc1((size_t)2 * info.xm * info.ym, &k));
+    PetscCall(PetscMalloc1(info.xm, &m->evp.general));
+    m->evp.faces = k;
+  }
+  k = (FaceConst *)m->evp.faces;
+  PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+    for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
+      for (PetscInt comp = 0; comp < 2; comp++) {
+        FaceConst *f = &k[2 * ((j - info.ys) * info.xm + (i - info.xs)) + comp];
+        FaceWind   w;
+        PetscInt   ci[2], cj[2];
+        PetscReal  cf[2];
+        if (BoundaryRow(g, i, j, comp, ci, cj, cf))
+          f->M = -1.0; /* FaceResidual()'s boundary rows */
+        else
+          FaceConstAt(m, c, W, Aw, T, comp, i, j, f, &w);
+      }
+  if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
+  if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
+  if (m->ltilt) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->ltilt, &T));
+  PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
+  PetscFunctionReturn(0);
+}
+
+/* What an EVP subcycle's faces read besides the fields, copied out of the solver so that they stay in registers: the
+ * stores into the velocity could otherwise alias them, and the compiler would load them again at every face. */
+typedef struct {
+  PetscReal dx, dy, rdt, dt, beta1, f; /* the spacings, 1/dt and dt, mEVP's beta + 1, the Coriolis parameter */
+  PetscBool coriolis, tilt;
+  PetscInt  wxs, wys, wxm; /* WIDX() */
+} EVPConst;
+
+/* FaceResidual()'s EVP form at a sea face from the step's constants f (MomentumEVPFaces()), given the face's velocity
+ * xc, the other component's four-face mean ob and the stress divergence F, and the new velocity. */
+static inline PetscReal EVPFaceVelocity(Momentum m, const EVPConst *k, PetscReal xc, PetscReal ob, PetscReal F, PetscReal un,
+                                        const FaceConst *f, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
+{
+  PetscReal cw, d, rhs = FaceForces(m, f, NULL, NULL, xc, ob, F, comp, i, j, &cw); /* no wind relative, no advection */
+
+  if (e->adaptive) {
+    EVPFaceDiagonal(m, e, f->M, cw, comp, i, j);
+    d = e->d;
+  } else
+    d = k->beta1 * f->M / k->dt + cw;
+  return xc - (f->M * ((xc - un) * k->rdt) - rhs) / d;
+}
+
+/* A row of nodes of an EVP subcycle where the step's constants hold (MomentumEVPFaces()): FaceResidual()'s reads (the
+ * other component's four-face mean in OtherNodes' order, the stress divergence) from the row pointers, which the
+ * stores into the new velocity could otherwise make the compiler load again at every face. A node with a face that is
+ * not sea returns for FaceResidual(). */
+static inline void EVPRow(Momentum m, const EVPConst *k, FaceField **x, const FaceField **un, FaceField **u, const PetscReal *sxx,
+                          const PetscReal *syy, const PetscReal *sxy, PetscInt xs, PetscInt xe, PetscInt j, PetscInt xs0,
+                          PetscInt ys0, PetscInt xm0, PetscBool *general, EVPFace *e, PetscReal *alpha_max, PetscReal *beta_max)
+{
+  const FaceField *xs_ = x[j - 1], *x0 = x[j], *xn = x[j + 1], *u0 = un[j];
+  FaceField       *out = u[j];
+  const PetscInt   kr  = (j - k->wys) * k->wxm - k->wxs; /* WIDX(m, i, j) = kr + i */
+  const FaceConst *fr  = (const FaceConst *)m->evp.faces + 2 * (j - ys0) * xm0;
+
+  for (PetscInt i = xs; i < xe; i++) {
+    const FaceConst *f = fr + 2 * (i - xs0);
+    if (f[0].M < 0.0 || f[1].M < 0.0) {
+      general[i - xs] = PETSC_TRUE;
+      continue;
+    }
+    const PetscReal obu = 0.25 * (x0[i - 1].v + x0[i].v + xn[i - 1].v + xn[i].v);
+    const PetscReal obv = 0.25 * (xs_[i].u + xs_[i + 1].u + x0[i].u + x0[i + 1].u);
+    const PetscReal Fu  = (sxx[kr + i] - sxx[kr + i - 1]) / k->dx + (sxy[kr + k->wxm + i] - sxy[kr + i]) / k->dy;
+    const PetscReal Fv  = (syy[kr + i] - syy[kr - k->wxm + i]) / k->dy + (sxy[kr + i + 1] - sxy[kr + i]) / k->dx;
+    const PetscReal xu = x0[i].u, xv = x0[i].v, unu = u0[i].u, unv = u0[i].v;
+    out[i].u   = EVPFaceVelocity(m, k, xu, obu, Fu, unu, f, 0, i, j, e);
+    *alpha_max = PetscMax(*alpha_max, e->alpha), *beta_max = PetscMax(*beta_max, e->beta);
+    out[i].v   = EVPFaceVelocity(m, k, xv, obv, Fv, unv, f + 1, 1, i, j, e);
+    *alpha_max = PetscMax(*alpha_max, e->alpha), *beta_max = PetscMax(*beta_max, e->beta);
+  }
+}
+
 /* One EVP subcycle in one sweep: the relaxed stresses from the ghosted iterate, then at each owned face the residual
  * R and the relaxation's left side D together, U <- U - R / D (evp.c). The same arithmetic as the implicit residual
  * with the rate (U - U^n)/dt, so the subcycle's fixed point is the implicit step. */
@@ -233,9 +379,27 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
   m->evp.relax = PETSC_TRUE;
   FaceStresses(m, &info, c, x, &sxx, &syy, &sxy);
-  m->evp.relax = PETSC_FALSE;
-  for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
+  m->evp.relax     = PETSC_FALSE;
+  const EVPConst k = {g->dx,
+                      g->dy,
+                      e.rdt,
+                      m->evp.dt,
+                      m->opt.evp_beta + 1,
+                      m->fterms->f,
+                      m->fterms->coriolis,
+                      (PetscBool)(m->fterms->tilt != 0),
+                      m->patch.wxs,
+                      m->patch.wys,
+                      m->patch.wxm};
+  for (PetscInt j = info.ys; j < info.ys + info.ym; j++) {
+    PetscBool *general = m->evp.general; /* the row's nodes that take FaceResidual() */
+    if (m->evp.faces_ok) {
+      PetscCall(PetscArrayzero(general, info.xm));
+      EVPRow(m, &k, x, e.un, u, sxx, syy, sxy, info.xs, info.xs + info.xm, j, info.xs, info.ys, info.xm, general, &e, &alpha_max,
+             &beta_max);
+    }
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
+      if (m->evp.faces_ok && !general[i - info.xs]) continue;
       PetscReal r = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, sxx, sxy, 0, i, j, &e);
       u[j][i].u   = x[j][i].u - r / e.d;
       alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
@@ -243,6 +407,7 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
       u[j][i].v = x[j][i].v - r / e.d;
       alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
     }
+  }
   m->evp.alpha_max = alpha_max; /* this rank's, reduced at the step's end */
   m->evp.beta_max  = beta_max;
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));

@@ -103,11 +103,18 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
 static inline void CornerShearRates(Momentum m, FaceField **x, PetscInt cxs, PetscInt cxe, PetscInt cys, PetscInt cye,
                                     PetscReal *exy)
 {
+  const PetscReal      dx = m->grid->dx, dy = m->grid->dy; /* copies: the stores into exy could alias the solver's */
+  const PetscInt       wxs = m->patch.wxs, wys = m->patch.wys, wxm = m->patch.wxm;
+  const unsigned char *plain = m->patch.plain;
+  Grid                 g     = m->grid;
+
   for (PetscInt j = cys; j <= cye; j++)
-    for (PetscInt i = cxs; i <= cxe; i++)
-      exy[WIDX(m, i, j)] = m->patch.plain[WIDX(m, i, j)] /* CornerShear() of CornerJumpOf()'s plain case, as it sums */
-                               ? 0.5 * ((x[j][i].u - x[j - 1][i].u) / m->grid->dy + (x[j][i].v - x[j][i - 1].v) / m->grid->dx)
-                               : CornerShear(x, i, j, m->grid);
+    for (PetscInt i = cxs; i <= cxe; i++) {
+      const PetscInt k = (j - wys) * wxm + (i - wxs);
+      exy[k]           = plain[k] /* CornerShear() of CornerJumpOf()'s plain case, as it sums */
+                             ? 0.5 * ((x[j][i].u - x[j - 1][i].u) / dy + (x[j][i].v - x[j][i - 1].v) / dx)
+                             : CornerShear(x, i, j, g);
+    }
 }
 
 /* The cells inside the domain that touch corner (i, j): up to four, in a fixed order. */
@@ -123,27 +130,35 @@ static inline PetscInt CornerCells(Grid g, PetscInt i, PetscInt j, PetscInt ci[4
   return n;
 }
 
-/* The mean of a cell quantity over the cells that touch each owned corner, 0 where none does: the
- * viscosity of the corner's shear stress. */
+/* The mean of a cell quantity over the cells that touch corner (i, j), 0 where none does: the viscosity of the
+ * corner's shear stress. The patch index (WIDX()) comes as copies, which stay in registers across a loop's stores. */
+static inline PetscReal CornerMeanAt(Grid g, PetscInt wxs, PetscInt wys, PetscInt wxm, const PetscReal *cell, PetscInt i,
+                                     PetscInt j)
+{
+#define CW(i, j) (((j)-wys) * wxm + ((i)-wxs))
+  PetscReal s = 0;
+  if (i > 0 && i < g->nx && j > 0 && j < g->ny) { /* CornerCells()' four, in its order and sum: an EVP subcycle's hot path */
+    s += cell[CW(i - 1, j - 1)];
+    s += cell[CW(i, j - 1)];
+    s += cell[CW(i - 1, j)];
+    s += cell[CW(i, j)];
+    return s / 4;
+  }
+  PetscInt ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+  for (PetscInt q = 0; q < n; q++) s += cell[CW(ci[q], cj[q])];
+  return n ? s / n : 0.0;
+#undef CW
+}
+
+/* CornerMeanAt() at each owned corner. */
 static inline void CornerMean(Momentum m, const DMDALocalInfo *info, const PetscReal *cell, PetscReal *corner)
 {
-  Grid g = m->grid;
+  Grid           g  = m->grid;
+  const PetscInt nx = g->nx, ny = g->ny, wxs = m->patch.wxs, wys = m->patch.wys, wxm = m->patch.wxm;
 
-  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, g->ny + 1); j++)
-    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, g->nx + 1); i++) {
-      PetscReal s = 0;
-      if (i > 0 && i < g->nx && j > 0 && j < g->ny) { /* CornerCells()' four, in its order and sum: an EVP subcycle's hot path */
-        s += cell[WIDX(m, i - 1, j - 1)];
-        s += cell[WIDX(m, i, j - 1)];
-        s += cell[WIDX(m, i - 1, j)];
-        s += cell[WIDX(m, i, j)];
-        corner[WIDX(m, i, j)] = s / 4;
-        continue;
-      }
-      PetscInt ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
-      for (PetscInt q = 0; q < n; q++) s += cell[WIDX(m, ci[q], cj[q])];
-      corner[WIDX(m, i, j)] = n ? s / n : 0.0;
-    }
+  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
+    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++)
+      corner[(j - wys) * wxm + (i - wxs)] = CornerMeanAt(g, wxs, wys, wxm, cell, i, j);
 }
 
 /* The face of component comp one step (s = +1 or -1) along its tangent from node (i, j), by the boundary rules: beyond
@@ -245,25 +260,44 @@ static inline void FaceDrag(Momentum m, PetscReal Na, PetscReal Nb, PetscReal *r
   *rCw                   = fo->rho_w * fo->Cw * (fo->water_scaled ? A : 1.0);
 }
 
+/* What a cell's rheology reads besides the fields, for a loop to copy once: the patch's index (WIDX()), the spacings and
+ * the rheology. A local copy stays in registers across the loop's stores, which could otherwise alias the solver's. */
+typedef struct {
+  PetscInt  wxs, wys, wxm;
+  PetscReal dx, dy;
+  Rheology  rh;
+} CellConsts;
+static inline CellConsts CellConstsOf(Momentum m)
+{
+  CellConsts k = {m->patch.wxs, m->patch.wys, m->patch.wxm, m->grid->dx, m->grid->dy, *m->rheo};
+  return k;
+}
+
 /* Strain rates, viscosities (Eqs. 3-4) and mean thickness of cell (i, j) at the iterate x, whose corner shear rates
  * are exy (CornerShearRates()). */
-static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, const PetscReal *exy, PetscInt i, PetscInt j,
-                                PetscReal *exx, PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
+static inline void CellRheologyK(const CellConsts *k, const CellField **c, FaceField **x, const PetscReal *exy, PetscInt i,
+                                 PetscInt j, PetscReal *exx, PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps,
+                                 PetscReal *h)
 {
-  Grid      g  = m->grid;
   PetscReal s2 = 0;
-  *h           = c[j][i].M / m->rheo->rho_i;
-  *exx         = (x[j][i + 1].u - x[j][i].u) / g->dx;
-  *eyy         = (x[j + 1][i].v - x[j][i].v) / g->dy;
+  *h           = c[j][i].M / k->rh.rho_i;
+  *exx         = (x[j][i + 1].u - x[j][i].u) / k->dx;
+  *eyy         = (x[j + 1][i].v - x[j][i].v) / k->dy;
   if (*h <= 0.0) {
     *zeta = *eta = *Ps = 0.0;
     return;
   }
   for (PetscInt q = 0; q < 4; q++) {
-    PetscReal e = exy[WIDX(m, i + (q & 1), j + (q >> 1))];
+    PetscReal e = exy[(j + (q >> 1) - k->wys) * k->wxm + (i + (q & 1) - k->wxs)];
     s2 += 0.25 * e * e;
   }
-  RheologyViscosity(m->rheo, c[j][i].P, *exx, *eyy, s2, zeta, eta, Ps);
+  RheologyViscosity(&k->rh, c[j][i].P, *exx, *eyy, s2, zeta, eta, Ps);
+}
+static inline void CellRheology(Momentum m, const CellField **c, FaceField **x, const PetscReal *exy, PetscInt i, PetscInt j,
+                                PetscReal *exx, PetscReal *eyy, PetscReal *zeta, PetscReal *eta, PetscReal *Ps, PetscReal *h)
+{
+  const CellConsts k = CellConstsOf(m);
+  CellRheologyK(&k, c, x, exy, i, j, exx, eyy, zeta, eta, Ps, h);
 }
 
 /* The snow's mass per area of cell (i, j): the field the particles carry, or the uniform load on the ice there. */
