@@ -556,13 +556,18 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(SNESGetOptionsPrefix(snes, &prefix));
     PetscCall(PetscOptionsHasName(NULL, prefix, "-snes_atol", &m->opt.atol_user));
   }
-  if (m->opt.jacobian == JACOBIAN_PRIMALDUAL) {
+  if (m->opt.jacobian == JACOBIAN_PRIMALDUAL && !MomentumIsEVP(m)) {
     SNESLineSearch ls;
     PetscCall(PetscCalloc1(6 * m->patch.wxm * m->patch.wym, &m->patch.dual));
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetPostCheck(ls, MomentumDualUpdate, m));
     PetscCall(TSSetApplicationContext(m->ts, m));
     PetscCall(TSSetPreStage(m->ts, MomentumDualPreStage));
+  }
+  PetscCall(TSSetSolution(m->ts, m->U));
+  if (MomentumIsEVP(m)) { /* the subcycles take the residual alone: no matrix, no linear solver (its options were read) */
+    PetscCall(MomentumEVPSetUp(m));
+    PetscFunctionReturn(0);
   }
   PetscCall(SolverMatrices(m, snes));
   {
@@ -574,8 +579,6 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MomentumHelpBlocks(m, ksp));
   }
   PetscCall(MomentumIterationStartSetUp(m, snes)); /* inner solvers counted; factors kept at a step's first iteration */
-  PetscCall(TSSetSolution(m->ts, m->U));
-  if (MomentumIsEVP(m)) PetscCall(MomentumEVPSetUp(m));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);
 }

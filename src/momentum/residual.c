@@ -70,36 +70,48 @@ static inline void FaceConstAt(Momentum m, const CellField **c, const FaceField 
                                                           : (comp ? fo->tilt_ay : fo->tilt_ax));
 }
 
+/* The terms a scene has, as FaceForces() reads them: a loop copies them once (FaceSwitchesOf()), so that they stay in
+ * registers across its stores, which could otherwise alias the solver's and make the compiler load them at every face. */
+typedef struct {
+  PetscBool wind_relative, advection, coriolis, tilt;
+  PetscReal f; /* the Coriolis parameter */
+} FaceSwitches;
+static inline FaceSwitches FaceSwitchesOf(Momentum m)
+{
+  FaceSwitches s = {m->fterms->wind_relative, m->opt.advection, m->fterms->coriolis, (PetscBool)(m->fterms->tilt != 0),
+                    m->fterms->f};
+  return s;
+}
+
 /* The forces on the ice at the face of component comp of node (i, j) at the iterate (xc the face's velocity, ob the
  * other component's four-face mean, F the stress divergence): wind, water, the advection terms, Coriolis and tilt.
  * cw gets the water drag's magnitude, which an EVP subcycle's left side takes too. */
-static inline PetscReal FaceForces(Momentum m, const FaceConst *k, const FaceWind *w, FaceField **x, PetscReal xc, PetscReal ob,
-                                   PetscReal F, PetscInt comp, PetscInt i, PetscInt j, PetscReal *cw)
+static inline PetscReal FaceForces(Momentum m, const FaceSwitches *s, const FaceConst *k, const FaceWind *w, FaceField **x,
+                                   PetscReal xc, PetscReal ob, PetscReal F, PetscInt comp, PetscInt i, PetscInt j, PetscReal *cw)
 {
-  const ForcingTerms *fo = m->fterms;
-  PetscReal           ta = k->ta, rhs, tx[2];
+  PetscReal ta = k->ta, rhs, tx[2];
 
-  if (fo->wind_relative) {
+  if (s->wind_relative) {
     ForcingDrag(w->rCa, w->ua - (comp ? ob : xc), w->va - (comp ? xc : ob), &tx[0], &tx[1]);
     ta = tx[comp];
   }
   const PetscReal dwu = k->uw - (comp ? ob : xc), dwv = k->vw - (comp ? xc : ob);
   *cw = k->rCw * PetscSqrtReal(dwu * dwu + dwv * dwv);
   rhs = ta + *cw * (comp ? dwv : dwu) + F; /* ForcingDrag()'s water stress, with its magnitude kept */
-  if (m->opt.advection) {                  /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
+  if (s->advection) {                      /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
     Grid      g = m->grid;
     PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
     PetscReal ddx = comp ? TangentJump(x, g, i, j, comp) : x[j][i + 1].u - x[j][i - 1].u;
     PetscReal ddy = comp ? x[j + 1][i].v - x[j - 1][i].v : TangentJump(x, g, i, j, comp);
     rhs -= k->M * (u * ddx / (2 * g->dx) + v * ddy / (2 * g->dy));
   }
-  if (fo->coriolis) { /* M f k x V */
+  if (s->coriolis) { /* M f k x V */
     if (comp)
-      rhs -= k->M * fo->f * ob;
+      rhs -= k->M * s->f * ob;
     else
-      rhs += k->M * fo->f * ob;
+      rhs += k->M * s->f * ob;
   }
-  if (fo->tilt) rhs += k->tilt;
+  if (s->tilt) rhs += k->tilt;
   return rhs;
 }
 
@@ -130,9 +142,10 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
     if (comp == m->expl.comp) /* split: the explicit component's rows */
       return FaceMass(m, c, ai, aj, i, j) * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)F0, i, j, comp);
     FaceConstAt(m, c, W, Aw, T, comp, i, j, &k, &w);
-    PetscReal ob = FaceOther(x, i, j, comp);
-    PetscReal F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
-    rhs          = FaceForces(m, &k, &w, x, xc, ob, F, comp, i, j, &cw);
+    PetscReal    ob = FaceOther(x, i, j, comp);
+    PetscReal    F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
+    FaceSwitches sw = FaceSwitchesOf(m);
+    rhs             = FaceForces(m, &sw, &k, &w, x, xc, ob, F, comp, i, j, &cw);
     if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
     if (e) { /* an EVP subcycle: the rate from the step's start, and the relaxation's left side */
       EVPFaceDiagonal(m, e, k.M, cw, comp, i, j);
@@ -300,9 +313,9 @@ PetscErrorCode MomentumEVPFaces(Momentum m)
 /* What an EVP subcycle's faces read besides the fields, copied out of the solver so that they stay in registers: the
  * stores into the velocity could otherwise alias them, and the compiler would load them again at every face. */
 typedef struct {
-  PetscReal dx, dy, rdt, dt, beta1, f; /* the spacings, 1/dt and dt, mEVP's beta + 1, the Coriolis parameter */
-  PetscBool coriolis, tilt;
-  PetscInt  wxs, wys, wxm; /* WIDX() */
+  PetscReal    dx, dy, rdt, dt, beta1; /* the spacings, 1/dt and dt, mEVP's beta + 1 */
+  FaceSwitches s;
+  PetscInt     wxs, wys, wxm; /* WIDX() */
 } EVPConst;
 
 /* FaceResidual()'s EVP form at a sea face from the step's constants f (MomentumEVPFaces()), given the face's velocity
@@ -310,7 +323,7 @@ typedef struct {
 static inline PetscReal EVPFaceVelocity(Momentum m, const EVPConst *k, PetscReal xc, PetscReal ob, PetscReal F, PetscReal un,
                                         const FaceConst *f, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
 {
-  PetscReal cw, d, rhs = FaceForces(m, f, NULL, NULL, xc, ob, F, comp, i, j, &cw); /* no wind relative, no advection */
+  PetscReal cw, d, rhs = FaceForces(m, &k->s, f, NULL, NULL, xc, ob, F, comp, i, j, &cw); /* no wind relative, no advection */
 
   if (e->adaptive) {
     EVPFaceDiagonal(m, e, f->M, cw, comp, i, j);
@@ -380,17 +393,8 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   m->evp.relax = PETSC_TRUE;
   FaceStresses(m, &info, c, x, &sxx, &syy, &sxy);
   m->evp.relax     = PETSC_FALSE;
-  const EVPConst k = {g->dx,
-                      g->dy,
-                      e.rdt,
-                      m->evp.dt,
-                      m->opt.evp_beta + 1,
-                      m->fterms->f,
-                      m->fterms->coriolis,
-                      (PetscBool)(m->fterms->tilt != 0),
-                      m->patch.wxs,
-                      m->patch.wys,
-                      m->patch.wxm};
+  const EVPConst k = {g->dx,        g->dy,        e.rdt,       m->evp.dt, m->opt.evp_beta + 1, FaceSwitchesOf(m),
+                      m->patch.wxs, m->patch.wys, m->patch.wxm};
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++) {
     PetscBool *general = m->evp.general; /* the row's nodes that take FaceResidual() */
     if (m->evp.faces_ok) {
