@@ -89,7 +89,6 @@ struct _n_Momentum {
     PetscInt   steps_far;        /* steps whose final iterate's VP residual exceeds the step's drive */
     void      *faces; /* a step's constants at each owned face (FaceConst, residual.c: u then v a node), made at its first use */
     PetscBool  faces_ok; /* they hold for this step: its subcycles read them in place of the fields */
-    PetscBool *general;  /* a row's nodes whose faces are not all sea (a subcycle's work) */
   } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;

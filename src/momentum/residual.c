@@ -188,7 +188,7 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
 #define KW(i, j) (((j)-k.wys) * k.wxm + ((i)-k.wxs)) /* WIDX() from the copies */
   const PetscBool relax = m->evp.relax;
   const PetscReal ra    = relax ? 1.0 / m->opt.evp_alpha : 0.0;
-  PetscReal      *rxx = m->evp.sxx, *ryy = m->evp.syy, *rxy = m->evp.sxy, *al = m->evp.alpha;
+  PetscReal      *rxx = m->evp.sxx, *ryy = m->evp.syy, *rxy = m->evp.sxy, *al = m->evp.alpha, *alz = m->evp.alphaz;
 
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   for (PetscInt j = cys; j < cye; j++)
@@ -211,14 +211,13 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
         sxx[q] = a, syy[q] = b;
     }
   if (adaptive) AEVPCornerAlpha(m, info);
-  al = m->evp.alphaz;
   /* corner shear stress times thickness, 2 (eta h) exy with eta h the mean of the cells at the corner */
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
     for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
       const PetscInt  q = KW(i, j);
       const PetscReal v = 2.0 * CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j) * exy[q];
       if (relax) {
-        const PetscReal r = adaptive ? 1.0 / al[q] : ra;
+        const PetscReal r = adaptive ? 1.0 / alz[q] : ra;
         sxy[q]            = rxy[q] += (v - rxy[q]) * r;
       } else
         sxy[q] = v;
@@ -283,7 +282,6 @@ PetscErrorCode MomentumEVPFaces(Momentum m)
   PetscCall(DMDAGetLocalInfo(g->dau, &info));
   if (!m->evp.faces) { /* two a node: u, then v */
     PetscCall(PetscMalloc1((size_t)2 * info.xm * info.ym, &k));
-    PetscCall(PetscMalloc1(info.xm, &m->evp.general));
     m->evp.faces = k;
   }
   k = (FaceConst *)m->evp.faces;
@@ -333,35 +331,19 @@ static inline PetscReal EVPFaceVelocity(Momentum m, const EVPConst *k, PetscReal
   return xc - (f->M * ((xc - un) * k->rdt) - rhs) / d;
 }
 
-/* A row of nodes of an EVP subcycle where the step's constants hold (MomentumEVPFaces()): FaceResidual()'s reads (the
- * other component's four-face mean in OtherNodes' order, the stress divergence) from the row pointers, which the
- * stores into the new velocity could otherwise make the compiler load again at every face. A node with a face that is
- * not sea returns for FaceResidual(). */
-static inline void EVPRow(Momentum m, const EVPConst *k, FaceField **x, const FaceField **un, FaceField **u, const PetscReal *sxx,
-                          const PetscReal *syy, const PetscReal *sxy, PetscInt xs, PetscInt xe, PetscInt j, PetscInt xs0,
-                          PetscInt ys0, PetscInt xm0, PetscBool *general, EVPFace *e, PetscReal *alpha_max, PetscReal *beta_max)
+/* A node's two faces of an EVP subcycle by FaceResidual() itself: a face that is not sea, or a step whose constants do
+ * not hold. Apart from the sea faces' loop, so that its registers stay the loop's. */
+static void EVPNode(Momentum m, const CellField **c, FaceField **x, FaceField **u, const FaceField **W, const FaceField **Aw,
+                    const FaceField **T, const PetscReal *sxx, const PetscReal *syy, const PetscReal *sxy, PetscInt i, PetscInt j,
+                    EVPFace *e, PetscReal *alpha_max, PetscReal *beta_max)
 {
-  const FaceField *xs_ = x[j - 1], *x0 = x[j], *xn = x[j + 1], *u0 = un[j];
-  FaceField       *out = u[j];
-  const PetscInt   kr  = (j - k->wys) * k->wxm - k->wxs; /* WIDX(m, i, j) = kr + i */
-  const FaceConst *fr  = (const FaceConst *)m->evp.faces + 2 * (j - ys0) * xm0;
+  PetscReal r = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, sxx, sxy, 0, i, j, e);
 
-  for (PetscInt i = xs; i < xe; i++) {
-    const FaceConst *f = fr + 2 * (i - xs0);
-    if (f[0].M < 0.0 || f[1].M < 0.0) {
-      general[i - xs] = PETSC_TRUE;
-      continue;
-    }
-    const PetscReal obu = 0.25 * (x0[i - 1].v + x0[i].v + xn[i - 1].v + xn[i].v);
-    const PetscReal obv = 0.25 * (xs_[i].u + xs_[i + 1].u + x0[i].u + x0[i + 1].u);
-    const PetscReal Fu  = (sxx[kr + i] - sxx[kr + i - 1]) / k->dx + (sxy[kr + k->wxm + i] - sxy[kr + i]) / k->dy;
-    const PetscReal Fv  = (syy[kr + i] - syy[kr - k->wxm + i]) / k->dy + (sxy[kr + i + 1] - sxy[kr + i]) / k->dx;
-    const PetscReal xu = x0[i].u, xv = x0[i].v, unu = u0[i].u, unv = u0[i].v;
-    out[i].u   = EVPFaceVelocity(m, k, xu, obu, Fu, unu, f, 0, i, j, e);
-    *alpha_max = PetscMax(*alpha_max, e->alpha), *beta_max = PetscMax(*beta_max, e->beta);
-    out[i].v   = EVPFaceVelocity(m, k, xv, obv, Fv, unv, f + 1, 1, i, j, e);
-    *alpha_max = PetscMax(*alpha_max, e->alpha), *beta_max = PetscMax(*beta_max, e->beta);
-  }
+  u[j][i].u  = x[j][i].u - r / e->d;
+  *alpha_max = PetscMax(*alpha_max, e->alpha), *beta_max = PetscMax(*beta_max, e->beta);
+  r          = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, syy, sxy, 1, i, j, e);
+  u[j][i].v  = x[j][i].v - r / e->d;
+  *alpha_max = PetscMax(*alpha_max, e->alpha), *beta_max = PetscMax(*beta_max, e->beta);
 }
 
 /* One EVP subcycle in one sweep: the relaxed stresses from the ghosted iterate, then at each owned face the residual
@@ -396,20 +378,27 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   const EVPConst k = {g->dx,        g->dy,        e.rdt,       m->evp.dt, m->opt.evp_beta + 1, FaceSwitchesOf(m),
                       m->patch.wxs, m->patch.wys, m->patch.wxm};
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++) {
-    PetscBool *general = m->evp.general; /* the row's nodes that take FaceResidual() */
-    if (m->evp.faces_ok) {
-      PetscCall(PetscArrayzero(general, info.xm));
-      EVPRow(m, &k, x, e.un, u, sxx, syy, sxy, info.xs, info.xs + info.xm, j, info.xs, info.ys, info.xm, general, &e, &alpha_max,
-             &beta_max);
-    }
+    /* the row's pointers and index, which the stores into the new velocity could otherwise make the compiler load again
+     * at every face */
+    const FaceField *xs_ = x[j - 1], *x0 = x[j], *xn = x[j + 1], *u0 = e.un[j];
+    FaceField       *out = u[j];
+    const PetscInt   kr  = (j - k.wys) * k.wxm - k.wxs; /* WIDX(m, i, j) = kr + i */
+    const FaceConst *fr  = m->evp.faces_ok ? (const FaceConst *)m->evp.faces + 2 * (j - info.ys) * info.xm : NULL;
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
-      if (m->evp.faces_ok && !general[i - info.xs]) continue;
-      PetscReal r = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, sxx, sxy, 0, i, j, &e);
-      u[j][i].u   = x[j][i].u - r / e.d;
-      alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
-      r         = FaceResidual(m, c, x, NULL, W, Aw, T, NULL, NULL, syy, sxy, 1, i, j, &e);
-      u[j][i].v = x[j][i].v - r / e.d;
-      alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+      const FaceConst *f = fr ? fr + 2 * (i - info.xs) : NULL;
+      if (f && f[0].M >= 0.0 && f[1].M >= 0.0) { /* both sea faces, from the step's constants: FaceResidual()'s reads */
+        const PetscReal obu = 0.25 * (x0[i - 1].v + x0[i].v + xn[i - 1].v + xn[i].v); /* OtherNodes' order */
+        const PetscReal obv = 0.25 * (xs_[i].u + xs_[i + 1].u + x0[i].u + x0[i + 1].u);
+        const PetscReal Fu  = (sxx[kr + i] - sxx[kr + i - 1]) / k.dx + (sxy[kr + k.wxm + i] - sxy[kr + i]) / k.dy;
+        const PetscReal Fv  = (syy[kr + i] - syy[kr - k.wxm + i]) / k.dy + (sxy[kr + i + 1] - sxy[kr + i]) / k.dx;
+        const PetscReal xu = x0[i].u, xv = x0[i].v, unu = u0[i].u, unv = u0[i].v;
+        out[i].u  = EVPFaceVelocity(m, &k, xu, obu, Fu, unu, f, 0, i, j, &e);
+        alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+        out[i].v  = EVPFaceVelocity(m, &k, xv, obv, Fv, unv, f + 1, 1, i, j, &e);
+        alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+        continue;
+      }
+      EVPNode(m, c, x, u, W, Aw, T, sxx, syy, sxy, i, j, &e, &alpha_max, &beta_max);
     }
   }
   m->evp.alpha_max = alpha_max; /* this rank's, reduced at the step's end */
