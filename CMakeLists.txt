@@ -23,6 +23,9 @@ find_package(MPI REQUIRED COMPONENTS C)
 find_library(MATH_LIB m)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# No code reads errno after a math call, and with errno out of the way sqrt() is one instruction rather than a test and
+# a branch around a library call: the momentum kernels take several square roots a cell. The results are the same.
+add_compile_options(-fno-math-errno)
 
 # Everything but the driver is a library, so unit tests link the same code the application runs.
 add_library(icepic_core STATIC

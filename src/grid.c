@@ -253,6 +253,8 @@ PetscErrorCode GridSetFromOptions(Grid grid)
   g->any_open = (PetscBool)(g->side[0] || g->side[1] || g->side[2] || g->side[3]);
   g->dx       = g->lx / g->nx;
   g->dy       = g->ly / g->ny;
+  g->rdx      = 1.0 / g->dx;
+  g->rdy      = 1.0 / g->dy;
   PetscFunctionReturn(0);
 }
 

@@ -37,7 +37,8 @@ struct _n_Grid {
   MPI_Comm     comm;
   PetscInt     nx, ny;
   PetscReal    lx, ly, dx, dy;
-  BoundaryType side[4]; /* west, east, south, north: closed walls or open boundaries */
+  PetscReal    rdx, rdy; /* 1/dx, 1/dy: the stencils multiply by them, as a division costs a dozen multiplications */
+  BoundaryType side[4];  /* west, east, south, north: closed walls or open boundaries */
   PetscBool    any_open;
   /* -grid_lonlat_box: a geographic grid in a local equirectangular projection about the middle
    * latitude phi0, x = R cos(phi0) (lon - lon_w), y = R (lat - lat_s) (angles in radians) */

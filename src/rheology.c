@@ -83,8 +83,10 @@ PetscErrorCode RheologySetUp(MPI_Comm comm, Rheology *r, PetscReal rho_w)
   PetscFunctionBeginUser;
   PetscCheck(rho_w > r->rho_i, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Ice must float: -water_density %g must exceed -ice_density %g (kg/m^3)", (double)rho_w, (double)r->rho_i);
-  r->rho_w = rho_w;
-  t        = PetscTanReal(0.25 * PETSC_PI + (r->state == PRESSURE_PASSIVE ? 0.5 : -0.5) * r->phi * PETSC_PI / 180.0);
-  r->kp    = t * t * (1.0 - r->rho_i / r->rho_w) * r->rho_i * r->g;
+  r->rho_w  = rho_w;
+  t         = PetscTanReal(0.25 * PETSC_PI + (r->state == PRESSURE_PASSIVE ? 0.5 : -0.5) * r->phi * PETSC_PI / 180.0);
+  r->kp     = t * t * (1.0 - r->rho_i / r->rho_w) * r->rho_i * r->g;
+  r->re2    = 1.0 / (r->ecc * r->ecc);
+  r->rrho_i = 1.0 / r->rho_i;
   PetscFunctionReturn(0);
 }

@@ -32,6 +32,7 @@ typedef struct {
   PetscReal     pstar;       /* P* (N/m^2) */
   PetscReal     cstar;       /* C* */
   PetscReal     kp;          /* derived: tan^2(pi/4 +- phi/2) (1 - rho_i/rho_w) rho_i g (N/m^3) */
+  PetscReal     re2, rrho_i; /* derived: 1/e^2 and 1/rho_i, which the pointwise forms multiply by (a division costs more) */
 } Rheology;
 
 PETSC_INTERN PetscErrorCode RheologyDefaults(Rheology *);
@@ -61,16 +62,15 @@ static inline PetscReal RheologyDeltaFloor(const Rheology *r, PetscReal D)
  * (box2001's 1e20) every cell's argument is tiny, and libm's tanh costs as much as the rest of the viscosity. */
 static inline PetscReal RheologyTanh(PetscReal x)
 {
-  return PetscAbsReal(x) < 1e-4 ? x * (1.0 - x * x / 3.0) : PetscTanhReal(x);
+  return PetscAbsReal(x) < 1e-4 ? x * (1.0 - x * x * (1.0 / 3.0)) : PetscTanhReal(x);
 }
 
 /* Eq. 4's Delta = sqrt(eps_I^2 + eps_II^2 / e^2) before its floor, eps_I = exx + eyy, eps_II^2 = (exx - eyy)^2 + 4 exy2,
  * where exy2 is the squared shear strain rate (on the C-grid the mean of its squares at the cell's four corners). */
 static inline PetscReal RheologyDelta(const Rheology *r, PetscReal exx, PetscReal eyy, PetscReal exy2)
 {
-  PetscReal e2 = r->ecc * r->ecc;
   PetscReal eI = exx + eyy, eII2 = (exx - eyy) * (exx - eyy) + 4.0 * exy2;
-  return PetscSqrtReal(eI * eI + eII2 / e2);
+  return PetscSqrtReal(eI * eI + eII2 * r->re2);
 }
 
 /* Whether the max floor holds Delta at delta_min, where the floored rate, and so the viscosity, does not move with the
@@ -94,9 +94,9 @@ static inline PetscReal RheologyDeltaDot(PetscReal e2, const PetscReal a[6], con
  * (the smooth floor's D / sqrt(D^2 + delta_min^2) cancels the raw Delta's 1/D). */
 static inline void RheologyDeltaGradient(const Rheology *r, PetscReal exx, PetscReal eyy, PetscReal *gxx, PetscReal *gyy)
 {
-  PetscReal e2 = r->ecc * r->ecc, eI = exx + eyy;
-  *gxx = eI + (exx - eyy) / e2;
-  *gyy = eI - (exx - eyy) / e2;
+  PetscReal eI = exx + eyy;
+  *gxx         = eI + (exx - eyy) * r->re2;
+  *gyy         = eI - (exx - eyy) * r->re2;
 }
 
 /* Eq. 3 at the floored deformation rate delta: zeta = min(P / (2 delta), zeta_0), or the smooth cap
@@ -134,12 +134,11 @@ static inline PetscReal RheologyStressPressureDerivative(const Rheology *r, Pets
 static inline void RheologyViscosity(const Rheology *r, PetscReal P, PetscReal exx, PetscReal eyy, PetscReal exy2,
                                      PetscReal *zeta, PetscReal *eta, PetscReal *Ps)
 {
-  PetscReal e2    = r->ecc * r->ecc;
   PetscReal delta = RheologyDeltaFloor(r, RheologyDelta(r, exx, eyy, exy2));
   PetscReal z     = RheologyZeta(r, P, delta);
 
   *zeta = z;
-  *eta  = z / e2;
+  *eta  = z * r->re2;
   *Ps   = r->replacement ? 2.0 * z * delta : P;
 }
 

@@ -4,10 +4,11 @@
 usage: /usr/bin/python3 tools/bench-evp.py [--icepic BUILD/icepic] [--sizes 80,160,320,640,1280] [--ranks 1,2]
        [--repeats 3] [--out docs/bench-evp.md]
 
-Each size runs box2001's first hour (one step from rest, dt 1 h, transport none) with N = 20 and N = 120 subcycles,
-the runs alternated, --repeats times; the time of a subcycle is the difference of the medians of the run loop's wall
-time over the 100 extra subcycles, per cell (so the step's fixed work, its force scales and its final residual, drops
-out). The step's time at CICE's 120 subcycles is the median of the N = 120 runs. The floor: a subcycle must at least
+Each size runs box2001's first hour (one step from rest, dt 1 h, transport none; the particles' masses not fitted to the
+grid's initial thickness, -ice_init_fit false, a set-up of a minute at 1280^2 that a subcycle's cost does not depend
+on) with N = 20 and N = 120 subcycles, the runs alternated, --repeats times; the time of a subcycle is the difference
+of the medians of the run loop's wall time over the 100 extra subcycles, per cell (so the step's fixed work, its force
+scales and its final residual, drops out). The step's time at CICE's 120 subcycles is the median of the N = 120 runs. The floor: a subcycle must at least
 read the face velocities (16 bytes a cell), the cell fields M, h, N, P (32), the wind and the current (32) and the
 relaxed stresses (24), and write the stresses and the velocities back (40): 144 bytes a cell, over the memory
 bandwidth that numpy's streaming add (a = b + c on 2^25 doubles, 24 bytes an element) reaches on as many processes
@@ -58,7 +59,7 @@ def bandwidth(p):
 def step_time(solver, n, nr, sub):
     args = ["-options_file", os.path.join(top, "options", "box2001.opts"), "-grid_n", str(n), "-ts_max_time", "3600",
             "-output_fields", "0", "-output_interval", "0", "-momentum_solver", solver, "-momentum_evp_subcycles", str(sub),
-            "-icepic_quiet"]
+            "-ice_init_fit", "false", "-icepic_quiet"]
     r = icepicrun.launch(icepic, nr, args, os.path.join(work, f"{solver}_{n}_{nr}_{sub}"), cwd=top, timeout=1800, keep_summary=False)
     if r.rc != 0 or r.summary is None:
         icepicrun.failed(r)

@@ -30,6 +30,7 @@ PetscErrorCode MomentumEVPDestroy(Momentum m)
   PetscCall(PetscFree3(m->evp.sxx, m->evp.syy, m->evp.sxy));
   PetscCall(PetscFree2(m->evp.alpha, m->evp.alphaz));
   PetscCall(PetscFree(m->evp.faces));
+  PetscCall(PetscFree(m->evp.seanode));
   PetscCall(VecDestroy(&m->evp.Un));
   PetscCall(VecDestroy(&m->evp.Udot));
   PetscCall(VecDestroy(&m->evp.R));

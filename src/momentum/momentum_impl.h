@@ -87,8 +87,9 @@ struct _n_Momentum {
     PetscReal  alpha_max;        /* aevp: the largest alpha of the run (the viscous bound's) */
     PetscReal  beta_max;         /* and the largest beta, the drag's bound included */
     PetscInt   steps_far;        /* steps whose final iterate's VP residual exceeds the step's drive */
-    void      *faces; /* a step's constants at each owned face (FaceConst, residual.c: u then v a node), made at its first use */
-    PetscBool  faces_ok; /* they hold for this step: its subcycles read them in place of the fields */
+    void *faces; /* a step's constants at each owned face (EVPFaceConst, residual.c: u then v a node), made at its first use */
+    unsigned char *seanode;  /* per owned node: both its faces are sea, and the subcycle takes them from faces */
+    PetscBool      faces_ok; /* they hold for this step: its subcycles read them in place of the fields */
   } evp;
   struct { /* the run's solver figures, for the summary */
     PetscInt  snes_failures;

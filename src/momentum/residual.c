@@ -14,27 +14,26 @@ typedef struct {
   PetscReal         beta;  /* and beta with the drag's bound */
 } EVPFace;
 
-/* The left side of an EVP subcycle's velocity relaxation at a sea face, ((beta + 1) M/dt + c_w), c_w the water drag's
- * magnitude at the iterate. aEVP's beta is the larger of its two cells' alpha, which the stresses just set, and of
- * the drag's bound c_w dt / M: with c_w on the left side alone, a face whose mass is small beside c_w dt (open
+/* The left side of an EVP subcycle's velocity relaxation at a sea face, ((beta + 1) M/dt + c_w), from a = M/dt and c_w
+ * the water drag's magnitude at the iterate. aEVP's beta is the larger of its two cells' alpha, which the stresses just
+ * set, and of the drag's bound c_w dt / M: with c_w on the left side alone, a face whose mass is small beside c_w dt (open
  * water's light skin, floored at -momentum_mass_min) would swing between two speeds about the free drift, never
  * settling (the relaxation's factor tends to -1); from that beta on, the factor lies in [0, 1). */
-static inline void EVPFaceDiagonal(Momentum m, EVPFace *e, PetscReal M, PetscReal cw, PetscInt comp, PetscInt i, PetscInt j)
+static inline void EVPFaceDiagonal(Momentum m, EVPFace *e, PetscReal a, PetscReal cw, PetscInt comp, PetscInt i, PetscInt j)
 {
-  Grid            g  = m->grid;
-  const PetscInt  ni = 1 - comp, nj = comp;
-  const PetscReal dt   = m->evp.dt;
-  PetscReal       beta = m->opt.evp_beta;
+  Grid           g  = m->grid;
+  const PetscInt ni = 1 - comp, nj = comp;
+  PetscReal      beta = m->opt.evp_beta;
 
   if (e->adaptive) {
     beta = m->opt.aevp_alpha_min;
     if (i - ni >= 0 && j - nj >= 0) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i - ni, j - nj)]);
     if (i < g->nx && j < g->ny) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i, j)]);
     e->alpha = beta;
-    beta     = PetscMax(beta, cw * dt / M);
+    beta     = PetscMax(beta, cw / a);
     e->beta  = beta;
   }
-  e->d = (beta + 1) * M / dt + cw;
+  e->d = a * (beta + 1) + cw;
 }
 
 /* A face's terms that do not move with the iterate: its mass, the water's drag coefficient and velocity there, the
@@ -83,6 +82,17 @@ static inline FaceSwitches FaceSwitchesOf(Momentum m)
   return s;
 }
 
+/* The water's stress on the ice at a face, component comp, rho_w C_w |V_w - V| (V_w - V) (ForcingDrag()'s form) from the
+ * coefficient rCw, the water's velocity (uw, vw) and the ice's (u, v); cw gets its magnitude rho_w C_w |V_w - V|, which
+ * an EVP subcycle's left side takes too. */
+static inline PetscReal FaceWaterStress(PetscReal rCw, PetscReal uw, PetscReal vw, PetscReal u, PetscReal v, PetscInt comp,
+                                        PetscReal *cw)
+{
+  const PetscReal du = uw - u, dv = vw - v;
+  *cw = rCw * PetscSqrtReal(du * du + dv * dv);
+  return *cw * (comp ? dv : du);
+}
+
 /* The forces on the ice at the face of component comp of node (i, j) at the iterate (xc the face's velocity, ob the
  * other component's four-face mean, F the stress divergence): wind, water, the advection terms, Coriolis and tilt.
  * cw gets the water drag's magnitude, which an EVP subcycle's left side takes too. */
@@ -95,10 +105,8 @@ static inline PetscReal FaceForces(Momentum m, const FaceSwitches *s, const Face
     ForcingDrag(w->rCa, w->ua - (comp ? ob : xc), w->va - (comp ? xc : ob), &tx[0], &tx[1]);
     ta = tx[comp];
   }
-  const PetscReal dwu = k->uw - (comp ? ob : xc), dwv = k->vw - (comp ? xc : ob);
-  *cw = k->rCw * PetscSqrtReal(dwu * dwu + dwv * dwv);
-  rhs = ta + *cw * (comp ? dwv : dwu) + F; /* ForcingDrag()'s water stress, with its magnitude kept */
-  if (s->advection) {                      /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
+  rhs = ta + FaceWaterStress(k->rCw, k->uw, k->vw, comp ? ob : xc, comp ? xc : ob, comp, cw) + F;
+  if (s->advection) { /* M (U dV/dx + V dV/dy) of Eq. 10 for the component, centred */
     Grid      g = m->grid;
     PetscReal u = comp ? ob : xc, v = comp ? xc : ob;
     PetscReal ddx = comp ? TangentJump(x, g, i, j, comp) : x[j][i + 1].u - x[j][i - 1].u;
@@ -120,8 +128,8 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
                                      const PetscReal *sn, const PetscReal *sxy, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
 {
   Grid            g  = m->grid;
-  const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj; /* the normal step, and the cell before the face */
-  const PetscReal dn = comp ? g->dy : g->dx, dt = comp ? g->dx : g->dy;
+  const PetscInt  ni = 1 - comp, nj = comp, ai = i - ni, aj = j - nj;       /* the normal step, and the cell before the face */
+  const PetscReal rn = comp ? g->rdy : g->rdx, rt = comp ? g->rdx : g->rdy; /* 1 / the normal and tangent spacings */
   const PetscReal xc = FaceComp(x, i, j, comp);
   PetscReal       cf[2];
 
@@ -143,13 +151,14 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
       return FaceMass(m, c, ai, aj, i, j) * FaceComp(xdot, i, j, comp) + FaceComp((FaceField **)F0, i, j, comp);
     FaceConstAt(m, c, W, Aw, T, comp, i, j, &k, &w);
     PetscReal    ob = FaceOther(x, i, j, comp);
-    PetscReal    F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) / dn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) / dt;
+    PetscReal    F  = (sn[WIDX(m, i, j)] - sn[WIDX(m, ai, aj)]) * rn + (sxy[WIDX(m, i + nj, j + ni)] - sxy[WIDX(m, i, j)]) * rt;
     FaceSwitches sw = FaceSwitchesOf(m);
     rhs             = FaceForces(m, &sw, &k, &w, x, xc, ob, F, comp, i, j, &cw);
     if (S) return -(rhs + FaceComp((FaceField **)S, i, j, comp)); /* the manufactured problem is steady */
     if (e) { /* an EVP subcycle: the rate from the step's start, and the relaxation's left side */
-      EVPFaceDiagonal(m, e, k.M, cw, comp, i, j);
-      return k.M * ((xc - FaceComp((FaceField **)e->un, i, j, comp)) * e->rdt) - rhs;
+      const PetscReal a = k.M * e->rdt;
+      EVPFaceDiagonal(m, e, a, cw, comp, i, j);
+      return a * (xc - FaceComp((FaceField **)e->un, i, j, comp)) - rhs;
     }
     return k.M * FaceComp(xdot, i, j, comp) - rhs;
   }
@@ -167,6 +176,17 @@ static void AEVPCornerAlpha(Momentum m, const DMDALocalInfo *info)
       for (PetscInt q = 0; q < n; q++) a = PetscMax(a, m->evp.alpha[WIDX(m, ci[q], cj[q])]);
       m->evp.alphaz[WIDX(m, i, j)] = a;
     }
+}
+
+/* A corner's shear stress times thickness, 2 (eta h) exy from the corner's mean eta h; in an EVP subcycle it relaxes the
+ * kept stress rxy by the factor r (1/alpha), otherwise it is written to sxy. */
+static inline void CornerStress(PetscReal etah, PetscReal exy, PetscBool relax, PetscReal r, PetscReal *rxy, PetscReal *sxy)
+{
+  const PetscReal v = 2.0 * etah * exy;
+  if (relax)
+    *rxy += (v - *rxy) * r;
+  else
+    *sxy = v;
 }
 
 /* The stresses times thickness the residual of the faces of info takes: the normal stresses at the cell centres of
@@ -205,25 +225,42 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
         etah[q] = 0.0;
       if (relax) { /* an EVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
         const PetscReal r = adaptive ? 1.0 / al[q] : ra;
-        sxx[q]            = rxx[q] += (a - rxx[q]) * r;
-        syy[q]            = ryy[q] += (b - ryy[q]) * r;
+        rxx[q] += (a - rxx[q]) * r;
+        ryy[q] += (b - ryy[q]) * r;
       } else
         sxx[q] = a, syy[q] = b;
     }
   if (adaptive) AEVPCornerAlpha(m, info);
-  /* corner shear stress times thickness, 2 (eta h) exy with eta h the mean of the cells at the corner */
-  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++)
-    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, nx + 1); i++) {
-      const PetscInt  q = KW(i, j);
-      const PetscReal v = 2.0 * CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j) * exy[q];
-      if (relax) {
-        const PetscReal r = adaptive ? 1.0 / alz[q] : ra;
-        sxy[q]            = rxy[q] += (v - rxy[q]) * r;
-      } else
-        sxy[q] = v;
+  /* corner shear stress times thickness, 2 (eta h) exy with eta h the mean of the cells at the corner: a row's corners
+   * with four cells, [i0, i1), sum them directly in CornerMeanAt()'s order, the others take CornerMeanAt() itself */
+  const PetscInt xs = info->xs, xe = PetscMin(info->xs + info->xm + 1, nx + 1);
+  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++) {
+    const PetscBool inner = (PetscBool)(j > 0 && j < ny);
+    const PetscInt  i0 = inner ? PetscMax(xs, 1) : xe, i1 = inner ? PetscMax(PetscMin(xe, nx), i0) : xe;
+    for (PetscInt i = xs; i < i0; i++) {
+      const PetscInt q = KW(i, j);
+      CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? 1.0 / alz[q] : ra, &rxy[q],
+                   &sxy[q]);
     }
+    for (PetscInt i = i0; i < i1; i++) {
+      const PetscInt q = KW(i, j);
+      PetscReal      s = etah[q - k.wxm - 1]; /* cells (i-1, j-1), (i, j-1), (i-1, j), (i, j) */
+      s += etah[q - k.wxm];
+      s += etah[q - 1];
+      s += etah[q];
+      CornerStress(s / 4, exy[q], relax, adaptive ? 1.0 / alz[q] : ra, &rxy[q], &sxy[q]);
+    }
+    for (PetscInt i = i1; i < xe; i++) {
+      const PetscInt q = KW(i, j);
+      CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? 1.0 / alz[q] : ra, &rxy[q],
+                   &sxy[q]);
+    }
+  }
 #undef KW
-  *sxx_out = sxx, *syy_out = syy, *sxy_out = sxy;
+  if (relax) /* the relaxed stresses themselves, in the same patch index, with no copy to write and read again */
+    *sxx_out = rxx, *syy_out = ryy, *sxy_out = rxy;
+  else
+    *sxx_out = sxx, *syy_out = syy, *sxy_out = sxy;
 }
 
 /* The residual of M dV/dt = tau_a + tau_w + F (+ Coriolis) at every face (FaceStresses(), FaceResidual()). */
@@ -263,18 +300,27 @@ PetscErrorCode MomentumFormIFunctionLocal(DMDALocalInfo *info, PetscReal t, Face
   PetscFunctionReturn(0);
 }
 
-/* An EVP step's FaceConstAt() at each owned face (u, then v, a node), which its hundreds of subcycles would otherwise
- * form again from the fields at every face; a face that is not sea holds a negative mass and takes FaceResidual()
- * itself. Only where the wind's stress does not depend on the ice (-wind_relative false) and with no advection terms:
- * elsewhere the subcycles take FaceResidual() at every face. */
+/* What an EVP subcycle's sea face keeps of a step: FaceResidual()'s terms regrouped by how they meet the iterate, so
+ * that R = a (U + fdt V_other) - c0 - tau_w(U) - F with a = M/dt, c0 = a U^n + the wind's stress + the tilt force, and
+ * the Coriolis term's a fdt V_other, fdt = -f dt at a U face and f dt at a V face (0 without Coriolis; EVPConst). A face
+ * that is not sea holds a < 0 and takes FaceResidual() itself. */
+typedef struct {
+  PetscReal a, c0, rCw, uw, vw;
+} EVPFaceConst;
+
+/* An EVP step's EVPFaceConst at each owned face (u, then v, a node), from FaceConstAt() and the step's start, which its
+ * hundreds of subcycles would otherwise form again from the fields at every face. Only where the wind's stress does not
+ * depend on the ice (-wind_relative false) and with no advection terms: elsewhere the subcycles take FaceResidual() at
+ * every face. */
 PetscErrorCode MomentumEVPFaces(Momentum m)
 {
   Grid                g  = m->grid;
   const ForcingTerms *fo = m->fterms;
   DMDALocalInfo       info;
   const CellField   **c;
-  const FaceField   **W = NULL, **Aw = NULL, **T = NULL;
-  FaceConst          *k;
+  const FaceField   **W = NULL, **Aw = NULL, **T = NULL, **un;
+  EVPFaceConst       *k;
+  const PetscReal     rdt = 1.0 / m->evp.dt;
 
   PetscFunctionBeginUser;
   m->evp.faces_ok = (PetscBool)(!fo->wind_relative && !m->opt.advection && m->expl.comp < 0 && !(m->mms && m->mms->S));
@@ -283,27 +329,37 @@ PetscErrorCode MomentumEVPFaces(Momentum m)
   if (!m->evp.faces) { /* two a node: u, then v */
     PetscCall(PetscMalloc1((size_t)2 * info.xm * info.ym, &k));
     m->evp.faces = k;
+    PetscCall(PetscMalloc1((size_t)info.xm * info.ym, &m->evp.seanode));
   }
-  k = (FaceConst *)m->evp.faces;
+  k = (EVPFaceConst *)m->evp.faces;
   PetscCall(DMDAVecGetArrayRead(g->dac, m->lcell, &c));
+  PetscCall(DMDAVecGetArrayRead(g->dau, m->evp.Un, &un));
   if (m->lwater) PetscCall(DMDAVecGetArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecGetArrayRead(g->dau, m->lair, &Aw));
   if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++)
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++)
       for (PetscInt comp = 0; comp < 2; comp++) {
-        FaceConst *f = &k[2 * ((j - info.ys) * info.xm + (i - info.xs)) + comp];
-        FaceWind   w;
-        PetscInt   ci[2], cj[2];
-        PetscReal  cf[2];
-        if (BoundaryRow(g, i, j, comp, ci, cj, cf))
-          f->M = -1.0; /* FaceResidual()'s boundary rows */
-        else
-          FaceConstAt(m, c, W, Aw, T, comp, i, j, f, &w);
+        EVPFaceConst *e = &k[2 * ((j - info.ys) * info.xm + (i - info.xs)) + comp];
+        FaceConst     f;
+        FaceWind      w;
+        PetscInt      ci[2], cj[2];
+        PetscReal     cf[2];
+        if (BoundaryRow(g, i, j, comp, ci, cj, cf)) {
+          e->a = -1.0; /* FaceResidual()'s boundary rows */
+          continue;
+        }
+        FaceConstAt(m, c, W, Aw, T, comp, i, j, &f, &w);
+        e->a   = f.M * rdt;
+        e->c0  = e->a * FaceComp((FaceField **)un, i, j, comp) + (f.ta + f.tilt);
+        e->rCw = f.rCw, e->uw = f.uw, e->vw = f.vw;
       }
+  for (PetscInt q = 0; q < info.xm * info.ym; q++)
+    m->evp.seanode[q] = (unsigned char)(k[2 * q].a >= 0.0 && k[2 * q + 1].a >= 0.0);
   if (m->lwater) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lwater, &W));
   if (m->lair) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->lair, &Aw));
   if (m->ltilt) PetscCall(DMDAVecRestoreArrayRead(g->dau, m->ltilt, &T));
+  PetscCall(DMDAVecRestoreArrayRead(g->dau, m->evp.Un, &un));
   PetscCall(DMDAVecRestoreArrayRead(g->dac, m->lcell, &c));
   PetscFunctionReturn(0);
 }
@@ -311,24 +367,25 @@ PetscErrorCode MomentumEVPFaces(Momentum m)
 /* What an EVP subcycle's faces read besides the fields, copied out of the solver so that they stay in registers: the
  * stores into the velocity could otherwise alias them, and the compiler would load them again at every face. */
 typedef struct {
-  PetscReal    dx, dy, rdt, dt, beta1; /* the spacings, 1/dt and dt, mEVP's beta + 1 */
-  FaceSwitches s;
-  PetscInt     wxs, wys, wxm; /* WIDX() */
+  PetscReal rdx, rdy, beta1; /* 1 / the spacings, mEVP's beta + 1 */
+  PetscReal fdt[2];          /* the Coriolis term's f dt at a U and a V face (EVPFaceConst) */
+  PetscInt  wxs, wys, wxm;   /* WIDX() */
 } EVPConst;
 
-/* FaceResidual()'s EVP form at a sea face from the step's constants f (MomentumEVPFaces()), given the face's velocity
- * xc, the other component's four-face mean ob and the stress divergence F, and the new velocity. */
-static inline PetscReal EVPFaceVelocity(Momentum m, const EVPConst *k, PetscReal xc, PetscReal ob, PetscReal F, PetscReal un,
-                                        const FaceConst *f, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
+/* The new velocity at a sea face from the step's constants f, given the face's velocity xc, the other component's
+ * four-face mean ob and the stress divergence F: FaceResidual()'s EVP form, regrouped (EVPFaceConst). */
+static inline PetscReal EVPFaceVelocity(Momentum m, const EVPConst *k, PetscReal xc, PetscReal ob, PetscReal F,
+                                        const EVPFaceConst *f, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
 {
-  PetscReal cw, d, rhs = FaceForces(m, &k->s, f, NULL, NULL, xc, ob, F, comp, i, j, &cw); /* no wind relative, no advection */
+  PetscReal       cw, d;
+  const PetscReal tw = FaceWaterStress(f->rCw, f->uw, f->vw, comp ? ob : xc, comp ? xc : ob, comp, &cw);
 
   if (e->adaptive) {
-    EVPFaceDiagonal(m, e, f->M, cw, comp, i, j);
+    EVPFaceDiagonal(m, e, f->a, cw, comp, i, j);
     d = e->d;
   } else
-    d = k->beta1 * f->M / k->dt + cw;
-  return xc - (f->M * ((xc - un) * k->rdt) - rhs) / d;
+    d = f->a * k->beta1 + cw; /* EVPFaceDiagonal()'s form */
+  return xc - (f->a * (xc + k->fdt[comp] * ob) - f->c0 - tw - F) / d;
 }
 
 /* A node's two faces of an EVP subcycle by FaceResidual() itself: a face that is not sea, or a step whose constants do
@@ -374,28 +431,31 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   if (m->ltilt) PetscCall(DMDAVecGetArrayRead(g->dau, m->ltilt, &T));
   m->evp.relax = PETSC_TRUE;
   FaceStresses(m, &info, c, x, &sxx, &syy, &sxy);
-  m->evp.relax     = PETSC_FALSE;
-  const EVPConst k = {g->dx,        g->dy,        e.rdt,       m->evp.dt, m->opt.evp_beta + 1, FaceSwitchesOf(m),
-                      m->patch.wxs, m->patch.wys, m->patch.wxm};
+  m->evp.relax        = PETSC_FALSE;
+  const PetscReal fdt = m->fterms->coriolis ? m->fterms->f * m->evp.dt : 0.0;
+  const EVPConst  k   = {g->rdx, g->rdy, m->opt.evp_beta + 1, {-fdt, fdt}, m->patch.wxs, m->patch.wys, m->patch.wxm};
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++) {
     /* the row's pointers and index, which the stores into the new velocity could otherwise make the compiler load again
      * at every face */
-    const FaceField *xs_ = x[j - 1], *x0 = x[j], *xn = x[j + 1], *u0 = e.un[j];
-    FaceField       *out = u[j];
-    const PetscInt   kr  = (j - k.wys) * k.wxm - k.wxs; /* WIDX(m, i, j) = kr + i */
-    const FaceConst *fr  = m->evp.faces_ok ? (const FaceConst *)m->evp.faces + 2 * (j - info.ys) * info.xm : NULL;
+    const FaceField    *xs_ = x[j - 1], *x0 = x[j], *xn = x[j + 1];
+    FaceField          *out  = u[j];
+    const PetscInt      kr   = (j - k.wys) * k.wxm - k.wxs; /* WIDX(m, i, j) = kr + i */
+    const PetscReal    *sxx0 = sxx + kr, *syy0 = syy + kr, *syym = syy + kr - k.wxm, *sxy0 = sxy + kr, *sxyn = sxy + kr + k.wxm;
+    const EVPFaceConst *fr =
+        m->evp.faces_ok ? (const EVPFaceConst *)m->evp.faces + 2 * (j - info.ys) * info.xm - 2 * info.xs : NULL;
+    const unsigned char *sea = m->evp.faces_ok ? m->evp.seanode + (j - info.ys) * info.xm - info.xs : NULL;
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
-      const FaceConst *f = fr ? fr + 2 * (i - info.xs) : NULL;
-      if (f && f[0].M >= 0.0 && f[1].M >= 0.0) { /* both sea faces, from the step's constants: FaceResidual()'s reads */
-        const PetscReal obu = 0.25 * (x0[i - 1].v + x0[i].v + xn[i - 1].v + xn[i].v); /* OtherNodes' order */
-        const PetscReal obv = 0.25 * (xs_[i].u + xs_[i + 1].u + x0[i].u + x0[i + 1].u);
-        const PetscReal Fu  = (sxx[kr + i] - sxx[kr + i - 1]) / k.dx + (sxy[kr + k.wxm + i] - sxy[kr + i]) / k.dy;
-        const PetscReal Fv  = (syy[kr + i] - syy[kr - k.wxm + i]) / k.dy + (sxy[kr + i + 1] - sxy[kr + i]) / k.dx;
-        const PetscReal xu = x0[i].u, xv = x0[i].v, unu = u0[i].u, unv = u0[i].v;
-        out[i].u  = EVPFaceVelocity(m, &k, xu, obu, Fu, unu, f, 0, i, j, &e);
-        alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
-        out[i].v  = EVPFaceVelocity(m, &k, xv, obv, Fv, unv, f + 1, 1, i, j, &e);
-        alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+      if (sea && sea[i]) { /* both sea faces, from the step's constants */
+        const EVPFaceConst *f   = fr + 2 * i;
+        const PetscReal     obu = 0.25 * (x0[i - 1].v + x0[i].v + xn[i - 1].v + xn[i].v); /* OtherNodes' order */
+        const PetscReal     obv = 0.25 * (xs_[i].u + xs_[i + 1].u + x0[i].u + x0[i + 1].u);
+        const PetscReal     Fu  = (sxx0[i] - sxx0[i - 1]) * k.rdx + (sxyn[i] - sxy0[i]) * k.rdy;
+        const PetscReal     Fv  = (syy0[i] - syym[i]) * k.rdy + (sxy0[i + 1] - sxy0[i]) * k.rdx;
+        const PetscReal     xu = x0[i].u, xv = x0[i].v;
+        out[i].u = EVPFaceVelocity(m, &k, xu, obu, Fu, f, 0, i, j, &e);
+        if (e.adaptive) alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+        out[i].v = EVPFaceVelocity(m, &k, xv, obv, Fv, f + 1, 1, i, j, &e);
+        if (e.adaptive) alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
         continue;
       }
       EVPNode(m, c, x, u, W, Aw, T, sxx, syy, sxy, i, j, &e, &alpha_max, &beta_max);

@@ -55,7 +55,7 @@ PetscErrorCode MomentumForceScales(Momentum m, PetscReal *drive, PetscReal *term
          * strength's P h/2, which bounds every stress of the cell (viscous ones included) */
         for (PetscInt k = 0; k < 2; k++) {
           const CellField *e = k ? b : a;
-          PetscReal        h = e->M / m->rheo->rho_i, zeta, eta, Ps, sxx, syy;
+          PetscReal        h = e->M * m->rheo->rrho_i, zeta, eta, Ps, sxx, syy;
           if (h <= 0) continue;
           RheologyViscosity(m->rheo, e->P, 0, 0, 0, &zeta, &eta, &Ps);
           RheologyNormalStress(zeta, eta, Ps, 0, 0, &sxx, &syy);

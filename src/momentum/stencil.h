@@ -95,7 +95,7 @@ static inline PetscReal CornerJumpValue(FaceField **x, const CornerJump *J, Pets
 static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid g)
 {
   CornerJump Ju = CornerJumpOf(g, i, j, 0), Jv = CornerJumpOf(g, i, j, 1);
-  return 0.5 * (CornerJumpValue(x, &Ju, 0) / g->dy + CornerJumpValue(x, &Jv, 1) / g->dx);
+  return 0.5 * (CornerJumpValue(x, &Ju, 0) * g->rdy + CornerJumpValue(x, &Jv, 1) * g->rdx);
 }
 
 /* The shear rate at the corners of the cells [cxs, cxe) x [cys, cye), into the patch array exy: each corner once,
@@ -103,7 +103,7 @@ static inline PetscReal CornerShear(FaceField **x, PetscInt i, PetscInt j, Grid 
 static inline void CornerShearRates(Momentum m, FaceField **x, PetscInt cxs, PetscInt cxe, PetscInt cys, PetscInt cye,
                                     PetscReal *exy)
 {
-  const PetscReal      dx = m->grid->dx, dy = m->grid->dy; /* copies: the stores into exy could alias the solver's */
+  const PetscReal      rdx = m->grid->rdx, rdy = m->grid->rdy; /* copies: the stores into exy could alias the solver's */
   const PetscInt       wxs = m->patch.wxs, wys = m->patch.wys, wxm = m->patch.wxm;
   const unsigned char *plain = m->patch.plain;
   Grid                 g     = m->grid;
@@ -112,7 +112,7 @@ static inline void CornerShearRates(Momentum m, FaceField **x, PetscInt cxs, Pet
     for (PetscInt i = cxs; i <= cxe; i++) {
       const PetscInt k = (j - wys) * wxm + (i - wxs);
       exy[k]           = plain[k] /* CornerShear() of CornerJumpOf()'s plain case, as it sums */
-                             ? 0.5 * ((x[j][i].u - x[j - 1][i].u) / dy + (x[j][i].v - x[j][i - 1].v) / dx)
+                             ? 0.5 * ((x[j][i].u - x[j - 1][i].u) * rdy + (x[j][i].v - x[j][i - 1].v) * rdx)
                              : CornerShear(x, i, j, g);
     }
 }
@@ -264,12 +264,12 @@ static inline void FaceDrag(Momentum m, PetscReal Na, PetscReal Nb, PetscReal *r
  * the rheology. A local copy stays in registers across the loop's stores, which could otherwise alias the solver's. */
 typedef struct {
   PetscInt  wxs, wys, wxm;
-  PetscReal dx, dy;
+  PetscReal rdx, rdy; /* 1/dx, 1/dy */
   Rheology  rh;
 } CellConsts;
 static inline CellConsts CellConstsOf(Momentum m)
 {
-  CellConsts k = {m->patch.wxs, m->patch.wys, m->patch.wxm, m->grid->dx, m->grid->dy, *m->rheo};
+  CellConsts k = {m->patch.wxs, m->patch.wys, m->patch.wxm, m->grid->rdx, m->grid->rdy, *m->rheo};
   return k;
 }
 
@@ -280,9 +280,9 @@ static inline void CellRheologyK(const CellConsts *k, const CellField **c, FaceF
                                  PetscReal *h)
 {
   PetscReal s2 = 0;
-  *h           = c[j][i].M / k->rh.rho_i;
-  *exx         = (x[j][i + 1].u - x[j][i].u) / k->dx;
-  *eyy         = (x[j + 1][i].v - x[j][i].v) / k->dy;
+  *h           = c[j][i].M * k->rh.rrho_i;
+  *exx         = (x[j][i + 1].u - x[j][i].u) * k->rdx;
+  *eyy         = (x[j + 1][i].v - x[j][i].v) * k->rdy;
   if (*h <= 0.0) {
     *zeta = *eta = *Ps = 0.0;
     return;
@@ -329,8 +329,8 @@ static inline PetscReal AEVPCellAlpha(Momentum m, const CellField **c, PetscInt 
  * (i, j), (i+1, j), (i, j+1), (i+1, j+1). */
 static inline void CellStrain(Momentum m, FaceField **x, const PetscReal *exy, PetscInt i, PetscInt j, PetscReal e[6])
 {
-  e[0] = (x[j][i + 1].u - x[j][i].u) / m->grid->dx;
-  e[1] = (x[j + 1][i].v - x[j][i].v) / m->grid->dy;
+  e[0] = (x[j][i + 1].u - x[j][i].u) * m->grid->rdx;
+  e[1] = (x[j + 1][i].v - x[j][i].v) * m->grid->rdy;
   for (PetscInt q = 0; q < 4; q++) e[2 + q] = exy[WIDX(m, i + (q & 1), j + (q >> 1))];
 }
 
