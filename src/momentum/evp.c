@@ -13,7 +13,7 @@ PetscErrorCode MomentumEVPSetUp(Momentum m)
 
   PetscFunctionBeginUser;
   PetscCall(PetscCalloc3(n, &m->evp.sxx, n, &m->evp.syy, n, &m->evp.sxy)); /* the ice starts unstressed */
-  if (m->opt.solver == SOLVER_AEVP) PetscCall(PetscCalloc2(n, &m->evp.alpha, n, &m->evp.alphaz));
+  if (m->opt.solver == SOLVER_AEVP) PetscCall(PetscCalloc3(n, &m->evp.alpha, n, &m->evp.ralpha, n, &m->evp.ralphaz));
   PetscCall(VecDuplicate(m->U, &m->evp.Un));
   PetscCall(VecDuplicate(m->U, &m->evp.Udot));
   PetscCall(VecDuplicate(m->U, &m->evp.R));
@@ -28,7 +28,7 @@ PetscErrorCode MomentumEVPDestroy(Momentum m)
   PetscCall(DMDestroy(&m->evp.dacs));
   PetscCall(DMDestroy(&m->evp.dauc));
   PetscCall(PetscFree3(m->evp.sxx, m->evp.syy, m->evp.sxy));
-  PetscCall(PetscFree2(m->evp.alpha, m->evp.alphaz));
+  PetscCall(PetscFree3(m->evp.alpha, m->evp.ralpha, m->evp.ralphaz));
   PetscCall(PetscFree(m->evp.faces));
   PetscCall(PetscFree(m->evp.seanode));
   PetscCall(VecDestroy(&m->evp.Un));

@@ -78,15 +78,16 @@ struct _n_Momentum {
     PetscBool  relax;           /* the residual relaxes its stresses toward these (during a subcycle only) */
     PetscReal *sxx, *syy, *sxy; /* over the patch's cells and corners (WIDX()), sigma h */
     Vec        Un, Udot, R;
-    DM         dacs, dauc;       /* the checkpoint's layouts of the relaxed stress: cells (sxx, syy) and corners (sxy) */
-    Vec        gcells, gcorners; /* and its global vectors, made at the first checkpoint */
-    PetscReal  vp_res_max;       /* the largest implicit VP residual of a step's final iterate over the step's drive */
-    PetscReal  vp_res_last;      /* and the last step's */
-    PetscReal *alpha, *alphaz;   /* aevp: each cell's and corner's alpha (= beta) at the current subcycle (WIDX()) */
-    PetscReal  dt;               /* the step the subcycles relax toward */
-    PetscReal  alpha_max;        /* aevp: the largest alpha of the run (the viscous bound's) */
-    PetscReal  beta_max;         /* and the largest beta, the drag's bound included */
-    PetscInt   steps_far;        /* steps whose final iterate's VP residual exceeds the step's drive */
+    DM         dacs, dauc;               /* the checkpoint's layouts of the relaxed stress: cells (sxx, syy) and corners (sxy) */
+    Vec        gcells, gcorners;         /* and its global vectors, made at the first checkpoint */
+    PetscReal  vp_res_max;               /* the largest implicit VP residual of a step's final iterate over the step's drive */
+    PetscReal  vp_res_last;              /* and the last step's */
+    PetscReal *alpha, *ralpha, *ralphaz; /* aevp: each cell's alpha (= beta) at the current subcycle, its 1/alpha, and each
+                                          corner's 1/alpha (WIDX()) */
+    PetscReal  dt;                       /* the step the subcycles relax toward */
+    PetscReal  alpha_max;                /* aevp: the largest alpha of the run (the viscous bound's) */
+    PetscReal  beta_max;                 /* and the largest beta, the drag's bound included */
+    PetscInt   steps_far;                /* steps whose final iterate's VP residual exceeds the step's drive */
     void *faces; /* a step's constants at each owned face (EVPFaceConst, residual.c: u then v a node), made at its first use */
     unsigned char *seanode;  /* per owned node: both its faces are sea, and the subcycle takes them from faces */
     PetscBool      faces_ok; /* they hold for this step: its subcycles read them in place of the fields */

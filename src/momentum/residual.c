@@ -19,21 +19,25 @@ typedef struct {
  * set, and of the drag's bound c_w dt / M: with c_w on the left side alone, a face whose mass is small beside c_w dt (open
  * water's light skin, floored at -momentum_mass_min) would swing between two speeds about the free drift, never
  * settling (the relaxation's factor tends to -1); from that beta on, the factor lies in [0, 1). */
+static inline PetscReal AEVPFaceDiagonal(EVPFace *e, PetscReal alpha, PetscReal a, PetscReal cw)
+{
+  const PetscReal beta = PetscMax(alpha, cw / a); /* alpha: the larger of the face's cells' and -momentum_aevp_alpha_min */
+
+  e->alpha = alpha, e->beta = beta;
+  return a * (beta + 1) + cw;
+}
 static inline void EVPFaceDiagonal(Momentum m, EVPFace *e, PetscReal a, PetscReal cw, PetscInt comp, PetscInt i, PetscInt j)
 {
   Grid           g  = m->grid;
   const PetscInt ni = 1 - comp, nj = comp;
-  PetscReal      beta = m->opt.evp_beta;
 
   if (e->adaptive) {
-    beta = m->opt.aevp_alpha_min;
-    if (i - ni >= 0 && j - nj >= 0) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i - ni, j - nj)]);
-    if (i < g->nx && j < g->ny) beta = PetscMax(beta, m->evp.alpha[WIDX(m, i, j)]);
-    e->alpha = beta;
-    beta     = PetscMax(beta, cw / a);
-    e->beta  = beta;
-  }
-  e->d = a * (beta + 1) + cw;
+    PetscReal alpha = m->opt.aevp_alpha_min;
+    if (i - ni >= 0 && j - nj >= 0) alpha = PetscMax(alpha, m->evp.alpha[WIDX(m, i - ni, j - nj)]);
+    if (i < g->nx && j < g->ny) alpha = PetscMax(alpha, m->evp.alpha[WIDX(m, i, j)]);
+    e->d = AEVPFaceDiagonal(e, alpha, a, cw);
+  } else
+    e->d = a * (m->opt.evp_beta + 1) + cw;
 }
 
 /* A face's terms that do not move with the iterate: its mass, the water's drag coefficient and velocity there, the
@@ -164,18 +168,35 @@ static inline PetscReal FaceResidual(Momentum m, const CellField **c, FaceField 
   }
 }
 
-/* aEVP's alpha at a corner: the largest of its cells' (the stable side of their bounds). */
+/* aEVP's 1/alpha at a corner: that of the largest of its cells' alphas (the stable side of their bounds), taken as the
+ * least of their 1/alpha, which is the same number (1/x rounds monotonically), without a division a corner. */
 static void AEVPCornerAlpha(Momentum m, const DMDALocalInfo *info)
 {
-  Grid g = m->grid;
+  Grid            g   = m->grid;
+  const PetscInt  wxs = m->patch.wxs, wys = m->patch.wys, wxm = m->patch.wxm, nx = g->nx, ny = g->ny;
+  const PetscReal r0 = 1.0 / m->opt.aevp_alpha_min, *ral = m->evp.ralpha;
+  PetscReal      *rz = m->evp.ralphaz;
 
-  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, g->ny + 1); j++)
-    for (PetscInt i = info->xs; i < PetscMin(info->xs + info->xm + 1, g->nx + 1); i++) {
-      PetscReal a = m->opt.aevp_alpha_min;
-      PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
-      for (PetscInt q = 0; q < n; q++) a = PetscMax(a, m->evp.alpha[WIDX(m, ci[q], cj[q])]);
-      m->evp.alphaz[WIDX(m, i, j)] = a;
+  const PetscInt xs = info->xs, xe = PetscMin(info->xs + info->xm + 1, nx + 1);
+
+  for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++) {
+    const PetscBool inner = (PetscBool)(j > 0 && j < ny); /* the row's corners [i0, i1) have four cells */
+    const PetscInt  i0 = inner ? PetscMax(xs, 1) : xe, i1 = inner ? PetscMax(PetscMin(xe, nx), i0) : xe;
+    for (PetscInt i = i0; i < i1; i++) {
+      const PetscInt q = (j - wys) * wxm + (i - wxs);
+      PetscReal      r = r0;
+      r = PetscMin(r, ral[q - wxm - 1]), r = PetscMin(r, ral[q - wxm]);
+      r = PetscMin(r, ral[q - 1]), r = PetscMin(r, ral[q]);
+      rz[q] = r;
     }
+    for (PetscInt e = 0; e < 2; e++) /* the edge corners, [xs, i0) and [i1, xe) */
+      for (PetscInt i = e ? i1 : xs; i < (e ? xe : i0); i++) {
+        PetscReal r = r0;
+        PetscInt  ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
+        for (PetscInt c = 0; c < n; c++) r = PetscMin(r, ral[(cj[c] - wys) * wxm + (ci[c] - wxs)]);
+        rz[(j - wys) * wxm + (i - wxs)] = r;
+      }
+  }
 }
 
 /* A corner's shear stress times thickness, 2 (eta h) exy from the corner's mean eta h; in an EVP subcycle it relaxes the
@@ -206,9 +227,10 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
   const PetscBool  adaptive = (PetscBool)(m->evp.relax && m->opt.solver == SOLVER_AEVP);
 
 #define KW(i, j) (((j)-k.wys) * k.wxm + ((i)-k.wxs)) /* WIDX() from the copies */
-  const PetscBool relax = m->evp.relax;
-  const PetscReal ra    = relax ? 1.0 / m->opt.evp_alpha : 0.0;
-  PetscReal      *rxx = m->evp.sxx, *ryy = m->evp.syy, *rxy = m->evp.sxy, *al = m->evp.alpha, *alz = m->evp.alphaz;
+  const PetscBool  relax = m->evp.relax;
+  const PetscReal  ra    = relax ? 1.0 / m->opt.evp_alpha : 0.0;
+  PetscReal       *rxx = m->evp.sxx, *ryy = m->evp.syy, *rxy = m->evp.sxy, *al = m->evp.alpha, *ral = m->evp.ralpha;
+  const PetscReal *ralz = m->evp.ralphaz;
 
   CornerShearRates(m, x, cxs, cxe, cys, cye, exy);
   for (PetscInt j = cys; j < cye; j++)
@@ -224,7 +246,7 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
       } else
         etah[q] = 0.0;
       if (relax) { /* an EVP subcycle (evp.c): the stresses relax toward these, and the residual takes the relaxed */
-        const PetscReal r = adaptive ? 1.0 / al[q] : ra;
+        const PetscReal r = adaptive ? (ral[q] = 1.0 / al[q]) : ra;
         rxx[q] += (a - rxx[q]) * r;
         ryy[q] += (b - ryy[q]) * r;
       } else
@@ -239,8 +261,7 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
     const PetscInt  i0 = inner ? PetscMax(xs, 1) : xe, i1 = inner ? PetscMax(PetscMin(xe, nx), i0) : xe;
     for (PetscInt i = xs; i < i0; i++) {
       const PetscInt q = KW(i, j);
-      CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? 1.0 / alz[q] : ra, &rxy[q],
-                   &sxy[q]);
+      CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? ralz[q] : ra, &rxy[q], &sxy[q]);
     }
     for (PetscInt i = i0; i < i1; i++) {
       const PetscInt q = KW(i, j);
@@ -248,12 +269,11 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
       s += etah[q - k.wxm];
       s += etah[q - 1];
       s += etah[q];
-      CornerStress(s / 4, exy[q], relax, adaptive ? 1.0 / alz[q] : ra, &rxy[q], &sxy[q]);
+      CornerStress(s / 4, exy[q], relax, adaptive ? ralz[q] : ra, &rxy[q], &sxy[q]);
     }
     for (PetscInt i = i1; i < xe; i++) {
       const PetscInt q = KW(i, j);
-      CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? 1.0 / alz[q] : ra, &rxy[q],
-                   &sxy[q]);
+      CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? ralz[q] : ra, &rxy[q], &sxy[q]);
     }
   }
 #undef KW
@@ -368,22 +388,22 @@ PetscErrorCode MomentumEVPFaces(Momentum m)
  * stores into the velocity could otherwise alias them, and the compiler would load them again at every face. */
 typedef struct {
   PetscReal rdx, rdy, beta1; /* 1 / the spacings, mEVP's beta + 1 */
+  PetscReal amin;            /* aEVP's -momentum_aevp_alpha_min */
   PetscReal fdt[2];          /* the Coriolis term's f dt at a U and a V face (EVPFaceConst) */
   PetscInt  wxs, wys, wxm;   /* WIDX() */
 } EVPConst;
 
 /* The new velocity at a sea face from the step's constants f, given the face's velocity xc, the other component's
  * four-face mean ob and the stress divergence F: FaceResidual()'s EVP form, regrouped (EVPFaceConst). */
-static inline PetscReal EVPFaceVelocity(Momentum m, const EVPConst *k, PetscReal xc, PetscReal ob, PetscReal F,
-                                        const EVPFaceConst *f, PetscInt comp, PetscInt i, PetscInt j, EVPFace *e)
+static inline PetscReal EVPFaceVelocity(const EVPConst *k, PetscReal xc, PetscReal ob, PetscReal F, const EVPFaceConst *f,
+                                        PetscInt comp, PetscReal alpha, EVPFace *e)
 {
   PetscReal       cw, d;
   const PetscReal tw = FaceWaterStress(f->rCw, f->uw, f->vw, comp ? ob : xc, comp ? xc : ob, comp, &cw);
 
-  if (e->adaptive) {
-    EVPFaceDiagonal(m, e, f->a, cw, comp, i, j);
-    d = e->d;
-  } else
+  if (e->adaptive) /* alpha: the larger of the face's two cells' */
+    d = AEVPFaceDiagonal(e, alpha, f->a, cw);
+  else
     d = f->a * k->beta1 + cw; /* EVPFaceDiagonal()'s form */
   return xc - (f->a * (xc + k->fdt[comp] * ob) - f->c0 - tw - F) / d;
 }
@@ -433,7 +453,8 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
   FaceStresses(m, &info, c, x, &sxx, &syy, &sxy);
   m->evp.relax        = PETSC_FALSE;
   const PetscReal fdt = m->fterms->coriolis ? m->fterms->f * m->evp.dt : 0.0;
-  const EVPConst  k   = {g->rdx, g->rdy, m->opt.evp_beta + 1, {-fdt, fdt}, m->patch.wxs, m->patch.wys, m->patch.wxm};
+  const EVPConst  k   = {g->rdx,      g->rdy,       m->opt.evp_beta + 1, m->opt.aevp_alpha_min,
+                         {-fdt, fdt}, m->patch.wxs, m->patch.wys,        m->patch.wxm};
   for (PetscInt j = info.ys; j < info.ys + info.ym; j++) {
     /* the row's pointers and index, which the stores into the new velocity could otherwise make the compiler load again
      * at every face */
@@ -444,6 +465,7 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
     const EVPFaceConst *fr =
         m->evp.faces_ok ? (const EVPFaceConst *)m->evp.faces + 2 * (j - info.ys) * info.xm - 2 * info.xs : NULL;
     const unsigned char *sea = m->evp.faces_ok ? m->evp.seanode + (j - info.ys) * info.xm - info.xs : NULL;
+    const PetscReal     *al0 = e.adaptive ? m->evp.alpha + kr : NULL, *alm = e.adaptive ? al0 - k.wxm : NULL; /* cells */
     for (PetscInt i = info.xs; i < info.xs + info.xm; i++) {
       if (sea && sea[i]) { /* both sea faces, from the step's constants */
         const EVPFaceConst *f   = fr + 2 * i;
@@ -452,10 +474,16 @@ PetscErrorCode MomentumEVPSubcycle(Momentum m, Vec U)
         const PetscReal     Fu  = (sxx0[i] - sxx0[i - 1]) * k.rdx + (sxyn[i] - sxy0[i]) * k.rdy;
         const PetscReal     Fv  = (syy0[i] - syym[i]) * k.rdy + (sxy0[i + 1] - sxy0[i]) * k.rdx;
         const PetscReal     xu = x0[i].u, xv = x0[i].v;
-        out[i].u = EVPFaceVelocity(m, &k, xu, obu, Fu, f, 0, i, j, &e);
-        if (e.adaptive) alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
-        out[i].v = EVPFaceVelocity(m, &k, xv, obv, Fv, f + 1, 1, i, j, &e);
-        if (e.adaptive) alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+        if (e.adaptive) { /* the faces' cells' alpha as EVPFaceDiagonal() takes them: U (i-1, j), (i, j); V (i, j-1), (i, j) */
+          const PetscReal au = PetscMax(PetscMax(k.amin, al0[i - 1]), al0[i]), av = PetscMax(PetscMax(k.amin, alm[i]), al0[i]);
+          out[i].u  = EVPFaceVelocity(&k, xu, obu, Fu, f, 0, au, &e);
+          alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+          out[i].v  = EVPFaceVelocity(&k, xv, obv, Fv, f + 1, 1, av, &e);
+          alpha_max = PetscMax(alpha_max, e.alpha), beta_max = PetscMax(beta_max, e.beta);
+        } else {
+          out[i].u = EVPFaceVelocity(&k, xu, obu, Fu, f, 0, 0.0, &e);
+          out[i].v = EVPFaceVelocity(&k, xv, obv, Fv, f + 1, 1, 0.0, &e);
+        }
         continue;
       }
       EVPNode(m, c, x, u, W, Aw, T, sxx, syy, sxy, i, j, &e, &alpha_max, &beta_max);
