@@ -180,8 +180,8 @@ static void AEVPCornerAlpha(Momentum m, const DMDALocalInfo *info)
   const PetscInt xs = info->xs, xe = PetscMin(info->xs + info->xm + 1, nx + 1);
 
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++) {
-    const PetscBool inner = (PetscBool)(j > 0 && j < ny); /* the row's corners [i0, i1) have four cells */
-    const PetscInt  i0 = inner ? PetscMax(xs, 1) : xe, i1 = inner ? PetscMax(PetscMin(xe, nx), i0) : xe;
+    PetscInt i0, i1; /* the row's corners with four cells */
+    CornerRowInner(g, j, xs, xe, &i0, &i1);
     for (PetscInt i = i0; i < i1; i++) {
       const PetscInt q = (j - wys) * wxm + (i - wxs);
       PetscReal      r = r0;
@@ -254,22 +254,18 @@ static void FaceStresses(Momentum m, const DMDALocalInfo *info, const CellField 
     }
   if (adaptive) AEVPCornerAlpha(m, info);
   /* corner shear stress times thickness, 2 (eta h) exy with eta h the mean of the cells at the corner: a row's corners
-   * with four cells, [i0, i1), sum them directly in CornerMeanAt()'s order, the others take CornerMeanAt() itself */
+   * with four cells, [i0, i1), in a loop apart from its edge corners, which take CornerMeanAt()'s cell list */
   const PetscInt xs = info->xs, xe = PetscMin(info->xs + info->xm + 1, nx + 1);
   for (PetscInt j = info->ys; j < PetscMin(info->ys + info->ym + 1, ny + 1); j++) {
-    const PetscBool inner = (PetscBool)(j > 0 && j < ny);
-    const PetscInt  i0 = inner ? PetscMax(xs, 1) : xe, i1 = inner ? PetscMax(PetscMin(xe, nx), i0) : xe;
+    PetscInt i0, i1;
+    CornerRowInner(g, j, xs, xe, &i0, &i1);
     for (PetscInt i = xs; i < i0; i++) {
       const PetscInt q = KW(i, j);
       CornerStress(CornerMeanAt(g, k.wxs, k.wys, k.wxm, etah, i, j), exy[q], relax, adaptive ? ralz[q] : ra, &rxy[q], &sxy[q]);
     }
     for (PetscInt i = i0; i < i1; i++) {
       const PetscInt q = KW(i, j);
-      PetscReal      s = etah[q - k.wxm - 1]; /* cells (i-1, j-1), (i, j-1), (i-1, j), (i, j) */
-      s += etah[q - k.wxm];
-      s += etah[q - 1];
-      s += etah[q];
-      CornerStress(s / 4, exy[q], relax, adaptive ? ralz[q] : ra, &rxy[q], &sxy[q]);
+      CornerStress(CornerMean4(etah, q, k.wxm), exy[q], relax, adaptive ? ralz[q] : ra, &rxy[q], &sxy[q]);
     }
     for (PetscInt i = i1; i < xe; i++) {
       const PetscInt q = KW(i, j);

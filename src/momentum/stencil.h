@@ -130,6 +130,26 @@ static inline PetscInt CornerCells(Grid g, PetscInt i, PetscInt j, PetscInt ci[4
   return n;
 }
 
+/* The corners [*i0, *i1) of the owned corners [xs, xe) of row j that have four cells (the others are on the grid's
+ * edge), so that a loop can take those apart from the general CornerCells() list. */
+static inline void CornerRowInner(Grid g, PetscInt j, PetscInt xs, PetscInt xe, PetscInt *i0, PetscInt *i1)
+{
+  const PetscBool inner = (PetscBool)(j > 0 && j < g->ny);
+  *i0                   = inner ? PetscMax(xs, 1) : xe;
+  *i1                   = inner ? PetscMax(PetscMin(xe, g->nx), *i0) : xe;
+}
+
+/* The mean of a cell quantity over the four cells of a corner inside the grid, at patch index q (WIDX(): cells and
+ * corners share it), in CornerCells()' order and sum. */
+static inline PetscReal CornerMean4(const PetscReal *cell, PetscInt q, PetscInt wxm)
+{
+  PetscReal s = cell[q - wxm - 1]; /* cells (i-1, j-1), (i, j-1), (i-1, j), (i, j) */
+  s += cell[q - wxm];
+  s += cell[q - 1];
+  s += cell[q];
+  return s / 4;
+}
+
 /* The mean of a cell quantity over the cells that touch corner (i, j), 0 where none does: the viscosity of the
  * corner's shear stress. The patch index (WIDX()) comes as copies, which stay in registers across a loop's stores. */
 static inline PetscReal CornerMeanAt(Grid g, PetscInt wxs, PetscInt wys, PetscInt wxm, const PetscReal *cell, PetscInt i,
@@ -137,13 +157,7 @@ static inline PetscReal CornerMeanAt(Grid g, PetscInt wxs, PetscInt wys, PetscIn
 {
 #define CW(i, j) (((j)-wys) * wxm + ((i)-wxs))
   PetscReal s = 0;
-  if (i > 0 && i < g->nx && j > 0 && j < g->ny) { /* CornerCells()' four, in its order and sum: an EVP subcycle's hot path */
-    s += cell[CW(i - 1, j - 1)];
-    s += cell[CW(i, j - 1)];
-    s += cell[CW(i - 1, j)];
-    s += cell[CW(i, j)];
-    return s / 4;
-  }
+  if (i > 0 && i < g->nx && j > 0 && j < g->ny) return CornerMean4(cell, CW(i, j), wxm);
   PetscInt ci[4], cj[4], n = CornerCells(g, i, j, ci, cj);
   for (PetscInt q = 0; q < n; q++) s += cell[CW(ci[q], cj[q])];
   return n ? s / n : 0.0;
