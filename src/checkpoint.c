@@ -16,7 +16,7 @@
 #include "options.h"
 
 #define CHECKPOINT_FORMAT                                                                                                        \
-  4 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH; 4: the run's peaks and wall time, the writing run's output prefix */
+  5 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH; 4: the run's peaks and wall time, the writing run's output prefix; 5: an EVP run's steps (evp_steps_recorded, evp_steps) */
 
 /* A checkpoint that writes only when asked: for a run given none that is interrupted, and the base of the others. */
 /* The prefix as an absolute path, its folder resolved (links, "..") where it exists: two spellings of one prefix compare
@@ -309,10 +309,13 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
   PetscCall(PetscObjectSetName((PetscObject)U, "U"));
   PetscCall(VecView(U, h5));
   {
-    Vec sc, sk; /* -momentum_solver mevp's relaxed stresses */
+    Vec sc, sk, steps; /* -momentum_solver mevp's relaxed stresses, and its steps' VP residuals */
     PetscCall(MomentumEVPStressVectors(m, &sc, &sk));
     if (sc) PetscCall(VecView(sc, h5));
     if (sk) PetscCall(VecView(sk, h5));
+    PetscCall(MomentumEVPSeriesVector(m, &steps)); /* for the summary of the whole run */
+    if (steps) PetscCall(VecView(steps, h5));
+    PetscCall(VecDestroy(&steps));
   }
   if (ip->tide) {
     Vec X;
@@ -613,12 +616,18 @@ PetscErrorCode CheckpointRead(IcePIC ip)
   PetscCall(MomentumGetVelocity(m, &U));
   PetscCall(LoadVec(h5, c->restart, NULL, "U", U));
   {
-    Vec sc, sk;
+    Vec sc, sk, steps;
     PetscCall(MomentumEVPStressVectors(m, &sc, &sk)); /* their layouts; the values are the file's */
     if (sc) {
       PetscCall(LoadVec(h5, c->restart, NULL, "evp_stress_cells", sc));
       PetscCall(LoadVec(h5, c->restart, NULL, "evp_stress_corners", sk));
       PetscCall(MomentumEVPStressLoaded(m));
+    }
+    PetscCall(MomentumEVPSeriesVector(m, &steps)); /* of the length the state scalars gave */
+    if (steps) {
+      PetscCall(LoadVec(h5, c->restart, NULL, "evp_steps", steps));
+      PetscCall(MomentumEVPSeriesLoaded(m, steps));
+      PetscCall(VecDestroy(&steps));
     }
   }
   {

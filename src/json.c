@@ -39,6 +39,22 @@ PetscErrorCode OutputJSONReal(JSONWriter *w, const char key[], PetscReal v)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode OutputJSONRealArray(JSONWriter *w, const char key[], PetscInt n, PetscInt stride, const PetscReal v[])
+{
+  PetscFunctionBeginUser;
+  JSONKey(w, key);
+  TextFilePrintf(&w->f, "[");
+  for (PetscInt k = 0; k < n; k++) {
+    const PetscReal x = v[k * stride];
+    if (PetscIsInfOrNanReal(x))
+      TextFilePrintf(&w->f, "%snull", k ? ", " : "");
+    else
+      TextFilePrintf(&w->f, "%s%.17g", k ? ", " : "", (double)x);
+  }
+  TextFilePrintf(&w->f, "]");
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode OutputJSONString(JSONWriter *w, const char key[], const char v[])
 {
   PetscFunctionBeginUser;

@@ -110,5 +110,8 @@ PETSC_INTERN PetscErrorCode MomentumDropKept(Momentum);
  * filled from the solver by the first, and after the checkpoint has loaded them, handed back by the second. */
 PETSC_INTERN PetscErrorCode MomentumEVPStressVectors(Momentum, Vec *cells, Vec *corners);
 PETSC_INTERN PetscErrorCode MomentumEVPStressLoaded(Momentum);
+/* And its steps' VP residuals over their drives with their end times (the summary's per-step series), the same way. */
+PETSC_INTERN PetscErrorCode MomentumEVPSeriesVector(Momentum, Vec *);
+PETSC_INTERN PetscErrorCode MomentumEVPSeriesLoaded(Momentum, Vec);
 
 #endif

@@ -52,7 +52,7 @@ PETSC_INTERN PetscErrorCode OutputWriteProfile(Output, const char group[], const
 PETSC_INTERN PetscErrorCode OutputWriteTable(Output, const char group[], const char name[], PetscInt nrows, PetscInt ncols,
                                              const PetscReal v[]);
 
-/* A JSON object written by rank 0, one "key": value per call. */
+/* A JSON object written by rank 0, one "key": value (a number, an array of numbers, a string) per call. */
 typedef struct {
   TextFile  f;
   PetscBool first;
@@ -60,6 +60,8 @@ typedef struct {
 PETSC_INTERN PetscErrorCode OutputJSONOpen(Output, JSONWriter *);
 PETSC_INTERN PetscErrorCode OutputJSONInt(JSONWriter *, const char key[], PetscInt v);
 PETSC_INTERN PetscErrorCode OutputJSONReal(JSONWriter *, const char key[], PetscReal v);
+/* An array of n numbers, v[0], v[stride], ... */
+PETSC_INTERN PetscErrorCode OutputJSONRealArray(JSONWriter *, const char key[], PetscInt n, PetscInt stride, const PetscReal v[]);
 PETSC_INTERN PetscErrorCode OutputJSONString(JSONWriter *, const char key[], const char v[]);
 PETSC_INTERN PetscErrorCode OutputJSONClose(JSONWriter *);
 

@@ -58,9 +58,11 @@ CHECK is one of:
              1000, 5000, 20000) and is within 1e-6 of the largest velocity at the most; the step's implicit VP residual
              in the summary falls with it; 2 ranks give 1 rank's velocities within 1e-12; aEVP's largest alpha is above
              its floor and scales as ctilde sqrt(c); on the ridging test (open water beside the ice) 50 aEVP subcycles end
-             every step within 1e-3 of its drive from the VP solution, beta taking the drag's bound; mEVP's steps left
+             every step within 1e-3 of its drive from the VP solution, beta taking the drag's bound, and the summary
+             gives each step's VP residual with its end time; mEVP's steps left
              above their drive on box2001 are counted and warned of; a run restarted halfway from its checkpoint (which holds the relaxed
-             stresses) ends bitwise where the continuous run ends on 1 rank, and within 1e-12 on 2; bad values and the
+             stresses and the steps' VP residuals) ends bitwise where the continuous run ends on 1 rank, its summary's
+             per-step series the continuous run's, and within 1e-12 on 2; bad values and the
              split scheme are refused naming the option
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
@@ -271,6 +273,11 @@ elif check == "mevp":
     ridging = ["-options_file", os.path.join(here, "..", "options", "ridging.opts"), "-grid_nx", "50", "-grid_ny", "50", "-kernel_h0",
                "250", "-ts_dt", "300", "-momentum_jacobian", "jfnk", "-output_particles", "false", "-output_interval", "0"]
     s, _ = run(1, "aevp_ridging", "-momentum_solver", "aevp", "-momentum_evp_subcycles", "50", base=ridging)
+    steps, ends = s["evp_vp_residual_rel_steps"], s["evp_step_end_time_s"]  # the summary's series, a value a step
+    check_that(len(steps) == len(ends) == s["steps"] and max(steps) == s["evp_vp_residual_rel_max"] and
+               steps[-1] == s["evp_vp_residual_rel_last"] and ends[-1] == s["simulated_time_s"] and all(np.diff(ends) > 0),
+               f"aEVP on the ridging test: the summary gives each of its {s['steps']} steps' VP residual, the largest "
+               f"{max(steps):.2e} at t = {ends[int(np.argmax(steps))]:.0f} s")
     check_that(s["evp_vp_residual_rel_max"] <= 1e-3 and s["aevp_beta_max"] > s["aevp_alpha_max"],
                f"aEVP, 50 subcycles, on the ridging test: every step's VP residual at most {s['evp_vp_residual_rel_max']:.2e} of its "
                f"drive (<= 1e-3), with beta up to {s['aevp_beta_max']:.1f} from the drag's bound (alpha up to {s['aevp_alpha_max']:.1f}); "
@@ -282,7 +289,7 @@ elif check == "mevp":
     sb, outb = run(1, "mevp_box", "-momentum_solver", "mevp", "-momentum_evp_subcycles", "500", base=box)
     _, outr = run(1, "aevp_ridging_text", "-momentum_solver", "aevp", "-momentum_evp_subcycles", "50", base=ridging)
     check_that(sb["evp_steps_residual_above_drive"] == 1 and "WARNING: 1 of 1 mEVP steps" in outb and "WARNING" not in outr
-               and s["evp_steps_residual_above_drive"] == 0,
+               and s["evp_steps_residual_above_drive"] == 0 and sb["evp_vp_residual_rel_steps"] == [sb["evp_vp_residual_rel_max"]],
                f"mEVP on box2001's first hour ends at {sb['evp_vp_residual_rel_max']:.2f} times its drive, and the summary warns "
                "(1 step counted); the converged aEVP ridging run counts none and does not warn")
     # aEVP's alpha is the local bound's: at rest (the first subcycle, where zeta is largest) it scales as ctilde sqrt(c)
@@ -314,9 +321,11 @@ elif check == "mevp":
             sr, _ = run(n, f"{solver}_restart_{n}", *ev, "-restart_file", ckpt, base=long)
             Ur2, Vr2 = fields(f"{solver}_restart_{n}")
             if n == 1:  # the summary's figures cover the whole run, the steps before the checkpoint too
-                keys = ["evp_vp_residual_rel_max"] + (["aevp_alpha_max"] if solver == "aevp" else [])
-                check_that(all(sr[k] == sc[k] for k in keys), f"{solver} restarted: the summary's {', '.join(keys)} "
-                           f"({', '.join('%.6e' % sr[k] for k in keys)}) the continuous run's")
+                keys = ["evp_vp_residual_rel_max", "evp_vp_residual_rel_steps", "evp_step_end_time_s"] + \
+                    (["aevp_alpha_max"] if solver == "aevp" else [])
+                check_that(all(sr[k] == sc[k] for k in keys) and len(sc["evp_vp_residual_rel_steps"]) == sc["steps"],
+                           f"{solver} restarted: the summary's {', '.join(keys)} (the largest {sr[keys[0]]:.6e}; "
+                           f"{len(sr[keys[1]])} steps) the continuous run's")
             same = np.array_equal(Ur2, Uc) and np.array_equal(Vr2, Vc)
             d = max(abs(Ur2 - Uc).max(), abs(Vr2 - Vc).max()) / max(abs(Uc).max(), abs(Vc).max())
             check_that(same if n == 1 else d <= 1e-12, f"{solver} restarted at 600 s from a 1-rank checkpoint on {n} rank(s) ends "

@@ -31,6 +31,7 @@ PetscErrorCode MomentumEVPDestroy(Momentum m)
   PetscCall(PetscFree3(m->evp.alpha, m->evp.ralpha, m->evp.ralphaz));
   PetscCall(PetscFree(m->evp.faces));
   PetscCall(PetscFree(m->evp.seanode));
+  PetscCall(PetscFree(m->evp.series));
   PetscCall(VecDestroy(&m->evp.Un));
   PetscCall(VecDestroy(&m->evp.Udot));
   PetscCall(VecDestroy(&m->evp.R));
@@ -67,11 +68,59 @@ PetscErrorCode MomentumEVPStep(Momentum m, PetscReal t0, PetscReal dt)
   m->evp.vp_res_last = m->scale.force_drive > 0 ? rnorm / m->scale.force_drive : rnorm;
   m->evp.vp_res_max  = PetscMax(m->evp.vp_res_max, m->evp.vp_res_last);
   if (m->evp.vp_res_last > 1.0) m->evp.steps_far++; /* the same on every rank: the norm is global */
+  if (m->evp.nseries == m->evp.series_cap) {
+    m->evp.series_cap = PetscMax(64, 2 * m->evp.series_cap);
+    PetscCall(PetscRealloc(2 * sizeof(PetscReal) * m->evp.series_cap, &m->evp.series));
+  }
+  m->evp.series[2 * m->evp.nseries]     = t1;
+  m->evp.series[2 * m->evp.nseries + 1] = m->evp.vp_res_last;
+  m->evp.nseries++;
   if (m->opt.solver == SOLVER_AEVP) {
     PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &m->evp.alpha_max, 1, MPIU_REAL, MPIU_MAX, m->comm));
     PetscCall(MPIU_Allreduce(MPI_IN_PLACE, &m->evp.beta_max, 1, MPIU_REAL, MPIU_MAX, m->comm));
   }
   PetscCall(TSSetTime(m->ts, t1));
+  PetscFunctionReturn(0);
+}
+
+/* The run's steps as the checkpoint keeps them, on rank 0: each step's end time and VP residual over its drive. Filled
+ * from the steps recorded; or, on a restart (where the count is the checkpoint's and nothing is recorded yet), of that
+ * length to load into, MomentumEVPSeriesLoaded() then taking it. NULL without EVP or steps; the caller destroys it. */
+PetscErrorCode MomentumEVPSeriesVector(Momentum m, Vec *v)
+{
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  *v = NULL;
+  if (!MomentumIsEVP(m) || !m->evp.nseries) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Comm_rank(m->comm, &rank));
+  PetscCall(VecCreateMPI(m->comm, rank ? 0 : 2 * m->evp.nseries, PETSC_DETERMINE, v));
+  PetscCall(PetscObjectSetName((PetscObject)*v, "evp_steps"));
+  if (m->evp.series_cap >= m->evp.nseries && !rank) {
+    PetscScalar *a;
+    PetscCall(VecGetArray(*v, &a));
+    for (PetscInt k = 0; k < 2 * m->evp.nseries; k++) a[k] = m->evp.series[k];
+    PetscCall(VecRestoreArray(*v, &a));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The loaded steps to every rank, which each record the next steps alike. */
+PetscErrorCode MomentumEVPSeriesLoaded(Momentum m, Vec v)
+{
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(m->comm, &rank));
+  m->evp.series_cap = PetscMax(64, m->evp.nseries);
+  PetscCall(PetscRealloc(2 * sizeof(PetscReal) * m->evp.series_cap, &m->evp.series));
+  if (!rank) {
+    const PetscScalar *a;
+    PetscCall(VecGetArrayRead(v, &a));
+    for (PetscInt k = 0; k < 2 * m->evp.nseries; k++) m->evp.series[k] = PetscRealPart(a[k]);
+    PetscCall(VecRestoreArrayRead(v, &a));
+  }
+  PetscCallMPI(MPI_Bcast(m->evp.series, (PetscMPIInt)(2 * m->evp.nseries), MPIU_REAL, 0, m->comm));
   PetscFunctionReturn(0);
 }
 

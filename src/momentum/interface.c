@@ -148,6 +148,8 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
       }
       PetscCall(OutputJSONReal(w, "evp_vp_residual_rel_max", m->evp.vp_res_max));
       PetscCall(OutputJSONReal(w, "evp_vp_residual_rel_last", m->evp.vp_res_last));
+      PetscCall(OutputJSONRealArray(w, "evp_step_end_time_s", m->evp.nseries, 2, m->evp.series));
+      PetscCall(OutputJSONRealArray(w, "evp_vp_residual_rel_steps", m->evp.nseries, 2, m->evp.series + 1));
     }
     if (m->mms) PetscCall(MMSWriteSummary(m->mms, m->grid, m->U, w));
     PetscFunctionReturn(0);
@@ -182,7 +184,8 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
       PetscCall(PetscSNPrintf(relax, sizeof(relax), "alpha %g, beta %g", (double)m->opt.evp_alpha, (double)m->opt.evp_beta));
     PetscCall(PetscPrintf(m->comm,
                           "  %s: %" PetscInt_FMT " subcycles a step (%s); the implicit VP residual of a step's final iterate at "
-                          "most %.3e of the step's drive (the last step's %.3e); kinetic energy %.4e J, rms ice speed %.4g m/s\n",
+                          "most %.3e of the step's drive (the last step's %.3e; each step's in the JSON summary, "
+                          "evp_vp_residual_rel_steps); kinetic energy %.4e J, rms ice speed %.4g m/s\n",
                           m->opt.solver == SOLVER_AEVP ? "aEVP" : "mEVP", m->opt.evp_n, relax, (double)m->evp.vp_res_max,
                           (double)m->evp.vp_res_last, (double)kinetic_energy, (double)rms_ice_speed));
     PetscFunctionReturn(0);
@@ -233,6 +236,7 @@ PetscErrorCode MomentumStateItems(Momentum m, StateItem s[], PetscInt *n)
   if (MomentumIsEVP(m)) { /* the summary's figures over the whole run, not the restarted part */
     PetscCall(StateItemAdd(s, n, "evp_vp_residual_rel_max", PETSC_REAL, &m->evp.vp_res_max));
     PetscCall(StateItemAdd(s, n, "evp_steps_residual_above_drive", PETSC_INT, &m->evp.steps_far));
+    PetscCall(StateItemAdd(s, n, "evp_steps_recorded", PETSC_INT, &m->evp.nseries)); /* MomentumEVPSeriesVector() */
     PetscCall(StateItemAdd(s, n, "aevp_alpha_max", PETSC_REAL, &m->evp.alpha_max));
     PetscCall(StateItemAdd(s, n, "aevp_beta_max", PETSC_REAL, &m->evp.beta_max));
   }

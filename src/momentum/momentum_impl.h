@@ -82,6 +82,8 @@ struct _n_Momentum {
     Vec        gcells, gcorners;         /* and its global vectors, made at the first checkpoint */
     PetscReal  vp_res_max;               /* the largest implicit VP residual of a step's final iterate over the step's drive */
     PetscReal  vp_res_last;              /* and the last step's */
+    PetscReal *series;                   /* each step of the run, restarted part and before: its end time and that ratio */
+    PetscInt   nseries, series_cap;      /* steps recorded (a checkpoint scalar), and pairs allocated */
     PetscReal *alpha, *ralpha, *ralphaz; /* aevp: each cell's alpha (= beta) at the current subcycle, its 1/alpha, and each
                                           corner's 1/alpha (WIDX()) */
     PetscReal  dt;                       /* the step the subcycles relax toward */
