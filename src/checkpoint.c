@@ -16,7 +16,8 @@
 #include "options.h"
 
 #define CHECKPOINT_FORMAT                                                                                                        \
-  5 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH; 4: the run's peaks and wall time, the writing run's output prefix; 5: an EVP run's steps (evp_steps_recorded, evp_steps) */
+  6 /* 2: the inner solvers' iterations; 3: density0 is the SPH sum at the start for SPH; 4: the run's peaks and wall time, the writing run's output prefix; 5: an EVP run's steps (evp_steps_recorded, evp_steps); 6: the
+        last step's start and length for -momentum_initial_guess (guess_dt_last, guess_last) */
 
 /* A checkpoint that writes only when asked: for a run given none that is interrupted, and the base of the others. */
 /* The prefix as an absolute path, its folder resolved (links, "..") where it exists: two spellings of one prefix compare
@@ -316,6 +317,11 @@ static PetscErrorCode WriteFile(IcePIC ip, const char tmp[])
     PetscCall(MomentumEVPSeriesVector(m, &steps)); /* for the summary of the whole run */
     if (steps) PetscCall(VecView(steps, h5));
     PetscCall(VecDestroy(&steps));
+  }
+  {
+    Vec last; /* the next step's extrapolation reads it */
+    PetscCall(MomentumGuessVector(m, &last));
+    if (last) PetscCall(VecView(last, h5));
   }
   if (ip->tide) {
     Vec X;
@@ -629,6 +635,11 @@ PetscErrorCode CheckpointRead(IcePIC ip)
       PetscCall(MomentumEVPSeriesLoaded(m, steps));
       PetscCall(VecDestroy(&steps));
     }
+  }
+  {
+    Vec last; /* where guess_dt_last says the writing run would have extrapolated */
+    PetscCall(MomentumGuessVector(m, &last));
+    if (last) PetscCall(LoadVec(h5, c->restart, NULL, "guess_last", last));
   }
   {
     PetscReal ts_time; /* written by every checkpoint, read by a run with a TS */

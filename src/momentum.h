@@ -24,6 +24,8 @@ typedef enum { PRESCRIBED_UNIFORM, PRESCRIBED_ROTATION } PrescribedType;
  * velocity toward the same implicit step, on the same residual */
 typedef enum { SOLVER_NEWTON, SOLVER_MEVP, SOLVER_AEVP } MomentumSolver;
 PETSC_INTERN const char *const MomentumSolvers[];
+typedef enum { GUESS_LAST, GUESS_EXTRAPOLATE, GUESS_AUTO } MomentumGuess;
+PETSC_INTERN const char *const MomentumGuesses[];
 typedef enum { JACOBIAN_JFNK, JACOBIAN_PICARD, JACOBIAN_NEWTON, JACOBIAN_COLORED, JACOBIAN_PRIMALDUAL } JacobianType;
 PETSC_INTERN const char *const JacobianTypes[];
 typedef enum { BAND_SPLIT_BLOCKS, BAND_SPLIT_ROWS } BandSplit;
@@ -113,5 +115,9 @@ PETSC_INTERN PetscErrorCode MomentumEVPStressLoaded(Momentum);
 /* And its steps' VP residuals over their drives with their end times (the summary's per-step series), the same way. */
 PETSC_INTERN PetscErrorCode MomentumEVPSeriesVector(Momentum, Vec *);
 PETSC_INTERN PetscErrorCode MomentumEVPSeriesLoaded(Momentum, Vec);
+/* -momentum_initial_guess: the velocity at the start of the last step, which the next step's extrapolation reads, for
+ * the checkpoint (named; NULL where no step will extrapolate, which the state scalars say). Created if need be, so that
+ * a restart loads into it. */
+PETSC_INTERN PetscErrorCode MomentumGuessVector(Momentum, Vec *);
 
 #endif

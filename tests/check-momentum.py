@@ -64,6 +64,12 @@ CHECK is one of:
              stresses and the steps' VP residuals) ends bitwise where the continuous run ends on 1 rank, its summary's
              per-step series the continuous run's, and within 1e-12 on 2; bad values and the
              split scheme are refused naming the option
+  guess      each step's first iterate (-momentum_initial_guess): on the ridging test at the paper's 9 s step the
+             extrapolated one (auto and extrapolate) takes every step after the first from it and at most 0.8 times
+             the Newton iterations of the last velocity (last, the default), on 1 and 2 ranks, ending within 1e-7 of its
+             velocities (each step is solved to 1e-8 of its drive: the two differ at that level); on box2001's first
+             day auto takes at most 5 % more Newton iterations than last and fewer than always extrapolating; the split scheme never extrapolates; a restart from a checkpoint continues the
+             extrapolation bitwise (1 rank); a bad value is refused naming the option
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -360,6 +366,60 @@ elif check == "inner":
         check_that(r["status"] == "completed" and ke < 1e-6 and r["ksp_iterations"] < ref["ksp_iterations"],
                    f"{n} rank(s), -snes_ksp_ew: {r['ksp_iterations']} linear iterations against the default's "
                    f"{ref['ksp_iterations']} (fewer), kinetic energy within {ke:.1e} of the default's")
+elif check == "guess":
+    top = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    ridge = ["-options_file", os.path.join(top, "ridging.opts"), "-ts_max_time", "900", "-output_interval", "900"]
+    res = {}
+    for n in (1, 2):
+        for g in ("last", "extrapolate", "auto"):
+            r, _ = run(n, f"guess_ridge_{g}_n{n}", "-momentum_initial_guess", g, base=ridge)
+            res[g, n] = (r, fields(f"guess_ridge_{g}_n{n}"))
+        last, auto, ext = res["last", n][0], res["auto", n][0], res["extrapolate", n][0]
+        steps = last["steps"]
+        check_that(last["snes_steps_extrapolated"] == 0 and auto["snes_steps_extrapolated"] == steps - 1 and
+                   ext["snes_steps_extrapolated"] == steps - 1,
+                   f"ridging, {n} rank(s): last never extrapolates, auto and extrapolate every step after the first "
+                   f"({last['snes_steps_extrapolated']}, {auto['snes_steps_extrapolated']}, {ext['snes_steps_extrapolated']} "
+                   f"of {steps})")
+        check_that(auto["snes_iterations"] <= 0.8 * last["snes_iterations"] and auto["snes_failures"] == 0,
+                   f"ridging, {n} rank(s): {auto['snes_iterations']} Newton iterations from the extrapolated first iterate "
+                   f"against {last['snes_iterations']} from the last velocity (at most 0.8 times)")
+        (Ul, Vl), (Ua, Va) = res["last", n][1], res["auto", n][1]
+        big = max(abs(Ul).max(), abs(Vl).max())
+        d = max(abs(Ua - Ul).max(), abs(Va - Vl).max()) / big
+        check_that(d <= 1e-7, f"ridging, {n} rank(s): the same velocities from either first iterate, within {d:.1e} "
+                   "(<= 1e-7) of the largest")
+    (U1, V1), (U2, V2) = res["auto", 1][1], res["auto", 2][1]
+    d = max(abs(U2 - U1).max(), abs(V2 - V1).max()) / max(abs(U1).max(), abs(V1).max())
+    check_that(d <= 1e-8, f"ridging, auto: 2 ranks within {d:.1e} (<= 1e-8) of 1 rank's velocities")
+    box = ["-options_file", os.path.join(top, "box2001.opts"), "-ts_max_time", "86400", "-output_interval", "86400",
+           "-output_fields", "0"]
+    its = {}
+    for g in ("last", "extrapolate", "auto"):
+        r, _ = run(1, f"guess_box_{g}", "-momentum_initial_guess", g, base=box)
+        its[g] = r["snes_iterations"]
+        check_that(r["snes_failures"] == 0, f"box2001's first day, {g}: no failed solve ({r['snes_failures']})")
+    check_that(its["auto"] <= 1.05 * its["last"] and its["auto"] < its["extrapolate"],
+               f"box2001's first day: auto {its['auto']} Newton iterations, last {its['last']}, extrapolate "
+               f"{its['extrapolate']}: auto within 5 % of last and fewer than always extrapolating")
+    r, _ = run(1, "guess_split", "-momentum_scheme", "split", "-ts_dt", "30", base=ridge)
+    check_that(r["status"] == "completed" and r["snes_steps_extrapolated"] == 0,
+               f"the split scheme's half steps start from the last velocity ({r['snes_steps_extrapolated']} extrapolated)")
+    # a restart halfway continues the extrapolation: the checkpoint holds the last step's start and length
+    ck = ["-momentum_initial_guess", "auto", "-checkpoint_interval", "450"]
+    c, _ = run(1, "guess_full", *ck, base=ridge)
+    run(1, "guess_half", *ck, "-ts_max_time", "450", base=ridge)
+    r, _ = run(1, "guess_restart", *ck, "-restart_file", os.path.join(work, "guess_half_checkpoint.h5"), base=ridge)
+    check_that(c["snes_steps_extrapolated"] == c["steps"] - 1, f"the continuous run extrapolated "
+               f"{c['snes_steps_extrapolated']} of its {c['steps']} steps")
+    check_that(r["kinetic_energy_J"] == c["kinetic_energy_J"] and r["snes_iterations"] == c["snes_iterations"] and
+               r["snes_steps_extrapolated"] == c["snes_steps_extrapolated"],
+               f"restart halfway: the continuous run's kinetic energy bitwise ({r['kinetic_energy_J']!r}, "
+               f"{c['kinetic_energy_J']!r}), {r['snes_iterations']} and {c['snes_iterations']} Newton iterations, "
+               f"{r['snes_steps_extrapolated']} and {c['snes_steps_extrapolated']} steps extrapolated")
+    r, out = run(1, "guess_bad", "-momentum_initial_guess", "previous", base=ridge, expect_fail=True)
+    check_that("-momentum_initial_guess" in out and "previous" in out and r is None,
+               "-momentum_initial_guess previous: refused naming the option and the value")
 elif check == "retry":
     # an absurdly small iteration limit makes the solve fail: the step is cut, then the run stops
     r, out = run(2, "retry", "-wind_speed", "15", "-ts_dt", "600", "-ts_max_time", "1200", "-snes_max_it", "1", "-snes_rtol", "1e-14",

@@ -134,6 +134,10 @@ PetscErrorCode MomentumView(Momentum m, PetscInt steps, PetscReal kinetic_energy
     PetscCall(OutputJSONInt(w, "snes_steps_stopped_other_test", m->stats.snes_other_stops));
     PetscCall(OutputJSONInt(w, "snes_steps_accepted_unsolved", m->stats.snes_unsolved));
     PetscCall(OutputJSONInt(w, "snes_steps_converged_absolute", m->stats.snes_abs_stops));
+    if (!MomentumIsEVP(m)) {
+      PetscCall(OutputJSONString(w, "momentum_initial_guess", MomentumGuesses[m->opt.guess]));
+      PetscCall(OutputJSONInt(w, "snes_steps_extrapolated", m->guess.extrapolated));
+    }
     PetscCall(OutputJSONReal(w, "snes_atol_last", m->scale.atol));
     PetscCall(OutputJSONReal(w, "speed_bound_m_s", m->scale.speed_bound));
     PetscCall(OutputJSONInt(w, "speed_bound_cuts", m->stats.speed_cuts));
@@ -233,6 +237,8 @@ PetscErrorCode MomentumStateItems(Momentum m, StateItem s[], PetscInt *n)
   PetscCall(StateItemAdd(s, n, "speed_bound_cuts", PETSC_INT, &m->stats.speed_cuts));
   PetscCall(StateItemAdd(s, n, "speed_start", PETSC_REAL, &m->scale.speed_start));
   PetscCall(StateItemAdd(s, n, "speed_drift", PETSC_REAL, &m->scale.speed_drift));
+  PetscCall(StateItemAdd(s, n, "guess_dt_last", PETSC_REAL, &m->guess.dt_last)); /* MomentumGuessVector() */
+  PetscCall(StateItemAdd(s, n, "snes_steps_extrapolated", PETSC_INT, &m->guess.extrapolated));
   if (MomentumIsEVP(m)) { /* the summary's figures over the whole run, not the restarted part */
     PetscCall(StateItemAdd(s, n, "evp_vp_residual_rel_max", PETSC_REAL, &m->evp.vp_res_max));
     PetscCall(StateItemAdd(s, n, "evp_steps_residual_above_drive", PETSC_INT, &m->evp.steps_far));

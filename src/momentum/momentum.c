@@ -5,6 +5,7 @@ const char *const MomentumSchemes[] = {"coupled", "split", "MomentumScheme", "SC
 const char *const BandSplits[]      = {"blocks", "rows", "BandSplit", "BAND_SPLIT_", NULL};
 const char *const MGTransfers[]     = {"cgrid", "dmda", "MGTransfer", "MG_TRANSFER_", NULL};
 const char *const MomentumSolvers[] = {"newton", "mevp", "aevp", "MomentumSolver", "SOLVER_", NULL};
+const char *const MomentumGuesses[] = {"last", "extrapolate", "auto", "MomentumGuess", "GUESS_", NULL};
 const char *const JacobianTypes[]   = {"jfnk", "picard", "newton", "colored", "primaldual", "JacobianType", "JACOBIAN_", NULL};
 const char *const PrescribedTypes[] = {"uniform", "rotation", "PrescribedType", "PRESCRIBED_", NULL};
 
@@ -28,6 +29,7 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->opt.aevp_c         = 4.0; /* Kimmritz, Danilov and Losch 2016, as CICE and MITgcm use them */
   m->opt.aevp_ctilde    = 0.5;
   m->opt.aevp_alpha_min = 5.0;
+  m->opt.guess          = GUESS_LAST;          /* docs/momentum.md, "The first iterate of a step" */
   m->opt.jacobian       = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
@@ -317,6 +319,13 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
       "of Shih et al. 2023; full steps unless -snes_linesearch_type says otherwise)",
       NULL, JacobianTypes, (PetscEnum)m->opt.jacobian, (PetscEnum *)&m->opt.jacobian, NULL));
   PetscCall(OptionsEnum(
+      "-initial_guess",
+      "The first iterate of each step's nonlinear solve: last (the last step's velocity), extrapolate (the velocity "
+      "carried on at the last step's rate of change, U + dt (U - U_last) / dt_last) or auto (of the two, the one with "
+      "the smaller residual: one more residual a step). The step is solved to the same tolerance from either; a step "
+      "that follows a failed solve, a restart without the last step, or a split half step starts from the last velocity",
+      NULL, MomentumGuesses, (PetscEnum)m->opt.guess, (PetscEnum *)&m->opt.guess, NULL));
+  PetscCall(OptionsEnum(
       "-scheme",
       "coupled: solve (U, V) together in one implicit step; split: the paper's two half steps of dt/2 (Wang et al. 2005, "
       "Sec. 3.2), U implicit with V explicit (forward Euler), a particle update, then V implicit with U explicit and a "
@@ -579,6 +588,7 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(MomentumHelpBlocks(m, ksp));
   }
   PetscCall(MomentumIterationStartSetUp(m, snes)); /* inner solvers counted; factors kept at a step's first iteration */
+  PetscCall(SNESSetComputeInitialGuess(snes, MomentumInitialGuess, m));
   PetscCall(TSSetUp(m->ts));
   PetscFunctionReturn(0);
 }
@@ -638,6 +648,8 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(TSDestroy(&m->ts));
   PetscCall(VecDestroy(&m->U));
   PetscCall(VecDestroy(&m->Uprev));
+  PetscCall(VecDestroy(&m->guess.last));
+  PetscCall(VecDestroy(&m->guess.work));
   PetscCall(VecDestroy(&m->expl.F0));
   PetscCall(VecDestroy(&m->expl.zero));
   PetscCall(VecDestroy(&m->lcell));

@@ -42,6 +42,7 @@ struct _n_Momentum {
     PetscReal      evp_alpha;  /* -momentum_evp_alpha: the stress's relaxation */
     PetscReal      evp_beta;   /* -momentum_evp_beta: the velocity's relaxation */
     PetscReal      aevp_c, aevp_ctilde, aevp_alpha_min; /* -momentum_aevp_*: the local bound's constants (aevp) */
+    MomentumGuess  guess;                               /* -momentum_initial_guess: each step's first iterate */
     JacobianType   jacobian; /* the nonlinear solve: JFNK, or the matrix the SNES gets (Picard, Newton, primal-dual, coloured) */
     PrescribedType prescribed;           /* with MOMENTUM_PRESCRIBED: the velocity field */
     PetscReal      pu, pv;               /* uniform velocity (m/s) */
@@ -109,6 +110,13 @@ struct _n_Momentum {
     SNES      inner[16];           /* the inner solvers counted (not references) */
     PetscInt  ninner;
   } stats;
+  struct {                  /* -momentum_initial_guess: what the first iterate of a step is made from */
+    Vec       last;         /* the velocity at the start of the last accepted step (NULL until one is needed) */
+    Vec       work;         /* the other candidate, or its residual */
+    PetscReal dt_last;      /* that step's length (s); 0: no last step to carry on (the first, after a failure or restart) */
+    PetscReal f0;           /* the residual norm at the first iterate chosen (-1: not evaluated) */
+    PetscInt  extrapolated; /* steps that started from the extrapolated velocity */
+  } guess;
   struct { /* the step being solved: its force scales, absolute tolerance and speed bound (MomentumForceScales()) */
     PetscReal force_drive; /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */
     PetscReal force_terms; /* and of the sum of the magnitudes of the forcing terms, the rounding scale (N/m^2) */
@@ -230,6 +238,7 @@ PETSC_INTERN PetscErrorCode MomentumIterationStartSetUp(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
 PETSC_INTERN PetscErrorCode MomentumHelpBlocks(Momentum, KSP);
+PETSC_INTERN PetscErrorCode MomentumInitialGuess(SNES, Vec, void *);
 /* mg.c */
 PETSC_INTERN PetscErrorCode MomentumMGSetUp(Momentum, KSP);
 

@@ -74,6 +74,7 @@ static PetscErrorCode StepResidualTest(Momentum m, SNES snes, PetscBool *solved,
     PetscCall(VecDuplicate(X, &F));
     PetscCall(SNESComputeFunction(snes, X, F));
     PetscCall(VecNorm(F, NORM_2, fnorm));
+    if (f0 < 0 && m->guess.f0 >= 0) f0 = m->guess.f0; /* no history (ksponly): the residual at the first iterate */
     if (f0 < 0) { /* a solver that records no history (ksponly): the residual at the step's first guess, the last state */
       Vec Xs;
       PetscCall(VecDuplicate(X, &Xs));
@@ -126,6 +127,51 @@ PetscErrorCode MomentumSetExplicit(Momentum m, PetscInt comp)
   PetscCheck(comp < 0 || m->expl.F0, m->comm, PETSC_ERR_ORDER, "An explicit component needs -momentum_scheme split");
   if (comp != m->expl.comp) m->pcs.pc_dt = 0.0; /* the other half's matrix: its preconditioner is not this one's */
   m->expl.comp = comp;
+  PetscFunctionReturn(0);
+}
+
+/* The SNES's initial guess (-momentum_initial_guess): x holds the last velocity, the TS's own first iterate. Carried
+ * on at the last step's rate, it is the better start where the ice changes smoothly from step to step (the first
+ * Newton step's error is quadratic in the first iterate's); where the state switches (ice that starts or stops,
+ * plates that break) it may be the worse, and auto keeps whichever has the smaller residual. */
+PetscErrorCode MomentumInitialGuess(SNES snes, Vec x, void *ctx)
+{
+  Momentum  m = (Momentum)ctx;
+  PetscReal dt, f_last, f_ext;
+
+  PetscFunctionBeginUser;
+  m->guess.f0 = -1;
+  if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) PetscFunctionReturn(0);
+  PetscCall(TSGetTimeStep(m->ts, &dt));
+  if (!m->guess.work) PetscCall(VecDuplicate(x, &m->guess.work));
+  if (m->opt.guess == GUESS_EXTRAPOLATE) {
+    PetscCall(VecAXPBY(x, -dt / m->guess.dt_last, 1.0 + dt / m->guess.dt_last, m->guess.last));
+    m->guess.extrapolated++;
+    PetscFunctionReturn(0); /* the SNES evaluates its residual next */
+  }
+  PetscCall(SNESComputeFunction(snes, x, m->guess.work));
+  PetscCall(VecNorm(m->guess.work, NORM_2, &f_last));
+  PetscCall(VecAXPBY(x, -dt / m->guess.dt_last, 1.0 + dt / m->guess.dt_last, m->guess.last));
+  PetscCall(SNESComputeFunction(snes, x, m->guess.work));
+  PetscCall(VecNorm(m->guess.work, NORM_2, &f_ext));
+  if (f_ext < f_last) {
+    m->guess.extrapolated++;
+    m->guess.f0 = f_ext;
+  } else { /* back to the last velocity, the step's start */
+    PetscCall(VecCopy(m->Uprev, x));
+    m->guess.f0 = f_last;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MomentumGuessVector(Momentum m, Vec *v)
+{
+  PetscFunctionBeginUser;
+  *v = NULL;
+  if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) PetscFunctionReturn(0);
+  if (!m->guess.last) PetscCall(VecDuplicate(m->U, &m->guess.last));
+  PetscCall(PetscObjectSetName((PetscObject)m->guess.last, "guess_last"));
+  *v = m->guess.last;
   PetscFunctionReturn(0);
 }
 
@@ -189,6 +235,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
   for (PetscInt attempt = 0; attempt <= m->opt.retry_max; attempt++) {
     PetscBool more = (PetscBool)(attempt < m->opt.retry_max);
     PetscCall(TSSetTimeStep(m->ts, dt));
+    if (attempt > 0) m->guess.dt_last = 0;         /* a retry starts from the last velocity */
     PetscCall(MomentumInnerSolversCount(m, snes)); /* a nonlinear preconditioner exists from set-up */
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
@@ -230,6 +277,12 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
       if (speed <= bound * (1 + 1e-12)) {
         *dt_taken = t1 - t0;
         *ok       = PETSC_TRUE;
+        if (m->opt.guess != GUESS_LAST && m->expl.comp < 0) { /* the next step may carry this one's change on */
+          if (!m->guess.last) PetscCall(VecDuplicate(m->U, &m->guess.last));
+          PetscCall(VecCopy(m->Uprev, m->guess.last));
+          m->guess.dt_last = t1 - t0;
+        } else
+          m->guess.dt_last = 0;
         PetscCall(StepStatistics(m, snes, t0, solved, reduction));
         PetscFunctionReturn(0);
       }
