@@ -116,6 +116,7 @@ struct _n_Momentum {
     PetscReal dt_last;      /* that step's length (s); 0: no last step to carry on (the first, after a failure or restart) */
     PetscReal f0;           /* the residual norm at the first iterate chosen (-1: not evaluated) */
     PetscInt  extrapolated; /* steps that started from the extrapolated velocity */
+    PetscBool start_saved;  /* work holds this step's first iterate (extrapolate, whose residual is not evaluated) */
   } guess;
   struct { /* the step being solved: its force scales, absolute tolerance and speed bound (MomentumForceScales()) */
     PetscReal force_drive; /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */

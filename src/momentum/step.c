@@ -79,7 +79,7 @@ static PetscErrorCode StepResidualTest(Momentum m, SNES snes, PetscBool *solved,
       Vec Xs;
       PetscCall(VecDuplicate(X, &Xs));
       PetscCall(VecCopy(X, Xs));
-      PetscCall(VecCopy(m->Uprev, X));
+      PetscCall(VecCopy(m->guess.start_saved ? m->guess.work : m->Uprev, X));
       PetscCall(SNESComputeFunction(snes, X, F));
       PetscCall(VecNorm(F, NORM_2, &f0));
       PetscCall(VecCopy(Xs, X));
@@ -140,13 +140,16 @@ PetscErrorCode MomentumInitialGuess(SNES snes, Vec x, void *ctx)
   PetscReal dt, f_last, f_ext;
 
   PetscFunctionBeginUser;
-  m->guess.f0 = -1;
+  m->guess.f0          = -1;
+  m->guess.start_saved = PETSC_FALSE;
   if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) PetscFunctionReturn(0);
   PetscCall(TSGetTimeStep(m->ts, &dt));
   if (!m->guess.work) PetscCall(VecDuplicate(x, &m->guess.work));
   if (m->opt.guess == GUESS_EXTRAPOLATE) {
     PetscCall(VecAXPBY(x, -dt / m->guess.dt_last, 1.0 + dt / m->guess.dt_last, m->guess.last));
     m->guess.extrapolated++;
+    PetscCall(VecCopy(x, m->guess.work)); /* the first iterate, for a solver that records no residual history */
+    m->guess.start_saved = PETSC_TRUE;
     PetscFunctionReturn(0); /* the SNES evaluates its residual next */
   }
   PetscCall(SNESComputeFunction(snes, x, m->guess.work));
