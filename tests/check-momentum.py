@@ -76,6 +76,7 @@ The scenes are uniform with open sides all round, so the discrete solution is un
 """
 import math
 import os
+import re
 import sys
 
 import icepicrun  # noqa: E402
@@ -447,6 +448,17 @@ elif check == "tests":
         check_that(r["status"] == "completed" and r["snes_steps_accepted_unsolved"] == 60 and 0.1 < red < 1,
                    f"ksponly with -momentum_accept_other_tests, {n} rank(s): completed, 60 steps kept above the residual test "
                    f"and counted, the worst reduction measured ({red:.3g}, not 0)")
+        # ksponly's own monitor prints the residual before and after its one linear step, inside the stage; the
+        # summary's worst reduction must be the largest of those ratios (measured after the step, the TS's residual
+        # took its rate against the new velocity: 0.40 here against the stage's 0.20)
+        r, out = run(n, f"tests_ksponly_monitor_n{n}", "-snes_type", "ksponly", "-momentum_accept_other_tests",
+                     "-snes_monitor", "-ts_max_time", "600", base=ridge)
+        norms = [float(v) for v in re.findall(r"^\s*[01] SNES Function norm (\S+)", out, re.M)]
+        ratios = [norms[k + 1] / norms[k] for k in range(0, len(norms) - 1, 2)]
+        red = r["snes_residual_reduction_max"]
+        check_that(len(ratios) == 10 and abs(red - max(ratios)) <= 1e-9 * max(ratios),
+                   f"ksponly, {n} rank(s): the summary's worst reduction {red:.10g} is the largest of the stages' own "
+                   f"(-snes_monitor: {max(ratios) if ratios else float('nan'):.10g} over {len(ratios)} steps)")
         stale = os.path.join(work, f"tests_pseudo_n{n}.json")
         if os.path.exists(stale):
             os.remove(stale)  # an earlier check's: a refusal at set-up writes none

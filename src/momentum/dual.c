@@ -74,15 +74,11 @@ PetscErrorCode MomentumDualUpdate(SNESLineSearch ls, Vec X, Vec Y, Vec W, PetscB
   PetscFunctionReturn(0);
 }
 
-/* A stage's nonlinear solve starts from its first iterate: the dual restarts from it at the first Jacobian
- * (TSSetPreStage, so that the Jacobian need not ask the SNES which iteration it is in). */
-PetscErrorCode MomentumDualPreStage(TS ts, PetscReal t)
+/* A stage's nonlinear solve starts from its first iterate: the dual restarts from it at the first Jacobian (called by
+ * MomentumPreStage(), so that the Jacobian need not ask the SNES which iteration it is in). */
+PetscErrorCode MomentumDualPreStage(Momentum m)
 {
-  Momentum m;
-
   PetscFunctionBeginUser;
-  (void)t;
-  PetscCall(TSGetApplicationContext(ts, &m));
   m->patch.dual_updated = PETSC_FALSE;
   PetscFunctionReturn(0);
 }

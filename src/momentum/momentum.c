@@ -570,9 +570,10 @@ PetscErrorCode MomentumSetUp(Momentum m, Grid g, Rheology *r, Forcing fo)
     PetscCall(PetscCalloc1(6 * m->patch.wxm * m->patch.wym, &m->patch.dual));
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetPostCheck(ls, MomentumDualUpdate, m));
-    PetscCall(TSSetApplicationContext(m->ts, m));
-    PetscCall(TSSetPreStage(m->ts, MomentumDualPreStage));
   }
+  PetscCall(TSSetApplicationContext(m->ts, m));
+  PetscCall(TSSetPreStage(m->ts, MomentumPreStage));
+  PetscCall(TSSetPostStage(m->ts, MomentumPostStage));
   PetscCall(TSSetSolution(m->ts, m->U));
   if (MomentumIsEVP(m)) { /* the subcycles take the residual alone: no matrix, no linear solver (its options were read) */
     PetscCall(MomentumEVPSetUp(m));
@@ -650,6 +651,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->Uprev));
   PetscCall(VecDestroy(&m->guess.last));
   PetscCall(VecDestroy(&m->guess.work));
+  PetscCall(VecDestroy(&m->stage.first));
   PetscCall(VecDestroy(&m->expl.F0));
   PetscCall(VecDestroy(&m->expl.zero));
   PetscCall(VecDestroy(&m->lcell));

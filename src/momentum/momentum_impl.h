@@ -116,8 +116,16 @@ struct _n_Momentum {
     PetscReal dt_last;      /* that step's length (s); 0: no last step to carry on (the first, after a failure or restart) */
     PetscReal f0;           /* the residual norm at the first iterate chosen (-1: not evaluated) */
     PetscInt  extrapolated; /* steps that started from the extrapolated velocity */
-    PetscBool start_saved;  /* work holds this step's first iterate (extrapolate, whose residual is not evaluated) */
   } guess;
+  struct {           /* the residual test of a step's stage solves, taken as each ends (TSSetPostStage): once the step is done the
+            * TS's residual takes its rate against the new velocity, not the step's start */
+    Vec       first; /* the first iterate of the stage's solve (MomentumInitialGuess), for a SNES with no history */
+    PetscBool started;   /* a solve began in this stage (an explicit stage has none) */
+    PetscInt  count;     /* the stage solves of this step tested */
+    PetscBool solved;    /* every one of them passed */
+    PetscReal fnorm;     /* the largest final residual norm of them (N/m^2) */
+    PetscReal reduction; /* and the largest reduction (-1: none measured) */
+  } stage;
   struct { /* the step being solved: its force scales, absolute tolerance and speed bound (MomentumForceScales()) */
     PetscReal force_drive; /* of the step being solved: the norm of the net force on the ice at rest (N/m^2) */
     PetscReal force_terms; /* and of the sum of the magnitudes of the forcing terms, the rounding scale (N/m^2) */
@@ -218,7 +226,7 @@ PETSC_INTERN PetscErrorCode MomentumNodeInsert(Momentum, const RowBuilder *, con
 /* dual.c */
 PETSC_INTERN void           MomentumDualReset(Momentum, DMDALocalInfo *, FaceField **);
 PETSC_INTERN PetscErrorCode MomentumDualUpdate(SNESLineSearch, Vec, Vec, Vec, PetscBool *, PetscBool *, void *);
-PETSC_INTERN PetscErrorCode MomentumDualPreStage(TS, PetscReal);
+PETSC_INTERN PetscErrorCode MomentumDualPreStage(Momentum);
 /* Whether the step is one of the explicit family (mevp, aevp): subcycles, no SNES. */
 static inline PetscBool MomentumIsEVP(Momentum m)
 {
@@ -240,6 +248,8 @@ PETSC_INTERN PetscErrorCode MomentumInnerSolversCount(Momentum, SNES);
 PETSC_INTERN PetscErrorCode MomentumOperatorMult(Mat, Vec, Vec);
 PETSC_INTERN PetscErrorCode MomentumHelpBlocks(Momentum, KSP);
 PETSC_INTERN PetscErrorCode MomentumInitialGuess(SNES, Vec, void *);
+PETSC_INTERN PetscErrorCode MomentumPreStage(TS, PetscReal);
+PETSC_INTERN PetscErrorCode MomentumPostStage(TS, PetscReal, PetscInt, Vec *);
 /* mg.c */
 PETSC_INTERN PetscErrorCode MomentumMGSetUp(Momentum, KSP);
 

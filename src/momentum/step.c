@@ -52,10 +52,12 @@ static PetscErrorCode RingingCheck(Momentum m, PetscReal dt, PetscReal t0)
   PetscFunctionReturn(0);
 }
 
-/* Whether the step the SNES ended passes the residual test, and its reduction. A SNES may end a solve on another test:
- * the step length (-snes_stol), a trust region too small (newtontr), or a fixed count (ksponly's CONVERGED_ITS); its own
- * norm may then be stale or never computed, so the residual at the solution is evaluated. */
-static PetscErrorCode StepResidualTest(Momentum m, SNES snes, PetscBool *solved, PetscReal *fnorm, PetscReal *reduction)
+/* Whether the stage solve the SNES just ended passes the residual test, and its reduction. A SNES may end a solve on
+ * another test: the step length (-snes_stol), a trust region too small (newtontr), or a fixed count (ksponly's
+ * CONVERGED_ITS); its own norm may then be stale or never computed, so the residual at the solution is evaluated. Only
+ * while the stage is the TS's current one: the TS's residual takes the rate against its solution vector, which holds
+ * the step's start until the step ends and the new velocity after. */
+static PetscErrorCode StageResidualTest(Momentum m, SNES snes, PetscBool *solved, PetscReal *fnorm, PetscReal *reduction)
 {
   SNESConvergedReason sreason;
   PetscReal          *hist, atol, rtol, stol, f0;
@@ -74,21 +76,50 @@ static PetscErrorCode StepResidualTest(Momentum m, SNES snes, PetscBool *solved,
     PetscCall(VecDuplicate(X, &F));
     PetscCall(SNESComputeFunction(snes, X, F));
     PetscCall(VecNorm(F, NORM_2, fnorm));
-    if (f0 < 0 && m->guess.f0 >= 0) f0 = m->guess.f0; /* no history (ksponly): the residual at the first iterate */
-    if (f0 < 0) { /* a solver that records no history (ksponly): the residual at the step's first guess, the last state */
-      Vec Xs;
-      PetscCall(VecDuplicate(X, &Xs));
-      PetscCall(VecCopy(X, Xs));
-      PetscCall(VecCopy(m->guess.start_saved ? m->guess.work : m->Uprev, X));
-      PetscCall(SNESComputeFunction(snes, X, F));
+    if (f0 < 0 && m->guess.f0 >= 0) f0 = m->guess.f0; /* no history (ksponly): auto's residual at the first iterate */
+    if (f0 < 0) { /* a solver that records no history (ksponly): the residual at the stage's first iterate */
+      PetscCall(SNESComputeFunction(snes, m->stage.first, F));
       PetscCall(VecNorm(F, NORM_2, &f0));
-      PetscCall(VecCopy(Xs, X));
-      PetscCall(VecDestroy(&Xs));
     }
     PetscCall(VecDestroy(&F));
   }
   *reduction = f0 > 0 ? *fnorm / f0 : -1;
   *solved    = (PetscBool)(*fnorm <= atol || (f0 > 0 && *fnorm <= rtol * f0));
+  PetscFunctionReturn(0);
+}
+
+/* A stage begins: no solve of it yet (an explicit stage has none), and the primal-dual's dual restarts. */
+PetscErrorCode MomentumPreStage(TS ts, PetscReal t)
+{
+  Momentum m;
+
+  PetscFunctionBeginUser;
+  (void)t;
+  PetscCall(TSGetApplicationContext(ts, &m));
+  m->stage.started = PETSC_FALSE;
+  if (m->opt.jacobian == JACOBIAN_PRIMALDUAL) PetscCall(MomentumDualPreStage(m));
+  PetscFunctionReturn(0);
+}
+
+/* A stage's solve has ended: its residual test, while the TS's state is still the stage's. */
+PetscErrorCode MomentumPostStage(TS ts, PetscReal t, PetscInt i, Vec *Y)
+{
+  Momentum  m;
+  SNES      snes;
+  PetscBool solved = PETSC_FALSE;
+  PetscReal fnorm = 0.0, reduction = -1.0;
+
+  PetscFunctionBeginUser;
+  (void)t, (void)i, (void)Y;
+  PetscCall(TSGetApplicationContext(ts, &m));
+  if (!m->stage.started) PetscFunctionReturn(0);
+  m->stage.started = PETSC_FALSE;
+  PetscCall(TSGetSNES(ts, &snes));
+  PetscCall(StageResidualTest(m, snes, &solved, &fnorm, &reduction));
+  m->stage.count++;
+  m->stage.solved    = (PetscBool)(m->stage.solved && solved);
+  m->stage.fnorm     = PetscMax(m->stage.fnorm, fnorm);
+  m->stage.reduction = PetscMax(m->stage.reduction, reduction);
   PetscFunctionReturn(0);
 }
 
@@ -140,16 +171,19 @@ PetscErrorCode MomentumInitialGuess(SNES snes, Vec x, void *ctx)
   PetscReal dt, f_last, f_ext;
 
   PetscFunctionBeginUser;
-  m->guess.f0          = -1;
-  m->guess.start_saved = PETSC_FALSE;
-  if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) PetscFunctionReturn(0);
+  m->guess.f0      = -1;
+  m->stage.started = PETSC_TRUE;
+  if (!m->stage.first) PetscCall(VecDuplicate(x, &m->stage.first));
+  if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) {
+    PetscCall(VecCopy(x, m->stage.first)); /* for a solver that records no residual history */
+    PetscFunctionReturn(0);
+  }
   PetscCall(TSGetTimeStep(m->ts, &dt));
   if (!m->guess.work) PetscCall(VecDuplicate(x, &m->guess.work));
   if (m->opt.guess == GUESS_EXTRAPOLATE) {
     PetscCall(VecAXPBY(x, -dt / m->guess.dt_last, 1.0 + dt / m->guess.dt_last, m->guess.last));
     m->guess.extrapolated++;
-    PetscCall(VecCopy(x, m->guess.work)); /* the first iterate, for a solver that records no residual history */
-    m->guess.start_saved = PETSC_TRUE;
+    PetscCall(VecCopy(x, m->stage.first));
     PetscFunctionReturn(0); /* the SNES evaluates its residual next */
   }
   PetscCall(SNESComputeFunction(snes, x, m->guess.work));
@@ -164,6 +198,7 @@ PetscErrorCode MomentumInitialGuess(SNES snes, Vec x, void *ctx)
     PetscCall(VecCopy(m->Uprev, x));
     m->guess.f0 = f_last;
   }
+  PetscCall(VecCopy(x, m->stage.first));
   PetscFunctionReturn(0);
 }
 
@@ -240,6 +275,7 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
     PetscCall(TSSetTimeStep(m->ts, dt));
     if (attempt > 0) m->guess.dt_last = 0;         /* a retry starts from the last velocity */
     PetscCall(MomentumInnerSolversCount(m, snes)); /* a nonlinear preconditioner exists from set-up */
+    m->stage.count = 0, m->stage.solved = PETSC_TRUE, m->stage.fnorm = 0.0, m->stage.reduction = -1.0;
     PetscCall(TSStep(m->ts));
     PetscCall(TSGetConvergedReason(m->ts, &reason));
     m->pcs.pc_dt = reason >= 0 ? dt : 0.0; /* after a failed solve the preconditioner is rebuilt */
@@ -256,7 +292,11 @@ PetscErrorCode MomentumStep(Momentum m, PetscReal dt, PetscReal *dt_taken, Petsc
                  "loop needs the step it asks for (use -ts_type beuler or theta, or bdf with -ts_adapt_type none; any "
                  "type with -ts_adapt_type none if its adaptor chose the step)",
                  type, (double)(t1 - t0), (double)t0, (double)dt);
-      PetscCall(StepResidualTest(m, snes, &solved, &fnorm, &reduction));
+      PetscCheck(m->stage.count > 0, m->comm, PETSC_ERR_PLIB,
+                 "The time integrator's step from t = %g s ended no stage "
+                 "solve that IcePIC saw (no initial-guess call between its pre-stage and post-stage calls)",
+                 (double)t0);
+      solved = m->stage.solved, fnorm = m->stage.fnorm, reduction = m->stage.reduction;
       if (!solved && !m->opt.accept_other) {
         SNESConvergedReason sr;
         PetscCall(SNESGetConvergedReason(snes, &sr));
