@@ -443,7 +443,10 @@ elif check == "tests":
                        out.count(f"ended on {reason}") == 3, f"{name}, {n} rank(s): each try of the first step ended on "
                        f"{reason} above the residual test is a failed solve, then the run stops ({r['status']}, "
                        f"{r['snes_failures']} failed solves)")
-        r, out = run(n, f"tests_ksponly_kept_n{n}", "-snes_type", "ksponly", "-momentum_accept_other_tests", base=ridge)
+        # from the last velocity no step's one linear step reaches -snes_rtol, so each of the 60 is kept unsolved (from
+        # the extrapolated one, the default's choice, 27 of them)
+        r, out = run(n, f"tests_ksponly_kept_n{n}", "-snes_type", "ksponly", "-momentum_accept_other_tests",
+                     "-momentum_initial_guess", "last", base=ridge)
         red = r["snes_residual_reduction_max"]
         check_that(r["status"] == "completed" and r["snes_steps_accepted_unsolved"] == 60 and 0.1 < red < 1,
                    f"ksponly with -momentum_accept_other_tests, {n} rank(s): completed, 60 steps kept above the residual test "

@@ -206,15 +206,18 @@ for listed_before, extra in ((0, 0.0), (1, 0.15), (8, 0.3)):
                f"{s['status']}, HDF5 status {status}, complete {complete}; {steps} whole steps (fields hold "
                f"{min(lengths.values(), default=0)} to {max(lengths.values(), default=0)} records); the valid index lists {listed}")
 
-# 4. a run stopped by a failed check mid-way records it
-prefix = os.path.join(work, "mass")
-r = icepicrun.launch(icepic, 2, [*BASIN, "-check_mass_tol", "1e-15", "-icepic_quiet"], prefix)
+# 4. a run stopped by a failed check mid-way records it. The check is the speed bound, below the basin's first step
+# (face speed 0.30 m/s against -check_speed_max 0.25): a mass tolerance would have to sit in the rounding of the
+# mass sums (3.3e-16 at the first deposit, up to 1.1e-15 later), where which step fails, if any, depends on the
+# rounding of the solves' last iterates
+prefix = os.path.join(work, "speed")
+r = icepicrun.launch(icepic, 2, [*BASIN, "-check_speed_max", "0.25", "-icepic_quiet"], prefix)
 s = r.summary
 with h5py.File(prefix + ".h5", "r") as f:
     status = f.attrs.get("status", b"(none)").decode()
-check_that(r.rc != 0 and s is not None and s["status"] == "failed" and s.get("error_code") == 77 and "-check_mass_tol" in s["error"]
-           and s["steps"] > 0 and status == "failed",
-           f"-check_mass_tol 1e-15, failing at step {s['steps'] if s else None}: exit {r.rc}, summary {s['status'] if s else None} "
-           f"with code {s.get('error_code') if s else None}, HDF5 status {status}")
+check_that(r.rc != 0 and s is not None and s["status"] == "failed" and s.get("error_code") == 77 and
+           "-check_speed_max" in s["error"] and s["steps"] > 0 and status == "failed",
+           f"-check_speed_max 0.25, failing at step {s['steps'] if s else None}: exit {r.rc}, summary "
+           f"{s['status'] if s else None} with code {s.get('error_code') if s else None}, HDF5 status {status}")
 icepicrun.finish()
 print("all output honesty checks passed")

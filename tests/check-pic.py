@@ -5,7 +5,7 @@ usage: check-pic.py ICEPIC OPTIONS_DIR WORKDIR CHECK
 CHECK is one of:
   unity     a uniform cover gives grid h_i and N equal to the particle values within 1e-3,
             walls included, for 1 to 5 particles per cell (SPH from 2), on 1, 2 and 3 ranks
-  ranks     the same rotation run on 1, 2 and 3 ranks gives the same fields within 1e-10
+  ranks     the same rotation run on 1, 2 and 3 ranks gives the same fields within 1e-12 (the ridges solved to -snes_rtol 1e-12)
   rotation  one full solid-body turn: PIC keeps the ice edge, upwind smears it (figures printed)
   open      ice leaving through an open side is removed and counted: initial = final + lost
   boxslotcyl  CICE's slotted cylinder through one turn (options/boxslotcyl.opts), against the
@@ -16,8 +16,8 @@ CHECK is one of:
   sph_guard Eq. 17 as printed on the coarse ridge stops naming a check (the mean's, now first); with the h0 floor it completes;
             a tenfold ridge on 800 m cells stops naming -kernel_sph_check_mean, and is wrong without it; a threefold
             ridge on 800 m cells against its free edge holds (5 %, 5 %), the same on 1 and 2 ranks
-  edge_pile the G2P weighted by the faces' ice mass (-kernel_g2p mass) keeps the particles at a ridge's up-wind edge from
-            piling into the pack, where the kernel's weights pile them
+  edge_pile the G2P weighted by the faces' ice mass (-kernel_g2p mass) piles fewer particles into the pack at a ridge's
+            up-wind edge than the kernel's weights, neither more than 3 times the analytic count
 Every run also enforces grid mass = particle mass within 1e-12 at every step (-check_mass_tol).
 """
 import os
@@ -78,7 +78,8 @@ elif check == "ranks":
   # the rotation with each density, and the paper's SPH density on the coarse ridge (with Eq. 17's h0 floor, the coupled
   # solve and the split half steps), where the momentum solve and the SPH sum's ghosts meet at the ranks' boundaries
   ridge = ["-options_file", os.path.join(optdir, "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500",
-           "-ts_dt", "60", "-ts_max_time", "21600", "-output_interval", "0", "-kernel_density", "sph", "-particles_h0_floor", "1.25"]
+           "-ts_dt", "60", "-ts_max_time", "21600", "-output_interval", "0", "-kernel_density", "sph", "-particles_h0_floor", "1.25",
+           "-snes_rtol", "1e-12"]
   cases = {density: ["-options_file", os.path.join(optdir, "rotation.opts"), "-ts_max_time", "21600", "-particles_jitter", "0.6",
                      "-output_interval", "0", "-kernel_density", density] for density in ("grid", "sph")}
   cases["sph ridge, coupled"] = ridge
@@ -98,15 +99,15 @@ elif check == "ranks":
         # the velocity components against the velocity's scale: on the ridge V is 60 times smaller than U, and a
         # component compared with its own maximum would measure rounding in the cross-wind drift as rank dependence
         speed = max(np.abs(ref["U"]).max(), np.abs(ref["V"]).max())
-        # The preconditioner's blocks are the ranks' (ASM), so the Newton iterates of different rank counts agree only
-        # far below the solve's tolerance (-snes_rtol 1e-8), not to rounding, and the difference grows over the run's
-        # 360 steps. The split half steps' explicit halves let it grow most: V on 3 ranks 5.7e-11 with the kernel's G2P
-        # weights, 1.0e-10 with the SPH density's mass-weighted G2P (2026-12-24), so that case's velocities are held
-        # to 3e-10 (every other case, and every other field, to 1e-10).
-        vtol = 3e-10 if density == "sph ridge, split" else 1e-10
+        # The preconditioner's blocks are the ranks' (ASM), so the Newton iterates of different rank counts differ,
+        # and their solutions agree to the solve's tolerance, not to rounding: solved to -snes_rtol 1e-8 the ridge's
+        # velocities differed by up to 2.4e-10 over the 360 steps, by how far each step's last Newton step happened to
+        # over-solve. The ridges are solved to 1e-12 here, so that what remains is rank dependence of the method itself
+        # (the momentum solve's and the SPH sum's ghosts): 5e-15 on 2 and 3 ranks (2026-12-25), held to 1e-12.
+        vtol = 1e-12
         for k, v in fields.items():
             scale = speed if k in ("U", "V") else np.abs(ref[k]).max()
-            tol = vtol if k in ("U", "V") else 1e-10
+            tol = vtol
             d = np.abs(v - ref[k]).max() / scale if scale > 0 else np.abs(v).max()
             check_that(d <= tol, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= {tol:g} relative"
                        f"{' to the largest velocity component' if k in ('U', 'V') else ''})")
@@ -217,9 +218,10 @@ elif check == "sph_guard":
                f"the same without the mean check: exit {r.rc}, the ridge {100 * err:+.1f} % off (> 5 %), the largest "
                f"factor {s.get('sph_grid_density_factor_max')} (< 2: the factor check alone misses it)")
     # and a threefold ridge on 800 m cells (the family's), against the steady state of its free up-wind edge: both checks
-    # let it complete within 5 % of the analytic ridge in height and profile, on 1 and 2 ranks alike
+    # let it complete within 5 % of the analytic ridge in height and profile, on 1 and 2 ranks alike. Solved to the
+    # default -snes_rtol 1e-8: rank counts agree to the solve's tolerance, and at 1e-2 that is what they differed by
     threefold = ["-options_file", ridging, "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500", "-ts_dt", "120",
-                 "-ice_init_thickness", "0.609187", "-ts_max_time", "52320", "-snes_rtol", "1e-2", "-output_fields", "0",
+                 "-ice_init_thickness", "0.609187", "-ts_max_time", "52320", "-output_fields", "0",
                  "-output_interval", "0", "-kernel_density", "sph", "-ridging_free_edge", "-icepic_quiet"]
     res = {}
     for n in (1, 2):
@@ -238,16 +240,18 @@ elif check == "sph_guard":
 elif check == "edge_pile":
     # A sixfold ridge on 400 m cells, 2 x 2 particles a cell, the grid density. Under the kernel's G2P weights the
     # particles at the compact ice's up-wind edge gather part of the free drift of the open water beside them and pile
-    # into the pack: 328 of them in the first strip 100 m wide, where the analytic ridge's cell holds 67 (4.9 times).
-    # Weighted by the faces' ice mass (-kernel_g2p mass) no velocity comes from open water, and the pile halves (158,
-    # 2.4 times): what remains is the edge cell's own, its ice thinner and weaker than the pack's. Counted over the
-    # interior rows (80 particle rows at the start's 200 m spacing), in the strips from the first particle to 1 km
-    # downwind, against the count of the analytic cell's mean thickness (40 h / t0 in a strip). The bound, 3, lies
-    # between the two measured figures: a guard on the mechanism, not a statement that the edge is resolved.
+    # into the pack; weighted by the faces' ice mass (-kernel_g2p mass) no velocity comes from open water. Counted over
+    # the interior rows (80 particle rows at the start's 200 m spacing), in the strips from the first particle to 1 km
+    # downwind, against the count of the analytic cell's mean thickness (40 h / t0 in a strip). Solved to the default
+    # -snes_rtol 1e-8 the largest strip holds 2.69 times the analytic count with the kernel's weights and 2.42 with the
+    # mass's (the same to the printed digits at 1e-11, and from either first iterate). Solved to 1e-2 from the last
+    # velocity, as this check was first made, they read 4.9 and 2.4: most of that pile was the loose solve's lag behind
+    # the ice, not the weights. The checks: the mass weights pile fewer particles than the kernel's (the mechanism),
+    # and neither more than 3 times the analytic count.
     ridging = os.path.join(optdir, "ridging.opts")
     t0 = 0.211845
     common = ["-options_file", ridging, "-kernel_h0", "250", "-ts_dt", "60", "-ice_init_thickness", str(t0),
-              "-particles_per_cell", "2", "-ts_max_time", "72000", "-snes_rtol", "1e-2", "-output_interval", "72000",
+              "-particles_per_cell", "2", "-ts_max_time", "72000", "-output_interval", "72000",
               "-output_particles", "1", "-ridging_free_edge"]
     worst = {}
     for g2p in ("paper", "mass"):
@@ -271,9 +275,10 @@ elif check == "edge_pile":
         print(f"-kernel_g2p {g2p}: up-wind edge at {edge:.0f} m; particles in its 100 m strips against the analytic "
               f"count, largest {worst[g2p]:.2f}; ridge {100 * (s['ridge_height_m'] / s['ridge_height_analytic_m'] - 1):+.2f} %, "
               f"profile L2 {100 * s['profile_error_L2_rel']:.2f} %")
-    check_that(worst["paper"] > 3, f"the kernel's weights pile particles at the up-wind edge: {worst['paper']:.2f} times "
-               f"the analytic count (> 3, or this check sees nothing)")
-    check_that(worst["mass"] <= 3, f"the mass-weighted G2P: at most {worst['mass']:.2f} times the analytic count (<= 3)")
+    check_that(worst["mass"] < worst["paper"], f"the mass-weighted G2P piles fewer particles at the up-wind edge than the "
+               f"kernel's weights: {worst['mass']:.2f} against {worst['paper']:.2f} times the analytic count")
+    check_that(max(worst.values()) <= 3, f"neither weighting piles more than 3 times the analytic count "
+               f"({worst['paper']:.2f}, {worst['mass']:.2f})")
 else:
     sys.exit(f"unknown check {check}")
 

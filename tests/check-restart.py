@@ -37,8 +37,10 @@ data = os.path.join(opts, "data", "liaodong")
 # box2001 with the solver tuned for it
 BOX2001 = ["-options_file", os.path.join(opts, "box2001.opts"), "-options_file", os.path.join(opts, "solvers", "asm-bandilu.opts")]
 SCENES = {
+    # solved to 1e-12: a restart on another rank count agrees to the solve's tolerance, not to rounding (the ASM blocks
+    # are the ranks'), and at the default 1e-8 the ridge's velocities moved by 4e-9 from one rank count to the other
     "ridging": (["-options_file", os.path.join(opts, "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25", "-kernel_h0", "500",
-                 "-ts_dt", "60"], 7200),
+                 "-ts_dt", "60", "-snes_rtol", "1e-12"], 7200),
     "box2001": (BOX2001, 4 * 3600),
     "liaodong": (["-options_file", os.path.join(opts, "liaodong.opts"), "-tide_spinup", "43200",
                   "-grid_mask_file", os.path.join(data, "mask_0.1deg.txt"), "-ice_init_file", os.path.join(data, "ice_0.1deg.txt"),

@@ -48,12 +48,14 @@ for n in (1, 2):
 
 # A free up-wind edge (-ridging_free_edge): at a compression of 3 the level ice before the ridge, where the stress
 # rises from 0 to the yield of level ice, is K_p t0^2 / (4 tau_a) = 1/8 of the ridge, and the paper's profile, which
-# starts the ridge at the edge, misses the steady state by that (L2 7.6 % on 800 m cells, 12-13 % on 100-400 m cells)
+# starts the ridge at the edge, misses the steady state by that (L2 7.6 % on 800 m cells, 12-13 % on 100-400 m cells).
+# Solved to the default -snes_rtol 1e-8: 1 and 2 ranks agree to the solve's tolerance (1e-9 here), and solved to 1e-2
+# the ridge height itself moved by 0.6 % with the first iterate of each step
 import math  # noqa: E402
 TAU, KP = icepicrun.RIDGE_TAU, icepicrun.RIDGE_KP
 t0 = float(f"{math.sqrt(6 * TAU * 20000 / (KP * 26)):.6g}")  # compression 3 by the paper's profile, c^3 = 1 + 6 tau_a L / (K_p t0^2)
 edge = ["-options_file", os.path.join(icepicrun.TOP, "options", "ridging.opts"), "-grid_nx", "25", "-grid_ny", "25",
-        "-ice_init_thickness", f"{t0:.6g}", "-kernel_h0", "500", "-ts_dt", "120", "-ts_max_time", "52200", "-snes_rtol", "1e-2",
+        "-ice_init_thickness", f"{t0:.6g}", "-kernel_h0", "500", "-ts_dt", "120", "-ts_max_time", "52200",
         "-output_fields", "0", "-output_interval", "0"]
 free = {}
 for n in (1, 2):

@@ -29,7 +29,7 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->opt.aevp_c         = 4.0; /* Kimmritz, Danilov and Losch 2016, as CICE and MITgcm use them */
   m->opt.aevp_ctilde    = 0.5;
   m->opt.aevp_alpha_min = 5.0;
-  m->opt.guess          = GUESS_LAST;          /* docs/momentum.md, "The first iterate of a step" */
+  m->opt.guess          = GUESS_AUTO;          /* docs/momentum.md, "The first iterate of a step" */
   m->opt.jacobian       = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
@@ -321,8 +321,9 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
   PetscCall(OptionsEnum(
       "-initial_guess",
       "The first iterate of each step's nonlinear solve: last (the last step's velocity), extrapolate (the velocity "
-      "carried on at the last step's rate of change, U + dt (U - U_last) / dt_last) or auto (of the two, the one with "
-      "the smaller residual: one more residual a step). The step is solved to the same tolerance from either; a step "
+      "carried on at the last step's rate of change, U + dt (U - U_last) / dt_last) or auto (the default: the "
+      "extrapolation where its residual is at most half the last velocity's, one more residual a step). The step is "
+      "solved to the same tolerance from either; a step "
       "that follows a failed solve, a restart without the last step, or a split half step starts from the last velocity",
       NULL, MomentumGuesses, (PetscEnum)m->opt.guess, (PetscEnum *)&m->opt.guess, NULL));
   PetscCall(OptionsEnum(
@@ -651,6 +652,7 @@ PetscErrorCode MomentumDestroy(Momentum *momentum)
   PetscCall(VecDestroy(&m->Uprev));
   PetscCall(VecDestroy(&m->guess.last));
   PetscCall(VecDestroy(&m->guess.work));
+  PetscCall(VecDestroy(&m->guess.work_ext));
   PetscCall(VecDestroy(&m->stage.first));
   PetscCall(VecDestroy(&m->expl.F0));
   PetscCall(VecDestroy(&m->expl.zero));

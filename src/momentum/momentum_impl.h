@@ -112,7 +112,8 @@ struct _n_Momentum {
   } stats;
   struct {                  /* -momentum_initial_guess: what the first iterate of a step is made from */
     Vec       last;         /* the velocity at the start of the last accepted step (NULL until one is needed) */
-    Vec       work;         /* the other candidate, or its residual */
+    Vec       work;         /* auto: the residual at the TS's own first iterate */
+    Vec       work_ext;     /* and at the extrapolation */
     PetscReal dt_last;      /* that step's length (s); 0: no last step to carry on (the first, after a failure or restart) */
     PetscReal f0;           /* the residual norm at the first iterate chosen (-1: not evaluated) */
     PetscInt  extrapolated; /* steps that started from the extrapolated velocity */

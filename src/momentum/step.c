@@ -165,40 +165,48 @@ PetscErrorCode MomentumSetExplicit(Momentum m, PetscInt comp)
  * on at the last step's rate, it is the better start where the ice changes smoothly from step to step (the first
  * Newton step's error is quadratic in the first iterate's); where the state switches (ice that starts or stops,
  * plates that break) it may be the worse, and auto keeps whichever has the smaller residual. */
+#define GUESS_DECREASE 0.5 /* auto takes the extrapolation where it at least halves the residual */
 PetscErrorCode MomentumInitialGuess(SNES snes, Vec x, void *ctx)
 {
   Momentum  m = (Momentum)ctx;
   PetscReal dt, f_last, f_ext;
+  Vec       F;
+  PetscBool reuse;
 
   PetscFunctionBeginUser;
   m->guess.f0      = -1;
   m->stage.started = PETSC_TRUE;
   if (!m->stage.first) PetscCall(VecDuplicate(x, &m->stage.first));
-  if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) {
-    PetscCall(VecCopy(x, m->stage.first)); /* for a solver that records no residual history */
-    PetscFunctionReturn(0);
-  }
+  PetscCall(VecCopy(x, m->stage.first)); /* the TS's own first iterate; kept for a solver with no residual history */
+  if (m->opt.guess == GUESS_LAST || m->guess.dt_last <= 0) PetscFunctionReturn(0);
   PetscCall(TSGetTimeStep(m->ts, &dt));
-  if (!m->guess.work) PetscCall(VecDuplicate(x, &m->guess.work));
   if (m->opt.guess == GUESS_EXTRAPOLATE) {
     PetscCall(VecAXPBY(x, -dt / m->guess.dt_last, 1.0 + dt / m->guess.dt_last, m->guess.last));
     m->guess.extrapolated++;
     PetscCall(VecCopy(x, m->stage.first));
     PetscFunctionReturn(0); /* the SNES evaluates its residual next */
   }
+  if (!m->guess.work) PetscCall(VecDuplicate(x, &m->guess.work));
+  if (!m->guess.work_ext) PetscCall(VecDuplicate(x, &m->guess.work_ext));
   PetscCall(SNESComputeFunction(snes, x, m->guess.work));
   PetscCall(VecNorm(m->guess.work, NORM_2, &f_last));
   PetscCall(VecAXPBY(x, -dt / m->guess.dt_last, 1.0 + dt / m->guess.dt_last, m->guess.last));
-  PetscCall(SNESComputeFunction(snes, x, m->guess.work));
-  PetscCall(VecNorm(m->guess.work, NORM_2, &f_ext));
-  if (f_ext < f_last) {
+  PetscCall(SNESComputeFunction(snes, x, m->guess.work_ext));
+  PetscCall(VecNorm(m->guess.work_ext, NORM_2, &f_ext));
+  /* The residual measures the distance to the solution only up to the Jacobian's conditioning, so a start whose
+   * residual is not clearly smaller is not clearly closer: on the stiff case zeta_0 = 1e12 a step that extrapolated at
+   * 0.9 times the last velocity's residual took 26 Newton iterations against 14 (docs/momentum.md) */
+  if (f_ext <= GUESS_DECREASE * f_last) {
     m->guess.extrapolated++;
-    m->guess.f0 = f_ext;
-  } else { /* back to the last velocity, the step's start */
-    PetscCall(VecCopy(m->Uprev, x));
-    m->guess.f0 = f_last;
+    m->guess.f0 = f_ext, F = m->guess.work_ext;
+    PetscCall(VecCopy(x, m->stage.first));
+  } else { /* back to the TS's own first iterate */
+    PetscCall(VecCopy(m->stage.first, x));
+    m->guess.f0 = f_last, F = m->guess.work;
   }
-  PetscCall(VecCopy(x, m->stage.first));
+  /* the solvers that take a given first residual (the others evaluate it again) */
+  PetscCall(PetscObjectTypeCompareAny((PetscObject)snes, &reuse, SNESNEWTONLS, SNESKSPONLY, SNESNEWTONTR, ""));
+  if (reuse) PetscCall(SNESSetInitialFunction(snes, F));
   PetscFunctionReturn(0);
 }
 
