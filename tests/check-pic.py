@@ -104,10 +104,9 @@ elif check == "ranks":
         # velocities differed by up to 2.4e-10 over the 360 steps, by how far each step's last Newton step happened to
         # over-solve. The ridges are solved to 1e-12 here, so that what remains is rank dependence of the method itself
         # (the momentum solve's and the SPH sum's ghosts): 5e-15 on 2 and 3 ranks (2026-12-25), held to 1e-12.
-        vtol = 1e-12
+        tol = 1e-12
         for k, v in fields.items():
             scale = speed if k in ("U", "V") else np.abs(ref[k]).max()
-            tol = vtol
             d = np.abs(v - ref[k]).max() / scale if scale > 0 else np.abs(v).max()
             check_that(d <= tol, f"{n} ranks against 1 rank: {k} agrees within {d:.1e} (<= {tol:g} relative"
                        f"{' to the largest velocity component' if k in ('U', 'V') else ''})")

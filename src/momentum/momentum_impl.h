@@ -118,9 +118,10 @@ struct _n_Momentum {
     PetscReal f0;           /* the residual norm at the first iterate chosen (-1: not evaluated) */
     PetscInt  extrapolated; /* steps that started from the extrapolated velocity */
   } guess;
-  struct {           /* the residual test of a step's stage solves, taken as each ends (TSSetPostStage): once the step is done the
-            * TS's residual takes its rate against the new velocity, not the step's start */
-    Vec       first; /* the first iterate of the stage's solve (MomentumInitialGuess), for a SNES with no history */
+  /* the residual test of a step's stage solves, taken as each ends (TSSetPostStage): once the step is done the TS's
+   * residual takes its rate against the new velocity, not the step's start */
+  struct {
+    Vec       first;     /* the first iterate of the stage's solve (MomentumInitialGuess), for a SNES with no history */
     PetscBool started;   /* a solve began in this stage (an explicit stage has none) */
     PetscInt  count;     /* the stage solves of this step tested */
     PetscBool solved;    /* every one of them passed */

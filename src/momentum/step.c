@@ -164,7 +164,7 @@ PetscErrorCode MomentumSetExplicit(Momentum m, PetscInt comp)
 /* The SNES's initial guess (-momentum_initial_guess): x holds the last velocity, the TS's own first iterate. Carried
  * on at the last step's rate, it is the better start where the ice changes smoothly from step to step (the first
  * Newton step's error is quadratic in the first iterate's); where the state switches (ice that starts or stops,
- * plates that break) it may be the worse, and auto keeps whichever has the smaller residual. */
+ * plates that break) it may be the worse, and auto takes it only where it clearly has the smaller residual. */
 #define GUESS_DECREASE 0.5 /* auto takes the extrapolation where it at least halves the residual */
 PetscErrorCode MomentumInitialGuess(SNES snes, Vec x, void *ctx)
 {
