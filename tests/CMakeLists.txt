@@ -93,7 +93,7 @@ foreach(c unity ranks rotation open boxslotcyl sph_rest sph_guard edge_pile)
 endforeach()
 
 # Momentum solver against analytic solutions, and the failure path.
-foreach(c freedrift inertial split inner retry tests bounds mms jacobian primaldual storage multigrid blocks mevp guess)
+foreach(c freedrift inertial split inner retry tests bounds mms jacobian primaldual storage multigrid blocks mevp guess carry)
   add_test(NAME momentum_${c} COMMAND ${PYTHON_H5PY} ${CMAKE_CURRENT_SOURCE_DIR}/check-momentum.py $<TARGET_FILE:icepic>
                                       ${CMAKE_CURRENT_BINARY_DIR}/momentum_${c} ${c})
   set_tests_properties(momentum_${c} PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600)

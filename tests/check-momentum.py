@@ -70,6 +70,14 @@ CHECK is one of:
              velocities (each step is solved to 1e-8 of its drive: the two differ at that level); on box2001's first
              day auto takes at most 5 % more Newton iterations than last and fewer than always extrapolating; the split scheme never extrapolates; a restart from a checkpoint continues the
              extrapolation bitwise (1 rank); a bad value is refused naming the option
+  carry      a step's first Newton iteration keeps the last factorisation (-momentum_pc_carry, the default) while the
+             extra GMRES iterations the kept factors cost stay below a rebuild's cost in flops: on the ridging test at the
+             paper's 9 s step (one Newton iteration a step, where kept factors age) it takes fewer momentum flops than
+             rebuilding at every iteration and than keeping them always, fewer GMRES iterations than keeping them
+             always and fewer factorisations than never keeping them, on 1 and 2 ranks; on box2001's first 6 h it keeps
+             every step's first factorisation at no extra GMRES iteration; the ridge and velocities are those of fresh
+             factors within the solve's tolerance; a bad -momentum_pc_carry_cost is refused naming the option, and a
+             -snes_lag_preconditioner alone turns the carry off
   retry      a step whose nonlinear solve fails is retried with a smaller step; when retries run
              out the run stops with a clear message, a non-zero exit and its last state written
 The scenes are uniform with open sides all round, so the discrete solution is uniform too.
@@ -421,6 +429,61 @@ elif check == "guess":
     r, out = run(1, "guess_bad", "-momentum_initial_guess", "previous", base=ridge, expect_fail=True)
     check_that("-momentum_initial_guess" in out and "previous" in out and r is None,
                "-momentum_initial_guess previous: refused naming the option and the value")
+elif check == "carry":
+    top = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "options")
+    ridge = ["-options_file", os.path.join(top, "ridging.opts"), "-ts_max_time", "5760", "-output_interval", "5760",
+             "-log_view"]
+
+    def event_count(log, name):
+        """calls of a -log_view event, over every stage"""
+        return sum(int(l.split()[1]) for l in log.splitlines() if l.split()[:1] == [name] and len(l.split()) > 2)
+
+    def stage_flops(log):
+        """the flops -log_view gives the momentum stage"""
+        for l in log.splitlines():
+            m = re.match(r"\s*\d+:\s+Momentum solve:\s+\S+\s+\S+\s+(\S+)", l)
+            if m:
+                return float(m.group(1))
+        raise SystemExit("no momentum stage in -log_view's summary")
+
+    for n in (1, 2):
+        res = {}
+        for name, extra in (("guarded", []), ("never", ["-momentum_pc_carry", "false"]),
+                            ("always", ["-momentum_pc_carry_cost", "1e9"])):
+            r, log = run(n, f"carry_{name}_n{n}", *extra, base=ridge)
+            res[name] = (r, event_count(log, "IceILUFactor"), stage_flops(log), fields(f"carry_{name}_n{n}"))
+        (rg, fg, flg, (Ug, Vg)), (rn, fn, fln, (Un, Vn)), (ra, fa, fla, _) = res["guarded"], res["never"], res["always"]
+        print(f"ridging, {n} rank(s), 640 steps: factorisations {fg} / {fn} / {fa}, GMRES {rg['ksp_iterations']} / "
+              f"{rn['ksp_iterations']} / {ra['ksp_iterations']}, momentum flops {flg:.3e} / {fln:.3e} / {fla:.3e} "
+              "(guarded / never kept / always kept)")
+        check_that(flg < fln and flg < fla, f"ridging, {n} rank(s): the guarded carry's momentum flops {flg:.3e} below "
+                   f"those of a rebuild every iteration ({fln:.3e}) and of factors always kept ({fla:.3e})")
+        check_that(fg < fn and rg["ksp_iterations"] < ra["ksp_iterations"], f"ridging, {n} rank(s): {fg} factorisations "
+                   f"(fewer than {fn} without carry) and {rg['ksp_iterations']} GMRES iterations (fewer than "
+                   f"{ra['ksp_iterations']} with factors always kept)")
+        check_that(all(r["snes_failures"] == 0 for r in (rg, rn, ra)), f"ridging, {n} rank(s): no failed solve")
+        big = max(abs(Un).max(), abs(Vn).max())
+        d = max(abs(Ug - Un).max(), abs(Vg - Vn).max()) / big
+        check_that(d <= 1e-7, f"ridging, {n} rank(s): the velocities of fresh factors within {d:.1e} (<= 1e-7) of the largest")
+    box = ["-options_file", os.path.join(top, "box2001.opts"), "-ts_max_time", "21600", "-output_interval", "21600",
+           "-output_fields", "0", "-log_view"]
+    rg, logg = run(1, "carry_box", base=box)
+    rn, logn = run(1, "carry_box_never", "-momentum_pc_carry", "false", base=box)
+    fg, fn = event_count(logg, "IceILUFactor"), event_count(logn, "IceILUFactor")
+    check_that(fg == fn - (rg["steps"] - 1) and rg["ksp_iterations"] == rn["ksp_iterations"] and
+               rg["snes_iterations"] == rn["snes_iterations"],
+               f"box2001, 6 h: {fg} factorisations against {fn} (one fewer a step after the first: {rg['steps'] - 1}), "
+               f"{rg['ksp_iterations']} GMRES and {rg['snes_iterations']} Newton iterations against {rn['ksp_iterations']} "
+               f"and {rn['snes_iterations']}")
+    d = abs(rg["kinetic_energy_J"] / rn["kinetic_energy_J"] - 1)
+    check_that(d <= 1e-9, f"box2001, 6 h: the same kinetic energy within {d:.1e} (<= 1e-9)")
+    _, out = run(1, "carry_bad", "-momentum_pc_carry_cost", "-2", expect_fail=True, base=box)
+    check_that("-momentum_pc_carry_cost" in out and ">= 0" in out, "a negative -momentum_pc_carry_cost is refused naming "
+               "the option and its range")
+    rl, logl = run(1, "carry_lag", "-snes_lag_preconditioner", "2", base=box)
+    fl = event_count(logl, "IceILUFactor")
+    check_that(fl < fn and rl["snes_failures"] == 0, f"box2001, 6 h, -snes_lag_preconditioner 2 alone: runs with the carry "
+               f"off and the lag's own {fl} factorisations (fewer than {fn})")
 elif check == "retry":
     # an absurdly small iteration limit makes the solve fail: the step is cut, then the run stops
     r, out = run(2, "retry", "-wind_speed", "15", "-ts_dt", "600", "-ts_max_time", "1200", "-snes_max_it", "1", "-snes_rtol", "1e-14",

@@ -29,7 +29,9 @@ PetscErrorCode MomentumCreate(MPI_Comm comm, Momentum *momentum)
   m->opt.aevp_c         = 4.0; /* Kimmritz, Danilov and Losch 2016, as CICE and MITgcm use them */
   m->opt.aevp_ctilde    = 0.5;
   m->opt.aevp_alpha_min = 5.0;
-  m->opt.guess          = GUESS_AUTO;          /* docs/momentum.md, "The first iterate of a step" */
+  m->opt.guess          = GUESS_AUTO; /* docs/momentum.md, "The first iterate of a step" */
+  m->opt.pc_carry       = PETSC_TRUE; /* docs/momentum.md, "Factors carried to the next step" */
+  m->opt.pc_carry_cost  = -1;
   m->opt.jacobian       = JACOBIAN_PRIMALDUAL; /* the one default that completes the stiff cases (docs/stability.md) */
   PetscCall(PetscStrncpy(m->opt.mat_type, "auto", sizeof(m->opt.mat_type)));
   *momentum = m;
@@ -100,6 +102,10 @@ static PetscErrorCode SolverOptionsCheck(Momentum m)
              "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
              "direction",
              JacobianTypes[m->opt.jacobian]);
+  PetscCheck(m->opt.pc_carry_cost == -1 || m->opt.pc_carry_cost >= 0, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -momentum_pc_carry_cost %g is out of range: a rebuild's cost in linear iterations, >= 0, or -1 to take it "
+             "from PETSc's flop counts",
+             (double)m->opt.pc_carry_cost);
   if (m->opt.pc_carry || m->opt.pc_keep_rtol > 0) {
     PetscBool lag;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
@@ -350,10 +356,21 @@ PetscErrorCode MomentumSetFromOptions(Momentum m)
                         NULL, m->opt.accept_other, &m->opt.accept_other, NULL));
   PetscCall(PetscOptionsReal("-retry_factor", "Time-step factor of each retry (1), in (0, 1)", NULL, m->opt.retry_factor,
                              &m->opt.retry_factor, NULL));
-  PetscCall(OptionsBool("-pc_carry",
-                        "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
-                        "matrix is at nearly the same velocity); off by default, and not with -snes_lag_preconditioner",
-                        NULL, m->opt.pc_carry, &m->opt.pc_carry, NULL));
+  {
+    PetscBool set, lag;
+    PetscCall(OptionsBool("-pc_carry",
+                          "Keep the preconditioner of a step's last Newton iteration for the next step's first one (whose "
+                          "matrix is at nearly the same velocity) while the linear iterations the kept factors cost beyond "
+                          "those of their own first solve stay below a rebuild's cost (-momentum_pc_carry_cost); on by "
+                          "default, off where -snes_lag_preconditioner is given",
+                          NULL, m->opt.pc_carry, &m->opt.pc_carry, &set));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_lag_preconditioner", &lag));
+    if (lag && !set) m->opt.pc_carry = PETSC_FALSE; /* the user's own lag rules the factors */
+  }
+  PetscCall(PetscOptionsReal("-pc_carry_cost",
+                             "With -momentum_pc_carry: a rebuild of the preconditioner counted in linear iterations (>= 0); "
+                             "-1: its set-up's flops over the flops of a kept solve's iteration, as PETSc counts them",
+                             NULL, m->opt.pc_carry_cost, &m->opt.pc_carry_cost, NULL));
   PetscCall(PetscOptionsReal(
       "-pc_keep_rtol",
       "Keep the preconditioner for a Newton iteration whose residual is already below this fraction of the step's initial "

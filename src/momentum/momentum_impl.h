@@ -25,9 +25,10 @@ struct _n_Momentum {
   MMS                *mms;      /* manufactured solution: source and exact velocity; NULL without -momentum_mms */
   struct {                      /* the options (-momentum_..., the TS times, and the checks and snow the PIC cycle hands over) */
     MomentumType   type;
-    MomentumScheme scheme;       /* -momentum_scheme */
-    char           mat_type[64]; /* -momentum_mat_type: storage of the momentum matrix */
-    PetscBool      pc_carry;     /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
+    MomentumScheme scheme;        /* -momentum_scheme */
+    char           mat_type[64];  /* -momentum_mat_type: storage of the momentum matrix */
+    PetscBool      pc_carry;      /* -momentum_pc_carry: a step's first Newton iteration keeps the last preconditioner */
+    PetscReal      pc_carry_cost; /* -momentum_pc_carry_cost: a rebuild's cost in linear iterations (-1: from the flop counts) */
     PetscReal  pc_keep_rtol; /* -momentum_pc_keep_rtol: Newton iterations below this relative residual keep the preconditioner */
     PetscBool  mf_kept;      /* -momentum_mf_kept: iterations that keep the preconditioner difference the residual, no assembly */
     PetscInt   asm_overlap;  /* -momentum_asm_overlap: nodes of overlap of each rank's ASM block, in grid order (-1: PETSc's) */
@@ -68,7 +69,15 @@ struct _n_Momentum {
     PetscInt  asm_box[2];                        /* with rows: the node columns [box[0], box[1]) of the rank's one block */
     PetscInt  asm_sub_level[MOMENTUM_BANDS_MAX]; /* and their ILU fill levels */
     PetscBool asm_levels_set;                    /* given to the blocks' factorisations (at the first solve) */
-    PetscReal pc_dt; /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
+    PetscReal pc_dt;       /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
+    struct {               /* -momentum_pc_carry's account since the last rebuild, in linear iterations and PETSc's flop counts */
+      PetscBool      kept; /* this Newton iteration keeps the factors at a step's first iteration */
+      PetscLogDouble flops0;      /* the flops counted (all ranks) when this Newton iteration began */
+      PetscLogDouble fresh_flops; /* the rebuild's solve: its set-up and its iterations */
+      PetscInt       fresh_its;   /* (-1: no rebuild since the account was opened) */
+      PetscReal      excess;      /* the linear iterations the kept solves took beyond the rebuild's solve */
+      PetscReal      cost;        /* a rebuild's set-up in linear iterations, from the last kept solve (-1: not known) */
+    } carry;
   } pcs;
   struct { /* -momentum_scheme split: the component a half step takes explicitly (0 U, 1 V; -1 none), and its forces */
     PetscInt comp;

@@ -314,11 +314,64 @@ PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
   PetscFunctionReturn(0);
 }
 
+/* -momentum_pc_carry's account, opened afresh at each rebuild. A kept factorisation is a stale one: each solve with it
+ * takes more linear iterations than the rebuild's own solve did, and once those extra iterations add up to what a
+ * rebuild costs, the next step's first iteration rebuilds (the rule that pays at most twice the better of the two
+ * choices made in hindsight). A rebuild's cost in linear iterations is the flops of its set-up (its solve's flops less
+ * its iterations at a kept solve's flops an iteration) over a kept solve's flops an iteration, as PETSc counts them
+ * on all ranks, so every rank takes the same decision; without flop counts (-1: not known) the factors are kept. Where a
+ * step takes several Newton iterations the later ones rebuild anyway, and the carried factors are those of the last
+ * velocity's neighbourhood: box2001's first iterations take the iterations of fresh factors to the one. */
+static void CarryOpen(Momentum m)
+{
+  m->pcs.carry.fresh_its = -1, m->pcs.carry.fresh_flops = 0, m->pcs.carry.excess = 0, m->pcs.carry.cost = -1;
+}
+
+static PetscErrorCode CarryFlops(Momentum m, PetscLogDouble *flops)
+{
+  PetscLogDouble local;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscGetFlops(&local));
+  PetscCallMPI(MPI_Allreduce(&local, flops, 1, MPI_DOUBLE, MPI_SUM, m->comm));
+  PetscFunctionReturn(0);
+}
+
+/* The linear solve's post-solve: its iterations and flops into the account. */
+static PetscErrorCode MomentumCarryPostSolve(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  Momentum       m = (Momentum)ctx;
+  PetscLogDouble flops;
+  PetscInt       its;
+  SNES           snes;
+  PetscInt       lag;
+
+  PetscFunctionBeginUser;
+  PetscCall(CarryFlops(m, &flops));
+  PetscCall(KSPGetIterationNumber(ksp, &its));
+  PetscCall(TSGetSNES(m->ts, &snes));
+  PetscCall(SNESGetLagPreconditioner(snes, &lag));
+  flops -= m->pcs.carry.flops0;
+  if (lag != -1) { /* rebuilt: the account opens with this solve */
+    CarryOpen(m);
+    m->pcs.carry.fresh_its = its, m->pcs.carry.fresh_flops = flops;
+  } else if (m->pcs.carry.kept && m->pcs.carry.fresh_its >= 0) {
+    m->pcs.carry.excess += PetscMax(its - m->pcs.carry.fresh_its, 0);
+    if (m->opt.pc_carry_cost >= 0)
+      m->pcs.carry.cost = m->opt.pc_carry_cost;
+    else if (its > 0 && flops > 0 && !m->pcs.use_mf) { /* a matrix-free operator's iterations are not the rebuilt one's */
+      PetscLogDouble per_it = flops / its;
+      m->pcs.carry.cost     = PetscMax((m->pcs.carry.fresh_flops - m->pcs.carry.fresh_its * per_it) / per_it, 0);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
 /* -momentum_pc_carry, -momentum_pc_keep_rtol: at the start of each Newton iteration (SNESSetUpdate), before the
  * matrix is formed, whether this iteration keeps the preconditioner: a step's first iteration keeps the last step's
- * if the step is the same and it was solved; a later one keeps it once its residual is below -momentum_pc_keep_rtol
- * times the step's initial residual. The SNES lag then keeps it (-1) or rebuilds it (1), and with -momentum_mf_kept
- * the kept iterations take the matrix's action from differences of the residual. */
+ * if the step is the same and it was solved and the account above allows; a later one keeps it once its residual is
+ * below -momentum_pc_keep_rtol times the step's initial residual. The SNES lag then keeps it (-1) or rebuilds it (1),
+ * and with -momentum_mf_kept the kept iterations take the matrix's action from differences of the residual. */
 static PetscErrorCode KeepFactors(Momentum m, SNES snes, PetscInt its)
 {
   PetscBool keep = PETSC_FALSE;
@@ -326,9 +379,12 @@ static PetscErrorCode KeepFactors(Momentum m, SNES snes, PetscInt its)
 
   PetscFunctionBeginUser;
   PetscCall(TSGetTimeStep(m->ts, &dt));
-  if (its == 0)
-    keep = m->opt.pc_carry && m->pcs.pc_dt == dt;
-  else if (m->opt.pc_keep_rtol > 0) {
+  m->pcs.carry.kept = PETSC_FALSE;
+  if (its == 0) {
+    keep = m->opt.pc_carry && m->pcs.pc_dt == dt && m->pcs.carry.fresh_its >= 0;
+    if (keep && m->pcs.carry.cost >= 0) keep = (PetscBool)(m->pcs.carry.excess < m->pcs.carry.cost);
+    m->pcs.carry.kept = keep;
+  } else if (m->opt.pc_keep_rtol > 0) {
     PetscReal *hist, fnorm;
     PetscInt   nh;
     PetscCall(SNESGetConvergenceHistory(snes, &hist, NULL, &nh));
@@ -337,6 +393,7 @@ static PetscErrorCode KeepFactors(Momentum m, SNES snes, PetscInt its)
   }
   PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
   m->pcs.use_mf = m->opt.mf_kept && keep;
+  if (m->opt.pc_carry) PetscCall(CarryFlops(m, &m->pcs.carry.flops0));
   PetscFunctionReturn(0);
 }
 
@@ -448,6 +505,12 @@ PetscErrorCode MomentumIterationStartSetUp(Momentum m, SNES snes)
   PetscCall(PetscContainerCreate(m->comm, &c));
   PetscCall(PetscContainerSetPointer(c, m));
   PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));
+  CarryOpen(m);
+  if (m->opt.pc_carry) {
+    KSP ksp;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPSetPostSolve(ksp, MomentumCarryPostSolve, m));
+  }
   PetscCall(PetscContainerDestroy(&c));
   PetscCall(SNESSetUpdate(snes, MomentumIterationStart));
   PetscFunctionReturn(0);
