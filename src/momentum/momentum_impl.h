@@ -77,6 +77,8 @@ struct _n_Momentum {
       PetscInt       fresh_its;   /* (-1: no rebuild since the account was opened) */
       PetscReal      excess;      /* the linear iterations the kept solves took beyond the rebuild's solve */
       PetscReal      cost;        /* a rebuild's set-up in linear iterations, from the last kept solve (-1: not known) */
+      PetscInt       skip;        /* steps whose first iteration rebuilds without a try: a kept solve cost more than a rebuild */
+      PetscInt       backoff;     /* the skip after the next such solve: doubled at each in a row, 1 after one that paid */
     } carry;
   } pcs;
   struct { /* -momentum_scheme split: the component a half step takes explicitly (0 U, 1 V; -1 none), and its forces */

@@ -321,7 +321,11 @@ PetscErrorCode MomentumILUDefaults(Momentum m, KSP ksp)
  * its iterations at a kept solve's flops an iteration) over a kept solve's flops an iteration, as PETSc counts them
  * on all ranks, so every rank takes the same decision; without flop counts (-1: not known) the factors are kept. Where a
  * step takes several Newton iterations the later ones rebuild anyway, and the carried factors are those of the last
- * velocity's neighbourhood: box2001's first iterations take the iterations of fresh factors to the one. */
+ * velocity's neighbourhood: box2001's first iterations take the iterations of fresh factors to the one. There each
+ * account holds one kept solve, which the sum cannot stop: where that one solve alone costs more than a rebuild (ice
+ * that moves, the basin), the next steps rebuild without a try, one step after the first such solve, doubling at each
+ * one in a row, so that a scene where keeping never pays tries it in ever rarer steps and one where it pays again
+ * finds that out within twice the time since it last paid. */
 static void CarryOpen(Momentum m)
 {
   m->pcs.carry.fresh_its = -1, m->pcs.carry.fresh_flops = 0, m->pcs.carry.excess = 0, m->pcs.carry.cost = -1;
@@ -356,13 +360,19 @@ static PetscErrorCode MomentumCarryPostSolve(KSP ksp, Vec b, Vec x, void *ctx)
     CarryOpen(m);
     m->pcs.carry.fresh_its = its, m->pcs.carry.fresh_flops = flops;
   } else if (m->pcs.carry.kept && m->pcs.carry.fresh_its >= 0) {
-    m->pcs.carry.excess += PetscMax(its - m->pcs.carry.fresh_its, 0);
+    PetscInt extra = PetscMax(its - m->pcs.carry.fresh_its, 0);
+    m->pcs.carry.excess += extra;
     if (m->opt.pc_carry_cost >= 0)
       m->pcs.carry.cost = m->opt.pc_carry_cost;
     else if (its > 0 && flops > 0 && !m->pcs.use_mf) { /* a matrix-free operator's iterations are not the rebuilt one's */
       PetscLogDouble per_it = flops / its;
       m->pcs.carry.cost     = PetscMax((m->pcs.carry.fresh_flops - m->pcs.carry.fresh_its * per_it) / per_it, 0);
     }
+    if (m->pcs.carry.cost >= 0 && extra >= m->pcs.carry.cost) { /* this one try lost: skip the next, doubling */
+      m->pcs.carry.skip = m->pcs.carry.backoff;
+      m->pcs.carry.backoff *= 2;
+    } else
+      m->pcs.carry.backoff = 1;
   }
   PetscFunctionReturn(0);
 }
@@ -383,6 +393,10 @@ static PetscErrorCode KeepFactors(Momentum m, SNES snes, PetscInt its)
   if (its == 0) {
     keep = m->opt.pc_carry && m->pcs.pc_dt == dt && m->pcs.carry.fresh_its >= 0;
     if (keep && m->pcs.carry.cost >= 0) keep = (PetscBool)(m->pcs.carry.excess < m->pcs.carry.cost);
+    if (keep && m->pcs.carry.skip > 0) {
+      m->pcs.carry.skip--;
+      keep = PETSC_FALSE;
+    }
     m->pcs.carry.kept = keep;
   } else if (m->opt.pc_keep_rtol > 0) {
     PetscReal *hist, fnorm;
@@ -506,6 +520,7 @@ PetscErrorCode MomentumIterationStartSetUp(Momentum m, SNES snes)
   PetscCall(PetscContainerSetPointer(c, m));
   PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));
   CarryOpen(m);
+  m->pcs.carry.skip = 0, m->pcs.carry.backoff = 1;
   if (m->opt.pc_carry) {
     KSP ksp;
     PetscCall(SNESGetKSP(snes, &ksp));
