@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The default solver's block ILU with its factors in single precision (-sub_pc_bandilu_single, the default) against
-double, on the scenes and sizes users run: runs alternated, single and double in turn, --repeat times each.
+double, on the scenes and sizes users run: runs alternated, single and double in turn (the order swapped each round), --repeat times each.
 
 usage: bench-factor-precision.py [--icepic build/icepic] [--repeat 3] [--cases box80,box320,...] [--out FILE]
 
@@ -41,7 +41,8 @@ for name in names:
     what, n, args = CASES[name]
     times, its = {"true": [], "false": []}, {}
     for k in range(repeat):
-        for single in ("true", "false"):
+        # the order swapped each round (ABBA): on the development machine the second run of a pair often ran faster
+        for single in (("true", "false") if k % 2 == 0 else ("false", "true")):
             r = icepicrun.launch(icepic, n, [*args, *quiet, "-sub_pc_bandilu_single", single],
                                  os.path.join(work, f"{name}_{single}"), cwd=icepicrun.TOP, timeout=3000)
             s = r.summary or {}

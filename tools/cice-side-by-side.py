@@ -90,8 +90,13 @@ def run_icepic(n, r):
 rows = {n: {"cice": [], "cice_total": [], "icepic": [], "s": None, "ke": None} for n in sizes}
 for r in range(rounds):
     for n in sizes:
-        c, tot, ke = run_cice(n, r)
-        t, s = run_icepic(n, r)
+        # the order swapped each round (ABBA): on the development machine the second run of a pair often ran faster
+        if r % 2 == 0:
+            c, tot, ke = run_cice(n, r)
+            t, s = run_icepic(n, r)
+        else:
+            t, s = run_icepic(n, r)
+            c, tot, ke = run_cice(n, r)
         rows[n]["cice"].append(c)
         rows[n]["cice_total"].append(tot)
         rows[n]["icepic"].append(t)
