@@ -259,9 +259,8 @@ PetscErrorCode MomentumGetTSTime(Momentum m, PetscReal *t)
 PetscErrorCode MomentumDropKept(Momentum m)
 {
   PetscFunctionBeginUser;
-  m->pcs.pc_dt           = 0.0;
-  m->pcs.carry.fresh_its = -1; /* and the account with them: the restarted run opens its own at its first rebuild */
-  m->pcs.carry.skip = 0, m->pcs.carry.backoff = 1;
+  m->pcs.pc_dt = 0.0;
+  MomentumCarryReset(m); /* and the account with them: the restarted run opens its own at its first rebuild */
   PetscFunctionReturn(0);
 }
 

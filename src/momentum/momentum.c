@@ -102,7 +102,8 @@ static PetscErrorCode SolverOptionsCheck(Momentum m)
              "Option -momentum_mf_kept needs -momentum_jacobian newton or primaldual, not %s: the differences give Newton's "
              "direction",
              JacobianTypes[m->opt.jacobian]);
-  PetscCheck(m->opt.pc_carry_cost == -1 || m->opt.pc_carry_cost >= 0, m->comm, PETSC_ERR_ARG_OUTOFRANGE,
+  PetscCheck(m->opt.pc_carry_cost == -1 || (m->opt.pc_carry_cost >= 0 && !PetscIsInfOrNanReal(m->opt.pc_carry_cost)), m->comm,
+             PETSC_ERR_ARG_OUTOFRANGE,
              "Option -momentum_pc_carry_cost %g is out of range: a rebuild's cost in linear iterations, >= 0, or -1 to take it "
              "from PETSc's flop counts",
              (double)m->opt.pc_carry_cost);

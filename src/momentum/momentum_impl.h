@@ -72,7 +72,7 @@ struct _n_Momentum {
     PetscReal pc_dt;       /* the step of the last accepted solve (0: none, or it failed): its preconditioner may be kept */
     struct {               /* -momentum_pc_carry's account since the last rebuild, in linear iterations and PETSc's flop counts */
       PetscBool      kept; /* this Newton iteration keeps the factors at a step's first iteration */
-      PetscLogDouble flops0;      /* the flops counted (all ranks) when this Newton iteration began */
+      PetscLogDouble flops0;      /* this rank's flops counted when this Newton iteration began */
       PetscLogDouble fresh_flops; /* the rebuild's solve: its set-up and its iterations */
       PetscInt       fresh_its;   /* (-1: no rebuild since the account was opened) */
       PetscReal      excess;      /* the linear iterations the kept solves took beyond the rebuild's solve */
@@ -234,6 +234,8 @@ PETSC_INTERN PetscErrorCode MomentumFormIJacobianLocal(DMDALocalInfo *, PetscRea
 PETSC_INTERN PetscErrorCode MomentumForceScales(Momentum, PetscReal *, PetscReal *, PetscReal[2], PetscReal *);
 /* matrix.c */
 PETSC_INTERN PetscErrorCode MomentumCreateMatrix(Momentum, Mat *);
+/* -momentum_pc_carry's account and its doubling, closed: the next step's first iteration rebuilds (src/momentum/pc.c) */
+PETSC_INTERN void           MomentumCarryReset(Momentum);
 PETSC_INTERN PetscErrorCode MomentumBAIJParts(Mat, Mat[2], const PetscInt **);
 PETSC_INTERN PetscErrorCode MomentumNodeInsert(Momentum, const RowBuilder *, const RowBuilder *, Mat, PetscScalar *const[2]);
 /* dual.c */

@@ -331,31 +331,28 @@ static void CarryOpen(Momentum m)
   m->pcs.carry.fresh_its = -1, m->pcs.carry.fresh_flops = 0, m->pcs.carry.excess = 0, m->pcs.carry.cost = -1;
 }
 
-static PetscErrorCode CarryFlops(Momentum m, PetscLogDouble *flops)
+void MomentumCarryReset(Momentum m)
 {
-  PetscLogDouble local;
-
-  PetscFunctionBeginUser;
-  PetscCall(PetscGetFlops(&local));
-  PetscCallMPI(MPI_Allreduce(&local, flops, 1, MPI_DOUBLE, MPI_SUM, m->comm));
-  PetscFunctionReturn(0);
+  CarryOpen(m);
+  m->pcs.carry.skip = 0, m->pcs.carry.backoff = 1;
 }
 
 /* The linear solve's post-solve: its iterations and flops into the account. */
 static PetscErrorCode MomentumCarryPostSolve(KSP ksp, Vec b, Vec x, void *ctx)
 {
   Momentum       m = (Momentum)ctx;
-  PetscLogDouble flops;
+  PetscLogDouble local, flops;
   PetscInt       its;
   SNES           snes;
   PetscInt       lag;
 
   PetscFunctionBeginUser;
-  PetscCall(CarryFlops(m, &flops));
+  PetscCall(PetscGetFlops(&local));
+  local -= m->pcs.carry.flops0;
+  PetscCallMPI(MPI_Allreduce(&local, &flops, 1, MPI_DOUBLE, MPI_SUM, m->comm)); /* the Newton iteration's, all ranks */
   PetscCall(KSPGetIterationNumber(ksp, &its));
   PetscCall(TSGetSNES(m->ts, &snes));
   PetscCall(SNESGetLagPreconditioner(snes, &lag));
-  flops -= m->pcs.carry.flops0;
   if (lag != -1) { /* rebuilt: the account opens with this solve */
     CarryOpen(m);
     m->pcs.carry.fresh_its = its, m->pcs.carry.fresh_flops = flops;
@@ -407,7 +404,7 @@ static PetscErrorCode KeepFactors(Momentum m, SNES snes, PetscInt its)
   }
   PetscCall(SNESSetLagPreconditioner(snes, keep ? -1 : 1));
   m->pcs.use_mf = m->opt.mf_kept && keep;
-  if (m->opt.pc_carry) PetscCall(CarryFlops(m, &m->pcs.carry.flops0));
+  if (m->opt.pc_carry) PetscCall(PetscGetFlops(&m->pcs.carry.flops0));
   PetscFunctionReturn(0);
 }
 
@@ -519,8 +516,7 @@ PetscErrorCode MomentumIterationStartSetUp(Momentum m, SNES snes)
   PetscCall(PetscContainerCreate(m->comm, &c));
   PetscCall(PetscContainerSetPointer(c, m));
   PetscCall(PetscObjectCompose((PetscObject)snes, "IcePIC_Momentum", (PetscObject)c));
-  CarryOpen(m);
-  m->pcs.carry.skip = 0, m->pcs.carry.backoff = 1;
+  MomentumCarryReset(m);
   if (m->opt.pc_carry) {
     KSP ksp;
     PetscCall(SNESGetKSP(snes, &ksp));
