@@ -30,7 +30,7 @@ work = tempfile.mkdtemp(prefix="scaling-runs-")
 os.makedirs(out, exist_ok=True)
 
 # (cells a side, steps): fewer steps where a step costs more
-BOX = [(80, 3), (160, 2)] if quick else [(80, 24), (160, 12), (320, 6), (640, 3), (1280, 2)]
+BOX = [(80, 3), (160, 2)] if quick else [(80, 24), (160, 12), (320, 6), (640, 3), (1280, 1)]
 BASIN = [(128, 3), (256, 2)] if quick else [(128, 10), (256, 10), (512, 5), (1024, 3)]
 
 
