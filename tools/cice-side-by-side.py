@@ -12,7 +12,7 @@ dxrect and dyrect (1280 km over n cells), npt = --steps, no history or restart f
 subcycles; 3: CICE's Picard VP solver with the case's settings). IcePIC runs options/box2001.opts at -grid_n n
 with its default solver for the same steps, or with --icepic-args (a solver file or options, such as mEVP's). With
 --revised-evp CICE runs its revised (modified) EVP, revised_evp = .true. with the case's arlx = brlx, the scheme of
-IcePIC's -momentum_solver mevp. Each round runs every size, CICE then IcePIC, on 1 rank each; the
+IcePIC's -momentum_solver mevp. Each round runs every size, CICE then IcePIC (IcePIC first in every other round), on 1 rank each; the
 figures are medians over the rounds:
   CICE: its Dynamics timer a step (Timer 3; the whole run's Total is printed too);
   IcePIC: its run loop a step (the summary's wall_time_s, set-up excluded), which includes the particle cycle,
